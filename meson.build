@@ -1,0 +1,61 @@
+# sdgc: a scene-specific synthetic data generator.
+#
+# The root only finds dependencies and calls subdir() in pipeline order;
+# each folder's meson.build appends its files to `sdgc_sources`. All of it
+# becomes one library, libsdgc, which the `sdgc` program, the companion
+# tools and the tests link.
+project('sdgc', ['c', 'cpp'],
+  version: '0.1.0',
+  license: 'MIT',
+  meson_version: '>=1.0',
+  default_options: [
+    'c_std=c17',
+    'cpp_std=c++17',
+    'warning_level=3',
+    'werror=true',
+    'buildtype=release',
+    'b_ndebug=if-release',
+  ])
+
+# POSIX and GNU interfaces (clock_gettime, M_PI, strdup) on top of strict C17.
+add_project_arguments('-D_GNU_SOURCE', language: ['c', 'cpp'])
+add_project_arguments('-DSDGC_VERSION="@0@"'.format(meson.project_version()), language: ['c', 'cpp'])
+
+cc = meson.get_compiler('c')
+m_dep = cc.find_library('m')
+threads_dep = dependency('threads')
+openmp_dep = dependency('openmp')
+embree_dep = dependency('embree', method: 'cmake', version: '>=3.13')
+oiio_dep = dependency('OpenImageIO')
+yaml_dep = dependency('yaml-0.1')
+jansson_dep = dependency('jansson')
+cmocka_dep = dependency('cmocka', required: get_option('tests'))
+
+sdgc_deps = [m_dep, threads_dep, openmp_dep, embree_dep, oiio_dep, yaml_dep, jansson_dep]
+sdgc_inc = include_directories('src', 'dsl')
+sdgc_sources = []
+
+subdir('dsl')
+subdir('src')
+
+libsdgc = static_library('sdgc', sdgc_sources,
+  include_directories: sdgc_inc,
+  dependencies: sdgc_deps)
+libsdgc_dep = declare_dependency(link_with: libsdgc,
+  include_directories: sdgc_inc,
+  dependencies: sdgc_deps)
+
+sdgc_exe = executable('sdgc', 'src/main.c',
+  dependencies: libsdgc_dep,
+  install: true)
+
+subdir('man')
+if get_option('tests')
+  subdir('tests')
+endif
+
+summary({
+  'Embree': embree_dep.version(),
+  'OpenImageIO': oiio_dep.version(),
+  'tests': get_option('tests'),
+}, section: 'sdgc')

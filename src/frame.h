@@ -1,0 +1,73 @@
+/* frame.h: one sampled frame, the output of sample.c and input of render/.
+ *
+ * A frame is everything that is random about image `index`, drawn once:
+ * where the camera stands, how the lights shine, which objects exist, where
+ * they are and what colour they have. It is a pure function of (plan, seed,
+ * index) -- see sample.h -- and holds no pointers into the renderer, so it
+ * can also be printed as the frame's manifest line.
+ *
+ * Ownership: frame_init() allocates the instance array for the plan's upper
+ * bound once; frame_finish() frees it. sample_frame() refills it per frame
+ * without allocating. */
+#ifndef SDGC_FRAME_H
+#define SDGC_FRAME_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "plan.h"
+#include "vecmath.h"
+
+/* The camera of one frame: a pinhole looking down its local -Z. */
+struct frame_camera {
+	vec3 position, look_at, up;
+	/* Camera-to-world rotation columns: right (+X), up (+Y), back (+Z). */
+	vec3 right, true_up, back;
+	float fov_y_deg;
+	/* Intrinsics in pixels, principal point at the image centre; pixel
+	 * (i, j) has its centre at (i + 0.5, j + 0.5). */
+	float fx, fy, cx, cy;
+	int width, height;
+};
+
+struct frame_sphere_light {
+	vec3 position;
+	float radius;
+	float power;       /* W */
+	float temperature; /* K */
+	vec3 rgb;          /* linear colour of unit luminance */
+	vec3 radiance;     /* emitted radiance, W sr^-1 m^-2 per channel */
+};
+
+/* One object present in this frame. Its instance id is its index + 1, so
+ * instance id 0 in the mask means "no object". */
+struct frame_instance {
+	int asset;
+	int material;
+	uint16_t class_id;
+	const char *name;   /* the object's or scatter group's name, from the plan */
+	xform to_world;
+	vec3 albedo;
+	bool keeps_clear;   /* placed by a no_overlap scatter group: others avoid it */
+};
+
+struct frame {
+	uint64_t seed;
+	int64_t index;
+	struct frame_camera camera;
+
+	int sphere_light_count;
+	struct frame_sphere_light sphere_lights[PLAN_MAX_SPHERE_LIGHTS];
+	bool has_dome;
+	vec3 dome_radiance;
+	float dome_scale; /* the sampled scalar radiance */
+
+	int instance_count, instance_capacity;
+	struct frame_instance *instances;
+	int dropped_placements; /* scatter placements that found no free spot */
+};
+
+bool frame_init(struct frame *frame, const struct plan *plan);
+void frame_finish(struct frame *frame);
+
+#endif

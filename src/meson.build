@@ -1,0 +1,13 @@
+# The generator proper, in pipeline order: the plan the compiler fills, the
+# sampler, the renderer, the ring and the writer.
+sdgc_sources += files(
+  'arena.c',
+  'diag.c',
+  'plan.c',
+  'frame.c',
+  'sample.c',
+  'slot.c',
+  'run.c',
+)
+subdir('render')
+subdir('write')

@@ -1,0 +1,64 @@
+/* plan.c: the plan's lifecycle and a few lookups. dsl/ fills the plan;
+ * everything here only reads it. */
+#include "plan.h"
+
+#include <stdlib.h>
+
+struct plan *plan_create(void)
+{
+	struct plan *plan = calloc(1, sizeof(*plan));
+	if (!plan)
+		return NULL;
+	arena_init(&plan->arena);
+	plan->render = (struct plan_render){.width = 512, .height = 512, .subframes = 16, .max_bounces = 4};
+	plan->camera = (struct plan_camera){
+		.fov_y_deg = 60.0f,
+		.position = {.kind = PLAN_DIST_CONST, .dim = 3, .lo = {0, 1, 3}},
+		.look_at = {.kind = PLAN_DIST_CONST, .dim = 3},
+		.up = {0, 1, 0},
+	};
+	plan->output.folder = "out";
+	for (int k = 0; k < PLAN_OUT_COUNT; k++)
+		plan->output.enabled[k] = true;
+	plan->background_id = 0;
+	plan->unlabeled_id = 255;
+	return plan;
+}
+
+void plan_destroy(struct plan *plan)
+{
+	if (!plan)
+		return;
+	arena_finish(&plan->arena);
+	free(plan);
+}
+
+int plan_max_instances(const struct plan *plan)
+{
+	int total = plan->object_count;
+	for (int g = 0; g < plan->scatter_count; g++) {
+		const struct plan_dist *count = &plan->scatters[g].count;
+		float most = count->kind == PLAN_DIST_CONST ? count->lo.x : count->hi.x;
+		total += most > 0 ? (int)most : 0;
+	}
+	return total;
+}
+
+const char *plan_class_name(const struct plan *plan, uint16_t id)
+{
+	for (int c = 0; c < plan->class_count; c++)
+		if (plan->classes[c].id == id)
+			return plan->classes[c].name;
+	return NULL;
+}
+
+const char *plan_output_name(enum plan_output_kind kind)
+{
+	static const char *const names[PLAN_OUT_COUNT] = {
+		[PLAN_OUT_RGB] = "rgb",
+		[PLAN_OUT_SEMANTIC] = "semantic",
+		[PLAN_OUT_INSTANCE] = "instance",
+		[PLAN_OUT_DEPTH] = "depth",
+	};
+	return kind < PLAN_OUT_COUNT ? names[kind] : NULL;
+}

@@ -1,0 +1,213 @@
+/* plan.h: the compiled scene, the one data model every stage shares.
+ *
+ * dsl/ turns a scene file into a `struct plan`; after that the plan is
+ * immutable. sample.c reads it to draw one frame, render/ reads its assets
+ * and render settings, write/ its classes and outputs.
+ *
+ * Ownership: a plan owns everything it points to; all of it lives in the
+ * plan's arena and is freed at once by plan_destroy(). Indices, not
+ * pointers, connect its tables (an object names its asset by index), so a
+ * plan can be printed, compared and hashed without chasing pointers.
+ *
+ * Randomness: every value that may vary per frame is a `plan_dist`. Each
+ * carries its own stream number, a hash of its path in the scene file
+ * ("camera.position"), so the value it draws depends only on (seed, frame,
+ * stream) -- see rng.h. */
+#ifndef SDGC_PLAN_H
+#define SDGC_PLAN_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "arena.h"
+#include "vecmath.h"
+
+/* ---- Distributions ------------------------------------------------------ */
+
+enum plan_dist_kind {
+	PLAN_DIST_CONST,       /* value = lo                                   */
+	PLAN_DIST_UNIFORM,     /* each component uniform in [lo, hi)           */
+	PLAN_DIST_UNIFORM_INT, /* integer uniform in [lo, hi], both included   */
+};
+
+/* A scalar (dim 1) or vector (dim 3) distribution. Scalars use x only. */
+struct plan_dist {
+	enum plan_dist_kind kind;
+	int dim;
+	vec3 lo, hi;
+	uint64_t stream;
+};
+
+/* ---- Classes ------------------------------------------------------------ */
+
+/* Semantic classes are declared in the scene with fixed ids (DESIGN.md,
+ * decision 3). Geometry without a class is `background`; rays that escape
+ * are `unlabeled`. */
+struct plan_class {
+	const char *name;
+	uint16_t id;
+};
+
+/* ---- Materials ---------------------------------------------------------- */
+
+/* Lambertian diffuse. A randomized colour is drawn per object instance, so
+ * ten props sharing one material get ten colours. */
+struct plan_material {
+	const char *name;
+	struct plan_dist diffuse; /* dim 3, linear RGB albedo in [0, 1] */
+};
+
+/* ---- Assets ------------------------------------------------------------- */
+
+enum plan_shape {
+	PLAN_SHAPE_BOX,      /* size = full extents (x, y, z), centred        */
+	PLAN_SHAPE_CYLINDER, /* size.x = radius, size.y = height, axis Y      */
+	PLAN_SHAPE_SPHERE,   /* size.x = radius                               */
+};
+
+/* One primitive of an asset, centred at `offset` in the asset's frame. */
+struct plan_part {
+	enum plan_shape shape;
+	vec3 size;
+	vec3 offset;
+};
+
+/* An asset is a rigid shape made of parts; it becomes one bottom-level
+ * Embree scene, built once per run. `bounds_*` is its axis-aligned box in
+ * its own frame (filled by dsl from the parts), used for placement. */
+struct plan_asset {
+	const char *name;
+	int part_count;
+	struct plan_part *parts;
+	vec3 bounds_min, bounds_max;
+};
+
+/* ---- Objects and scatter groups ---------------------------------------- */
+
+/* A static object: one asset placed by a position and Euler rotation
+ * (degrees, X then Y then Z). `probability` < 1 makes it present in only
+ * that share of the frames. */
+struct plan_object {
+	const char *name;
+	int asset;
+	int material;
+	uint16_t class_id;
+	struct plan_dist position; /* dim 3 */
+	struct plan_dist rotation; /* dim 3, degrees */
+	float probability;
+	uint64_t presence_stream;
+};
+
+/* A scatter group: `count` assets drawn with equal weight from `assets`,
+ * their centres uniform on the rectangle x in [x0,x1], z in [z0,z1] with the
+ * asset's lowest point resting on height y, rotated about Y by `rotation_y`.
+ * With `no_overlap`, a placement whose footprint (the rotated XZ rectangle
+ * of the asset's bounds) overlaps one already placed in this frame, by any
+ * scatter group, is redrawn up to `max_tries` times and then dropped. */
+struct plan_scatter {
+	const char *name;
+	int asset_count;
+	int *assets;
+	int material;
+	uint16_t class_id;
+	struct plan_dist count;      /* dim 1, integer */
+	float x0, x1, z0, z1, y;
+	struct plan_dist rotation_y; /* dim 1, degrees */
+	bool no_overlap;
+	int max_tries;
+	float probability;
+	uint64_t stream;             /* positions, choices, presence */
+};
+
+/* ---- Lights ------------------------------------------------------------- */
+
+/* A spherical lamp of radius `radius`, radiant flux `power` in watts,
+ * colour from its blackbody temperature in kelvin. */
+struct plan_sphere_light {
+	struct plan_dist position;    /* dim 3 */
+	float radius;
+	struct plan_dist power;       /* dim 1, W */
+	struct plan_dist temperature; /* dim 1, K */
+};
+
+/* A uniform environment: the same radiance from every direction. */
+struct plan_dome_light {
+	struct plan_dist radiance; /* dim 1, W sr^-1 m^-2 */
+	vec3 color;                /* linear RGB, multiplies radiance */
+};
+
+/* ---- Camera, render and output settings -------------------------------- */
+
+struct plan_camera {
+	float fov_y_deg;           /* vertical field of view */
+	struct plan_dist position; /* dim 3 */
+	struct plan_dist look_at;  /* dim 3 */
+	vec3 up;
+};
+
+struct plan_render {
+	int width, height;
+	int subframes;   /* jittered samples per pixel, accumulated */
+	int max_bounces; /* diffuse reflections after the first hit; 0 = direct */
+};
+
+enum plan_output_kind {
+	PLAN_OUT_RGB,      /* 8-bit sRGB PNG                                 */
+	PLAN_OUT_SEMANTIC, /* 8-bit PNG of class ids                         */
+	PLAN_OUT_INSTANCE, /* 16-bit PNG of instance ids, 0 = nothing         */
+	PLAN_OUT_DEPTH,    /* float32 EXR, metres along the optical axis      */
+	PLAN_OUT_COUNT,
+};
+
+struct plan_output {
+	const char *folder;                /* relative to the working directory */
+	bool enabled[PLAN_OUT_COUNT];
+};
+
+/* ---- The plan ----------------------------------------------------------- */
+
+#define PLAN_MAX_SPHERE_LIGHTS 8
+
+struct plan {
+	struct arena arena;
+	const char *scene_path;
+	uint64_t scene_hash; /* FNV-1a of the scene file's bytes */
+
+	struct plan_render render;
+	struct plan_output output;
+	struct plan_camera camera;
+
+	int class_count;
+	struct plan_class *classes;
+	uint16_t background_id, unlabeled_id;
+
+	int material_count;
+	struct plan_material *materials;
+	int asset_count;
+	struct plan_asset *assets;
+	int object_count;
+	struct plan_object *objects;
+	int scatter_count;
+	struct plan_scatter *scatters;
+
+	int sphere_light_count;
+	struct plan_sphere_light sphere_lights[PLAN_MAX_SPHERE_LIGHTS];
+	bool has_dome;
+	struct plan_dome_light dome;
+};
+
+/* An empty plan with its arena ready; the defaults of every setting. */
+struct plan *plan_create(void);
+void plan_destroy(struct plan *plan);
+
+/* The upper bound on instances one frame of this plan can hold. */
+int plan_max_instances(const struct plan *plan);
+
+/* Name of a class id, or NULL. */
+const char *plan_class_name(const struct plan *plan, uint16_t id);
+
+/* Name of an output kind as used in the scene, folders and manifest. */
+const char *plan_output_name(enum plan_output_kind kind);
+
+#endif
