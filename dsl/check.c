@@ -1,0 +1,496 @@
+/* check.c: typed access to the node tree, every error at its node.
+ *
+ * YAML gives us strings; the scene wants numbers in ranges, vectors, names
+ * and distributions. Each accessor here reads one of those from one node,
+ * or says precisely why it cannot ("expected a list of 3 numbers for
+ * camera.position, got a mapping") at that node's line and column. Only
+ * plain (unquoted) scalars are numbers or booleans: "60" in quotes is a
+ * string, as YAML means it. */
+#include "check.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rng.h"
+
+struct diag_loc dsl_at(const struct dsl_ctx *ctx, const struct node *node)
+{
+	return (struct diag_loc){ctx->file, node->line, node->col};
+}
+
+const char *dsl_path(char *buf, const char *fmt, ...)
+{
+	va_list args;
+	va_start(args, fmt);
+	vsnprintf(buf, DSL_PATH_MAX, fmt, args);
+	va_end(args);
+	return buf;
+}
+
+bool dsl_reporting(const struct dsl_ctx *ctx)
+{
+	return ctx->diag->max_errors <= 0 || ctx->diag->error_count < ctx->diag->max_errors;
+}
+
+static bool is_null(const struct node *node)
+{
+	return node->kind == NODE_SCALAR && node->plain &&
+	       (node->len == 0 || strcmp(node->text, "~") == 0 || strcmp(node->text, "null") == 0 ||
+		strcmp(node->text, "Null") == 0 || strcmp(node->text, "NULL") == 0);
+}
+
+/* What a node is, for "got ..." in a message. */
+static const char *describe(const struct node *node, char *buf, size_t cap)
+{
+	if (node->kind == NODE_MAP)
+		return "a mapping";
+	if (node->kind == NODE_SEQ)
+		return node->count == 1 ? "a list of 1 item" : (snprintf(buf, cap, "a list of %d items", node->count), buf);
+	if (is_null(node))
+		return "nothing";
+	if (node->len > 40)
+		snprintf(buf, cap, "'%.37s...'", node->text);
+	else
+		snprintf(buf, cap, "'%s'", node->text);
+	return buf;
+}
+
+bool dsl_type_error(struct dsl_ctx *ctx, const struct node *node, const char *expected,
+		    const char *path)
+{
+	char got[64];
+	diag_error(ctx->diag, dsl_at(ctx, node), "expected %s for %s, got %s", expected, path,
+		   describe(node, got, sizeof got));
+	return false;
+}
+
+bool dsl_want_map(struct dsl_ctx *ctx, const struct node *node, const char *path)
+{
+	return node->kind == NODE_MAP || dsl_type_error(ctx, node, "a mapping", path);
+}
+
+bool dsl_want_seq(struct dsl_ctx *ctx, const struct node *node, const char *path)
+{
+	return node->kind == NODE_SEQ || dsl_type_error(ctx, node, "a list", path);
+}
+
+const struct node *dsl_lookup(const struct node *map, const char *key)
+{
+	node_each(value, map)
+		if (strcmp(value->key->text, key) == 0)
+			return value;
+	return NULL;
+}
+
+static bool is_allowed(const char *const *keys, const char *key)
+{
+	for (; *keys; keys++) {
+		size_t len = strcspn(*keys, "?");
+		if (strncmp(*keys, key, len) == 0 && key[len] == '\0')
+			return true;
+	}
+	return false;
+}
+
+/* The key `key` is probably a misspelling of, or NULL. */
+static const char *misspelt(const struct dsl_ctx *ctx, const char *key, const char *const *keys)
+{
+	return dsl_reporting(ctx) ? dsl_suggest(keys, key) : NULL;
+}
+
+static void unknown_key(struct dsl_ctx *ctx, const struct node *key, const char *path,
+			const char *const *keys)
+{
+	const char *hint = misspelt(ctx, key->text, keys);
+	if (hint)
+		diag_error(ctx->diag, dsl_at(ctx, key), "unknown key '%s' in %s (did you mean '%.*s'?)",
+			   key->text, path, (int)strcspn(hint, "?"), hint);
+	else
+		diag_error(ctx->diag, dsl_at(ctx, key), "unknown key '%s' in %s", key->text, path);
+}
+
+/* A missing key that an unknown key was taken for has been reported. */
+static bool suggested(const struct dsl_ctx *ctx, const struct node *map, const char *wanted,
+		      const char *const *keys)
+{
+	node_each(value, map) {
+		const char *hint = is_allowed(keys, value->key->text) ? NULL
+			: misspelt(ctx, value->key->text, keys);
+		if (hint && strcmp(hint, wanted) == 0)
+			return true;
+	}
+	return false;
+}
+
+bool dsl_check_keys(struct dsl_ctx *ctx, const struct node *map, const char *path,
+		    const char *const *keys)
+{
+	bool ok = true;
+	node_each(value, map) {
+		if (!is_allowed(keys, value->key->text)) {
+			unknown_key(ctx, value->key, path, keys);
+			ok = false;
+		}
+	}
+	for (const char *const *key = keys; *key; key++) {
+		if (strchr(*key, '?') || dsl_lookup(map, *key))
+			continue;
+		if (ok || !suggested(ctx, map, *key, keys))
+			diag_error(ctx->diag, dsl_at(ctx, map), "missing required key '%s' in %s",
+				   *key, path);
+		ok = false;
+	}
+	return ok;
+}
+
+/* ---- Scalars ------------------------------------------------------------ */
+
+/* A decimal number as YAML and JSON write it: [+-] digits [. digits] [e
+ * [+-] digits]. strtod alone would also take "0x1p3", "inf" and " 7". */
+static bool looks_numeric(const char *s, size_t len)
+{
+	size_t i = 0, digits = 0;
+	if (i < len && (s[i] == '+' || s[i] == '-'))
+		i++;
+	for (; i < len && isdigit((unsigned char)s[i]); i++)
+		digits++;
+	if (i < len && s[i] == '.')
+		for (i++; i < len && isdigit((unsigned char)s[i]); i++)
+			digits++;
+	if (digits == 0)
+		return false;
+	if (i < len && (s[i] == 'e' || s[i] == 'E')) {
+		i++;
+		if (i < len && (s[i] == '+' || s[i] == '-'))
+			i++;
+		if (i >= len || !isdigit((unsigned char)s[i]))
+			return false;
+		while (i < len && isdigit((unsigned char)s[i]))
+			i++;
+	}
+	return i == len;
+}
+
+/* "between 0 and 1", "greater than 0", ... */
+static const char *describe_range(struct range r, char *buf, size_t cap)
+{
+	bool has_min = r.min > -FLT_MAX, has_max = r.max < FLT_MAX;
+	const char *above = r.min_open ? "greater than" : "at least";
+	const char *below = r.max_open ? "less than" : "at most";
+	if (has_min && has_max && !r.min_open && !r.max_open)
+		snprintf(buf, cap, "between %g and %g", r.min, r.max);
+	else if (has_min && has_max)
+		snprintf(buf, cap, "%s %g and %s %g", above, r.min, below, r.max);
+	else if (has_min)
+		snprintf(buf, cap, "%s %g", above, r.min);
+	else
+		snprintf(buf, cap, "%s %g", below, r.max);
+	return buf;
+}
+
+static bool in_range(struct range r, double v)
+{
+	return (r.min_open ? v > r.min : v >= r.min) && (r.max_open ? v < r.max : v <= r.max);
+}
+
+static bool check_range(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			struct range range, double v)
+{
+	char want[96];
+	if (in_range(range, v))
+		return true;
+	diag_error(ctx->diag, dsl_at(ctx, node), "%s must be %s, got %g", path,
+		   describe_range(range, want, sizeof want), v);
+	return false;
+}
+
+/* The number a node holds, range unchecked. */
+static bool read_number(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			double *out)
+{
+	if (node->kind != NODE_SCALAR || !node->plain || !looks_numeric(node->text, node->len))
+		return dsl_type_error(ctx, node, "a number", path);
+	*out = strtod(node->text, NULL);
+	if (fabs(*out) > FLT_MAX) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "number %s is too large for %s",
+			   node->text, path);
+		return false;
+	}
+	return true;
+}
+
+bool dsl_number(struct dsl_ctx *ctx, const struct node *node, const char *path,
+		struct range range, double *out)
+{
+	return read_number(ctx, node, path, out) && check_range(ctx, node, path, range, *out);
+}
+
+bool dsl_float(struct dsl_ctx *ctx, const struct node *node, const char *path,
+	       struct range range, float *out)
+{
+	double v;
+	if (!dsl_number(ctx, node, path, range, &v))
+		return false;
+	*out = (float)v;
+	return true;
+}
+
+bool dsl_int(struct dsl_ctx *ctx, const struct node *node, const char *path,
+	     struct range range, int *out)
+{
+	double v;
+	if (!read_number(ctx, node, path, &v))
+		return false;
+	if (v != floor(v))
+		return dsl_type_error(ctx, node, "an integer", path);
+	if (!check_range(ctx, node, path, range, v))
+		return false;
+	*out = (int)v;
+	return true;
+}
+
+bool dsl_bool(struct dsl_ctx *ctx, const struct node *node, const char *path, bool *out)
+{
+	bool plain = node->kind == NODE_SCALAR && node->plain;
+	if (plain && (strcmp(node->text, "true") == 0 || strcmp(node->text, "false") == 0)) {
+		*out = node->text[0] == 't';
+		return true;
+	}
+	return dsl_type_error(ctx, node, "true or false", path);
+}
+
+static bool is_text(const struct node *node)
+{
+	return node->kind == NODE_SCALAR && !is_null(node) && strlen(node->text) == node->len;
+}
+
+bool dsl_string(struct dsl_ctx *ctx, const struct node *node, const char *path,
+		const char **out)
+{
+	if (!is_text(node))
+		return dsl_type_error(ctx, node, "a string", path);
+	*out = arena_strdup(&ctx->plan->arena, node->text);
+	return *out != NULL;
+}
+
+static bool valid_name(const char *s, size_t len)
+{
+	if (len == 0 || len > DSL_MAX_NAME || !(isalpha((unsigned char)s[0]) || s[0] == '_'))
+		return false;
+	for (size_t i = 1; i < len; i++)
+		if (!isalnum((unsigned char)s[i]) && s[i] != '_' && s[i] != '-')
+			return false;
+	return true;
+}
+
+bool dsl_name(struct dsl_ctx *ctx, const struct node *node, const char *path,
+	      const char *what, const char **out)
+{
+	*out = NULL;
+	if (!is_text(node))
+		return dsl_type_error(ctx, node, "a name", path);
+	*out = node->text;
+	if (valid_name(node->text, node->len))
+		return true;
+	diag_error(ctx->diag, dsl_at(ctx, node),
+		   "invalid %s name '%.*s': use up to %d letters, digits, '_' and '-', "
+		   "starting with a letter or '_'",
+		   what, node->len > 40 ? 40 : (int)node->len, node->text, DSL_MAX_NAME);
+	return false;
+}
+
+/* ---- Vectors ------------------------------------------------------------ */
+
+static bool want_list_of(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			 int n, const char *expected)
+{
+	return (node->kind == NODE_SEQ && node->count == n) ||
+	       dsl_type_error(ctx, node, expected, path);
+}
+
+bool dsl_vec3(struct dsl_ctx *ctx, const struct node *node, const char *path,
+	      struct range range, vec3 *out)
+{
+	if (!want_list_of(ctx, node, path, 3, "a list of 3 numbers"))
+		return false;
+	double v[3];
+	bool ok = true;
+	int i = 0;
+	node_each(item, node)
+		ok = dsl_number(ctx, item, path, range, &v[i++]) && ok;
+	if (ok)
+		*out = v3((float)v[0], (float)v[1], (float)v[2]);
+	return ok;
+}
+
+bool dsl_interval(struct dsl_ctx *ctx, const struct node *node, const char *path,
+		  float out[2])
+{
+	if (!want_list_of(ctx, node, path, 2, "a list [min, max]"))
+		return false;
+	double lo, hi;
+	if (!dsl_number(ctx, node->first, path, RANGE_ANY, &lo) ||
+	    !dsl_number(ctx, node->last, path, RANGE_ANY, &hi))
+		return false;
+	if (lo > hi) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "min %g is greater than max %g in %s", lo,
+			   hi, path);
+		return false;
+	}
+	out[0] = (float)lo, out[1] = (float)hi;
+	return true;
+}
+
+/* ---- Distributions ------------------------------------------------------ */
+
+static bool read_value(struct dsl_ctx *ctx, const struct node *node, const char *path,
+		       int dim, struct range range, vec3 *out)
+{
+	double x;
+	if (dim == 3)
+		return dsl_vec3(ctx, node, path, range, out);
+	if (!dsl_number(ctx, node, path, range, &x))
+		return false;
+	*out = v3((float)x, 0, 0);
+	return true;
+}
+
+static bool check_order(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			int dim, vec3 lo, vec3 hi)
+{
+	const float l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
+	static const char axis[] = "xyz";
+	for (int i = 0; i < dim; i++) {
+		if (l[i] <= h[i])
+			continue;
+		if (dim == 1)
+			diag_error(ctx->diag, dsl_at(ctx, node), "min %g is greater than max %g in %s",
+				   l[i], h[i], path);
+		else
+			diag_error(ctx->diag, dsl_at(ctx, node),
+				   "min %c %g is greater than max %c %g in %s", axis[i], l[i],
+				   axis[i], h[i], path);
+		return false;
+	}
+	return true;
+}
+
+/* uniform -> [min, max], each a value of the distribution's dimension */
+static bool read_bounds(struct dsl_ctx *ctx, const struct node *list, const char *path,
+			int dim, struct range range, struct plan_dist *out)
+{
+	if (!want_list_of(ctx, list, path, 2, "a list [min, max]"))
+		return false;
+	bool ok = read_value(ctx, list->first, path, dim, range, &out->lo);
+	ok = read_value(ctx, list->last, path, dim, range, &out->hi) && ok;
+	return ok && check_order(ctx, list, path, dim, out->lo, out->hi);
+}
+
+/* The one-key mapping {kind: [min, max]}; `kind` is "uniform" or "uniform_int". */
+static bool read_ranged(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			int dim, struct range range, const char *kind, struct plan_dist *out)
+{
+	const char *const kinds[] = {kind, NULL};
+	if (node->count == 0) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "expected {%s: [min, max]} for %s, got an "
+			   "empty mapping", kind, path);
+		return false;
+	}
+	bool ok = true;
+	node_each(value, node) {
+		const char *name = value->key->text;
+		if (strcmp(name, kind) == 0)
+			continue;
+		if (dsl_reporting(ctx) && dsl_suggest(kinds, name))
+			diag_error(ctx->diag, dsl_at(ctx, value->key), "unknown distribution '%s' for %s "
+				   "(did you mean '%s'?)", name, path, kind);
+		else
+			diag_error(ctx->diag, dsl_at(ctx, value->key), "unknown distribution '%s' for "
+				   "%s: write {%s: [min, max]}", name, path, kind);
+		ok = false;
+	}
+	return ok && read_bounds(ctx, dsl_lookup(node, kind), path, dim, range, out);
+}
+
+bool dsl_dist(struct dsl_ctx *ctx, const struct node *node, const char *path, int dim,
+	      struct range range, struct plan_dist *out)
+{
+	*out = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = dim, .stream = rng_stream_of(path)};
+	if (node->kind == NODE_MAP) {
+		out->kind = PLAN_DIST_UNIFORM;
+		return read_ranged(ctx, node, path, dim, range, "uniform", out);
+	}
+	if (dim == 3 && node->kind != NODE_SEQ)
+		return dsl_type_error(ctx, node, "a list of 3 numbers or {uniform: [min, max]}", path);
+	if (dim == 1 && node->kind != NODE_SCALAR)
+		return dsl_type_error(ctx, node, "a number or {uniform: [min, max]}", path);
+	return read_value(ctx, node, path, dim, range, &out->lo);
+}
+
+static bool check_integral(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			   float v)
+{
+	return v == floorf(v) || dsl_type_error(ctx, node, "an integer", path);
+}
+
+bool dsl_count(struct dsl_ctx *ctx, const struct node *node, const char *path,
+	       struct range range, struct plan_dist *out)
+{
+	*out = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1, .stream = rng_stream_of(path)};
+	if (node->kind == NODE_MAP) {
+		out->kind = PLAN_DIST_UNIFORM_INT;
+		if (!read_ranged(ctx, node, path, 1, range, "uniform_int", out))
+			return false;
+		const struct node *list = dsl_lookup(node, "uniform_int");
+		bool ok = check_integral(ctx, list->first, path, out->lo.x);
+		return check_integral(ctx, list->last, path, out->hi.x) && ok;
+	}
+	if (node->kind != NODE_SCALAR)
+		return dsl_type_error(ctx, node, "an integer or {uniform_int: [min, max]}", path);
+	int n;
+	if (!dsl_int(ctx, node, path, range, &n))
+		return false;
+	out->lo.x = (float)n;
+	return true;
+}
+
+bool dsl_define(struct dsl_ctx *ctx, struct names *names, const struct node *node,
+		const char *path, const char *what, int index, const char **name)
+{
+	const char *text;
+	bool ok = dsl_name(ctx, node, path, what, &text);
+	*name = arena_strdup(&ctx->plan->arena, text ? text : "?");
+	if (!*name || !text)
+		return false;
+	const struct name_slot *taken = dsl_names_add(names, *name, index, node);
+	if (taken) {
+		diag_error(ctx->diag, dsl_at(ctx, node),
+			   "%s name '%s' is already used at line %d, column %d", what, *name,
+			   taken->where->line, taken->where->col);
+		ok = false;
+	}
+	return ok;
+}
+
+bool dsl_ref(struct dsl_ctx *ctx, const struct node *node, const char *path,
+	     const struct names *names, const char *what, int *index)
+{
+	if (!is_text(node))
+		return dsl_type_error(ctx, node, "a name", path);
+	const struct name_slot *slot = dsl_names_find(names, node->text);
+	if (slot) {
+		*index = slot->index;
+		return true;
+	}
+	const char *hint = dsl_reporting(ctx) ? dsl_names_suggest(names, node->text) : NULL;
+	if (hint)
+		diag_error(ctx->diag, dsl_at(ctx, node), "unknown %s '%s' (did you mean '%s'?)", what,
+			   node->text, hint);
+	else
+		diag_error(ctx->diag, dsl_at(ctx, node), "unknown %s '%s'", what, node->text);
+	return false;
+}

@@ -1,0 +1,145 @@
+/* check.h: what the lowering files share -- the compile context, typed
+ * access to the node tree, name tables, and the section lowerers.
+ *
+ * Every accessor takes the node it reads and a dotted `path` naming it in
+ * the scene ("camera.position"). The path is both the context of any error
+ * message and, for a distribution, its random stream (rng_stream_of), so
+ * the two can never disagree. Accessors report their own errors and return
+ * false; callers go on with the next key, so one run reports many errors. */
+#ifndef SDGC_DSL_CHECK_H
+#define SDGC_DSL_CHECK_H
+
+#include <float.h>
+#include <stdbool.h>
+
+#include "diag.h"
+#include "node.h"
+#include "plan.h"
+
+/* Long enough for any path: names are at most DSL_MAX_NAME bytes. */
+#define DSL_PATH_MAX 256
+#define DSL_MAX_NAME 64
+
+/* The instance mask is 16-bit and 0 means "nothing". */
+#define DSL_MAX_INSTANCES 65535
+
+/* ---- Name tables -------------------------------------------------------- */
+
+/* Open addressing over FNV-1a, sized once from the section's length, so a
+ * scene of many thousands of objects still resolves names in O(1). */
+struct name_slot {
+	const char *name;
+	int index;
+	const struct node *where;
+};
+
+struct names {
+	size_t cap;
+	struct name_slot *slots;
+};
+
+bool dsl_names_init(struct names *names, struct arena *arena, size_t count);
+/* The slot of `name`, or NULL. */
+const struct name_slot *dsl_names_find(const struct names *names, const char *name);
+/* Add `name`; if it is already there, return the existing slot instead. */
+const struct name_slot *dsl_names_add(struct names *names, const char *name, int index,
+				      const struct node *where);
+/* The closest name within edit distance 2, or NULL. */
+const char *dsl_names_suggest(const struct names *names, const char *name);
+/* The same over a NULL-terminated list; a trailing '?' on an entry is ignored. */
+const char *dsl_suggest(const char *const *candidates, const char *name);
+
+/* ---- The compile context ------------------------------------------------ */
+
+struct dsl_ctx {
+	struct diag *diag;
+	const char *file;
+	struct plan *plan;
+	struct arena *scratch;
+	struct names classes, materials, assets;
+	struct names instances; /* objects and scatter groups share one namespace */
+	int instance_total;     /* most instances a frame can hold so far */
+};
+
+struct diag_loc dsl_at(const struct dsl_ctx *ctx, const struct node *node);
+/* Format a path ("objects.%s.position") into buf, DSL_PATH_MAX bytes. */
+const char *dsl_path(char *buf, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* False once diag has reported its last error: skip costly suggestions. */
+bool dsl_reporting(const struct dsl_ctx *ctx);
+
+/* ---- Structure ---------------------------------------------------------- */
+
+/* "expected <expected> for <path>, got ..." at node; returns false. */
+bool dsl_type_error(struct dsl_ctx *ctx, const struct node *node, const char *expected,
+		    const char *path);
+bool dsl_want_map(struct dsl_ctx *ctx, const struct node *node, const char *path);
+bool dsl_want_seq(struct dsl_ctx *ctx, const struct node *node, const char *path);
+/* The value of `key` in a mapping, or NULL. */
+const struct node *dsl_lookup(const struct node *map, const char *key);
+/* Report keys not in `keys` (with a suggestion) and missing required keys;
+ * `keys` is NULL-terminated and an entry ending in '?' is optional. */
+bool dsl_check_keys(struct dsl_ctx *ctx, const struct node *map, const char *path,
+		    const char *const *keys);
+
+/* ---- Scalars and vectors ------------------------------------------------ */
+
+/* An interval a number must lie in; an open end excludes its bound. */
+struct range {
+	double min, max;
+	bool min_open, max_open;
+};
+
+#define RANGE_ANY ((struct range){-FLT_MAX, FLT_MAX, false, false})
+#define RANGE_CLOSED(a, b) ((struct range){(a), (b), false, false})
+#define RANGE_OPEN(a, b) ((struct range){(a), (b), true, true})
+#define RANGE_AT_LEAST(a) ((struct range){(a), FLT_MAX, false, false})
+#define RANGE_ABOVE(a) ((struct range){(a), FLT_MAX, true, false})
+
+bool dsl_number(struct dsl_ctx *ctx, const struct node *node, const char *path,
+		struct range range, double *out);
+bool dsl_float(struct dsl_ctx *ctx, const struct node *node, const char *path,
+	       struct range range, float *out);
+bool dsl_int(struct dsl_ctx *ctx, const struct node *node, const char *path,
+	     struct range range, int *out);
+bool dsl_bool(struct dsl_ctx *ctx, const struct node *node, const char *path, bool *out);
+/* Any non-empty string, copied into the plan's arena. */
+bool dsl_string(struct dsl_ctx *ctx, const struct node *node, const char *path,
+		const char **out);
+/* A name: letters, digits, '_' and '-', starting with a letter or '_'. On a
+ * scalar, *out is set (to the text) even when the name is invalid. */
+bool dsl_name(struct dsl_ctx *ctx, const struct node *node, const char *path,
+	      const char *what, const char **out);
+bool dsl_vec3(struct dsl_ctx *ctx, const struct node *node, const char *path,
+	      struct range range, vec3 *out);
+/* [min, max] with min <= max. */
+bool dsl_interval(struct dsl_ctx *ctx, const struct node *node, const char *path,
+		  float out[2]);
+
+/* ---- Distributions ------------------------------------------------------ */
+
+/* dist -> number | {uniform: [min, max]} (dim 1)
+ * dist -> [x, y, z] | {uniform: [[x, y, z], [x, y, z]]} (dim 3) */
+bool dsl_dist(struct dsl_ctx *ctx, const struct node *node, const char *path, int dim,
+	      struct range range, struct plan_dist *out);
+/* count -> integer | {uniform_int: [a, b]} */
+bool dsl_count(struct dsl_ctx *ctx, const struct node *node, const char *path,
+	       struct range range, struct plan_dist *out);
+/* Enter the name held by `node` (a mapping key or a `name:` value) in
+ * `names` at `index`, copied into the plan; *name is set to it even when it
+ * is invalid or taken, so the caller can still name its paths. */
+bool dsl_define(struct dsl_ctx *ctx, struct names *names, const struct node *node,
+		const char *path, const char *what, int index, const char **name);
+/* A reference by name to an entry of `names`; `what` is "asset",
+ * "material", ... for the message. */
+bool dsl_ref(struct dsl_ctx *ctx, const struct node *node, const char *path,
+	     const struct names *names, const char *what, int *index);
+
+/* ---- Sections (lower.c, geometry.c, placement.c) ------------------------ */
+
+bool dsl_lower(struct dsl_ctx *ctx, const struct node *root);
+bool dsl_lower_materials(struct dsl_ctx *ctx, const struct node *node);
+bool dsl_lower_assets(struct dsl_ctx *ctx, const struct node *node);
+bool dsl_lower_objects(struct dsl_ctx *ctx, const struct node *node);
+bool dsl_lower_scatter(struct dsl_ctx *ctx, const struct node *node);
+
+#endif

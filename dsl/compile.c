@@ -1,0 +1,124 @@
+/* compile.c: the compiler's front door -- read, parse, check and lower.
+ *
+ * A scene is compiled whole or not at all: every error found is reported,
+ * and any error means no plan. The text is copied once, NUL-terminated, so
+ * the diag can quote its lines; the tree and name tables live in a scratch
+ * arena freed before returning, and the plan keeps only its own arena. */
+#include "dsl.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "node.h"
+
+/* FNV-1a, 64-bit, over the file's bytes: the scene's identity in manifests. */
+static uint64_t fnv1a(const char *bytes, size_t length)
+{
+	uint64_t h = 0xcbf29ce484222325ull;
+	for (size_t i = 0; i < length; i++)
+		h = (h ^ (unsigned char)bytes[i]) * 0x100000001b3ull;
+	return h;
+}
+
+/* A message about the whole file: no line, no column. */
+static struct diag_loc file_loc(const char *file)
+{
+	return (struct diag_loc){file, 0, 0};
+}
+
+static void file_error(struct diag *diag, const char *file, const char *what)
+{
+	diag_error(diag, file_loc(file), "%s", what);
+}
+
+/* Parse the copy and lower the tree into `plan`. */
+static bool compile(struct dsl_ctx *ctx, const char *text, size_t length)
+{
+	bool empty;
+	const struct node *root = dsl_parse(ctx->scratch, ctx->diag, ctx->file, text, length, &empty);
+	if (empty)
+		file_error(ctx->diag, ctx->file, "the scene is empty: expected a mapping with at least "
+			   "'classes' and 'camera'");
+	return root && dsl_lower(ctx, root);
+}
+
+struct plan *dsl_compile_string(const char *name, const char *text, size_t length,
+				struct diag *diag)
+{
+	const char *saved_source = diag->source;
+	int errors = diag->error_count;
+	struct arena scratch;
+	arena_init(&scratch);
+	struct plan *plan = NULL;
+	if (length > DSL_MAX_SCENE_BYTES) {
+		file_error(diag, name, "the scene is larger than 16 MiB");
+		goto fail;
+	}
+	char *copy = arena_alloc(&scratch, length + 1);
+	plan = copy ? plan_create() : NULL;
+	if (!plan || !(plan->scene_path = arena_strdup(&plan->arena, name))) {
+		file_error(diag, name, "out of memory");
+		goto fail;
+	}
+	memcpy(copy, text, length);
+	plan->scene_hash = fnv1a(text, length);
+	diag->source = copy;
+	struct dsl_ctx ctx = {.diag = diag, .file = name, .plan = plan, .scratch = &scratch};
+	if (!compile(&ctx, copy, length) || diag->error_count != errors)
+		goto fail;
+	diag->source = saved_source;
+	arena_finish(&scratch);
+	return plan;
+
+fail:
+	diag->source = saved_source;
+	arena_finish(&scratch);
+	plan_destroy(plan);
+	return NULL;
+}
+
+/* Read at most DSL_MAX_SCENE_BYTES + 1 bytes, so an oversized file is told
+ * from one of exactly the limit without reading all of it. */
+static char *read_scene(FILE *file, size_t *length)
+{
+	size_t cap = 64 * 1024, n = 0;
+	char *buf = malloc(cap);
+	while (buf) {
+		n += fread(buf + n, 1, cap - n, file);
+		if (n < cap || n > DSL_MAX_SCENE_BYTES)
+			break;
+		size_t grown = cap * 2 > DSL_MAX_SCENE_BYTES + 1 ? DSL_MAX_SCENE_BYTES + 1 : cap * 2;
+		char *bigger = realloc(buf, grown);
+		if (!bigger)
+			free(buf);
+		buf = bigger;
+		cap = grown;
+	}
+	*length = n;
+	return buf;
+}
+
+struct plan *dsl_compile_file(const char *path, struct diag *diag)
+{
+	struct plan *plan = NULL;
+	char *text = NULL;
+	size_t length = 0;
+	FILE *file = fopen(path, "rb");
+	if (!file) {
+		diag_error(diag, file_loc(path), "cannot open the scene: %s", strerror(errno));
+		return NULL;
+	}
+	if (!(text = read_scene(file, &length)) || ferror(file)) {
+		diag_error(diag, file_loc(path), "cannot read the scene: %s",
+			   text ? strerror(errno) : "out of memory");
+		goto done;
+	}
+	plan = dsl_compile_string(path, text, length, diag);
+done:
+	free(text);
+	fclose(file);
+	return plan;
+}

@@ -1,0 +1,33 @@
+/* dsl.h: the scene compiler, scene.yaml -> struct plan.
+ *
+ * The compiler runs in three steps, one file each: parse.c turns libyaml's
+ * events into a small tree that remembers every line and column; check.c
+ * reads that tree with typed accessors that report wrong keys, types and
+ * ranges; lower.c, geometry.c and placement.c fill the plan section by
+ * section. The language is described in sdgc-scene(5).
+ *
+ * Ownership: the caller owns `diag` and the text; a returned plan is the
+ * caller's, freed with plan_destroy(). Nothing the compiler allocates
+ * outlives the call except that plan. */
+#ifndef SDGC_DSL_H
+#define SDGC_DSL_H
+
+#include <stddef.h>
+
+#include "diag.h"
+#include "plan.h"
+
+/* Scene files larger than this are refused before they are parsed. */
+#define DSL_MAX_SCENE_BYTES ((size_t)16 * 1024 * 1024)
+
+/* Compile a scene file. On success returns a plan (caller frees with
+ * plan_destroy); on any error reports every error it finds (diag caps the
+ * count) and returns NULL. */
+struct plan *dsl_compile_file(const char *path, struct diag *diag);
+
+/* Same, from text in memory; `name` is used as the file name in messages
+ * and as plan->scene_path. */
+struct plan *dsl_compile_string(const char *name, const char *text, size_t length,
+				struct diag *diag);
+
+#endif

@@ -1,0 +1,221 @@
+/* geometry.c: the sections that define things -- materials and assets.
+ *
+ * Both are mappings from a name to a definition; the name is entered in a
+ * table that objects and scatter groups resolve against (placement.c). An
+ * asset is a rigid shape of one or more primitive parts, and its bounds
+ * (the box around all parts, in its own frame) are worked out here once, so
+ * the sampler can rest a prop on a table without looking at its parts. */
+#include "check.h"
+
+#include <string.h>
+
+/* material -> { diffuse: dist3 }   (linear RGB albedo, each in [0, 1]) */
+static bool lower_material(struct dsl_ctx *ctx, const struct node *node, struct plan_material *m)
+{
+	static const char *const keys[] = {"diffuse", NULL};
+	char where[DSL_PATH_MAX], path[DSL_PATH_MAX];
+	const struct node *v;
+	if (!dsl_want_map(ctx, node, dsl_path(where, "materials.%s", m->name)))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, where, keys);
+	if ((v = dsl_lookup(node, "diffuse")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.diffuse", where), 3, RANGE_CLOSED(0, 1),
+			      &m->diffuse) && ok;
+	return ok;
+}
+
+/* materials -> { name: material, ... } */
+bool dsl_lower_materials(struct dsl_ctx *ctx, const struct node *node)
+{
+	struct plan *plan = ctx->plan;
+	if (!dsl_want_map(ctx, node, "materials"))
+		return false;
+	plan->materials = arena_alloc(&plan->arena, (size_t)node->count * sizeof(*plan->materials));
+	if (!plan->materials || !dsl_names_init(&ctx->materials, ctx->scratch, (size_t)node->count))
+		return false;
+	bool ok = true;
+	node_each(value, node) {
+		struct plan_material *m = &plan->materials[plan->material_count];
+		ok = dsl_define(ctx, &ctx->materials, value->key, "materials", "material",
+				plan->material_count++, &m->name) && ok;
+		ok = lower_material(ctx, value, m) && ok;
+	}
+	return ok;
+}
+
+/* cylinder -> { radius: number, height: number }   (both greater than 0) */
+static bool lower_cylinder(struct dsl_ctx *ctx, const struct node *node, const char *where,
+			   vec3 *size)
+{
+	static const char *const keys[] = {"radius", "height", NULL};
+	char path[DSL_PATH_MAX];
+	const struct node *v;
+	if (!dsl_want_map(ctx, node, where))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, where, keys);
+	if ((v = dsl_lookup(node, "radius")))
+		ok = dsl_float(ctx, v, dsl_path(path, "%s.radius", where), RANGE_ABOVE(0), &size->x) && ok;
+	if ((v = dsl_lookup(node, "height")))
+		ok = dsl_float(ctx, v, dsl_path(path, "%s.height", where), RANGE_ABOVE(0), &size->y) && ok;
+	size->z = size->x;
+	return ok;
+}
+
+/* sphere -> { radius: number }   (greater than 0) */
+static bool lower_sphere(struct dsl_ctx *ctx, const struct node *node, const char *where,
+			 vec3 *size)
+{
+	static const char *const keys[] = {"radius", NULL};
+	char path[DSL_PATH_MAX];
+	const struct node *v;
+	if (!dsl_want_map(ctx, node, where))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, where, keys);
+	if ((v = dsl_lookup(node, "radius")))
+		ok = dsl_float(ctx, v, dsl_path(path, "%s.radius", where), RANGE_ABOVE(0), &size->x) && ok;
+	size->y = size->z = size->x;
+	return ok;
+}
+
+/* The one shape key of a part; reports none or several. */
+static const struct node *part_shape(struct dsl_ctx *ctx, const struct node *node,
+				     const char *where, bool keys_ok)
+{
+	static const char *const shapes[] = {"box", "cylinder", "sphere"};
+	const struct node *found = NULL;
+	for (int s = 0; s < 3; s++) {
+		const struct node *v = dsl_lookup(node, shapes[s]);
+		if (v && found) {
+			diag_error(ctx->diag, dsl_at(ctx, v->key),
+				   "%s has two shapes, '%s' and '%s': make each a part of 'parts'",
+				   where, found->key->text, v->key->text);
+			return NULL;
+		}
+		found = v ? v : found;
+	}
+	if (!found && keys_ok)
+		diag_error(ctx->diag, dsl_at(ctx, node),
+			   "missing shape in %s: expected 'box', 'cylinder' or 'sphere'", where);
+	return found;
+}
+
+/* part -> { box: vec3, offset?: vec3 }
+ *       | { cylinder: cylinder, offset?: vec3 }
+ *       | { sphere: sphere, offset?: vec3 }      (box sizes greater than 0) */
+static bool lower_part(struct dsl_ctx *ctx, const struct node *node, const char *where,
+		       const char *const *keys, struct plan_part *part)
+{
+	char path[DSL_PATH_MAX];
+	if (!dsl_want_map(ctx, node, where))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, where, keys);
+	const struct node *v = dsl_lookup(node, "offset");
+	if (v)
+		ok = dsl_vec3(ctx, v, dsl_path(path, "%s.offset", where), RANGE_ANY, &part->offset) && ok;
+	if (!(v = part_shape(ctx, node, where, ok)))
+		return false;
+	dsl_path(path, "%s.%s", where, v->key->text);
+	if (strcmp(v->key->text, "box") == 0) {
+		part->shape = PLAN_SHAPE_BOX;
+		return dsl_vec3(ctx, v, path, RANGE_ABOVE(0), &part->size) && ok;
+	}
+	if (strcmp(v->key->text, "cylinder") == 0) {
+		part->shape = PLAN_SHAPE_CYLINDER;
+		return lower_cylinder(ctx, v, path, &part->size) && ok;
+	}
+	part->shape = PLAN_SHAPE_SPHERE;
+	return lower_sphere(ctx, v, path, &part->size) && ok;
+}
+
+/* A part's half extents about its offset. */
+static vec3 half_extent(const struct plan_part *part)
+{
+	switch (part->shape) {
+	case PLAN_SHAPE_BOX: return v3_scale(part->size, 0.5f);
+	case PLAN_SHAPE_CYLINDER: return v3(part->size.x, 0.5f * part->size.y, part->size.x);
+	case PLAN_SHAPE_SPHERE: break;
+	}
+	return v3(part->size.x, part->size.x, part->size.x);
+}
+
+static void compute_bounds(struct plan_asset *asset)
+{
+	for (int i = 0; i < asset->part_count; i++) {
+		const struct plan_part *part = &asset->parts[i];
+		vec3 h = half_extent(part), lo = v3_sub(part->offset, h), hi = v3_add(part->offset, h);
+		if (i == 0) {
+			asset->bounds_min = lo, asset->bounds_max = hi;
+			continue;
+		}
+		asset->bounds_min = v3(fminf(asset->bounds_min.x, lo.x), fminf(asset->bounds_min.y, lo.y),
+				       fminf(asset->bounds_min.z, lo.z));
+		asset->bounds_max = v3(fmaxf(asset->bounds_max.x, hi.x), fmaxf(asset->bounds_max.y, hi.y),
+				       fmaxf(asset->bounds_max.z, hi.z));
+	}
+}
+
+/* parts -> [part, ...]   (at least one) */
+static bool lower_parts(struct dsl_ctx *ctx, const struct node *node, const char *where,
+			struct plan_asset *asset)
+{
+	static const char *const keys[] = {"box?", "cylinder?", "sphere?", "offset?", NULL};
+	char path[DSL_PATH_MAX];
+	if (!dsl_want_seq(ctx, node, dsl_path(path, "%s.parts", where)))
+		return false;
+	if (node->count == 0) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "%s.parts is empty", where);
+		return false;
+	}
+	asset->parts = arena_alloc(&ctx->plan->arena, (size_t)node->count * sizeof(*asset->parts));
+	if (!asset->parts)
+		return false;
+	bool ok = true;
+	node_each(item, node) {
+		dsl_path(path, "%s.parts[%d]", where, asset->part_count);
+		ok = lower_part(ctx, item, path, keys, &asset->parts[asset->part_count++]) && ok;
+	}
+	return ok;
+}
+
+/* asset -> part | { parts: parts } */
+static bool lower_asset(struct dsl_ctx *ctx, const struct node *node, struct plan_asset *asset)
+{
+	static const char *const part_keys[] = {"box?", "cylinder?", "sphere?", "offset?", "parts?", NULL};
+	static const char *const parts_keys[] = {"parts", NULL};
+	char where[DSL_PATH_MAX];
+	bool ok;
+	if (!dsl_want_map(ctx, node, dsl_path(where, "assets.%s", asset->name)))
+		return false;
+	const struct node *parts = dsl_lookup(node, "parts");
+	if (parts) {
+		ok = dsl_check_keys(ctx, node, where, parts_keys);
+		ok = lower_parts(ctx, parts, where, asset) && ok;
+	} else {
+		asset->parts = arena_alloc(&ctx->plan->arena, sizeof(*asset->parts));
+		if (!asset->parts)
+			return false;
+		asset->part_count = 1;
+		ok = lower_part(ctx, node, where, part_keys, asset->parts);
+	}
+	compute_bounds(asset);
+	return ok;
+}
+
+/* assets -> { name: asset, ... } */
+bool dsl_lower_assets(struct dsl_ctx *ctx, const struct node *node)
+{
+	struct plan *plan = ctx->plan;
+	if (!dsl_want_map(ctx, node, "assets"))
+		return false;
+	plan->assets = arena_alloc(&plan->arena, (size_t)node->count * sizeof(*plan->assets));
+	if (!plan->assets || !dsl_names_init(&ctx->assets, ctx->scratch, (size_t)node->count))
+		return false;
+	bool ok = true;
+	node_each(value, node) {
+		struct plan_asset *asset = &plan->assets[plan->asset_count];
+		ok = dsl_define(ctx, &ctx->assets, value->key, "assets", "asset", plan->asset_count++,
+				&asset->name) && ok;
+		ok = lower_asset(ctx, value, asset) && ok;
+	}
+	return ok;
+}

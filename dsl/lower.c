@@ -1,0 +1,356 @@
+/* lower.c: the scene's top level, and the sections that are settings --
+ * render, output, classes, lights and camera. geometry.c and placement.c
+ * lower the rest.
+ *
+ * Sections are lowered in a fixed order, definitions before references
+ * (classes, materials and assets before the objects that name them), so a
+ * reference always finds its table filled. A definition that is wrong is
+ * still entered in its table: one mistake gives one error, not one more for
+ * every use of it. */
+#include "check.h"
+
+#include <string.h>
+
+#include "rng.h"
+
+/* resolution -> [width, height]   (each 1..16384) */
+static bool lower_resolution(struct dsl_ctx *ctx, const struct node *node, struct plan_render *r)
+{
+	const struct range pixels = RANGE_CLOSED(1, 16384);
+	if (node->kind != NODE_SEQ || node->count != 2)
+		return dsl_type_error(ctx, node, "a list [width, height]", "render.resolution");
+	bool ok = dsl_int(ctx, node->first, "render.resolution", pixels, &r->width);
+	return dsl_int(ctx, node->last, "render.resolution", pixels, &r->height) && ok;
+}
+
+/* render -> { resolution?: [width, height], subframes?: integer, max_bounces?: integer } */
+static bool lower_render(struct dsl_ctx *ctx, const struct node *node)
+{
+	static const char *const keys[] = {"resolution?", "subframes?", "max_bounces?", NULL};
+	struct plan_render *r = &ctx->plan->render;
+	const struct node *v;
+	if (!dsl_want_map(ctx, node, "render"))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, "render", keys);
+	if ((v = dsl_lookup(node, "resolution")))
+		ok = lower_resolution(ctx, v, r) && ok;
+	if ((v = dsl_lookup(node, "subframes")))
+		ok = dsl_int(ctx, v, "render.subframes", RANGE_CLOSED(1, 65536), &r->subframes) && ok;
+	if ((v = dsl_lookup(node, "max_bounces")))
+		ok = dsl_int(ctx, v, "render.max_bounces", RANGE_CLOSED(0, 64), &r->max_bounces) && ok;
+	return ok;
+}
+
+/* One entry of output.write: the output it names, or -1. */
+static int output_kind(struct dsl_ctx *ctx, const struct node *node)
+{
+	static const char *const names[] = {"rgb", "semantic", "instance", "depth", NULL};
+	const char *name;
+	if (!dsl_name(ctx, node, "output.write", "output", &name))
+		return -1;
+	for (int k = 0; k < PLAN_OUT_COUNT; k++)
+		if (strcmp(name, plan_output_name((enum plan_output_kind)k)) == 0)
+			return k;
+	const char *hint = dsl_reporting(ctx) ? dsl_suggest(names, name) : NULL;
+	if (hint)
+		diag_error(ctx->diag, dsl_at(ctx, node), "unknown output '%s' (did you mean '%s'?)",
+			   name, hint);
+	else
+		diag_error(ctx->diag, dsl_at(ctx, node),
+			   "unknown output '%s': outputs are rgb, semantic, instance and depth", name);
+	return -1;
+}
+
+/* write -> [rgb | semantic | instance | depth, ...]   (each at most once) */
+static bool lower_write(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out)
+{
+	bool seen[PLAN_OUT_COUNT] = {false}, ok = true;
+	if (!dsl_want_seq(ctx, node, "output.write"))
+		return false;
+	if (node->count == 0) {
+		diag_error(ctx->diag, dsl_at(ctx, node),
+			   "output.write is empty: name at least one of rgb, semantic, instance, depth");
+		return false;
+	}
+	node_each(item, node) {
+		int k = output_kind(ctx, item);
+		if (k >= 0 && seen[k]) {
+			diag_error(ctx->diag, dsl_at(ctx, item), "output '%s' is listed twice", item->text);
+			k = -1;
+		}
+		if (k < 0)
+			ok = false;
+		else
+			seen[k] = true;
+	}
+	memcpy(out->enabled, seen, sizeof seen);
+	return ok;
+}
+
+/* output -> { folder?: string, write?: write } */
+static bool lower_output(struct dsl_ctx *ctx, const struct node *node)
+{
+	static const char *const keys[] = {"folder?", "write?", NULL};
+	struct plan_output *out = &ctx->plan->output;
+	const struct node *v;
+	if (!dsl_want_map(ctx, node, "output"))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, "output", keys);
+	if ((v = dsl_lookup(node, "folder")))
+		ok = dsl_string(ctx, v, "output.folder", &out->folder) && ok;
+	if ((v = dsl_lookup(node, "write")))
+		ok = lower_write(ctx, v, out) && ok;
+	return ok;
+}
+
+/* The two classes every scene declares: what unlabelled geometry is, and
+ * what a ray that hits nothing is. */
+static bool require_class(struct dsl_ctx *ctx, const struct node *node, const char *name,
+			  const char *meaning, uint16_t *id)
+{
+	const struct name_slot *slot = dsl_names_find(&ctx->classes, name);
+	if (slot) {
+		*id = ctx->plan->classes[slot->index].id;
+		return true;
+	}
+	diag_error(ctx->diag, dsl_at(ctx, node), "classes must declare '%s' (%s)", name, meaning);
+	return false;
+}
+
+/* One `name: id` entry; `owner` maps each id to the entry that took it. */
+static bool lower_class(struct dsl_ctx *ctx, const struct node *value,
+			const struct node **owner)
+{
+	struct plan *plan = ctx->plan;
+	struct plan_class *c = &plan->classes[plan->class_count];
+	char path[DSL_PATH_MAX];
+	int id;
+	bool ok = dsl_define(ctx, &ctx->classes, value->key, "classes", "class",
+			     plan->class_count++, &c->name);
+	if (!dsl_int(ctx, value, dsl_path(path, "classes.%s", c->name), RANGE_CLOSED(0, 255), &id))
+		return false;
+	if (owner[id]) {
+		diag_error(ctx->diag, dsl_at(ctx, value), "class id %d is already used by '%s'", id,
+			   owner[id]->key->text);
+		return false;
+	}
+	owner[id] = value;
+	c->id = (uint16_t)id;
+	return ok;
+}
+
+/* classes -> { name: integer, ... }   (ids 0..255, each used once; must
+ *                                      include background and unlabeled) */
+static bool lower_classes(struct dsl_ctx *ctx, const struct node *node)
+{
+	struct plan *plan = ctx->plan;
+	const struct node *owner[256] = {NULL};
+	if (!dsl_want_map(ctx, node, "classes"))
+		return false;
+	plan->classes = arena_alloc(&plan->arena, (size_t)node->count * sizeof(*plan->classes));
+	if (!plan->classes || !dsl_names_init(&ctx->classes, ctx->scratch, (size_t)node->count))
+		return false;
+	bool ok = true;
+	node_each(value, node)
+		ok = lower_class(ctx, value, owner) && ok;
+	ok = require_class(ctx, node, "background", "the class of geometry without one",
+			   &plan->background_id) && ok;
+	return require_class(ctx, node, "unlabeled", "the class of pixels where rays hit nothing",
+			     &plan->unlabeled_id) && ok;
+}
+
+/* sphere -> { position: dist3, radius: number, power: dist, temperature?: dist }
+ *           (power in watts, at least 0; temperature in kelvin, 1000..40000) */
+static bool lower_sphere_light(struct dsl_ctx *ctx, const struct node *node, const char *light)
+{
+	static const char *const keys[] = {"position", "radius", "power", "temperature?", NULL};
+	struct plan *plan = ctx->plan;
+	char path[DSL_PATH_MAX], where[DSL_PATH_MAX];
+	const struct node *v;
+	if (plan->sphere_light_count == PLAN_MAX_SPHERE_LIGHTS) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "too many sphere lights: at most %d",
+			   PLAN_MAX_SPHERE_LIGHTS);
+		return false;
+	}
+	if (!dsl_want_map(ctx, node, dsl_path(where, "%s.sphere", light)))
+		return false;
+	struct plan_sphere_light *l = &plan->sphere_lights[plan->sphere_light_count++];
+	l->temperature = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1, .lo = {6500, 0, 0},
+		.stream = rng_stream_of(dsl_path(path, "%s.temperature", light))};
+	bool ok = dsl_check_keys(ctx, node, where, keys);
+	if ((v = dsl_lookup(node, "position")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.position", light), 3, RANGE_ANY, &l->position) && ok;
+	if ((v = dsl_lookup(node, "radius")))
+		ok = dsl_float(ctx, v, dsl_path(path, "%s.radius", light), RANGE_ABOVE(0), &l->radius) && ok;
+	if ((v = dsl_lookup(node, "power")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.power", light), 1, RANGE_AT_LEAST(0), &l->power) && ok;
+	if ((v = dsl_lookup(node, "temperature")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.temperature", light), 1,
+			      RANGE_CLOSED(1000, 40000), &l->temperature) && ok;
+	return ok;
+}
+
+/* dome -> { radiance: dist, color?: vec3 }   (radiance at least 0, color in [0, 1]) */
+static bool lower_dome_light(struct dsl_ctx *ctx, const struct node *node, const char *light)
+{
+	static const char *const keys[] = {"radiance", "color?", NULL};
+	struct plan *plan = ctx->plan;
+	char path[DSL_PATH_MAX], where[DSL_PATH_MAX];
+	const struct node *v;
+	if (plan->has_dome) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "a scene has at most one dome light");
+		return false;
+	}
+	if (!dsl_want_map(ctx, node, dsl_path(where, "%s.dome", light)))
+		return false;
+	plan->has_dome = true;
+	plan->dome.color = v3(1, 1, 1);
+	bool ok = dsl_check_keys(ctx, node, where, keys);
+	if ((v = dsl_lookup(node, "radiance")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.radiance", light), 1, RANGE_AT_LEAST(0),
+			      &plan->dome.radiance) && ok;
+	if ((v = dsl_lookup(node, "color")))
+		ok = dsl_vec3(ctx, v, dsl_path(path, "%s.color", light), RANGE_CLOSED(0, 1),
+			      &plan->dome.color) && ok;
+	return ok;
+}
+
+/* A light's one key names its kind. */
+static bool check_light_kind(struct dsl_ctx *ctx, const struct node *node, const char *light)
+{
+	static const char *const kinds[] = {"sphere", "dome", NULL};
+	bool ok = true;
+	node_each(value, node) {
+		const char *kind = value->key->text, *hint;
+		if (strcmp(kind, "sphere") == 0 || strcmp(kind, "dome") == 0)
+			continue;
+		if ((hint = dsl_reporting(ctx) ? dsl_suggest(kinds, kind) : NULL))
+			diag_error(ctx->diag, dsl_at(ctx, value->key),
+				   "unknown light '%s' in %s (did you mean '%s'?)", kind, light, hint);
+		else
+			diag_error(ctx->diag, dsl_at(ctx, value->key),
+				   "unknown light '%s' in %s: lights are 'sphere' or 'dome'", kind, light);
+		ok = false;
+	}
+	return ok;
+}
+
+/* light -> { sphere: sphere } | { dome: dome } */
+static bool lower_light(struct dsl_ctx *ctx, const struct node *node, int index)
+{
+	char light[DSL_PATH_MAX];
+	dsl_path(light, "lights[%d]", index);
+	if (!dsl_want_map(ctx, node, light) || !check_light_kind(ctx, node, light))
+		return false;
+	const struct node *sphere = dsl_lookup(node, "sphere"), *dome = dsl_lookup(node, "dome");
+	if (sphere && dome) {
+		diag_error(ctx->diag, dsl_at(ctx, dome->key),
+			   "%s is both a sphere and a dome light: give each light its own list item",
+			   light);
+		return false;
+	}
+	if (sphere)
+		return lower_sphere_light(ctx, sphere, light);
+	if (dome)
+		return lower_dome_light(ctx, dome, light);
+	diag_error(ctx->diag, dsl_at(ctx, node), "expected 'sphere' or 'dome' in %s", light);
+	return false;
+}
+
+/* lights -> [light, ...] */
+static bool lower_lights(struct dsl_ctx *ctx, const struct node *node)
+{
+	int index = 0;
+	bool ok = true;
+	if (!dsl_want_seq(ctx, node, "lights"))
+		return false;
+	node_each(item, node)
+		ok = lower_light(ctx, item, index++) && ok;
+	return ok;
+}
+
+/* A fixed camera must have somewhere to look and a way to stand up. */
+static bool check_view(struct dsl_ctx *ctx, const struct node *node, const struct plan_camera *cam)
+{
+	if (cam->position.kind != PLAN_DIST_CONST || cam->look_at.kind != PLAN_DIST_CONST)
+		return true;
+	vec3 view = v3_sub(cam->look_at.lo, cam->position.lo);
+	if (v3_len(view) == 0.0f) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "camera.look_at is the camera's own position");
+		return false;
+	}
+	if (v3_len(v3_cross(view, cam->up)) == 0.0f) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "camera.up is parallel to the view direction");
+		return false;
+	}
+	return true;
+}
+
+/* up -> vec3, not zero */
+static bool lower_up(struct dsl_ctx *ctx, const struct node *node, vec3 *up)
+{
+	if (!dsl_vec3(ctx, node, "camera.up", RANGE_ANY, up))
+		return false;
+	if (v3_len(*up) > 0.0f)
+		return true;
+	diag_error(ctx->diag, dsl_at(ctx, node), "camera.up must not be zero");
+	return false;
+}
+
+/* camera -> { fov_y?: number, position: dist3, look_at: dist3, up?: vec3 }
+ *           (fov_y in degrees, between 0 and 180 exclusive) */
+static bool lower_camera(struct dsl_ctx *ctx, const struct node *node)
+{
+	static const char *const keys[] = {"fov_y?", "position", "look_at", "up?", NULL};
+	struct plan_camera *cam = &ctx->plan->camera;
+	const struct node *v;
+	if (!dsl_want_map(ctx, node, "camera"))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, "camera", keys);
+	if ((v = dsl_lookup(node, "fov_y")))
+		ok = dsl_float(ctx, v, "camera.fov_y", RANGE_OPEN(0, 180), &cam->fov_y_deg) && ok;
+	if ((v = dsl_lookup(node, "position")))
+		ok = dsl_dist(ctx, v, "camera.position", 3, RANGE_ANY, &cam->position) && ok;
+	if ((v = dsl_lookup(node, "look_at")))
+		ok = dsl_dist(ctx, v, "camera.look_at", 3, RANGE_ANY, &cam->look_at) && ok;
+	if ((v = dsl_lookup(node, "up")))
+		ok = lower_up(ctx, v, &cam->up) && ok;
+	return ok && check_view(ctx, node, cam);
+}
+
+/* Objects and scatter groups share one namespace, sized here for both. */
+static bool init_instances(struct dsl_ctx *ctx, const struct node *root)
+{
+	const struct node *objects = dsl_lookup(root, "objects");
+	const struct node *scatter = dsl_lookup(root, "scatter");
+	size_t count = (objects ? (size_t)objects->count : 0) + (scatter ? (size_t)scatter->count : 0);
+	return dsl_names_init(&ctx->instances, ctx->scratch, count);
+}
+
+/* scene -> { render?: render, output?: output, classes: classes,
+ *            materials?: materials, assets?: assets, objects?: objects,
+ *            scatter?: scatter, lights?: lights, camera: camera } */
+bool dsl_lower(struct dsl_ctx *ctx, const struct node *root)
+{
+	static const char *const keys[] = {"render?",  "output?",  "classes", "materials?", "assets?",
+					   "objects?", "scatter?", "lights?", "camera",     NULL};
+	static const struct {
+		const char *key;
+		bool (*lower)(struct dsl_ctx *ctx, const struct node *node);
+	} sections[] = {
+		{"render", lower_render},       {"output", lower_output},
+		{"classes", lower_classes},     {"materials", dsl_lower_materials},
+		{"assets", dsl_lower_assets},   {"objects", dsl_lower_objects},
+		{"scatter", dsl_lower_scatter}, {"lights", lower_lights},
+		{"camera", lower_camera},
+	};
+	if (!dsl_want_map(ctx, root, "the scene") || !init_instances(ctx, root))
+		return false;
+	bool ok = dsl_check_keys(ctx, root, "the scene", keys);
+	for (size_t i = 0; i < sizeof sections / sizeof sections[0]; i++) {
+		const struct node *node = dsl_lookup(root, sections[i].key);
+		if (node)
+			ok = sections[i].lower(ctx, node) && ok;
+	}
+	return ok;
+}

@@ -1,0 +1,248 @@
+/* placement.c: the sections that put things in the scene -- objects and
+ * scatter groups.
+ *
+ * Both are lists whose items carry a unique `name`, and the name, not the
+ * position in the list, keys their random streams ("objects.lamp.position",
+ * "scatter.props"): inserting an object leaves every other object's draws
+ * as they were. Objects and groups share one namespace, so a name means
+ * one thing in the manifest. The 16-bit instance mask bounds how many
+ * instances one frame may hold; that bound is checked here, where the
+ * counts are known. */
+#include "check.h"
+
+#include "rng.h"
+
+/* Read an item's `name` first: the paths of its other errors use it. */
+static bool item_name(struct dsl_ctx *ctx, const struct node *node, const char *section,
+		      const char *what, int index, char *path, const char **name)
+{
+	char name_path[DSL_PATH_MAX];
+	const struct node *v = dsl_lookup(node, "name");
+	dsl_path(path, "%s[%d]", section, index);
+	*name = NULL;
+	if (!v)
+		return false; /* dsl_check_keys reports it */
+	bool ok = dsl_define(ctx, &ctx->instances, v, dsl_path(name_path, "%s.name", path), what,
+			     index, name);
+	if (ok)
+		dsl_path(path, "%s.%s", section, *name);
+	return ok;
+}
+
+/* What objects and groups both have: material: name, class?: name,
+ * probability?: number (0..1, default 1). */
+static bool lower_look(struct dsl_ctx *ctx, const struct node *node, const char *where,
+		       int *material, uint16_t *class_id, float *probability)
+{
+	char path[DSL_PATH_MAX];
+	const struct node *v;
+	int index;
+	bool ok = true;
+	*class_id = ctx->plan->background_id;
+	*probability = 1.0f;
+	if ((v = dsl_lookup(node, "material")))
+		ok = dsl_ref(ctx, v, dsl_path(path, "%s.material", where), &ctx->materials, "material",
+			     material) && ok;
+	if ((v = dsl_lookup(node, "class")) &&
+	    dsl_ref(ctx, v, dsl_path(path, "%s.class", where), &ctx->classes, "class", &index))
+		*class_id = ctx->plan->classes[index].id;
+	else if (v)
+		ok = false;
+	if ((v = dsl_lookup(node, "probability")))
+		ok = dsl_float(ctx, v, dsl_path(path, "%s.probability", where), RANGE_CLOSED(0, 1),
+			       probability) && ok;
+	return ok;
+}
+
+/* An optional dist3 that is the constant 0 when absent. */
+static bool lower_placement(struct dsl_ctx *ctx, const struct node *node, const char *where,
+			    const char *key, struct plan_dist *out)
+{
+	char path[DSL_PATH_MAX];
+	const struct node *v = dsl_lookup(node, key);
+	dsl_path(path, "%s.%s", where, key);
+	if (v)
+		return dsl_dist(ctx, v, path, 3, RANGE_ANY, out);
+	*out = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 3, .stream = rng_stream_of(path)};
+	return true;
+}
+
+/* object -> { name: name, asset: name, material: name, position?: dist3,
+ *             rotation?: dist3, class?: name, probability?: number }
+ *            (rotation in degrees, X then Y then Z; position in metres) */
+static bool lower_object(struct dsl_ctx *ctx, const struct node *node, int index,
+			 struct plan_object *o)
+{
+	static const char *const keys[] = {"name",     "asset", "material",    "position?",
+					   "rotation?", "class?", "probability?", NULL};
+	char where[DSL_PATH_MAX], path[DSL_PATH_MAX];
+	const struct node *v;
+	if (!dsl_want_map(ctx, node, dsl_path(where, "objects[%d]", index)))
+		return false;
+	bool ok = item_name(ctx, node, "objects", "object", index, where, &o->name);
+	ok = dsl_check_keys(ctx, node, where, keys) && ok;
+	if ((v = dsl_lookup(node, "asset")))
+		ok = dsl_ref(ctx, v, dsl_path(path, "%s.asset", where), &ctx->assets, "asset",
+			     &o->asset) && ok;
+	ok = lower_look(ctx, node, where, &o->material, &o->class_id, &o->probability) && ok;
+	ok = lower_placement(ctx, node, where, "position", &o->position) && ok;
+	ok = lower_placement(ctx, node, where, "rotation", &o->rotation) && ok;
+	o->presence_stream = rng_stream_of(dsl_path(path, "%s.probability", where));
+	return ok;
+}
+
+/* objects -> [object, ...] */
+bool dsl_lower_objects(struct dsl_ctx *ctx, const struct node *node)
+{
+	struct plan *plan = ctx->plan;
+	if (!dsl_want_seq(ctx, node, "objects"))
+		return false;
+	plan->objects = arena_alloc(&plan->arena, (size_t)node->count * sizeof(*plan->objects));
+	if (!plan->objects)
+		return false;
+	bool ok = true;
+	node_each(item, node) {
+		int index = plan->object_count++;
+		ok = lower_object(ctx, item, index, &plan->objects[index]) && ok;
+	}
+	ctx->instance_total += plan->object_count;
+	if (ctx->instance_total > DSL_MAX_INSTANCES) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "%d objects are more than the %d the instance "
+			   "mask can number", plan->object_count, DSL_MAX_INSTANCES);
+		ok = false;
+	}
+	return ok;
+}
+
+/* assets -> [name, ...]   (at least one; drawn with equal weight) */
+static bool lower_choices(struct dsl_ctx *ctx, const struct node *node, const char *where,
+			  struct plan_scatter *g)
+{
+	char path[DSL_PATH_MAX];
+	if (!dsl_want_seq(ctx, node, dsl_path(path, "%s.assets", where)))
+		return false;
+	if (node->count == 0) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "%s is empty: name at least one asset", path);
+		return false;
+	}
+	g->assets = arena_alloc(&ctx->plan->arena, (size_t)node->count * sizeof(*g->assets));
+	if (!g->assets)
+		return false;
+	bool ok = true;
+	node_each(item, node)
+		ok = dsl_ref(ctx, item, path, &ctx->assets, "asset", &g->assets[g->asset_count++]) && ok;
+	return ok;
+}
+
+/* rectangle -> { x: [min, max], z: [min, max], y: number } */
+static bool lower_rectangle(struct dsl_ctx *ctx, const struct node *node, const char *where,
+			    struct plan_scatter *g)
+{
+	static const char *const keys[] = {"x", "z", "y", NULL};
+	char path[DSL_PATH_MAX];
+	const struct node *v;
+	float x[2] = {0, 0}, z[2] = {0, 0};
+	if (!dsl_want_map(ctx, node, where))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, where, keys);
+	if ((v = dsl_lookup(node, "x")))
+		ok = dsl_interval(ctx, v, dsl_path(path, "%s.x", where), x) && ok;
+	if ((v = dsl_lookup(node, "z")))
+		ok = dsl_interval(ctx, v, dsl_path(path, "%s.z", where), z) && ok;
+	if ((v = dsl_lookup(node, "y")))
+		ok = dsl_float(ctx, v, dsl_path(path, "%s.y", where), RANGE_ANY, &g->y) && ok;
+	g->x0 = x[0], g->x1 = x[1], g->z0 = z[0], g->z1 = z[1];
+	return ok;
+}
+
+/* surface -> { rectangle: rectangle } */
+static bool lower_surface(struct dsl_ctx *ctx, const struct node *node, const char *where,
+			  struct plan_scatter *g)
+{
+	static const char *const keys[] = {"rectangle", NULL};
+	char path[DSL_PATH_MAX];
+	dsl_path(path, "%s.on", where);
+	if (!dsl_want_map(ctx, node, path) || !dsl_check_keys(ctx, node, path, keys))
+		return false;
+	dsl_path(path, "%s.on.rectangle", where);
+	return lower_rectangle(ctx, dsl_lookup(node, "rectangle"), path, g);
+}
+
+/* The group's largest count, added to what one frame may hold. */
+static bool count_instances(struct dsl_ctx *ctx, const struct node *node, const struct plan_scatter *g)
+{
+	int most = (int)(g->count.kind == PLAN_DIST_CONST ? g->count.lo.x : g->count.hi.x);
+	ctx->instance_total += most;
+	if (ctx->instance_total <= DSL_MAX_INSTANCES)
+		return true;
+	diag_error(ctx->diag, dsl_at(ctx, node), "one frame could hold %d instances, more than the %d "
+		   "the instance mask can number", ctx->instance_total, DSL_MAX_INSTANCES);
+	return false;
+}
+
+/* How a group places its items: count, on, rotation_y?: dist (degrees,
+ * default 0), no_overlap?: bool (default false), max_tries?: integer
+ * (1..100000, default 100). */
+static bool lower_layout(struct dsl_ctx *ctx, const struct node *node, const char *where,
+			 struct plan_scatter *g)
+{
+	char path[DSL_PATH_MAX];
+	const struct node *v;
+	bool ok = true;
+	g->max_tries = 100;
+	g->rotation_y = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1,
+		.stream = rng_stream_of(dsl_path(path, "%s.rotation_y", where))};
+	if ((v = dsl_lookup(node, "count")))
+		ok = dsl_count(ctx, v, dsl_path(path, "%s.count", where), RANGE_CLOSED(0, DSL_MAX_INSTANCES),
+			       &g->count) && count_instances(ctx, v, g) && ok;
+	if ((v = dsl_lookup(node, "on")))
+		ok = lower_surface(ctx, v, where, g) && ok;
+	if ((v = dsl_lookup(node, "rotation_y")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.rotation_y", where), 1, RANGE_ANY,
+			      &g->rotation_y) && ok;
+	if ((v = dsl_lookup(node, "no_overlap")))
+		ok = dsl_bool(ctx, v, dsl_path(path, "%s.no_overlap", where), &g->no_overlap) && ok;
+	if ((v = dsl_lookup(node, "max_tries")))
+		ok = dsl_int(ctx, v, dsl_path(path, "%s.max_tries", where), RANGE_CLOSED(1, 100000),
+			     &g->max_tries) && ok;
+	return ok;
+}
+
+/* group -> { name: name, assets: [name, ...], count: count, on: surface,
+ *            rotation_y?: dist, no_overlap?: bool, max_tries?: integer,
+ *            material: name, class?: name, probability?: number } */
+static bool lower_group(struct dsl_ctx *ctx, const struct node *node, int index,
+			struct plan_scatter *g)
+{
+	static const char *const keys[] = {"name", "assets", "count", "on", "rotation_y?",
+					   "no_overlap?", "max_tries?", "material", "class?",
+					   "probability?", NULL};
+	char where[DSL_PATH_MAX];
+	const struct node *v;
+	if (!dsl_want_map(ctx, node, dsl_path(where, "scatter[%d]", index)))
+		return false;
+	bool ok = item_name(ctx, node, "scatter", "scatter group", index, where, &g->name);
+	ok = dsl_check_keys(ctx, node, where, keys) && ok;
+	g->stream = rng_stream_of(where);
+	if ((v = dsl_lookup(node, "assets")))
+		ok = lower_choices(ctx, v, where, g) && ok;
+	ok = lower_look(ctx, node, where, &g->material, &g->class_id, &g->probability) && ok;
+	return lower_layout(ctx, node, where, g) && ok;
+}
+
+/* scatter -> [group, ...] */
+bool dsl_lower_scatter(struct dsl_ctx *ctx, const struct node *node)
+{
+	struct plan *plan = ctx->plan;
+	if (!dsl_want_seq(ctx, node, "scatter"))
+		return false;
+	plan->scatters = arena_alloc(&plan->arena, (size_t)node->count * sizeof(*plan->scatters));
+	if (!plan->scatters)
+		return false;
+	bool ok = true;
+	node_each(item, node) {
+		int index = plan->scatter_count++;
+		ok = lower_group(ctx, item, index, &plan->scatters[index]) && ok;
+	}
+	return ok;
+}

@@ -1,0 +1,2 @@
+classes: {background: 0, table: 1, chair: 1, unlabeled: 255}
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}

@@ -1,0 +1,1 @@
+# A scene with nothing in it.

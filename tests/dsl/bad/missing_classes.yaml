@@ -1,0 +1,1 @@
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}

@@ -1,0 +1,2 @@
+classes: {floor: 0, unlabeled: 255}
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}

@@ -1,0 +1,2 @@
+classes: {background: 0, sky: 255}
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}

@@ -1,0 +1,8 @@
+classes: {background: 0, unlabeled: 255}
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}
+materials:
+  grey: {diffuse: [0.5, 0.5, 0.5]}
+assets:
+  cube: {box: [1, 1, 1]}
+objects:
+  - {name: crate, asset: cube, material: grey, probability: 1.5}

@@ -1,0 +1,2 @@
+classes: {background: 0, unlabeled: 255}
+camera: {fov_y: "60", position: [0, 1, 3], look_at: [0, 0, 0]}

@@ -1,0 +1,10 @@
+classes: {background: 0, unlabeled: 255}
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}
+materials:
+  grey: {diffuse: [0.5, 0.5, 0.5]}
+scatter:
+  - name: crates
+    assets: []
+    count: 3
+    on: {rectangle: {x: [-1, 1], z: [-1, 1], y: 0}}
+    material: grey

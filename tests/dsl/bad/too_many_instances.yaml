@@ -1,0 +1,17 @@
+classes: {background: 0, unlabeled: 255}
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}
+materials:
+  grey: {diffuse: [0.5, 0.5, 0.5]}
+assets:
+  cube: {box: [1, 1, 1]}
+scatter:
+  - name: sand
+    assets: [cube]
+    count: {uniform_int: [0, 40000]}
+    on: {rectangle: {x: [-1, 1], z: [-1, 1], y: 0}}
+    material: grey
+  - name: gravel
+    assets: [cube]
+    count: {uniform_int: [0, 40000]}
+    on: {rectangle: {x: [-1, 1], z: [-1, 1], y: 0}}
+    material: grey

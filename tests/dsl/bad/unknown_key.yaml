@@ -1,0 +1,5 @@
+classes: {background: 0, unlabeled: 255}
+camera:
+  fov_y: 60
+  postion: [0, 1, 3]
+  look_at: [0, 0, 0]

@@ -1,0 +1,12 @@
+# The scene compiler's tests. Both use only the public header dsl.h; they
+# run from the project root, where the examples, the manual and the corpus
+# of bad scenes are found by their paths.
+dsl_tests = {
+  'dsl_compile': 'test_dsl_compile.c',
+  'dsl_bad_scenes': 'test_dsl_bad.c',
+}
+foreach name, source : dsl_tests
+  exe = executable('test_' + name, source,
+    dependencies: [libsdgc_dep, cmocka_dep])
+  test(name, exe, workdir: meson.project_source_root(), suite: 'dsl')
+endforeach

@@ -1,0 +1,542 @@
+/* test_dsl_compile.c: the scene compiler, through its public header only.
+ *
+ * The office scene must compile to the reference numbers (the plan is the
+ * contract with the sampler and renderer), the examples and the manual's
+ * examples must compile (so the documentation cannot drift), streams must
+ * be keyed by path and name, and errors must be many, exact and capped.
+ * Runs from the project root (meson's workdir). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "capture.h"
+#include "dsl.h"
+#include "rng.h"
+
+#define OFFICE "examples/office/scene.yaml"
+#define MINIMAL "examples/minimal/scene.yaml"
+#define MANUAL "man/sdgc-scene.5"
+
+/* Enough of a scene to compile: the two required sections. */
+#define BASE "classes: {background: 0, unlabeled: 255}\n" \
+	     "camera: {position: [0, 1, 3], look_at: [0, 0, 0]}\n"
+
+static struct plan *compile_text(const char *text, struct capture *capture)
+{
+	struct diag diag;
+	capture_init(capture, &diag);
+	return dsl_compile_string("test.yaml", text, strlen(text), &diag);
+}
+
+/* A scene that must compile; prints what it said if it does not. */
+static struct plan *must_compile_file(const char *path)
+{
+	struct capture capture;
+	struct diag diag;
+	capture_init(&capture, &diag);
+	struct plan *plan = dsl_compile_file(path, &diag);
+	if (!plan)
+		fail_msg("%s did not compile:\n%s", path, capture.text);
+	assert_int_equal(diag.error_count, 0);
+	return plan;
+}
+
+static const struct plan_object *find_object(const struct plan *plan, const char *name)
+{
+	for (int i = 0; i < plan->object_count; i++)
+		if (strcmp(plan->objects[i].name, name) == 0)
+			return &plan->objects[i];
+	fail_msg("no object '%s'", name);
+	return NULL;
+}
+
+static const struct plan_asset *find_asset(const struct plan *plan, const char *name)
+{
+	for (int i = 0; i < plan->asset_count; i++)
+		if (strcmp(plan->assets[i].name, name) == 0)
+			return &plan->assets[i];
+	fail_msg("no asset '%s'", name);
+	return NULL;
+}
+
+static void assert_vec3(vec3 v, float x, float y, float z)
+{
+	assert_float_equal(v.x, x, 1e-6);
+	assert_float_equal(v.y, y, 1e-6);
+	assert_float_equal(v.z, z, 1e-6);
+}
+
+static char *read_file(const char *path, size_t *length)
+{
+	FILE *file = fopen(path, "rb");
+	assert_non_null(file);
+	fseek(file, 0, SEEK_END);
+	long size = ftell(file);
+	fseek(file, 0, SEEK_SET);
+	char *text = malloc((size_t)size + 1);
+	assert_non_null(text);
+	assert_int_equal(fread(text, 1, (size_t)size, file), (size_t)size);
+	text[size] = '\0';
+	fclose(file);
+	*length = (size_t)size;
+	return text;
+}
+
+/* ---- The office: the reference numbers ---------------------------------- */
+
+static void test_office_settings(void **state)
+{
+	(void)state;
+	struct plan *plan = must_compile_file(OFFICE);
+	assert_string_equal(plan->scene_path, OFFICE);
+	assert_int_equal(plan->render.width, 512);
+	assert_int_equal(plan->render.height, 512);
+	assert_int_equal(plan->render.subframes, 25);
+	assert_int_equal(plan->render.max_bounces, 4);
+	assert_string_equal(plan->output.folder, "out/office");
+	for (int k = 0; k < PLAN_OUT_COUNT; k++)
+		assert_true(plan->output.enabled[k]);
+
+	assert_int_equal(plan->class_count, 4);
+	assert_int_equal(plan->background_id, 0);
+	assert_int_equal(plan->unlabeled_id, 255);
+	assert_string_equal(plan_class_name(plan, 1), "table");
+	assert_string_equal(plan_class_name(plan, 2), "props");
+	assert_int_equal(plan->material_count, 5);
+	plan_destroy(plan);
+}
+
+static void test_office_geometry(void **state)
+{
+	(void)state;
+	struct plan *plan = must_compile_file(OFFICE);
+	const struct plan_object *top = find_object(plan, "table_top");
+	const struct plan_asset *top_asset = &plan->assets[top->asset];
+	assert_int_equal(top_asset->part_count, 1);
+	assert_int_equal(top_asset->parts[0].shape, PLAN_SHAPE_BOX);
+	assert_vec3(top_asset->parts[0].size, 1.6f, 0.04f, 0.8f);
+	assert_int_equal(top->position.kind, PLAN_DIST_CONST);
+	assert_vec3(top->position.lo, 0, 0.73f, -0.4f);
+	assert_int_equal(top->class_id, 1);
+	assert_float_equal(top->probability, 1.0, 0);
+
+	const struct plan_object *leg = find_object(plan, "leg_back_right");
+	assert_vec3(leg->position.lo, 0.75f, 0.355f, -0.75f);
+	assert_int_equal(plan->assets[leg->asset].parts[0].shape, PLAN_SHAPE_CYLINDER);
+	assert_vec3(plan->assets[leg->asset].bounds_max, 0.03f, 0.355f, 0.03f);
+	assert_int_equal(find_object(plan, "back_wall")->class_id, 0);
+	assert_int_equal(plan->object_count, 12);
+
+	/* The monitor stands on the origin: its stand and screen stack up. */
+	const struct plan_asset *monitor = find_asset(plan, "monitor");
+	assert_int_equal(monitor->part_count, 2);
+	assert_vec3(monitor->bounds_min, -0.275f, 0, -0.075f);
+	assert_vec3(monitor->bounds_max, 0.275f, 0.35f, 0.075f);
+	assert_vec3(find_asset(plan, "ball")->bounds_min, -0.05f, -0.05f, -0.05f);
+	plan_destroy(plan);
+}
+
+static void test_office_scatter(void **state)
+{
+	(void)state;
+	static const char *const props[] = {"book", "mug", "ball", "monitor", "keyboard"};
+	struct plan *plan = must_compile_file(OFFICE);
+	assert_int_equal(plan->scatter_count, 2);
+	const struct plan_scatter *g = &plan->scatters[0];
+	assert_string_equal(g->name, "props");
+	assert_int_equal(g->asset_count, 5);
+	for (int i = 0; i < 5; i++)
+		assert_string_equal(plan->assets[g->assets[i]].name, props[i]);
+	assert_int_equal(g->count.kind, PLAN_DIST_UNIFORM_INT);
+	assert_float_equal(g->count.lo.x, 3, 0);
+	assert_float_equal(g->count.hi.x, 12, 0);
+	assert_float_equal(g->x0, -0.75, 1e-6);
+	assert_float_equal(g->x1, 0.75, 1e-6);
+	assert_float_equal(g->z0, -0.75, 1e-6);
+	assert_float_equal(g->z1, -0.05, 1e-6);
+	assert_float_equal(g->y, 0.75, 1e-6);
+	assert_int_equal(g->rotation_y.kind, PLAN_DIST_UNIFORM);
+	assert_float_equal(g->rotation_y.hi.x, 360, 0);
+	assert_true(g->no_overlap);
+	assert_int_equal(g->max_tries, 100);
+	assert_int_equal(g->class_id, 2);
+	assert_int_equal(plan->materials[g->material].diffuse.kind, PLAN_DIST_UNIFORM);
+	assert_vec3(plan->materials[g->material].diffuse.hi, 0.95f, 0.95f, 0.95f);
+
+	const struct plan_scatter *router = &plan->scatters[1];
+	assert_string_equal(router->name, "router");
+	assert_int_equal(router->asset_count, 1);
+	assert_int_equal(router->count.kind, PLAN_DIST_CONST);
+	assert_float_equal(router->count.lo.x, 1, 0);
+	assert_float_equal(router->probability, 0.5, 0);
+	assert_int_equal(plan_max_instances(plan), 12 + 12 + 1);
+	plan_destroy(plan);
+}
+
+static void test_office_camera_and_lights(void **state)
+{
+	(void)state;
+	struct plan *plan = must_compile_file(OFFICE);
+	const struct plan_camera *cam = &plan->camera;
+	assert_float_equal(cam->fov_y_deg, 60, 0);
+	assert_int_equal(cam->position.kind, PLAN_DIST_UNIFORM);
+	assert_int_equal(cam->position.dim, 3);
+	assert_vec3(cam->position.lo, -1.2f, 1.0f, 1.0f);
+	assert_vec3(cam->position.hi, 1.2f, 1.8f, 2.2f);
+	assert_vec3(cam->look_at.lo, -0.1f, 0.65f, -0.5f);
+	assert_vec3(cam->look_at.hi, 0.1f, 0.85f, -0.3f);
+	assert_vec3(cam->up, 0, 1, 0);
+
+	assert_int_equal(plan->sphere_light_count, 1);
+	const struct plan_sphere_light *lamp = &plan->sphere_lights[0];
+	assert_vec3(lamp->position.lo, -0.3f, 2.6f, -0.3f);
+	assert_vec3(lamp->position.hi, 0.3f, 2.6f, 0.3f);
+	assert_float_equal(lamp->radius, 0.1, 1e-6);
+	assert_int_equal(lamp->power.dim, 1);
+	assert_float_equal(lamp->power.lo.x, 40, 0);
+	assert_float_equal(lamp->power.hi.x, 160, 0);
+	assert_float_equal(lamp->temperature.lo.x, 2700, 0);
+	assert_float_equal(lamp->temperature.hi.x, 6500, 0);
+	assert_true(plan->has_dome);
+	assert_float_equal(plan->dome.radiance.lo.x, 0.02, 1e-6);
+	assert_float_equal(plan->dome.radiance.hi.x, 0.2, 1e-6);
+	assert_vec3(plan->dome.color, 1, 1, 1);
+	plan_destroy(plan);
+}
+
+/* The scene hash is FNV-1a of the file's bytes, whichever way it is read. */
+static void test_office_hash(void **state)
+{
+	(void)state;
+	size_t length;
+	char *text = read_file(OFFICE, &length);
+	uint64_t h = 0xcbf29ce484222325ull;
+	for (size_t i = 0; i < length; i++)
+		h = (h ^ (unsigned char)text[i]) * 0x100000001b3ull;
+	struct plan *from_file = must_compile_file(OFFICE);
+	struct capture capture;
+	struct diag diag;
+	capture_init(&capture, &diag);
+	struct plan *from_text = dsl_compile_string(OFFICE, text, length, &diag);
+	assert_non_null(from_text);
+	assert_true(from_file->scene_hash == h);
+	assert_true(from_text->scene_hash == h);
+	plan_destroy(from_file);
+	plan_destroy(from_text);
+	free(text);
+}
+
+/* ---- Examples and the manual -------------------------------------------- */
+
+static void test_minimal_example(void **state)
+{
+	(void)state;
+	struct plan *plan = must_compile_file(MINIMAL);
+	assert_int_equal(plan->object_count, 2);
+	assert_int_equal(plan->sphere_light_count, 1);
+	assert_int_equal(find_object(plan, "floor")->class_id, plan->background_id);
+	plan_destroy(plan);
+}
+
+/* Undo the few roff escapes an example may use. */
+static void unescape_roff(char *line)
+{
+	static const struct { const char *from, *to; } escapes[] = {
+		{"\\e", "\\"}, {"\\-", "-"}, {"\\(aq", "'"}, {"\\&", ""}, {"\\~", " "},
+	};
+	for (size_t e = 0; e < sizeof escapes / sizeof escapes[0]; e++) {
+		char *at;
+		size_t from = strlen(escapes[e].from), to = strlen(escapes[e].to);
+		while ((at = strstr(line, escapes[e].from))) {
+			memcpy(at, escapes[e].to, to);
+			memmove(at + to, at + from, strlen(at + from) + 1);
+		}
+	}
+}
+
+/* Every .EX block in the EXAMPLES section of sdgc-scene(5) is a scene. */
+static void test_manual_examples(void **state)
+{
+	(void)state;
+	FILE *file = fopen(MANUAL, "r");
+	assert_non_null(file);
+	char line[1024], scene[16384];
+	size_t used = 0;
+	bool in_examples = false, in_block = false;
+	int examples = 0;
+	while (fgets(line, sizeof line, file)) {
+		if (strncmp(line, ".SH", 3) == 0)
+			in_examples = strncmp(line, ".SH EXAMPLES", 12) == 0;
+		else if (in_examples && strncmp(line, ".EX", 3) == 0)
+			in_block = true, used = 0;
+		else if (in_block && strncmp(line, ".EE", 3) == 0) {
+			struct capture capture;
+			struct plan *plan = compile_text(scene, &capture);
+			if (!plan)
+				fail_msg("example %d of %s:\n%s", examples + 1, MANUAL, capture.text);
+			plan_destroy(plan);
+			in_block = false, examples++;
+		} else if (in_block) {
+			unescape_roff(line);
+			assert_true(used + strlen(line) < sizeof scene);
+			used += (size_t)sprintf(scene + used, "%s", line);
+		}
+	}
+	fclose(file);
+	assert_true(examples >= 2);
+}
+
+/* ---- Streams ------------------------------------------------------------ */
+
+static void test_streams_are_paths(void **state)
+{
+	(void)state;
+	struct plan *plan = must_compile_file(OFFICE);
+	assert_true(plan->camera.position.stream == rng_stream_of("camera.position"));
+	assert_true(plan->camera.look_at.stream == rng_stream_of("camera.look_at"));
+	assert_true(plan->camera.position.stream != plan->camera.look_at.stream);
+	assert_true(plan->sphere_lights[0].power.stream == rng_stream_of("lights[0].power"));
+	assert_true(plan->dome.radiance.stream == rng_stream_of("lights[1].radiance"));
+	assert_true(plan->scatters[0].stream == rng_stream_of("scatter.props"));
+	assert_true(plan->scatters[0].count.stream == rng_stream_of("scatter.props.count"));
+	const struct plan_object *top = find_object(plan, "table_top");
+	assert_true(top->position.stream == rng_stream_of("objects.table_top.position"));
+	assert_true(top->presence_stream == rng_stream_of("objects.table_top.probability"));
+	const struct plan_material *prop = &plan->materials[plan->scatters[0].material];
+	assert_true(prop->diffuse.stream == rng_stream_of("materials.prop.diffuse"));
+	plan_destroy(plan);
+}
+
+/* Inserting an object before another leaves the other's streams alone. */
+static void test_streams_stable_under_insertion(void **state)
+{
+	(void)state;
+	static const char *const before = BASE
+		"materials: {m: {diffuse: [0.5, 0.5, 0.5]}}\n"
+		"assets: {cube: {box: [1, 1, 1]}}\n"
+		"objects:\n"
+		"  - {name: b, asset: cube, material: m, position: {uniform: [[0, 0, 0], [1, 1, 1]]}}\n";
+	static const char *const after = BASE
+		"materials: {m: {diffuse: [0.5, 0.5, 0.5]}}\n"
+		"assets: {cube: {box: [1, 1, 1]}}\n"
+		"objects:\n"
+		"  - {name: a, asset: cube, material: m, position: {uniform: [[0, 0, 0], [1, 1, 1]]}}\n"
+		"  - {name: b, asset: cube, material: m, position: {uniform: [[0, 0, 0], [1, 1, 1]]}}\n";
+	struct capture capture;
+	struct plan *one = compile_text(before, &capture);
+	struct plan *two = compile_text(after, &capture);
+	assert_non_null(one);
+	assert_non_null(two);
+	const struct plan_object *b1 = find_object(one, "b"), *b2 = find_object(two, "b");
+	const struct plan_object *a2 = find_object(two, "a");
+	assert_true(b1->position.stream == b2->position.stream);
+	assert_true(b1->rotation.stream == b2->rotation.stream);
+	assert_true(b1->presence_stream == b2->presence_stream);
+	assert_true(a2->position.stream != b2->position.stream);
+	plan_destroy(one);
+	plan_destroy(two);
+}
+
+/* ---- Defaults ----------------------------------------------------------- */
+
+static void test_defaults(void **state)
+{
+	(void)state;
+	static const char *const text =
+		"classes: {background: 7, unlabeled: 200}\n"
+		"camera: {position: [0, 1, 3], look_at: [0, 0, 0]}\n"
+		"materials: {m: {diffuse: [0.5, 0.5, 0.5]}}\n"
+		"assets: {cube: {box: [1, 1, 1]}}\n"
+		"objects: [{name: crate, asset: cube, material: m}]\n"
+		"lights: [{sphere: {position: [0, 3, 0], radius: 0.1, power: 60}}]\n";
+	struct capture capture;
+	struct plan *plan = compile_text(text, &capture);
+	if (!plan)
+		fail_msg("%s", capture.text);
+	assert_int_equal(plan->render.width, 512);
+	assert_int_equal(plan->render.subframes, 16);
+	assert_int_equal(plan->render.max_bounces, 4);
+	assert_string_equal(plan->output.folder, "out");
+	for (int k = 0; k < PLAN_OUT_COUNT; k++)
+		assert_true(plan->output.enabled[k]);
+	assert_int_equal(plan->background_id, 7);
+	assert_int_equal(plan->unlabeled_id, 200);
+	const struct plan_object *crate = &plan->objects[0];
+	assert_int_equal(crate->class_id, 7);
+	assert_float_equal(crate->probability, 1, 0);
+	assert_int_equal(crate->position.kind, PLAN_DIST_CONST);
+	assert_vec3(crate->position.lo, 0, 0, 0);
+	assert_vec3(crate->rotation.lo, 0, 0, 0);
+	assert_float_equal(plan->camera.fov_y_deg, 60, 0);
+	assert_vec3(plan->camera.up, 0, 1, 0);
+	assert_float_equal(plan->sphere_lights[0].temperature.lo.x, 6500, 0);
+	assert_false(plan->has_dome);
+	assert_int_equal(plan->scatter_count, 0);
+	plan_destroy(plan);
+}
+
+static void test_output_subset(void **state)
+{
+	(void)state;
+	struct capture capture;
+	struct plan *plan = compile_text(BASE "output: {write: [depth, rgb]}\n", &capture);
+	assert_non_null(plan);
+	assert_true(plan->output.enabled[PLAN_OUT_RGB]);
+	assert_false(plan->output.enabled[PLAN_OUT_SEMANTIC]);
+	assert_false(plan->output.enabled[PLAN_OUT_INSTANCE]);
+	assert_true(plan->output.enabled[PLAN_OUT_DEPTH]);
+	plan_destroy(plan);
+}
+
+/* ---- Errors ------------------------------------------------------------- */
+
+/* A run reports every mistake, not just the first. */
+static void test_many_errors(void **state)
+{
+	(void)state;
+	static const char *const text =
+		"classes: {background: 0, unlabeled: 255}\n"
+		"render: {subframes: 0, max_bouncs: 2}\n"
+		"camera: {fov_y: 0, position: [0, 1, 3], look_at: [0, 0]}\n";
+	struct capture capture;
+	struct diag diag;
+	capture_init(&capture, &diag);
+	assert_null(dsl_compile_string("test.yaml", text, strlen(text), &diag));
+	assert_int_equal(diag.error_count, 4);
+	assert_non_null(strstr(capture.text, "test.yaml:2:21: error: render.subframes must be between 1 and 65536, got 0\n"));
+	assert_non_null(strstr(capture.text, "test.yaml:2:24: error: unknown key 'max_bouncs' in render (did you mean 'max_bounces'?)\n"));
+	assert_non_null(strstr(capture.text, "test.yaml:3:17: error: camera.fov_y must be greater than 0 and less than 180, got 0\n"));
+	assert_non_null(strstr(capture.text, "test.yaml:3:50: error: expected a list of 3 numbers for camera.look_at, got a list of 2 items\n"));
+}
+
+/* The diag quotes the line and puts a caret under the column. */
+static void test_source_quote(void **state)
+{
+	(void)state;
+	struct capture capture;
+	assert_null(compile_text(BASE "render: {subframes: x}\n", &capture));
+	assert_string_equal(capture.text,
+			    "test.yaml:3:21: error: expected a number for render.subframes, got 'x'\n"
+			    "    render: {subframes: x}\n"
+			    "                        ^\n");
+}
+
+static void test_error_cap(void **state)
+{
+	(void)state;
+	struct capture capture;
+	struct diag diag;
+	capture_init(&capture, &diag);
+	diag.max_errors = 2;
+	static const char *const text = BASE "render: {a: 1, b: 2, c: 3, d: 4, e: 5}\n";
+	assert_null(dsl_compile_string("test.yaml", text, strlen(text), &diag));
+	assert_int_equal(capture.count, 2);
+	assert_int_equal(diag.error_count, 5);
+}
+
+static void test_too_large(void **state)
+{
+	(void)state;
+	size_t length = DSL_MAX_SCENE_BYTES + 1;
+	char *text = malloc(length);
+	assert_non_null(text);
+	memset(text, ' ', length);
+	struct capture capture;
+	struct diag diag;
+	capture_init(&capture, &diag);
+	assert_null(dsl_compile_string("big.yaml", text, length, &diag));
+	assert_string_equal(capture.text, "big.yaml: error: the scene is larger than 16 MiB\n");
+	free(text);
+}
+
+static void test_missing_file(void **state)
+{
+	(void)state;
+	struct capture capture;
+	struct diag diag;
+	capture_init(&capture, &diag);
+	assert_null(dsl_compile_file("tests/dsl/no-such-scene.yaml", &diag));
+	assert_string_equal(capture.text, "tests/dsl/no-such-scene.yaml: error: cannot open the "
+			    "scene: No such file or directory\n");
+}
+
+/* Text need not end in NUL, and the caller's diag is left as it was. */
+static void test_text_not_terminated(void **state)
+{
+	(void)state;
+	static const char text[] = BASE "render: {subframes: 8}\nGARBAGE";
+	struct capture capture;
+	struct diag diag;
+	capture_init(&capture, &diag);
+	diag.source = "previous";
+	struct plan *plan = dsl_compile_string("test.yaml", text, strlen(text) - 7, &diag);
+	if (!plan)
+		fail_msg("%s", capture.text);
+	assert_int_equal(plan->render.subframes, 8);
+	assert_string_equal(diag.source, "previous");
+	plan_destroy(plan);
+}
+
+/* Aliases are refused, so no document can expand exponentially. */
+static void test_alias_bomb(void **state)
+{
+	(void)state;
+	static const char *const text =
+		"a: &a [x, x, x, x, x, x, x, x, x]\n"
+		"b: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a]\n"
+		"c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b]\n";
+	struct capture capture;
+	struct diag diag;
+	capture_init(&capture, &diag);
+	assert_null(dsl_compile_string("bomb.yaml", text, strlen(text), &diag));
+	assert_int_equal(diag.error_count, 18);
+}
+
+/* Deep nesting is refused early: libyaml's time grows with its square. */
+static void test_deep_nesting(void **state)
+{
+	(void)state;
+	enum { DEPTH = 200000 };
+	static char text[2 * DEPTH + 3] = "a: ";
+	memset(text + 3, '[', DEPTH);
+	memset(text + 3 + DEPTH, ']', DEPTH);
+	size_t n = sizeof text;
+	struct capture capture;
+	struct diag diag;
+	capture_init(&capture, &diag);
+	assert_null(dsl_compile_string("deep.yaml", text, n, &diag));
+	assert_int_equal(diag.error_count, 1);
+	assert_non_null(strstr(capture.text, "deep.yaml:1:35: error: the scene is nested more than 32 levels deep\n"));
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_office_settings),
+		cmocka_unit_test(test_office_geometry),
+		cmocka_unit_test(test_office_scatter),
+		cmocka_unit_test(test_office_camera_and_lights),
+		cmocka_unit_test(test_office_hash),
+		cmocka_unit_test(test_minimal_example),
+		cmocka_unit_test(test_manual_examples),
+		cmocka_unit_test(test_streams_are_paths),
+		cmocka_unit_test(test_streams_stable_under_insertion),
+		cmocka_unit_test(test_defaults),
+		cmocka_unit_test(test_output_subset),
+		cmocka_unit_test(test_many_errors),
+		cmocka_unit_test(test_source_quote),
+		cmocka_unit_test(test_error_cap),
+		cmocka_unit_test(test_too_large),
+		cmocka_unit_test(test_missing_file),
+		cmocka_unit_test(test_text_not_terminated),
+		cmocka_unit_test(test_alias_bomb),
+		cmocka_unit_test(test_deep_nesting),
+	};
+	return cmocka_run_group_tests_name("dsl_compile", tests, NULL, NULL);
+}
