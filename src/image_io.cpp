@@ -1,0 +1,250 @@
+/* image_io.cpp: OpenImageIO behind the C header image_io.h.
+ *
+ * This is sdgc's one C++ file. Its job is to keep C++ on this side of the
+ * header: every entry point wraps its body in try/catch and turns failure
+ * into `false` plus a message, because an exception unwinding through C
+ * frames is undefined behaviour.
+ *
+ * Two choices are measured rather than defaulted:
+ *   - PNG at zlib level 1 ("png:compressionLevel"): about twice as fast as
+ *     the default 6 on a 512x512 RGB render (five times on a synthetic
+ *     gradient), for files about half as large again. Writers run beside
+ *     the renderer, and their time is what limits throughput once rendering
+ *     is fast; disk is cheaper than cores.
+ *   - EXR with ZIP compression. On a 512x512 float depth map it costs about
+ *     5 ms more than no compression (16 ms against 11) and saves about 40%
+ *     (0.66 MB against 1.06 MB a frame, which is 4 GB per 10 000 frames). It
+ *     is lossless, and the one compression every EXR reader (OpenCV,
+ *     imageio, Blender, Nuke) supports; PIZ is a little smaller but less
+ *     widely implemented.
+ * ImageOutput is created by format name ("png", "openexr"), so the writer's
+ * temporary names (".00000012.png.tmp") need not end in a known extension,
+ * and the encoder writes into memory through OIIO's IOVecOutput proxy. */
+#include "image_io.h"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <memory>
+#include <new>
+#include <string>
+#include <vector>
+
+struct image_encoder {
+	std::vector<unsigned char> bytes;
+};
+
+namespace {
+
+void set_error(char *err, size_t err_size, const std::string &message)
+{
+	if (err && err_size > 0)
+		std::snprintf(err, err_size, "%s", message.c_str());
+}
+
+OIIO::TypeDesc type_desc(image_type type)
+{
+	switch (type) {
+	case IMAGE_U8: return OIIO::TypeDesc::UINT8;
+	case IMAGE_U16: return OIIO::TypeDesc::UINT16;
+	case IMAGE_F32: return OIIO::TypeDesc::FLOAT;
+	}
+	return OIIO::TypeDesc::UNKNOWN;
+}
+
+const char *format_name(image_format format)
+{
+	return format == IMAGE_PNG ? "png" : "openexr";
+}
+
+/* Only the combinations sdgc writes, so OIIO never converts silently (it
+ * would turn floats into 8-bit PNG without a word). */
+bool check_image(image_format format, int width, int height, int channels, image_type type,
+		 const void *pixels, std::string &error)
+{
+	if (width <= 0 || height <= 0 || channels <= 0 || channels > 4 || !pixels) {
+		error = "invalid image size, channel count or pixels";
+		return false;
+	}
+	if (format == IMAGE_PNG && type != IMAGE_U8 && type != IMAGE_U16) {
+		error = "PNG holds only 8- or 16-bit channels";
+		return false;
+	}
+	if (format == IMAGE_EXR && type != IMAGE_F32) {
+		error = "EXR is written only as 32-bit float";
+		return false;
+	}
+	if (format != IMAGE_PNG && format != IMAGE_EXR) {
+		error = "unknown image format";
+		return false;
+	}
+	return true;
+}
+
+/* Encode to `name`, or through `proxy` when it is non-null (then `name` is
+ * only a label for messages). */
+bool encode(image_format format, int width, int height, int channels, image_type type,
+	    const void *pixels, const std::string &name, OIIO::Filesystem::IOProxy *proxy,
+	    std::string &error)
+{
+	if (!check_image(format, width, height, channels, type, pixels, error))
+		return false;
+	auto out = OIIO::ImageOutput::create(format_name(format));
+	if (!out) {
+		error = std::string("no ") + format_name(format) + " writer: " + OIIO::geterror();
+		return false;
+	}
+	OIIO::ImageSpec spec(width, height, channels, type_desc(type));
+	if (format == IMAGE_PNG)
+		spec.attribute("png:compressionLevel", 1);
+	else
+		spec.attribute("compression", "zip");
+	/* Without a DateTime, OIIO stamps every EXR with the current time
+	 * (capDate), and the same frame would give different bytes in two
+	 * runs. An empty one stops the stamp: the file says "no date", and
+	 * test_image_io checks that it holds no time. */
+	spec.attribute("DateTime", "");
+	if (proxy && !out->set_ioproxy(proxy)) {
+		error = std::string("the ") + format_name(format) + " writer cannot write to memory";
+		return false;
+	}
+	if (!out->open(name, spec)) {
+		error = out->geterror();
+		return false;
+	}
+	bool ok = out->write_image(type_desc(type), pixels);
+	ok = out->close() && ok;
+	if (!ok)
+		error = out->geterror();
+	return ok;
+}
+
+bool read(const char *path, int *width, int *height, int *channels, image_type type,
+	  void **pixels, std::string &error)
+{
+	auto in = OIIO::ImageInput::open(path);
+	if (!in) {
+		error = OIIO::geterror();
+		return false;
+	}
+	const OIIO::ImageSpec &spec = in->spec();
+	size_t bytes = spec.image_pixels() * (size_t)spec.nchannels * type_desc(type).size();
+	void *data = std::malloc(bytes > 0 ? bytes : 1);
+	if (!data) {
+		error = "out of memory";
+		return false;
+	}
+	if (!in->read_image(0, 0, 0, spec.nchannels, type_desc(type), data)) {
+		error = in->geterror();
+		std::free(data);
+		return false;
+	}
+	in->close();
+	*width = spec.width;
+	*height = spec.height;
+	*channels = spec.nchannels;
+	*pixels = data;
+	return true;
+}
+
+/* Encode one tiny image of every kind sdgc writes, on the thread that
+ * creates the encoder (the writer's start, before its threads exist). This
+ * loads OIIO's plugins and fills its global string table (ustring) with
+ * every name an encode uses, so the writer threads later only read that
+ * shared state. Failures are ignored: the real encode will report them. */
+void warm_up(image_encoder &encoder)
+{
+	static const float pixel[3] = {0, 0, 0};
+	std::string ignored;
+	const struct {
+		image_format format;
+		int channels;
+		image_type type;
+	} kinds[] = {
+		{IMAGE_PNG, 3, IMAGE_U8}, {IMAGE_PNG, 1, IMAGE_U8},
+		{IMAGE_PNG, 1, IMAGE_U16}, {IMAGE_EXR, 1, IMAGE_F32},
+	};
+	for (const auto &k : kinds) {
+		encoder.bytes.clear();
+		OIIO::Filesystem::IOVecOutput proxy(encoder.bytes);
+		encode(k.format, 1, 1, k.channels, k.type, pixel, "memory", &proxy, ignored);
+	}
+}
+
+} // namespace
+
+extern "C" bool image_write(const char *path, image_format format, int width, int height,
+			    int channels, image_type type, const void *pixels, char *err,
+			    size_t err_size)
+{
+	try {
+		std::string error;
+		if (encode(format, width, height, channels, type, pixels, path, nullptr, error))
+			return true;
+		set_error(err, err_size, std::string(path) + ": " + error);
+	} catch (const std::exception &e) {
+		set_error(err, err_size, std::string(path) + ": " + e.what());
+	} catch (...) {
+		set_error(err, err_size, std::string(path) + ": unknown error in OpenImageIO");
+	}
+	return false;
+}
+
+extern "C" bool image_read(const char *path, int *width, int *height, int *channels,
+			   image_type type, void **pixels, char *err, size_t err_size)
+{
+	try {
+		std::string error;
+		if (read(path, width, height, channels, type, pixels, error))
+			return true;
+		set_error(err, err_size, std::string(path) + ": " + error);
+	} catch (const std::exception &e) {
+		set_error(err, err_size, std::string(path) + ": " + e.what());
+	} catch (...) {
+		set_error(err, err_size, std::string(path) + ": unknown error in OpenImageIO");
+	}
+	return false;
+}
+
+extern "C" struct image_encoder *image_encoder_create(void)
+{
+	try {
+		auto encoder = std::make_unique<image_encoder>();
+		warm_up(*encoder);
+		return encoder.release();
+	} catch (...) {
+		return nullptr;
+	}
+}
+
+extern "C" void image_encoder_destroy(struct image_encoder *encoder)
+{
+	delete encoder;
+}
+
+extern "C" bool image_encode(struct image_encoder *encoder, image_format format, int width,
+			     int height, int channels, image_type type, const void *pixels,
+			     const void **data, size_t *size, char *err, size_t err_size)
+{
+	try {
+		/* clear() keeps the capacity: after the first frame, encoding
+		 * allocates nothing for the output. */
+		encoder->bytes.clear();
+		OIIO::Filesystem::IOVecOutput proxy(encoder->bytes);
+		std::string error;
+		if (encode(format, width, height, channels, type, pixels, "memory", &proxy, error)) {
+			*data = encoder->bytes.data();
+			*size = encoder->bytes.size();
+			return true;
+		}
+		set_error(err, err_size, "cannot encode " + std::string(format_name(format)) + ": " + error);
+	} catch (const std::exception &e) {
+		set_error(err, err_size, std::string("cannot encode: ") + e.what());
+	} catch (...) {
+		set_error(err, err_size, "cannot encode: unknown error in OpenImageIO");
+	}
+	return false;
+}

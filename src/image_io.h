@@ -1,0 +1,58 @@
+/* image_io.h: encode and decode PNG and OpenEXR images, from C.
+ *
+ * The only C++ in sdgc is behind this header (image_io.cpp wraps
+ * OpenImageIO). No C++ exception crosses it: every function catches
+ * everything and returns false with a message in `err`.
+ *
+ * What is supported is what sdgc writes: PNG with 8- or 16-bit channels
+ * (colour images and id masks) and OpenEXR with 32-bit float channels
+ * (depth). Pixels are tightly packed, row by row from the top, channels
+ * interleaved, in native byte order.
+ *
+ * The writer threads encode into memory (image_encode) and write the bytes
+ * themselves, so they control how the file is created and renamed and see
+ * the real errno of a failed write; image_write and image_read are for
+ * tests and tools. Each encoder belongs to one thread at a time. */
+#ifndef SDGC_IMAGE_IO_H
+#define SDGC_IMAGE_IO_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+enum image_format { IMAGE_PNG, IMAGE_EXR };
+enum image_type { IMAGE_U8, IMAGE_U16, IMAGE_F32 };
+
+/* Write a whole image to `path` (created or truncated). The format is
+ * chosen by `format`, never by the name's extension. */
+bool image_write(const char *path, enum image_format format, int width, int height, int channels,
+		 enum image_type type, const void *pixels, char *err, size_t err_size);
+
+/* Read a whole image, converted to `type`; *pixels is malloc'd and the
+ * caller frees it. The format is recognised from the file's contents. */
+bool image_read(const char *path, int *width, int *height, int *channels, enum image_type type,
+		void **pixels, char *err, size_t err_size);
+
+/* An encoder keeps its output buffer from one image to the next, so a
+ * writer thread does not reallocate a megabyte per frame. Create encoders
+ * before starting the threads that use them: creating one encodes a tiny
+ * image of each kind, which sets up OpenImageIO's shared plugin and string
+ * tables on one thread instead of several at once. */
+struct image_encoder;
+struct image_encoder *image_encoder_create(void);
+void image_encoder_destroy(struct image_encoder *encoder);
+
+/* Encode into the encoder's buffer; *data and *size describe the encoded
+ * file and stay valid until the encoder's next use or destruction. */
+bool image_encode(struct image_encoder *encoder, enum image_format format, int width, int height,
+		  int channels, enum image_type type, const void *pixels, const void **data,
+		  size_t *size, char *err, size_t err_size);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,311 @@
+/* manifest.c: the JSON the writer emits: classes.json and one line of
+ * frames.jsonl per frame.
+ *
+ * A manifest line is the frame as a training pipeline needs it: where its
+ * files are, the camera (intrinsics and the camera-to-world matrix), the
+ * lights, and every instance with its class, pixel count and tight box.
+ * Everything in it comes from the slot, never from the thread that wrote
+ * it or from the clock, so a run's manifest is byte-identical whatever the
+ * number of writer threads.
+ *
+ * jansson builds the text: keys in insertion order, compact, and reals
+ * printed with 7 significant digits (JSON_REAL_PRECISION(7)), which is
+ * what a float holds, so 0.1f prints as 0.1 and not 0.10000000149011612.
+ * JSON has no infinity or NaN: such values print as null. */
+#include "write_internal.h"
+
+#include <inttypes.h>
+#include <jansson.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rng.h"
+
+/* ---- Building blocks ---------------------------------------------------- */
+
+/* Add `value` under `key`, remembering any failure (a NULL value from a
+ * failed allocation included) in *ok, so a builder checks once at the end. */
+static void put(json_t *object, const char *key, json_t *value, bool *ok)
+{
+	if (json_object_set_new(object, key, value) != 0)
+		*ok = false;
+}
+
+static void append(json_t *array, json_t *value, bool *ok)
+{
+	if (json_array_append_new(array, value) != 0)
+		*ok = false;
+}
+
+static json_t *real(double x)
+{
+	return isfinite(x) ? json_real(x) : json_null();
+}
+
+static json_t *vec(vec3 v)
+{
+	json_t *a = json_array();
+	bool ok = a != NULL;
+	if (a) {
+		append(a, real(v.x), &ok);
+		append(a, real(v.y), &ok);
+		append(a, real(v.z), &ok);
+	}
+	if (!ok) {
+		json_decref(a);
+		return NULL;
+	}
+	return a;
+}
+
+static json_t *row4(double a, double b, double c, double d)
+{
+	json_t *r = json_array();
+	bool ok = r != NULL;
+	if (r) {
+		append(r, real(a), &ok);
+		append(r, real(b), &ok);
+		append(r, real(c), &ok);
+		append(r, real(d), &ok);
+	}
+	if (!ok) {
+		json_decref(r);
+		return NULL;
+	}
+	return r;
+}
+
+static json_t *string_or_null(const char *s)
+{
+	return s ? json_string(s) : json_null();
+}
+
+/* Dump `root` (consumed) and end the text with a newline. */
+static char *dump_line(json_t *root, size_t flags)
+{
+	char *text = json_dumps(root, flags);
+	json_decref(root);
+	if (!text)
+		return NULL;
+	size_t n = strlen(text);
+	char *line = realloc(text, n + 2);
+	if (!line) {
+		free(text);
+		return NULL;
+	}
+	line[n] = '\n';
+	line[n + 1] = '\0';
+	return line;
+}
+
+/* ---- classes.json ------------------------------------------------------- */
+
+/* {"classes":[{"name":"background","id":0},...],"background":0,"unlabeled":255} */
+char *write_classes_json(const struct plan *plan)
+{
+	json_t *root = json_object(), *classes = json_array();
+	bool ok = root && classes;
+	for (int c = 0; ok && c < plan->class_count; c++) {
+		json_t *entry = json_object();
+		if (!entry) {
+			ok = false;
+			break;
+		}
+		put(entry, "name", json_string(plan->classes[c].name), &ok);
+		put(entry, "id", json_integer(plan->classes[c].id), &ok);
+		append(classes, entry, &ok);
+	}
+	if (!ok) {
+		json_decref(root);
+		json_decref(classes);
+		return NULL;
+	}
+	put(root, "classes", classes, &ok);
+	put(root, "background", json_integer(plan->background_id), &ok);
+	put(root, "unlabeled", json_integer(plan->unlabeled_id), &ok);
+	if (!ok) {
+		json_decref(root);
+		return NULL;
+	}
+	return dump_line(root, JSON_INDENT(2) | JSON_PRESERVE_ORDER);
+}
+
+/* ---- One manifest line -------------------------------------------------- */
+
+static json_t *files_json(const struct slot *slot, const bool enabled[PLAN_OUT_COUNT])
+{
+	static const char *const extension[PLAN_OUT_COUNT] = {
+		[PLAN_OUT_RGB] = "png",
+		[PLAN_OUT_SEMANTIC] = "png",
+		[PLAN_OUT_INSTANCE] = "png",
+		[PLAN_OUT_DEPTH] = "exr",
+	};
+	json_t *files = json_object();
+	bool ok = files != NULL;
+	for (int k = 0; ok && k < PLAN_OUT_COUNT; k++) {
+		if (!enabled[k])
+			continue;
+		char path[64];
+		snprintf(path, sizeof(path), "%s/%08" PRId64 ".%s", plan_output_name((enum plan_output_kind)k),
+			 slot->frame.index, extension[k]);
+		put(files, plan_output_name((enum plan_output_kind)k), json_string(path), &ok);
+	}
+	if (!ok) {
+		json_decref(files);
+		return NULL;
+	}
+	return files;
+}
+
+/* Intrinsics, pose, and the 4x4 camera-to-world matrix whose columns are
+ * the camera's right, up and back axes and its position (camera looks down
+ * its -Z, OpenGL style). */
+static json_t *camera_json(const struct frame_camera *c)
+{
+	json_t *cam = json_object(), *m = json_array();
+	bool ok = cam && m;
+	if (!ok) {
+		json_decref(cam);
+		json_decref(m);
+		return NULL;
+	}
+	put(cam, "width", json_integer(c->width), &ok);
+	put(cam, "height", json_integer(c->height), &ok);
+	put(cam, "fov_y", real(c->fov_y_deg), &ok);
+	put(cam, "fx", real(c->fx), &ok);
+	put(cam, "fy", real(c->fy), &ok);
+	put(cam, "cx", real(c->cx), &ok);
+	put(cam, "cy", real(c->cy), &ok);
+	put(cam, "position", vec(c->position), &ok);
+	put(cam, "look_at", vec(c->look_at), &ok);
+	append(m, row4(c->right.x, c->true_up.x, c->back.x, c->position.x), &ok);
+	append(m, row4(c->right.y, c->true_up.y, c->back.y, c->position.y), &ok);
+	append(m, row4(c->right.z, c->true_up.z, c->back.z, c->position.z), &ok);
+	append(m, row4(0, 0, 0, 1), &ok);
+	put(cam, "cam_to_world", m, &ok);
+	if (!ok) {
+		json_decref(cam);
+		return NULL;
+	}
+	return cam;
+}
+
+static json_t *sphere_light_json(const struct frame_sphere_light *l)
+{
+	json_t *o = json_object();
+	bool ok = o != NULL;
+	if (!ok)
+		return NULL;
+	put(o, "type", json_string("sphere"), &ok);
+	put(o, "position", vec(l->position), &ok);
+	put(o, "radius", real(l->radius), &ok);
+	put(o, "power", real(l->power), &ok);
+	put(o, "temperature", real(l->temperature), &ok);
+	put(o, "rgb", vec(l->rgb), &ok);
+	if (!ok) {
+		json_decref(o);
+		return NULL;
+	}
+	return o;
+}
+
+static json_t *dome_light_json(const struct frame *f)
+{
+	json_t *o = json_object();
+	bool ok = o != NULL;
+	if (!ok)
+		return NULL;
+	put(o, "type", json_string("dome"), &ok);
+	put(o, "radiance", real(f->dome_scale), &ok);
+	put(o, "rgb", vec(f->dome_radiance), &ok);
+	if (!ok) {
+		json_decref(o);
+		return NULL;
+	}
+	return o;
+}
+
+static json_t *lights_json(const struct frame *f)
+{
+	json_t *lights = json_array();
+	bool ok = lights != NULL;
+	for (int i = 0; ok && i < f->sphere_light_count; i++)
+		append(lights, sphere_light_json(&f->sphere_lights[i]), &ok);
+	if (ok && f->has_dome)
+		append(lights, dome_light_json(f), &ok);
+	if (!ok) {
+		json_decref(lights);
+		return NULL;
+	}
+	return lights;
+}
+
+/* {"id":1,"name":..,"class":..,"class_id":..,"asset":..,"pixels":..,"bbox":[..] or null} */
+static json_t *instance_json(const struct plan *plan, const struct slot *slot, int i)
+{
+	const struct frame_instance *inst = &slot->frame.instances[i];
+	const struct slot_instance_stats *s = &slot->stats[i];
+	const char *asset = inst->asset >= 0 && inst->asset < plan->asset_count
+				    ? plan->assets[inst->asset].name : NULL;
+	json_t *o = json_object();
+	bool ok = o != NULL;
+	if (!ok)
+		return NULL;
+	put(o, "id", json_integer(i + 1), &ok);
+	put(o, "name", string_or_null(inst->name), &ok);
+	put(o, "class", string_or_null(plan_class_name(plan, inst->class_id)), &ok);
+	put(o, "class_id", json_integer(inst->class_id), &ok);
+	put(o, "asset", string_or_null(asset), &ok);
+	put(o, "pixels", json_integer(s->pixels), &ok);
+	if (s->pixels > 0)
+		put(o, "bbox", json_pack("[iiii]", s->x_min, s->y_min, s->x_max, s->y_max), &ok);
+	else
+		put(o, "bbox", json_null(), &ok);
+	if (!ok) {
+		json_decref(o);
+		return NULL;
+	}
+	return o;
+}
+
+static json_t *instances_json(const struct plan *plan, const struct slot *slot)
+{
+	json_t *list = json_array();
+	bool ok = list != NULL;
+	for (int i = 0; ok && i < slot->frame.instance_count; i++)
+		append(list, instance_json(plan, slot, i), &ok);
+	if (!ok) {
+		json_decref(list);
+		return NULL;
+	}
+	return list;
+}
+
+char *write_frame_line(const struct plan *plan, const struct slot *slot,
+		       const bool enabled[PLAN_OUT_COUNT])
+{
+	const struct frame *f = &slot->frame;
+	/* The key of the frame's stream 0: a short fingerprint of (seed,
+	 * index) that identifies the frame's random draws. */
+	char key[17];
+	snprintf(key, sizeof(key), "%016" PRIx64, rng_key(f->seed, (uint64_t)f->index, 0));
+	json_t *root = json_object();
+	bool ok = root != NULL;
+	if (!ok)
+		return NULL;
+	put(root, "index", json_integer(f->index), &ok);
+	put(root, "seed", json_integer((json_int_t)f->seed), &ok);
+	put(root, "key", json_string(key), &ok);
+	put(root, "files", files_json(slot, enabled), &ok);
+	put(root, "camera", camera_json(&f->camera), &ok);
+	put(root, "lights", lights_json(f), &ok);
+	put(root, "instances", instances_json(plan, slot), &ok);
+	put(root, "dropped_placements", json_integer(f->dropped_placements), &ok);
+	if (!ok) {
+		json_decref(root);
+		return NULL;
+	}
+	return dump_line(root, JSON_COMPACT | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(7));
+}

@@ -1,0 +1,10 @@
+# The writer: encoders behind image_io.h (the project's one C++ file), the
+# slot ring it drains, atomic files, the manifest and the threads.
+sdgc_sources += files(
+  '../ring.c',
+  '../image_io.cpp',
+  'fs.c',
+  'manifest.c',
+  'order.c',
+  'write.c',
+)

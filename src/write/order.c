@@ -1,0 +1,146 @@
+/* order.c: append manifest lines in frame order, whichever writer finishes
+ * first.
+ *
+ * Writers finish frames out of order (frame 13 may be small and quick while
+ * a writer still encodes 12), but frames.jsonl must list frames in index
+ * order, so runs with 1 or 8 writers give the same bytes. Each finished
+ * frame leaves its line in a window of `capacity` entries (the ring's slot
+ * count); whoever completes the frame at the window's start appends every
+ * line that is now in order and slides the window.
+ *
+ * The window is bounded, so a writer whose frame is `capacity` or more
+ * ahead waits (holding its slot, which in turn slows the renderer). That
+ * cannot deadlock: the ready queue hands out frames in order, so the frame
+ * at the window's start was taken before any later one, and its writer
+ * never waits, since its own frame always fits.
+ *
+ * This is the one lock of the writer, held for a few microseconds per
+ * frame; frames arrive tens of milliseconds apart. If appending fails (a
+ * full disk), the partial line is cut off again, so frames.jsonl only ever
+ * holds whole lines, and nothing more is appended. */
+#include "write_internal.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+bool write_order_init(struct write_order *order, int fd, int64_t first_index, int64_t frame_count,
+		      int capacity)
+{
+	memset(order, 0, sizeof(*order));
+	if (capacity < 1)
+		return false;
+	order->entries = calloc((size_t)capacity, sizeof(*order->entries));
+	if (!order->entries)
+		return false;
+	if (pthread_mutex_init(&order->lock, NULL) != 0)
+		goto fail_entries;
+	if (pthread_cond_init(&order->room, NULL) != 0)
+		goto fail_lock;
+	order->fd = fd;
+	order->next = first_index;
+	order->end = first_index + frame_count;
+	order->capacity = capacity;
+	return true;
+fail_lock:
+	pthread_mutex_destroy(&order->lock);
+fail_entries:
+	free(order->entries);
+	order->entries = NULL;
+	return false;
+}
+
+void write_order_finish(struct write_order *order)
+{
+	if (!order->entries)
+		return;
+	for (int i = 0; i < order->capacity; i++)
+		free(order->entries[i].line);
+	free(order->entries);
+	order->entries = NULL;
+	pthread_cond_destroy(&order->room);
+	pthread_mutex_destroy(&order->lock);
+}
+
+static struct write_order_entry *entry_of(struct write_order *order, int64_t index)
+{
+	return &order->entries[index % order->capacity];
+}
+
+/* Append one line, or after a failure drop it. Lock held. */
+static int append_line(struct write_order *order, int64_t index, char *line, int64_t *failed_index)
+{
+	int error = 0;
+	if (line && !order->error) {
+		size_t n = strlen(line);
+		error = write_all(order->fd, line, n);
+		if (error) {
+			order->error = error;
+			*failed_index = index;
+			/* Cut the partial line off; if even that fails, a reader
+			 * still sees it has no newline. */
+			if (ftruncate(order->fd, order->size) == 0)
+				lseek(order->fd, order->size, SEEK_SET);
+		} else {
+			order->size += (off_t)n;
+			order->appended++;
+		}
+	}
+	free(line);
+	return error;
+}
+
+/* Append the lines now in order and slide the window. Lock held. */
+static int append_ready(struct write_order *order, int64_t *failed_index)
+{
+	int error = 0;
+	bool moved = false;
+	while (order->next < order->end && entry_of(order, order->next)->done) {
+		struct write_order_entry *e = entry_of(order, order->next);
+		int failed = append_line(order, order->next, e->line, failed_index);
+		error = error ? error : failed;
+		*e = (struct write_order_entry){false, NULL};
+		order->next++;
+		moved = true;
+	}
+	if (moved)
+		pthread_cond_broadcast(&order->room);
+	return error;
+}
+
+int write_order_put(struct write_order *order, int64_t index, char *line, int64_t *failed_index)
+{
+	pthread_mutex_lock(&order->lock);
+	while (index >= order->next + order->capacity && index < order->end)
+		pthread_cond_wait(&order->room, &order->lock);
+	int error;
+	if (index < order->next || index >= order->end || entry_of(order, index)->done) {
+		free(line);
+		*failed_index = index;
+		error = EINVAL;
+	} else {
+		*entry_of(order, index) = (struct write_order_entry){true, line};
+		error = append_ready(order, failed_index);
+	}
+	pthread_mutex_unlock(&order->lock);
+	return error;
+}
+
+int write_order_drain(struct write_order *order, int64_t *failed_index)
+{
+	pthread_mutex_lock(&order->lock);
+	int error = append_ready(order, failed_index);
+	/* Frames that never came leave gaps; the lines after them are still
+	 * whole frames, and appended in order. */
+	for (int64_t i = order->next; i < order->next + order->capacity && i < order->end; i++) {
+		struct write_order_entry *e = entry_of(order, i);
+		if (!e->done)
+			continue;
+		int failed = append_line(order, i, e->line, failed_index);
+		error = error ? error : failed;
+		*e = (struct write_order_entry){false, NULL};
+	}
+	pthread_mutex_unlock(&order->lock);
+	return error;
+}

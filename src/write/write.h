@@ -1,0 +1,80 @@
+/* write.h: the writer threads, the last stage of the pipeline.
+ *
+ * The writer turns rendered slots into files. write_start prepares the
+ * output folder and starts `writer_count` threads; each loops
+ *
+ *     ring_take -> encode and write the frame's files -> manifest -> ring_release
+ *
+ * until the ring is closed and drained; write_finish joins them.
+ *
+ * Two promises, from DESIGN.md decision 6:
+ *   - Nothing half-written is ever claimed. Each file is written under a
+ *     temporary name in its folder (".00000012.png.tmp") and renamed into
+ *     place; a frame's line is appended to frames.jsonl only after all its
+ *     files are in place. A frame that fails leaves no file and no line.
+ *   - The manifest is the same whatever the number of writers: lines are
+ *     appended in frame index order (a small reorder buffer holds lines that
+ *     finish early), and everything in a line comes from the slot.
+ *
+ * The producer must submit frames first_index, first_index + 1, ... in
+ * order, each once, stopping wherever it likes: a writer whose frame is far
+ * ahead waits for the earlier ones to be appended, so a frame that is never
+ * submitted while later ones are would stall the writers. A frame outside
+ * [first_index, first_index + frame_count), or one submitted twice, fails
+ * the run with EINVAL.
+ *
+ * Errors (ENOSPC, EIO, a failed encode) never stop the process: a writer
+ * thread stores the errno and message in the slot (slot.h) and in the
+ * writer; write_failed() lets the render loop stop early, and write_finish
+ * reports the first error. Frames taken after a failure are not written.
+ *
+ * Layout of the output folder, for the outputs the plan enables:
+ *     classes.json           the class table (written once, atomically)
+ *     frames.jsonl           one JSON object per finished frame
+ *     rgb/00000012.png       8-bit sRGB
+ *     semantic/00000012.png  8-bit class ids
+ *     instance/00000012.png  16-bit instance ids
+ *     depth/00000012.exr     float32 metres, +inf where rays escaped */
+#ifndef SDGC_WRITE_H
+#define SDGC_WRITE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "plan.h"
+#include "ring.h"
+
+struct write_options {
+	const char *folder;  /* output folder (already resolved: -o or plan->output.folder) */
+	int64_t first_index; /* index of the first frame this run renders, >= 0 */
+	int64_t frame_count;
+	int writer_count;    /* >= 1 */
+};
+
+struct write_summary {
+	int64_t frames_written;  /* lines appended to frames.jsonl */
+	double encode_s, write_s; /* summed over the writer threads */
+	int error_errno;         /* of the first failure; 0 if none (or no errno) */
+	char error[512];         /* the first failure's message, "" if none */
+	int64_t failed_index;    /* the frame of the first failure, -1 if none */
+};
+
+struct writer;
+
+/* Creates the folder tree (folder/ and a folder per enabled output),
+ * writes classes.json, truncates frames.jsonl and starts the threads. The
+ * plan and ring must outlive the writer. Returns NULL with a message in
+ * `err` on failure. */
+struct writer *write_start(const struct plan *plan, const struct write_options *opts,
+			   struct ring *ring, char *err, size_t err_size);
+
+/* True once any frame failed; the renderer should stop early. */
+bool write_failed(const struct writer *writer);
+
+/* Call after ring_close: joins the threads, closes the manifest and frees
+ * the writer (NULL is accepted and reports failure). `summary` may be
+ * NULL. Returns false if any frame failed. */
+bool write_finish(struct writer *writer, struct write_summary *summary);
+
+#endif

@@ -1,0 +1,87 @@
+/* write_internal.h: the pieces of the writer, shared by the files of
+ * src/write/ and by its tests; not part of the writer's interface.
+ *
+ *   fs.c        folders, and files written atomically (temporary + rename)
+ *   manifest.c  the JSON text of classes.json and of one manifest line
+ *   order.c     the reorder buffer that appends manifest lines in order
+ *   write.c     the threads, tying these together
+ *
+ * Functions that can fail on a system call return 0 or the errno, so the
+ * writer can report ENOSPC and EIO as they are. */
+#ifndef SDGC_WRITE_INTERNAL_H
+#define SDGC_WRITE_INTERNAL_H
+
+#include <pthread.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <sys/types.h>
+
+#include "plan.h"
+#include "slot.h"
+
+/* ---- fs.c --------------------------------------------------------------- */
+
+/* mkdir -p: create `path` and any missing parents. */
+int write_make_folders(const char *path);
+
+/* Open the folder `name` inside `dir_fd` (AT_FDCWD for the working
+ * directory), creating it first if it is missing; -1 with errno set. */
+int write_open_folder(int dir_fd, const char *name);
+
+/* Write `name` inside `dir_fd` atomically: the bytes go to ".<name>.tmp",
+ * created fresh, which is then renamed over `name`. On failure the
+ * temporary is removed and `name` is untouched. `name` must not contain a
+ * slash, so nothing is ever written outside `dir_fd`. */
+int write_file_at(int dir_fd, const char *name, const void *data, size_t size);
+
+/* write(2) all of `size` bytes, retrying short writes and EINTR. */
+int write_all(int fd, const void *data, size_t size);
+
+/* ---- manifest.c --------------------------------------------------------- */
+
+/* classes.json, pretty-printed, ending in a newline; malloc'd. */
+char *write_classes_json(const struct plan *plan);
+
+/* The manifest line of the frame in `slot`, ending in a newline, naming the
+ * files of the outputs in `enabled`; malloc'd, NULL when memory runs out. */
+char *write_frame_line(const struct plan *plan, const struct slot *slot,
+		       const bool enabled[PLAN_OUT_COUNT]);
+
+/* ---- order.c ------------------------------------------------------------ */
+
+/* Lines of frames [next, next + capacity) waiting for their turn; frame i
+ * lives in entries[i % capacity]. */
+struct write_order_entry {
+	bool done;
+	char *line; /* NULL for a frame that failed: nothing to append */
+};
+
+struct write_order {
+	pthread_mutex_t lock;
+	pthread_cond_t room; /* signalled whenever `next` advances */
+	int fd;              /* frames.jsonl, opened by the caller */
+	off_t size;          /* bytes of complete lines in the file */
+	int error;           /* errno of the first failed append; then no more */
+	int64_t next, end;   /* next frame to append; one past the last */
+	int64_t appended;
+	int capacity;
+	struct write_order_entry *entries;
+};
+
+bool write_order_init(struct write_order *order, int fd, int64_t first_index, int64_t frame_count,
+		      int capacity);
+void write_order_finish(struct write_order *order);
+
+/* Hand over the line of frame `index` (ownership passes; NULL when the
+ * frame failed) and append every line whose turn has come. Waits while
+ * `index` is `capacity` or more frames ahead of the next to append. Returns
+ * 0, EINVAL for an index outside the run or given twice, or the errno of a
+ * failed append, with *failed_index set to the frame whose line it was. */
+int write_order_put(struct write_order *order, int64_t index, char *line, int64_t *failed_index);
+
+/* After the last put: append what is left in order, skipping frames that
+ * never came. Same return as write_order_put. */
+int write_order_drain(struct write_order *order, int64_t *failed_index);
+
+#endif

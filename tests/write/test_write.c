@@ -1,0 +1,370 @@
+/* test_write.c: the writer end to end, from filled slots to files on disk.
+ *
+ * A run of five frames through three slots and three writer threads must
+ * leave every file in place with exactly the pixels of its slot, no stray
+ * temporaries, a classes.json of known text, and a frames.jsonl with one
+ * line per frame in index order. Runs with different thread and slot
+ * counts must give byte-identical output. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <errno.h>
+#include <inttypes.h>
+#include <jansson.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "fixture.h"
+#include "image_io.h"
+#include "ring.h"
+#include "rng.h"
+#include "write/write.h"
+
+struct fx {
+	struct plan *plan;
+	char *folder;
+};
+
+static int setup(void **state)
+{
+	struct fx *fx = calloc(1, sizeof(*fx));
+	fx->plan = fixture_plan();
+	fx->folder = fixture_temp_folder();
+	if (!fx->plan || !fx->folder)
+		return -1;
+	*state = fx;
+	return 0;
+}
+
+static int teardown(void **state)
+{
+	struct fx *fx = *state;
+	fixture_remove_tree(fx->folder);
+	free(fx->folder);
+	plan_destroy(fx->plan);
+	free(fx);
+	return 0;
+}
+
+static char *join(const char *folder, const char *name)
+{
+	size_t n = strlen(folder) + strlen(name) + 2;
+	char *path = malloc(n);
+	snprintf(path, n, "%s/%s", folder, name);
+	return path;
+}
+
+static void assert_image(const char *folder, const char *name, enum image_type type, int channels,
+			 const void *expected, size_t bytes)
+{
+	char *path = join(folder, name);
+	int w, h, c;
+	void *pixels = NULL;
+	char err[256] = "";
+	if (!image_read(path, &w, &h, &c, type, &pixels, err, sizeof(err)))
+		fail_msg("%s", err);
+	assert_int_equal(w, 8);
+	assert_int_equal(h, 6);
+	assert_int_equal(c, channels);
+	assert_memory_equal(pixels, expected, bytes);
+	free(pixels);
+	free(path);
+}
+
+/* Every file of frame `index` holds what fixture_fill put in the slot. */
+static void assert_frame_files(const struct plan *plan, const char *folder, int64_t index)
+{
+	struct slot expected;
+	assert_true(slot_init(&expected, plan));
+	fixture_fill(&expected, index);
+	size_t pixels = 8 * 6;
+	char name[64];
+	snprintf(name, sizeof(name), "rgb/%08" PRId64 ".png", index);
+	assert_image(folder, name, IMAGE_U8, 3, expected.rgb, pixels * 3);
+	snprintf(name, sizeof(name), "semantic/%08" PRId64 ".png", index);
+	assert_image(folder, name, IMAGE_U8, 1, expected.semantic, pixels);
+	snprintf(name, sizeof(name), "instance/%08" PRId64 ".png", index);
+	assert_image(folder, name, IMAGE_U16, 1, expected.instance, pixels * 2);
+	snprintf(name, sizeof(name), "depth/%08" PRId64 ".exr", index);
+	assert_image(folder, name, IMAGE_F32, 1, expected.depth, pixels * 4);
+	slot_finish(&expected);
+}
+
+/* The lines of frames.jsonl, parsed. */
+static json_t *read_manifest(const char *folder, int *count)
+{
+	char *path = join(folder, "frames.jsonl");
+	char *text = fixture_read_file(path, NULL);
+	assert_non_null(text);
+	json_t *lines = json_array();
+	*count = 0;
+	for (char *line = text, *end; *line; line = end + 1) {
+		end = strchr(line, '\n');
+		assert_non_null(end); /* every line is whole */
+		*end = '\0';
+		json_error_t error;
+		json_t *o = json_loads(line, 0, &error);
+		if (!o)
+			fail_msg("frames.jsonl line %d: %s", *count + 1, error.text);
+		json_array_append_new(lines, o);
+		++*count;
+	}
+	free(text);
+	free(path);
+	return lines;
+}
+
+static void writes_every_frame(void **state)
+{
+	struct fx *fx = *state;
+	struct write_summary summary;
+	bool ok = fixture_run(fx->plan, fx->folder, 10, 5, 3, 3, &summary);
+	if (!ok)
+		fail_msg("%s", summary.error);
+	assert_int_equal(summary.frames_written, 5);
+	assert_int_equal(summary.error_errno, 0);
+	assert_int_equal(summary.failed_index, -1);
+	assert_string_equal(summary.error, "");
+	assert_true(summary.encode_s > 0.0 && summary.write_s > 0.0);
+
+	for (int64_t i = 10; i < 15; i++)
+		assert_frame_files(fx->plan, fx->folder, i);
+	assert_int_equal(fixture_count_temporaries(fx->folder), 0);
+
+	int count;
+	json_t *lines = read_manifest(fx->folder, &count);
+	assert_int_equal(count, 5);
+	for (int k = 0; k < 5; k++) {
+		json_t *line = json_array_get(lines, (size_t)k);
+		assert_int_equal(json_integer_value(json_object_get(line, "index")), 10 + k);
+		json_t *files = json_object_get(line, "files");
+		static const char *const kinds[4][2] = {
+			{"rgb", "png"}, {"semantic", "png"}, {"instance", "png"}, {"depth", "exr"}};
+		assert_int_equal(json_object_size(files), 4);
+		for (int f = 0; f < 4; f++) {
+			char expect[32];
+			snprintf(expect, sizeof(expect), "%s/%08d.%s", kinds[f][0], 10 + k, kinds[f][1]);
+			assert_string_equal(json_string_value(json_object_get(files, kinds[f][0])), expect);
+		}
+		json_t *inst = json_array_get(json_object_get(line, "instances"), 0);
+		json_t *bbox = json_object_get(inst, "bbox");
+		if ((10 + k) % 3 == 2) {
+			assert_true(json_is_null(bbox));
+			assert_int_equal(json_integer_value(json_object_get(inst, "pixels")), 0);
+		} else {
+			assert_int_equal(json_integer_value(json_object_get(inst, "pixels")), 9);
+			assert_int_equal(json_integer_value(json_array_get(bbox, 0)), 2);
+			assert_int_equal(json_integer_value(json_array_get(bbox, 3)), 3);
+		}
+	}
+	json_decref(lines);
+}
+
+/* One line exactly as a reader sees it: key order, number format, nulls. */
+static const char golden_line_10[] =
+	"{\"index\":10,\"seed\":7,\"key\":\"694c658ce37be8d3\","
+	"\"files\":{\"rgb\":\"rgb/00000010.png\",\"semantic\":\"semantic/00000010.png\","
+	"\"instance\":\"instance/00000010.png\",\"depth\":\"depth/00000010.exr\"},"
+	"\"camera\":{\"width\":8,\"height\":6,\"fov_y\":60.0,\"fx\":5.196152,\"fy\":5.196152,"
+	"\"cx\":4.0,\"cy\":3.0,\"position\":[1.0,2.0,3.0],\"look_at\":[0.0,0.5,0.0],"
+	"\"cam_to_world\":[[1.0,0.0,0.0,1.0],[0.0,1.0,0.0,2.0],[0.0,0.0,1.0,3.0],[0.0,0.0,0.0,1.0]]},"
+	"\"lights\":[{\"type\":\"sphere\",\"position\":[0.0,3.0,0.0],\"radius\":0.1,\"power\":60.0,"
+	"\"temperature\":3000.0,\"rgb\":[1.0,0.8,0.6]},"
+	"{\"type\":\"dome\",\"radiance\":0.2,\"rgb\":[0.2,0.2,0.25]}],"
+	"\"instances\":[{\"id\":1,\"name\":\"crate\",\"class\":\"crate\",\"class_id\":1,"
+	"\"asset\":\"crate_box\",\"pixels\":9,\"bbox\":[2,1,4,3]}],"
+	"\"dropped_placements\":0}\n";
+
+static const char golden_classes[] =
+	"{\n"
+	"  \"classes\": [\n"
+	"    {\n"
+	"      \"name\": \"background\",\n"
+	"      \"id\": 0\n"
+	"    },\n"
+	"    {\n"
+	"      \"name\": \"crate\",\n"
+	"      \"id\": 1\n"
+	"    },\n"
+	"    {\n"
+	"      \"name\": \"lamp\",\n"
+	"      \"id\": 2\n"
+	"    }\n"
+	"  ],\n"
+	"  \"background\": 0,\n"
+	"  \"unlabeled\": 255\n"
+	"}\n";
+
+static char *read_in(const char *folder, const char *name, size_t *size)
+{
+	char *path = join(folder, name);
+	char *text = fixture_read_file(path, size);
+	free(path);
+	assert_non_null(text);
+	return text;
+}
+
+static void manifest_and_classes_text(void **state)
+{
+	struct fx *fx = *state;
+	struct write_summary summary;
+	assert_true(fixture_run(fx->plan, fx->folder, 10, 2, 2, 2, &summary));
+	char *classes = read_in(fx->folder, "classes.json", NULL);
+	assert_string_equal(classes, golden_classes);
+	free(classes);
+	char *manifest = read_in(fx->folder, "frames.jsonl", NULL);
+	assert_memory_equal(manifest, golden_line_10, strlen(golden_line_10));
+	free(manifest);
+	/* The key is rng_key(seed, index, 0). */
+	char key[17];
+	snprintf(key, sizeof(key), "%016" PRIx64, rng_key(7, 10, 0));
+	assert_non_null(strstr(golden_line_10, key));
+}
+
+/* The whole output folder, as one comparable blob per file. */
+static void assert_same_file(const char *a, const char *b, const char *name)
+{
+	size_t na, nb;
+	char *da = read_in(a, name, &na), *db = read_in(b, name, &nb);
+	assert_int_equal(na, nb);
+	assert_memory_equal(da, db, na);
+	free(da);
+	free(db);
+}
+
+static void same_bytes_any_thread_count(void **state)
+{
+	struct fx *fx = *state;
+	char *one = join(fx->folder, "one"), *many = join(fx->folder, "many");
+	struct write_summary summary;
+	assert_true(fixture_run(fx->plan, one, 0, 12, 2, 1, &summary));
+	assert_true(fixture_run(fx->plan, many, 0, 12, 5, 4, &summary));
+	assert_int_equal(summary.frames_written, 12);
+	assert_same_file(one, many, "frames.jsonl");
+	assert_same_file(one, many, "classes.json");
+	for (int i = 0; i < 12; i++) {
+		char name[64];
+		snprintf(name, sizeof(name), "rgb/%08d.png", i);
+		assert_same_file(one, many, name);
+		snprintf(name, sizeof(name), "instance/%08d.png", i);
+		assert_same_file(one, many, name);
+		snprintf(name, sizeof(name), "depth/%08d.exr", i);
+		assert_same_file(one, many, name);
+	}
+	free(one);
+	free(many);
+}
+
+static void only_enabled_outputs(void **state)
+{
+	struct fx *fx = *state;
+	fx->plan->output.enabled[PLAN_OUT_SEMANTIC] = false;
+	fx->plan->output.enabled[PLAN_OUT_INSTANCE] = false;
+	struct write_summary summary;
+	assert_true(fixture_run(fx->plan, fx->folder, 0, 3, 2, 2, &summary));
+	char *path = join(fx->folder, "semantic");
+	assert_false(fixture_exists(path));
+	free(path);
+	path = join(fx->folder, "rgb/00000002.png");
+	assert_true(fixture_exists(path));
+	free(path);
+	int count;
+	json_t *lines = read_manifest(fx->folder, &count);
+	assert_int_equal(count, 3);
+	json_t *files = json_object_get(json_array_get(lines, 0), "files");
+	assert_int_equal(json_object_size(files), 2);
+	assert_string_equal(json_string_value(json_object_get(files, "depth")), "depth/00000000.exr");
+	json_decref(lines);
+}
+
+/* A temporary left by a crashed run is replaced, not appended to. */
+static void stale_temporary_is_replaced(void **state)
+{
+	struct fx *fx = *state;
+	char *rgb = join(fx->folder, "rgb");
+	assert_int_equal(mkdir(rgb, 0777), 0);
+	char *stale = join(rgb, ".00000001.png.tmp");
+	FILE *f = fopen(stale, "w");
+	assert_non_null(f);
+	fputs("half a PNG from yesterday", f);
+	fclose(f);
+	struct write_summary summary;
+	assert_true(fixture_run(fx->plan, fx->folder, 0, 3, 2, 2, &summary));
+	assert_int_equal(fixture_count_temporaries(fx->folder), 0);
+	assert_frame_files(fx->plan, fx->folder, 1);
+	free(stale);
+	free(rgb);
+}
+
+static void start_errors_are_messages(void **state)
+{
+	struct fx *fx = *state;
+	struct write_summary summary;
+	/* The output folder is a file. */
+	char *file = join(fx->folder, "file");
+	FILE *f = fopen(file, "w");
+	fclose(f);
+	assert_false(fixture_run(fx->plan, file, 0, 1, 1, 1, &summary));
+	assert_non_null(strstr(summary.error, file));
+	/* A folder inside a file. */
+	char *inside = join(file, "out");
+	assert_false(fixture_run(fx->plan, inside, 0, 1, 1, 1, &summary));
+	assert_non_null(strstr(summary.error, "Not a directory"));
+	/* No writer threads. */
+	assert_false(fixture_run(fx->plan, fx->folder, 0, 1, 1, 0, &summary));
+	assert_non_null(strstr(summary.error, "writer thread"));
+	assert_false(write_finish(NULL, &summary));
+	assert_false(write_failed(NULL));
+	free(inside);
+	free(file);
+}
+
+/* A frame outside the run is refused and fails the run instead of
+ * stalling it; the frames after it are not written. */
+static void frame_outside_run_fails(void **state)
+{
+	struct fx *fx = *state;
+	struct ring *ring = ring_create(2, fx->plan);
+	struct write_options opts = {fx->folder, 10, 3, 1};
+	char err[256];
+	struct writer *writer = write_start(fx->plan, &opts, ring, err, sizeof(err));
+	assert_non_null(writer);
+	int64_t order[] = {99, 10, 11, 12};
+	for (int i = 0; i < 4; i++) {
+		struct slot *slot = ring_acquire(ring);
+		fixture_fill(slot, order[i]);
+		ring_submit(ring, slot);
+	}
+	ring_close(ring);
+	struct write_summary summary;
+	assert_false(write_finish(writer, &summary));
+	assert_int_equal(summary.error_errno, EINVAL);
+	assert_int_equal(summary.failed_index, 99);
+	assert_non_null(strstr(summary.error, "frame 99"));
+	assert_int_equal(summary.frames_written, 0);
+	assert_int_equal(fixture_count_temporaries(fx->folder), 0);
+	char *stray = join(fx->folder, "rgb/00000099.png");
+	assert_false(fixture_exists(stray));
+	free(stray);
+	ring_destroy(ring);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test_setup_teardown(writes_every_frame, setup, teardown),
+		cmocka_unit_test_setup_teardown(manifest_and_classes_text, setup, teardown),
+		cmocka_unit_test_setup_teardown(same_bytes_any_thread_count, setup, teardown),
+		cmocka_unit_test_setup_teardown(only_enabled_outputs, setup, teardown),
+		cmocka_unit_test_setup_teardown(stale_temporary_is_replaced, setup, teardown),
+		cmocka_unit_test_setup_teardown(start_errors_are_messages, setup, teardown),
+		cmocka_unit_test_setup_teardown(frame_outside_run_fails, setup, teardown),
+	};
+	return cmocka_run_group_tests_name("write", tests, NULL, NULL);
+}
