@@ -1,0 +1,329 @@
+/* embree.c: every Embree call of sdgc (see embree.h for the two-level
+ * design).
+ *
+ * Ownership, as Embree's tutorials state it: rtcNewDevice/rtcNewScene/
+ * rtcNewGeometry return objects with a reference count of one; attaching a
+ * geometry to a scene makes the scene hold a reference, so we release our
+ * own right after attaching. Instance geometries are the exception: we
+ * keep a pool of them, one per possible instance, and keep our reference to
+ * change their transforms each frame.
+ *
+ * Primitives become geometry as follows: boxes and cylinders are triangle
+ * meshes (a cylinder has CYLINDER_SEGMENTS sides; boxes are exact), spheres
+ * are Embree's analytic sphere points, so a ball's silhouette is exact. */
+#include "embree.h"
+
+#include <embree3/rtcore.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { CYLINDER_SEGMENTS = 48 };
+
+struct embree_scene {
+	RTCDevice device;
+	int asset_count;
+	RTCScene *assets;        /* bottom level, one per plan asset         */
+	RTCScene top;            /* instances of this frame                  */
+	int instance_capacity;
+	RTCGeometry *instances;  /* pool; geometry id i = frame instance i   */
+	bool *enabled;
+	float (*normal_matrix)[3][3]; /* inverse transpose per instance      */
+	size_t triangles;
+	char error[256];         /* last message from the error callback     */
+};
+
+/* Embree reports errors through this callback (registered when the device
+ * is created); we keep the message for the next caller that checks. */
+static void on_embree_error(void *user, enum RTCError code, const char *message)
+{
+	struct embree_scene *scene = user;
+	snprintf(scene->error, sizeof scene->error, "Embree error %d: %s", (int)code,
+		 message ? message : "(no message)");
+}
+
+static bool check_device(struct embree_scene *scene, const char *what, char *err, size_t err_size)
+{
+	if (rtcGetDeviceError(scene->device) == RTC_ERROR_NONE)
+		return true;
+	snprintf(err, err_size, "%s: %s", what, scene->error[0] ? scene->error : "Embree error");
+	return false;
+}
+
+/* ---- Primitive meshes --------------------------------------------------- */
+
+static void add_triangle_mesh(struct embree_scene *scene, RTCScene target, const float *vertices,
+			      int vertex_count, const unsigned *indices, int triangle_count)
+{
+	RTCGeometry geom = rtcNewGeometry(scene->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+	float *vb = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+					    3 * sizeof(float), (size_t)vertex_count);
+	unsigned *ib = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+					       3 * sizeof(unsigned), (size_t)triangle_count);
+	if (vb && ib) {
+		memcpy(vb, vertices, sizeof(float) * 3 * (size_t)vertex_count);
+		memcpy(ib, indices, sizeof(unsigned) * 3 * (size_t)triangle_count);
+	}
+	rtcCommitGeometry(geom);
+	rtcAttachGeometry(target, geom);
+	rtcReleaseGeometry(geom);
+	scene->triangles += (size_t)triangle_count;
+}
+
+/* A box of full extents `size` centred at `c`: 8 corners, 2 triangles per
+ * face, wound counter-clockwise seen from outside. */
+static void add_box(struct embree_scene *scene, RTCScene target, vec3 size, vec3 c)
+{
+	float v[8 * 3];
+	for (int i = 0; i < 8; i++) {
+		v[3 * i + 0] = c.x + ((i & 1) ? 0.5f : -0.5f) * size.x;
+		v[3 * i + 1] = c.y + ((i & 2) ? 0.5f : -0.5f) * size.y;
+		v[3 * i + 2] = c.z + ((i & 4) ? 0.5f : -0.5f) * size.z;
+	}
+	static const unsigned faces[12 * 3] = {
+		0, 4, 6, 0, 6, 2, /* -x */ 1, 3, 7, 1, 7, 5, /* +x */
+		0, 1, 5, 0, 5, 4, /* -y */ 2, 6, 7, 2, 7, 3, /* +y */
+		0, 2, 3, 0, 3, 1, /* -z */ 4, 5, 7, 4, 7, 6, /* +z */
+	};
+	add_triangle_mesh(scene, target, v, 8, faces, 12);
+}
+
+/* A cylinder about the Y axis: a ring of vertices at the bottom and one at
+ * the top, plus the two cap centres. */
+static void add_cylinder(struct embree_scene *scene, RTCScene target, float radius, float height,
+			 vec3 c)
+{
+	enum { N = CYLINDER_SEGMENTS };
+	float v[(2 * N + 2) * 3];
+	unsigned idx[4 * N * 3];
+	for (int i = 0; i < N; i++) {
+		float a = 2.0f * (float)M_PI * (float)i / (float)N;
+		for (int level = 0; level < 2; level++) {
+			float *p = &v[3 * (i + level * N)];
+			p[0] = c.x + radius * cosf(a);
+			p[1] = c.y + (level ? 0.5f : -0.5f) * height;
+			p[2] = c.z - radius * sinf(a);
+		}
+	}
+	const unsigned bottom = 2 * N, top = 2 * N + 1;
+	v[3 * bottom + 0] = c.x, v[3 * bottom + 1] = c.y - 0.5f * height, v[3 * bottom + 2] = c.z;
+	v[3 * top + 0] = c.x, v[3 * top + 1] = c.y + 0.5f * height, v[3 * top + 2] = c.z;
+	unsigned *t = idx;
+	for (unsigned i = 0; i < N; i++) {
+		unsigned j = (i + 1) % N;
+		unsigned side[12] = {i, j, N + j, i, N + j, N + i, bottom, j, i, top, N + i, N + j};
+		memcpy(t, side, sizeof side);
+		t += 12;
+	}
+	add_triangle_mesh(scene, target, v, 2 * N + 2, idx, 4 * N);
+}
+
+static void add_sphere(struct embree_scene *scene, RTCScene target, float radius, vec3 c)
+{
+	RTCGeometry geom = rtcNewGeometry(scene->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+	float *vb = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+					    4 * sizeof(float), 1);
+	if (vb)
+		vb[0] = c.x, vb[1] = c.y, vb[2] = c.z, vb[3] = radius;
+	rtcCommitGeometry(geom);
+	rtcAttachGeometry(target, geom);
+	rtcReleaseGeometry(geom);
+}
+
+/* One asset -> one committed bottom-level scene. */
+static RTCScene build_asset(struct embree_scene *scene, const struct plan_asset *asset)
+{
+	RTCScene blas = rtcNewScene(scene->device);
+	/* ROBUST makes triangle edges watertight, so no ray slips between the
+	 * two triangles of a box face and labels have no pinholes. */
+	rtcSetSceneFlags(blas, RTC_SCENE_FLAG_ROBUST);
+	rtcSetSceneBuildQuality(blas, RTC_BUILD_QUALITY_HIGH);
+	for (int p = 0; p < asset->part_count; p++) {
+		const struct plan_part *part = &asset->parts[p];
+		switch (part->shape) {
+		case PLAN_SHAPE_BOX: add_box(scene, blas, part->size, part->offset); break;
+		case PLAN_SHAPE_CYLINDER:
+			add_cylinder(scene, blas, part->size.x, part->size.y, part->offset);
+			break;
+		case PLAN_SHAPE_SPHERE: add_sphere(scene, blas, part->size.x, part->offset); break;
+		}
+	}
+	rtcCommitScene(blas);
+	return blas;
+}
+
+/* ---- Scene lifecycle ---------------------------------------------------- */
+
+static bool create_instance_pool(struct embree_scene *scene, char *err, size_t err_size)
+{
+	int n = scene->instance_capacity;
+	scene->instances = calloc((size_t)(n > 0 ? n : 1), sizeof(RTCGeometry));
+	scene->enabled = calloc((size_t)(n > 0 ? n : 1), sizeof(bool));
+	scene->normal_matrix = calloc((size_t)(n > 0 ? n : 1), sizeof(*scene->normal_matrix));
+	if (!scene->instances || !scene->enabled || !scene->normal_matrix) {
+		snprintf(err, err_size, "out of memory for %d instances", n);
+		return false;
+	}
+	for (int i = 0; i < n; i++) {
+		RTCGeometry inst = rtcNewGeometry(scene->device, RTC_GEOMETRY_TYPE_INSTANCE);
+		rtcSetGeometryInstancedScene(inst, scene->assets[0]);
+		rtcDisableGeometry(inst);
+		rtcCommitGeometry(inst);
+		rtcAttachGeometryByID(scene->top, inst, (unsigned)i);
+		scene->instances[i] = inst;
+	}
+	return true;
+}
+
+struct embree_scene *embree_scene_create(const struct plan *plan, int instance_capacity,
+					 int threads, char *err, size_t err_size)
+{
+	struct embree_scene *scene = calloc(1, sizeof(*scene));
+	if (!scene) {
+		snprintf(err, err_size, "out of memory");
+		return NULL;
+	}
+	/* Embree's own build threads are limited to the same -j as OpenMP. */
+	char config[64];
+	snprintf(config, sizeof config, "threads=%d,verbose=0", threads > 0 ? threads : 0);
+	scene->device = rtcNewDevice(config);
+	if (!scene->device) {
+		snprintf(err, err_size, "cannot create the Embree device (%s)", config);
+		free(scene);
+		return NULL;
+	}
+	rtcSetDeviceErrorFunction(scene->device, on_embree_error, scene);
+
+	scene->asset_count = plan->asset_count;
+	scene->assets = calloc((size_t)(plan->asset_count > 0 ? plan->asset_count : 1), sizeof(RTCScene));
+	if (!scene->assets || plan->asset_count == 0) {
+		snprintf(err, err_size, plan->asset_count ? "out of memory" : "the scene has no assets");
+		goto fail;
+	}
+	for (int a = 0; a < plan->asset_count; a++)
+		scene->assets[a] = build_asset(scene, &plan->assets[a]);
+	if (!check_device(scene, "building the assets", err, err_size))
+		goto fail;
+
+	scene->top = rtcNewScene(scene->device);
+	rtcSetSceneFlags(scene->top, RTC_SCENE_FLAG_DYNAMIC);
+	rtcSetSceneBuildQuality(scene->top, RTC_BUILD_QUALITY_LOW);
+	scene->instance_capacity = instance_capacity;
+	if (!create_instance_pool(scene, err, err_size))
+		goto fail;
+	if (!check_device(scene, "creating the instances", err, err_size))
+		goto fail;
+	return scene;
+fail:
+	embree_scene_destroy(scene);
+	return NULL;
+}
+
+void embree_scene_destroy(struct embree_scene *scene)
+{
+	if (!scene)
+		return;
+	for (int i = 0; i < scene->instance_capacity && scene->instances; i++)
+		if (scene->instances[i])
+			rtcReleaseGeometry(scene->instances[i]);
+	if (scene->top)
+		rtcReleaseScene(scene->top);
+	for (int a = 0; a < scene->asset_count && scene->assets; a++)
+		if (scene->assets[a])
+			rtcReleaseScene(scene->assets[a]);
+	if (scene->device)
+		rtcReleaseDevice(scene->device);
+	free(scene->instances);
+	free(scene->enabled);
+	free(scene->normal_matrix);
+	free(scene->assets);
+	free(scene);
+}
+
+/* Normals transform by the inverse transpose of the linear part, so they
+ * stay perpendicular under non-uniform scale as well as rotation. */
+static void inverse_transpose(const xform *t, float out[3][3])
+{
+	const float(*m)[4] = (const float(*)[4])t->m;
+	float c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1];
+	float c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2];
+	float c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+	float det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02;
+	float inv = det != 0.0f ? 1.0f / det : 0.0f;
+	out[0][0] = c00 * inv, out[0][1] = c01 * inv, out[0][2] = c02 * inv;
+	out[1][0] = (m[0][2] * m[2][1] - m[0][1] * m[2][2]) * inv;
+	out[1][1] = (m[0][0] * m[2][2] - m[0][2] * m[2][0]) * inv;
+	out[1][2] = (m[0][1] * m[2][0] - m[0][0] * m[2][1]) * inv;
+	out[2][0] = (m[0][1] * m[1][2] - m[0][2] * m[1][1]) * inv;
+	out[2][1] = (m[0][2] * m[1][0] - m[0][0] * m[1][2]) * inv;
+	out[2][2] = (m[0][0] * m[1][1] - m[0][1] * m[1][0]) * inv;
+}
+
+bool embree_scene_update(struct embree_scene *scene, const struct frame *frame, char *err,
+			 size_t err_size)
+{
+	for (int i = 0; i < scene->instance_capacity; i++) {
+		RTCGeometry inst = scene->instances[i];
+		if (i < frame->instance_count) {
+			const struct frame_instance *fi = &frame->instances[i];
+			rtcSetGeometryInstancedScene(inst, scene->assets[fi->asset]);
+			rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, &fi->to_world.m[0][0]);
+			inverse_transpose(&fi->to_world, scene->normal_matrix[i]);
+			if (!scene->enabled[i])
+				rtcEnableGeometry(inst);
+			scene->enabled[i] = true;
+			rtcCommitGeometry(inst);
+		} else if (scene->enabled[i]) {
+			rtcDisableGeometry(inst);
+			rtcCommitGeometry(inst);
+			scene->enabled[i] = false;
+		}
+	}
+	rtcCommitScene(scene->top);
+	return check_device(scene, "committing the frame's instances", err, err_size);
+}
+
+/* ---- Queries ------------------------------------------------------------ */
+
+struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin, vec3 dir,
+				   float t_max)
+{
+	struct RTCIntersectContext context;
+	rtcInitIntersectContext(&context);
+	struct RTCRayHit rh = {
+		.ray = {.org_x = origin.x, .org_y = origin.y, .org_z = origin.z, .tnear = 0.0f,
+			.dir_x = dir.x, .dir_y = dir.y, .dir_z = dir.z, .tfar = t_max,
+			.mask = 0xffffffffu},
+		.hit = {.geomID = RTC_INVALID_GEOMETRY_ID, .instID = {RTC_INVALID_GEOMETRY_ID}},
+	};
+	rtcIntersect1(scene->top, &context, &rh);
+	struct embree_hit hit = {.hit = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID};
+	if (!hit.hit)
+		return hit;
+	hit.t = rh.ray.tfar;
+	hit.instance = (int)rh.hit.instID[0];
+	/* Embree gives the geometric normal in the asset's own space. */
+	float(*n)[3] = scene->normal_matrix[hit.instance];
+	vec3 ng = v3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+	hit.normal = v3_norm(v3(n[0][0] * ng.x + n[0][1] * ng.y + n[0][2] * ng.z,
+				n[1][0] * ng.x + n[1][1] * ng.y + n[1][2] * ng.z,
+				n[2][0] * ng.x + n[2][1] * ng.y + n[2][2] * ng.z));
+	return hit;
+}
+
+bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, float t_max)
+{
+	struct RTCIntersectContext context;
+	rtcInitIntersectContext(&context);
+	struct RTCRay ray = {.org_x = origin.x, .org_y = origin.y, .org_z = origin.z, .tnear = 0.0f,
+			     .dir_x = dir.x, .dir_y = dir.y, .dir_z = dir.z, .tfar = t_max,
+			     .mask = 0xffffffffu};
+	rtcOccluded1(scene->top, &context, &ray);
+	/* Embree marks an occluded ray by setting tfar to -inf. */
+	return ray.tfar < 0.0f;
+}
+
+size_t embree_scene_triangles(const struct embree_scene *scene)
+{
+	return scene->triangles;
+}

@@ -1,0 +1,53 @@
+/* embree.h: the renderer's view of Embree -- the only interface through
+ * which sdgc builds acceleration structures and traces rays.
+ *
+ * Two levels (DESIGN.md, decision 2):
+ *   - one bottom-level scene per asset, built and committed once per run;
+ *   - one top-level scene of instances, re-committed per frame with the new
+ *     transforms (RTC_SCENE_FLAG_DYNAMIC, RTC_BUILD_QUALITY_LOW: a few dozen
+ *     instances rebuild in tens of microseconds).
+ * Every Embree call of the project is in embree.c, so the 3-to-4 API
+ * differences (RTCIntersectContext vs RTCIntersectArguments) stay there. */
+#ifndef SDGC_RENDER_EMBREE_H
+#define SDGC_RENDER_EMBREE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "frame.h"
+#include "plan.h"
+#include "vecmath.h"
+
+struct embree_scene;
+
+/* The result of a closest-hit query. `instance` is the frame's instance
+ * index (its id minus one); `normal` is the unit geometric normal in world
+ * space, not yet flipped towards the ray. */
+struct embree_hit {
+	bool hit;
+	float t;
+	int instance;
+	vec3 normal;
+};
+
+/* Build the device and every asset's bottom-level scene. `threads` is the
+ * same -j that OpenMP uses. Returns NULL with a message on failure. */
+struct embree_scene *embree_scene_create(const struct plan *plan, int instance_capacity,
+					 int threads, char *err, size_t err_size);
+void embree_scene_destroy(struct embree_scene *scene);
+
+/* Re-commit the top-level scene with this frame's instances. */
+bool embree_scene_update(struct embree_scene *scene, const struct frame *frame,
+			 char *err, size_t err_size);
+
+/* Closest hit along origin + t*dir, t in [0, t_max]. */
+struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin, vec3 dir,
+				   float t_max);
+
+/* Is anything in the way of origin + t*dir for t in [0, t_max]? */
+bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, float t_max);
+
+/* Triangle count of all bottom-level scenes (for --check and the report). */
+size_t embree_scene_triangles(const struct embree_scene *scene);
+
+#endif

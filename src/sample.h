@@ -1,0 +1,23 @@
+/* sample.h: plan + seed + index -> frame, a pure function.
+ *
+ * sample_frame() draws every random value of one frame from the counter-
+ * based generator of rng.h, keyed by (seed, index, the value's stream). It
+ * reads nothing but its arguments and writes nothing but `frame`, so the
+ * same (plan, seed, index) always gives the same frame, on any machine, in
+ * any order (DESIGN.md, decision 1). */
+#ifndef SDGC_SAMPLE_H
+#define SDGC_SAMPLE_H
+
+#include <stdint.h>
+
+#include "frame.h"
+#include "plan.h"
+
+/* `frame` must have been set up with frame_init() for this plan. */
+void sample_frame(const struct plan *plan, uint64_t seed, int64_t index, struct frame *frame);
+
+/* One draw of a distribution; `sub` selects an independent copy (an
+ * instance of a group), 0 for values drawn once per frame. Scalars use .x. */
+vec3 sample_dist(const struct plan_dist *dist, uint64_t seed, int64_t index, uint64_t sub);
+
+#endif
