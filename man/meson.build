@@ -1,0 +1,1 @@
+install_man('sdgc.1', 'sdgc-scene.5')

@@ -1,0 +1,121 @@
+/* main.c: the command line -> struct run_options -> run(). Nothing else.
+ *
+ * Conventions (jq's): --help prints to stdout and exits 0; a usage error
+ * prints to stderr and exits 2. Only this file calls exit. */
+#include <errno.h>
+#include <getopt.h>
+#include <inttypes.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "run.h"
+
+static const char usage_text[] =
+	"usage: sdgc [options] SCENE\n"
+	"\n"
+	"Render frames of the scene file SCENE with exact annotations.\n"
+	"\n"
+	"  -n, --frames N     number of frames to render (default 1)\n"
+	"      --first K      index of the first frame (default 0)\n"
+	"  -o, --output DIR   output folder (default: the scene's output.folder)\n"
+	"      --seed S       seed of the run (default 0)\n"
+	"  -j, --threads N    render threads (default: one per core)\n"
+	"      --writers N    writer threads (default: one per four cores)\n"
+	"      --version      print the version and exit\n"
+	"  -h, --help         print this help and exit\n"
+	"\n"
+	"See sdgc(1) and sdgc-scene(5).\n";
+
+static volatile int interrupted;
+
+static void on_signal(int signo)
+{
+	(void)signo;
+	interrupted = 1;
+}
+
+static int usage_error(const char *fmt, const char *arg)
+{
+	fprintf(stderr, "sdgc: ");
+	fprintf(stderr, fmt, arg);
+	fprintf(stderr, "\nTry 'sdgc --help' for more information.\n");
+	return RUN_USAGE;
+}
+
+/* Parse a whole decimal integer in [min, max]. */
+static bool parse_int(const char *text, int64_t min, int64_t max, int64_t *out)
+{
+	char *end;
+	errno = 0;
+	long long v = strtoll(text, &end, 10);
+	if (errno || end == text || *end || v < min || v > max)
+		return false;
+	*out = v;
+	return true;
+}
+
+int main(int argc, char **argv)
+{
+	enum { OPT_SEED = 256, OPT_WRITERS, OPT_VERSION, OPT_FIRST };
+	static const struct option long_options[] = {
+		{"frames", required_argument, NULL, 'n'},
+		{"first", required_argument, NULL, OPT_FIRST},
+		{"output", required_argument, NULL, 'o'},
+		{"seed", required_argument, NULL, OPT_SEED},
+		{"threads", required_argument, NULL, 'j'},
+		{"writers", required_argument, NULL, OPT_WRITERS},
+		{"version", no_argument, NULL, OPT_VERSION},
+		{"help", no_argument, NULL, 'h'},
+		{0},
+	};
+	struct run_options opt = {.frames = 1, .progress = isatty(STDERR_FILENO)};
+	int c;
+	int64_t value;
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":n:o:j:h", long_options, NULL)) != -1) {
+		switch (c) {
+		case 'n':
+			if (!parse_int(optarg, 1, INT64_MAX / 2, &value))
+				return usage_error("-n expects a positive number of frames, not '%s'", optarg);
+			opt.frames = value;
+			break;
+		case OPT_FIRST:
+			if (!parse_int(optarg, 0, INT64_MAX / 2, &value))
+				return usage_error("--first expects a frame index >= 0, not '%s'", optarg);
+			opt.first_frame = value;
+			break;
+		case 'o': opt.output = optarg; break;
+		case OPT_SEED:
+			if (!parse_int(optarg, 0, INT64_MAX, &value))
+				return usage_error("--seed expects a number >= 0, not '%s'", optarg);
+			opt.seed = (uint64_t)value;
+			break;
+		case 'j':
+			if (!parse_int(optarg, 0, 1024, &value))
+				return usage_error("-j expects a thread count in 0..1024, not '%s'", optarg);
+			opt.threads = (int)value;
+			break;
+		case OPT_WRITERS:
+			if (!parse_int(optarg, 1, 64, &value))
+				return usage_error("--writers expects a count in 1..64, not '%s'", optarg);
+			opt.writers = (int)value;
+			break;
+		case OPT_VERSION: printf("sdgc %s\n", SDGC_VERSION); return RUN_OK;
+		case 'h': fputs(usage_text, stdout); return RUN_OK;
+		case ':': return usage_error("option '%s' needs a value", argv[optind - 1]);
+		default: return usage_error("unknown option '%s'", argv[optind - 1]);
+		}
+	}
+	if (optind != argc - 1)
+		return usage_error("%s", optind >= argc ? "expected one SCENE file" : "expected exactly one SCENE file");
+	opt.scene_path = argv[optind];
+
+	struct sigaction sa = {.sa_handler = on_signal};
+	sigemptyset(&sa.sa_mask);
+	sigaction(SIGINT, &sa, NULL);
+	sigaction(SIGTERM, &sa, NULL);
+	return run(&opt, &interrupted);
+}

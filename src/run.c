@@ -1,0 +1,164 @@
+/* run.c: the pipeline, top to bottom (see run.h and DESIGN.md).
+ *
+ *   compile the scene          dsl_compile_file   scene.yaml -> plan
+ *   build the assets           render_scene_create  one Embree scene each
+ *   start the writers          write_start        threads waiting on the ring
+ *   for each frame index:
+ *     take a free slot         ring_acquire       waits if writers lag
+ *     sample the frame         sample_frame       a pure function of the index
+ *     render it                render_frame       ground truth + colour
+ *     hand it to the writers   ring_submit
+ *   drain and report           write_finish, then one summary line
+ *
+ * The render loop is the only producer; OpenMP parallelises inside a frame,
+ * so frames reach the writers in index order and memory stays fixed. */
+#include "run.h"
+
+#include <inttypes.h>
+#include <stdio.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "diag.h"
+#include "dsl.h"
+#include "render/render.h"
+#include "ring.h"
+#include "sample.h"
+#include "write/write.h"
+
+static double now_seconds(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Writers: encoding a 512x512 frame takes a few tens of milliseconds while
+ * rendering it takes far longer, so one writer per four cores keeps up. */
+static int default_writers(void)
+{
+	long cores = sysconf(_SC_NPROCESSORS_ONLN);
+	int writers = cores > 0 ? (int)(cores / 4) : 1;
+	return writers < 1 ? 1 : writers > 8 ? 8 : writers;
+}
+
+static void print_progress(int64_t done, int64_t total, double seconds)
+{
+	fprintf(stderr, "\rsdgc: frame %" PRId64 "/%" PRId64 "  %.2f frames/s ", done, total,
+		seconds > 0 ? (double)done / seconds : 0.0);
+	fflush(stderr);
+}
+
+/* The loop over frames. Returns the status of the loop itself; the
+ * writers' errors are reported by write_finish. */
+static int render_frames(const struct run_options *opt, const struct plan *plan,
+			 struct render_scene *scene, struct ring *ring, struct writer *writer,
+			 volatile int *stop, double start)
+{
+	char err[512];
+	for (int64_t i = 0; i < opt->frames; i++) {
+		if (stop && *stop)
+			return RUN_INTERRUPTED;
+		struct slot *slot = ring_acquire(ring);
+		if (write_failed(writer)) {
+			ring_release(ring, slot);
+			return RUN_IO_ERROR;
+		}
+		int64_t index = opt->first_frame + i;
+		double t0 = now_seconds();
+		sample_frame(plan, opt->seed, index, &slot->frame);
+		if (!render_frame(scene, plan, slot, err, sizeof err)) {
+			fprintf(stderr, "sdgc: frame %" PRId64 ": %s\n"
+				"sdgc: to render just this frame: sdgc %s --seed %" PRIu64 " --first %" PRId64 " -n 1\n",
+				index, err, opt->scene_path, opt->seed, index);
+			ring_release(ring, slot);
+			return RUN_FAILED;
+		}
+		slot->render_seconds = now_seconds() - t0;
+		ring_submit(ring, slot);
+		if (opt->progress)
+			print_progress(i + 1, opt->frames, now_seconds() - start);
+	}
+	return RUN_OK;
+}
+
+static void print_summary(const struct write_summary *ws, const struct ring_stats *rs, double seconds)
+{
+	fprintf(stderr, "sdgc: %" PRId64 " frames in %.2f s, %.2f frames/s "
+		"(renderer waited %.2f s for slots; writers encoded %.2f s, waited %.2f s)\n",
+		ws->frames_written, seconds, seconds > 0 ? (double)ws->frames_written / seconds : 0.0,
+		rs->producer_wait_s, ws->encode_s + ws->write_s, rs->consumer_wait_s);
+}
+
+int run(const struct run_options *opt, volatile int *stop)
+{
+	double start = now_seconds();
+	int status = RUN_FAILED;
+	char err[512];
+	struct render_scene *scene = NULL;
+	struct ring *ring = NULL;
+	struct writer *writer = NULL;
+
+	/* Compile the scene. */
+	struct diag diag;
+	diag_init_stderr(&diag);
+	struct plan *plan = dsl_compile_file(opt->scene_path, &diag);
+	if (!plan)
+		return RUN_BAD_SCENE;
+
+	/* Build the assets, once. */
+	scene = render_scene_create(plan, opt->threads, err, sizeof err);
+	if (!scene) {
+		fprintf(stderr, "sdgc: %s\n", err);
+		goto done;
+	}
+
+	/* Start the writers. */
+	int writers = opt->writers > 0 ? opt->writers : default_writers();
+	ring = ring_create(writers + 2, plan);
+	if (!ring) {
+		fprintf(stderr, "sdgc: out of memory for the frame slots\n");
+		goto done;
+	}
+	struct write_options wo = {
+		.folder = opt->output ? opt->output : plan->output.folder,
+		.first_index = opt->first_frame,
+		.frame_count = opt->frames,
+		.writer_count = writers,
+	};
+	writer = write_start(plan, &wo, ring, err, sizeof err);
+	if (!writer) {
+		fprintf(stderr, "sdgc: %s\n", err);
+		status = RUN_IO_ERROR;
+		goto done;
+	}
+
+	/* Render every frame. */
+	status = render_frames(opt, plan, scene, ring, writer, stop, start);
+
+	/* Drain the writers and report. */
+	ring_close(ring);
+	struct write_summary ws = {0};
+	bool written = write_finish(writer, &ws);
+	writer = NULL;
+	if (opt->progress)
+		fputc('\n', stderr);
+	if (!written) {
+		fprintf(stderr, "sdgc: %s\n", ws.error[0] ? ws.error : "writing failed");
+		if (status == RUN_OK || status == RUN_IO_ERROR)
+			status = RUN_IO_ERROR;
+	}
+	struct ring_stats rs;
+	ring_get_stats(ring, &rs);
+	print_summary(&ws, &rs, now_seconds() - start);
+done:
+	if (writer) {
+		ring_close(ring);
+		struct write_summary ignored;
+		write_finish(writer, &ignored);
+	}
+	ring_destroy(ring);
+	render_scene_destroy(scene);
+	plan_destroy(plan);
+	return status;
+}

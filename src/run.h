@@ -1,0 +1,39 @@
+/* run.h: one run of the pipeline, from scene file to finished dataset.
+ *
+ * run() is the whole of DESIGN.md's diagram in one function: compile the
+ * scene, build the assets, then for each frame sample -> render -> hand to
+ * the writers, and finally wait for the writers and print the summary. The
+ * command line (main.c) only fills a struct run_options. */
+#ifndef SDGC_RUN_H
+#define SDGC_RUN_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+/* Exit statuses, as sysexits(3) names them and sdgc(1) documents them. */
+enum run_status {
+	RUN_OK = 0,
+	RUN_FAILED = 1,       /* an internal failure (out of memory, Embree) */
+	RUN_USAGE = 2,        /* bad command line                           */
+	RUN_BAD_SCENE = 65,   /* EX_DATAERR: the scene does not compile      */
+	RUN_IO_ERROR = 74,    /* EX_IOERR: an output could not be written    */
+	RUN_INTERRUPTED = 130,
+};
+
+struct run_options {
+	const char *scene_path;
+	const char *output;   /* NULL: the scene's output.folder            */
+	int64_t first_frame;  /* index of the first frame                   */
+	int64_t frames;       /* how many                                   */
+	uint64_t seed;
+	int threads;          /* render threads; 0 = one per core           */
+	int writers;          /* writer threads; 0 = chosen from the cores  */
+	bool progress;        /* print a progress line on stderr            */
+};
+
+/* Run the pipeline; returns an exit status. `stop` is polled between
+ * frames: when it becomes non-zero (a signal), the run finishes the frames
+ * it has and returns RUN_INTERRUPTED. */
+int run(const struct run_options *options, volatile int *stop);
+
+#endif

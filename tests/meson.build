@@ -1,0 +1,18 @@
+# Tests, in pipeline order: the scene compiler, the sampler, the renderer's
+# ground truth, the ring and writer, then the whole program end to end.
+test_env = environment()
+test_env.set('SDGC', sdgc_exe.full_path())
+test_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
+
+subdir('dsl')
+
+foreach name : ['sample', 'render_truth']
+  exe = executable('test_' + name, 'test_' + name + '.c',
+    dependencies: [libsdgc_dep, cmocka_dep])
+  test(name, exe, env: test_env, timeout: 120)
+endforeach
+
+subdir('write')
+
+e2e = executable('test_e2e', 'test_e2e.c', dependencies: [libsdgc_dep, cmocka_dep])
+test('e2e', e2e, env: test_env, depends: sdgc_exe, timeout: 900, is_parallel: false)

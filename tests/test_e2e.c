@@ -1,0 +1,380 @@
+/* test_e2e.c: the whole pipeline, through the real `sdgc` program.
+ *
+ * The office example, made small (64x64, 4 subframes) by editing a copy of
+ * examples/office/scene.yaml, is rendered for real -- real YAML, real Embree,
+ * real PNG and EXR files -- and the output is read back and checked:
+ *   - every frame has its four files and its manifest line, in order;
+ *   - semantic masks hold only the declared ids {0, 1, 2, 255}, and the
+ *     table and the props are visible in at least 90 of 100 frames;
+ *   - each instance's pixel count and tight box in the manifest agree with
+ *     the instance mask exactly, and its class with the semantic mask;
+ *   - -j 1 and -j 2, and a 3-frame and a 100-frame run, give identical bytes;
+ *   - peak memory does not grow with the number of frames;
+ *   - a malformed scene and a bad command line get their exit codes.
+ * The program is found through $SDGC, the source tree through
+ * $SDGC_SOURCE_ROOT (both set by tests/meson.build). */
+#include <errno.h>
+#include <fcntl.h>
+#include <jansson.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <cmocka.h>
+
+#include "image_io.h"
+
+enum { SIZE = 64, FRAMES = 100 };
+
+static char tmp[256];
+static char scene[300];
+
+/* ---- Helpers ------------------------------------------------------------ */
+
+static char *read_file(const char *path, size_t *length)
+{
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return NULL;
+	fseek(f, 0, SEEK_END);
+	long n = ftell(f);
+	fseek(f, 0, SEEK_SET);
+	char *text = malloc((size_t)n + 1);
+	if (text && fread(text, 1, (size_t)n, f) != (size_t)n) {
+		free(text);
+		text = NULL;
+	}
+	if (text)
+		text[n] = '\0';
+	fclose(f);
+	if (length)
+		*length = (size_t)n;
+	return text;
+}
+
+static void write_text(const char *path, const char *text)
+{
+	FILE *f = fopen(path, "wb");
+	assert_non_null(f);
+	fputs(text, f);
+	fclose(f);
+}
+
+/* Replace the one occurrence of `from` in `text` (which must exist). */
+static char *replace_once(char *text, const char *from, const char *to)
+{
+	char *at = strstr(text, from);
+	assert_non_null(at); /* the example changed: update this test */
+	size_t head = (size_t)(at - text), from_len = strlen(from), to_len = strlen(to);
+	char *out = malloc(strlen(text) - from_len + to_len + 1);
+	memcpy(out, text, head);
+	memcpy(out + head, to, to_len);
+	strcpy(out + head + to_len, at + from_len);
+	free(text);
+	return out;
+}
+
+/* Run $SDGC with args; stderr goes to `stderr_path` if given. Returns the
+ * exit status; *max_rss_kb gets the child's peak resident memory. */
+static int run_sdgc(const char *stderr_path, long *max_rss_kb, const char *const *args)
+{
+	const char *sdgc = getenv("SDGC");
+	assert_non_null(sdgc);
+	char *argv[32] = {(char *)sdgc};
+	int argc = 1;
+	for (; args[argc - 1]; argc++)
+		argv[argc] = (char *)args[argc - 1];
+	argv[argc] = NULL;
+	pid_t pid = fork();
+	assert_true(pid >= 0);
+	if (pid == 0) {
+		int null_out = open("/dev/null", O_WRONLY);
+		dup2(null_out, STDOUT_FILENO);
+		if (stderr_path) {
+			int fd = open(stderr_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+			dup2(fd, STDERR_FILENO);
+		}
+		execv(sdgc, argv);
+		_exit(127);
+	}
+	int status;
+	struct rusage usage;
+	assert_int_equal(wait4(pid, &status, 0, &usage), pid);
+	if (max_rss_kb)
+		*max_rss_kb = usage.ru_maxrss;
+	return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+static void path_of(char *out, size_t size, const char *dir, const char *kind, int index, const char *ext)
+{
+	snprintf(out, size, "%s/%s/%08d.%s", dir, kind, index, ext);
+}
+
+static void assert_same_file(const char *a, const char *b)
+{
+	size_t na, nb;
+	char *ta = read_file(a, &na), *tb = read_file(b, &nb);
+	assert_non_null(ta);
+	assert_non_null(tb);
+	assert_int_equal(na, nb);
+	assert_memory_equal(ta, tb, na);
+	free(ta);
+	free(tb);
+}
+
+/* The first `lines` lines of frames.jsonl in two folders are identical. */
+static void assert_same_manifest_prefix(const char *dir_a, const char *dir_b, int lines)
+{
+	char pa[512], pb[512];
+	snprintf(pa, sizeof pa, "%s/frames.jsonl", dir_a);
+	snprintf(pb, sizeof pb, "%s/frames.jsonl", dir_b);
+	char *ta = read_file(pa, NULL), *tb = read_file(pb, NULL);
+	assert_non_null(ta);
+	assert_non_null(tb);
+	const char *ea = ta, *eb = tb;
+	for (int i = 0; i < lines; i++) {
+		ea = strchr(ea, '\n');
+		eb = strchr(eb, '\n');
+		assert_non_null(ea);
+		assert_non_null(eb);
+		ea++, eb++;
+	}
+	assert_int_equal(ea - ta, eb - tb);
+	assert_memory_equal(ta, tb, (size_t)(ea - ta));
+	free(ta);
+	free(tb);
+}
+
+static void assert_same_frames(const char *dir_a, const char *dir_b, int frames)
+{
+	static const char *const kinds[4][2] = {
+		{"rgb", "png"}, {"semantic", "png"}, {"instance", "png"}, {"depth", "exr"}};
+	char pa[512], pb[512];
+	for (int i = 0; i < frames; i++) {
+		for (int k = 0; k < 4; k++) {
+			path_of(pa, sizeof pa, dir_a, kinds[k][0], i, kinds[k][1]);
+			path_of(pb, sizeof pb, dir_b, kinds[k][0], i, kinds[k][1]);
+			assert_same_file(pa, pb);
+		}
+	}
+	assert_same_manifest_prefix(dir_a, dir_b, frames);
+}
+
+/* ---- Set-up: a small copy of the office example --------------------------- */
+
+static int make_small_office(void **state)
+{
+	(void)state;
+	strcpy(tmp, "/tmp/sdgc-e2e-XXXXXX");
+	if (!mkdtemp(tmp))
+		return -1;
+	char example[512];
+	const char *root = getenv("SDGC_SOURCE_ROOT");
+	snprintf(example, sizeof example, "%s/examples/office/scene.yaml", root ? root : ".");
+	char *text = read_file(example, NULL);
+	if (!text)
+		return -1;
+	text = replace_once(text, "resolution: [512, 512]", "resolution: [64, 64]");
+	text = replace_once(text, "subframes: 25", "subframes: 4");
+	snprintf(scene, sizeof scene, "%s/office.yaml", tmp);
+	write_text(scene, text);
+	free(text);
+	return 0;
+}
+
+static int remove_tmp(void **state)
+{
+	(void)state;
+	char command[300];
+	snprintf(command, sizeof command, "rm -rf '%s'", tmp);
+	return system(command) == 0 ? 0 : -1;
+}
+
+/* ---- Checks of one rendered frame ---------------------------------------- */
+
+static void *read_image(const char *path, enum image_type type, int channels)
+{
+	int w, h, c;
+	void *pixels = NULL;
+	char err[256];
+	if (!image_read(path, &w, &h, &c, type, &pixels, err, sizeof err))
+		fail_msg("%s: %s", path, err);
+	assert_int_equal(w, SIZE);
+	assert_int_equal(h, SIZE);
+	assert_int_equal(c, channels);
+	return pixels;
+}
+
+/* The manifest's instances agree with the masks; returns which classes
+ * are visible as bits (1 << id for ids < 32). */
+static unsigned check_frame(const char *dir, json_t *line, int index)
+{
+	char path[512];
+	assert_int_equal(json_integer_value(json_object_get(line, "index")), index);
+	path_of(path, sizeof path, dir, "semantic", index, "png");
+	uint8_t *semantic = read_image(path, IMAGE_U8, 1);
+	path_of(path, sizeof path, dir, "instance", index, "png");
+	uint16_t *instance = read_image(path, IMAGE_U16, 1);
+	path_of(path, sizeof path, dir, "rgb", index, "png");
+	free(read_image(path, IMAGE_U8, 3));
+	path_of(path, sizeof path, dir, "depth", index, "exr");
+	free(read_image(path, IMAGE_F32, 1));
+
+	unsigned visible = 0;
+	for (int i = 0; i < SIZE * SIZE; i++) {
+		uint8_t id = semantic[i];
+		assert_true(id == 0 || id == 1 || id == 2 || id == 255);
+		if (id < 32)
+			visible |= 1u << id;
+		assert_true((id == 255) == (instance[i] == 0));
+	}
+
+	json_t *instances = json_object_get(line, "instances");
+	assert_true(json_is_array(instances));
+	size_t n = json_array_size(instances);
+	for (size_t k = 0; k < n; k++) {
+		json_t *inst = json_array_get(instances, k);
+		int id = (int)json_integer_value(json_object_get(inst, "id"));
+		int class_id = (int)json_integer_value(json_object_get(inst, "class_id"));
+		assert_int_equal(id, (int)k + 1);
+		long pixels = 0;
+		int x0 = SIZE, y0 = SIZE, x1 = -1, y1 = -1;
+		for (int y = 0; y < SIZE; y++) {
+			for (int x = 0; x < SIZE; x++) {
+				if (instance[y * SIZE + x] != id)
+					continue;
+				assert_int_equal(semantic[y * SIZE + x], class_id);
+				pixels++;
+				x0 = x < x0 ? x : x0, x1 = x > x1 ? x : x1;
+				y0 = y < y0 ? y : y0, y1 = y > y1 ? y : y1;
+			}
+		}
+		assert_int_equal(json_integer_value(json_object_get(inst, "pixels")), pixels);
+		json_t *bbox = json_object_get(inst, "bbox");
+		if (pixels == 0) {
+			assert_true(json_is_null(bbox));
+			continue;
+		}
+		assert_int_equal(json_integer_value(json_array_get(bbox, 0)), x0);
+		assert_int_equal(json_integer_value(json_array_get(bbox, 1)), y0);
+		assert_int_equal(json_integer_value(json_array_get(bbox, 2)), x1);
+		assert_int_equal(json_integer_value(json_array_get(bbox, 3)), y1);
+	}
+	free(semantic);
+	free(instance);
+	return visible;
+}
+
+/* ---- Tests --------------------------------------------------------------- */
+
+static void office_frames_have_exact_annotations(void **state)
+{
+	(void)state;
+	char out[300], manifest[400];
+	snprintf(out, sizeof out, "%s/a", tmp);
+	const char *args[] = {scene, "-n", "100", "-j", "2", "-o", out, NULL};
+	assert_int_equal(run_sdgc(NULL, NULL, args), 0);
+
+	snprintf(manifest, sizeof manifest, "%s/frames.jsonl", out);
+	FILE *f = fopen(manifest, "r");
+	assert_non_null(f);
+	char line[65536];
+	int frames = 0, with_table = 0, with_props = 0;
+	while (fgets(line, sizeof line, f)) {
+		json_error_t error;
+		json_t *json = json_loads(line, 0, &error);
+		if (!json)
+			fail_msg("frames.jsonl:%d: %s", frames + 1, error.text);
+		unsigned visible = check_frame(out, json, frames);
+		with_table += (visible >> 1) & 1;
+		with_props += (visible >> 2) & 1;
+		json_decref(json);
+		frames++;
+	}
+	fclose(f);
+	assert_int_equal(frames, FRAMES);
+	assert_true(with_table >= 90);
+	assert_true(with_props >= 90);
+}
+
+static void thread_count_and_run_length_change_no_byte(void **state)
+{
+	(void)state;
+	char a[300], j1[300], short_run[300];
+	snprintf(a, sizeof a, "%s/a", tmp);
+	snprintf(j1, sizeof j1, "%s/j1", tmp);
+	snprintf(short_run, sizeof short_run, "%s/three", tmp);
+	const char *one_thread[] = {scene, "-n", "10", "-j", "1", "-o", j1, NULL};
+	assert_int_equal(run_sdgc(NULL, NULL, one_thread), 0);
+	assert_same_frames(a, j1, 10); /* -j 2, 100 frames vs -j 1, 10 frames */
+	const char *three[] = {scene, "-n", "3", "-j", "2", "--writers", "3", "-o", short_run, NULL};
+	assert_int_equal(run_sdgc(NULL, NULL, three), 0);
+	assert_same_frames(a, short_run, 3);
+}
+
+static void memory_does_not_grow_with_frames(void **state)
+{
+	(void)state;
+	char out[300];
+	snprintf(out, sizeof out, "%s/mem", tmp);
+	long rss_20, rss_200;
+	const char *twenty[] = {scene, "-n", "20", "-o", out, NULL};
+	const char *two_hundred[] = {scene, "-n", "200", "-o", out, NULL};
+	assert_int_equal(run_sdgc(NULL, &rss_20, twenty), 0);
+	assert_int_equal(run_sdgc(NULL, &rss_200, two_hundred), 0);
+	print_message("peak RSS: %ld KiB for 20 frames, %ld KiB for 200\n", rss_20, rss_200);
+	assert_true(rss_200 < rss_20 * 11 / 10);
+}
+
+static void malformed_scene_names_file_line_column(void **state)
+{
+	(void)state;
+	char bad[300], err_path[300];
+	snprintf(bad, sizeof bad, "%s/bad.yaml", tmp);
+	snprintf(err_path, sizeof err_path, "%s/bad.err", tmp);
+	write_text(bad, "classes: {background: 0, unlabeled: 255}\n"
+			"camera:\n"
+			"  fov_y: 60\n"
+			"  postion: [0, 1, 2]\n");
+	const char *args[] = {bad, "-n", "1", "-o", tmp, NULL};
+	assert_int_equal(run_sdgc(err_path, NULL, args), 65);
+	char *text = read_file(err_path, NULL);
+	assert_non_null(text);
+	char expected[400];
+	snprintf(expected, sizeof expected, "%s:4:3: error: unknown key 'postion'", bad);
+	if (strncmp(text, expected, strlen(expected)) != 0)
+		fail_msg("expected '%s...', got '%s'", expected, text);
+	free(text);
+}
+
+static void usage_errors_exit_2(void **state)
+{
+	(void)state;
+	const char *none[] = {NULL};
+	assert_int_equal(run_sdgc("/dev/null", NULL, none), 2);
+	const char *bad_n[] = {scene, "-n", "ten", NULL};
+	assert_int_equal(run_sdgc("/dev/null", NULL, bad_n), 2);
+	const char *help[] = {"--help", NULL};
+	assert_int_equal(run_sdgc("/dev/null", NULL, help), 0);
+	const char *missing[] = {"/nonexistent/scene.yaml", NULL};
+	assert_int_equal(run_sdgc("/dev/null", NULL, missing), 65);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(office_frames_have_exact_annotations),
+		cmocka_unit_test(thread_count_and_run_length_change_no_byte),
+		cmocka_unit_test(memory_does_not_grow_with_frames),
+		cmocka_unit_test(malformed_scene_names_file_line_column),
+		cmocka_unit_test(usage_errors_exit_2),
+	};
+	return cmocka_run_group_tests_name("e2e", tests, make_small_office, remove_tmp);
+}
