@@ -127,22 +127,35 @@ static bool lower_part(struct dsl_ctx *ctx, const struct node *node, const char 
 	return lower_sphere(ctx, v, path, &part->size) && ok;
 }
 
-/* A part's half extents about its offset. */
-static vec3 half_extent(const struct plan_part *part)
+/* A part's box in the asset's frame: primitives are centred on their
+ * offset; a mesh's box is that of its vertices, moved by the offset. */
+static void part_bounds(const struct plan_part *part, vec3 *lo, vec3 *hi)
 {
+	vec3 h = v3(part->size.x, part->size.x, part->size.x);
 	switch (part->shape) {
-	case PLAN_SHAPE_BOX: return v3_scale(part->size, 0.5f);
-	case PLAN_SHAPE_CYLINDER: return v3(part->size.x, 0.5f * part->size.y, part->size.x);
+	case PLAN_SHAPE_BOX: h = v3_scale(part->size, 0.5f); break;
+	case PLAN_SHAPE_CYLINDER: h = v3(part->size.x, 0.5f * part->size.y, part->size.x); break;
 	case PLAN_SHAPE_SPHERE: break;
+	case PLAN_SHAPE_MESH: {
+		const float *p = part->mesh->positions;
+		*lo = *hi = v3(p[0], p[1], p[2]);
+		for (int v = 1; v < part->mesh->vertex_count; v++, p += 3) {
+			*lo = v3(fminf(lo->x, p[3]), fminf(lo->y, p[4]), fminf(lo->z, p[5]));
+			*hi = v3(fmaxf(hi->x, p[3]), fmaxf(hi->y, p[4]), fmaxf(hi->z, p[5]));
+		}
+		*lo = v3_add(*lo, part->offset), *hi = v3_add(*hi, part->offset);
+		return;
 	}
-	return v3(part->size.x, part->size.x, part->size.x);
+	}
+	*lo = v3_sub(part->offset, h), *hi = v3_add(part->offset, h);
 }
 
 static void compute_bounds(struct plan_asset *asset)
 {
 	for (int i = 0; i < asset->part_count; i++) {
 		const struct plan_part *part = &asset->parts[i];
-		vec3 h = half_extent(part), lo = v3_sub(part->offset, h), hi = v3_add(part->offset, h);
+		vec3 lo, hi;
+		part_bounds(part, &lo, &hi);
 		if (i == 0) {
 			asset->bounds_min = lo, asset->bounds_max = hi;
 			continue;

@@ -64,6 +64,18 @@ enum plan_shape {
 	PLAN_SHAPE_BOX,      /* size = full extents (x, y, z), centred        */
 	PLAN_SHAPE_CYLINDER, /* size.x = radius, size.y = height, axis Y      */
 	PLAN_SHAPE_SPHERE,   /* size.x = radius                               */
+	PLAN_SHAPE_MESH,     /* triangles from a mesh file, in `mesh`         */
+};
+
+/* Triangles imported from a mesh file, already converted to metres and
+ * Y up. normals and uvs are per vertex and may be NULL. */
+struct plan_mesh {
+	int vertex_count;
+	float *positions; /* 3 per vertex */
+	float *normals;   /* 3 per vertex, or NULL */
+	float *uvs;       /* 2 per vertex, or NULL */
+	int triangle_count;
+	uint32_t *indices; /* 3 per triangle */
 };
 
 /* One primitive of an asset, centred at `offset` in the asset's frame. */
@@ -71,6 +83,13 @@ struct plan_part {
 	enum plan_shape shape;
 	vec3 size;
 	vec3 offset;
+	const struct plan_mesh *mesh; /* PLAN_SHAPE_MESH only; shared by every
+	                                 part that uses the same file */
+	/* A mesh file's own look, kept unless the scene's material overrides
+	 * it: a base colour and/or a texture path (resolved, or NULL). */
+	bool has_color;
+	vec3 color;
+	const char *texture;
 };
 
 /* An asset is a rigid shape made of parts; it becomes one bottom-level

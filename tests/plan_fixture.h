@@ -36,7 +36,7 @@ static inline struct plan *fixture_plan(int width, int height, vec3 box)
 	plan->asset_count = 1;
 	plan->assets = arena_alloc(&plan->arena, sizeof(*plan->assets));
 	struct plan_part *part = arena_alloc(&plan->arena, sizeof(*part));
-	*part = (struct plan_part){PLAN_SHAPE_BOX, box, v3(0, 0, 0)};
+	*part = (struct plan_part){.shape = PLAN_SHAPE_BOX, .size = box};
 	plan->assets[0] = (struct plan_asset){"box", 1, part, v3_scale(box, -0.5f), v3_scale(box, 0.5f)};
 	return plan;
 }

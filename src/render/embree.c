@@ -130,6 +130,29 @@ static void add_sphere(struct embree_scene *scene, RTCScene target, float radius
 	rtcReleaseGeometry(geom);
 }
 
+/* A mesh file's triangles, moved by the part's offset. */
+static void add_mesh(struct embree_scene *scene, RTCScene target, const struct plan_mesh *mesh,
+		     vec3 offset)
+{
+	RTCGeometry geom = rtcNewGeometry(scene->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+	float *vb = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+					    3 * sizeof(float), (size_t)mesh->vertex_count);
+	unsigned *ib = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+					       3 * sizeof(unsigned), (size_t)mesh->triangle_count);
+	if (vb && ib) {
+		for (int v = 0; v < mesh->vertex_count; v++) {
+			vb[3 * v + 0] = mesh->positions[3 * v + 0] + offset.x;
+			vb[3 * v + 1] = mesh->positions[3 * v + 1] + offset.y;
+			vb[3 * v + 2] = mesh->positions[3 * v + 2] + offset.z;
+		}
+		memcpy(ib, mesh->indices, sizeof(unsigned) * 3 * (size_t)mesh->triangle_count);
+	}
+	rtcCommitGeometry(geom);
+	rtcAttachGeometry(target, geom);
+	rtcReleaseGeometry(geom);
+	scene->triangles += (size_t)mesh->triangle_count;
+}
+
 /* One asset -> one committed bottom-level scene. */
 static RTCScene build_asset(struct embree_scene *scene, const struct plan_asset *asset)
 {
@@ -146,6 +169,7 @@ static RTCScene build_asset(struct embree_scene *scene, const struct plan_asset 
 			add_cylinder(scene, blas, part->size.x, part->size.y, part->offset);
 			break;
 		case PLAN_SHAPE_SPHERE: add_sphere(scene, blas, part->size.x, part->offset); break;
+		case PLAN_SHAPE_MESH: add_mesh(scene, blas, part->mesh, part->offset); break;
 		}
 	}
 	rtcCommitScene(blas);
