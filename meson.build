@@ -49,6 +49,11 @@ sdgc_exe = executable('sdgc', 'src/main.c',
   dependencies: libsdgc_dep,
   install: true)
 
+# Joins the shards of a dataset rendered by many processes (see shard.h).
+sdgc_merge_exe = executable('sdgc-merge', 'src/merge.c',
+  dependencies: jansson_dep,
+  install: true)
+
 subdir('man')
 if get_option('tests')
   subdir('tests')

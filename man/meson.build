@@ -1,1 +1,1 @@
-install_man('sdgc.1', 'sdgc-scene.5')
+install_man('sdgc.1', 'sdgc-scene.5', 'sdgc-merge.1')

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "run.h"
+#include "shard.h"
 
 static const char usage_text[] =
 	"usage: sdgc [options] SCENE\n"
@@ -20,6 +21,9 @@ static const char usage_text[] =
 	"\n"
 	"  -n, --frames N     number of frames to render (default 1)\n"
 	"      --first K      index of the first frame (default 0)\n"
+	"      --shard I/N    render only shard I of N of the frames (or 'auto':\n"
+	"                     from a Slurm job array or a Kubernetes indexed Job)\n"
+	"      --shards N     the shard count, with --shard auto on Kubernetes\n"
 	"  -o, --output DIR   output folder (default: the scene's output.folder)\n"
 	"      --seed S       seed of the run (default 0)\n"
 	"  -j, --threads N    render threads (default: one per core)\n"
@@ -59,10 +63,12 @@ static bool parse_int(const char *text, int64_t min, int64_t max, int64_t *out)
 
 int main(int argc, char **argv)
 {
-	enum { OPT_SEED = 256, OPT_WRITERS, OPT_VERSION, OPT_FIRST };
+	enum { OPT_SEED = 256, OPT_WRITERS, OPT_VERSION, OPT_FIRST, OPT_SHARD, OPT_SHARDS };
 	static const struct option long_options[] = {
 		{"frames", required_argument, NULL, 'n'},
 		{"first", required_argument, NULL, OPT_FIRST},
+		{"shard", required_argument, NULL, OPT_SHARD},
+		{"shards", required_argument, NULL, OPT_SHARDS},
 		{"output", required_argument, NULL, 'o'},
 		{"seed", required_argument, NULL, OPT_SEED},
 		{"threads", required_argument, NULL, 'j'},
@@ -73,7 +79,8 @@ int main(int argc, char **argv)
 	};
 	struct run_options opt = {.frames = 1, .progress = isatty(STDERR_FILENO)};
 	int c;
-	int64_t value;
+	int64_t value, shards = 0;
+	const char *shard_spec = NULL;
 	opterr = 0;
 	while ((c = getopt_long(argc, argv, ":n:o:j:h", long_options, NULL)) != -1) {
 		switch (c) {
@@ -86,6 +93,11 @@ int main(int argc, char **argv)
 			if (!parse_int(optarg, 0, INT64_MAX / 2, &value))
 				return usage_error("--first expects a frame index >= 0, not '%s'", optarg);
 			opt.first_frame = value;
+			break;
+		case OPT_SHARD: shard_spec = optarg; break;
+		case OPT_SHARDS:
+			if (!parse_int(optarg, 1, INT32_MAX, &shards))
+				return usage_error("--shards expects a positive count, not '%s'", optarg);
 			break;
 		case 'o': opt.output = optarg; break;
 		case OPT_SEED:
@@ -112,6 +124,9 @@ int main(int argc, char **argv)
 	if (optind != argc - 1)
 		return usage_error("%s", optind >= argc ? "expected one SCENE file" : "expected exactly one SCENE file");
 	opt.scene_path = argv[optind];
+	char err[256];
+	if (!shard_resolve(shard_spec, shards, getenv, &opt.shard, err, sizeof err))
+		return usage_error("%s", err);
 
 	struct sigaction sa = {.sa_handler = on_signal};
 	sigemptyset(&sa.sa_mask);

@@ -8,6 +8,7 @@ sdgc_sources += files(
   'sample.c',
   'slot.c',
   'run.c',
+  'shard.c',
 )
 subdir('render')
 subdir('write')

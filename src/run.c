@@ -51,12 +51,12 @@ static void print_progress(int64_t done, int64_t total, double seconds)
 
 /* The loop over frames. Returns the status of the loop itself; the
  * writers' errors are reported by write_finish. */
-static int render_frames(const struct run_options *opt, const struct plan *plan,
-			 struct render_scene *scene, struct ring *ring, struct writer *writer,
-			 volatile int *stop, double start)
+static int render_frames(const struct run_options *opt, int64_t first, int64_t frames,
+			 const struct plan *plan, struct render_scene *scene, struct ring *ring,
+			 struct writer *writer, volatile int *stop, double start)
 {
 	char err[512];
-	for (int64_t i = 0; i < opt->frames; i++) {
+	for (int64_t i = 0; i < frames; i++) {
 		if (stop && *stop)
 			return RUN_INTERRUPTED;
 		struct slot *slot = ring_acquire(ring);
@@ -64,7 +64,7 @@ static int render_frames(const struct run_options *opt, const struct plan *plan,
 			ring_release(ring, slot);
 			return RUN_IO_ERROR;
 		}
-		int64_t index = opt->first_frame + i;
+		int64_t index = first + i;
 		double t0 = now_seconds();
 		sample_frame(plan, opt->seed, index, &slot->frame);
 		if (!render_frame(scene, plan, slot, err, sizeof err)) {
@@ -77,7 +77,7 @@ static int render_frames(const struct run_options *opt, const struct plan *plan,
 		slot->render_seconds = now_seconds() - t0;
 		ring_submit(ring, slot);
 		if (opt->progress)
-			print_progress(i + 1, opt->frames, now_seconds() - start);
+			print_progress(i + 1, frames, now_seconds() - start);
 	}
 	return RUN_OK;
 }
@@ -120,10 +120,19 @@ int run(const struct run_options *opt, volatile int *stop)
 		fprintf(stderr, "sdgc: out of memory for the frame slots\n");
 		goto done;
 	}
+	/* This process's share of the frames, and its own manifest when the
+	 * dataset is split, so shards can share one folder (see shard.h). */
+	int64_t first, frames;
+	shard_range(opt->shard, opt->first_frame, opt->frames, &first, &frames);
+	char manifest[64] = "frames.jsonl";
+	if (opt->shard.count > 1)
+		snprintf(manifest, sizeof manifest, "frames.shard-%05" PRId64 "-of-%05" PRId64 ".jsonl",
+			 opt->shard.index, opt->shard.count);
 	struct write_options wo = {
 		.folder = opt->output ? opt->output : plan->output.folder,
-		.first_index = opt->first_frame,
-		.frame_count = opt->frames,
+		.manifest_name = manifest,
+		.first_index = first,
+		.frame_count = frames,
 		.writer_count = writers,
 	};
 	writer = write_start(plan, &wo, ring, err, sizeof err);
@@ -134,7 +143,7 @@ int run(const struct run_options *opt, volatile int *stop)
 	}
 
 	/* Render every frame. */
-	status = render_frames(opt, plan, scene, ring, writer, stop, start);
+	status = render_frames(opt, first, frames, plan, scene, ring, writer, stop, start);
 
 	/* Drain the writers and report. */
 	ring_close(ring);

@@ -10,6 +10,8 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "shard.h"
+
 /* Exit statuses, as sysexits(3) names them and sdgc(1) documents them. */
 enum run_status {
 	RUN_OK = 0,
@@ -24,7 +26,8 @@ struct run_options {
 	const char *scene_path;
 	const char *output;   /* NULL: the scene's output.folder            */
 	int64_t first_frame;  /* index of the first frame                   */
-	int64_t frames;       /* how many                                   */
+	int64_t frames;       /* how many, in the whole dataset             */
+	struct shard shard;   /* which part of them this process renders    */
 	uint64_t seed;
 	int threads;          /* render threads; 0 = one per core           */
 	int writers;          /* writer threads; 0 = chosen from the cores  */

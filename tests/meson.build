@@ -6,7 +6,7 @@ test_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
 
 subdir('dsl')
 
-foreach name : ['sample', 'render_truth']
+foreach name : ['sample', 'render_truth', 'shard']
   exe = executable('test_' + name, 'test_' + name + '.c',
     dependencies: [libsdgc_dep, cmocka_dep])
   test(name, exe, env: test_env, timeout: 120)
@@ -16,3 +16,8 @@ subdir('write')
 
 e2e = executable('test_e2e', 'test_e2e.c', dependencies: [libsdgc_dep, cmocka_dep])
 test('e2e', e2e, env: test_env, depends: sdgc_exe, timeout: 900, is_parallel: false)
+
+# Scale-out against a real Slurm, started and stopped by the test itself.
+test_env.set('SDGC_MERGE', sdgc_merge_exe.full_path())
+test('slurm', find_program('test_slurm.sh'), env: test_env,
+  depends: [sdgc_exe, sdgc_merge_exe], timeout: 600, is_parallel: false)

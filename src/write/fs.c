@@ -97,3 +97,62 @@ int write_file_at(int dir_fd, const char *name, const void *data, size_t size)
 		unlinkat(dir_fd, temp, 0);
 	return error;
 }
+
+/* Does `name` in dir_fd hold exactly data[0..size)? 0 if so, EEXIST if it
+ * holds something else, or the errno of reading it (ENOENT if absent). */
+static int compare_file_at(int dir_fd, const char *name, const void *data, size_t size)
+{
+	int fd = openat(dir_fd, name, O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+	if (fd < 0)
+		return errno;
+	char buf[4096];
+	const char *expected = data;
+	size_t seen = 0;
+	int result = 0;
+	for (;;) {
+		ssize_t n = read(fd, buf, sizeof buf);
+		if (n < 0 && errno == EINTR)
+			continue;
+		if (n < 0) {
+			result = errno;
+			break;
+		}
+		if (n == 0) {
+			result = seen == size ? 0 : EEXIST;
+			break;
+		}
+		if (seen + (size_t)n > size || memcmp(buf, expected + seen, (size_t)n) != 0) {
+			result = EEXIST;
+			break;
+		}
+		seen += (size_t)n;
+	}
+	close(fd);
+	return result;
+}
+
+int write_shared_file_at(int dir_fd, const char *name, const void *data, size_t size)
+{
+	int found = compare_file_at(dir_fd, name, data, size);
+	if (found != ENOENT)
+		return found;
+	/* Absent: write a temporary of our own (the pid keeps two shards'
+	 * temporaries apart) and link it into place. link(), unlike rename(),
+	 * never replaces a file, so when two shards race, one wins and the
+	 * other compares against the winner's file. */
+	char temp[256];
+	if (strchr(name, '/') ||
+	    snprintf(temp, sizeof temp, ".%s.%ld.tmp", name, (long)getpid()) >= (int)sizeof temp)
+		return EINVAL;
+	unlinkat(dir_fd, temp, 0);
+	int fd = openat(dir_fd, temp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+	if (fd < 0)
+		return errno;
+	int error = write_all(fd, data, size);
+	if (close(fd) != 0 && !error)
+		error = errno;
+	if (!error && linkat(dir_fd, temp, dir_fd, name, 0) != 0)
+		error = errno == EEXIST ? compare_file_at(dir_fd, name, data, size) : errno;
+	unlinkat(dir_fd, temp, 0);
+	return error;
+}

@@ -55,6 +55,7 @@ struct writer {
 	const struct plan *plan;
 	struct ring *ring;
 	const char *folder;
+	const char *manifest_name;      /* frames.jsonl, or this shard's own */
 	int64_t first_index, end_index; /* the frames of this run */
 	int folder_fd;
 	int output_fd[PLAN_OUT_COUNT]; /* -1 for disabled outputs */
@@ -267,16 +268,21 @@ static bool prepare_folder(struct writer *w, char *err, size_t err_size)
 		}
 	}
 	char *classes = write_classes_json(w->plan);
-	error = classes ? write_file_at(w->folder_fd, "classes.json", classes, strlen(classes)) : ENOMEM;
+	error = classes ? write_shared_file_at(w->folder_fd, "classes.json", classes, strlen(classes)) : ENOMEM;
 	free(classes);
+	if (error == EEXIST) {
+		snprintf(err, err_size, "%s/classes.json holds another class table: "
+			 "refusing to mix two datasets in one folder", w->folder);
+		return false;
+	}
 	if (error) {
 		snprintf(what, sizeof(what), "%s/classes.json", w->folder);
 		format_error(err, err_size, error, what);
 		return false;
 	}
-	w->manifest_fd = openat(w->folder_fd, "frames.jsonl", O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+	w->manifest_fd = openat(w->folder_fd, w->manifest_name, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
 	if (w->manifest_fd < 0) {
-		snprintf(what, sizeof(what), "%s/frames.jsonl", w->folder);
+		snprintf(what, sizeof(what), "%s/%s", w->folder, w->manifest_name);
 		format_error(err, err_size, errno, what);
 		return false;
 	}
@@ -355,6 +361,7 @@ static struct writer *create(const struct plan *plan, const struct write_options
 	w->plan = plan;
 	w->ring = ring;
 	w->folder = opts->folder;
+	w->manifest_name = opts->manifest_name ? opts->manifest_name : "frames.jsonl";
 	w->first_index = opts->first_index;
 	w->end_index = opts->first_index + opts->frame_count;
 	w->folder_fd = w->manifest_fd = -1;

@@ -29,7 +29,9 @@
  * reports the first error. Frames taken after a failure are not written.
  *
  * Layout of the output folder, for the outputs the plan enables:
- *     classes.json           the class table (written once, atomically)
+ *     classes.json           the class table: written atomically when absent;
+ *                            when present (another shard wrote it) it must be
+ *                            identical, or the run refuses to mix datasets
  *     frames.jsonl           one JSON object per finished frame
  *     rgb/00000012.png       8-bit sRGB
  *     semantic/00000012.png  8-bit class ids
@@ -50,6 +52,7 @@ struct write_options {
 	int64_t first_index; /* index of the first frame this run renders, >= 0 */
 	int64_t frame_count;
 	int writer_count;    /* >= 1 */
+	const char *manifest_name; /* "frames.jsonl", or a shard's own; NULL = "frames.jsonl" */
 };
 
 struct write_summary {

@@ -35,6 +35,11 @@ int write_open_folder(int dir_fd, const char *name);
  * slash, so nothing is ever written outside `dir_fd`. */
 int write_file_at(int dir_fd, const char *name, const void *data, size_t size);
 
+/* A file every shard of a dataset writes with the same content (classes.json):
+ * written atomically when absent; when present it must hold exactly `data`,
+ * else EEXIST. Safe when several processes race to write it. */
+int write_shared_file_at(int dir_fd, const char *name, const void *data, size_t size);
+
 /* write(2) all of `size` bytes, retrying short writes and EINTR. */
 int write_all(int fd, const void *data, size_t size);
 

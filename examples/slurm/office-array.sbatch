@@ -1,0 +1,23 @@
+#!/bin/bash
+# A Slurm job array that renders one dataset: each array task renders its
+# own shard of the frames (--shard auto reads SLURM_ARRAY_TASK_ID and the
+# array's size), all into one shared folder. Submit from the repository:
+#
+#     sbatch examples/slurm/office-array.sbatch
+#     sdgc-merge -n 100000 /shared/datasets/office     # when all tasks are done
+#
+# How many tasks: frames per task = frames / tasks. Pick tasks so that each
+# runs long enough to amortise start-up (scene compile and asset build take
+# well under a second; a task of a few hundred frames is plenty) and short
+# enough that a lost task costs little: sdgc-merge prints the command, with
+# --resume, that renders whatever a failed task left undone. Here: 100 000
+# frames / 200 tasks = 500 frames per task, at a few seconds per frame on 8
+# cores, about 40 minutes per task.
+#SBATCH --job-name=sdgc-office
+#SBATCH --array=0-199
+#SBATCH --cpus-per-task=8
+#SBATCH --output=logs/sdgc-%A_%a.out
+
+set -eu
+exec build/sdgc examples/office/scene.yaml -n 100000 --seed 0 --shard auto \
+	-j "${SLURM_CPUS_PER_TASK:-0}" -o /shared/datasets/office

@@ -1,0 +1,354 @@
+/* merge.c: sdgc-merge, which joins the shards of a dataset into one.
+ *
+ * Shards of one dataset (see shard.h) write their frames into one folder,
+ * each with its own manifest, frames.shard-I-of-N.jsonl. sdgc-merge checks
+ * that every frame 0..N-1 is there exactly once with all the files its
+ * line names, and then writes frames.jsonl, every line in index order --
+ * byte for byte the manifest a single `sdgc -n N` run writes.
+ *
+ * Each manifest is already in index order (the writer guarantees it), so
+ * the merge is a k-way merge of sorted streams: memory does not grow with
+ * the dataset. An identical line in two manifests (a shard run twice, or a
+ * frames.jsonl from an earlier merge) counts once; two different lines for
+ * one index mean two datasets were mixed, and are an error.
+ *
+ * When frames are missing nothing is written; the missing ranges are
+ * listed with the commands that render them (a shard's own command, with
+ * --resume, so what it finished is kept). */
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <getopt.h>
+#include <inttypes.h>
+#include <jansson.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+enum { MAX_MANIFESTS = 4096 };
+
+static const char usage_text[] =
+	"usage: sdgc-merge [-n N] DIR\n"
+	"\n"
+	"Check that the dataset in DIR has every frame 0..N-1 exactly once with all\n"
+	"its files, and write DIR/frames.jsonl from the shards' manifests.\n"
+	"\n"
+	"  -n, --frames N   the number of frames of the dataset (default: from\n"
+	"                   DIR/dataset.json)\n"
+	"      --scene FILE the scene, for the commands that render missing frames\n"
+	"  -h, --help       print this help and exit\n";
+
+/* One manifest being read: its current line and that line's index. */
+struct stream {
+	char name[256];
+	FILE *file;
+	int64_t line_number;
+	char *line;
+	size_t capacity;
+	int64_t index; /* -1 at the end */
+	int shard, shards; /* from the name; -1 for frames.jsonl */
+};
+
+struct merge {
+	const char *dir;
+	int dir_fd;
+	int64_t frames;
+	const char *scene;
+	int64_t seed;
+	int stream_count;
+	struct stream streams[MAX_MANIFESTS];
+	int shards;              /* the N of frames.shard-I-of-N; 0 if none */
+	int64_t missing_ranges;
+};
+
+/* ---- Reading manifests -------------------------------------------------- */
+
+static bool is_manifest_name(const char *name, int *shard, int *shards)
+{
+	*shard = *shards = -1;
+	if (strcmp(name, "frames.jsonl") == 0)
+		return true;
+	char tail;
+	return sscanf(name, "frames.shard-%d-of-%d.json%c", shard, shards, &tail) == 3 && tail == 'l' &&
+	       strlen(name) == strlen("frames.shard--of-.jsonl") + 10 && *shards > 0;
+}
+
+/* Does every file the line names exist as a regular file? Names the first
+ * one missing in `missing`. */
+static bool files_present(const struct merge *m, json_t *line, char *missing, size_t size)
+{
+	json_t *files = json_object_get(line, "files");
+	const char *kind;
+	json_t *path;
+	json_object_foreach(files, kind, path) {
+		const char *p = json_string_value(path);
+		struct stat st;
+		if (!p || strstr(p, "..") || p[0] == '/' || fstatat(m->dir_fd, p, &st, AT_SYMLINK_NOFOLLOW) != 0 ||
+		    !S_ISREG(st.st_mode)) {
+			snprintf(missing, size, "%s", p ? p : kind);
+			return false;
+		}
+	}
+	return json_is_object(files);
+}
+
+/* Read the stream's next line and its index. Returns false on a bad line. */
+static bool advance(struct merge *m, struct stream *s)
+{
+	ssize_t n = getline(&s->line, &s->capacity, s->file);
+	if (n < 0) {
+		s->index = -1;
+		return true;
+	}
+	s->line_number++;
+	json_error_t error;
+	json_t *json = json_loads(s->line, 0, &error);
+	json_t *index = json ? json_object_get(json, "index") : NULL;
+	if (!json_is_integer(index)) {
+		fprintf(stderr, "sdgc-merge: %s/%s:%" PRId64 ": %s\n", m->dir, s->name, s->line_number,
+			json ? "no frame index" : error.text);
+		json_decref(json);
+		return false;
+	}
+	int64_t next = json_integer_value(index);
+	char missing[512];
+	bool ok = true;
+	if (next <= s->index) {
+		fprintf(stderr, "sdgc-merge: %s/%s:%" PRId64 ": frame %" PRId64 " is out of order\n", m->dir,
+			s->name, s->line_number, next);
+		ok = false;
+	} else if (!files_present(m, json, missing, sizeof missing)) {
+		fprintf(stderr, "sdgc-merge: %s/%s:%" PRId64 ": frame %" PRId64 " claims %s, which is missing\n",
+			m->dir, s->name, s->line_number, next, missing);
+		ok = false;
+	}
+	json_t *seed = json_object_get(json, "seed");
+	if (json_is_integer(seed))
+		m->seed = json_integer_value(seed);
+	json_decref(json);
+	s->index = next;
+	return ok;
+}
+
+static bool open_manifests(struct merge *m)
+{
+	DIR *dir = fdopendir(dup(m->dir_fd));
+	if (!dir) {
+		fprintf(stderr, "sdgc-merge: %s: %s\n", m->dir, strerror(errno));
+		return false;
+	}
+	struct dirent *entry;
+	bool ok = true;
+	while ((entry = readdir(dir)) && ok) {
+		int shard, shards;
+		if (!is_manifest_name(entry->d_name, &shard, &shards))
+			continue;
+		if (m->stream_count == MAX_MANIFESTS) {
+			fprintf(stderr, "sdgc-merge: %s: more than %d manifests\n", m->dir, MAX_MANIFESTS);
+			ok = false;
+			break;
+		}
+		if (shards > 0 && m->shards && shards != m->shards) {
+			fprintf(stderr, "sdgc-merge: %s: shards of %d and of %d runs are mixed\n", m->dir,
+				m->shards, shards);
+			ok = false;
+			break;
+		}
+		if (shards > 0)
+			m->shards = shards;
+		struct stream *s = &m->streams[m->stream_count++];
+		*s = (struct stream){.index = -1, .shard = shard, .shards = shards};
+		snprintf(s->name, sizeof s->name, "%s", entry->d_name);
+		int fd = openat(m->dir_fd, s->name, O_RDONLY | O_CLOEXEC);
+		s->file = fd >= 0 ? fdopen(fd, "r") : NULL;
+		if (!s->file) {
+			fprintf(stderr, "sdgc-merge: %s/%s: %s\n", m->dir, s->name, strerror(errno));
+			ok = false;
+		}
+	}
+	closedir(dir);
+	for (int i = 0; i < m->stream_count && ok; i++)
+		ok = advance(m, &m->streams[i]);
+	return ok;
+}
+
+/* ---- Merging ------------------------------------------------------------ */
+
+/* The shard of frame `index` when the dataset is split `shards` ways,
+ * the inverse of shard_range. */
+static int64_t shard_of(int64_t index, int64_t frames, int64_t shards)
+{
+	for (int64_t s = index * shards / frames;; s++)
+		if (index < (frames / shards) * (s + 1) + (frames % shards) * (s + 1) / shards)
+			return s;
+}
+
+static void report_missing(struct merge *m, int64_t from, int64_t to)
+{
+	if (m->missing_ranges++ == 0)
+		fprintf(stderr, "sdgc-merge: %s is incomplete; missing frames:\n", m->dir);
+	fprintf(stderr, "  %" PRId64 "-%" PRId64 "  render them with:\n", from, to - 1);
+	const char *scene = m->scene ? m->scene : "SCENE";
+	if (m->shards > 0) {
+		int64_t first = shard_of(from, m->frames, m->shards), last = shard_of(to - 1, m->frames, m->shards);
+		for (int64_t s = first; s <= last; s++)
+			fprintf(stderr, "    sdgc %s --seed %" PRId64 " -n %" PRId64 " --shard %" PRId64 "/%d -o %s --resume\n",
+				scene, m->seed, m->frames, s, m->shards, m->dir);
+	} else {
+		fprintf(stderr, "    sdgc %s --seed %" PRId64 " -n %" PRId64 " -o %s --resume\n", scene, m->seed,
+			m->frames, m->dir);
+	}
+}
+
+/* Take frame `index` from every stream at it; write its line to `out`. */
+static bool take_frame(struct merge *m, int64_t index, FILE *out, bool *found)
+{
+	const char *line = NULL;
+	const char *first_name = NULL;
+	char *copy = NULL;
+	bool ok = true;
+	*found = false;
+	for (int i = 0; i < m->stream_count; i++) {
+		struct stream *s = &m->streams[i];
+		if (s->index != index)
+			continue;
+		if (!line) {
+			copy = strdup(s->line);
+			line = copy, first_name = s->name;
+		} else if (strcmp(line, s->line) != 0) {
+			fprintf(stderr, "sdgc-merge: frame %" PRId64 " differs between %s and %s: two datasets are mixed\n",
+				index, first_name, s->name);
+			ok = false;
+		}
+		*found = true;
+		ok = advance(m, s) && ok;
+	}
+	if (line && out)
+		fputs(line, out);
+	free(copy);
+	return ok;
+}
+
+static bool merge_all(struct merge *m, FILE *out)
+{
+	bool ok = true;
+	int64_t gap_from = -1;
+	for (int64_t index = 0; index < m->frames; index++) {
+		bool found;
+		ok = take_frame(m, index, ok ? out : NULL, &found) && ok;
+		if (!found && gap_from < 0)
+			gap_from = index;
+		if (found && gap_from >= 0) {
+			report_missing(m, gap_from, index);
+			gap_from = -1;
+		}
+	}
+	if (gap_from >= 0)
+		report_missing(m, gap_from, m->frames);
+	for (int i = 0; i < m->stream_count; i++) {
+		if (m->streams[i].index >= m->frames) {
+			fprintf(stderr, "sdgc-merge: %s has frame %" PRId64 ", beyond the %" PRId64 " of the dataset\n",
+				m->streams[i].name, m->streams[i].index, m->frames);
+			ok = false;
+		}
+	}
+	return ok && m->missing_ranges == 0;
+}
+
+/* ---- The program -------------------------------------------------------- */
+
+static bool frames_from_dataset_json(struct merge *m)
+{
+	char path[4096];
+	snprintf(path, sizeof path, "%s/dataset.json", m->dir);
+	json_t *dataset = json_load_file(path, 0, NULL);
+	json_t *frames = json_object_get(dataset, "frames");
+	if (json_is_integer(frames))
+		m->frames = json_integer_value(frames);
+	json_t *scene = json_object_get(dataset, "scene");
+	if (!m->scene && json_is_string(scene))
+		m->scene = strdup(json_string_value(scene));
+	json_decref(dataset);
+	return m->frames > 0;
+}
+
+static int finish(struct merge *m, bool ok)
+{
+	for (int i = 0; i < m->stream_count; i++) {
+		if (m->streams[i].file)
+			fclose(m->streams[i].file);
+		free(m->streams[i].line);
+	}
+	return ok ? 0 : 1;
+}
+
+int main(int argc, char **argv)
+{
+	static const struct option options[] = {
+		{"frames", required_argument, NULL, 'n'},
+		{"scene", required_argument, NULL, 's'},
+		{"help", no_argument, NULL, 'h'},
+		{0},
+	};
+	static struct merge m; /* large: the stream table */
+	int c;
+	while ((c = getopt_long(argc, argv, "n:h", options, NULL)) != -1) {
+		char *end;
+		switch (c) {
+		case 'n':
+			m.frames = strtoll(optarg, &end, 10);
+			if (*end || m.frames < 1) {
+				fprintf(stderr, "sdgc-merge: -n expects a positive number of frames, not '%s'\n", optarg);
+				return 2;
+			}
+			break;
+		case 's': m.scene = optarg; break;
+		case 'h': fputs(usage_text, stdout); return 0;
+		default: fputs(usage_text, stderr); return 2;
+		}
+	}
+	if (optind != argc - 1) {
+		fputs(usage_text, stderr);
+		return 2;
+	}
+	m.dir = argv[optind];
+	m.dir_fd = open(m.dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+	if (m.dir_fd < 0) {
+		fprintf(stderr, "sdgc-merge: %s: %s\n", m.dir, strerror(errno));
+		return 1;
+	}
+	if (m.frames == 0 && !frames_from_dataset_json(&m)) {
+		fprintf(stderr, "sdgc-merge: %s: how many frames? give -n N (no dataset.json with \"frames\")\n", m.dir);
+		return 2;
+	}
+	if (!open_manifests(&m))
+		return finish(&m, false);
+	if (m.stream_count == 0) {
+		fprintf(stderr, "sdgc-merge: %s: no manifests (frames*.jsonl)\n", m.dir);
+		return finish(&m, false);
+	}
+
+	/* Merge into a temporary, renamed into place only when complete. */
+	const char *temp = ".frames.jsonl.merge.tmp";
+	int fd = openat(m.dir_fd, temp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+	FILE *out = fd >= 0 ? fdopen(fd, "w") : NULL;
+	if (!out) {
+		fprintf(stderr, "sdgc-merge: %s/%s: %s\n", m.dir, temp, strerror(errno));
+		return finish(&m, false);
+	}
+	bool ok = merge_all(&m, out);
+	ok = fclose(out) == 0 && ok;
+	if (ok && renameat(m.dir_fd, temp, m.dir_fd, "frames.jsonl") != 0) {
+		fprintf(stderr, "sdgc-merge: %s/frames.jsonl: %s\n", m.dir, strerror(errno));
+		ok = false;
+	}
+	if (!ok)
+		unlinkat(m.dir_fd, temp, 0);
+	else
+		fprintf(stderr, "sdgc-merge: %s: %" PRId64 " frames from %d manifests, complete\n", m.dir,
+			m.frames, m.stream_count);
+	return finish(&m, ok);
+}

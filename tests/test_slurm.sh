@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# test_slurm.sh: one dataset rendered by a real Slurm job array is byte for
+# byte the dataset of one process.
+#
+# Starts a single-node Slurm on the loopback (tools/slurm-local: Debian's
+# slurmctld, slurmd and munged, configured in a temporary folder), submits
+# `sbatch --array=0-3` whose tasks each render their shard (--shard auto)
+# of a 40-frame dataset into one shared folder, merges the shards with
+# sdgc-merge, and compares every file and the merged manifest with a single
+# `sdgc -n 40` run. Skipped (exit 77) only where Slurm cannot be installed.
+set -euo pipefail
+
+root=${SDGC_SOURCE_ROOT:?}
+sdgc=${SDGC:?}
+merge=${SDGC_MERGE:?}
+slurm_local=$root/tools/slurm-local
+
+if ! "$slurm_local" install >/dev/null 2>&1; then
+	echo "SKIP: the Slurm packages (slurmctld slurmd slurm-client munge) cannot be installed here"
+	exit 77
+fi
+
+work=$(mktemp -d /tmp/sdgc-slurm-XXXXXX)
+cleanup() { "$slurm_local" stop "$work/slurm" || true; rm -rf "$work"; }
+trap cleanup EXIT
+
+# Ports of our own, so a Slurm already running on the machine is left alone.
+export SDGC_SLURMCTLD_PORT=${SDGC_SLURMCTLD_PORT:-16817} SDGC_SLURMD_PORT=${SDGC_SLURMD_PORT:-16818}
+mkdir -p "$work/slurm"
+"$slurm_local" start "$work/slurm"
+export SLURM_CONF=$work/slurm/slurm.conf
+
+# The office example, small.
+sed -e 's/resolution: \[512, 512\]/resolution: [64, 64]/' -e 's/subframes: 25/subframes: 2/' \
+	"$root/examples/office/scene.yaml" > "$work/office.yaml"
+grep -q 'resolution: \[64, 64\]' "$work/office.yaml"
+
+cat > "$work/task.sh" <<TASK
+#!/bin/sh
+exec "$sdgc" "$work/office.yaml" -n 40 --shard auto -j 1 --writers 1 -o "$work/sharded"
+TASK
+chmod +x "$work/task.sh"
+
+job=$(sbatch --parsable --array=0-3 --cpus-per-task=1 -o "$work/task-%a.log" "$work/task.sh")
+echo "submitted job array $job"
+# Poll squeue rather than sbatch --wait, whose own polling backs off to 42 s.
+for _ in $(seq 1 600); do
+	[ -z "$(squeue -h -j "$job" 2>/dev/null)" ] && break
+	sleep 0.5
+done
+[ -z "$(squeue -h -j "$job" 2>/dev/null)" ] || { echo "FAIL: job $job did not finish"; exit 1; }
+completed=$(grep "ArrayJobId=$job " "$work/slurm/jobcomp.txt" | grep "JobState=COMPLETED" | grep -c " ExitCode=0:0" || true)
+if [ "$completed" -ne 4 ]; then
+	echo "FAIL: $completed of 4 array tasks completed"
+	cat "$work/slurm/jobcomp.txt" "$work"/task-*.log
+	exit 1
+fi
+ls "$work/sharded"/frames.shard-0000[0-3]-of-00004.jsonl
+
+"$merge" -n 40 "$work/sharded"
+"$sdgc" "$work/office.yaml" -n 40 -o "$work/single"
+
+# Every file of the single run is in the sharded folder with the same bytes;
+# the sharded folder has nothing else but the shards' own manifests.
+diff -r "$work/single" "$work/sharded" -x 'frames.shard-*' 
+frames=$(find "$work/single" -name '*.png' -o -name '*.exr' | wc -l)
+[ "$frames" -eq 160 ] || { echo "FAIL: expected 160 image files, found $frames"; exit 1; }
+echo "PASS: 4 Slurm array tasks == one run (40 frames, $frames files, frames.jsonl identical)"
