@@ -21,3 +21,5 @@ test('e2e', e2e, env: test_env, depends: sdgc_exe, timeout: 900, is_parallel: fa
 test_env.set('SDGC_MERGE', sdgc_merge_exe.full_path())
 test('slurm', find_program('test_slurm.sh'), env: test_env,
   depends: [sdgc_exe, sdgc_merge_exe], timeout: 600, is_parallel: false)
+test('merge', find_program('test_merge.sh'), env: test_env,
+  depends: [sdgc_exe, sdgc_merge_exe], timeout: 300)
