@@ -162,7 +162,7 @@ static void full_disk_on_the_manifest(void **state)
 static void full_disk_on_classes(void **state)
 {
 	struct fx *fx = *state;
-	inject(".classes.json.tmp", 1, false);
+	inject(".classes.json.", 1, false); /* its temporary, .classes.json.PID.tmp */
 	struct write_summary summary;
 	assert_false(fixture_run(fx->plan, fx->folder, 0, 5, 2, 1, &summary));
 	assert_non_null(strstr(summary.error, "classes.json: No space left on device"));
