@@ -58,6 +58,9 @@ subdir('man')
 if get_option('tests')
   subdir('tests')
 endif
+if get_option('fuzz')
+  subdir('tests/fuzz')
+endif
 
 summary({
   'Embree': embree_dep.version(),

@@ -322,6 +322,11 @@ static void thread_count_and_run_length_change_no_byte(void **state)
 static void memory_does_not_grow_with_frames(void **state)
 {
 	(void)state;
+#if defined(__SANITIZE_ADDRESS__)
+	/* AddressSanitizer's quarantine holds freed memory back on purpose. */
+	print_message("skipped under AddressSanitizer: its quarantine grows the heap\n");
+	skip();
+#endif
 	char out[300];
 	snprintf(out, sizeof out, "%s/mem", tmp);
 	long rss_20, rss_200;
