@@ -54,6 +54,7 @@ sdgc_merge_exe = executable('sdgc-merge', 'src/merge.c',
   dependencies: jansson_dep,
   install: true)
 
+subdir('tools')
 subdir('man')
 if get_option('tests')
   subdir('tests')

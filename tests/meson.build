@@ -13,6 +13,7 @@ foreach name : ['sample', 'render_truth', 'shard']
 endforeach
 
 subdir('write')
+subdir('tools')
 
 e2e = executable('test_e2e', 'test_e2e.c', dependencies: [libsdgc_dep, cmocka_dep])
 test('e2e', e2e, env: test_env, depends: sdgc_exe, timeout: 900, is_parallel: false)

@@ -1,0 +1,22 @@
+# The companion tools, run as real programs: sdgc-eval on hand-made masks
+# with a known confusion, and the dataset tools on a small dataset that the
+# real sdgc renders in the test; pycocotools checks the COCO file when it
+# is installed (the test is skipped, with the reason, when it is not).
+tools_env = environment()
+tools_env.set('SDGC', sdgc_exe.full_path())
+tools_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
+tools_env.set('SDGC_TOOLS', meson.project_build_root() / 'tools')
+tool_exes = [sdgc_exe] + sdgc_tool_exes
+
+foreach name : ['eval', 'tools']
+  exe = executable('test_' + name, 'test_' + name + '.c',
+    dependencies: [libsdgc_dep, cmocka_dep, jansson_dep])
+  test('tools_' + name, exe, env: tools_env, depends: tool_exes, timeout: 120)
+endforeach
+
+python3 = find_program('python3', required: false)
+if python3.found()
+  test('tools_coco_pycocotools', python3,
+    args: [files('coco_pycocotools.py')],
+    env: tools_env, depends: tool_exes, timeout: 120)
+endif

@@ -1,0 +1,17 @@
+# The companion tools: small programs that read what sdgc writes (through
+# frames.jsonl and classes.json) and turn it into metrics, other formats
+# and pictures. They share toolkit.c (and toolkit_image.c, for those that
+# read images) and link libsdgc for image_io.h.
+tool_lib = static_library('sdgc_toolkit', 'toolkit.c', 'toolkit_image.c', dependencies: libsdgc_dep)
+tool_dep = declare_dependency(link_with: tool_lib, dependencies: libsdgc_dep,
+  include_directories: include_directories('.'))
+
+sdgc_tools = {}
+sdgc_tool_exes = []
+foreach name : ['eval', 'coco', 'yolo', 'preview', 'report', 'split']
+  exe = executable('sdgc-' + name, name + '.c',
+    dependencies: tool_dep,
+    install: true)
+  sdgc_tools += {name: exe}
+  sdgc_tool_exes += exe
+endforeach

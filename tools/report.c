@@ -1,0 +1,426 @@
+/* sdgc-report: one self-contained HTML page that answers "did my
+ * randomisation do what I meant?" at a glance.
+ *
+ * Everything is read from the manifest, never guessed from the images:
+ * each class's share of all pixels (from the instances' pixel counts; what
+ * no instance covers is unlabeled), how many objects each frame shows, where
+ * the cameras stood and looked (seen from above, +x right, +z down), the
+ * lights' power and colour temperature, and how many scatter placements
+ * found no free spot. A few sample frames (RGB beside the semantic mask in
+ * the class colours) are embedded as base64 PNG.
+ *
+ * The page has no scripts and loads nothing: charts are inline SVG drawn
+ * here, so it opens the same from a laptop, a CI artefact or an e-mail. */
+#include <getopt.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "image_io.h"
+#include "toolkit.h"
+
+static const char usage[] =
+	"Usage: sdgc-report [options] -o REPORT.html DATASET\n"
+	"Summarise DATASET as one self-contained HTML page with charts.\n"
+	"\n"
+	"  -o, --output FILE  the HTML file to write\n"
+	"  --samples N        sample frames to embed (default 4, 0 for none)\n"
+	"  -h, --help         print this help and exit\n";
+
+enum { CHART_W = 560, BAR_H = 22, HIST_H = 200, PAD = 40, MAX_BINS = 24 };
+
+/* ---- What the manifest says, gathered in one pass ------------------------ */
+
+struct values {
+	double *v;
+	size_t count, capacity;
+};
+
+static bool push(struct values *s, double x)
+{
+	if (s->count == s->capacity) {
+		size_t capacity = s->capacity ? 2 * s->capacity : 256;
+		double *grown = realloc(s->v, capacity * sizeof *grown);
+		if (!grown)
+			return false;
+		s->v = grown;
+		s->capacity = capacity;
+	}
+	s->v[s->count++] = x;
+	return true;
+}
+
+struct stats {
+	uint64_t *class_pixels; /* [65536], by class id */
+	uint64_t total_pixels;
+	struct values objects, power, temperature, dropped;
+	struct values cam_x, cam_z, look_x, look_z, light_x, light_z;
+	long dropped_total;
+};
+
+static bool vec3(const json_t *a, double out[3])
+{
+	for (size_t i = 0; i < 3; i++) {
+		const json_t *x = json_array_get(a, i);
+		if (!json_is_number(x))
+			return false;
+		out[i] = json_number_value(x);
+	}
+	return true;
+}
+
+static bool gather_lights(struct stats *s, const json_t *frame)
+{
+	bool ok = true;
+	size_t i;
+	const json_t *light;
+	json_array_foreach(json_object_get(frame, "lights"), i, light) {
+		const json_t *power = json_object_get(light, "power");
+		const json_t *kelvin = json_object_get(light, "temperature");
+		double p[3];
+		if (json_is_number(power))
+			ok = ok && push(&s->power, json_number_value(power));
+		if (json_is_number(kelvin))
+			ok = ok && push(&s->temperature, json_number_value(kelvin));
+		if (vec3(json_object_get(light, "position"), p))
+			ok = ok && push(&s->light_x, p[0]) && push(&s->light_z, p[2]);
+	}
+	return ok;
+}
+
+static bool gather_frame(struct stats *s, const struct tool_classes *classes, const json_t *frame)
+{
+	uint64_t covered = 0, objects = 0;
+	size_t i;
+	const json_t *item;
+	json_array_foreach(json_object_get(frame, "instances"), i, item) {
+		struct tool_instance in;
+		tool_instance_get(item, &in);
+		if (in.pixels <= 0 || in.class_id < 0 || in.class_id > 65535)
+			continue;
+		s->class_pixels[in.class_id] += (uint64_t)in.pixels;
+		covered += (uint64_t)in.pixels;
+		objects += tool_class_is_object(classes, in.class_id);
+	}
+	uint64_t all = (uint64_t)tool_frame_width(frame) * (uint64_t)tool_frame_height(frame);
+	if (classes->unlabeled >= 0 && all > covered)
+		s->class_pixels[classes->unlabeled] += all - covered;
+	s->total_pixels += all;
+	const json_t *camera = json_object_get(frame, "camera");
+	double position[3], look_at[3];
+	bool ok = push(&s->objects, (double)objects);
+	if (vec3(json_object_get(camera, "position"), position) && vec3(json_object_get(camera, "look_at"), look_at))
+		ok = ok && push(&s->cam_x, position[0]) && push(&s->cam_z, position[2]) &&
+		     push(&s->look_x, look_at[0]) && push(&s->look_z, look_at[2]);
+	const json_t *dropped = json_object_get(frame, "dropped_placements");
+	if (json_is_integer(dropped)) {
+		s->dropped_total += (long)json_integer_value(dropped);
+		ok = ok && push(&s->dropped, (double)json_integer_value(dropped));
+	}
+	return ok && gather_lights(s, frame);
+}
+
+static void stats_finish(struct stats *s)
+{
+	free(s->class_pixels);
+	struct values *all[] = {&s->objects, &s->power,  &s->temperature, &s->dropped, &s->cam_x,
+				&s->cam_z,   &s->look_x, &s->look_z,      &s->light_x, &s->light_z};
+	for (size_t i = 0; i < sizeof all / sizeof *all; i++)
+		free(all[i]->v);
+}
+
+static bool gather(struct stats *s, const struct tool_dataset *ds)
+{
+	*s = (struct stats){.class_pixels = calloc(65536, sizeof(uint64_t))};
+	bool ok = s->class_pixels != NULL;
+	for (size_t i = 0; ok && i < ds->count; i++)
+		ok = gather_frame(s, &ds->classes, ds->frames[i]);
+	return ok || tool_error(TOOL_INTERNAL, NULL, "out of memory");
+}
+
+/* ---- Charts ------------------------------------------------------------------ */
+
+static void svg_open(struct tool_text *t, int w, int h, const char *label)
+{
+	tool_text_printf(t, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" "
+			    "viewBox=\"0 0 %d %d\" role=\"img\" aria-label=\"", w, h, w, h);
+	tool_text_escaped(t, label);
+	tool_text_printf(t, "\">\n");
+}
+
+/* One horizontal bar per class: its share of all pixels. */
+static void class_share_chart(struct tool_text *t, const struct tool_dataset *ds, const struct stats *s)
+{
+	int h = (int)ds->classes.count * BAR_H + 10, left = 130, room = CHART_W - left - 70;
+	svg_open(t, CHART_W, h, "class pixel share");
+	for (size_t i = 0; i < ds->classes.count; i++) {
+		const struct tool_class *c = &ds->classes.items[i];
+		double share = s->total_pixels ? (double)s->class_pixels[c->id] / (double)s->total_pixels : 0.0;
+		uint8_t rgb[3];
+		tool_class_colour(&ds->classes, c->id, rgb);
+		int y = 5 + (int)i * BAR_H;
+		tool_text_printf(t, "<text x=\"%d\" y=\"%d\" text-anchor=\"end\">", left - 6, y + 15);
+		tool_text_escaped(t, c->name);
+		tool_text_printf(t, "</text><rect x=\"%d\" y=\"%d\" width=\"%.1f\" height=\"%d\" "
+				    "fill=\"#%02x%02x%02x\" stroke=\"#888\"/>"
+				    "<text x=\"%.1f\" y=\"%d\">%.2f%%</text>\n",
+				 left, y + 2, room * share, BAR_H - 4, rgb[0], rgb[1], rgb[2],
+				 left + room * share + 6, y + 15, 100.0 * share);
+	}
+	tool_text_printf(t, "</svg>\n");
+}
+
+static void range_of(const struct values *v, double *lo, double *hi)
+{
+	*lo = INFINITY, *hi = -INFINITY;
+	for (size_t i = 0; i < v->count; i++)
+		*lo = fmin(*lo, v->v[i]), *hi = fmax(*hi, v->v[i]);
+}
+
+/* A histogram; integer-valued data gets one bin per value when that fits. */
+static void histogram(struct tool_text *t, const char *title, const struct values *v, bool integers)
+{
+	svg_open(t, CHART_W, HIST_H + 2 * PAD, title);
+	if (v->count == 0) {
+		tool_text_printf(t, "<text x=\"%d\" y=\"%d\">no data</text></svg>\n", PAD, PAD + 20);
+		return;
+	}
+	double lo, hi;
+	range_of(v, &lo, &hi);
+	int bins = integers && hi - lo + 1 <= MAX_BINS ? (int)(hi - lo) + 1 : MAX_BINS;
+	if (!integers && hi == lo)
+		bins = 1;
+	double width = integers && bins == (int)(hi - lo) + 1 ? 1.0 : (hi - lo) / bins;
+	if (width <= 0)
+		width = 1.0;
+	size_t counts[MAX_BINS] = {0}, top = 1;
+	for (size_t i = 0; i < v->count; i++) {
+		int b = (int)((v->v[i] - lo) / width);
+		b = b < 0 ? 0 : b >= bins ? bins - 1 : b;
+		counts[b]++;
+	}
+	for (int b = 0; b < bins; b++)
+		top = counts[b] > top ? counts[b] : top;
+	double bar_w = (double)(CHART_W - 2 * PAD) / bins;
+	for (int b = 0; b < bins; b++) {
+		double bh = (double)HIST_H * (double)counts[b] / (double)top;
+		tool_text_printf(t, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"#4a90d9\">"
+				    "<title>%zu</title></rect>\n",
+				 PAD + b * bar_w + 1, PAD + HIST_H - bh, bar_w - 2, bh, counts[b]);
+	}
+	tool_text_printf(t, "<line x1=\"%d\" y1=\"%d\" x2=\"%d\" y2=\"%d\" stroke=\"#444\"/>\n", PAD,
+			 PAD + HIST_H, CHART_W - PAD, PAD + HIST_H);
+	tool_text_printf(t, "<text x=\"%d\" y=\"%d\">%g</text><text x=\"%d\" y=\"%d\" text-anchor=\"end\">%g</text>\n",
+			 PAD, PAD + HIST_H + 18, lo, CHART_W - PAD, PAD + HIST_H + 18, integers ? hi : lo + width * bins);
+	tool_text_printf(t, "<text x=\"%d\" y=\"%d\">most: %zu frames</text></svg>\n", PAD, PAD - 12, top);
+	(void)title;
+}
+
+/* Camera positions from above, each with a stroke towards where it looks;
+ * positioned lights as small squares. */
+static void camera_chart(struct tool_text *t, const struct stats *s)
+{
+	int size = CHART_W - 2 * PAD;
+	svg_open(t, CHART_W, CHART_W, "camera positions seen from above");
+	double x0, x1, z0, z1, a, b;
+	range_of(&s->cam_x, &x0, &x1), range_of(&s->look_x, &a, &b), x0 = fmin(x0, a), x1 = fmax(x1, b);
+	range_of(&s->cam_z, &z0, &z1), range_of(&s->look_z, &a, &b), z0 = fmin(z0, a), z1 = fmax(z1, b);
+	double span = fmax(fmax(x1 - x0, z1 - z0), 1e-6), cx = (x0 + x1) / 2, cz = (z0 + z1) / 2;
+	/* One scale for both axes, so angles and distances are true. */
+#define SX(x) (PAD + ((x) - cx + span / 2) / span * size)
+#define SZ(z) (PAD + ((z) - cz + span / 2) / span * size)
+	tool_text_printf(t, "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"none\" stroke=\"#ccc\"/>\n",
+			 PAD, PAD, size, size);
+	for (size_t i = 0; i < s->cam_x.count; i++) {
+		double dx = s->look_x.v[i] - s->cam_x.v[i], dz = s->look_z.v[i] - s->cam_z.v[i];
+		double length = hypot(dx, dz), stroke = span * 0.06;
+		double ex = length > 0 ? s->cam_x.v[i] + dx / length * stroke : s->cam_x.v[i];
+		double ez = length > 0 ? s->cam_z.v[i] + dz / length * stroke : s->cam_z.v[i];
+		tool_text_printf(t, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#d9534f\"/>"
+				    "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2.5\" fill=\"#333\"/>\n",
+				 SX(s->cam_x.v[i]), SZ(s->cam_z.v[i]), SX(ex), SZ(ez), SX(s->cam_x.v[i]),
+				 SZ(s->cam_z.v[i]));
+	}
+	for (size_t i = 0; i < s->light_x.count; i++)
+		tool_text_printf(t, "<rect x=\"%.1f\" y=\"%.1f\" width=\"5\" height=\"5\" fill=\"#f0ad4e\"/>\n",
+				 SX(s->light_x.v[i]) - 2.5, SZ(s->light_z.v[i]) - 2.5);
+	tool_text_printf(t, "<text x=\"%d\" y=\"%d\">x %.2f .. %.2f m, z %.2f .. %.2f m (+x right, +z down)</text></svg>\n",
+			 PAD, PAD - 12, cx - span / 2, cx + span / 2, cz - span / 2, cz + span / 2);
+#undef SX
+#undef SZ
+}
+
+/* ---- Sample frames ------------------------------------------------------------- */
+
+static void base64(struct tool_text *t, const uint8_t *data, size_t n)
+{
+	static const char digits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+	for (size_t i = 0; i < n; i += 3) {
+		uint32_t v = (uint32_t)data[i] << 16;
+		if (i + 1 < n) v |= (uint32_t)data[i + 1] << 8;
+		if (i + 2 < n) v |= data[i + 2];
+		tool_text_printf(t, "%c%c%c%c", digits[v >> 18], digits[(v >> 12) & 63],
+				 i + 1 < n ? digits[(v >> 6) & 63] : '=', i + 2 < n ? digits[v & 63] : '=');
+	}
+}
+
+static bool embed_png(struct tool_text *t, struct image_encoder *encoder, const uint8_t *rgb, int w, int h,
+		      const char *alt)
+{
+	char err[512];
+	const void *data;
+	size_t size;
+	if (!image_encode(encoder, IMAGE_PNG, w, h, 3, IMAGE_U8, rgb, &data, &size, err, sizeof err))
+		return tool_error(TOOL_INTERNAL, NULL, "encoding a sample: %s", err);
+	tool_text_printf(t, "<img alt=\"%s\" width=\"%d\" height=\"%d\" src=\"data:image/png;base64,", alt, w, h);
+	base64(t, data, size);
+	tool_text_printf(t, "\">");
+	return true;
+}
+
+static bool sample_frame(struct tool_text *t, struct image_encoder *encoder, const struct tool_dataset *ds,
+			 const json_t *frame)
+{
+	char path[4200];
+	int w, h, mw, mh;
+	uint8_t *rgb = NULL, *colours = NULL;
+	uint16_t *ids = NULL;
+	bool ok = tool_frame_path(ds, frame, "rgb", path, sizeof path) && tool_read_rgb(path, &w, &h, &rgb) &&
+		  tool_frame_path(ds, frame, "semantic", path, sizeof path) && tool_read_mask(path, &mw, &mh, &ids);
+	if (ok && (mw != w || mh != h))
+		ok = tool_error(TOOL_DATAERR, path, "is %dx%d, its RGB image %dx%d", mw, mh, w, h);
+	size_t n = ok ? (size_t)w * (size_t)h : 0;
+	ok = ok && ((colours = malloc(3 * n)) || tool_error(TOOL_INTERNAL, NULL, "out of memory"));
+	for (size_t i = 0; ok && i < n; i++)
+		tool_class_colour(&ds->classes, ids[i], colours + 3 * i);
+	if (ok) {
+		tool_text_printf(t, "<figure>");
+		ok = embed_png(t, encoder, rgb, w, h, "rgb") && embed_png(t, encoder, colours, w, h, "semantic");
+		tool_text_printf(t, "<figcaption>frame %ld</figcaption></figure>\n", tool_frame_index(frame));
+	}
+	free(rgb);
+	free(ids);
+	free(colours);
+	return ok;
+}
+
+static bool samples(struct tool_text *t, const struct tool_dataset *ds, long count)
+{
+	struct image_encoder *encoder = image_encoder_create();
+	if (!encoder)
+		return tool_error(TOOL_INTERNAL, NULL, "out of memory");
+	bool ok = true;
+	for (size_t i = 0; ok && i < ds->count && (long)i < count; i++)
+		ok = sample_frame(t, encoder, ds, ds->frames[i]);
+	image_encoder_destroy(encoder);
+	return ok;
+}
+
+/* ---- The page ------------------------------------------------------------------ */
+
+static const char style[] =
+	"body{font-family:sans-serif;margin:2em;color:#222;max-width:1200px}"
+	"section{display:inline-block;vertical-align:top;margin:0 2em 2em 0}"
+	"svg{background:#fafafa;border:1px solid #ddd;font-size:12px}"
+	"figure{display:inline-block;margin:0 1em 1em 0}img{image-rendering:pixelated;width:256px;height:auto;"
+	"margin-right:4px}table{border-collapse:collapse}td,th{padding:2px 8px;text-align:left}";
+
+static void summary(struct tool_text *t, const struct tool_dataset *ds, const struct stats *s)
+{
+	tool_text_printf(t, "<h1>sdgc dataset: ");
+	tool_text_escaped(t, ds->dir);
+	tool_text_printf(t, "</h1>\n<table><tr><th>frames</th><td>%zu</td></tr>", ds->count);
+	if (ds->count)
+		tool_text_printf(t, "<tr><th>resolution</th><td>%d x %d</td></tr>",
+				 tool_frame_width(ds->frames[0]), tool_frame_height(ds->frames[0]));
+	tool_text_printf(t, "<tr><th>classes</th><td>%zu</td></tr><tr><th>dropped placements</th>"
+			    "<td>%ld in all</td></tr></table>\n", ds->classes.count, s->dropped_total);
+}
+
+static void section(struct tool_text *t, const char *title)
+{
+	tool_text_printf(t, "</section>\n<section><h2>%s</h2>\n", title);
+}
+
+static bool page(struct tool_text *t, const struct tool_dataset *ds, const struct stats *s, long sample_count)
+{
+	tool_text_printf(t, "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+			    "<title>sdgc report</title><style>%s</style></head><body>\n", style);
+	summary(t, ds, s);
+	tool_text_printf(t, "<section><h2>Class pixel share</h2>\n");
+	class_share_chart(t, ds, s);
+	section(t, "Objects per frame");
+	histogram(t, "objects per frame", &s->objects, true);
+	section(t, "Cameras from above");
+	camera_chart(t, s);
+	section(t, "Light power (W)");
+	histogram(t, "light power", &s->power, false);
+	section(t, "Light temperature (K)");
+	histogram(t, "light temperature", &s->temperature, false);
+	section(t, "Dropped placements per frame");
+	histogram(t, "dropped placements per frame", &s->dropped, true);
+	tool_text_printf(t, "</section>\n<h2>Sample frames</h2>\n<div>\n");
+	bool ok = samples(t, ds, sample_count);
+	tool_text_printf(t, "</div>\n</body></html>\n");
+	return ok;
+}
+
+/* ---- Main ------------------------------------------------------------------------ */
+
+struct options {
+	const char *dataset, *output;
+	long samples;
+};
+
+static int parse_options(int argc, char **argv, struct options *o)
+{
+	static const struct option longs[] = {
+		{"output", required_argument, NULL, 'o'}, {"samples", required_argument, NULL, 's'},
+		{"help", no_argument, NULL, 'h'},         {NULL, 0, NULL, 0}};
+	*o = (struct options){.samples = 4};
+	int c;
+	char *end;
+	while ((c = getopt_long(argc, argv, "o:h", longs, NULL)) != -1) {
+		switch (c) {
+		case 'o': o->output = optarg; break;
+		case 's':
+			o->samples = strtol(optarg, &end, 10);
+			if (end == optarg || *end || o->samples < 0 || o->samples > 1000)
+				return tool_usage_error("--samples: '%s' is not a number in 0..1000", optarg);
+			break;
+		case 'h': fputs(usage, stdout); return -1;
+		default: return tool_usage_error("unknown option");
+		}
+	}
+	if (optind != argc - 1)
+		return tool_usage_error("expected one DATASET folder");
+	if (!o->output)
+		return tool_usage_error("-o REPORT.html is required");
+	o->dataset = argv[optind];
+	return TOOL_OK;
+}
+
+int main(int argc, char **argv)
+{
+	tool_init("sdgc-report");
+	struct options o;
+	int status = parse_options(argc, argv, &o);
+	if (status != TOOL_OK)
+		return status < 0 ? TOOL_OK : status;
+	struct tool_dataset ds;
+	if (!tool_dataset_load(&ds, o.dataset))
+		return tool_status;
+	struct stats s;
+	struct tool_text t = {0};
+	bool ok = gather(&s, &ds) && page(&t, &ds, &s, o.samples);
+	if (ok && t.failed)
+		ok = tool_error(TOOL_INTERNAL, NULL, "out of memory");
+	if (ok && tool_write_file(o.output, t.data, t.length))
+		printf("%s: %zu frames, %zu bytes\n", o.output, ds.count, t.length);
+	free(t.data);
+	stats_finish(&s);
+	tool_dataset_finish(&ds);
+	return tool_status;
+}
