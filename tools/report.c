@@ -180,7 +180,9 @@ static void range_of(const struct values *v, double *lo, double *hi)
 }
 
 /* A histogram; integer-valued data gets one bin per value when that fits. */
-static void histogram(struct tool_text *t, const char *title, const struct values *v, bool integers)
+/* `counted` names what the bars count ("frames", "lights"). */
+static void histogram(struct tool_text *t, const char *title, const struct values *v, bool integers,
+		      const char *counted)
 {
 	svg_open(t, CHART_W, HIST_H + 2 * PAD, title);
 	if (v->count == 0) {
@@ -214,8 +216,8 @@ static void histogram(struct tool_text *t, const char *title, const struct value
 			 PAD + HIST_H, CHART_W - PAD, PAD + HIST_H);
 	tool_text_printf(t, "<text x=\"%d\" y=\"%d\">%g</text><text x=\"%d\" y=\"%d\" text-anchor=\"end\">%g</text>\n",
 			 PAD, PAD + HIST_H + 18, lo, CHART_W - PAD, PAD + HIST_H + 18, integers ? hi : lo + width * bins);
-	tool_text_printf(t, "<text x=\"%d\" y=\"%d\">most: %zu frames</text></svg>\n", PAD, PAD - 12, top);
-	(void)title;
+	tool_text_printf(t, "<text x=\"%d\" y=\"%d\">tallest bar: %zu %s</text></svg>\n", PAD, PAD - 12, top,
+			 counted);
 }
 
 /* Camera positions from above, each with a stroke towards where it looks;
@@ -352,15 +354,15 @@ static bool page(struct tool_text *t, const struct tool_dataset *ds, const struc
 	tool_text_printf(t, "<section><h2>Class pixel share</h2>\n");
 	class_share_chart(t, ds, s);
 	section(t, "Objects per frame");
-	histogram(t, "objects per frame", &s->objects, true);
+	histogram(t, "objects per frame", &s->objects, true, "frames");
 	section(t, "Cameras from above");
 	camera_chart(t, s);
 	section(t, "Light power (W)");
-	histogram(t, "light power", &s->power, false);
+	histogram(t, "light power", &s->power, false, "lights");
 	section(t, "Light temperature (K)");
-	histogram(t, "light temperature", &s->temperature, false);
+	histogram(t, "light temperature", &s->temperature, false, "lights");
 	section(t, "Dropped placements per frame");
-	histogram(t, "dropped placements per frame", &s->dropped, true);
+	histogram(t, "dropped placements per frame", &s->dropped, true, "frames");
 	tool_text_printf(t, "</section>\n<h2>Sample frames</h2>\n<div>\n");
 	bool ok = samples(t, ds, sample_count);
 	tool_text_printf(t, "</div>\n</body></html>\n");

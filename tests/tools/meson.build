@@ -1,7 +1,8 @@
 # The companion tools, run as real programs: sdgc-eval on hand-made masks
 # with a known confusion, and the dataset tools on a small dataset that the
-# real sdgc renders in the test; pycocotools checks the COCO file when it
-# is installed (the test is skipped, with the reason, when it is not).
+# real sdgc renders in the test; pycocotools checks the COCO file and
+# headless Chromium the report where they are installed (each check is
+# skipped, with the reason, where its program is not).
 tools_env = environment()
 tools_env.set('SDGC', sdgc_exe.full_path())
 tools_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
@@ -16,7 +17,9 @@ endforeach
 
 python3 = find_program('python3', required: false)
 if python3.found()
-  test('tools_coco_pycocotools', python3,
-    args: [files('coco_pycocotools.py')],
-    env: tools_env, depends: tool_exes, timeout: 120)
+  foreach check : ['coco', 'chromium']
+    test('tools_' + check, python3,
+      args: [files('checks.py'), check],
+      env: tools_env, depends: tool_exes, timeout: 120)
+  endforeach
 endif
