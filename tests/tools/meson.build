@@ -23,3 +23,12 @@ if python3.found()
       env: tools_env, depends: tool_exes, timeout: 120)
   endforeach
 endif
+
+# Each tool's man page is clean under mandoc's linter (warnings fail).
+mandoc = find_program('mandoc', required: false)
+if mandoc.found()
+  foreach page : ['sdgc-eval.1', 'sdgc-coco.1', 'sdgc-yolo.1', 'sdgc-preview.1', 'sdgc-report.1', 'sdgc-split.1']
+    test('man_' + page, mandoc,
+      args: ['-Tlint', '-W', 'warning', meson.project_source_root() / 'man' / page])
+  endforeach
+endif
