@@ -5,7 +5,8 @@
  * This is the metric the project's study judged every change by: train on
  * synthetic frames, predict on a few hand-labelled real photos, and read
  * the gap class by class. Masks are matched by file name (every truth mask
- * needs a prediction of the same name) and may be 8- or 16-bit PNGs.
+ * needs a prediction of the same name) and may be 8- or 16-bit PNGs; the
+ * truth may also be a dataset folder, whose manifest names its masks.
  *
  * One confusion matrix over all pixels of all masks, rows the truth and
  * columns the prediction; pixels whose truth is the ignore id are left out.
@@ -27,6 +28,7 @@
 static const char usage[] =
 	"Usage: sdgc-eval [options] PRED_DIR TRUTH_DIR\n"
 	"Compare predicted semantic masks with true ones, matched by file name.\n"
+	"TRUTH_DIR may be a dataset written by sdgc: its manifest's semantic masks.\n"
 	"\n"
 	"  -c, --classes FILE  class names and the ignore id (default: classes.json in\n"
 	"                      TRUTH_DIR or its parent, then in PRED_DIR or its parent)\n"
@@ -242,8 +244,31 @@ static bool compare_pair(struct confusion *m, const char *pred_path, const char 
 	return ok;
 }
 
+/* TRUTH_DIR is a dataset sdgc wrote: the truth is the manifest's semantic
+ * masks, each matched with the prediction of the same file name. */
+static bool accumulate_dataset(struct confusion *m, const struct options *o, long ignore)
+{
+	struct tool_dataset ds;
+	if (!tool_dataset_load(&ds, o->truth_dir))
+		return false;
+	bool ok = ds.count > 0 || tool_error(TOOL_DATAERR, o->truth_dir, "the manifest has no frames");
+	for (size_t i = 0; ok && i < ds.count; i++) {
+		char pred_path[4400], truth_path[4200];
+		ok = tool_frame_path(&ds, ds.frames[i], "semantic", truth_path, sizeof truth_path);
+		const char *slash = strrchr(truth_path, '/');
+		snprintf(pred_path, sizeof pred_path, "%s/%s", o->pred_dir, slash ? slash + 1 : truth_path);
+		ok = ok && compare_pair(m, pred_path, truth_path, ignore);
+	}
+	tool_dataset_finish(&ds);
+	return ok;
+}
+
 static bool accumulate(struct confusion *m, const struct options *o, long ignore)
 {
+	char manifest[4200];
+	snprintf(manifest, sizeof manifest, "%s/frames.jsonl", o->truth_dir);
+	if (access(manifest, F_OK) == 0)
+		return accumulate_dataset(m, o, ignore);
 	char **names = NULL;
 	size_t count = 0;
 	if (!list_masks(o->truth_dir, &names, &count))

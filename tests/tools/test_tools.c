@@ -344,6 +344,29 @@ static void coco_split_matches_sdgc_split(void **state)
 	assert_int_equal(total, FRAMES); /* and every frame is in one of the three */
 }
 
+/* ---- sdgc-eval on a dataset ---------------------------------------------------- */
+
+/* The dataset as the truth: its manifest names the masks; predictions that
+ * are the masks themselves score 1 on every class present. */
+static void eval_dataset_as_truth(void **state)
+{
+	(void)state;
+	char semantic[400];
+	snprintf(semantic, sizeof semantic, "%s/semantic", ds);
+	struct run_result r = run_program(root, "sdgc-eval", "--json", semantic, ds, NULL);
+	assert_int_equal(r.status, 0);
+	json_error_t error;
+	json_t *result = json_loads(r.out, 0, &error);
+	assert_non_null(result);
+	assert_true(json_real_value(json_object_get(result, "miou")) == 1.0);
+	assert_int_equal(json_integer_value(json_object_get(result, "pixels")) +
+				 json_integer_value(json_object_get(result, "ignored")),
+			 FRAMES * SIZE * SIZE);
+	assert_int_equal(json_integer_value(json_object_get(result, "classes_in_mean")), 3);
+	json_decref(result);
+	run_result_finish(&r);
+}
+
 /* ---- sdgc-yolo --------------------------------------------------------------- */
 
 /* Which split folder holds frame `index`'s labels. */
@@ -834,6 +857,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(coco_matches_masks),
 		cmocka_unit_test(coco_split_matches_sdgc_split),
+		cmocka_unit_test(eval_dataset_as_truth),
 		cmocka_unit_test(yolo_boxes_round_trip),
 		cmocka_unit_test(yolo_polygons_cover_masks),
 		cmocka_unit_test(split_stable_as_dataset_grows),
