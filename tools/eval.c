@@ -54,14 +54,13 @@ struct confusion {
 	uint64_t counted, ignored;
 };
 
-static bool confusion_init(struct confusion *m)
+static void confusion_init(struct confusion *m)
 {
-	memset(m->index_of, 0xff, sizeof m->index_of);
+	memset(m->index_of, 0xff, sizeof m->index_of); /* every entry -1 */
 	m->ids = NULL;
 	m->cells = NULL;
 	m->count = m->capacity = 0;
 	m->counted = m->ignored = 0;
-	return true;
 }
 
 static void confusion_finish(struct confusion *m)
@@ -460,10 +459,10 @@ int main(int argc, char **argv)
 	if (!find_classes(&o, &classes))
 		return tool_status;
 	long ignore = o.ignore >= 0 ? o.ignore : classes.unlabeled >= 0 ? classes.unlabeled : 255;
-	struct confusion *m = malloc(sizeof *m);
-	bool ok = m && confusion_init(m);
-	if (!ok)
-		tool_error(TOOL_INTERNAL, NULL, "out of memory");
+	struct confusion *m = malloc(sizeof *m); /* 256 KiB of index: not on the stack */
+	bool ok = m != NULL || tool_error(TOOL_INTERNAL, NULL, "out of memory");
+	if (ok)
+		confusion_init(m);
 	ok = ok && register_classes(m, &classes) && accumulate(m, &o, ignore);
 	size_t *order = ok ? sorted_order(m) : NULL;
 	if (ok && !order)

@@ -238,6 +238,20 @@ static bool write_frame(const struct tool_dataset *ds, const json_t *frame, cons
 
 /* ---- data.yaml ----------------------------------------------------------------- */
 
+/* A class name is any YAML key and a path any bytes; a JSON string is
+ * valid YAML and quotes whatever it holds. */
+static void yaml_string(struct tool_text *t, const char *s)
+{
+	json_t *string = json_string(s);
+	char *quoted = string ? json_dumps(string, JSON_ENCODE_ANY) : NULL;
+	if (quoted)
+		tool_text_printf(t, "%s", quoted);
+	else
+		t->failed = true;
+	free(quoted);
+	json_decref(string);
+}
+
 static bool write_data_yaml(const struct tool_dataset *ds, const struct options *o,
 			    const struct class_map *map)
 {
@@ -245,13 +259,19 @@ static bool write_data_yaml(const struct tool_dataset *ds, const struct options 
 	if (!realpath(o->output, absolute))
 		return tool_error(TOOL_IOERR, o->output, "%s", strerror(errno));
 	struct tool_text t = {0};
-	tool_text_printf(&t, "# Written by sdgc-yolo from %s\npath: %s\n", ds->dir, absolute);
+	tool_text_printf(&t, "# Written by sdgc-yolo\npath: ");
+	yaml_string(&t, absolute);
+	tool_text_printf(&t, "\n");
 	for (int k = 0; k < TOOL_SPLITS; k++)
 		tool_text_printf(&t, "%s: images/%s\n", tool_split_names[k], tool_split_names[k]);
 	tool_text_printf(&t, "nc: %d\nnames:\n", map->count);
-	for (int id = 0; id < 65536; id++)
-		if (map->yolo_of[id] >= 0) /* names are sdgc identifiers: safe unquoted */
-			tool_text_printf(&t, "  %d: %s\n", map->yolo_of[id], tool_class_name(&ds->classes, id));
+	for (int id = 0; id < 65536; id++) {
+		if (map->yolo_of[id] >= 0) {
+			tool_text_printf(&t, "  %d: ", map->yolo_of[id]);
+			yaml_string(&t, tool_class_name(&ds->classes, id));
+			tool_text_printf(&t, "\n");
+		}
+	}
 	snprintf(path, sizeof path, "%s/data.yaml", o->output);
 	bool ok = !t.failed ? tool_write_file(path, t.data, t.length)
 			    : tool_error(TOOL_INTERNAL, NULL, "out of memory");

@@ -399,7 +399,7 @@ static void run_yolo(const char *out, bool segment)
 static int yolo_class(const char *yaml, const json_t *instance)
 {
 	char needle[128];
-	snprintf(needle, sizeof needle, ": %s\n", json_string_value(json_object_get(instance, "class")));
+	snprintf(needle, sizeof needle, ": \"%s\"\n", json_string_value(json_object_get(instance, "class")));
 	const char *at = strstr(yaml, needle);
 	assert_non_null(at);
 	while (at > yaml && at[-1] != ' ')
