@@ -202,6 +202,8 @@ static void draw_header(struct canvas *c, const struct tool_classes *classes, co
 			x = MARGIN, y += LINE;
 		uint8_t colour[3];
 		tool_class_colour(classes, classes->items[i].id, colour);
+		static const uint8_t edge[3] = {150, 150, 150}; /* so black (unlabeled) shows */
+		fill(c, x - 1, y - 1, GLYPH_H * SCALE + 2, GLYPH_H * SCALE + 2, edge);
 		fill(c, x, y, GLYPH_H * SCALE, GLYPH_H * SCALE, colour);
 		draw_text(c, x + LINE, y, classes->items[i].name);
 		x += item;

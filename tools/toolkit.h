@@ -1,4 +1,5 @@
-/* toolkit.h: what the companion tools share -- reading a dataset that sdgc
+/* toolkit.h: what the companion tools share (toolkit.c, toolkit_image.c) --
+ * reading a dataset that sdgc
  * wrote, its masks and images, the error convention, the split hash and
  * the class colours.
  *
