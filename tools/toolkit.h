@@ -1,7 +1,6 @@
-/* toolkit.h: what the companion tools share (toolkit.c, toolkit_image.c) --
- * reading a dataset that sdgc
- * wrote, its masks and images, the error convention, the split hash and
- * the class colours.
+/* toolkit.h: what the companion tools share (toolkit.c, toolkit_image.c):
+ * reading a dataset that sdgc wrote, its masks and images, the error
+ * convention, the split hash and the class colours.
  *
  * A dataset is read through its manifest, never by guessing paths: every
  * frame's files are the "files" entries of its frames.jsonl line, so the
