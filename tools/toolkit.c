@@ -6,6 +6,7 @@
 #include "toolkit.h"
 
 #include <errno.h>
+#include <glob.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -220,9 +221,24 @@ static bool parse_line(struct tool_dataset *ds, const char *path, long number, c
 	return true;
 }
 
+/* A dataset rendered in shards has one manifest per shard until
+ * sdgc-merge joins them (and checks that no frame is missing). */
+static bool has_shard_manifests(const char *dir)
+{
+	char pattern[4200];
+	snprintf(pattern, sizeof pattern, "%s/frames.shard-*.jsonl", dir);
+	glob_t found;
+	bool any = glob(pattern, 0, NULL, &found) == 0 && found.gl_pathc > 0;
+	globfree(&found);
+	return any;
+}
+
 static bool load_manifest(struct tool_dataset *ds, const char *path)
 {
 	FILE *f = fopen(path, "r");
+	if (!f && errno == ENOENT && has_shard_manifests(ds->dir))
+		return tool_error(TOOL_NOINPUT, path, "missing, but there are shard manifests: "
+				  "join them first with 'sdgc-merge -n N %s'", ds->dir);
 	if (!f)
 		return tool_error(TOOL_NOINPUT, path, "%s", strerror(errno));
 	char *line = NULL;

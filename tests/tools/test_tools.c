@@ -812,6 +812,14 @@ static void missing_file(void **state)
 	assert_int_equal(r.status, 66);
 	assert_non_null(strstr(r.err, "frames.jsonl: No such file"));
 	run_result_finish(&r);
+	/* A dataset still in shards: the error says how to join them. */
+	snprintf(path, sizeof path, "%s/frames.shard-00000-of-00002.jsonl", bad);
+	spit(path, "", 0);
+	split = start_on("sdgc-split", bad);
+	r = finish_program(&split);
+	assert_int_equal(r.status, 66);
+	assert_non_null(strstr(r.err, "frames.jsonl: missing, but there are shard manifests: join them first with 'sdgc-merge"));
+	run_result_finish(&r);
 }
 
 /* --help for every tool. Usage errors go through one function
