@@ -174,9 +174,11 @@ static json_t *build(const struct tool_dataset *ds, const struct options *o)
 	json_t *images = json_array(), *annotations = json_array();
 	bool ok = images && annotations;
 	for (size_t i = 0; ok && i < ds->count; i++) {
-		long index = tool_frame_index(ds->frames[i]);
-		if (o->split == TOOL_SPLITS || tool_split_of(&o->splitter, index) == o->split)
-			ok = add_frame(ds, ds->frames[i], o, images, annotations);
+		if (o->split != TOOL_SPLITS && tool_split_of(&o->splitter, ds->indices[i]) != o->split)
+			continue;
+		json_t *frame = tool_dataset_frame(ds, i);
+		ok = frame && add_frame(ds, frame, o, images, annotations);
+		json_decref(frame);
 	}
 	if (!ok) {
 		json_decref(images);

@@ -253,7 +253,9 @@ static bool accumulate_dataset(struct confusion *m, const struct options *o, lon
 	bool ok = ds.count > 0 || tool_error(TOOL_DATAERR, o->truth_dir, "the manifest has no frames");
 	for (size_t i = 0; ok && i < ds.count; i++) {
 		char pred_path[4400], truth_path[4200];
-		ok = tool_frame_path(&ds, ds.frames[i], "semantic", truth_path, sizeof truth_path);
+		json_t *frame = tool_dataset_frame(&ds, i);
+		ok = frame && tool_frame_path(&ds, frame, "semantic", truth_path, sizeof truth_path);
+		json_decref(frame);
 		const char *slash = strrchr(truth_path, '/');
 		snprintf(pred_path, sizeof pred_path, "%s/%s", o->pred_dir, slash ? slash + 1 : truth_path);
 		ok = ok && compare_pair(m, pred_path, truth_path, ignore);

@@ -307,7 +307,7 @@ static bool choose_frames(const struct tool_dataset *ds, const struct options *o
 {
 	*start = 0;
 	if (o->first >= 0) {
-		while (*start < ds->count && tool_frame_index(ds->frames[*start]) != o->first)
+		while (*start < ds->count && ds->indices[*start] != o->first)
 			(*start)++;
 		if (*start == ds->count)
 			return tool_error(TOOL_DATAERR, ds->dir, "the manifest has no frame %ld", o->first);
@@ -339,9 +339,12 @@ static bool draw_sheet(const struct tool_dataset *ds, const struct options *o)
 	size_t start = 0, count = 0;
 	if (!choose_frames(ds, o, &start, &count))
 		return false;
-	const json_t *first = ds->frames[start];
+	json_t *first = tool_dataset_frame(ds, start);
+	if (!first)
+		return false;
 	struct layout l = {.tile_h = (int)o->tile};
 	l.tile_w = (int)((long)tool_frame_width(first) * o->tile / tool_frame_height(first));
+	json_decref(first);
 	struct canvas c = {.width = MARGIN + LABEL_W + COLUMNS * (l.tile_w + MARGIN)};
 	l.legend_lines = legend_lines(&ds->classes, c.width);
 	l.header_h = MARGIN + l.legend_lines * LINE + MARGIN + LINE;
@@ -354,8 +357,11 @@ static bool draw_sheet(const struct tool_dataset *ds, const struct options *o)
 	fill(&c, 0, 0, c.width, c.height, paper);
 	draw_header(&c, &ds->classes, &l);
 	bool ok = true;
-	for (size_t i = 0; ok && i < count; i++)
-		ok = draw_row(&c, ds, ds->frames[start + i], &l, l.header_h + (int)i * l.row_h);
+	for (size_t i = 0; ok && i < count; i++) {
+		json_t *frame = tool_dataset_frame(ds, start + i);
+		ok = frame && draw_row(&c, ds, frame, &l, l.header_h + (int)i * l.row_h);
+		json_decref(frame);
+	}
 	ok = ok && write_png(o->output, &c);
 	if (ok)
 		printf("%s: %zu frames, %dx%d\n", o->output, count, c.width, c.height);

@@ -58,6 +58,7 @@ struct stats {
 	struct values objects, power, temperature, dropped;
 	struct values cam_x, cam_z, look_x, look_z, light_x, light_z;
 	long dropped_total;
+	int width, height; /* of the first frame */
 };
 
 static bool vec3(const json_t *a, double out[3])
@@ -135,8 +136,13 @@ static bool gather(struct stats *s, const struct tool_dataset *ds)
 {
 	*s = (struct stats){.class_pixels = calloc(65536, sizeof(uint64_t))};
 	bool ok = s->class_pixels != NULL;
-	for (size_t i = 0; ok && i < ds->count; i++)
-		ok = gather_frame(s, &ds->classes, ds->frames[i]);
+	for (size_t i = 0; ok && i < ds->count; i++) {
+		json_t *frame = tool_dataset_frame(ds, i);
+		ok = frame && gather_frame(s, &ds->classes, frame);
+		if (i == 0 && frame)
+			s->width = tool_frame_width(frame), s->height = tool_frame_height(frame);
+		json_decref(frame);
+	}
 	return ok || tool_error(TOOL_INTERNAL, NULL, "out of memory");
 }
 
@@ -314,8 +320,11 @@ static bool samples(struct tool_text *t, const struct tool_dataset *ds, long cou
 	if (!encoder)
 		return tool_error(TOOL_INTERNAL, NULL, "out of memory");
 	bool ok = true;
-	for (size_t i = 0; ok && i < ds->count && (long)i < count; i++)
-		ok = sample_frame(t, encoder, ds, ds->frames[i]);
+	for (size_t i = 0; ok && i < ds->count && (long)i < count; i++) {
+		json_t *frame = tool_dataset_frame(ds, i);
+		ok = frame && sample_frame(t, encoder, ds, frame);
+		json_decref(frame);
+	}
 	image_encoder_destroy(encoder);
 	return ok;
 }
@@ -335,8 +344,7 @@ static void summary(struct tool_text *t, const struct tool_dataset *ds, const st
 	tool_text_escaped(t, ds->dir);
 	tool_text_printf(t, "</h1>\n<table><tr><th>frames</th><td>%zu</td></tr>", ds->count);
 	if (ds->count)
-		tool_text_printf(t, "<tr><th>resolution</th><td>%d x %d</td></tr>",
-				 tool_frame_width(ds->frames[0]), tool_frame_height(ds->frames[0]));
+		tool_text_printf(t, "<tr><th>resolution</th><td>%d x %d</td></tr>", s->width, s->height);
 	tool_text_printf(t, "<tr><th>classes</th><td>%zu</td></tr><tr><th>dropped placements</th>"
 			    "<td>%ld in all</td></tr></table>\n", ds->classes.count, s->dropped_total);
 }

@@ -77,14 +77,13 @@ static bool write_lists(const struct tool_dataset *ds, const struct options *o)
 	size_t length[TOOL_SPLITS] = {0};
 	bool ok = true;
 	for (size_t i = 0; ok && i < ds->count; i++) {
-		const char *rgb = json_string_value(json_object_get(json_object_get(ds->frames[i], "files"), "rgb"));
-		if (!rgb) {
-			ok = tool_error(TOOL_DATAERR, ds->dir, "frame %ld names no \"rgb\" file",
-					tool_frame_index(ds->frames[i]));
-			break;
-		}
-		enum tool_split k = tool_split_of(&o->splitter, tool_frame_index(ds->frames[i]));
-		ok = append_line(&text[k], &length[k], rgb);
+		json_t *frame = tool_dataset_frame(ds, i);
+		const char *rgb = json_string_value(json_object_get(json_object_get(frame, "files"), "rgb"));
+		if (frame && !rgb)
+			tool_error(TOOL_DATAERR, ds->dir, "frame %ld names no \"rgb\" file", ds->indices[i]);
+		enum tool_split k = tool_split_of(&o->splitter, ds->indices[i]);
+		ok = rgb && append_line(&text[k], &length[k], rgb);
+		json_decref(frame);
 	}
 	const char *dir = o->output ? o->output : o->dataset;
 	ok = ok && tool_make_dirs(dir);
@@ -106,7 +105,7 @@ static bool write_lists(const struct tool_dataset *ds, const struct options *o)
 static void print_list(const struct tool_dataset *ds, const struct options *o)
 {
 	for (size_t i = 0; i < ds->count; i++) {
-		long index = tool_frame_index(ds->frames[i]);
+		long index = ds->indices[i];
 		printf("%ld %s\n", index, tool_split_names[tool_split_of(&o->splitter, index)]);
 	}
 }

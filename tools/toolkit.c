@@ -186,39 +186,40 @@ static const char *check_frame(const json_t *frame)
 	return NULL;
 }
 
-static bool add_frame(struct tool_dataset *ds, json_t *frame, size_t *capacity)
+static bool add_frame(struct tool_dataset *ds, size_t offset, long index, size_t *capacity)
 {
 	if (ds->count == *capacity) {
 		size_t grown = *capacity ? 2 * *capacity : 64;
-		json_t **frames = realloc(ds->frames, grown * sizeof *frames);
-		if (!frames)
+		size_t *lines = realloc(ds->lines, grown * sizeof *lines);
+		long *indices = lines ? realloc(ds->indices, grown * sizeof *indices) : NULL;
+		if (lines)
+			ds->lines = lines;
+		if (!lines || !indices)
 			return tool_error(TOOL_INTERNAL, NULL, "out of memory");
-		ds->frames = frames;
+		ds->indices = indices;
 		*capacity = grown;
 	}
-	ds->frames[ds->count++] = frame;
+	ds->lines[ds->count] = offset;
+	ds->indices[ds->count++] = index;
 	return true;
 }
 
-static bool parse_line(struct tool_dataset *ds, const char *path, long number, const char *line,
+/* Check one line (NUL-terminated in ds->text at `offset`) and note it. */
+static bool check_line(struct tool_dataset *ds, const char *path, long number, size_t offset,
 		       size_t *capacity)
 {
 	char where[4400];
 	snprintf(where, sizeof where, "%s:%ld", path, number);
 	json_error_t error;
-	json_t *frame = json_loads(line, 0, &error);
+	json_t *frame = json_loads(ds->text + offset, 0, &error);
 	if (!frame)
 		return tool_error(TOOL_DATAERR, where, "invalid JSON (a truncated line?): %s", error.text);
 	const char *problem = check_frame(frame);
-	if (problem) {
-		json_decref(frame);
+	long index = problem ? -1 : tool_frame_index(frame);
+	json_decref(frame);
+	if (problem)
 		return tool_error(TOOL_DATAERR, where, "%s", problem);
-	}
-	if (!add_frame(ds, frame, capacity)) {
-		json_decref(frame);
-		return false;
-	}
-	return true;
+	return add_frame(ds, offset, index, capacity);
 }
 
 /* A dataset rendered in shards has one manifest per shard until
@@ -233,36 +234,65 @@ static bool has_shard_manifests(const char *dir)
 	return any;
 }
 
-static bool load_manifest(struct tool_dataset *ds, const char *path)
+/* The whole manifest, NUL-terminated, into ds->text. */
+static bool read_manifest(struct tool_dataset *ds, const char *path, size_t *length)
 {
-	FILE *f = fopen(path, "r");
+	FILE *f = fopen(path, "rb");
 	if (!f && errno == ENOENT && has_shard_manifests(ds->dir))
 		return tool_error(TOOL_NOINPUT, path, "missing, but there are shard manifests: "
 				  "join them first with 'sdgc-merge -n N %s'", ds->dir);
 	if (!f)
 		return tool_error(TOOL_NOINPUT, path, "%s", strerror(errno));
-	char *line = NULL;
-	size_t line_size = 0, capacity = 0;
-	long number = 0;
+	size_t capacity = 1 << 16;
+	*length = 0;
+	bool ok = (ds->text = malloc(capacity)) != NULL;
+	while (ok) {
+		if (capacity - *length < 2) {
+			char *grown = realloc(ds->text, 2 * capacity);
+			if (!(ok = grown != NULL))
+				break;
+			ds->text = grown;
+			capacity *= 2;
+		}
+		size_t n = fread(ds->text + *length, 1, capacity - *length - 1, f);
+		*length += n;
+		if (n == 0)
+			break;
+	}
+	if (!ok)
+		tool_error(TOOL_INTERNAL, path, "out of memory");
+	else if (ferror(f))
+		ok = tool_error(TOOL_NOINPUT, path, "%s", strerror(errno));
+	else
+		ds->text[*length] = '\0';
+	fclose(f);
+	return ok;
+}
+
+/* Every line is checked once here, then only its place and frame index
+ * are kept: a 10 000-frame manifest held as parsed JSON costs ten times
+ * its size, so tools parse one frame at a time (tool_dataset_frame). */
+static bool load_manifest(struct tool_dataset *ds, const char *path)
+{
+	size_t length = 0, capacity = 0;
+	if (!read_manifest(ds, path, &length))
+		return false;
 	bool ok = true;
-	ssize_t n;
-	while (ok && (n = getline(&line, &line_size, f)) >= 0) {
-		number++;
+	long number = 0;
+	for (size_t at = 0; ok && at < length; number++) {
+		char *end = memchr(ds->text + at, '\n', length - at);
 		/* sdgc ends every line it writes with a newline: one without is a
 		 * line cut short by a crash or a copy, even if it happens to parse. */
-		if (n == 0 || line[n - 1] != '\n') {
+		if (!end) {
 			char where[4400];
-			snprintf(where, sizeof where, "%s:%ld", path, number);
-			ok = tool_error(TOOL_DATAERR, where, "truncated line (no newline at its end)");
-			break;
+			snprintf(where, sizeof where, "%s:%ld", path, number + 1);
+			return tool_error(TOOL_DATAERR, where, "truncated line (no newline at its end)");
 		}
-		if (n > 1)
-			ok = parse_line(ds, path, number, line, &capacity);
+		*end = '\0';
+		if (end > ds->text + at)
+			ok = check_line(ds, path, number + 1, at, &capacity);
+		at = (size_t)(end - ds->text) + 1;
 	}
-	if (ok && ferror(f))
-		ok = tool_error(TOOL_NOINPUT, path, "%s", strerror(errno));
-	free(line);
-	fclose(f);
 	return ok;
 }
 
@@ -283,12 +313,20 @@ bool tool_dataset_load(struct tool_dataset *ds, const char *dir)
 
 void tool_dataset_finish(struct tool_dataset *ds)
 {
-	for (size_t i = 0; i < ds->count; i++)
-		json_decref(ds->frames[i]);
-	free(ds->frames);
+	free(ds->text);
+	free(ds->lines);
+	free(ds->indices);
 	tool_classes_finish(&ds->classes);
 	free(ds->dir);
 	*ds = (struct tool_dataset){.classes = {.background = -1, .unlabeled = -1}};
+}
+
+json_t *tool_dataset_frame(const struct tool_dataset *ds, size_t i)
+{
+	json_t *frame = json_loads(ds->text + ds->lines[i], 0, NULL);
+	if (!frame) /* the line parsed when loaded: only memory can fail now */
+		tool_error(TOOL_INTERNAL, NULL, "out of memory");
+	return frame;
 }
 
 long tool_frame_index(const json_t *frame)

@@ -13,7 +13,7 @@
  *
  * Ownership: tool_*_load fill caller-owned structs and tool_*_finish free
  * what they hold; every pointer returned through `**out` is malloc'd and
- * freed by the caller. Borrowed json_t pointers stay owned by the dataset. */
+ * freed by the caller, and so is every frame from tool_dataset_frame. */
 #ifndef SDGC_TOOLKIT_H
 #define SDGC_TOOLKIT_H
 
@@ -75,16 +75,21 @@ bool tool_class_is_object(const struct tool_classes *classes, int id);
 struct tool_dataset {
 	char *dir;
 	struct tool_classes classes;
-	json_t **frames; /* one parsed, checked manifest line per frame */
-	size_t count;
+	size_t count;   /* frames in the manifest */
+	long *indices;  /* [count]: each frame's index, in manifest order */
+	char *text;     /* the manifest, each line NUL-terminated */
+	size_t *lines;  /* [count]: where each frame's line starts in text */
 };
 
-/* Load classes.json and every line of frames.jsonl. Each line is checked
- * for what the tools rely on (index, files, camera size, instances with
- * id, class_id, pixels, bbox), so a truncated or hand-edited line is
- * reported with its line number instead of crashing a tool later. */
+/* Load classes.json and frames.jsonl. Each line is checked for what the
+ * tools rely on (index, files, camera size, instances with id, class_id,
+ * pixels, bbox), so a truncated or hand-edited line is reported with its
+ * line number instead of crashing a tool later. */
 bool tool_dataset_load(struct tool_dataset *ds, const char *dir);
 void tool_dataset_finish(struct tool_dataset *ds);
+/* Frame i (0 .. count-1, manifest order) parsed anew: a new reference the
+ * caller json_decref's; NULL (error printed) only when out of memory. */
+json_t *tool_dataset_frame(const struct tool_dataset *ds, size_t i);
 
 long tool_frame_index(const json_t *frame);
 int tool_frame_width(const json_t *frame);

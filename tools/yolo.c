@@ -338,8 +338,11 @@ int main(int argc, char **argv)
 	if (ok)
 		map_classes(&ds.classes, map);
 	ok = ok && make_folders(o.output);
-	for (size_t i = 0; ok && i < ds.count; i++)
-		ok = write_frame(&ds, ds.frames[i], &o, map);
+	for (size_t i = 0; ok && i < ds.count; i++) {
+		json_t *frame = tool_dataset_frame(&ds, i);
+		ok = frame && write_frame(&ds, frame, &o, map);
+		json_decref(frame);
+	}
 	ok = ok && write_data_yaml(&ds, &o, map);
 	if (ok)
 		printf("%zu frames, %d classes: %s/data.yaml\n", ds.count, map->count, o.output);
