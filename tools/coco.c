@@ -141,9 +141,9 @@ static bool add_frame(const struct tool_dataset *ds, const json_t *frame, const 
 	uint16_t *mask;
 	long index = tool_frame_index(frame);
 	const char *rgb = json_string_value(json_object_get(json_object_get(frame, "files"), "rgb"));
-	if (!rgb || !tool_frame_path(ds, frame, "instance", path, sizeof path))
-		return tool_error(TOOL_DATAERR, ds->dir, "frame %ld names no \"rgb\" or \"instance\" file", index);
-	if (!tool_read_mask(path, &w, &h, &mask))
+	if (!rgb)
+		return tool_error(TOOL_DATAERR, ds->dir, "frame %ld names no \"rgb\" file", index);
+	if (!tool_frame_path(ds, frame, "instance", path, sizeof path) || !tool_read_mask(path, &w, &h, &mask))
 		return false;
 	if (w != tool_frame_width(frame) || h != tool_frame_height(frame)) {
 		free(mask);
