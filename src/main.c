@@ -28,17 +28,33 @@ static const char usage_text[] =
 	"      --seed S       seed of the run (default 0)\n"
 	"  -j, --threads N    render threads (default: one per core)\n"
 	"      --writers N    writer threads (default: one per four cores)\n"
+	"      --resume       continue the dataset already in the output folder\n"
+	"      --force        write over the dataset already in the output folder\n"
 	"      --version      print the version and exit\n"
 	"  -h, --help         print this help and exit\n"
 	"\n"
 	"See sdgc(1) and sdgc-scene(5).\n";
 
-static volatile int interrupted;
+static volatile sig_atomic_t interrupted;
 
+/* The first SIGINT or SIGTERM asks the run to stop cleanly (run.h); the
+ * handler then resets itself, so a second one kills at once. */
 static void on_signal(int signo)
 {
-	(void)signo;
-	interrupted = 1;
+	interrupted = signo;
+}
+
+static void handle_signals(void)
+{
+	struct sigaction sa = {.sa_handler = on_signal, .sa_flags = SA_RESETHAND};
+	sigemptyset(&sa.sa_mask);
+	sigaction(SIGINT, &sa, NULL);
+	sigaction(SIGTERM, &sa, NULL);
+	/* A closed pipe (`| head`) and a file-size limit (`ulimit -f`) become
+	 * errors of the write that met them, EPIPE and EFBIG, instead of
+	 * killing the process in the middle of a frame. */
+	signal(SIGPIPE, SIG_IGN);
+	signal(SIGXFSZ, SIG_IGN);
 }
 
 static int usage_error(const char *fmt, const char *arg)
@@ -63,7 +79,8 @@ static bool parse_int(const char *text, int64_t min, int64_t max, int64_t *out)
 
 int main(int argc, char **argv)
 {
-	enum { OPT_SEED = 256, OPT_WRITERS, OPT_VERSION, OPT_FIRST, OPT_SHARD, OPT_SHARDS };
+	enum { OPT_SEED = 256, OPT_WRITERS, OPT_VERSION, OPT_FIRST, OPT_SHARD, OPT_SHARDS, OPT_RESUME,
+	       OPT_FORCE };
 	static const struct option long_options[] = {
 		{"frames", required_argument, NULL, 'n'},
 		{"first", required_argument, NULL, OPT_FIRST},
@@ -73,6 +90,8 @@ int main(int argc, char **argv)
 		{"seed", required_argument, NULL, OPT_SEED},
 		{"threads", required_argument, NULL, 'j'},
 		{"writers", required_argument, NULL, OPT_WRITERS},
+		{"resume", no_argument, NULL, OPT_RESUME},
+		{"force", no_argument, NULL, OPT_FORCE},
 		{"version", no_argument, NULL, OPT_VERSION},
 		{"help", no_argument, NULL, 'h'},
 		{0},
@@ -115,6 +134,8 @@ int main(int argc, char **argv)
 				return usage_error("--writers expects a count in 1..64, not '%s'", optarg);
 			opt.writers = (int)value;
 			break;
+		case OPT_RESUME: opt.resume = true; break;
+		case OPT_FORCE: opt.force = true; break;
 		case OPT_VERSION: printf("sdgc %s\n", SDGC_VERSION); return RUN_OK;
 		case 'h': fputs(usage_text, stdout); return RUN_OK;
 		case ':': return usage_error("option '%s' needs a value", argv[optind - 1]);
@@ -127,10 +148,10 @@ int main(int argc, char **argv)
 	char err[256];
 	if (!shard_resolve(shard_spec, shards, getenv, &opt.shard, err, sizeof err))
 		return usage_error("%s", err);
+	if (opt.resume && opt.force)
+		return usage_error("%s", "--resume and --force exclude each other");
+	opt.echo_lines = !isatty(STDOUT_FILENO);
 
-	struct sigaction sa = {.sa_handler = on_signal};
-	sigemptyset(&sa.sa_mask);
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
+	handle_signals();
 	return run(&opt, &interrupted);
 }

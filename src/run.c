@@ -14,6 +14,7 @@
  * so frames reach the writers in index order and memory stays fixed. */
 #include "run.h"
 
+#include <errno.h>
 #include <inttypes.h>
 #include <stdio.h>
 #include <time.h>
@@ -53,12 +54,14 @@ static void print_progress(int64_t done, int64_t total, double seconds)
  * writers' errors are reported by write_finish. */
 static int render_frames(const struct run_options *opt, int64_t first, int64_t frames,
 			 const struct plan *plan, struct render_scene *scene, struct ring *ring,
-			 struct writer *writer, volatile int *stop, double start)
+			 struct writer *writer, volatile sig_atomic_t *stop, double start)
 {
 	char err[512];
-	for (int64_t i = 0; i < frames; i++) {
+	for (int64_t i = write_resume_index(writer) - first; i < frames; i++) {
 		if (stop && *stop)
-			return RUN_INTERRUPTED;
+			return 128 + *stop;
+		if (write_stdout_closed(writer))
+			return RUN_BROKEN_PIPE;
 		struct slot *slot = ring_acquire(ring);
 		if (write_failed(writer)) {
 			ring_release(ring, slot);
@@ -90,7 +93,15 @@ static void print_summary(const struct write_summary *ws, const struct ring_stat
 		rs->producer_wait_s, ws->encode_s + ws->write_s, rs->consumer_wait_s);
 }
 
-int run(const struct run_options *opt, volatile int *stop)
+/* Say where a resumed run picks up, so a user sees what --resume kept. */
+static void print_resume(const struct run_options *opt, const char *folder, int64_t next)
+{
+	if (opt->resume && next > opt->first_frame)
+		fprintf(stderr, "sdgc: %s holds frames %" PRId64 "..%" PRId64 "; resuming at frame %" PRId64 "\n",
+			folder, opt->first_frame, next - 1, next);
+}
+
+int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 {
 	double start = now_seconds();
 	int status = RUN_FAILED;
@@ -134,13 +145,17 @@ int run(const struct run_options *opt, volatile int *stop)
 		.first_index = first,
 		.frame_count = frames,
 		.writer_count = writers,
+		.mode = opt->resume ? WRITE_RESUME : opt->force ? WRITE_FORCE : WRITE_NEW,
+		.seed = opt->seed,
+		.echo_lines = opt->echo_lines,
 	};
 	writer = write_start(plan, &wo, ring, err, sizeof err);
 	if (!writer) {
+		status = errno == EEXIST ? RUN_EXISTS : RUN_IO_ERROR;
 		fprintf(stderr, "sdgc: %s\n", err);
-		status = RUN_IO_ERROR;
 		goto done;
 	}
+	print_resume(opt, wo.folder, write_resume_index(writer));
 
 	/* Render every frame. */
 	status = render_frames(opt, first, frames, plan, scene, ring, writer, stop, start);
@@ -156,6 +171,8 @@ int run(const struct run_options *opt, volatile int *stop)
 		fprintf(stderr, "sdgc: %s\n", ws.error[0] ? ws.error : "writing failed");
 		if (status == RUN_OK || status == RUN_IO_ERROR)
 			status = RUN_IO_ERROR;
+	} else if (status == RUN_OK && ws.stdout_closed) {
+		status = RUN_BROKEN_PIPE; /* the last lines had no reader */
 	}
 	struct ring_stats rs;
 	ring_get_stats(ring, &rs);

@@ -7,6 +7,7 @@
 #ifndef SDGC_RUN_H
 #define SDGC_RUN_H
 
+#include <signal.h>
 #include <stdbool.h>
 #include <stdint.h>
 
@@ -18,8 +19,10 @@ enum run_status {
 	RUN_FAILED = 1,       /* an internal failure (out of memory, Embree) */
 	RUN_USAGE = 2,        /* bad command line                           */
 	RUN_BAD_SCENE = 65,   /* EX_DATAERR: the scene does not compile      */
+	RUN_EXISTS = 73,      /* EX_CANTCREAT: the folder holds another dataset */
 	RUN_IO_ERROR = 74,    /* EX_IOERR: an output could not be written    */
-	RUN_INTERRUPTED = 130,
+	RUN_INTERRUPTED = 130, /* 128 + SIGINT; a signal s gives 128 + s     */
+	RUN_BROKEN_PIPE = 141, /* 128 + SIGPIPE: standard output went away   */
 };
 
 struct run_options {
@@ -32,11 +35,17 @@ struct run_options {
 	int threads;          /* render threads; 0 = one per core           */
 	int writers;          /* writer threads; 0 = chosen from the cores  */
 	bool progress;        /* print a progress line on stderr            */
+	bool resume;          /* continue the dataset in the folder          */
+	bool force;           /* write over the dataset in the folder        */
+	bool echo_lines;      /* print each manifest line on stdout too      */
 };
 
 /* Run the pipeline; returns an exit status. `stop` is polled between
- * frames: when it becomes non-zero (a signal), the run finishes the frames
- * it has and returns RUN_INTERRUPTED. */
-int run(const struct run_options *options, volatile int *stop);
+ * frames: when it becomes a signal number, the run stops taking frames,
+ * lets the writers finish and rename the frames already rendered, closes
+ * the manifest and returns 128 + that number (130 for SIGINT, 143 for
+ * SIGTERM). Standard output closing under it (EPIPE) ends it the same way,
+ * with RUN_BROKEN_PIPE. */
+int run(const struct run_options *options, volatile sig_atomic_t *stop);
 
 #endif

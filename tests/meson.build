@@ -24,3 +24,9 @@ test('slurm', find_program('test_slurm.sh'), env: test_env,
   depends: [sdgc_exe, sdgc_merge_exe], timeout: 600, is_parallel: false)
 test('merge', find_program('test_merge.sh'), env: test_env,
   depends: [sdgc_exe, sdgc_merge_exe], timeout: 300)
+
+# The writer's promises through the real program: SIGKILL and --resume,
+# SIGINT/SIGTERM, a closed pipe, a file-size limit, a folder in use.
+durability = executable('test_durability', 'test_durability.c',
+  dependencies: [libsdgc_dep, cmocka_dep])
+test('durability', durability, env: test_env, depends: sdgc_exe, timeout: 300, is_parallel: false)

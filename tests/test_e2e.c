@@ -331,7 +331,7 @@ static void memory_does_not_grow_with_frames(void **state)
 	snprintf(out, sizeof out, "%s/mem", tmp);
 	long rss_20, rss_200;
 	const char *twenty[] = {scene, "-n", "20", "-o", out, NULL};
-	const char *two_hundred[] = {scene, "-n", "200", "-o", out, NULL};
+	const char *two_hundred[] = {scene, "-n", "200", "-o", out, "--force", NULL};
 	assert_int_equal(run_sdgc(NULL, &rss_20, twenty), 0);
 	assert_int_equal(run_sdgc(NULL, &rss_200, two_hundred), 0);
 	print_message("peak RSS: %ld KiB for 20 frames, %ld KiB for 200\n", rss_20, rss_200);

@@ -309,3 +309,59 @@ char *write_frame_line(const struct plan *plan, const struct slot *slot,
 	}
 	return dump_line(root, JSON_COMPACT | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(7));
 }
+
+/* ---- dataset.json ------------------------------------------------------- */
+
+/* `text` as one shell word: as it is when it is plain, else in single
+ * quotes (with ' written as '\''). */
+static char *shell_word(const char *text)
+{
+	static const char plain[] = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+				    "0123456789@%+=:,./-_";
+	if (text[0] && strspn(text, plain) == strlen(text))
+		return strdup(text);
+	char *out = malloc(4 * strlen(text) + 3), *o = out;
+	if (!out)
+		return NULL;
+	*o++ = '\'';
+	for (const char *p = text; *p; p++) {
+		if (*p == '\'') {
+			memcpy(o, "'\\''", 4);
+			o += 4;
+		} else {
+			*o++ = *p;
+		}
+	}
+	*o++ = '\'';
+	*o = '\0';
+	return out;
+}
+
+/* {"sdgc_version":..,"scene":..,"scene_hash":..,"seed":..,"command":..}
+ * Everything a frame depends on and nothing a run's shape does (how many
+ * frames, which range, threads, writers), so every shard of a dataset
+ * writes the same bytes and resume can compare them. */
+char *write_dataset_json(const struct plan *plan, uint64_t seed)
+{
+	const char *scene = plan->scene_path ? plan->scene_path : "";
+	char hash[17], *word = shell_word(scene), *command = NULL;
+	snprintf(hash, sizeof(hash), "%016" PRIx64, plan->scene_hash);
+	if (!word || asprintf(&command, "sdgc %s --seed %" PRIu64, word, seed) < 0)
+		command = NULL;
+	free(word);
+	json_t *root = json_object();
+	bool ok = root && command;
+	if (ok) {
+		put(root, "sdgc_version", json_string(SDGC_VERSION), &ok);
+		put(root, "scene", json_string(scene), &ok);
+		put(root, "scene_hash", json_string(hash), &ok);
+		put(root, "seed", json_integer((json_int_t)seed), &ok);
+		put(root, "command", json_string(command), &ok);
+	}
+	free(command);
+	if (!ok) {
+		json_decref(root);
+		return NULL;
+	}
+	return dump_line(root, JSON_INDENT(2) | JSON_PRESERVE_ORDER);
+}

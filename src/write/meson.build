@@ -6,5 +6,6 @@ sdgc_sources += files(
   'fs.c',
   'manifest.c',
   'order.c',
+  'resume.c',
   'write.c',
 )

@@ -17,7 +17,11 @@
  * This is the one lock of the writer, held for a few microseconds per
  * frame; frames arrive tens of milliseconds apart. If appending fails (a
  * full disk), the partial line is cut off again, so frames.jsonl only ever
- * holds whole lines, and nothing more is appended. */
+ * holds whole lines, and nothing more is appended.
+ *
+ * With -o DIR and standard output not a terminal, each appended line is
+ * also written there, in the same order, after it is in the manifest: a
+ * line on stdout always names a finished frame. */
 #include "write_internal.h"
 
 #include <errno.h>
@@ -39,6 +43,8 @@ bool write_order_init(struct write_order *order, int fd, int64_t first_index, in
 	if (pthread_cond_init(&order->room, NULL) != 0)
 		goto fail_lock;
 	order->fd = fd;
+	order->echo_fd = -1;
+	atomic_init(&order->stdout_closed, false);
 	order->next = first_index;
 	order->end = first_index + frame_count;
 	order->capacity = capacity;
@@ -68,6 +74,20 @@ static struct write_order_entry *entry_of(struct write_order *order, int64_t ind
 	return &order->entries[index % order->capacity];
 }
 
+/* The line, once it is in the manifest, for `sdgc ... | jq`. A reader
+ * that goes away (EPIPE) ends the run through write_stdout_closed; any
+ * other failure is reported by write_finish. Either stops the echo. */
+static void echo_line(struct write_order *order, const char *line, size_t n)
+{
+	if (order->echo_fd < 0 || order->echo_error || atomic_load(&order->stdout_closed))
+		return;
+	int error = write_all(order->echo_fd, line, n);
+	if (error == EPIPE)
+		atomic_store(&order->stdout_closed, true);
+	else if (error)
+		order->echo_error = error;
+}
+
 /* Append one line, or after a failure drop it. Lock held. */
 static int append_line(struct write_order *order, int64_t index, char *line, int64_t *failed_index)
 {
@@ -85,6 +105,7 @@ static int append_line(struct write_order *order, int64_t index, char *line, int
 		} else {
 			order->size += (off_t)n;
 			order->appended++;
+			echo_line(order, line, n);
 		}
 	}
 	free(line);

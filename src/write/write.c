@@ -57,6 +57,12 @@ struct writer {
 	const char *folder;
 	const char *manifest_name;      /* frames.jsonl, or this shard's own */
 	int64_t first_index, end_index; /* the frames of this run */
+	enum write_mode mode;
+	uint64_t seed;
+	bool resuming, refused;
+	int64_t resume_index;  /* the first frame to write */
+	off_t manifest_size;   /* bytes kept in frames.jsonl */
+	bool echo_lines;
 	int folder_fd;
 	int output_fd[PLAN_OUT_COUNT]; /* -1 for disabled outputs */
 	bool enabled[PLAN_OUT_COUNT];
@@ -110,7 +116,10 @@ static void record_failure(struct writer *w, int error, int64_t index, const cha
 static void fail_slot(struct slot *slot, int error, const char *message)
 {
 	slot->write_errno = error;
-	snprintf(slot->write_error, sizeof(slot->write_error), "%s", message);
+	/* Cut a long message short rather than fail (a long folder name). */
+	size_t n = strnlen(message, sizeof(slot->write_error) - 1);
+	memcpy(slot->write_error, message, n);
+	slot->write_error[n] = '\0';
 }
 
 /* ---- One frame ---------------------------------------------------------- */
@@ -137,9 +146,9 @@ static bool write_output(struct writer_thread *t, struct slot *slot, enum plan_o
 {
 	struct writer *w = t->writer;
 	const struct output_format *f = &output_formats[kind];
-	char name[32], what[64], message[256];
+	char name[32], what[300], message[512];
 	output_name(name, sizeof(name), slot->frame.index, kind);
-	snprintf(what, sizeof(what), "%s/%s", plan_output_name(kind), name);
+	snprintf(what, sizeof(what), "%s/%s/%s", w->folder, plan_output_name(kind), name);
 
 	const void *data;
 	size_t size;
@@ -218,9 +227,10 @@ static void write_frame(struct writer_thread *t, struct slot *slot)
 	int64_t bad_index = index;
 	int error = write_order_put(&w->order, index, line, &bad_index);
 	if (error) {
-		char message[256];
+		char message[400], what[300];
+		snprintf(what, sizeof(what), "%s/%s", w->folder, w->manifest_name);
 		format_error(message, sizeof(message), error,
-			     error == EINVAL ? "frame submitted twice" : "frames.jsonl");
+			     error == EINVAL ? "frame submitted twice" : what);
 		record_failure(w, error, bad_index, message);
 	}
 }
@@ -247,7 +257,125 @@ static void *writer_main(void *arg)
 
 /* ---- Start -------------------------------------------------------------- */
 
-/* folder/, a folder per enabled output, classes.json, frames.jsonl. */
+/* A small file of the folder, whole and NUL-terminated; NULL when it
+ * cannot be read (errno ENOENT when it is not there). */
+static char *read_at(int dir_fd, const char *name)
+{
+	int fd = openat(dir_fd, name, O_RDONLY | O_CLOEXEC);
+	if (fd < 0)
+		return NULL;
+	size_t used = 0, capacity = 4096;
+	char *text = malloc(capacity);
+	ssize_t n = 0;
+	while (text && (n = read(fd, text + used, capacity - used - 1)) > 0) {
+		used += (size_t)n;
+		if (capacity - used < 2) {
+			char *grown = realloc(text, capacity *= 2);
+			if (!grown)
+				free(text);
+			text = grown;
+		}
+	}
+	int error = n < 0 ? errno : 0;
+	close(fd);
+	if (!text || error) {
+		free(text);
+		errno = error ? error : ENOMEM;
+		return NULL;
+	}
+	text[used] = '\0';
+	return text;
+}
+
+/* A refusal to write into the folder; write_start turns it into EEXIST. */
+static bool refuse(struct writer *w, char *err, size_t err_size, const char *why)
+{
+	snprintf(err, err_size, "%s %s", w->folder, why);
+	w->refused = true;
+	return false;
+}
+
+/* A dataset.json of another dataset: never mix two (unless --force). */
+static bool check_dataset(struct writer *w, const char *dataset, char *err, size_t err_size)
+{
+	char *old = read_at(w->folder_fd, "dataset.json");
+	bool other = old && strcmp(old, dataset) != 0;
+	free(old);
+	if (!other || w->mode == WRITE_FORCE)
+		return true;
+	return refuse(w, err, err_size,
+		      "holds a dataset of another scene, seed or sdgc version (its dataset.json "
+		      "differs): choose another folder, or --force writes over it");
+}
+
+/* This run's own manifest already there: the run was made before, and
+ * only --resume (continue it) or --force (start it again) may touch it.
+ * Other shards' manifests in the folder are theirs, and no concern. */
+static bool check_manifest(struct writer *w, char *err, size_t err_size)
+{
+	if (faccessat(w->folder_fd, w->manifest_name, F_OK, 0) != 0)
+		return true;
+	if (w->mode == WRITE_NEW) {
+		char why[200];
+		snprintf(why, sizeof(why), "already holds a dataset (%s): --resume continues it, "
+			 "--force writes over it", w->manifest_name);
+		return refuse(w, err, err_size, why);
+	}
+	w->resuming = w->mode == WRITE_RESUME;
+	return true;
+}
+
+/* Keep the lines of the frames already done, cut off the rest, and place
+ * the file's end where the next line goes. */
+static bool resume_manifest(struct writer *w, char *err, size_t err_size)
+{
+	char what[300];
+	struct write_resume r;
+	int error = write_scan_manifest(w->manifest_fd, w->first_index, w->end_index, &r);
+	if (!error && r.starts_at >= 0 && r.starts_at != w->first_index) {
+		snprintf(what, sizeof(what), "holds frames from %" PRId64 " on, and this run starts at "
+			 "%" PRId64 ": resume with the same --first", r.starts_at, w->first_index);
+		return refuse(w, err, err_size, what);
+	}
+	if (!error && !r.whole && ftruncate(w->manifest_fd, r.kept) != 0)
+		error = errno;
+	off_t end = error ? -1 : lseek(w->manifest_fd, 0, SEEK_END);
+	if (!error && end < 0)
+		error = errno;
+	if (error) {
+		snprintf(what, sizeof(what), "%s/%s", w->folder, w->manifest_name);
+		format_error(err, err_size, error, what);
+		return false;
+	}
+	w->resume_index = r.next;
+	w->manifest_size = end;
+	return true;
+}
+
+/* A file every shard writes the same (classes.json, dataset.json),
+ * consumed: created atomically when absent, else it must be identical;
+ * --force replaces it. */
+static bool put_shared(struct writer *w, const char *name, char *text, char *err,
+		       size_t err_size)
+{
+	int error = !text ? ENOMEM
+		    : w->mode == WRITE_FORCE ? write_file_at(w->folder_fd, name, text, strlen(text))
+					      : write_shared_file_at(w->folder_fd, name, text, strlen(text));
+	free(text);
+	char what[300];
+	snprintf(what, sizeof(what), "%s/%s", w->folder, name);
+	if (error == EEXIST) {
+		snprintf(err, err_size, "%s holds another %s: refusing to mix two datasets in one folder",
+			 what, strcmp(name, "classes.json") == 0 ? "class table" : "dataset");
+		w->refused = true;
+	} else if (error) {
+		format_error(err, err_size, error, what);
+	}
+	return !error;
+}
+
+/* folder/, a folder per enabled output, classes.json, dataset.json,
+ * frames.jsonl (new, or resumed). */
 static bool prepare_folder(struct writer *w, char *err, size_t err_size)
 {
 	char what[300];
@@ -257,36 +385,40 @@ static bool prepare_folder(struct writer *w, char *err, size_t err_size)
 		format_error(err, err_size, error ? error : errno, what);
 		return false;
 	}
-	for (int k = 0; k < PLAN_OUT_COUNT; k++) {
+	char *dataset = write_dataset_json(w->plan, w->seed);
+	if (!dataset)
+		format_error(err, err_size, ENOMEM, "dataset.json");
+	bool ok = dataset && check_dataset(w, dataset, err, err_size);
+	for (int k = 0; ok && k < PLAN_OUT_COUNT; k++) {
 		if (!w->enabled[k])
 			continue;
 		const char *name = plan_output_name((enum plan_output_kind)k);
 		if ((w->output_fd[k] = write_open_folder(w->folder_fd, name)) < 0) {
 			snprintf(what, sizeof(what), "cannot create folder %s/%s", w->folder, name);
 			format_error(err, err_size, errno, what);
-			return false;
+			ok = false;
 		}
 	}
-	char *classes = write_classes_json(w->plan);
-	error = classes ? write_shared_file_at(w->folder_fd, "classes.json", classes, strlen(classes)) : ENOMEM;
-	free(classes);
-	if (error == EEXIST) {
-		snprintf(err, err_size, "%s/classes.json holds another class table: "
-			 "refusing to mix two datasets in one folder", w->folder);
+	if (!ok) {
+		free(dataset);
 		return false;
 	}
-	if (error) {
-		snprintf(what, sizeof(what), "%s/classes.json", w->folder);
-		format_error(err, err_size, error, what);
+	if (!put_shared(w, "classes.json", write_classes_json(w->plan), err, err_size)) {
+		free(dataset);
 		return false;
 	}
-	w->manifest_fd = openat(w->folder_fd, w->manifest_name, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+	if (!put_shared(w, "dataset.json", dataset, err, err_size))
+		return false;
+	if (!check_manifest(w, err, err_size))
+		return false;
+	int flags = O_RDWR | O_CREAT | O_CLOEXEC | (w->resuming ? 0 : O_TRUNC);
+	w->manifest_fd = openat(w->folder_fd, w->manifest_name, flags, 0666);
 	if (w->manifest_fd < 0) {
 		snprintf(what, sizeof(what), "%s/%s", w->folder, w->manifest_name);
 		format_error(err, err_size, errno, what);
 		return false;
 	}
-	return true;
+	return !w->resuming || resume_manifest(w, err, err_size);
 }
 
 static void open_gate(struct writer *w, enum gate gate)
@@ -364,6 +496,10 @@ static struct writer *create(const struct plan *plan, const struct write_options
 	w->manifest_name = opts->manifest_name ? opts->manifest_name : "frames.jsonl";
 	w->first_index = opts->first_index;
 	w->end_index = opts->first_index + opts->frame_count;
+	w->resume_index = opts->first_index;
+	w->mode = opts->mode;
+	w->seed = opts->seed;
+	w->echo_lines = opts->echo_lines;
 	w->folder_fd = w->manifest_fd = -1;
 	for (int k = 0; k < PLAN_OUT_COUNT; k++) {
 		w->output_fd[k] = -1;
@@ -405,27 +541,45 @@ static bool check_options(const struct plan *plan, const struct write_options *o
 struct writer *write_start(const struct plan *plan, const struct write_options *opts,
 			   struct ring *ring, char *err, size_t err_size)
 {
-	if (!check_options(plan, opts, ring, err, err_size))
+	if (!check_options(plan, opts, ring, err, err_size)) {
+		errno = EINVAL;
 		return NULL;
+	}
 	struct writer *w = create(plan, opts, ring);
 	if (!w) {
 		format_error(err, err_size, ENOMEM, "cannot start the writer");
+		errno = ENOMEM;
 		return NULL;
 	}
 	if (!prepare_folder(w, err, err_size))
 		goto fail;
-	if (!write_order_init(&w->order, w->manifest_fd, opts->first_index, opts->frame_count,
-			      ring_slot_count(ring))) {
+	if (!write_order_init(&w->order, w->manifest_fd, w->resume_index,
+			      w->end_index - w->resume_index, ring_slot_count(ring))) {
 		format_error(err, err_size, ENOMEM, "cannot start the writer");
 		goto fail;
 	}
 	w->order_ready = true;
+	w->order.size = w->manifest_size;
+	w->order.echo_fd = w->echo_lines ? STDOUT_FILENO : -1;
+	w->first_index = w->resume_index; /* frames before it are done: never written */
 	if (!start_threads(w, opts->writer_count, err, err_size))
 		goto fail;
 	return w;
-fail:
+fail:;
+	bool refused = w->refused;
 	destroy(w);
+	errno = refused ? EEXIST : EIO;
 	return NULL;
+}
+
+int64_t write_resume_index(const struct writer *writer)
+{
+	return writer->resume_index;
+}
+
+bool write_stdout_closed(const struct writer *writer)
+{
+	return writer && atomic_load(&writer->order.stdout_closed);
 }
 
 bool write_failed(const struct writer *writer)
@@ -438,25 +592,26 @@ bool write_failed(const struct writer *writer)
 /* Lines still in the window, then the file itself. */
 static void close_manifest(struct writer *w)
 {
-	char message[256];
+	char message[400], what[300];
+	snprintf(what, sizeof(what), "%s/%s", w->folder, w->manifest_name);
 	int64_t bad_index = -1;
 	int error = write_order_drain(&w->order, &bad_index);
 	if (error) {
-		format_error(message, sizeof(message), error, "frames.jsonl");
+		format_error(message, sizeof(message), error, what);
 		record_failure(w, error, bad_index, message);
 	}
 	int fd = w->manifest_fd;
 	w->manifest_fd = -1;
 	if (close(fd) != 0) {
 		error = errno;
-		format_error(message, sizeof(message), error, "frames.jsonl");
+		format_error(message, sizeof(message), error, what);
 		record_failure(w, error, w->order.next, message);
 	}
 }
 
 bool write_finish(struct writer *writer, struct write_summary *summary)
 {
-	struct write_summary s = {0, 0.0, 0.0, 0, "", -1};
+	struct write_summary s = {0, 0.0, 0.0, 0, "", -1, false};
 	if (!writer) {
 		snprintf(s.error, sizeof(s.error), "no writer");
 		if (summary)
@@ -465,11 +620,17 @@ bool write_finish(struct writer *writer, struct write_summary *summary)
 	}
 	join_threads(writer);
 	close_manifest(writer);
+	if (writer->order.echo_error) {
+		char message[256];
+		format_error(message, sizeof(message), writer->order.echo_error, "standard output");
+		record_failure(writer, writer->order.echo_error, writer->order.next, message);
+	}
 	for (int i = 0; i < writer->threads_allocated; i++) {
 		s.encode_s += writer->threads[i].encode_s;
 		s.write_s += writer->threads[i].write_s;
 	}
 	s.frames_written = writer->order.appended;
+	s.stdout_closed = atomic_load(&writer->order.stdout_closed);
 	bool ok = !atomic_load(&writer->failed);
 	if (!ok) {
 		s.error_errno = writer->error_errno;

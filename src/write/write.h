@@ -32,6 +32,8 @@
  *     classes.json           the class table: written atomically when absent;
  *                            when present (another shard wrote it) it must be
  *                            identical, or the run refuses to mix datasets
+ *     dataset.json           scene hash, seed, sdgc version, command line: the
+ *                            same from every shard, or the run refuses
  *     frames.jsonl           one JSON object per finished frame
  *     rgb/00000012.png       8-bit sRGB
  *     semantic/00000012.png  8-bit class ids
@@ -47,12 +49,23 @@
 #include "plan.h"
 #include "ring.h"
 
+/* What to do when the folder already holds this run's manifest (its
+ * frames.jsonl, or its shard's own): refuse to mix two runs, continue the
+ * one that is there, or start it again. A dataset.json or classes.json of
+ * another dataset is refused in every mode but WRITE_FORCE. A folder
+ * without either is started afresh in every mode. */
+enum write_mode { WRITE_NEW, WRITE_RESUME, WRITE_FORCE };
+
 struct write_options {
-	const char *folder;  /* output folder (already resolved: -o or plan->output.folder) */
-	int64_t first_index; /* index of the first frame this run renders, >= 0 */
+	const char *folder;  /* output folder (already resolved: -o or plan->output.folder);
+	                        "-" streams a tar to standard output instead */
+	int64_t first_index; /* index of the first frame of the run, >= 0 */
 	int64_t frame_count;
 	int writer_count;    /* >= 1 */
 	const char *manifest_name; /* "frames.jsonl", or a shard's own; NULL = "frames.jsonl" */
+	enum write_mode mode;
+	uint64_t seed;       /* recorded in dataset.json */
+	bool echo_lines;     /* also print each manifest line on standard output */
 };
 
 struct write_summary {
@@ -61,16 +74,32 @@ struct write_summary {
 	int error_errno;         /* of the first failure; 0 if none (or no errno) */
 	char error[512];         /* the first failure's message, "" if none */
 	int64_t failed_index;    /* the frame of the first failure, -1 if none */
+	bool stdout_closed;      /* standard output went away (EPIPE) */
 };
 
 struct writer;
 
 /* Creates the folder tree (folder/ and a folder per enabled output),
- * writes classes.json, truncates frames.jsonl and starts the threads. The
- * plan and ring must outlive the writer. Returns NULL with a message in
- * `err` on failure. */
+ * writes classes.json and dataset.json, opens frames.jsonl and starts the
+ * threads. The plan and ring must outlive the writer. Returns NULL with a
+ * message in `err` on failure, and errno EEXIST when the folder holds a
+ * dataset that `mode` does not allow writing into.
+ *
+ * WRITE_RESUME trusts frames.jsonl and nothing else: the whole lines at its
+ * start that name frames first_index, first_index + 1, ... are kept, and
+ * anything after them (a frame after a gap, a torn line) is cut off and
+ * rendered again, which gives the same bytes. The folder's dataset.json
+ * must be the one this run would write. */
 struct writer *write_start(const struct plan *plan, const struct write_options *opts,
 			   struct ring *ring, char *err, size_t err_size);
+
+/* The first frame the renderer must submit: first_index, or with
+ * WRITE_RESUME the first frame the manifest does not hold yet. */
+int64_t write_resume_index(const struct writer *writer);
+
+/* True once standard output was closed under the run (EPIPE: `| head`):
+ * the renderer should stop as it does for a signal. */
+bool write_stdout_closed(const struct writer *writer);
 
 /* True once any frame failed; the renderer should stop early. */
 bool write_failed(const struct writer *writer);

@@ -12,6 +12,7 @@
 #define SDGC_WRITE_INTERNAL_H
 
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -48,10 +49,28 @@ int write_all(int fd, const void *data, size_t size);
 /* classes.json, pretty-printed, ending in a newline; malloc'd. */
 char *write_classes_json(const struct plan *plan);
 
+/* dataset.json, pretty-printed: the sdgc version, the scene's path and
+ * hash, the seed and the command that renders any frame of it again. */
+char *write_dataset_json(const struct plan *plan, uint64_t seed);
+
 /* The manifest line of the frame in `slot`, ending in a newline, naming the
  * files of the outputs in `enabled`; malloc'd, NULL when memory runs out. */
 char *write_frame_line(const struct plan *plan, const struct slot *slot,
 		       const bool enabled[PLAN_OUT_COUNT]);
+
+/* ---- resume.c ----------------------------------------------------------- */
+
+/* What an interrupted run left in frames.jsonl. */
+struct write_resume {
+	int64_t next;      /* the first frame whose line is missing */
+	off_t kept;        /* bytes of the whole lines of frames first..next-1 */
+	int64_t starts_at; /* index of its first line; -1 when it has none */
+	bool whole;        /* nothing after those lines needs cutting off */
+};
+
+/* Read the manifest open on `fd` (left where it was) for the lines of
+ * frames first, first + 1, ... up to end. Returns 0 or an errno. */
+int write_scan_manifest(int fd, int64_t first, int64_t end, struct write_resume *out);
 
 /* ---- order.c ------------------------------------------------------------ */
 
@@ -67,6 +86,9 @@ struct write_order {
 	pthread_cond_t room; /* signalled whenever `next` advances */
 	int fd;              /* frames.jsonl, opened by the caller */
 	off_t size;          /* bytes of complete lines in the file */
+	int echo_fd;         /* -1, or where each appended line is also written */
+	int echo_error;      /* errno of a failed echo other than EPIPE; then no more */
+	atomic_bool stdout_closed; /* the echo met EPIPE: the reader went away */
 	int error;           /* errno of the first failed append; then no more */
 	int64_t next, end;   /* next frame to append; one past the last */
 	int64_t appended;

@@ -91,7 +91,8 @@ bool fixture_run(const struct plan *plan, const char *folder, int64_t first, int
 		snprintf(summary->error, sizeof(summary->error), "ring_create failed");
 		return false;
 	}
-	struct write_options opts = {.folder = folder, .first_index = first, .frame_count = count, .writer_count = writers};
+	struct write_options opts = {.folder = folder, .first_index = first, .frame_count = count,
+				     .writer_count = writers, .mode = WRITE_FORCE};
 	struct writer *writer = write_start(plan, &opts, ring, summary->error, sizeof(summary->error));
 	if (!writer) {
 		ring_destroy(ring);

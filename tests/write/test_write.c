@@ -331,7 +331,8 @@ static void frame_outside_run_fails(void **state)
 {
 	struct fx *fx = *state;
 	struct ring *ring = ring_create(2, fx->plan);
-	struct write_options opts = {.folder = fx->folder, .first_index = 10, .frame_count = 3, .writer_count = 1};
+	struct write_options opts = {.folder = fx->folder, .first_index = 10, .frame_count = 3,
+				     .writer_count = 1};
 	char err[256];
 	struct writer *writer = write_start(fx->plan, &opts, ring, err, sizeof(err));
 	assert_non_null(writer);

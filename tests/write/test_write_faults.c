@@ -127,8 +127,10 @@ static void full_disk_on_an_image(void **state)
 
 	assert_int_equal(summary.error_errno, ENOSPC);
 	assert_int_equal(summary.failed_index, 12);
-	assert_string_equal(summary.error,
-			    "frame 12: semantic/00000012.png: No space left on device");
+	char expected[600];
+	snprintf(expected, sizeof(expected), "frame 12: %s/semantic/00000012.png: No space left on device",
+		 fx->folder);
+	assert_string_equal(summary.error, expected);
 	assert_int_equal(summary.frames_written, 2);
 	int64_t indices[8];
 	assert_int_equal(manifest_indices(fx->folder, indices, 8), 2);

@@ -1,0 +1,418 @@
+/* test_durability.c: the real `sdgc` killed, interrupted, cut off and
+ * starved of disk, and what it leaves behind.
+ *
+ * A tiny copy of the office example (32x32 pixels, 1 subframe, so a frame
+ * takes milliseconds and the writers are busy) is rendered once without
+ * interruption as the reference. Then, with real processes and signals:
+ *   - SIGKILL at 10 or more random points, each followed by --resume, ends
+ *     in a folder identical to the reference, file for file, byte for byte
+ *     (`diff -r`);
+ *   - SIGINT and SIGTERM stop the run with 130 and 143, leaving only whole
+ *     frames, all claimed by whole manifest lines, and no temporary file;
+ *   - `sdgc ... | head -c 100` ends with 141 and a consistent folder, and
+ *     the bytes head saw are the manifest's first bytes;
+ *   - a file-size limit (ulimit -f) ends with 74 and a message that names
+ *     the file and the error, and nothing half-written is claimed;
+ *   - a folder holding a dataset is refused (73) without --resume or
+ *     --force, and --resume refuses a different seed.
+ * Random kill points come from a seed printed at the start; set
+ * SDGC_TEST_SEED to replay one. */
+#include <errno.h>
+#include <fcntl.h>
+#include <inttypes.h>
+#include <jansson.h>
+#include <setjmp.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+#include <cmocka.h>
+
+#include "image_io.h"
+#include "rng.h"
+
+enum { FRAMES = 120, KILLS = 12 };
+
+static char tmp[256], scene[300], reference[300];
+static uint64_t test_seed;
+
+/* ---- Processes ---------------------------------------------------------- */
+
+struct child_io {
+	int stdout_fd;     /* -1: /dev/null */
+	const char *stderr_path; /* NULL: /dev/null */
+	rlim_t file_limit; /* 0: none */
+};
+
+static pid_t spawn(const struct child_io *io, const char *const *args)
+{
+	const char *sdgc = getenv("SDGC");
+	assert_non_null(sdgc);
+	char *argv[40] = {(char *)sdgc};
+	int argc = 1;
+	for (; args[argc - 1]; argc++)
+		argv[argc] = (char *)args[argc - 1];
+	argv[argc] = NULL;
+	pid_t pid = fork();
+	assert_true(pid >= 0);
+	if (pid == 0) {
+		int null_fd = open("/dev/null", O_WRONLY);
+		dup2(io->stdout_fd >= 0 ? io->stdout_fd : null_fd, STDOUT_FILENO);
+		int err_fd = io->stderr_path ? open(io->stderr_path, O_WRONLY | O_CREAT | O_TRUNC, 0644)
+					     : null_fd;
+		dup2(err_fd, STDERR_FILENO);
+		if (io->file_limit) {
+			struct rlimit limit = {io->file_limit, io->file_limit};
+			setrlimit(RLIMIT_FSIZE, &limit);
+		}
+		execv(sdgc, argv);
+		_exit(127);
+	}
+	return pid;
+}
+
+/* The exit status, or 128 + the signal that ended it, as a shell says. */
+static int wait_exit(pid_t pid)
+{
+	int status;
+	assert_int_equal(waitpid(pid, &status, 0), pid);
+	return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+static int run_sdgc(const char *stderr_path, const char *const *args)
+{
+	struct child_io io = {-1, stderr_path, 0};
+	return wait_exit(spawn(&io, args));
+}
+
+static void sleep_us(long us)
+{
+	struct timespec t = {us / 1000000, (us % 1000000) * 1000};
+	nanosleep(&t, NULL);
+}
+
+/* ---- Files -------------------------------------------------------------- */
+
+static char *read_file(const char *path, size_t *length)
+{
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return NULL;
+	fseek(f, 0, SEEK_END);
+	long n = ftell(f);
+	fseek(f, 0, SEEK_SET);
+	char *text = malloc((size_t)n + 1);
+	if (text && fread(text, 1, (size_t)n, f) != (size_t)n) {
+		free(text);
+		text = NULL;
+	}
+	if (text)
+		text[n] = '\0';
+	fclose(f);
+	if (length)
+		*length = (size_t)n;
+	return text;
+}
+
+static int count_lines(const char *folder)
+{
+	char path[400];
+	snprintf(path, sizeof path, "%s/frames.jsonl", folder);
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return 0;
+	int lines = 0, c;
+	while ((c = getc(f)) != EOF)
+		lines += c == '\n';
+	fclose(f);
+	return lines;
+}
+
+static int shell(const char *fmt, const char *a, const char *b)
+{
+	char command[1024];
+	snprintf(command, sizeof command, fmt, a, b);
+	int status = system(command);
+	return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+static void assert_same_tree(const char *a, const char *b)
+{
+	if (shell("diff -r -q '%s' '%s' >&2", a, b) != 0)
+		fail_msg("%s and %s differ", a, b);
+}
+
+static int count_temporaries(const char *folder)
+{
+	char command[512];
+	snprintf(command, sizeof command, "find '%s' -name '*.tmp' | grep -c . > '%s/count'", folder,
+		 tmp);
+	(void)system(command);
+	char path[300];
+	snprintf(path, sizeof path, "%s/count", tmp);
+	char *text = read_file(path, NULL);
+	int n = text ? atoi(text) : -1;
+	free(text);
+	return n;
+}
+
+/* What a stopped run must leave: frames.jsonl of whole lines for frames
+ * 0, 1, ..., each of whose files is in place and reads back as an image,
+ * and no temporary file. Returns the number of frames. */
+static int assert_consistent(const char *folder)
+{
+	char path[600];
+	snprintf(path, sizeof path, "%s/frames.jsonl", folder);
+	size_t size;
+	char *text = read_file(path, &size);
+	assert_non_null(text);
+	assert_true(size == 0 || text[size - 1] == '\n');
+	int frames = 0;
+	for (char *line = text; *line; frames++) {
+		char *end = strchr(line, '\n');
+		json_t *root = json_loadb(line, (size_t)(end - line), 0, NULL);
+		assert_non_null(root);
+		assert_int_equal(json_integer_value(json_object_get(root, "index")), frames);
+		const char *kind;
+		json_t *file;
+		json_object_foreach(json_object_get(root, "files"), kind, file) {
+			snprintf(path, sizeof path, "%s/%s", folder, json_string_value(file));
+			int w, h, c;
+			void *pixels;
+			char err[256];
+			enum image_type type = strcmp(kind, "depth") == 0 ? IMAGE_F32 : IMAGE_U16;
+			if (!image_read(path, &w, &h, &c, type, &pixels, err, sizeof err))
+				fail_msg("frame %d claims %s: %s", frames, path, err);
+			free(pixels);
+		}
+		json_decref(root);
+		line = end + 1;
+	}
+	free(text);
+	assert_int_equal(count_temporaries(folder), 0);
+	return frames;
+}
+
+/* ---- Set-up ------------------------------------------------------------- */
+
+static char *replace_once(char *text, const char *from, const char *to)
+{
+	char *at = strstr(text, from);
+	assert_non_null(at); /* the example changed: update this test */
+	size_t head = (size_t)(at - text), from_len = strlen(from), to_len = strlen(to);
+	char *out = malloc(strlen(text) - from_len + to_len + 1);
+	memcpy(out, text, head);
+	memcpy(out + head, to, to_len);
+	strcpy(out + head + to_len, at + from_len);
+	free(text);
+	return out;
+}
+
+static int setup(void **state)
+{
+	(void)state;
+	const char *seed = getenv("SDGC_TEST_SEED");
+	test_seed = seed ? strtoull(seed, NULL, 10) : (uint64_t)time(NULL);
+	fprintf(stderr, "test_durability: SDGC_TEST_SEED=%" PRIu64 "\n", test_seed);
+	strcpy(tmp, "/tmp/sdgc-durability-XXXXXX");
+	if (!mkdtemp(tmp))
+		return -1;
+	char example[512];
+	const char *root = getenv("SDGC_SOURCE_ROOT");
+	snprintf(example, sizeof example, "%s/examples/office/scene.yaml", root ? root : ".");
+	char *text = read_file(example, NULL);
+	if (!text)
+		return -1;
+	text = replace_once(text, "resolution: [512, 512]", "resolution: [32, 32]");
+	text = replace_once(text, "subframes: 25", "subframes: 1");
+	snprintf(scene, sizeof scene, "%s/office.yaml", tmp);
+	FILE *f = fopen(scene, "w");
+	fputs(text, f);
+	fclose(f);
+	free(text);
+	snprintf(reference, sizeof reference, "%s/reference", tmp);
+	const char *args[] = {scene, "-n", "120", "-o", reference, NULL};
+	return run_sdgc(NULL, args) == 0 ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+	(void)state;
+	return shell("rm -rf '%s'%s", tmp, "");
+}
+
+static void folder_in_tmp(char *out, size_t size, const char *name)
+{
+	snprintf(out, size, "%s/%s", tmp, name);
+}
+
+/* ---- Tests -------------------------------------------------------------- */
+
+/* Kill the run when its manifest reaches a random number of frames (plus
+ * up to 3 ms, to land anywhere inside a frame's writes), resume, and
+ * again; the last resume runs to the end. The targets rise through the
+ * run, one in each of KILLS equal stretches of it. */
+static void sigkill_then_resume_is_byte_identical(void **state)
+{
+	(void)state;
+	char out[300];
+	folder_in_tmp(out, sizeof out, "killed");
+	const char *args[] = {scene, "-n", "120", "-o", out, "--resume", NULL};
+	int kills = 0, mid_run = 0, last = -1;
+	for (uint32_t k = 0; kills < KILLS; k++) {
+		uint64_t key = rng_key(test_seed, k, 0);
+		int stretch = FRAMES / (KILLS + 1);
+		int target = kills * stretch + (int)(rng_u32(key, 0) % (uint32_t)stretch);
+		long extra_us = (long)(rng_u32(key, 1) % 3000);
+		struct child_io io = {-1, NULL, 0};
+		pid_t pid = spawn(&io, args);
+		/* Wait for the target, or at most 2 s. */
+		for (int waited = 0; count_lines(out) < target && waited < 4000; waited++)
+			sleep_us(500);
+		sleep_us(extra_us);
+		kill(pid, SIGKILL);
+		int status = wait_exit(pid);
+		int lines = count_lines(out);
+		if (status != 128 + SIGKILL)
+			continue; /* it finished first: not a kill point */
+		kills++;
+		mid_run += lines > 0 && lines < FRAMES && lines != last;
+		last = lines;
+		print_message("kill %d: at %d frames (target %d + %ld us)\n", kills, lines, target,
+			      extra_us);
+	}
+	assert_true(mid_run >= KILLS / 2); /* the kills did land inside the run */
+	assert_int_equal(run_sdgc(NULL, args), 0);
+	assert_same_tree(reference, out);
+}
+
+static void stop_with(int signo, const char *name)
+{
+	char out[300], err_path[300];
+	folder_in_tmp(out, sizeof out, name);
+	folder_in_tmp(err_path, sizeof err_path, "stop.err");
+	const char *args[] = {scene, "-n", "100000", "-o", out, NULL};
+	struct child_io io = {-1, err_path, 0};
+	pid_t pid = spawn(&io, args);
+	for (int waited = 0; count_lines(out) < 20 && waited < 10000; waited++)
+		sleep_us(500);
+	kill(pid, signo);
+	assert_int_equal(wait_exit(pid), 128 + signo);
+	int frames = assert_consistent(out);
+	assert_true(frames >= 20 && frames < 100000);
+	/* What it left resumes into the reference. */
+	const char *resume[] = {scene, "-n", "120", "-o", out, "--resume", NULL};
+	if (frames < FRAMES) {
+		assert_int_equal(run_sdgc(NULL, resume), 0);
+		assert_same_tree(reference, out);
+	}
+}
+
+static void sigint_drains_and_exits_130(void **state)
+{
+	(void)state;
+	stop_with(SIGINT, "sigint");
+}
+
+static void sigterm_drains_and_exits_143(void **state)
+{
+	(void)state;
+	stop_with(SIGTERM, "sigterm");
+}
+
+/* `sdgc ... -o DIR | head -c 100`: the manifest lines on stdout stop
+ * being read, and the run ends as for a signal. */
+static void closed_stdout_ends_the_run_141(void **state)
+{
+	(void)state;
+	char out[300];
+	folder_in_tmp(out, sizeof out, "pipe");
+	int fds[2];
+	assert_int_equal(pipe2(fds, O_CLOEXEC), 0); /* the child keeps only its stdout */
+	const char *args[] = {scene, "-n", "100000", "-o", out, NULL};
+	struct child_io io = {fds[1], NULL, 0};
+	pid_t pid = spawn(&io, args);
+	close(fds[1]);
+	char head[100];
+	size_t got = 0;
+	ssize_t n;
+	while (got < sizeof head && (n = read(fds[0], head + got, sizeof head - got)) > 0)
+		got += (size_t)n;
+	close(fds[0]); /* what head -c 100 does */
+	assert_int_equal(got, sizeof head);
+	assert_int_equal(wait_exit(pid), 141);
+	assert_true(assert_consistent(out) >= 1);
+	char path[400];
+	snprintf(path, sizeof path, "%s/frames.jsonl", out);
+	char *manifest = read_file(path, NULL);
+	assert_memory_equal(manifest, head, sizeof head);
+	free(manifest);
+}
+
+/* ulimit -f: a file that would pass the limit fails with EFBIG. */
+static void file_size_limit_exits_74_naming_the_file(void **state)
+{
+	(void)state;
+	char out[300], err_path[300];
+	folder_in_tmp(out, sizeof out, "limit");
+	folder_in_tmp(err_path, sizeof err_path, "limit.err");
+	const char *args[] = {scene, "-n", "120", "-o", out, "--writers", "2", NULL};
+	/* 16 KiB: every image fits, frames.jsonl fills after a few frames. */
+	struct child_io io = {-1, err_path, 16384};
+	assert_int_equal(wait_exit(spawn(&io, args)), 74);
+	int frames = assert_consistent(out);
+	assert_true(frames > 0 && frames < FRAMES);
+	char *err = read_file(err_path, NULL);
+	char expected[400];
+	snprintf(expected, sizeof expected, "%s/frames.jsonl: File too large", out);
+	if (!strstr(err, expected))
+		fail_msg("expected '%s' in: %s", expected, err);
+	free(err);
+}
+
+static void a_dataset_is_never_mixed(void **state)
+{
+	(void)state;
+	char out[300], err_path[300];
+	folder_in_tmp(out, sizeof out, "mixed");
+	folder_in_tmp(err_path, sizeof err_path, "mixed.err");
+	const char *first[] = {scene, "-n", "5", "-o", out, NULL};
+	assert_int_equal(run_sdgc(NULL, first), 0);
+	/* Again without --resume or --force: refused, and nothing changed. */
+	assert_int_equal(run_sdgc(err_path, first), 73);
+	char *err = read_file(err_path, NULL);
+	assert_non_null(strstr(err, "already holds a dataset"));
+	free(err);
+	/* Resuming with another seed would mix two datasets. */
+	const char *other_seed[] = {scene, "-n", "10", "-o", out, "--resume", "--seed", "3", NULL};
+	assert_int_equal(run_sdgc(NULL, other_seed), 73);
+	assert_int_equal(count_lines(out), 5);
+	/* Resuming with more frames extends it; --force starts it again. */
+	const char *longer[] = {scene, "-n", "120", "-o", out, "--resume", NULL};
+	assert_int_equal(run_sdgc(NULL, longer), 0);
+	assert_same_tree(reference, out);
+	const char *force[] = {scene, "-n", "3", "-o", out, "--force", NULL};
+	assert_int_equal(run_sdgc(NULL, force), 0);
+	assert_int_equal(count_lines(out), 3);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(sigkill_then_resume_is_byte_identical),
+		cmocka_unit_test(sigint_drains_and_exits_130),
+		cmocka_unit_test(sigterm_drains_and_exits_143),
+		cmocka_unit_test(closed_stdout_ends_the_run_141),
+		cmocka_unit_test(file_size_limit_exits_74_naming_the_file),
+		cmocka_unit_test(a_dataset_is_never_mixed),
+	};
+	return cmocka_run_group_tests_name("durability", tests, setup, teardown);
+}
