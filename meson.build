@@ -29,9 +29,10 @@ embree_dep = dependency('embree', method: 'cmake', version: '>=3.13')
 oiio_dep = dependency('OpenImageIO')
 yaml_dep = dependency('yaml-0.1')
 jansson_dep = dependency('jansson')
+archive_dep = dependency('libarchive')
 cmocka_dep = dependency('cmocka', required: get_option('tests'))
 
-sdgc_deps = [m_dep, threads_dep, openmp_dep, embree_dep, oiio_dep, yaml_dep, jansson_dep]
+sdgc_deps = [m_dep, threads_dep, openmp_dep, embree_dep, oiio_dep, yaml_dep, jansson_dep, archive_dep]
 sdgc_inc = include_directories('src', 'dsl')
 sdgc_sources = []
 

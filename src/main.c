@@ -24,7 +24,8 @@ static const char usage_text[] =
 	"      --shard I/N    render only shard I of N of the frames (or 'auto':\n"
 	"                     from a Slurm job array or a Kubernetes indexed Job)\n"
 	"      --shards N     the shard count, with --shard auto on Kubernetes\n"
-	"  -o, --output DIR   output folder (default: the scene's output.folder)\n"
+	"  -o, --output DIR   output folder (default: the scene's output.folder);\n"
+	"                     '-' writes the dataset as a tar stream to stdout\n"
 	"      --seed S       seed of the run (default 0)\n"
 	"  -j, --threads N    render threads (default: one per core)\n"
 	"      --writers N    writer threads (default: one per four cores)\n"
@@ -150,7 +151,12 @@ int main(int argc, char **argv)
 		return usage_error("%s", err);
 	if (opt.resume && opt.force)
 		return usage_error("%s", "--resume and --force exclude each other");
-	opt.echo_lines = !isatty(STDOUT_FILENO);
+	bool tar = opt.output && strcmp(opt.output, "-") == 0;
+	if (tar && isatty(STDOUT_FILENO))
+		return usage_error("%s", "-o - writes a tar stream: redirect or pipe standard output");
+	if (tar && (opt.resume || opt.force))
+		return usage_error("%s", "--resume and --force need an output folder, not -o -");
+	opt.echo_lines = !tar && !isatty(STDOUT_FILENO);
 
 	handle_signals();
 	return run(&opt, &interrupted);

@@ -14,7 +14,9 @@
  *   - a file-size limit (ulimit -f) ends with 74 and a message that names
  *     the file and the error, and nothing half-written is claimed;
  *   - a folder holding a dataset is refused (73) without --resume or
- *     --force, and --resume refuses a different seed.
+ *     --force, and --resume refuses a different seed;
+ *   - `-o -` streams a tar that `tar x` extracts to the reference's files,
+ *     in frame order, and `| head -c 100` ends it with 141.
  * Random kill points come from a seed printed at the start; set
  * SDGC_TEST_SEED to replay one. */
 #include <errno.h>
@@ -378,6 +380,40 @@ static void file_size_limit_exits_74_naming_the_file(void **state)
 	free(err);
 }
 
+/* -o -: one tar on stdout that `tar x` turns into the -o DIR files; cut
+ * off by the reader, it ends the run as a closed pipe does. */
+static void tar_stream_extracts_to_the_same_files(void **state)
+{
+	(void)state;
+	char archive[300], out[300];
+	folder_in_tmp(archive, sizeof archive, "dataset.tar");
+	folder_in_tmp(out, sizeof out, "untarred");
+	int fd = open(archive, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+	assert_true(fd >= 0);
+	const char *args[] = {scene, "-n", "120", "-o", "-", "--writers", "3", NULL};
+	struct child_io io = {fd, NULL, 0};
+	assert_int_equal(wait_exit(spawn(&io, args)), 0);
+	close(fd);
+	assert_int_equal(mkdir(out, 0777), 0);
+	assert_int_equal(shell("tar -x -f '%s' -C '%s'", archive, out), 0);
+	assert_same_tree(reference, out);
+	/* In frame order: frame 5's files come before frame 6's. */
+	assert_int_equal(shell("tar -t -f '%s' | grep -n 0000000[56] | cut -d: -f2 | "
+			       "tr '\\n' ' ' | grep -q '^rgb/00000005.png semantic/00000005.png "
+			       "instance/00000005.png depth/00000005.exr rgb/00000006.png'%s", archive, ""), 0);
+
+	int fds[2];
+	assert_int_equal(pipe2(fds, O_CLOEXEC), 0);
+	const char *endless[] = {scene, "-n", "100000", "-o", "-", NULL};
+	struct child_io piped = {fds[1], NULL, 0};
+	pid_t pid = spawn(&piped, endless);
+	close(fds[1]);
+	char head[100];
+	assert_int_equal(read(fds[0], head, sizeof head), sizeof head);
+	close(fds[0]);
+	assert_int_equal(wait_exit(pid), 141);
+}
+
 static void a_dataset_is_never_mixed(void **state)
 {
 	(void)state;
@@ -412,6 +448,7 @@ int main(void)
 		cmocka_unit_test(sigterm_drains_and_exits_143),
 		cmocka_unit_test(closed_stdout_ends_the_run_141),
 		cmocka_unit_test(file_size_limit_exits_74_naming_the_file),
+		cmocka_unit_test(tar_stream_extracts_to_the_same_files),
 		cmocka_unit_test(a_dataset_is_never_mixed),
 	};
 	return cmocka_run_group_tests_name("durability", tests, setup, teardown);

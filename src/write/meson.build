@@ -7,5 +7,6 @@ sdgc_sources += files(
   'manifest.c',
   'order.c',
   'resume.c',
+  'tar.c',
   'write.c',
 )

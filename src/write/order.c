@@ -24,6 +24,8 @@
  * line on stdout always names a finished frame. */
 #include "write_internal.h"
 
+#include <stdatomic.h>
+
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
@@ -61,8 +63,10 @@ void write_order_finish(struct write_order *order)
 {
 	if (!order->entries)
 		return;
-	for (int i = 0; i < order->capacity; i++)
+	for (int i = 0; i < order->capacity; i++) {
 		free(order->entries[i].line);
+		write_bundle_destroy(order->entries[i].files);
+	}
 	free(order->entries);
 	order->entries = NULL;
 	pthread_cond_destroy(&order->room);
@@ -88,27 +92,47 @@ static void echo_line(struct write_order *order, const char *line, size_t n)
 		order->echo_error = error;
 }
 
-/* Append one line, or after a failure drop it. Lock held. */
-static int append_line(struct write_order *order, int64_t index, char *line, int64_t *failed_index)
+/* With a tar stream, the frame's files go in before its line, so the
+ * stream is in frame order. EPIPE (the reader went away) ends the stream
+ * quietly, as for the echo; any other error fails the run. */
+static int append_files(struct write_order *order, const struct write_bundle *files)
 {
 	int error = 0;
-	if (line && !order->error) {
+	for (int i = 0; order->tar && files && i < files->count && !error; i++)
+		error = write_tar_file(order->tar, files->path[i], files->data[i], files->size[i]);
+	if (error == EPIPE) {
+		atomic_store(&order->stdout_closed, true);
+		order->error = EPIPE;
+		return 0;
+	}
+	return error;
+}
+
+/* Append one frame (its files, then its line), or after a failure drop
+ * it. Lock held. */
+static int append_frame(struct write_order *order, int64_t index, char *line,
+			struct write_bundle *files, int64_t *failed_index)
+{
+	int error = 0;
+	if (line && !order->error && !(error = append_files(order, files)) && !order->error) {
 		size_t n = strlen(line);
 		error = write_all(order->fd, line, n);
-		if (error) {
-			order->error = error;
-			*failed_index = index;
-			/* Cut the partial line off; if even that fails, a reader
-			 * still sees it has no newline. */
-			if (ftruncate(order->fd, order->size) == 0)
-				lseek(order->fd, order->size, SEEK_SET);
-		} else {
+		if (!error) {
 			order->size += (off_t)n;
 			order->appended++;
 			echo_line(order, line, n);
+		} else if (ftruncate(order->fd, order->size) == 0) {
+			/* Cut the partial line off; if even that fails, a reader
+			 * still sees it has no newline. */
+			lseek(order->fd, order->size, SEEK_SET);
 		}
 	}
+	if (error) {
+		order->error = error;
+		*failed_index = index;
+	}
 	free(line);
+	write_bundle_destroy(files);
 	return error;
 }
 
@@ -119,9 +143,9 @@ static int append_ready(struct write_order *order, int64_t *failed_index)
 	bool moved = false;
 	while (order->next < order->end && entry_of(order, order->next)->done) {
 		struct write_order_entry *e = entry_of(order, order->next);
-		int failed = append_line(order, order->next, e->line, failed_index);
+		int failed = append_frame(order, order->next, e->line, e->files, failed_index);
 		error = error ? error : failed;
-		*e = (struct write_order_entry){false, NULL};
+		*e = (struct write_order_entry){false, NULL, NULL};
 		order->next++;
 		moved = true;
 	}
@@ -130,7 +154,8 @@ static int append_ready(struct write_order *order, int64_t *failed_index)
 	return error;
 }
 
-int write_order_put(struct write_order *order, int64_t index, char *line, int64_t *failed_index)
+int write_order_put(struct write_order *order, int64_t index, char *line,
+		    struct write_bundle *files, int64_t *failed_index)
 {
 	pthread_mutex_lock(&order->lock);
 	while (index >= order->next + order->capacity && index < order->end)
@@ -138,10 +163,11 @@ int write_order_put(struct write_order *order, int64_t index, char *line, int64_
 	int error;
 	if (index < order->next || index >= order->end || entry_of(order, index)->done) {
 		free(line);
+		write_bundle_destroy(files);
 		*failed_index = index;
 		error = EINVAL;
 	} else {
-		*entry_of(order, index) = (struct write_order_entry){true, line};
+		*entry_of(order, index) = (struct write_order_entry){true, line, files};
 		error = append_ready(order, failed_index);
 	}
 	pthread_mutex_unlock(&order->lock);
@@ -158,10 +184,19 @@ int write_order_drain(struct write_order *order, int64_t *failed_index)
 		struct write_order_entry *e = entry_of(order, i);
 		if (!e->done)
 			continue;
-		int failed = append_line(order, i, e->line, failed_index);
+		int failed = append_frame(order, i, e->line, e->files, failed_index);
 		error = error ? error : failed;
-		*e = (struct write_order_entry){false, NULL};
+		*e = (struct write_order_entry){false, NULL, NULL};
 	}
 	pthread_mutex_unlock(&order->lock);
 	return error;
+}
+
+void write_bundle_destroy(struct write_bundle *bundle)
+{
+	if (!bundle)
+		return;
+	for (int i = 0; i < bundle->count; i++)
+		free(bundle->data[i]);
+	free(bundle);
 }

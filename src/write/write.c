@@ -63,6 +63,8 @@ struct writer {
 	int64_t resume_index;  /* the first frame to write */
 	off_t manifest_size;   /* bytes kept in frames.jsonl */
 	bool echo_lines;
+	bool tar_mode;         /* -o -: everything goes into `tar` on stdout */
+	struct write_tar *tar;
 	int folder_fd;
 	int output_fd[PLAN_OUT_COUNT]; /* -1 for disabled outputs */
 	bool enabled[PLAN_OUT_COUNT];
@@ -141,8 +143,25 @@ static void output_name(char *buf, size_t size, int64_t index, enum plan_output_
 	snprintf(buf, size, "%08" PRId64 ".%s", index, output_formats[kind].extension);
 }
 
-/* Encode one output of the frame and put it in place. */
-static bool write_output(struct writer_thread *t, struct slot *slot, enum plan_output_kind kind)
+/* A copy of an encoded file, for the tar stream: the encoder's buffer is
+ * reused by the next encode, and the frame may wait for its turn. */
+static int keep_for_tar(struct write_bundle *bundle, enum plan_output_kind kind, const char *name,
+			const void *data, size_t size)
+{
+	int i = bundle->count;
+	if (!(bundle->data[i] = malloc(size > 0 ? size : 1)))
+		return ENOMEM;
+	memcpy(bundle->data[i], data, size);
+	bundle->size[i] = size;
+	snprintf(bundle->path[i], sizeof(bundle->path[i]), "%s/%s", plan_output_name(kind), name);
+	bundle->count++;
+	return 0;
+}
+
+/* Encode one output of the frame and put it in place, or with a tar
+ * stream into the frame's bundle. */
+static bool write_output(struct writer_thread *t, struct slot *slot, enum plan_output_kind kind,
+			 struct write_bundle *bundle)
 {
 	struct writer *w = t->writer;
 	const struct output_format *f = &output_formats[kind];
@@ -163,7 +182,8 @@ static bool write_output(struct writer_thread *t, struct slot *slot, enum plan_o
 		fail_slot(slot, EIO, message); /* no errno of its own: call it EIO */
 		return false;
 	}
-	int error = write_file_at(w->output_fd[kind], name, data, size);
+	int error = bundle ? keep_for_tar(bundle, kind, name, data, size)
+			   : write_file_at(w->output_fd[kind], name, data, size);
 	t->write_s += now_s() - encoded_at;
 	if (error) {
 		format_error(message, sizeof(message), error, what);
@@ -203,11 +223,16 @@ static void write_frame(struct writer_thread *t, struct slot *slot)
 	bool failed_before = atomic_load(&w->failed);
 	bool ok = !failed_before;
 	bool placed[PLAN_OUT_COUNT] = {false};
+	struct write_bundle *files = NULL;
+	if (ok && w->tar && !(files = calloc(1, sizeof(*files)))) {
+		fail_slot(slot, ENOMEM, "out of memory for the frame's files");
+		ok = false;
+	}
 	for (int k = 0; ok && k < PLAN_OUT_COUNT; k++) {
 		if (!w->enabled[k])
 			continue;
-		ok = write_output(t, slot, (enum plan_output_kind)k);
-		placed[k] = ok;
+		ok = write_output(t, slot, (enum plan_output_kind)k, files);
+		placed[k] = ok && !files;
 	}
 
 	/* Build its manifest line, or clear up after it. */
@@ -224,13 +249,17 @@ static void write_frame(struct writer_thread *t, struct slot *slot)
 	}
 
 	/* Hand the line over; failed frames too, so later lines are not held. */
+	if (!ok) {
+		write_bundle_destroy(files);
+		files = NULL;
+	}
 	int64_t bad_index = index;
-	int error = write_order_put(&w->order, index, line, &bad_index);
+	int error = write_order_put(&w->order, index, line, files, &bad_index);
 	if (error) {
 		char message[400], what[300];
 		snprintf(what, sizeof(what), "%s/%s", w->folder, w->manifest_name);
 		format_error(message, sizeof(message), error,
-			     error == EINVAL ? "frame submitted twice" : what);
+			     error == EINVAL ? "frame submitted twice" : w->tar ? "standard output" : what);
 		record_failure(w, error, bad_index, message);
 	}
 }
@@ -421,6 +450,51 @@ static bool prepare_folder(struct writer *w, char *err, size_t err_size)
 	return !w->resuming || resume_manifest(w, err, err_size);
 }
 
+/* An unnamed file in $TMPDIR for the tar stream's manifest lines: it
+ * vanishes with the process, whatever way that ends. */
+static int open_scratch(void)
+{
+	const char *dir = getenv("TMPDIR");
+	if (!dir || !dir[0])
+		dir = "/tmp";
+	int fd = open(dir, O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
+	if (fd >= 0 || (errno != EOPNOTSUPP && errno != EISDIR))
+		return fd;
+	/* A file system without O_TMPFILE: a named file, unlinked at once. */
+	char path[4096];
+	snprintf(path, sizeof(path), "%s/sdgc-manifest-XXXXXX", dir);
+	if ((fd = mkostemp(path, O_CLOEXEC)) >= 0)
+		unlink(path);
+	return fd;
+}
+
+/* -o -: the tar stream on standard output, its folders, classes.json and
+ * dataset.json first, and the scratch file for frames.jsonl. */
+static bool prepare_tar(struct writer *w, char *err, size_t err_size)
+{
+	int error = 0;
+	w->tar = write_tar_create(STDOUT_FILENO, &error);
+	for (int k = 0; w->tar && !error && k < PLAN_OUT_COUNT; k++)
+		if (w->enabled[k])
+			error = write_tar_folder(w->tar, plan_output_name((enum plan_output_kind)k));
+	char *classes = write_classes_json(w->plan), *dataset = write_dataset_json(w->plan, w->seed);
+	if (w->tar && !error)
+		error = classes ? write_tar_file(w->tar, "classes.json", classes, strlen(classes)) : ENOMEM;
+	if (w->tar && !error)
+		error = dataset ? write_tar_file(w->tar, "dataset.json", dataset, strlen(dataset)) : ENOMEM;
+	free(classes);
+	free(dataset);
+	if (error) {
+		format_error(err, err_size, error, "standard output");
+		return false;
+	}
+	if ((w->manifest_fd = open_scratch()) < 0) {
+		format_error(err, err_size, errno, "a temporary file for the tar stream's frames.jsonl");
+		return false;
+	}
+	return true;
+}
+
 static void open_gate(struct writer *w, enum gate gate)
 {
 	pthread_mutex_lock(&w->lock);
@@ -465,6 +539,7 @@ static void destroy(struct writer *w)
 {
 	if (!w)
 		return;
+	write_tar_destroy(w->tar);
 	for (int i = 0; w->threads && i < w->threads_allocated; i++)
 		image_encoder_destroy(w->threads[i].encoder);
 	free(w->threads);
@@ -500,6 +575,7 @@ static struct writer *create(const struct plan *plan, const struct write_options
 	w->mode = opts->mode;
 	w->seed = opts->seed;
 	w->echo_lines = opts->echo_lines;
+	w->tar_mode = strcmp(opts->folder, "-") == 0;
 	w->folder_fd = w->manifest_fd = -1;
 	for (int k = 0; k < PLAN_OUT_COUNT; k++) {
 		w->output_fd[k] = -1;
@@ -551,7 +627,7 @@ struct writer *write_start(const struct plan *plan, const struct write_options *
 		errno = ENOMEM;
 		return NULL;
 	}
-	if (!prepare_folder(w, err, err_size))
+	if (!(w->tar_mode ? prepare_tar(w, err, err_size) : prepare_folder(w, err, err_size)))
 		goto fail;
 	if (!write_order_init(&w->order, w->manifest_fd, w->resume_index,
 			      w->end_index - w->resume_index, ring_slot_count(ring))) {
@@ -560,7 +636,8 @@ struct writer *write_start(const struct plan *plan, const struct write_options *
 	}
 	w->order_ready = true;
 	w->order.size = w->manifest_size;
-	w->order.echo_fd = w->echo_lines ? STDOUT_FILENO : -1;
+	w->order.echo_fd = w->echo_lines && !w->tar_mode ? STDOUT_FILENO : -1;
+	w->order.tar = w->tar;
 	w->first_index = w->resume_index; /* frames before it are done: never written */
 	if (!start_threads(w, opts->writer_count, err, err_size))
 		goto fail;
@@ -589,6 +666,27 @@ bool write_failed(const struct writer *writer)
 
 /* ---- Finish ------------------------------------------------------------- */
 
+/* The end of the tar stream: frames.jsonl, whose lines waited in the
+ * scratch file, then the archive's end. Not after a failure: a reader must
+ * not take a cut-short stream for a whole one, and tar(1) reports a stream
+ * without its end. */
+static void finish_tar(struct writer *w)
+{
+	int error = 0;
+	if (w->order.error || atomic_load(&w->failed))
+		return;
+	error = write_tar_file_from(w->tar, "frames.jsonl", w->manifest_fd, w->order.size);
+	if (!error)
+		error = write_tar_close(w->tar);
+	if (error == EPIPE) {
+		atomic_store(&w->order.stdout_closed, true);
+	} else if (error) {
+		char message[256];
+		format_error(message, sizeof(message), error, "standard output");
+		record_failure(w, error, w->order.next, message);
+	}
+}
+
 /* Lines still in the window, then the file itself. */
 static void close_manifest(struct writer *w)
 {
@@ -600,6 +698,8 @@ static void close_manifest(struct writer *w)
 		format_error(message, sizeof(message), error, what);
 		record_failure(w, error, bad_index, message);
 	}
+	if (w->tar)
+		finish_tar(w);
 	int fd = w->manifest_fd;
 	w->manifest_fd = -1;
 	if (close(fd) != 0) {

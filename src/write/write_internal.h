@@ -72,6 +72,30 @@ struct write_resume {
  * frames first, first + 1, ... up to end. Returns 0 or an errno. */
 int write_scan_manifest(int fd, int64_t first, int64_t end, struct write_resume *out);
 
+/* ---- tar.c -------------------------------------------------------------- */
+
+/* A tar stream written to `fd`; NULL with *error set on failure. Every
+ * function returns 0 or an errno (EPIPE: the reader went away). */
+struct write_tar;
+struct write_tar *write_tar_create(int fd, int *error);
+int write_tar_folder(struct write_tar *tar, const char *path);
+int write_tar_file(struct write_tar *tar, const char *path, const void *data, size_t size);
+/* The first `size` bytes of the file open on `fd`, read with pread. */
+int write_tar_file_from(struct write_tar *tar, const char *path, int fd, off_t size);
+/* Ends the archive (its two empty records) and flushes it. */
+int write_tar_close(struct write_tar *tar);
+void write_tar_destroy(struct write_tar *tar);
+
+/* The encoded files of one frame, held until its turn in the tar stream;
+ * malloc'd, freed by write_bundle_destroy (which accepts NULL). */
+struct write_bundle {
+	int count;
+	char path[PLAN_OUT_COUNT][64];
+	void *data[PLAN_OUT_COUNT];
+	size_t size[PLAN_OUT_COUNT];
+};
+void write_bundle_destroy(struct write_bundle *bundle);
+
 /* ---- order.c ------------------------------------------------------------ */
 
 /* Lines of frames [next, next + capacity) waiting for their turn; frame i
@@ -79,6 +103,7 @@ int write_scan_manifest(int fd, int64_t first, int64_t end, struct write_resume 
 struct write_order_entry {
 	bool done;
 	char *line; /* NULL for a frame that failed: nothing to append */
+	struct write_bundle *files; /* with a tar stream: the frame's files */
 };
 
 struct write_order {
@@ -89,6 +114,7 @@ struct write_order {
 	int echo_fd;         /* -1, or where each appended line is also written */
 	int echo_error;      /* errno of a failed echo other than EPIPE; then no more */
 	atomic_bool stdout_closed; /* the echo met EPIPE: the reader went away */
+	struct write_tar *tar;     /* NULL, or where each frame's files go first */
 	int error;           /* errno of the first failed append; then no more */
 	int64_t next, end;   /* next frame to append; one past the last */
 	int64_t appended;
@@ -100,12 +126,14 @@ bool write_order_init(struct write_order *order, int fd, int64_t first_index, in
 		      int capacity);
 void write_order_finish(struct write_order *order);
 
-/* Hand over the line of frame `index` (ownership passes; NULL when the
- * frame failed) and append every line whose turn has come. Waits while
+/* Hand over the line of frame `index` and, with a tar stream, its files
+ * (ownership of both passes; NULL when the frame failed) and append every
+ * frame whose turn has come. Waits while
  * `index` is `capacity` or more frames ahead of the next to append. Returns
  * 0, EINVAL for an index outside the run or given twice, or the errno of a
  * failed append, with *failed_index set to the frame whose line it was. */
-int write_order_put(struct write_order *order, int64_t index, char *line, int64_t *failed_index);
+int write_order_put(struct write_order *order, int64_t index, char *line,
+		    struct write_bundle *files, int64_t *failed_index);
 
 /* After the last put: append what is left in order, skipping frames that
  * never came. Same return as write_order_put. */
