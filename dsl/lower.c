@@ -87,10 +87,104 @@ static bool lower_write(struct dsl_ctx *ctx, const struct node *node, struct pla
 	return ok;
 }
 
-/* output -> { folder?: string, write?: write } */
+/* One word of `choices`, with "did you mean"; its index, or -1. */
+static int lower_choice(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			const char *const *choices, const char *listed)
+{
+	const char *word, *hint;
+	if (!dsl_string(ctx, node, path, &word))
+		return -1;
+	for (int i = 0; choices[i]; i++)
+		if (strcmp(word, choices[i]) == 0)
+			return i;
+	if ((hint = dsl_reporting(ctx) ? dsl_suggest(choices, word) : NULL))
+		diag_error(ctx->diag, dsl_at(ctx, node), "unknown %s '%s' (did you mean '%s'?)", path,
+			   word, hint);
+	else
+		diag_error(ctx->diag, dsl_at(ctx, node), "unknown %s '%s': %s", path, word, listed);
+	return -1;
+}
+
+/* A setting given for a format it does not apply to. */
+static bool only_for(struct dsl_ctx *ctx, const struct node *map, const char *key,
+		     bool applies, const char *format)
+{
+	const struct node *v = dsl_lookup(map, key);
+	if (!v || applies)
+		return true;
+	diag_error(ctx->diag, dsl_at(ctx, v->key), "output.rgb.%s applies only to format %s", key,
+		   format);
+	return false;
+}
+
+/* rgb -> png | jpeg | exr
+ *      | { format: png, compression?: 0..9 }          (zlib level, default 1)
+ *      | { format: jpeg, quality?: 1..100 }           (default 95)
+ *      | { format: exr, precision?: half | float }    (linear, default float) */
+static bool lower_rgb_file(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out)
+{
+	static const char *const keys[] = {"format", "compression?", "quality?", "precision?", NULL};
+	static const char *const formats[] = {"png", "jpeg", "exr", NULL};
+	static const char *const precisions[] = {"half", "float", NULL};
+	static const enum plan_file_format files[] = {PLAN_FILE_PNG, PLAN_FILE_JPEG, PLAN_FILE_EXR};
+	const char *listed = "rgb is written as png, jpeg or exr";
+	const struct node *v;
+	if (node->kind == NODE_SCALAR) {
+		int f = lower_choice(ctx, node, "output.rgb format", formats, listed);
+		if (f >= 0)
+			out->format[PLAN_OUT_RGB] = files[f];
+		return f >= 0;
+	}
+	if (!dsl_want_map(ctx, node, "output.rgb"))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, "output.rgb", keys);
+	if (!(v = dsl_lookup(node, "format")))
+		return false; /* dsl_check_keys said it is missing */
+	int f = lower_choice(ctx, v, "output.rgb format", formats, listed);
+	if (f < 0)
+		return false;
+	out->format[PLAN_OUT_RGB] = files[f];
+	ok = only_for(ctx, node, "compression", f == 0, "png") && ok;
+	ok = only_for(ctx, node, "quality", f == 1, "jpeg") && ok;
+	ok = only_for(ctx, node, "precision", f == 2, "exr") && ok;
+	if (f == 0 && (v = dsl_lookup(node, "compression")))
+		ok = dsl_int(ctx, v, "output.rgb.compression", RANGE_CLOSED(0, 9), &out->png_compression) && ok;
+	if (f == 1 && (v = dsl_lookup(node, "quality")))
+		ok = dsl_int(ctx, v, "output.rgb.quality", RANGE_CLOSED(1, 100), &out->jpeg_quality) && ok;
+	int p;
+	if (f == 2 && (v = dsl_lookup(node, "precision"))) {
+		p = lower_choice(ctx, v, "output.rgb.precision", precisions, "it is half or float");
+		out->exr_half = p == 0;
+		ok = p >= 0 && ok;
+	}
+	return ok;
+}
+
+/* depth -> exr | png | { format: exr | png }
+ *          (exr: float32 metres; png: 16-bit millimetres, 0 where rays escaped) */
+static bool lower_depth_file(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out)
+{
+	static const char *const keys[] = {"format", NULL};
+	static const char *const formats[] = {"exr", "png", NULL};
+	const char *listed = "depth is written as exr (metres) or png (16-bit millimetres)";
+	bool ok = true;
+	if (node->kind != NODE_SCALAR) {
+		if (!dsl_want_map(ctx, node, "output.depth"))
+			return false;
+		ok = dsl_check_keys(ctx, node, "output.depth", keys);
+		if (!(node = dsl_lookup(node, "format")))
+			return false;
+	}
+	int f = lower_choice(ctx, node, "output.depth format", formats, listed);
+	if (f >= 0)
+		out->format[PLAN_OUT_DEPTH] = f == 0 ? PLAN_FILE_EXR : PLAN_FILE_PNG;
+	return f >= 0 && ok;
+}
+
+/* output -> { folder?: string, write?: write, rgb?: rgb, depth?: depth } */
 static bool lower_output(struct dsl_ctx *ctx, const struct node *node)
 {
-	static const char *const keys[] = {"folder?", "write?", NULL};
+	static const char *const keys[] = {"folder?", "write?", "rgb?", "depth?", NULL};
 	struct plan_output *out = &ctx->plan->output;
 	const struct node *v;
 	if (!dsl_want_map(ctx, node, "output"))
@@ -100,6 +194,10 @@ static bool lower_output(struct dsl_ctx *ctx, const struct node *node)
 		ok = dsl_string(ctx, v, "output.folder", &out->folder) && ok;
 	if ((v = dsl_lookup(node, "write")))
 		ok = lower_write(ctx, v, out) && ok;
+	if ((v = dsl_lookup(node, "rgb")))
+		ok = lower_rgb_file(ctx, v, out) && ok;
+	if ((v = dsl_lookup(node, "depth")))
+		ok = lower_depth_file(ctx, v, out) && ok;
 	return ok;
 }
 
@@ -117,42 +215,48 @@ static bool require_class(struct dsl_ctx *ctx, const struct node *node, const ch
 	return false;
 }
 
-/* One `name: id` entry; `owner` maps each id to the entry that took it. */
-static bool lower_class(struct dsl_ctx *ctx, const struct node *value,
-			const struct node **owner)
+/* One `name: id` entry; an id is taken at most once. has_id[i] says
+ * whether class i got a valid id, so a wrong one blocks no other. */
+static bool lower_class(struct dsl_ctx *ctx, const struct node *value, bool *has_id)
 {
 	struct plan *plan = ctx->plan;
+	int index = plan->class_count;
 	struct plan_class *c = &plan->classes[plan->class_count];
 	char path[DSL_PATH_MAX];
 	int id;
 	bool ok = dsl_define(ctx, &ctx->classes, value->key, "classes", "class",
 			     plan->class_count++, &c->name);
-	if (!dsl_int(ctx, value, dsl_path(path, "classes.%s", c->name), RANGE_CLOSED(0, 255), &id))
+	if (!dsl_int(ctx, value, dsl_path(path, "classes.%s", c->name), RANGE_CLOSED(0, 65535), &id))
 		return false;
-	if (owner[id]) {
-		diag_error(ctx->diag, dsl_at(ctx, value), "class id %d is already used by '%s'", id,
-			   owner[id]->key->text);
-		return false;
+	for (int other = 0; other < index; other++) {
+		if (has_id[other] && plan->classes[other].id == id) {
+			diag_error(ctx->diag, dsl_at(ctx, value), "class id %d is already used by '%s'", id,
+				   plan->classes[other].name);
+			return false;
+		}
 	}
-	owner[id] = value;
 	c->id = (uint16_t)id;
+	has_id[index] = true;
 	return ok;
 }
 
-/* classes -> { name: integer, ... }   (ids 0..255, each used once; must
- *                                      include background and unlabeled) */
+/* classes -> { name: integer, ... }   (ids 0..65535, each used once; must
+ *                                      include background and unlabeled;
+ *                                      ids above 255 make the semantic
+ *                                      masks 16-bit) */
 static bool lower_classes(struct dsl_ctx *ctx, const struct node *node)
 {
 	struct plan *plan = ctx->plan;
-	const struct node *owner[256] = {NULL};
 	if (!dsl_want_map(ctx, node, "classes"))
 		return false;
 	plan->classes = arena_alloc(&plan->arena, (size_t)node->count * sizeof(*plan->classes));
-	if (!plan->classes || !dsl_names_init(&ctx->classes, ctx->scratch, (size_t)node->count))
+	bool *has_id = arena_alloc(ctx->scratch, (size_t)node->count + 1);
+	if (!plan->classes || !has_id ||
+	    !dsl_names_init(&ctx->classes, ctx->scratch, (size_t)node->count))
 		return false;
 	bool ok = true;
 	node_each(value, node)
-		ok = lower_class(ctx, value, owner) && ok;
+		ok = lower_class(ctx, value, has_id) && ok;
 	ok = require_class(ctx, node, "background", "the class of geometry without one",
 			   &plan->background_id) && ok;
 	return require_class(ctx, node, "unlabeled", "the class of pixels where rays hit nothing",

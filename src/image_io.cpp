@@ -37,6 +37,8 @@ struct image_encoder {
 	std::vector<unsigned char> bytes;
 };
 
+extern "C" const struct image_settings image_default_settings = {1, 95, false};
+
 namespace {
 
 void set_error(char *err, size_t err_size, const std::string &message)
@@ -57,7 +59,12 @@ OIIO::TypeDesc type_desc(image_type type)
 
 const char *format_name(image_format format)
 {
-	return format == IMAGE_PNG ? "png" : "openexr";
+	switch (format) {
+	case IMAGE_PNG: return "png";
+	case IMAGE_EXR: return "openexr";
+	case IMAGE_JPEG: return "jpeg";
+	}
+	return "unknown";
 }
 
 /* Only the combinations sdgc writes, so OIIO never converts silently (it
@@ -74,10 +81,14 @@ bool check_image(image_format format, int width, int height, int channels, image
 		return false;
 	}
 	if (format == IMAGE_EXR && type != IMAGE_F32) {
-		error = "EXR is written only as 32-bit float";
+		error = "EXR is written only from 32-bit float";
 		return false;
 	}
-	if (format != IMAGE_PNG && format != IMAGE_EXR) {
+	if (format == IMAGE_JPEG && (type != IMAGE_U8 || (channels != 1 && channels != 3))) {
+		error = "JPEG holds only 8-bit grey or RGB";
+		return false;
+	}
+	if (format != IMAGE_PNG && format != IMAGE_EXR && format != IMAGE_JPEG) {
 		error = "unknown image format";
 		return false;
 	}
@@ -86,9 +97,9 @@ bool check_image(image_format format, int width, int height, int channels, image
 
 /* Encode to `name`, or through `proxy` when it is non-null (then `name` is
  * only a label for messages). */
-bool encode(image_format format, int width, int height, int channels, image_type type,
-	    const void *pixels, const std::string &name, OIIO::Filesystem::IOProxy *proxy,
-	    std::string &error)
+bool encode(image_format format, const image_settings &settings, int width, int height,
+	    int channels, image_type type, const void *pixels, const std::string &name,
+	    OIIO::Filesystem::IOProxy *proxy, std::string &error)
 {
 	if (!check_image(format, width, height, channels, type, pixels, error))
 		return false;
@@ -97,11 +108,16 @@ bool encode(image_format format, int width, int height, int channels, image_type
 		error = std::string("no ") + format_name(format) + " writer: " + OIIO::geterror();
 		return false;
 	}
-	OIIO::ImageSpec spec(width, height, channels, type_desc(type));
-	if (format == IMAGE_PNG)
-		spec.attribute("png:compressionLevel", 1);
-	else
+	bool half = format == IMAGE_EXR && settings.exr_half;
+	OIIO::ImageSpec spec(width, height, channels, half ? OIIO::TypeDesc::HALF : type_desc(type));
+	if (format == IMAGE_PNG) {
+		spec.attribute("png:compressionLevel", settings.png_compression);
+	} else if (format == IMAGE_JPEG) {
+		/* "CompressionQuality" is OIIO's name for the JPEG quality. */
+		spec.attribute("CompressionQuality", settings.jpeg_quality);
+	} else {
 		spec.attribute("compression", "zip");
+	}
 	/* Without a DateTime, OIIO stamps every EXR with the current time
 	 * (capDate), and the same frame would give different bytes in two
 	 * runs. An empty one stops the stamp: the file says "no date", and
@@ -166,11 +182,13 @@ void warm_up(image_encoder &encoder)
 	} kinds[] = {
 		{IMAGE_PNG, 3, IMAGE_U8}, {IMAGE_PNG, 1, IMAGE_U8},
 		{IMAGE_PNG, 1, IMAGE_U16}, {IMAGE_EXR, 1, IMAGE_F32},
+		{IMAGE_EXR, 3, IMAGE_F32}, {IMAGE_JPEG, 3, IMAGE_U8},
 	};
 	for (const auto &k : kinds) {
 		encoder.bytes.clear();
 		OIIO::Filesystem::IOVecOutput proxy(encoder.bytes);
-		encode(k.format, 1, 1, k.channels, k.type, pixel, "memory", &proxy, ignored);
+		encode(k.format, image_default_settings, 1, 1, k.channels, k.type, pixel, "memory",
+		       &proxy, ignored);
 	}
 }
 
@@ -182,7 +200,8 @@ extern "C" bool image_write(const char *path, image_format format, int width, in
 {
 	try {
 		std::string error;
-		if (encode(format, width, height, channels, type, pixels, path, nullptr, error))
+		if (encode(format, image_default_settings, width, height, channels, type, pixels, path,
+			   nullptr, error))
 			return true;
 		set_error(err, err_size, std::string(path) + ": " + error);
 	} catch (const std::exception &e) {
@@ -229,13 +248,23 @@ extern "C" bool image_encode(struct image_encoder *encoder, image_format format,
 			     int height, int channels, image_type type, const void *pixels,
 			     const void **data, size_t *size, char *err, size_t err_size)
 {
+	return image_encode_with(encoder, format, &image_default_settings, width, height, channels,
+				 type, pixels, data, size, err, err_size);
+}
+
+extern "C" bool image_encode_with(struct image_encoder *encoder, image_format format,
+				  const struct image_settings *settings, int width, int height,
+				  int channels, image_type type, const void *pixels, const void **data,
+				  size_t *size, char *err, size_t err_size)
+{
 	try {
 		/* clear() keeps the capacity: after the first frame, encoding
 		 * allocates nothing for the output. */
 		encoder->bytes.clear();
 		OIIO::Filesystem::IOVecOutput proxy(encoder->bytes);
 		std::string error;
-		if (encode(format, width, height, channels, type, pixels, "memory", &proxy, error)) {
+		if (encode(format, *settings, width, height, channels, type, pixels, "memory", &proxy,
+			   error)) {
 			*data = encoder->bytes.data();
 			*size = encoder->bytes.size();
 			return true;

@@ -5,8 +5,9 @@
  * everything and returns false with a message in `err`.
  *
  * What is supported is what sdgc writes: PNG with 8- or 16-bit channels
- * (colour images and id masks) and OpenEXR with 32-bit float channels
- * (depth). Pixels are tightly packed, row by row from the top, channels
+ * (colour images, id masks, millimetre depth), JPEG with 8-bit channels
+ * (colour images) and OpenEXR from 32-bit float pixels, stored as float
+ * or half (linear colour, depth). Pixels are tightly packed, row by row from the top, channels
  * interleaved, in native byte order.
  *
  * The writer threads encode into memory (image_encode) and write the bytes
@@ -23,8 +24,17 @@
 extern "C" {
 #endif
 
-enum image_format { IMAGE_PNG, IMAGE_EXR };
+enum image_format { IMAGE_PNG, IMAGE_EXR, IMAGE_JPEG };
 enum image_type { IMAGE_U8, IMAGE_U16, IMAGE_F32 };
+
+/* Encoder settings; image_encode uses the defaults (zlib level 1, quality
+ * 95, float EXR). */
+struct image_settings {
+	int png_compression; /* zlib level 0..9 */
+	int jpeg_quality;    /* 1..100 */
+	bool exr_half;       /* store EXR channels as 16-bit half floats */
+};
+extern const struct image_settings image_default_settings;
 
 /* Write a whole image to `path` (created or truncated). The format is
  * chosen by `format`, never by the name's extension. */
@@ -50,6 +60,11 @@ void image_encoder_destroy(struct image_encoder *encoder);
 bool image_encode(struct image_encoder *encoder, enum image_format format, int width, int height,
 		  int channels, enum image_type type, const void *pixels, const void **data,
 		  size_t *size, char *err, size_t err_size);
+/* The same, with explicit settings. */
+bool image_encode_with(struct image_encoder *encoder, enum image_format format,
+		       const struct image_settings *settings, int width, int height, int channels,
+		       enum image_type type, const void *pixels, const void **data, size_t *size,
+		       char *err, size_t err_size);
 
 #ifdef __cplusplus
 }

@@ -20,6 +20,9 @@ struct plan *plan_create(void)
 	plan->output.folder = "out";
 	for (int k = 0; k < PLAN_OUT_COUNT; k++)
 		plan->output.enabled[k] = true;
+	plan->output.format[PLAN_OUT_DEPTH] = PLAN_FILE_EXR;
+	plan->output.png_compression = 1;
+	plan->output.jpeg_quality = 95;
 	plan->background_id = 0;
 	plan->unlabeled_id = 255;
 	return plan;

@@ -179,9 +179,19 @@ enum plan_output_kind {
 	PLAN_OUT_COUNT,
 };
 
+/* How an output is stored: rgb as PNG (8-bit sRGB, the default), JPEG
+ * (8-bit sRGB) or EXR (linear); depth as EXR (float32 metres, the default)
+ * or PNG (16-bit millimetres). The masks are PNG, 8-bit when every id fits
+ * in a byte and 16-bit otherwise. */
+enum plan_file_format { PLAN_FILE_PNG, PLAN_FILE_JPEG, PLAN_FILE_EXR };
+
 struct plan_output {
 	const char *folder;                /* relative to the working directory */
 	bool enabled[PLAN_OUT_COUNT];
+	enum plan_file_format format[PLAN_OUT_COUNT];
+	int png_compression; /* zlib level 0..9 of the rgb PNGs; default 1 */
+	int jpeg_quality;    /* 1..100; default 95 */
+	bool exr_half;       /* rgb EXR as half floats; default float */
 };
 
 /* ---- The plan ----------------------------------------------------------- */

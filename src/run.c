@@ -85,12 +85,18 @@ static int render_frames(const struct run_options *opt, int64_t first, int64_t f
 	return RUN_OK;
 }
 
+/* The one summary line. The renderer's wait for free slots is the time
+ * the writers (encoding, disk) held the run back; the writers' wait is
+ * the time they had nothing to do. Either tells which side to give more
+ * cores: --writers or -j. */
 static void print_summary(const struct write_summary *ws, const struct ring_stats *rs, double seconds)
 {
+	double share = seconds > 0 ? 100.0 * rs->producer_wait_s / seconds : 0.0;
 	fprintf(stderr, "sdgc: %" PRId64 " frames in %.2f s, %.2f frames/s "
-		"(renderer waited %.2f s for slots; writers encoded %.2f s, waited %.2f s)\n",
+		"(renderer waited %.2f s for the writers, %.0f%% of the run; "
+		"writers encoded %.2f s, waited %.2f s)\n",
 		ws->frames_written, seconds, seconds > 0 ? (double)ws->frames_written / seconds : 0.0,
-		rs->producer_wait_s, ws->encode_s + ws->write_s, rs->consumer_wait_s);
+		rs->producer_wait_s, share, ws->encode_s + ws->write_s, rs->consumer_wait_s);
 }
 
 /* Say where a resumed run picks up, so a user sees what --resume kept. */

@@ -16,12 +16,15 @@ bool slot_init(struct slot *slot, const struct plan *plan)
 	if (!frame_init(&slot->frame, plan))
 		return false;
 	slot->rgb = malloc(pixels * 3);
-	slot->semantic = malloc(pixels);
+	slot->semantic = malloc(pixels * sizeof(uint16_t));
+	bool linear = plan->output.enabled[PLAN_OUT_RGB] && plan->output.format[PLAN_OUT_RGB] == PLAN_FILE_EXR;
+	slot->rgb_linear = linear ? malloc(pixels * 3 * sizeof(float)) : NULL;
 	slot->instance = malloc(pixels * sizeof(uint16_t));
 	slot->depth = malloc(pixels * sizeof(float));
 	int n = slot->frame.instance_capacity > 0 ? slot->frame.instance_capacity : 1;
 	slot->stats = calloc((size_t)n, sizeof(*slot->stats));
-	if (!slot->rgb || !slot->semantic || !slot->instance || !slot->depth || !slot->stats) {
+	if (!slot->rgb || !slot->semantic || !slot->instance || !slot->depth || !slot->stats ||
+	    (linear && !slot->rgb_linear)) {
 		slot_finish(slot);
 		return false;
 	}
@@ -33,6 +36,7 @@ void slot_finish(struct slot *slot)
 	frame_finish(&slot->frame);
 	free(slot->rgb);
 	free(slot->semantic);
+	free(slot->rgb_linear);
 	free(slot->instance);
 	free(slot->depth);
 	free(slot->stats);

@@ -35,7 +35,9 @@ struct slot {
 	struct frame frame;          /* the sampled frame these buffers show */
 
 	uint8_t *rgb;                /* width*height*3, sRGB 8-bit          */
-	uint8_t *semantic;           /* width*height class ids (all ids < 256) */
+	float *rgb_linear;           /* width*height*3 linear RGB, only when rgb
+	                                is written as EXR; else NULL          */
+	uint16_t *semantic;          /* width*height class ids                */
 	uint16_t *instance;          /* width*height instance ids, 0 = none  */
 	float *depth;                /* width*height metres; +inf = escaped  */
 

@@ -11,6 +11,8 @@
  *     frames, all claimed by whole manifest lines, and no temporary file;
  *   - `sdgc ... | head -c 100` ends with 141 and a consistent folder, and
  *     the bytes head saw are the manifest's first bytes;
+ *   - with the writers held up by a slow reader of stdout, the summary
+ *     shows the renderer waiting for them, as a share of the run;
  *   - a file-size limit (ulimit -f) ends with 74 and a message that names
  *     the file and the error, and nothing half-written is claimed;
  *   - a folder holding a dataset is refused (73) without --resume or
@@ -359,6 +361,39 @@ static void closed_stdout_ends_the_run_141(void **state)
 	free(manifest);
 }
 
+/* A reader that takes each manifest line slowly holds the writers up (a
+ * line goes to stdout before the next is appended), so the renderer waits
+ * for free slots, and the summary must say so, as a share of the run. */
+static void summary_shows_the_renderer_waiting_for_writers(void **state)
+{
+	(void)state;
+	char out[300], err_path[300];
+	folder_in_tmp(out, sizeof out, "slow");
+	folder_in_tmp(err_path, sizeof err_path, "slow.err");
+	int fds[2];
+	assert_int_equal(pipe2(fds, O_CLOEXEC), 0);
+	const char *args[] = {scene, "-n", "100", "-o", out, "--writers", "1", NULL};
+	struct child_io io = {fds[1], err_path, 0};
+	pid_t pid = spawn(&io, args);
+	close(fds[1]);
+	char line[65536];
+	FILE *in = fdopen(fds[0], "r");
+	while (fgets(line, sizeof line, in))
+		sleep_us(20000); /* 20 ms a frame: ten times the render */
+	fclose(in);
+	assert_int_equal(wait_exit(pid), 0);
+	char *err = read_file(err_path, NULL);
+	const char *at = strstr(err, "renderer waited ");
+	double waited = -1, share = -1;
+	if (!at || sscanf(at, "renderer waited %lf s for the writers, %lf%% of the run", &waited,
+			  &share) != 2)
+		fail_msg("no renderer wait in the summary: %s", err);
+	print_message("%s", err);
+	assert_true(waited > 0.5);
+	assert_true(share > 40);
+	free(err);
+}
+
 /* ulimit -f: a file that would pass the limit fails with EFBIG. */
 static void file_size_limit_exits_74_naming_the_file(void **state)
 {
@@ -447,6 +482,7 @@ int main(void)
 		cmocka_unit_test(sigint_drains_and_exits_130),
 		cmocka_unit_test(sigterm_drains_and_exits_143),
 		cmocka_unit_test(closed_stdout_ends_the_run_141),
+		cmocka_unit_test(summary_shows_the_renderer_waiting_for_writers),
 		cmocka_unit_test(file_size_limit_exits_74_naming_the_file),
 		cmocka_unit_test(tar_stream_extracts_to_the_same_files),
 		cmocka_unit_test(a_dataset_is_never_mixed),

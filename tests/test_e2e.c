@@ -10,12 +10,15 @@
  *     the instance mask exactly, and its class with the semantic mask;
  *   - -j 1 and -j 2, and a 3-frame and a 100-frame run, give identical bytes;
  *   - peak memory does not grow with the number of frames;
+ *   - JPEG, linear EXR, millimetre PNG depth and a 16-bit semantic mask
+ *     hold the same frame as the default formats;
  *   - a malformed scene and a bad command line get their exit codes.
  * The program is found through $SDGC, the source tree through
  * $SDGC_SOURCE_ROOT (both set by tests/meson.build). */
 #include <errno.h>
 #include <fcntl.h>
 #include <jansson.h>
+#include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -338,6 +341,110 @@ static void memory_does_not_grow_with_frames(void **state)
 	assert_true(rss_200 < rss_20 * 11 / 10);
 }
 
+/* The bit depth of a PNG file: the byte after the IHDR's width and height. */
+static int png_bit_depth(const char *path)
+{
+	size_t n;
+	unsigned char *bytes = (unsigned char *)read_file(path, &n);
+	assert_non_null(bytes);
+	assert_true(n > 24 && memcmp(bytes + 1, "PNG", 3) == 0);
+	int depth = bytes[24];
+	free(bytes);
+	return depth;
+}
+
+static float srgb(float linear)
+{
+	if (!(linear > 0.0f))
+		return 0.0f;
+	if (linear >= 1.0f)
+		return 255.0f;
+	return 255.0f * (linear <= 0.0031308f ? 12.92f * linear : 1.055f * powf(linear, 1 / 2.4f) - 0.055f);
+}
+
+/* Run the small office with `output_line` in place of its output section;
+ * frames 0..2 into tmp/`name`. */
+static void render_with_output(const char *name, const char *output_line)
+{
+	char *text = read_file(scene, NULL);
+	text = replace_once(text, "output:   {folder: out/office, write: [rgb, semantic, instance, depth]}",
+			    output_line);
+	char variant[400], out[300];
+	snprintf(variant, sizeof variant, "%s/%s.yaml", tmp, name);
+	snprintf(out, sizeof out, "%s/%s", tmp, name);
+	write_text(variant, text);
+	free(text);
+	const char *args[] = {variant, "-n", "3", "-o", out, NULL};
+	assert_int_equal(run_sdgc(NULL, NULL, args), 0);
+}
+
+/* The other formats hold the same frame as the defaults (folder "a" of the
+ * first test): depth as 16-bit millimetres is the EXR's metres rounded, a
+ * JPEG is the PNG give or take compression, a linear EXR encodes to the
+ * PNG's sRGB bytes, and class ids above 255 make a 16-bit semantic mask. */
+static void output_formats_hold_the_same_frame(void **state)
+{
+	(void)state;
+	char path[512], a[300], out[300];
+	snprintf(a, sizeof a, "%s/a", tmp);
+	render_with_output("formats", "output: {rgb: {format: jpeg, quality: 90}, depth: png}");
+	snprintf(out, sizeof out, "%s/formats", tmp);
+	path_of(path, sizeof path, a, "depth", 1, "exr");
+	float *metres = read_image(path, IMAGE_F32, 1);
+	path_of(path, sizeof path, out, "depth", 1, "png");
+	assert_int_equal(png_bit_depth(path), 16);
+	uint16_t *mm = read_image(path, IMAGE_U16, 1);
+	path_of(path, sizeof path, a, "rgb", 1, "png");
+	uint8_t *png = read_image(path, IMAGE_U8, 3);
+	path_of(path, sizeof path, out, "rgb", 1, "jpg");
+	uint8_t *jpeg = read_image(path, IMAGE_U8, 3);
+	double error = 0;
+	for (int i = 0; i < SIZE * SIZE; i++) {
+		uint16_t want = isinf(metres[i]) ? 0 : (uint16_t)(metres[i] * 1000.0f + 0.5f);
+		assert_int_equal(mm[i], want);
+		for (int c = 0; c < 3; c++)
+			error += fabs((double)png[3 * i + c] - jpeg[3 * i + c]);
+	}
+	print_message("JPEG q90: mean absolute error %.2f levels\n", error / (SIZE * SIZE * 3));
+	assert_true(error / (SIZE * SIZE * 3) < 12.0); /* noisy 4-subframe pixels */
+	char *manifest = read_file(strcat(strcpy(path, out), "/frames.jsonl"), NULL);
+	assert_non_null(strstr(manifest, "\"rgb\":\"rgb/00000001.jpg\""));
+	assert_non_null(strstr(manifest, "\"depth\":\"depth/00000001.png\""));
+	free(manifest);
+
+	render_with_output("linear", "output: {rgb: {format: exr, precision: float}, write: [rgb]}");
+	snprintf(out, sizeof out, "%s/linear", tmp);
+	path_of(path, sizeof path, out, "rgb", 1, "exr");
+	float *linear = read_image(path, IMAGE_F32, 3);
+	for (int i = 0; i < SIZE * SIZE * 3; i++)
+		assert_int_equal((int)(srgb(linear[i]) + 0.5f), png[i]);
+
+	char *text = read_file(scene, NULL);
+	text = replace_once(text, "props: 2,", "props: 300,");
+	char wide[400];
+	snprintf(wide, sizeof wide, "%s/wide.yaml", tmp);
+	write_text(wide, text);
+	free(text);
+	snprintf(out, sizeof out, "%s/wide", tmp);
+	const char *args[] = {wide, "-n", "2", "-o", out, NULL};
+	assert_int_equal(run_sdgc(NULL, NULL, args), 0);
+	path_of(path, sizeof path, out, "semantic", 1, "png");
+	assert_int_equal(png_bit_depth(path), 16);
+	uint16_t *ids = read_image(path, IMAGE_U16, 1);
+	path_of(path, sizeof path, a, "semantic", 1, "png");
+	assert_int_equal(png_bit_depth(path), 8);
+	uint8_t *narrow = read_image(path, IMAGE_U8, 1);
+	for (int i = 0; i < SIZE * SIZE; i++)
+		assert_int_equal(ids[i], narrow[i] == 2 ? 300 : narrow[i]);
+	free(ids);
+	free(narrow);
+	free(linear);
+	free(metres);
+	free(mm);
+	free(png);
+	free(jpeg);
+}
+
 static void malformed_scene_names_file_line_column(void **state)
 {
 	(void)state;
@@ -378,6 +485,7 @@ int main(void)
 		cmocka_unit_test(office_frames_have_exact_annotations),
 		cmocka_unit_test(thread_count_and_run_length_change_no_byte),
 		cmocka_unit_test(memory_does_not_grow_with_frames),
+		cmocka_unit_test(output_formats_hold_the_same_frame),
 		cmocka_unit_test(malformed_scene_names_file_line_column),
 		cmocka_unit_test(usage_errors_exit_2),
 	};

@@ -197,12 +197,12 @@ static void ground_truth_pixel(const struct frame_context *fc, int x, int y)
 	struct slot *slot = fc->slot;
 	if (!hit.hit) {
 		slot->instance[i] = 0;
-		slot->semantic[i] = (uint8_t)fc->plan->unlabeled_id;
+		slot->semantic[i] = fc->plan->unlabeled_id;
 		slot->depth[i] = INFINITY;
 		return;
 	}
 	slot->instance[i] = (uint16_t)(hit.instance + 1);
-	slot->semantic[i] = (uint8_t)fc->frame->instances[hit.instance].class_id;
+	slot->semantic[i] = fc->frame->instances[hit.instance].class_id;
 	/* Depth is the distance along the optical axis, not along the ray. */
 	slot->depth[i] = hit.t * -v3_dot(dir, cam->back);
 }
@@ -233,6 +233,9 @@ static void colour_pixel(const struct frame_context *fc, int x, int y)
 	fc->slot->rgb[3 * i + 0] = encode_srgb(sum.x);
 	fc->slot->rgb[3 * i + 1] = encode_srgb(sum.y);
 	fc->slot->rgb[3 * i + 2] = encode_srgb(sum.z);
+	float *linear = fc->slot->rgb_linear; /* rgb written as EXR: keep the radiance */
+	if (linear)
+		linear[3 * i] = sum.x, linear[3 * i + 1] = sum.y, linear[3 * i + 2] = sum.z;
 }
 
 static void render_tile(const struct frame_context *fc, int tile, int tiles_x)

@@ -134,14 +134,9 @@ char *write_classes_json(const struct plan *plan)
 
 /* ---- One manifest line -------------------------------------------------- */
 
-static json_t *files_json(const struct slot *slot, const bool enabled[PLAN_OUT_COUNT])
+static json_t *files_json(const struct plan *plan, const struct slot *slot,
+			  const bool enabled[PLAN_OUT_COUNT])
 {
-	static const char *const extension[PLAN_OUT_COUNT] = {
-		[PLAN_OUT_RGB] = "png",
-		[PLAN_OUT_SEMANTIC] = "png",
-		[PLAN_OUT_INSTANCE] = "png",
-		[PLAN_OUT_DEPTH] = "exr",
-	};
 	json_t *files = json_object();
 	bool ok = files != NULL;
 	for (int k = 0; ok && k < PLAN_OUT_COUNT; k++) {
@@ -149,7 +144,7 @@ static json_t *files_json(const struct slot *slot, const bool enabled[PLAN_OUT_C
 			continue;
 		char path[64];
 		snprintf(path, sizeof(path), "%s/%08" PRId64 ".%s", plan_output_name((enum plan_output_kind)k),
-			 slot->frame.index, extension[k]);
+			 slot->frame.index, write_format_of(plan, (enum plan_output_kind)k).extension);
 		put(files, plan_output_name((enum plan_output_kind)k), json_string(path), &ok);
 	}
 	if (!ok) {
@@ -298,7 +293,7 @@ char *write_frame_line(const struct plan *plan, const struct slot *slot,
 	put(root, "index", json_integer(f->index), &ok);
 	put(root, "seed", json_integer((json_int_t)f->seed), &ok);
 	put(root, "key", json_string(key), &ok);
-	put(root, "files", files_json(slot, enabled), &ok);
+	put(root, "files", files_json(plan, slot, enabled), &ok);
 	put(root, "camera", camera_json(&f->camera), &ok);
 	put(root, "lights", lights_json(f), &ok);
 	put(root, "instances", instances_json(plan, slot), &ok);

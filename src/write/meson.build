@@ -3,6 +3,7 @@
 sdgc_sources += files(
   '../ring.c',
   '../image_io.cpp',
+  'formats.c',
   'fs.c',
   'manifest.c',
   'order.c',

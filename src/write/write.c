@@ -27,23 +27,11 @@
 #include "image_io.h"
 #include "write_internal.h"
 
-/* How each output is encoded. */
-static const struct output_format {
-	enum image_format format;
-	int channels;
-	enum image_type type;
-	const char *extension;
-} output_formats[PLAN_OUT_COUNT] = {
-	[PLAN_OUT_RGB] = {IMAGE_PNG, 3, IMAGE_U8, "png"},
-	[PLAN_OUT_SEMANTIC] = {IMAGE_PNG, 1, IMAGE_U8, "png"},
-	[PLAN_OUT_INSTANCE] = {IMAGE_PNG, 1, IMAGE_U16, "png"},
-	[PLAN_OUT_DEPTH] = {IMAGE_EXR, 1, IMAGE_F32, "exr"},
-};
-
 struct writer_thread {
 	struct writer *writer;
 	pthread_t thread;
 	struct image_encoder *encoder;
+	struct write_scratch scratch; /* converted pixels (formats.c) */
 	double encode_s, write_s;
 };
 
@@ -126,21 +114,10 @@ static void fail_slot(struct slot *slot, int error, const char *message)
 
 /* ---- One frame ---------------------------------------------------------- */
 
-static const void *output_pixels(const struct slot *slot, enum plan_output_kind kind)
+static void output_name(const struct writer *w, char *buf, size_t size, int64_t index,
+			enum plan_output_kind kind)
 {
-	switch (kind) {
-	case PLAN_OUT_RGB: return slot->rgb;
-	case PLAN_OUT_SEMANTIC: return slot->semantic;
-	case PLAN_OUT_INSTANCE: return slot->instance;
-	case PLAN_OUT_DEPTH: return slot->depth;
-	case PLAN_OUT_COUNT: break;
-	}
-	return NULL;
-}
-
-static void output_name(char *buf, size_t size, int64_t index, enum plan_output_kind kind)
-{
-	snprintf(buf, size, "%08" PRId64 ".%s", index, output_formats[kind].extension);
+	snprintf(buf, size, "%08" PRId64 ".%s", index, write_format_of(w->plan, kind).extension);
 }
 
 /* A copy of an encoded file, for the tar stream: the encoder's buffer is
@@ -164,17 +141,22 @@ static bool write_output(struct writer_thread *t, struct slot *slot, enum plan_o
 			 struct write_bundle *bundle)
 {
 	struct writer *w = t->writer;
-	const struct output_format *f = &output_formats[kind];
+	struct write_format f = write_format_of(w->plan, kind);
+	struct image_settings settings = write_settings_of(w->plan);
 	char name[32], what[300], message[512];
-	output_name(name, sizeof(name), slot->frame.index, kind);
+	output_name(w, name, sizeof(name), slot->frame.index, kind);
 	snprintf(what, sizeof(what), "%s/%s/%s", w->folder, plan_output_name(kind), name);
 
 	const void *data;
 	size_t size;
 	char why[190];
 	double start = now_s();
-	bool encoded = image_encode(t->encoder, f->format, slot->width, slot->height, f->channels,
-				    f->type, output_pixels(slot, kind), &data, &size, why, sizeof(why));
+	const void *pixels = write_pixels(w->plan, slot, kind, &t->scratch);
+	bool encoded = pixels && image_encode_with(t->encoder, f.format, &settings, slot->width,
+						   slot->height, f.channels, f.type, pixels, &data,
+						   &size, why, sizeof(why));
+	if (!pixels)
+		snprintf(why, sizeof(why), "out of memory");
 	double encoded_at = now_s();
 	t->encode_s += encoded_at - start;
 	if (!encoded) {
@@ -200,7 +182,7 @@ static void remove_outputs(struct writer *w, int64_t index, const bool placed[PL
 		if (!placed[k])
 			continue;
 		char name[32];
-		output_name(name, sizeof(name), index, (enum plan_output_kind)k);
+		output_name(w, name, sizeof(name), index, (enum plan_output_kind)k);
 		unlinkat(w->output_fd[k], name, 0);
 	}
 }
@@ -540,8 +522,10 @@ static void destroy(struct writer *w)
 	if (!w)
 		return;
 	write_tar_destroy(w->tar);
-	for (int i = 0; w->threads && i < w->threads_allocated; i++)
+	for (int i = 0; w->threads && i < w->threads_allocated; i++) {
 		image_encoder_destroy(w->threads[i].encoder);
+		free(w->threads[i].scratch.data);
+	}
 	free(w->threads);
 	if (w->order_ready)
 		write_order_finish(&w->order);

@@ -18,8 +18,32 @@
 #include <stdint.h>
 #include <sys/types.h>
 
+#include "image_io.h"
 #include "plan.h"
 #include "slot.h"
+
+/* ---- formats.c ---------------------------------------------------------- */
+
+/* How one output of the plan is encoded, and its file name's extension. */
+struct write_format {
+	enum image_format format;
+	int channels;
+	enum image_type type;
+	const char *extension;
+};
+struct write_format write_format_of(const struct plan *plan, enum plan_output_kind kind);
+struct image_settings write_settings_of(const struct plan *plan);
+
+/* A writer thread's buffer for converted pixels, grown as needed. */
+struct write_scratch {
+	void *data;
+	size_t size;
+};
+
+/* The pixels to encode for `kind`: the slot's own buffer, or converted
+ * into `scratch`; NULL when memory runs out. */
+const void *write_pixels(const struct plan *plan, const struct slot *slot,
+			 enum plan_output_kind kind, struct write_scratch *scratch);
 
 /* ---- fs.c --------------------------------------------------------------- */
 

@@ -1,2 +1,2 @@
-classes: {background: 0, unlabeled: 256}
+classes: {background: 0, unlabeled: 65536}
 camera: {position: [0, 1, 3], look_at: [0, 0, 0]}

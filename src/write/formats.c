@@ -1,0 +1,105 @@
+/* formats.c: how each output becomes an image file.
+ *
+ * The scene's output section picks a file format per output (plan.h);
+ * this file turns that into what the encoder needs -- format, channels,
+ * channel type, extension -- and into the pixels it encodes. Most outputs
+ * are encoded straight from the slot's buffers. Three are converted first,
+ * into a writer thread's scratch buffer:
+ *   - the semantic mask is rendered as 16-bit ids, and written as 8-bit
+ *     PNG when every declared class id fits in a byte (the usual case,
+ *     half the bytes and what most loaders expect), so the bit depth is a
+ *     property of the scene and the same in every frame;
+ *   - depth as PNG is millimetres in 16 bits, rounded: 0 where the ray
+ *     escaped, and at most 65535 (65.535 m);
+ *   - rgb as EXR is the linear radiance the renderer kept (slot.h). */
+#include "write_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+/* Whether some class id needs 16 bits. */
+static bool wide_semantic(const struct plan *plan)
+{
+	for (int c = 0; c < plan->class_count; c++)
+		if (plan->classes[c].id > 255)
+			return true;
+	return plan->background_id > 255 || plan->unlabeled_id > 255;
+}
+
+struct write_format write_format_of(const struct plan *plan, enum plan_output_kind kind)
+{
+	enum plan_file_format file = plan->output.format[kind];
+	switch (kind) {
+	case PLAN_OUT_RGB:
+		if (file == PLAN_FILE_JPEG)
+			return (struct write_format){IMAGE_JPEG, 3, IMAGE_U8, "jpg"};
+		if (file == PLAN_FILE_EXR)
+			return (struct write_format){IMAGE_EXR, 3, IMAGE_F32, "exr"};
+		return (struct write_format){IMAGE_PNG, 3, IMAGE_U8, "png"};
+	case PLAN_OUT_SEMANTIC:
+		return (struct write_format){IMAGE_PNG, 1, wide_semantic(plan) ? IMAGE_U16 : IMAGE_U8, "png"};
+	case PLAN_OUT_INSTANCE:
+		return (struct write_format){IMAGE_PNG, 1, IMAGE_U16, "png"};
+	case PLAN_OUT_DEPTH:
+		if (file == PLAN_FILE_PNG)
+			return (struct write_format){IMAGE_PNG, 1, IMAGE_U16, "png"};
+		return (struct write_format){IMAGE_EXR, 1, IMAGE_F32, "exr"};
+	case PLAN_OUT_COUNT:
+		break;
+	}
+	return (struct write_format){IMAGE_PNG, 1, IMAGE_U8, "png"};
+}
+
+struct image_settings write_settings_of(const struct plan *plan)
+{
+	return (struct image_settings){plan->output.png_compression, plan->output.jpeg_quality,
+				       plan->output.exr_half};
+}
+
+/* At least `size` bytes of scratch; NULL when memory runs out. */
+static void *scratch_of(struct write_scratch *scratch, size_t size)
+{
+	if (scratch->size < size) {
+		void *grown = realloc(scratch->data, size);
+		if (!grown)
+			return NULL;
+		scratch->data = grown;
+		scratch->size = size;
+	}
+	return scratch->data;
+}
+
+static uint16_t millimetres(float metres)
+{
+	if (!(metres >= 0.0f) || isinf(metres))
+		return 0; /* escaped (+inf), or NaN */
+	float mm = metres * 1000.0f + 0.5f;
+	return mm >= 65535.0f ? 65535 : (uint16_t)mm;
+}
+
+const void *write_pixels(const struct plan *plan, const struct slot *slot,
+			 enum plan_output_kind kind, struct write_scratch *scratch)
+{
+	size_t n = (size_t)slot->width * (size_t)slot->height;
+	struct write_format f = write_format_of(plan, kind);
+	if (kind == PLAN_OUT_SEMANTIC && f.type == IMAGE_U8) {
+		uint8_t *narrow = scratch_of(scratch, n);
+		for (size_t i = 0; narrow && i < n; i++)
+			narrow[i] = (uint8_t)slot->semantic[i];
+		return narrow;
+	}
+	if (kind == PLAN_OUT_DEPTH && f.format == IMAGE_PNG) {
+		uint16_t *mm = scratch_of(scratch, n * sizeof(uint16_t));
+		for (size_t i = 0; mm && i < n; i++)
+			mm[i] = millimetres(slot->depth[i]);
+		return mm;
+	}
+	switch (kind) {
+	case PLAN_OUT_RGB: return f.format == IMAGE_EXR ? (const void *)slot->rgb_linear : slot->rgb;
+	case PLAN_OUT_SEMANTIC: return slot->semantic;
+	case PLAN_OUT_INSTANCE: return slot->instance;
+	case PLAN_OUT_DEPTH: return slot->depth;
+	case PLAN_OUT_COUNT: break;
+	}
+	return NULL;
+}
