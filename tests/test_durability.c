@@ -17,6 +17,7 @@
  *     the file and the error, and nothing half-written is claimed;
  *   - a folder holding a dataset is refused (73) without --resume or
  *     --force, and --resume refuses a different seed;
+ *   - peak memory is the same, within 10%, for 100 and 10 000 frames;
  *   - `-o -` streams a tar that `tar x` extracts to the reference's files,
  *     in frame order, and `| head -c 100` ends it with 141.
  * Random kill points come from a seed printed at the start; set
@@ -175,7 +176,7 @@ static int assert_consistent(const char *folder)
 {
 	char path[600];
 	snprintf(path, sizeof path, "%s/frames.jsonl", folder);
-	size_t size;
+	size_t size = 0;
 	char *text = read_file(path, &size);
 	assert_non_null(text);
 	assert_true(size == 0 || text[size - 1] == '\n');
@@ -449,6 +450,40 @@ static void tar_stream_extracts_to_the_same_files(void **state)
 	assert_int_equal(wait_exit(pid), 141);
 }
 
+/* Peak memory is that of the fixed ring, not of the run's length. At
+ * 16x16 pixels, 1 subframe and one render thread a frame takes about a
+ * millisecond, so 10 000 frames (40 000 files) take some 10 s; with peak
+ * memory near 140 MB (mostly the libraries), a 10% margin catches any
+ * leak of 1.4 KB a frame or more. */
+static void peak_memory_is_the_same_for_100_and_10000_frames(void **state)
+{
+	(void)state;
+	char *text = read_file(scene, NULL);
+	text = replace_once(text, "resolution: [32, 32]", "resolution: [16, 16]");
+	char tiny[300], out[300];
+	snprintf(tiny, sizeof tiny, "%s/tiny.yaml", tmp);
+	FILE *f = fopen(tiny, "w");
+	fputs(text, f);
+	fclose(f);
+	free(text);
+	long rss[2];
+	const char *counts[2] = {"100", "10000"};
+	for (int i = 0; i < 2; i++) {
+		snprintf(out, sizeof out, "%s/memory-%s", tmp, counts[i]);
+		const char *args[] = {tiny, "-n", counts[i], "-j", "1", "-o", out, NULL};
+		struct child_io io = {-1, NULL, 0};
+		pid_t pid = spawn(&io, args);
+		int status;
+		struct rusage usage;
+		assert_int_equal(wait4(pid, &status, 0, &usage), pid);
+		assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+		rss[i] = usage.ru_maxrss;
+	}
+	assert_int_equal(count_lines(out), 10000);
+	print_message("peak RSS: %ld KiB for 100 frames, %ld KiB for 10000\n", rss[0], rss[1]);
+	assert_true(rss[1] <= rss[0] * 11 / 10);
+}
+
 static void a_dataset_is_never_mixed(void **state)
 {
 	(void)state;
@@ -485,6 +520,7 @@ int main(void)
 		cmocka_unit_test(summary_shows_the_renderer_waiting_for_writers),
 		cmocka_unit_test(file_size_limit_exits_74_naming_the_file),
 		cmocka_unit_test(tar_stream_extracts_to_the_same_files),
+		cmocka_unit_test(peak_memory_is_the_same_for_100_and_10000_frames),
 		cmocka_unit_test(a_dataset_is_never_mixed),
 	};
 	return cmocka_run_group_tests_name("durability", tests, setup, teardown);
