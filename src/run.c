@@ -34,8 +34,13 @@ static double now_seconds(void)
 	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* Writers: encoding a 512x512 frame takes a few tens of milliseconds while
- * rendering it takes far longer, so one writer per four cores keeps up. */
+/* Writers: on the office example at 512x512, a frame's four files take a
+ * writer about 0.15 s of one core (PNG colour at zlib level 1 is 92 ms of
+ * it), while rendering it at one subframe takes about 0.8 core-seconds and
+ * at the usual 16 to 25 subframes ten times more. So even the most
+ * encoding-bound scene needs about one writer per five render cores: one
+ * per four, at least one and at most eight, keeps the renderer from ever
+ * waiting, and the summary says when it does. */
 static int default_writers(void)
 {
 	long cores = sysconf(_SC_NPROCESSORS_ONLN);

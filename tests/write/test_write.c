@@ -4,7 +4,7 @@
  * leave every file in place with exactly the pixels of its slot, no stray
  * temporaries, a classes.json of known text, and a frames.jsonl with one
  * line per frame in index order. Runs with different thread and slot
- * counts must give byte-identical output. */
+ * counts must give byte-identical output, and so must the tar stream. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -18,7 +18,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "fixture.h"
 #include "image_io.h"
@@ -265,6 +267,36 @@ static void same_bytes_any_thread_count(void **state)
 	free(many);
 }
 
+/* The tar stream (-o -) from four writers holds, in frame order, exactly
+ * the files one writer puts in a folder: extracted with tar(1), the two
+ * trees are the same. Standard output is pointed at a file meanwhile. */
+static void tar_stream_holds_the_folder(void **state)
+{
+	struct fx *fx = *state;
+	char *folder = join(fx->folder, "folder"), *archive = join(fx->folder, "stream.tar");
+	char *untarred = join(fx->folder, "untarred");
+	struct write_summary summary;
+	assert_true(fixture_run(fx->plan, folder, 0, 12, 2, 1, &summary));
+	fflush(stdout);
+	int saved = dup(STDOUT_FILENO), fd = open(archive, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+	assert_true(saved >= 0 && fd >= 0);
+	dup2(fd, STDOUT_FILENO);
+	bool ok = fixture_run(fx->plan, "-", 0, 12, 5, 4, &summary);
+	dup2(saved, STDOUT_FILENO);
+	close(fd);
+	close(saved);
+	assert_true(ok);
+	assert_int_equal(summary.frames_written, 12);
+	assert_int_equal(mkdir(untarred, 0777), 0);
+	char command[1024];
+	snprintf(command, sizeof(command), "tar -x -f '%s' -C '%s' && diff -r '%s' '%s' >&2", archive,
+		 untarred, folder, untarred);
+	assert_int_equal(system(command), 0);
+	free(folder);
+	free(archive);
+	free(untarred);
+}
+
 static void only_enabled_outputs(void **state)
 {
 	struct fx *fx = *state;
@@ -366,6 +398,7 @@ int main(void)
 		cmocka_unit_test_setup_teardown(writes_every_frame, setup, teardown),
 		cmocka_unit_test_setup_teardown(manifest_and_classes_text, setup, teardown),
 		cmocka_unit_test_setup_teardown(same_bytes_any_thread_count, setup, teardown),
+		cmocka_unit_test_setup_teardown(tar_stream_holds_the_folder, setup, teardown),
 		cmocka_unit_test_setup_teardown(only_enabled_outputs, setup, teardown),
 		cmocka_unit_test_setup_teardown(stale_temporary_is_replaced, setup, teardown),
 		cmocka_unit_test_setup_teardown(start_errors_are_messages, setup, teardown),
