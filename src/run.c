@@ -105,11 +105,16 @@ static void print_summary(const struct write_summary *ws, const struct ring_stat
 }
 
 /* Say where a resumed run picks up, so a user sees what --resume kept. */
-static void print_resume(const struct run_options *opt, const char *folder, int64_t next)
+static void print_resume(const char *folder, int64_t first, int64_t frames, int64_t next)
 {
-	if (opt->resume && next > opt->first_frame)
-		fprintf(stderr, "sdgc: %s holds frames %" PRId64 "..%" PRId64 "; resuming at frame %" PRId64 "\n",
-			folder, opt->first_frame, next - 1, next);
+	if (next == first)
+		return;
+	if (next == first + frames)
+		fprintf(stderr, "sdgc: %s holds all frames %" PRId64 "..%" PRId64 " already\n", folder,
+			first, next - 1);
+	else
+		fprintf(stderr, "sdgc: %s holds frames %" PRId64 "..%" PRId64 "; resuming at frame %" PRId64
+			"\n", folder, first, next - 1, next);
 }
 
 int run(const struct run_options *opt, volatile sig_atomic_t *stop)
@@ -166,7 +171,7 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 		fprintf(stderr, "sdgc: %s\n", err);
 		goto done;
 	}
-	print_resume(opt, wo.folder, write_resume_index(writer));
+	print_resume(wo.folder, first, frames, write_resume_index(writer));
 
 	/* Render every frame. */
 	status = render_frames(opt, first, frames, plan, scene, ring, writer, stop, start);
