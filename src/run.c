@@ -17,6 +17,7 @@
 #include <errno.h>
 #include <inttypes.h>
 #include <stdio.h>
+#include <string.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -165,6 +166,12 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 		.seed = opt->seed,
 		.echo_lines = opt->echo_lines,
 	};
+	if (strcmp(wo.folder, "-") == 0 && isatty(STDOUT_FILENO)) {
+		/* The scene's own output.folder may say "-" too. */
+		fprintf(stderr, "sdgc: the output is a tar stream: redirect or pipe standard output\n");
+		status = RUN_USAGE;
+		goto done;
+	}
 	writer = write_start(plan, &wo, ring, err, sizeof err);
 	if (!writer) {
 		status = errno == EEXIST ? RUN_EXISTS : RUN_IO_ERROR;
