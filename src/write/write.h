@@ -34,11 +34,19 @@
  *                            identical, or the run refuses to mix datasets
  *     dataset.json           scene hash, seed, sdgc version, command line: the
  *                            same from every shard, or the run refuses
- *     frames.jsonl           one JSON object per finished frame
- *     rgb/00000012.png       8-bit sRGB
- *     semantic/00000012.png  8-bit class ids
+ *     frames.jsonl           one JSON object per finished frame (or the
+ *                            shard's own manifest_name)
+ *     rgb/00000012.png       8-bit sRGB (or .jpg; or .exr, linear)
+ *     semantic/00000012.png  class ids, 8-bit unless an id is above 255
  *     instance/00000012.png  16-bit instance ids
- *     depth/00000012.exr     float32 metres, +inf where rays escaped */
+ *     depth/00000012.exr     float32 metres, +inf where rays escaped (or
+ *                            .png, 16-bit millimetres, 0 where they escaped)
+ * With the folder "-", the same files go, in frame order, into one tar
+ * stream on standard output (tar.c), frames.jsonl last.
+ *
+ * With echo_lines, each line is also written to standard output once it
+ * is in the manifest; EPIPE there (or on the tar stream) is no error of
+ * the run's: write_stdout_closed() turns true and the renderer stops. */
 #ifndef SDGC_WRITE_H
 #define SDGC_WRITE_H
 

@@ -1,9 +1,13 @@
 /* write_internal.h: the pieces of the writer, shared by the files of
  * src/write/ and by its tests; not part of the writer's interface.
  *
+ *   formats.c   how each output is encoded, and the pixels it encodes
  *   fs.c        folders, and files written atomically (temporary + rename)
- *   manifest.c  the JSON text of classes.json and of one manifest line
- *   order.c     the reorder buffer that appends manifest lines in order
+ *   manifest.c  the JSON text of classes.json, dataset.json and of one
+ *               manifest line
+ *   resume.c    what an interrupted run's manifest says is done
+ *   tar.c       the tar stream of -o -, through libarchive
+ *   order.c     the reorder buffer that appends frames in order
  *   write.c     the threads, tying these together
  *
  * Functions that can fail on a system call return 0 or the errno, so the
