@@ -27,6 +27,7 @@
 #include "ring.h"
 #include "rng.h"
 #include "write/write.h"
+#include "write/write_internal.h"
 
 struct fx {
 	struct plan *plan;
@@ -297,6 +298,45 @@ static void tar_stream_holds_the_folder(void **state)
 	free(untarred);
 }
 
+/* What --resume keeps of a manifest: the unbroken run of whole lines from
+ * the first frame; a gap, a torn last line or a foreign line ends it. */
+static struct write_resume scan(const struct fx *fx, const char *text, int64_t first, int64_t end)
+{
+	char *path = join(fx->folder, "frames.jsonl");
+	FILE *f = fopen(path, "w");
+	assert_non_null(f);
+	fputs(text, f);
+	fclose(f);
+	int fd = open(path, O_RDONLY);
+	assert_true(fd >= 0);
+	struct write_resume r;
+	assert_int_equal(write_scan_manifest(fd, first, end, &r), 0);
+	close(fd);
+	free(path);
+	return r;
+}
+
+static void resume_keeps_the_unbroken_start(void **state)
+{
+	struct fx *fx = *state;
+	static const char two[] = "{\"index\":0}\n{\"index\":1}\n";
+	char text[256];
+	struct write_resume r = scan(fx, "", 0, 10);
+	assert_true(r.next == 0 && r.kept == 0 && r.whole && r.starts_at == -1);
+	r = scan(fx, two, 0, 10); /* all whole: nothing to cut */
+	assert_true(r.next == 2 && r.kept == (off_t)strlen(two) && r.whole && r.starts_at == 0);
+	snprintf(text, sizeof text, "%s{\"index\":3}\n", two); /* frame 2 failed: a gap */
+	r = scan(fx, text, 0, 10);
+	assert_true(r.next == 2 && r.kept == (off_t)strlen(two) && !r.whole);
+	snprintf(text, sizeof text, "%s{\"index\":2,\"fi", two); /* killed mid-line */
+	r = scan(fx, text, 0, 10);
+	assert_true(r.next == 2 && r.kept == (off_t)strlen(two) && !r.whole);
+	r = scan(fx, two, 0, 1); /* more than this run: keep it all, append nothing */
+	assert_true(r.next == 1 && r.whole);
+	r = scan(fx, two, 5, 10); /* another range: the caller refuses it */
+	assert_true(r.next == 5 && r.kept == 0 && r.starts_at == 0);
+}
+
 static void only_enabled_outputs(void **state)
 {
 	struct fx *fx = *state;
@@ -399,6 +439,7 @@ int main(void)
 		cmocka_unit_test_setup_teardown(manifest_and_classes_text, setup, teardown),
 		cmocka_unit_test_setup_teardown(same_bytes_any_thread_count, setup, teardown),
 		cmocka_unit_test_setup_teardown(tar_stream_holds_the_folder, setup, teardown),
+		cmocka_unit_test_setup_teardown(resume_keeps_the_unbroken_start, setup, teardown),
 		cmocka_unit_test_setup_teardown(only_enabled_outputs, setup, teardown),
 		cmocka_unit_test_setup_teardown(stale_temporary_is_replaced, setup, teardown),
 		cmocka_unit_test_setup_teardown(start_errors_are_messages, setup, teardown),
