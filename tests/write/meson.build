@@ -1,6 +1,7 @@
 # The ring and the writer, in pipeline order: the lock-free queue and the
 # slot ring, image encoding, the writer end to end, and the writer with a
 # full disk (write(2) wrapped at link time to fail on a chosen file).
+# `tools/sanitize tsan` runs these under ThreadSanitizer (build-tsan/).
 write_fixture = files('fixture.c')
 
 foreach name : ['ring', 'image_io', 'write']
