@@ -31,14 +31,14 @@
 enum { MAX_MANIFESTS = 4096 };
 
 static const char usage_text[] =
-	"usage: sdgc-merge [-n N] DIR\n"
+	"usage: sdgc-merge -n N [--scene FILE] DIR\n"
 	"\n"
 	"Check that the dataset in DIR has every frame 0..N-1 exactly once with all\n"
 	"its files, and write DIR/frames.jsonl from the shards' manifests.\n"
 	"\n"
-	"  -n, --frames N   the number of frames of the dataset (default: from\n"
-	"                   DIR/dataset.json)\n"
+	"  -n, --frames N   the number of frames of the dataset\n"
 	"      --scene FILE the scene, for the commands that render missing frames\n"
+	"                   (default: the one DIR/dataset.json names)\n"
 	"  -h, --help       print this help and exit\n";
 
 /* One manifest being read: its current line and that line's index. */
@@ -260,19 +260,18 @@ static bool merge_all(struct merge *m, FILE *out)
 
 /* ---- The program -------------------------------------------------------- */
 
-static bool frames_from_dataset_json(struct merge *m)
+/* The scene, for the commands that render missing frames, from
+ * dataset.json (which every shard writes alike). The frame count is not
+ * there -- shards of any size share one dataset.json -- so -n is needed. */
+static void scene_from_dataset_json(struct merge *m)
 {
 	char path[4096];
 	snprintf(path, sizeof path, "%s/dataset.json", m->dir);
 	json_t *dataset = json_load_file(path, 0, NULL);
-	json_t *frames = json_object_get(dataset, "frames");
-	if (json_is_integer(frames))
-		m->frames = json_integer_value(frames);
 	json_t *scene = json_object_get(dataset, "scene");
 	if (!m->scene && json_is_string(scene))
 		m->scene = strdup(json_string_value(scene));
 	json_decref(dataset);
-	return m->frames > 0;
 }
 
 static int finish(struct merge *m, bool ok)
@@ -320,10 +319,11 @@ int main(int argc, char **argv)
 		fprintf(stderr, "sdgc-merge: %s: %s\n", m.dir, strerror(errno));
 		return 1;
 	}
-	if (m.frames == 0 && !frames_from_dataset_json(&m)) {
-		fprintf(stderr, "sdgc-merge: %s: how many frames? give -n N (no dataset.json with \"frames\")\n", m.dir);
+	if (m.frames == 0) {
+		fprintf(stderr, "sdgc-merge: how many frames has the dataset? give -n N\n");
 		return 2;
 	}
+	scene_from_dataset_json(&m);
 	if (!open_manifests(&m))
 		return finish(&m, false);
 	if (m.stream_count == 0) {

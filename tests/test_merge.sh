@@ -20,9 +20,12 @@ grep -q '^  6-8  render them with:$' "$work/err" || fail "missing range not list
 grep -q -- "--shard 2/4 -o $work/ds" "$work/err" || fail "command not listed: $(cat "$work/err")"
 [ ! -e "$work/ds/frames.jsonl" ] || fail "frames.jsonl written for an incomplete dataset"
 
-# With shard 2 rendered the merge is complete and equals a single run.
-render --shard 2/4 -o "$work/ds"
+# The listed command, run as it is, completes the dataset.
+command=$(grep -- "--shard 2/4" "$work/err" | sed -e 's/^ *sdgc //')
+[ -n "$command" ] || fail "no command for shard 2"
+eval "\"\$sdgc\" $command -j 1" 2>/dev/null || fail "the listed command failed: sdgc $command"
 "$merge" -n 12 "$work/ds" 2>/dev/null || fail "merge of a complete dataset failed"
+# ... and equals a single run.
 render -o "$work/single"
 cmp "$work/single/frames.jsonl" "$work/ds/frames.jsonl" || fail "merged manifest differs from a single run's"
 # Merging again (frames.jsonl now an input too) changes nothing.

@@ -10,6 +10,8 @@
 # 500 frames each keep every pod long enough to amortise its start and its
 # image pull, and short enough that a pod lost to preemption costs little;
 # parallelism is how many run at once (the cluster's free cores / 8).
+# --resume: a pod restarted after a failure keeps the frames its shard
+# finished and renders the rest.
 # The volume must be shared (ReadWriteMany, e.g. NFS or CephFS): shards
 # write disjoint files and one manifest each, so no locking is needed.
 apiVersion: batch/v1
@@ -28,7 +30,7 @@ spec:
         - name: sdgc
           image: sdgc:latest   # an image with sdgc and examples/ built in
           command: ["sdgc", "examples/office/scene.yaml", "-n", "100000", "--seed", "0",
-                    "--shard", "auto", "--shards", "200", "-j", "8", "-o", "/data/office"]
+                    "--shard", "auto", "--shards", "200", "-j", "8", "-o", "/data/office", "--resume"]
           resources:
             requests: {cpu: "8", memory: 2Gi}
           volumeMounts:

@@ -19,5 +19,7 @@
 #SBATCH --output=logs/sdgc-%A_%a.out
 
 set -eu
+# --resume: a task that is requeued or run again keeps the frames it
+# finished and renders the rest; on a first run it simply starts.
 exec build/sdgc examples/office/scene.yaml -n 100000 --seed 0 --shard auto \
-	-j "${SLURM_CPUS_PER_TASK:-0}" -o /shared/datasets/office
+	-j "${SLURM_CPUS_PER_TASK:-0}" -o /shared/datasets/office --resume
