@@ -113,6 +113,7 @@ int main(int argc, char **argv)
 			if (!parse_int(optarg, 0, INT64_MAX / 2, &value))
 				return usage_error("--first expects a frame index >= 0, not '%s'", optarg);
 			opt.first_frame = value;
+			opt.first_given = true;
 			break;
 		case OPT_SHARD: shard_spec = optarg; break;
 		case OPT_SHARDS:

@@ -49,6 +49,7 @@ struct stream {
 	char *line;
 	size_t capacity;
 	int64_t index; /* -1 at the end */
+	bool incomplete; /* the current line's frame lacks a file */
 	int shard, shards; /* from the name; -1 for frames.jsonl */
 };
 
@@ -66,12 +67,19 @@ struct merge {
 
 /* ---- Reading manifests -------------------------------------------------- */
 
-static bool is_manifest_name(const char *name, int *shard, int *shards)
+/* frames.jsonl (a whole run, or an earlier merge), frames.shard-I-of-N.jsonl
+ * (sdgc --shard I/N) or frames.first-K.jsonl (sdgc --first K). */
+static bool is_manifest_name(const char *name, int *shard, int *shards, bool *piece)
 {
 	*shard = *shards = -1;
+	*piece = false;
 	if (strcmp(name, "frames.jsonl") == 0)
 		return true;
 	char tail;
+	long long first;
+	if (sscanf(name, "frames.first-%lld.json%c", &first, &tail) == 2 && tail == 'l' &&
+	    strlen(name) == strlen("frames.first-.jsonl") + 8)
+		return *piece = true;
 	return sscanf(name, "frames.shard-%d-of-%d.json%c", shard, shards, &tail) == 3 && tail == 'l' &&
 	       strlen(name) == strlen("frames.shard--of-.jsonl") + 10 && *shards > 0;
 }
@@ -98,6 +106,7 @@ static bool files_present(const struct merge *m, json_t *line, char *missing, si
 /* Read the stream's next line and its index. Returns false on a bad line. */
 static bool advance(struct merge *m, struct stream *s)
 {
+	s->incomplete = false;
 	ssize_t n = getline(&s->line, &s->capacity, s->file);
 	if (n < 0) {
 		s->index = -1;
@@ -121,9 +130,10 @@ static bool advance(struct merge *m, struct stream *s)
 			s->name, s->line_number, next);
 		ok = false;
 	} else if (!files_present(m, json, missing, sizeof missing)) {
+		/* The frame counts as missing: its command renders it again. */
 		fprintf(stderr, "sdgc-merge: %s/%s:%" PRId64 ": frame %" PRId64 " claims %s, which is missing\n",
 			m->dir, s->name, s->line_number, next, missing);
-		ok = false;
+		s->incomplete = true;
 	}
 	json_t *seed = json_object_get(json, "seed");
 	if (json_is_integer(seed))
@@ -144,8 +154,10 @@ static bool open_manifests(struct merge *m)
 	bool ok = true;
 	while ((entry = readdir(dir)) && ok) {
 		int shard, shards;
-		if (!is_manifest_name(entry->d_name, &shard, &shards))
+		bool piece;
+		if (!is_manifest_name(entry->d_name, &shard, &shards, &piece))
 			continue;
+		(void)piece;
 		if (m->stream_count == MAX_MANIFESTS) {
 			fprintf(stderr, "sdgc-merge: %s: more than %d manifests\n", m->dir, MAX_MANIFESTS);
 			ok = false;
@@ -177,33 +189,20 @@ static bool open_manifests(struct merge *m)
 
 /* ---- Merging ------------------------------------------------------------ */
 
-/* The shard of frame `index` when the dataset is split `shards` ways,
- * the inverse of shard_range. */
-static int64_t shard_of(int64_t index, int64_t frames, int64_t shards)
-{
-	for (int64_t s = index * shards / frames;; s++)
-		if (index < (frames / shards) * (s + 1) + (frames % shards) * (s + 1) / shards)
-			return s;
-}
-
+/* A gap gets the command that renders exactly its frames as a new piece
+ * (its own manifest, frames.first-K.jsonl); with --resume, running the
+ * command again after an interruption continues it. */
 static void report_missing(struct merge *m, int64_t from, int64_t to)
 {
 	if (m->missing_ranges++ == 0)
 		fprintf(stderr, "sdgc-merge: %s is incomplete; missing frames:\n", m->dir);
 	fprintf(stderr, "  %" PRId64 "-%" PRId64 "  render them with:\n", from, to - 1);
-	const char *scene = m->scene ? m->scene : "SCENE";
-	if (m->shards > 0) {
-		int64_t first = shard_of(from, m->frames, m->shards), last = shard_of(to - 1, m->frames, m->shards);
-		for (int64_t s = first; s <= last; s++)
-			fprintf(stderr, "    sdgc %s --seed %" PRId64 " -n %" PRId64 " --shard %" PRId64 "/%d -o %s --resume\n",
-				scene, m->seed, m->frames, s, m->shards, m->dir);
-	} else {
-		fprintf(stderr, "    sdgc %s --seed %" PRId64 " -n %" PRId64 " -o %s --resume\n", scene, m->seed,
-			m->frames, m->dir);
-	}
+	fprintf(stderr, "    sdgc %s --seed %" PRId64 " --first %" PRId64 " -n %" PRId64 " -o %s --resume\n",
+		m->scene ? m->scene : "SCENE", m->seed, from, to - from, m->dir);
 }
 
-/* Take frame `index` from every stream at it; write its line to `out`. */
+/* Take frame `index` from every stream at it; write its line to `out`.
+ * `found` tells whether the frame is there with all its files. */
 static bool take_frame(struct merge *m, int64_t index, FILE *out, bool *found)
 {
 	const char *line = NULL;
@@ -223,7 +222,7 @@ static bool take_frame(struct merge *m, int64_t index, FILE *out, bool *found)
 				index, first_name, s->name);
 			ok = false;
 		}
-		*found = true;
+		*found = *found || !s->incomplete;
 		ok = advance(m, s) && ok;
 	}
 	if (line && out)

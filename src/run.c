@@ -148,14 +148,17 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 		fprintf(stderr, "sdgc: out of memory for the frame slots\n");
 		goto done;
 	}
-	/* This process's share of the frames, and its own manifest when the
-	 * dataset is split, so shards can share one folder (see shard.h). */
+	/* This process's share of the frames, and its own manifest when it
+	 * renders a piece of a dataset (a shard, or a range from --first), so
+	 * the pieces can share one folder; sdgc-merge joins their manifests. */
 	int64_t first, frames;
 	shard_range(opt->shard, opt->first_frame, opt->frames, &first, &frames);
 	char manifest[64] = "frames.jsonl";
 	if (opt->shard.count > 1)
 		snprintf(manifest, sizeof manifest, "frames.shard-%05" PRId64 "-of-%05" PRId64 ".jsonl",
 			 opt->shard.index, opt->shard.count);
+	else if (opt->first_given)
+		snprintf(manifest, sizeof manifest, "frames.first-%08" PRId64 ".jsonl", first);
 	struct write_options wo = {
 		.folder = opt->output ? opt->output : plan->output.folder,
 		.manifest_name = manifest,

@@ -29,6 +29,7 @@ struct run_options {
 	const char *scene_path;
 	const char *output;   /* NULL: the scene's output.folder            */
 	int64_t first_frame;  /* index of the first frame                   */
+	bool first_given;     /* --first: this run is a piece of a dataset  */
 	int64_t frames;       /* how many, in the whole dataset             */
 	struct shard shard;   /* which part of them this process renders    */
 	uint64_t seed;

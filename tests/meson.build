@@ -18,10 +18,14 @@ subdir('tools')
 e2e = executable('test_e2e', 'test_e2e.c', dependencies: [libsdgc_dep, cmocka_dep])
 test('e2e', e2e, env: test_env, depends: sdgc_exe, timeout: 900, is_parallel: false)
 
-# Scale-out against a real Slurm, started and stopped by the test itself.
+# Scale-out against a real Slurm, started and stopped by the test itself;
+# its tasks run the command of the Kubernetes example, read back by
+# k8s_command.
+k8s_command = executable('k8s_command', 'k8s_command.c', dependencies: libsdgc_dep)
 test_env.set('SDGC_MERGE', sdgc_merge_exe.full_path())
+test_env.set('SDGC_K8S_COMMAND', k8s_command.full_path())
 test('slurm', find_program('test_slurm.sh'), env: test_env,
-  depends: [sdgc_exe, sdgc_merge_exe], timeout: 600, is_parallel: false)
+  depends: [sdgc_exe, sdgc_merge_exe, k8s_command], timeout: 600, is_parallel: false)
 test('merge', find_program('test_merge.sh'), env: test_env,
   depends: [sdgc_exe, sdgc_merge_exe], timeout: 300)
 

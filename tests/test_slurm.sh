@@ -7,7 +7,10 @@
 # `sbatch --array=0-3` whose tasks each render their shard (--shard auto)
 # of a 40-frame dataset into one shared folder, merges the shards with
 # sdgc-merge, and compares every file and the merged manifest with a single
-# `sdgc -n 40` run. Skipped (exit 77) only where Slurm cannot be installed.
+# `sdgc -n 40` run. Each task runs the command line of the Kubernetes
+# example (read back as an indexed Job by k8s_command), with only the scene,
+# frame count, output folder and thread count replaced.
+# Skipped (exit 77) only where Slurm cannot be installed.
 set -euo pipefail
 
 root=${SDGC_SOURCE_ROOT:?}
@@ -35,11 +38,23 @@ sed -e 's/resolution: \[512, 512\]/resolution: [64, 64]/' -e 's/subframes: 25/su
 	"$root/examples/office/scene.yaml" > "$work/office.yaml"
 grep -q 'resolution: \[64, 64\]' "$work/office.yaml"
 
-cat > "$work/task.sh" <<TASK
-#!/bin/sh
-exec "$sdgc" "$work/office.yaml" -n 40 --shard auto -j 1 --writers 1 -o "$work/sharded"
-TASK
+# The Kubernetes example's command, adapted: the same flags, our values.
+mapfile -t args < <("${SDGC_K8S_COMMAND:?}" "$root/examples/kubernetes/office-indexed-job.yaml")
+[ "${args[0]}" = sdgc ] || { echo "FAIL: the example's command is not sdgc"; exit 1; }
+command=("$sdgc" "$work/office.yaml")
+for ((i = 2; i < ${#args[@]}; i++)); do
+	case "${args[i]}" in
+	-n) command+=(-n 40); i=$((i + 1)) ;;
+	-o) command+=(-o "$work/sharded"); i=$((i + 1)) ;;
+	-j) command+=(-j 1); i=$((i + 1)) ;;
+	--shards) command+=(--shards 4); i=$((i + 1)) ;;
+	*) command+=("${args[i]}") ;;
+	esac
+done
+printf '%s\n' "${command[*]}" | grep -q -- '--shard auto' || { echo "FAIL: no --shard auto"; exit 1; }
+{ echo '#!/bin/sh'; printf 'exec'; printf " '%s'" "${command[@]}"; echo; } > "$work/task.sh"
 chmod +x "$work/task.sh"
+echo "each task runs: ${command[*]}"
 
 job=$(sbatch --parsable --array=0-3 --cpus-per-task=1 -o "$work/task-%a.log" "$work/task.sh")
 echo "submitted job array $job"
@@ -58,7 +73,7 @@ fi
 ls "$work/sharded"/frames.shard-0000[0-3]-of-00004.jsonl
 
 "$merge" -n 40 "$work/sharded"
-"$sdgc" "$work/office.yaml" -n 40 -o "$work/single"
+"$sdgc" "$work/office.yaml" -n 40 --seed 0 -o "$work/single" > /dev/null
 
 # Every file of the single run is in the sharded folder with the same bytes;
 # the sharded folder has nothing else but the shards' own manifests.
