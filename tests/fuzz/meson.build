@@ -1,8 +1,13 @@
 # Fuzz targets, built only with -Dfuzz=true by clang (see tools/fuzz, which
 # configures the whole build with -fsanitize=fuzzer-no-link and ASan+UBSan,
 # so libsdgc itself is instrumented for coverage).
-foreach name : ['scene']
+fuzz_deps = {
+  'scene': [libsdgc_dep],
+  'manifest': [libsdgc_dep, tool_dep],
+}
+foreach name, deps : fuzz_deps
   executable('fuzz_' + name, 'fuzz_' + name + '.c',
-    dependencies: libsdgc_dep,
+    dependencies: deps,
+    include_directories: include_directories('../../src'),
     link_args: ['-fsanitize=fuzzer'])
 endforeach
