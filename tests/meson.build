@@ -34,3 +34,12 @@ test('merge', find_program('test_merge.sh'), env: test_env,
 durability = executable('test_durability', 'test_durability.c',
   dependencies: [libsdgc_dep, cmocka_dep])
 test('durability', durability, env: test_env, depends: sdgc_exe, timeout: 300, is_parallel: false)
+
+# Bad input of every kind, through the real programs: exit status and the
+# first line of the error.
+bad_env = environment()
+bad_env.set('SDGC', sdgc_exe.full_path())
+bad_env.set('SDGC_SPLIT', sdgc_tools['split'].full_path())
+bad_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
+test('bad_inputs', find_program('test_bad_inputs.sh'), env: bad_env,
+  depends: [sdgc_exe, sdgc_tools['split']], timeout: 300)

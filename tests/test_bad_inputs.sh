@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# test_bad_inputs.sh: bad input always gets a clear answer from the real
+# programs: the expected exit status and, exactly, the expected first line
+# of the error.
+#
+#   tests/dsl/bad/NAME.yaml       a scene; NAME.expect is its first line
+#                                 (sdgc exits 65)
+#   tests/bad/manifests/NAME.jsonl   a manifest, read by a companion tool
+#                                 (sdgc-split); NAME.expect holds the exit
+#                                 status, then the first line
+# Every case runs; the failures are listed together.
+set -uo pipefail
+root=${SDGC_SOURCE_ROOT:?} sdgc=${SDGC:?} split=${SDGC_SPLIT:?}
+work=$(mktemp -d /tmp/sdgc-bad-XXXXXX)
+trap 'rm -rf "$work"' EXIT
+cases=0 failures=0
+
+check() { # check NAME WANT_STATUS GOT_STATUS WANT_LINE GOT_LINE
+	cases=$((cases + 1))
+	if [ "$2" != "$3" ] || [ "$4" != "$5" ]; then
+		failures=$((failures + 1))
+		printf 'FAIL %s\n  want %s: %s\n  got  %s: %s\n' "$1" "$2" "$4" "$3" "$5"
+	fi
+}
+
+# Scenes, through sdgc, with paths as the .expect files give them.
+cd "$root"
+for scene in tests/dsl/bad/*.yaml; do
+	"$sdgc" "$scene" -n 1 -o "$work/out" > /dev/null 2> "$work/err"
+	got=$?
+	check "$scene" 65 "$got" "$(cat "${scene%.yaml}.expect")" "$(head -n 1 "$work/err")"
+done
+
+# Manifests, through a companion tool, in a dataset folder of their own.
+mkdir -p "$work/ds"
+printf '%s\n' '{"classes":[{"name":"background","id":0},{"name":"unlabeled","id":255}],"background":0,"unlabeled":255}' \
+	> "$work/ds/classes.json"
+for manifest in "$root"/tests/bad/manifests/*.jsonl; do
+	cp "$manifest" "$work/ds/frames.jsonl"
+	(cd "$work/ds" && "$split" . --train 1 > /dev/null 2> "$work/err")
+	got=$?
+	expect=${manifest%.jsonl}.expect
+	check "${manifest#"$root"/}" "$(sed -n 1p "$expect")" "$got" "$(sed -n 2p "$expect")" "$(head -n 1 "$work/err")"
+done
+
+echo "$((cases - failures)) of $cases bad inputs answered as expected"
+[ "$failures" -eq 0 ] && [ "$cases" -ge 60 ]
