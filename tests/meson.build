@@ -43,3 +43,4 @@ bad_env.set('SDGC_SPLIT', sdgc_tools['split'].full_path())
 bad_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
 test('bad_inputs', find_program('test_bad_inputs.sh'), env: bad_env,
   depends: [sdgc_exe, sdgc_tools['split']], timeout: 300)
+test('readonly', find_program('test_readonly.sh'), env: test_env, depends: sdgc_exe, timeout: 120)
