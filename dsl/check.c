@@ -305,8 +305,8 @@ bool dsl_name(struct dsl_ctx *ctx, const struct node *node, const char *path,
 
 /* ---- Vectors ------------------------------------------------------------ */
 
-static bool want_list_of(struct dsl_ctx *ctx, const struct node *node, const char *path,
-			 int n, const char *expected)
+bool dsl_want_list(struct dsl_ctx *ctx, const struct node *node, const char *path, int n,
+		   const char *expected)
 {
 	return (node->kind == NODE_SEQ && node->count == n) ||
 	       dsl_type_error(ctx, node, expected, path);
@@ -315,7 +315,7 @@ static bool want_list_of(struct dsl_ctx *ctx, const struct node *node, const cha
 bool dsl_vec3(struct dsl_ctx *ctx, const struct node *node, const char *path,
 	      struct range range, vec3 *out)
 {
-	if (!want_list_of(ctx, node, path, 3, "a list of 3 numbers"))
+	if (!dsl_want_list(ctx, node, path, 3, "a list of 3 numbers"))
 		return false;
 	double v[3];
 	bool ok = true;
@@ -330,7 +330,7 @@ bool dsl_vec3(struct dsl_ctx *ctx, const struct node *node, const char *path,
 bool dsl_interval(struct dsl_ctx *ctx, const struct node *node, const char *path,
 		  float out[2])
 {
-	if (!want_list_of(ctx, node, path, 2, "a list [min, max]"))
+	if (!dsl_want_list(ctx, node, path, 2, "a list [min, max]"))
 		return false;
 	double lo, hi;
 	if (!dsl_number(ctx, node->first, path, RANGE_ANY, &lo) ||
@@ -342,119 +342,6 @@ bool dsl_interval(struct dsl_ctx *ctx, const struct node *node, const char *path
 		return false;
 	}
 	out[0] = (float)lo, out[1] = (float)hi;
-	return true;
-}
-
-/* ---- Distributions ------------------------------------------------------ */
-
-static bool read_value(struct dsl_ctx *ctx, const struct node *node, const char *path,
-		       int dim, struct range range, vec3 *out)
-{
-	double x;
-	if (dim == 3)
-		return dsl_vec3(ctx, node, path, range, out);
-	if (!dsl_number(ctx, node, path, range, &x))
-		return false;
-	*out = v3((float)x, 0, 0);
-	return true;
-}
-
-static bool check_order(struct dsl_ctx *ctx, const struct node *node, const char *path,
-			int dim, vec3 lo, vec3 hi)
-{
-	const float l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
-	static const char axis[] = "xyz";
-	for (int i = 0; i < dim; i++) {
-		if (l[i] <= h[i])
-			continue;
-		if (dim == 1)
-			diag_error(ctx->diag, dsl_at(ctx, node), "min %g is greater than max %g in %s",
-				   l[i], h[i], path);
-		else
-			diag_error(ctx->diag, dsl_at(ctx, node),
-				   "min %c %g is greater than max %c %g in %s", axis[i], l[i],
-				   axis[i], h[i], path);
-		return false;
-	}
-	return true;
-}
-
-/* uniform -> [min, max], each a value of the distribution's dimension */
-static bool read_bounds(struct dsl_ctx *ctx, const struct node *list, const char *path,
-			int dim, struct range range, struct plan_dist *out)
-{
-	if (!want_list_of(ctx, list, path, 2, "a list [min, max]"))
-		return false;
-	bool ok = read_value(ctx, list->first, path, dim, range, &out->lo);
-	ok = read_value(ctx, list->last, path, dim, range, &out->hi) && ok;
-	return ok && check_order(ctx, list, path, dim, out->lo, out->hi);
-}
-
-/* The one-key mapping {kind: [min, max]}; `kind` is "uniform" or "uniform_int". */
-static bool read_ranged(struct dsl_ctx *ctx, const struct node *node, const char *path,
-			int dim, struct range range, const char *kind, struct plan_dist *out)
-{
-	const char *const kinds[] = {kind, NULL};
-	if (node->count == 0) {
-		diag_error(ctx->diag, dsl_at(ctx, node), "expected {%s: [min, max]} for %s, got an "
-			   "empty mapping", kind, path);
-		return false;
-	}
-	bool ok = true;
-	node_each(value, node) {
-		const char *name = value->key->text;
-		if (strcmp(name, kind) == 0)
-			continue;
-		if (dsl_reporting(ctx) && dsl_suggest(kinds, name))
-			diag_error(ctx->diag, dsl_at(ctx, value->key), "unknown distribution '%s' for %s "
-				   "(did you mean '%s'?)", name, path, kind);
-		else
-			diag_error(ctx->diag, dsl_at(ctx, value->key), "unknown distribution '%s' for "
-				   "%s: write {%s: [min, max]}", name, path, kind);
-		ok = false;
-	}
-	return ok && read_bounds(ctx, dsl_lookup(node, kind), path, dim, range, out);
-}
-
-bool dsl_dist(struct dsl_ctx *ctx, const struct node *node, const char *path, int dim,
-	      struct range range, struct plan_dist *out)
-{
-	*out = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = dim, .stream = rng_stream_of(path)};
-	if (node->kind == NODE_MAP) {
-		out->kind = PLAN_DIST_UNIFORM;
-		return read_ranged(ctx, node, path, dim, range, "uniform", out);
-	}
-	if (dim == 3 && node->kind != NODE_SEQ)
-		return dsl_type_error(ctx, node, "a list of 3 numbers or {uniform: [min, max]}", path);
-	if (dim == 1 && node->kind != NODE_SCALAR)
-		return dsl_type_error(ctx, node, "a number or {uniform: [min, max]}", path);
-	return read_value(ctx, node, path, dim, range, &out->lo);
-}
-
-static bool check_integral(struct dsl_ctx *ctx, const struct node *node, const char *path,
-			   float v)
-{
-	return v == floorf(v) || dsl_type_error(ctx, node, "an integer", path);
-}
-
-bool dsl_count(struct dsl_ctx *ctx, const struct node *node, const char *path,
-	       struct range range, struct plan_dist *out)
-{
-	*out = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1, .stream = rng_stream_of(path)};
-	if (node->kind == NODE_MAP) {
-		out->kind = PLAN_DIST_UNIFORM_INT;
-		if (!read_ranged(ctx, node, path, 1, range, "uniform_int", out))
-			return false;
-		const struct node *list = dsl_lookup(node, "uniform_int");
-		bool ok = check_integral(ctx, list->first, path, out->lo.x);
-		return check_integral(ctx, list->last, path, out->hi.x) && ok;
-	}
-	if (node->kind != NODE_SCALAR)
-		return dsl_type_error(ctx, node, "an integer or {uniform_int: [min, max]}", path);
-	int n;
-	if (!dsl_int(ctx, node, path, range, &n))
-		return false;
-	out->lo.x = (float)n;
 	return true;
 }
 

@@ -111,19 +111,35 @@ bool dsl_name(struct dsl_ctx *ctx, const struct node *node, const char *path,
 	      const char *what, const char **out);
 bool dsl_vec3(struct dsl_ctx *ctx, const struct node *node, const char *path,
 	      struct range range, vec3 *out);
+/* A list of exactly n items, or "expected <expected> for <path>". */
+bool dsl_want_list(struct dsl_ctx *ctx, const struct node *node, const char *path, int n,
+		   const char *expected);
+/* A number (dim 1, in .x) or a list of 3 numbers (dim 3), each in range. */
+bool dsl_value(struct dsl_ctx *ctx, const struct node *node, const char *path, int dim,
+	       struct range range, vec3 *out);
 /* [min, max] with min <= max. */
 bool dsl_interval(struct dsl_ctx *ctx, const struct node *node, const char *path,
 		  float out[2]);
 
 /* ---- Distributions ------------------------------------------------------ */
 
-/* dist -> number | {uniform: [min, max]} (dim 1)
- * dist -> [x, y, z] | {uniform: [[x, y, z], [x, y, z]]} (dim 3) */
+/* dist -> value | {uniform: [min, max]} | {uniform_int: [a, b]} (dim 1)
+ *       | {normal: {mean: value, std: value, clamp?: [min, max]}}
+ *       | {log_uniform: [min, max]} | {choice: [value, ...], weights?: [w, ...]}
+ * where value is a number (dim 1) or [x, y, z] (dim 3). Every value drawn,
+ * and a normal's clamp, lies in `range`; a normal without a clamp is
+ * clamped to `range`. (dist.c) */
 bool dsl_dist(struct dsl_ctx *ctx, const struct node *node, const char *path, int dim,
 	      struct range range, struct plan_dist *out);
-/* count -> integer | {uniform_int: [a, b]} */
+/* count -> integer | {uniform_int: [a, b]} | {choice: [integer, ...], weights?: [...]} */
 bool dsl_count(struct dsl_ctx *ctx, const struct node *node, const char *path,
 	       struct range range, struct plan_dist *out);
+/* weights -> [number >= 0, ...], `count` of them, not all 0: stored as
+ * their running sum scaled to end in 1 (plan_dist.cumulative). */
+bool dsl_weights(struct dsl_ctx *ctx, const struct node *node, const char *path, int count,
+		 const float **cumulative);
+/* Equal weights for `count` entries. */
+const float *dsl_equal_weights(struct dsl_ctx *ctx, int count);
 /* Enter the name held by `node` (a mapping key or a `name:` value) in
  * `names` at `index`, copied into the plan; *name is set to it even when it
  * is invalid or taken, so the caller can still name its paths. */

@@ -5,6 +5,7 @@ sdgc_sources += files(
   'compile.c',
   'parse.c',
   'check.c',
+  'dist.c',
   'names.c',
   'lower.c',
   'geometry.c',

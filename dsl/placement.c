@@ -67,6 +67,74 @@ static bool lower_placement(struct dsl_ctx *ctx, const struct node *node, const 
 	return true;
 }
 
+/* names -> [name, ...]   (at least one) */
+static bool lower_names(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			int *count, int **assets)
+{
+	if (!dsl_want_seq(ctx, node, path))
+		return false;
+	if (node->count == 0) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "%s is empty: name at least one asset", path);
+		return false;
+	}
+	*assets = arena_alloc(&ctx->plan->arena, (size_t)node->count * sizeof(**assets));
+	if (!*assets)
+		return false;
+	bool ok = true;
+	*count = 0;
+	node_each(item, node)
+		ok = dsl_ref(ctx, item, path, &ctx->assets, "asset", &(*assets)[(*count)++]) && ok;
+	return ok;
+}
+
+/* choice -> [name, ...] | {choice: [name, ...], weights?: [number, ...]}
+ * A plain list draws with equal weights (*cumulative stays NULL). */
+static bool lower_asset_choice(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			       int *count, int **assets, const float **cumulative)
+{
+	static const char *const keys[] = {"choice", "weights?", NULL};
+	char sub[DSL_PATH_MAX];
+	*cumulative = NULL;
+	if (node->kind != NODE_MAP)
+		return lower_names(ctx, node, path, count, assets);
+	if (!dsl_check_keys(ctx, node, path, keys))
+		return false;
+	if (!lower_names(ctx, dsl_lookup(node, "choice"), dsl_path(sub, "%s.choice", path), count, assets))
+		return false;
+	const struct node *weights = dsl_lookup(node, "weights");
+	if (!weights)
+		return true;
+	return dsl_weights(ctx, weights, dsl_path(sub, "%s.weights", path), *count, cumulative);
+}
+
+/* assets -> choice */
+static bool lower_choices(struct dsl_ctx *ctx, const struct node *node, const char *where,
+			  struct plan_scatter *g)
+{
+	char path[DSL_PATH_MAX];
+	return lower_asset_choice(ctx, node, dsl_path(path, "%s.assets", where), &g->asset_count,
+				  &g->assets, &g->asset_cumulative);
+}
+
+/* asset -> name | {choice: [name, ...], weights?: [...]}: alternatives, one per frame */
+static bool lower_object_asset(struct dsl_ctx *ctx, const struct node *node, const char *where,
+			       struct plan_object *o)
+{
+	char path[DSL_PATH_MAX];
+	dsl_path(path, "%s.asset", where);
+	o->asset_stream = rng_stream_of(path);
+	if (node->kind != NODE_MAP)
+		return dsl_ref(ctx, node, path, &ctx->assets, "asset", &o->asset);
+	int *assets = NULL;
+	const float *cumulative = NULL;
+	if (!lower_asset_choice(ctx, node, path, &o->asset_choice_count, &assets, &cumulative))
+		return false;
+	o->asset = assets[0];
+	o->asset_choices = assets;
+	o->asset_cumulative = cumulative ? cumulative : dsl_equal_weights(ctx, o->asset_choice_count);
+	return o->asset_cumulative != NULL;
+}
+
 /* object -> { name: name, asset: name, material: name, position?: dist3,
  *             rotation?: dist3, class?: name, probability?: number }
  *            (rotation in degrees, X then Y then Z; position in metres) */
@@ -82,8 +150,7 @@ static bool lower_object(struct dsl_ctx *ctx, const struct node *node, int index
 	bool ok = item_name(ctx, node, "objects", "object", index, where, &o->name);
 	ok = dsl_check_keys(ctx, node, where, keys) && ok;
 	if ((v = dsl_lookup(node, "asset")))
-		ok = dsl_ref(ctx, v, dsl_path(path, "%s.asset", where), &ctx->assets, "asset",
-			     &o->asset) && ok;
+		ok = lower_object_asset(ctx, v, where, o) && ok;
 	ok = lower_look(ctx, node, where, &o->material, &o->class_id, &o->probability) && ok;
 	ok = lower_placement(ctx, node, where, "position", &o->position) && ok;
 	ok = lower_placement(ctx, node, where, "rotation", &o->rotation) && ok;
@@ -111,26 +178,6 @@ bool dsl_lower_objects(struct dsl_ctx *ctx, const struct node *node)
 			   "mask can number", plan->object_count, DSL_MAX_INSTANCES);
 		ok = false;
 	}
-	return ok;
-}
-
-/* assets -> [name, ...]   (at least one; drawn with equal weight) */
-static bool lower_choices(struct dsl_ctx *ctx, const struct node *node, const char *where,
-			  struct plan_scatter *g)
-{
-	char path[DSL_PATH_MAX];
-	if (!dsl_want_seq(ctx, node, dsl_path(path, "%s.assets", where)))
-		return false;
-	if (node->count == 0) {
-		diag_error(ctx->diag, dsl_at(ctx, node), "%s is empty: name at least one asset", path);
-		return false;
-	}
-	g->assets = arena_alloc(&ctx->plan->arena, (size_t)node->count * sizeof(*g->assets));
-	if (!g->assets)
-		return false;
-	bool ok = true;
-	node_each(item, node)
-		ok = dsl_ref(ctx, item, path, &ctx->assets, "asset", &g->assets[g->asset_count++]) && ok;
 	return ok;
 }
 
@@ -171,7 +218,7 @@ static bool lower_surface(struct dsl_ctx *ctx, const struct node *node, const ch
 /* The group's largest count, added to what one frame may hold. */
 static bool count_instances(struct dsl_ctx *ctx, const struct node *node, const struct plan_scatter *g)
 {
-	int most = (int)(g->count.kind == PLAN_DIST_CONST ? g->count.lo.x : g->count.hi.x);
+	int most = (int)plan_dist_max(&g->count);
 	ctx->instance_total += most;
 	if (ctx->instance_total <= DSL_MAX_INSTANCES)
 		return true;

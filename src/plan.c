@@ -36,12 +36,26 @@ void plan_destroy(struct plan *plan)
 	free(plan);
 }
 
+float plan_dist_max(const struct plan_dist *dist)
+{
+	switch (dist->kind) {
+	case PLAN_DIST_CONST: return dist->lo.x;
+	case PLAN_DIST_NORMAL: return dist->clamp_hi.x;
+	case PLAN_DIST_CHOICE: {
+		float most = dist->choices[0].x;
+		for (int i = 1; i < dist->choice_count; i++)
+			most = dist->choices[i].x > most ? dist->choices[i].x : most;
+		return most;
+	}
+	default: return dist->hi.x;
+	}
+}
+
 int plan_max_instances(const struct plan *plan)
 {
 	int total = plan->object_count;
 	for (int g = 0; g < plan->scatter_count; g++) {
-		const struct plan_dist *count = &plan->scatters[g].count;
-		float most = count->kind == PLAN_DIST_CONST ? count->lo.x : count->hi.x;
+		float most = plan_dist_max(&plan->scatters[g].count);
 		total += most > 0 ? (int)most : 0;
 	}
 	return total;

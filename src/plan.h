@@ -29,15 +29,29 @@ enum plan_dist_kind {
 	PLAN_DIST_CONST,       /* value = lo                                   */
 	PLAN_DIST_UNIFORM,     /* each component uniform in [lo, hi)           */
 	PLAN_DIST_UNIFORM_INT, /* integer uniform in [lo, hi], both included   */
+	PLAN_DIST_NORMAL,      /* mean lo, standard deviation hi, per component,
+	                          then clamped to [clamp_lo, clamp_hi]          */
+	PLAN_DIST_LOG_UNIFORM, /* log uniform in [lo, hi), 0 < lo: power, scale */
+	PLAN_DIST_CHOICE,      /* one of `choices`, by `cumulative` weights     */
 };
 
-/* A scalar (dim 1) or vector (dim 3) distribution. Scalars use x only. */
+/* A scalar (dim 1) or vector (dim 3) distribution. Scalars use x only.
+ * A choice keeps its values and the running sum of its weights, scaled so
+ * the last is 1: a draw u in [0, 1) picks the first entry whose sum is
+ * above u (sample_pick). */
 struct plan_dist {
 	enum plan_dist_kind kind;
 	int dim;
 	vec3 lo, hi;
 	uint64_t stream;
+	vec3 clamp_lo, clamp_hi;  /* NORMAL only */
+	int choice_count;         /* CHOICE only */
+	const vec3 *choices;
+	const float *cumulative;
 };
+
+/* The largest value a scalar distribution can draw (for sizing). */
+float plan_dist_max(const struct plan_dist *dist);
 
 /* ---- Classes ------------------------------------------------------------ */
 
@@ -116,6 +130,12 @@ struct plan_object {
 	struct plan_dist rotation; /* dim 3, degrees */
 	float probability;
 	uint64_t presence_stream;
+	/* asset: {choice: [...]}: one of these per frame (stream
+	 * "objects.NAME.asset"), else `asset` always. */
+	int asset_choice_count;
+	const int *asset_choices;
+	const float *asset_cumulative;
+	uint64_t asset_stream;
 };
 
 /* A scatter group: `count` assets drawn with equal weight from `assets`,
@@ -128,6 +148,7 @@ struct plan_scatter {
 	const char *name;
 	int asset_count;
 	int *assets;
+	const float *asset_cumulative; /* running weights ending in 1; NULL: equal */
 	int material;
 	uint16_t class_id;
 	struct plan_dist count;      /* dim 1, integer */

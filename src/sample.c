@@ -16,24 +16,68 @@
 #include "render/render.h"
 #include "rng.h"
 
+int sample_pick(const float *cumulative, int count, float u)
+{
+	int lo = 0, hi = count - 1;
+	while (lo < hi) { /* the first entry whose running sum is above u */
+		int mid = (lo + hi) / 2;
+		if (cumulative[mid] > u)
+			hi = mid;
+		else
+			lo = mid + 1;
+	}
+	return lo;
+}
+
+/* A standard normal from two uniforms (Box and Muller, 1958): exact, and
+ * one pair per component keeps every component its own counter. */
+static float standard_normal(uint64_t key, uint32_t c)
+{
+	float u1 = 1.0f - rng_float(key, 2 * c), u2 = rng_float(key, 2 * c + 1);
+	return sqrtf(-2.0f * logf(u1)) * cosf(2.0f * (float)M_PI * u2);
+}
+
+static float component(vec3 v, int c)
+{
+	return c == 0 ? v.x : c == 1 ? v.y : v.z;
+}
+
+static float clampf(float v, float lo, float hi)
+{
+	return v < lo ? lo : v > hi ? hi : v;
+}
+
+/* One component c of a draw; `key` is the draw's own key. */
+static float draw_component(const struct plan_dist *dist, uint64_t key, int c)
+{
+	const float lo = component(dist->lo, c), hi = component(dist->hi, c);
+	float u = rng_float(key, (uint32_t)c);
+	switch (dist->kind) {
+	case PLAN_DIST_UNIFORM: return lo + (hi - lo) * u;
+	case PLAN_DIST_UNIFORM_INT: { /* lo..hi, both included */
+		float v = floorf(lo + u * (hi - lo + 1.0f));
+		return v > hi ? hi : v;
+	}
+	case PLAN_DIST_NORMAL:
+		return clampf(lo + hi * standard_normal(key, (uint32_t)c), component(dist->clamp_lo, c),
+			      component(dist->clamp_hi, c));
+	case PLAN_DIST_LOG_UNIFORM: return expf(logf(lo) + (logf(hi) - logf(lo)) * u);
+	default: return lo;
+	}
+}
+
 vec3 sample_dist(const struct plan_dist *dist, uint64_t seed, int64_t index, uint64_t sub)
 {
 	if (dist->kind == PLAN_DIST_CONST)
 		return dist->lo;
 	uint64_t key = rng_subkey(rng_key(seed, (uint64_t)index, dist->stream), sub);
-	float lo[3] = {dist->lo.x, dist->lo.y, dist->lo.z};
-	float hi[3] = {dist->hi.x, dist->hi.y, dist->hi.z};
-	float out[3] = {lo[0], lo[1], lo[2]};
-	for (int c = 0; c < dist->dim && c < 3; c++) {
-		float u = rng_float(key, (uint32_t)c);
-		if (dist->kind == PLAN_DIST_UNIFORM) {
-			out[c] = lo[c] + (hi[c] - lo[c]) * u;
-		} else { /* PLAN_DIST_UNIFORM_INT: lo..hi, both included */
-			float v = floorf(lo[c] + u * (hi[c] - lo[c] + 1.0f));
-			out[c] = v > hi[c] ? hi[c] : v;
-		}
-	}
-	return v3(out[0], out[1], out[2]);
+	if (dist->kind == PLAN_DIST_CHOICE) /* a whole value, all components together */
+		return dist->choices[sample_pick(dist->cumulative, dist->choice_count, rng_float(key, 0))];
+	vec3 out = dist->lo;
+	out.x = draw_component(dist, key, 0);
+	if (dist->dim == 3)
+		out.y = draw_component(dist, key, 1), out.z = draw_component(dist, key, 2);
+	return out;
 }
 
 /* ---- Camera ------------------------------------------------------------- */
@@ -112,7 +156,11 @@ static void sample_objects(const struct plan *plan, uint64_t seed, int64_t index
 		const struct plan_object *po = &plan->objects[o];
 		if (!present(po->probability, seed, index, po->presence_stream))
 			continue;
-		struct frame_instance *fi = add_instance(frame, po->asset, po->material, po->class_id, po->name);
+		int asset = po->asset;
+		if (po->asset_choice_count > 0)
+			asset = po->asset_choices[sample_pick(po->asset_cumulative, po->asset_choice_count,
+				rng_float(rng_key(seed, (uint64_t)index, po->asset_stream), 0))];
+		struct frame_instance *fi = add_instance(frame, asset, po->material, po->class_id, po->name);
 		if (!fi)
 			return;
 		vec3 position = sample_dist(&po->position, seed, index, 0);
@@ -187,6 +235,8 @@ static void draw_placement(const struct plan_scatter *g, const struct plan *plan
 			   int64_t index, uint64_t try_key, uint64_t try_sub, int *asset, xform *t)
 {
 	int choice = (int)(rng_float(try_key, 0) * (float)g->asset_count);
+	if (g->asset_cumulative)
+		choice = sample_pick(g->asset_cumulative, g->asset_count, rng_float(try_key, 0));
 	*asset = g->assets[choice < g->asset_count ? choice : g->asset_count - 1];
 	float x = g->x0 + (g->x1 - g->x0) * rng_float(try_key, 1);
 	float z = g->z0 + (g->z1 - g->z0) * rng_float(try_key, 2);

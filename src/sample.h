@@ -20,4 +20,7 @@ void sample_frame(const struct plan *plan, uint64_t seed, int64_t index, struct 
  * instance of a group), 0 for values drawn once per frame. Scalars use .x. */
 vec3 sample_dist(const struct plan_dist *dist, uint64_t seed, int64_t index, uint64_t sub);
 
+/* The index drawn by u in [0, 1) from a running sum of weights ending in 1. */
+int sample_pick(const float *cumulative, int count, float u);
+
 #endif
