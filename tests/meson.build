@@ -12,6 +12,9 @@ foreach name : ['sample', 'render_truth', 'shard']
   test(name, exe, env: test_env, timeout: 120)
 endforeach
 
+dist = executable('test_distributions', 'test_distributions.c', dependencies: [libsdgc_dep, cmocka_dep])
+test('distributions', dist, env: test_env, workdir: meson.project_source_root(), timeout: 120)
+
 subdir('write')
 subdir('tools')
 
