@@ -30,9 +30,11 @@ oiio_dep = dependency('OpenImageIO')
 yaml_dep = dependency('yaml-0.1')
 jansson_dep = dependency('jansson')
 archive_dep = dependency('libarchive')
+assimp_dep = dependency('assimp')
 cmocka_dep = dependency('cmocka', required: get_option('tests'))
 
-sdgc_deps = [m_dep, threads_dep, openmp_dep, embree_dep, oiio_dep, yaml_dep, jansson_dep, archive_dep]
+sdgc_deps = [m_dep, threads_dep, openmp_dep, embree_dep, oiio_dep, yaml_dep, jansson_dep, archive_dep,
+  assimp_dep]
 sdgc_inc = include_directories('src', 'dsl')
 sdgc_sources = []
 
@@ -67,5 +69,6 @@ endif
 summary({
   'Embree': embree_dep.version(),
   'OpenImageIO': oiio_dep.version(),
+  'assimp': assimp_dep.version(),
   'tests': get_option('tests'),
 }, section: 'sdgc')

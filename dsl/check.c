@@ -19,7 +19,8 @@
 
 struct diag_loc dsl_at(const struct dsl_ctx *ctx, const struct node *node)
 {
-	return (struct diag_loc){ctx->file, node->line, node->col};
+	/* Nodes of a --set value have no line in the scene (override.c). */
+	return (struct diag_loc){node->line ? ctx->file : "--set", node->line, node->col};
 }
 
 const char *dsl_path(char *buf, const char *fmt, ...)

@@ -59,6 +59,9 @@ struct dsl_ctx {
 	struct names classes, materials, assets;
 	struct names instances; /* objects and scatter groups share one namespace */
 	int instance_total;     /* most instances a frame can hold so far */
+	int asset_cap;          /* plan->assets has room for this many */
+	int *asset_span;        /* per asset: 1, or a set's member count (meshes.c) */
+	struct dsl_mesh_cache *mesh_cache; /* mesh files already imported */
 };
 
 struct diag_loc dsl_at(const struct dsl_ctx *ctx, const struct node *node);
@@ -155,6 +158,15 @@ bool dsl_ref(struct dsl_ctx *ctx, const struct node *node, const char *path,
 bool dsl_lower(struct dsl_ctx *ctx, const struct node *root);
 bool dsl_lower_materials(struct dsl_ctx *ctx, const struct node *node);
 bool dsl_lower_assets(struct dsl_ctx *ctx, const struct node *node);
+/* Room for `more` assets after plan->asset_count (moves plan->assets). */
+bool dsl_reserve_assets(struct dsl_ctx *ctx, int more);
+/* An asset's bounds, from its parts. */
+void dsl_asset_bounds(struct plan_asset *asset);
+/* A mesh asset (or set) at plan->assets[index] (meshes.c). */
+bool dsl_lower_mesh(struct dsl_ctx *ctx, const struct node *node, const char *where, int index);
+/* A reference to an asset or a set: its first index and member count. */
+bool dsl_ref_assets(struct dsl_ctx *ctx, const struct node *node, const char *path, int *first,
+		    int *count);
 bool dsl_lower_objects(struct dsl_ctx *ctx, const struct node *node);
 bool dsl_lower_scatter(struct dsl_ctx *ctx, const struct node *node);
 

@@ -13,6 +13,7 @@
 
 #include "check.h"
 #include "node.h"
+#include "override.h"
 
 /* FNV-1a, 64-bit, over the file's bytes: the scene's identity in manifests. */
 static uint64_t fnv1a(const char *bytes, size_t length)
@@ -34,19 +35,28 @@ static void file_error(struct diag *diag, const char *file, const char *what)
 	diag_error(diag, file_loc(file), "%s", what);
 }
 
-/* Parse the copy and lower the tree into `plan`. */
-static bool compile(struct dsl_ctx *ctx, const char *text, size_t length)
+/* Parse the copy, apply the overrides, and lower the tree into `plan`. */
+static bool compile(struct dsl_ctx *ctx, const char *text, size_t length,
+		    const char *const *sets, int set_count)
 {
-	bool empty;
-	const struct node *root = dsl_parse(ctx->scratch, ctx->diag, ctx->file, text, length, &empty);
+	bool empty, ok = true;
+	struct node *root = dsl_parse(ctx->scratch, ctx->diag, ctx->file, text, length, &empty);
 	if (empty)
 		file_error(ctx->diag, ctx->file, "the scene is empty: expected a mapping with at least "
 			   "'classes' and 'camera'");
-	return root && dsl_lower(ctx, root);
+	for (int i = 0; root && i < set_count; i++)
+		ok = dsl_apply_set(ctx->scratch, ctx->diag, root, sets[i]) && ok;
+	return root && ok && dsl_lower(ctx, root);
 }
 
 struct plan *dsl_compile_string(const char *name, const char *text, size_t length,
 				struct diag *diag)
+{
+	return dsl_compile_string_set(name, text, length, NULL, 0, diag);
+}
+
+struct plan *dsl_compile_string_set(const char *name, const char *text, size_t length,
+				    const char *const *sets, int set_count, struct diag *diag)
 {
 	const char *saved_source = diag->source;
 	int errors = diag->error_count;
@@ -67,7 +77,7 @@ struct plan *dsl_compile_string(const char *name, const char *text, size_t lengt
 	plan->scene_hash = fnv1a(text, length);
 	diag->source = copy;
 	struct dsl_ctx ctx = {.diag = diag, .file = name, .plan = plan, .scratch = &scratch};
-	if (!compile(&ctx, copy, length) || diag->error_count != errors)
+	if (!compile(&ctx, copy, length, sets, set_count) || diag->error_count != errors)
 		goto fail;
 	diag->source = saved_source;
 	arena_finish(&scratch);
@@ -103,6 +113,12 @@ static char *read_scene(FILE *file, size_t *length)
 
 struct plan *dsl_compile_file(const char *path, struct diag *diag)
 {
+	return dsl_compile_file_set(path, NULL, 0, diag);
+}
+
+struct plan *dsl_compile_file_set(const char *path, const char *const *sets, int set_count,
+				  struct diag *diag)
+{
 	struct plan *plan = NULL;
 	char *text = NULL;
 	size_t length = 0;
@@ -116,7 +132,7 @@ struct plan *dsl_compile_file(const char *path, struct diag *diag)
 			   text ? strerror(errno) : "out of memory");
 		goto done;
 	}
-	plan = dsl_compile_string(path, text, length, diag);
+	plan = dsl_compile_string_set(path, text, length, sets, set_count, diag);
 done:
 	free(text);
 	fclose(file);

@@ -30,4 +30,11 @@ struct plan *dsl_compile_file(const char *path, struct diag *diag);
 struct plan *dsl_compile_string(const char *name, const char *text, size_t length,
 				struct diag *diag);
 
+/* The same, with `--set PATH=VALUE` overrides applied in order to the
+ * parsed scene before it is checked (override.c). */
+struct plan *dsl_compile_file_set(const char *path, const char *const *sets, int set_count,
+				  struct diag *diag);
+struct plan *dsl_compile_string_set(const char *name, const char *text, size_t length,
+				    const char *const *sets, int set_count, struct diag *diag);
+
 #endif

@@ -9,6 +9,8 @@
 
 #include <string.h>
 
+#include "assets.h"
+
 /* material -> { diffuse: dist3 }   (linear RGB albedo, each in [0, 1]) */
 static bool lower_material(struct dsl_ctx *ctx, const struct node *node, struct plan_material *m)
 {
@@ -81,9 +83,9 @@ static bool lower_sphere(struct dsl_ctx *ctx, const struct node *node, const cha
 static const struct node *part_shape(struct dsl_ctx *ctx, const struct node *node,
 				     const char *where, bool keys_ok)
 {
-	static const char *const shapes[] = {"box", "cylinder", "sphere"};
+	static const char *const shapes[] = {"box", "cylinder", "sphere", "plane"};
 	const struct node *found = NULL;
-	for (int s = 0; s < 3; s++) {
+	for (int s = 0; s < 4; s++) {
 		const struct node *v = dsl_lookup(node, shapes[s]);
 		if (v && found) {
 			diag_error(ctx->diag, dsl_at(ctx, v->key),
@@ -95,13 +97,32 @@ static const struct node *part_shape(struct dsl_ctx *ctx, const struct node *nod
 	}
 	if (!found && keys_ok)
 		diag_error(ctx->diag, dsl_at(ctx, node),
-			   "missing shape in %s: expected 'box', 'cylinder' or 'sphere'", where);
+			   "missing shape in %s: expected 'box', 'cylinder', 'sphere', 'plane' or 'mesh'", where);
 	return found;
+}
+
+/* plane -> [size_x, size_z]: a square in the XZ plane facing +Y, made a
+ * two-triangle mesh here so the renderer needs no plane of its own. */
+static bool lower_plane(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			struct plan_part *part)
+{
+	struct plan_mesh *mesh = arena_alloc(&ctx->plan->arena, sizeof(*mesh));
+	float size[2] = {0, 0};
+	if (!mesh || !dsl_want_list(ctx, node, path, 2, "a list [size_x, size_z]"))
+		return false;
+	if (!dsl_float(ctx, node->first, path, RANGE_ABOVE(0), &size[0]) ||
+	    !dsl_float(ctx, node->last, path, RANGE_ABOVE(0), &size[1]))
+		return false;
+	part->shape = PLAN_SHAPE_MESH;
+	part->size = v3(size[0], 0, size[1]);
+	part->mesh = mesh;
+	return plan_mesh_plane(&ctx->plan->arena, size[0], size[1], mesh);
 }
 
 /* part -> { box: vec3, offset?: vec3 }
  *       | { cylinder: cylinder, offset?: vec3 }
- *       | { sphere: sphere, offset?: vec3 }      (box sizes greater than 0) */
+ *       | { sphere: sphere, offset?: vec3 }
+ *       | { plane: [x, z], offset?: vec3 }      (sizes greater than 0) */
 static bool lower_part(struct dsl_ctx *ctx, const struct node *node, const char *where,
 		       const char *const *keys, struct plan_part *part)
 {
@@ -119,6 +140,8 @@ static bool lower_part(struct dsl_ctx *ctx, const struct node *node, const char 
 		part->shape = PLAN_SHAPE_BOX;
 		return dsl_vec3(ctx, v, path, RANGE_ABOVE(0), &part->size) && ok;
 	}
+	if (strcmp(v->key->text, "plane") == 0)
+		return lower_plane(ctx, v, path, part) && ok;
 	if (strcmp(v->key->text, "cylinder") == 0) {
 		part->shape = PLAN_SHAPE_CYLINDER;
 		return lower_cylinder(ctx, v, path, &part->size) && ok;
@@ -150,7 +173,7 @@ static void part_bounds(const struct plan_part *part, vec3 *lo, vec3 *hi)
 	*lo = v3_sub(part->offset, h), *hi = v3_add(part->offset, h);
 }
 
-static void compute_bounds(struct plan_asset *asset)
+void dsl_asset_bounds(struct plan_asset *asset)
 {
 	for (int i = 0; i < asset->part_count; i++) {
 		const struct plan_part *part = &asset->parts[i];
@@ -171,7 +194,7 @@ static void compute_bounds(struct plan_asset *asset)
 static bool lower_parts(struct dsl_ctx *ctx, const struct node *node, const char *where,
 			struct plan_asset *asset)
 {
-	static const char *const keys[] = {"box?", "cylinder?", "sphere?", "offset?", NULL};
+	static const char *const keys[] = {"box?", "cylinder?", "sphere?", "plane?", "offset?", NULL};
 	char path[DSL_PATH_MAX];
 	if (!dsl_want_seq(ctx, node, dsl_path(path, "%s.parts", where)))
 		return false;
@@ -190,15 +213,19 @@ static bool lower_parts(struct dsl_ctx *ctx, const struct node *node, const char
 	return ok;
 }
 
-/* asset -> part | { parts: parts } */
-static bool lower_asset(struct dsl_ctx *ctx, const struct node *node, struct plan_asset *asset)
+/* asset -> part | { parts: parts } | mesh (meshes.c) */
+static bool lower_asset(struct dsl_ctx *ctx, const struct node *node, int index)
 {
-	static const char *const part_keys[] = {"box?", "cylinder?", "sphere?", "offset?", "parts?", NULL};
+	static const char *const part_keys[] = {"box?", "cylinder?", "sphere?", "plane?", "offset?",
+						"parts?", "mesh?", NULL};
 	static const char *const parts_keys[] = {"parts", NULL};
+	struct plan_asset *asset = &ctx->plan->assets[index];
 	char where[DSL_PATH_MAX];
 	bool ok;
 	if (!dsl_want_map(ctx, node, dsl_path(where, "assets.%s", asset->name)))
 		return false;
+	if (dsl_lookup(node, "mesh"))
+		return dsl_lower_mesh(ctx, node, where, index);
 	const struct node *parts = dsl_lookup(node, "parts");
 	if (parts) {
 		ok = dsl_check_keys(ctx, node, where, parts_keys);
@@ -210,8 +237,37 @@ static bool lower_asset(struct dsl_ctx *ctx, const struct node *node, struct pla
 		asset->part_count = 1;
 		ok = lower_part(ctx, node, where, part_keys, asset->parts);
 	}
-	compute_bounds(asset);
+	dsl_asset_bounds(asset);
 	return ok;
+}
+
+bool dsl_reserve_assets(struct dsl_ctx *ctx, int more)
+{
+	struct plan *plan = ctx->plan;
+	if (plan->asset_count + more <= ctx->asset_cap)
+		return true;
+	int cap = 2 * (plan->asset_count + more);
+	struct plan_asset *assets = arena_alloc(&plan->arena, (size_t)cap * sizeof(*assets));
+	int *span = arena_alloc(ctx->scratch, (size_t)cap * sizeof(*span));
+	if (!assets || !span)
+		return false;
+	for (int i = 0; i < cap; i++)
+		span[i] = i < plan->asset_count ? ctx->asset_span[i] : 1;
+	if (plan->asset_count)
+		memcpy(assets, plan->assets, (size_t)plan->asset_count * sizeof(*assets));
+	plan->assets = assets;
+	ctx->asset_span = span;
+	ctx->asset_cap = cap;
+	return true;
+}
+
+bool dsl_ref_assets(struct dsl_ctx *ctx, const struct node *node, const char *path, int *first,
+		    int *count)
+{
+	if (!dsl_ref(ctx, node, path, &ctx->assets, "asset", first))
+		return false;
+	*count = ctx->asset_span[*first];
+	return true;
 }
 
 /* assets -> { name: asset, ... } */
@@ -220,15 +276,15 @@ bool dsl_lower_assets(struct dsl_ctx *ctx, const struct node *node)
 	struct plan *plan = ctx->plan;
 	if (!dsl_want_map(ctx, node, "assets"))
 		return false;
-	plan->assets = arena_alloc(&plan->arena, (size_t)node->count * sizeof(*plan->assets));
-	if (!plan->assets || !dsl_names_init(&ctx->assets, ctx->scratch, (size_t)node->count))
+	if (!dsl_reserve_assets(ctx, node->count) ||
+	    !dsl_names_init(&ctx->assets, ctx->scratch, (size_t)node->count))
 		return false;
 	bool ok = true;
 	node_each(value, node) {
-		struct plan_asset *asset = &plan->assets[plan->asset_count];
-		ok = dsl_define(ctx, &ctx->assets, value->key, "assets", "asset", plan->asset_count++,
-				&asset->name) && ok;
-		ok = lower_asset(ctx, value, asset) && ok;
+		int index = plan->asset_count++;
+		ok = dsl_define(ctx, &ctx->assets, value->key, "assets", "asset", index,
+				&plan->assets[index].name) && ok;
+		ok = lower_asset(ctx, value, index) && ok;
 	}
 	return ok;
 }

@@ -4,10 +4,12 @@
 sdgc_sources += files(
   'compile.c',
   'parse.c',
+  'override.c',
   'check.c',
   'dist.c',
   'names.c',
   'lower.c',
   'geometry.c',
+  'meshes.c',
   'placement.c',
 )

@@ -67,9 +67,14 @@ static bool lower_placement(struct dsl_ctx *ctx, const struct node *node, const 
 	return true;
 }
 
-/* names -> [name, ...]   (at least one) */
+/* An entry of an asset list: an asset, or a set of `count` from `first`. */
+struct entry {
+	int first, count;
+};
+
+/* names -> [name, ...]   (at least one; a set names all its members) */
 static bool lower_names(struct dsl_ctx *ctx, const struct node *node, const char *path,
-			int *count, int **assets)
+			struct entry **entries)
 {
 	if (!dsl_want_seq(ctx, node, path))
 		return false;
@@ -77,34 +82,69 @@ static bool lower_names(struct dsl_ctx *ctx, const struct node *node, const char
 		diag_error(ctx->diag, dsl_at(ctx, node), "%s is empty: name at least one asset", path);
 		return false;
 	}
-	*assets = arena_alloc(&ctx->plan->arena, (size_t)node->count * sizeof(**assets));
-	if (!*assets)
+	*entries = arena_alloc(ctx->scratch, (size_t)node->count * sizeof(**entries));
+	if (!*entries)
 		return false;
 	bool ok = true;
-	*count = 0;
-	node_each(item, node)
-		ok = dsl_ref(ctx, item, path, &ctx->assets, "asset", &(*assets)[(*count)++]) && ok;
+	int i = 0;
+	node_each(item, node) {
+		struct entry *e = &(*entries)[i++];
+		ok = dsl_ref_assets(ctx, item, path, &e->first, &e->count) && ok;
+	}
 	return ok;
 }
 
+/* Flatten entries into asset indices; each entry's weight (the step of
+ * `weights`, or equal) is shared equally by a set's members. */
+static bool flatten(struct dsl_ctx *ctx, const struct entry *entries, int n, const float *weights,
+		    int *count, int **assets, const float **cumulative)
+{
+	int total = 0;
+	bool sets = false;
+	for (int i = 0; i < n; i++)
+		total += entries[i].count, sets = sets || entries[i].count > 1;
+	int *out = arena_alloc(&ctx->plan->arena, (size_t)total * sizeof(*out));
+	float *sums = arena_alloc(&ctx->plan->arena, (size_t)total * sizeof(*sums));
+	if (!out || !sums)
+		return false;
+	float running = 0;
+	int k = 0;
+	for (int i = 0; i < n; i++) {
+		float w = weights ? weights[i] - (i ? weights[i - 1] : 0) : 1.0f / (float)n;
+		for (int m = 0; m < entries[i].count; m++, k++) {
+			out[k] = entries[i].first + m;
+			running += w / (float)entries[i].count;
+			sums[k] = k == total - 1 ? 1.0f : running;
+		}
+	}
+	*count = total;
+	*assets = out;
+	*cumulative = weights || sets ? sums : NULL;
+	return true;
+}
+
 /* choice -> [name, ...] | {choice: [name, ...], weights?: [number, ...]}
- * A plain list draws with equal weights (*cumulative stays NULL). */
+ * A plain list of assets draws with equal weights (*cumulative NULL). */
 static bool lower_asset_choice(struct dsl_ctx *ctx, const struct node *node, const char *path,
 			       int *count, int **assets, const float **cumulative)
 {
 	static const char *const keys[] = {"choice", "weights?", NULL};
 	char sub[DSL_PATH_MAX];
-	*cumulative = NULL;
-	if (node->kind != NODE_MAP)
-		return lower_names(ctx, node, path, count, assets);
-	if (!dsl_check_keys(ctx, node, path, keys))
+	struct entry *entries;
+	const float *weights = NULL;
+	const struct node *list = node;
+	if (node->kind == NODE_MAP) {
+		if (!dsl_check_keys(ctx, node, path, keys))
+			return false;
+		list = dsl_lookup(node, "choice");
+		dsl_path(sub, "%s.choice", path);
+	}
+	if (!lower_names(ctx, list, node == list ? path : sub, &entries))
 		return false;
-	if (!lower_names(ctx, dsl_lookup(node, "choice"), dsl_path(sub, "%s.choice", path), count, assets))
+	const struct node *w = node->kind == NODE_MAP ? dsl_lookup(node, "weights") : NULL;
+	if (w && !dsl_weights(ctx, w, dsl_path(sub, "%s.weights", path), list->count, &weights))
 		return false;
-	const struct node *weights = dsl_lookup(node, "weights");
-	if (!weights)
-		return true;
-	return dsl_weights(ctx, weights, dsl_path(sub, "%s.weights", path), *count, cumulative);
+	return flatten(ctx, entries, list->count, weights, count, assets, cumulative);
 }
 
 /* assets -> choice */
@@ -123,10 +163,17 @@ static bool lower_object_asset(struct dsl_ctx *ctx, const struct node *node, con
 	char path[DSL_PATH_MAX];
 	dsl_path(path, "%s.asset", where);
 	o->asset_stream = rng_stream_of(path);
-	if (node->kind != NODE_MAP)
-		return dsl_ref(ctx, node, path, &ctx->assets, "asset", &o->asset);
+	int span = 1;
+	if (node->kind != NODE_MAP && !dsl_ref_assets(ctx, node, path, &o->asset, &span))
+		return false;
+	if (node->kind != NODE_MAP && span == 1)
+		return true;
 	int *assets = NULL;
 	const float *cumulative = NULL;
+	struct entry set = {o->asset, span};
+	if (node->kind != NODE_MAP) /* a set: one of its members */
+		return flatten(ctx, &set, 1, NULL, &o->asset_choice_count, (int **)&o->asset_choices,
+			       &o->asset_cumulative);
 	if (!lower_asset_choice(ctx, node, path, &o->asset_choice_count, &assets, &cumulative))
 		return false;
 	o->asset = assets[0];

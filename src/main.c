@@ -31,6 +31,9 @@ static const char usage_text[] =
 	"      --writers N    writer threads (default: one per four cores)\n"
 	"      --resume       continue the dataset already in the output folder\n"
 	"      --force        write over the dataset already in the output folder\n"
+	"      --set PATH=VALUE  override a value of the scene (YAML), repeatable\n"
+	"      --check        check the scene, print its summary, render nothing\n"
+	"      --plan         print each sampled frame as a JSON line, render nothing\n"
 	"      --version      print the version and exit\n"
 	"  -h, --help         print this help and exit\n"
 	"\n"
@@ -81,7 +84,7 @@ static bool parse_int(const char *text, int64_t min, int64_t max, int64_t *out)
 int main(int argc, char **argv)
 {
 	enum { OPT_SEED = 256, OPT_WRITERS, OPT_VERSION, OPT_FIRST, OPT_SHARD, OPT_SHARDS, OPT_RESUME,
-	       OPT_FORCE };
+	       OPT_FORCE, OPT_SET, OPT_CHECK, OPT_PLAN };
 	static const struct option long_options[] = {
 		{"frames", required_argument, NULL, 'n'},
 		{"first", required_argument, NULL, OPT_FIRST},
@@ -93,11 +96,18 @@ int main(int argc, char **argv)
 		{"writers", required_argument, NULL, OPT_WRITERS},
 		{"resume", no_argument, NULL, OPT_RESUME},
 		{"force", no_argument, NULL, OPT_FORCE},
+		{"set", required_argument, NULL, OPT_SET},
+		{"check", no_argument, NULL, OPT_CHECK},
+		{"plan", no_argument, NULL, OPT_PLAN},
 		{"version", no_argument, NULL, OPT_VERSION},
 		{"help", no_argument, NULL, 'h'},
 		{0},
 	};
 	struct run_options opt = {.frames = 1, .progress = isatty(STDERR_FILENO)};
+	const char **sets = calloc((size_t)argc, sizeof(*sets)); /* at most one per argument */
+	if (!sets)
+		return RUN_FAILED;
+	opt.sets = sets;
 	int c;
 	int64_t value, shards = 0;
 	const char *shard_spec = NULL;
@@ -138,6 +148,13 @@ int main(int argc, char **argv)
 			break;
 		case OPT_RESUME: opt.resume = true; break;
 		case OPT_FORCE: opt.force = true; break;
+		case OPT_SET:
+			if (!strchr(optarg, '=') || optarg[0] == '=')
+				return usage_error("--set expects PATH=VALUE, not '%s'", optarg);
+			sets[opt.set_count++] = optarg;
+			break;
+		case OPT_CHECK: opt.check = true; break;
+		case OPT_PLAN: opt.print_plan = true; break;
 		case OPT_VERSION: printf("sdgc %s\n", SDGC_VERSION); return RUN_OK;
 		case 'h': fputs(usage_text, stdout); return RUN_OK;
 		case ':': return usage_error("option '%s' needs a value", argv[optind - 1]);
@@ -160,5 +177,7 @@ int main(int argc, char **argv)
 	opt.echo_lines = !tar && !isatty(STDOUT_FILENO);
 
 	handle_signals();
-	return run(&opt, &interrupted);
+	int status = run(&opt, &interrupted);
+	free(sets);
+	return status;
 }

@@ -23,6 +23,7 @@
 
 #include "diag.h"
 #include "dsl.h"
+#include "inspect.h"
 #include "render/render.h"
 #include "ring.h"
 #include "sample.h"
@@ -118,6 +119,34 @@ static void print_resume(const char *folder, int64_t first, int64_t frames, int6
 			"\n", folder, first, next - 1, next);
 }
 
+/* --plan: sample every frame and print it; nothing is rendered. */
+static int print_frames(const struct run_options *opt, const struct plan *plan)
+{
+	struct frame frame;
+	if (!frame_init(&frame, plan))
+		return RUN_FAILED;
+	int status = RUN_OK;
+	for (int64_t i = 0; i < opt->frames && status == RUN_OK; i++) {
+		sample_frame(plan, opt->seed, opt->first_frame + i, &frame);
+		if (!sample_print_frame(stdout, plan, &frame))
+			status = RUN_IO_ERROR;
+	}
+	if (fflush(stdout) != 0)
+		status = RUN_IO_ERROR;
+	frame_finish(&frame);
+	return status;
+}
+
+/* --check and --plan stop after compiling. */
+static int inspect(const struct run_options *opt, const struct plan *plan)
+{
+	if (opt->print_plan)
+		return print_frames(opt, plan);
+	int writers = opt->writers > 0 ? opt->writers : default_writers();
+	plan_print_summary(stdout, plan, writers + 2);
+	return fflush(stdout) == 0 ? RUN_OK : RUN_IO_ERROR;
+}
+
 int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 {
 	double start = now_seconds();
@@ -130,9 +159,14 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 	/* Compile the scene. */
 	struct diag diag;
 	diag_init_stderr(&diag);
-	struct plan *plan = dsl_compile_file(opt->scene_path, &diag);
+	struct plan *plan = dsl_compile_file_set(opt->scene_path, opt->sets, opt->set_count, &diag);
 	if (!plan)
 		return RUN_BAD_SCENE;
+	if (opt->check || opt->print_plan) {
+		status = inspect(opt, plan);
+		plan_destroy(plan);
+		return status;
+	}
 
 	/* Build the assets, once. */
 	scene = render_scene_create(plan, opt->threads, err, sizeof err);

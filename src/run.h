@@ -39,6 +39,10 @@ struct run_options {
 	bool resume;          /* continue the dataset in the folder          */
 	bool force;           /* write over the dataset in the folder        */
 	bool echo_lines;      /* print each manifest line on stdout too      */
+	bool check;           /* --check: print the scene's summary, render nothing */
+	bool print_plan;      /* --plan: print each sampled frame as JSON, render nothing */
+	const char *const *sets; /* --set PATH=VALUE overrides, in order  */
+	int set_count;
 };
 
 /* Run the pipeline; returns an exit status. `stop` is polled between

@@ -1,0 +1,14 @@
+/* override.h: `--set PATH=VALUE` on the parsed tree (see override.c). */
+#ifndef SDGC_DSL_OVERRIDE_H
+#define SDGC_DSL_OVERRIDE_H
+
+#include <stdbool.h>
+
+#include "node.h"
+
+/* Parse VALUE as YAML and put it at PATH in the tree under `root`, adding
+ * mappings on the way as needed. Reports to diag and returns false when
+ * PATH cannot be followed or VALUE does not parse. */
+bool dsl_apply_set(struct arena *scratch, struct diag *diag, struct node *root, const char *set);
+
+#endif

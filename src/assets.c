@@ -1,0 +1,396 @@
+/* assets.c: import a mesh file in a child process (see assets.h).
+ *
+ *   parent                              child
+ *   pipe, fork  ------------------->   alarm(seconds), setrlimit(address space)
+ *                                      aiImportFile: triangulate, bake the
+ *                                      node transforms, merge every mesh
+ *   read the reply, with a deadline <- write the reply, _exit(0)
+ *   waitpid: a signal or a bad reply
+ *   is an error, never a crash
+ *
+ * The reply, in the machine's byte order (parent and child are one
+ * program):
+ *   "SDGM" u32 status            status 0: a mesh, 1: an error message
+ *   error: u32 length, bytes
+ *   mesh:  u32 vertices, u32 triangles, u32 flags (1 normals, 2 uvs,
+ *          4 colour, 8 texture), f32 colour[3], u32 texture length,
+ *          f32 positions[3V], [f32 normals[3V]], [f32 uvs[2V]],
+ *          u32 indices[3T], texture bytes
+ * The parent checks every count and index before it trusts them: the
+ * child is running a parser on an untrusted file. */
+#include "assets.h"
+
+#include <errno.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <assimp/cimport.h>
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+enum { FLAG_NORMALS = 1, FLAG_UVS = 2, FLAG_COLOR = 4, FLAG_TEXTURE = 8 };
+
+struct reply_header {
+	char magic[4];
+	uint32_t status;
+};
+
+struct mesh_header {
+	uint32_t vertices, triangles, flags;
+	float color[3];
+	uint32_t texture_length;
+};
+
+/* ---- The child ---------------------------------------------------------- */
+
+static bool write_all(int fd, const void *data, size_t n)
+{
+	const char *p = data;
+	while (n > 0) {
+		ssize_t w = write(fd, p, n);
+		if (w < 0 && errno == EINTR)
+			continue;
+		if (w <= 0)
+			return false;
+		p += w, n -= (size_t)w;
+	}
+	return true;
+}
+
+static void child_error(int fd, const char *message)
+{
+	struct reply_header h = {{'S', 'D', 'G', 'M'}, 1};
+	uint32_t n = (uint32_t)strlen(message);
+	write_all(fd, &h, sizeof h);
+	write_all(fd, &n, sizeof n);
+	write_all(fd, message, n);
+}
+
+/* The first material's base colour (glTF) or diffuse colour, and texture. */
+static void child_look(const struct aiScene *scene, struct mesh_header *h, struct aiString *texture)
+{
+	if (scene->mNumMeshes == 0 || scene->mNumMaterials == 0)
+		return;
+	unsigned m = scene->mMeshes[0]->mMaterialIndex;
+	const struct aiMaterial *mat = scene->mMaterials[m < scene->mNumMaterials ? m : 0];
+	struct aiColor4D c;
+	if (aiGetMaterialColor(mat, AI_MATKEY_BASE_COLOR, &c) == aiReturn_SUCCESS ||
+	    aiGetMaterialColor(mat, AI_MATKEY_COLOR_DIFFUSE, &c) == aiReturn_SUCCESS) {
+		h->flags |= FLAG_COLOR;
+		h->color[0] = c.r, h->color[1] = c.g, h->color[2] = c.b;
+	}
+	const enum aiTextureType kinds[] = {aiTextureType_BASE_COLOR, aiTextureType_DIFFUSE};
+	for (int k = 0; k < 2 && !(h->flags & FLAG_TEXTURE); k++) {
+		if (aiGetMaterialTexture(mat, kinds[k], 0, texture, NULL, NULL, NULL, NULL, NULL, NULL) ==
+			    aiReturn_SUCCESS &&
+		    texture->length > 0 && texture->data[0] != '*') { /* '*N' is embedded: not kept */
+			h->flags |= FLAG_TEXTURE;
+			h->texture_length = texture->length;
+		}
+	}
+}
+
+/* Count what the merged mesh holds; every mesh must have normals and uvs
+ * for the merged one to have them. */
+static void child_count(const struct aiScene *scene, struct mesh_header *h)
+{
+	h->flags |= FLAG_NORMALS | FLAG_UVS;
+	for (unsigned i = 0; i < scene->mNumMeshes; i++) {
+		const struct aiMesh *mesh = scene->mMeshes[i];
+		if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE))
+			continue;
+		h->vertices += mesh->mNumVertices;
+		for (unsigned f = 0; f < mesh->mNumFaces; f++)
+			h->triangles += mesh->mFaces[f].mNumIndices == 3;
+		if (!mesh->mNormals)
+			h->flags &= ~(uint32_t)FLAG_NORMALS;
+		if (!mesh->mTextureCoords[0])
+			h->flags &= ~(uint32_t)FLAG_UVS;
+	}
+}
+
+/* Write one per-vertex array of every triangle mesh, `n` floats a vertex. */
+static bool child_write_vertices(int fd, const struct aiScene *scene, int which, int n)
+{
+	for (unsigned i = 0; i < scene->mNumMeshes; i++) {
+		const struct aiMesh *mesh = scene->mMeshes[i];
+		if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE))
+			continue;
+		const struct aiVector3D *src = which == 0 ? mesh->mVertices
+					     : which == 1 ? mesh->mNormals : mesh->mTextureCoords[0];
+		for (unsigned v = 0; v < mesh->mNumVertices; v++) {
+			float p[3] = {src[v].x, src[v].y, src[v].z};
+			if (!write_all(fd, p, (size_t)n * sizeof(float)))
+				return false;
+		}
+	}
+	return true;
+}
+
+static bool child_write_indices(int fd, const struct aiScene *scene)
+{
+	uint32_t base = 0;
+	for (unsigned i = 0; i < scene->mNumMeshes; i++) {
+		const struct aiMesh *mesh = scene->mMeshes[i];
+		if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE))
+			continue;
+		for (unsigned f = 0; f < mesh->mNumFaces; f++) {
+			const struct aiFace *face = &mesh->mFaces[f];
+			if (face->mNumIndices != 3)
+				continue;
+			uint32_t t[3] = {base + face->mIndices[0], base + face->mIndices[1], base + face->mIndices[2]};
+			if (!write_all(fd, t, sizeof t))
+				return false;
+		}
+		base += mesh->mNumVertices;
+	}
+	return true;
+}
+
+static void child_import(int fd, const char *path, unsigned seconds)
+{
+	struct rlimit as = {PLAN_IMPORT_BYTES, PLAN_IMPORT_BYTES};
+	alarm(seconds);
+	setrlimit(RLIMIT_AS, &as);
+	const struct aiScene *scene = aiImportFile(path, aiProcess_Triangulate | aiProcess_PreTransformVertices |
+						   aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |
+						   aiProcess_SortByPType);
+	if (!scene) {
+		child_error(fd, aiGetErrorString());
+		return;
+	}
+	struct mesh_header h = {0};
+	struct aiString texture = {0};
+	child_count(scene, &h);
+	child_look(scene, &h, &texture);
+	struct reply_header r = {{'S', 'D', 'G', 'M'}, 0};
+	bool ok = write_all(fd, &r, sizeof r) && write_all(fd, &h, sizeof h) &&
+		  child_write_vertices(fd, scene, 0, 3) &&
+		  (!(h.flags & FLAG_NORMALS) || child_write_vertices(fd, scene, 1, 3)) &&
+		  (!(h.flags & FLAG_UVS) || child_write_vertices(fd, scene, 2, 2)) &&
+		  child_write_indices(fd, scene);
+	if (ok && (h.flags & FLAG_TEXTURE))
+		write_all(fd, texture.data, texture.length);
+	aiReleaseImport(scene);
+}
+
+/* ---- The parent --------------------------------------------------------- */
+
+struct reader {
+	int fd;
+	double deadline; /* CLOCK_MONOTONIC seconds */
+	bool timed_out;
+};
+
+static double now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Read exactly n bytes, or fail at end of file or at the deadline. */
+static bool read_all(struct reader *r, void *data, size_t n)
+{
+	char *p = data;
+	while (n > 0) {
+		struct pollfd pfd = {r->fd, POLLIN, 0};
+		double left = r->deadline - now();
+		if (left <= 0 || poll(&pfd, 1, (int)(left * 1000) + 1) == 0) {
+			r->timed_out = true;
+			return false;
+		}
+		ssize_t got = read(r->fd, p, n);
+		if (got < 0 && (errno == EINTR || errno == EAGAIN))
+			continue;
+		if (got <= 0)
+			return false;
+		p += got, n -= (size_t)got;
+	}
+	return true;
+}
+
+static void *read_array(struct reader *r, struct arena *arena, size_t count, size_t size)
+{
+	void *data = arena_alloc(arena, count * size);
+	return data && read_all(r, data, count * size) ? data : NULL;
+}
+
+/* Metres, Y up: scale, then (x, y, z) -> (x, z, -y) for a Z-up file. */
+static void convert(float *v, int count, float scale, bool z_up)
+{
+	for (int i = 0; i < count; i++, v += 3) {
+		float x = v[0] * scale, y = v[1] * scale, z = v[2] * scale;
+		v[0] = x, v[1] = z_up ? z : y, v[2] = z_up ? -y : z;
+	}
+}
+
+static const char *resolve_texture(struct arena *arena, const char *mesh_path, const char *name)
+{
+	const char *slash = strrchr(mesh_path, '/');
+	if (name[0] == '/' || !slash)
+		return arena_strdup(arena, name);
+	size_t dir = (size_t)(slash - mesh_path) + 1, n = strlen(name);
+	char *out = arena_alloc(arena, dir + n + 1);
+	if (out) {
+		memcpy(out, mesh_path, dir);
+		memcpy(out + dir, name, n + 1);
+	}
+	return out;
+}
+
+static bool read_mesh(struct reader *r, const char *path, const struct plan_mesh_options *o,
+		      struct arena *arena, struct plan_mesh *mesh, struct plan_mesh_look *look,
+		      char *err, size_t err_size)
+{
+	struct mesh_header h;
+	if (!read_all(r, &h, sizeof h))
+		return false;
+	if (h.vertices == 0 || h.triangles == 0 || h.vertices > PLAN_MESH_MAX_VERTICES ||
+	    h.triangles > 2u * PLAN_MESH_MAX_VERTICES || h.texture_length > 4096) {
+		snprintf(err, err_size, "%s has %u vertices and %u triangles: expected 1 to %d vertices",
+			 path, h.vertices, h.triangles, PLAN_MESH_MAX_VERTICES);
+		return false;
+	}
+	*mesh = (struct plan_mesh){.vertex_count = (int)h.vertices, .triangle_count = (int)h.triangles};
+	if (!(mesh->positions = read_array(r, arena, h.vertices, 3 * sizeof(float))) ||
+	    ((h.flags & FLAG_NORMALS) && !(mesh->normals = read_array(r, arena, h.vertices, 3 * sizeof(float)))) ||
+	    ((h.flags & FLAG_UVS) && !(mesh->uvs = read_array(r, arena, h.vertices, 2 * sizeof(float)))) ||
+	    !(mesh->indices = read_array(r, arena, h.triangles, 3 * sizeof(uint32_t))))
+		return false;
+	for (size_t i = 0; i < 3 * (size_t)h.triangles; i++) {
+		if (mesh->indices[i] >= h.vertices) {
+			snprintf(err, err_size, "%s: a triangle names vertex %u of %u", path, mesh->indices[i],
+				 h.vertices);
+			return false;
+		}
+	}
+	convert(mesh->positions, mesh->vertex_count, o->scale, o->z_up);
+	if (mesh->normals)
+		convert(mesh->normals, mesh->vertex_count, 1.0f, o->z_up);
+	*look = (struct plan_mesh_look){.has_color = h.flags & FLAG_COLOR,
+					.color = v3(h.color[0], h.color[1], h.color[2])};
+	if (h.flags & FLAG_TEXTURE) {
+		char name[4097];
+		if (!read_all(r, name, h.texture_length))
+			return false;
+		name[h.texture_length] = '\0';
+		look->texture = resolve_texture(arena, path, name);
+	}
+	return true;
+}
+
+/* The child's reply: a mesh, or the importer's own message. */
+static bool read_reply(struct reader *r, const char *path, const struct plan_mesh_options *o,
+		       struct arena *arena, struct plan_mesh *mesh, struct plan_mesh_look *look,
+		       char *err, size_t err_size)
+{
+	struct reply_header h;
+	err[0] = '\0';
+	if (!read_all(r, &h, sizeof h) || memcmp(h.magic, "SDGM", 4) != 0)
+		return false;
+	if (h.status == 0)
+		return read_mesh(r, path, o, arena, mesh, look, err, err_size);
+	char message[512];
+	uint32_t n;
+	if (!read_all(r, &n, sizeof n))
+		return false;
+	n = n < sizeof message - 1 ? n : (uint32_t)sizeof message - 1;
+	if (!read_all(r, message, n))
+		return false;
+	message[n] = '\0';
+	message[strcspn(message, "\n")] = '\0';
+	snprintf(err, err_size, "cannot import %s: %s", path, message[0] ? message : "unknown error");
+	return false;
+}
+
+/* Turn how the child ended into the message, if none was given yet. */
+static void explain_exit(int status, bool timed_out, const char *path, unsigned seconds,
+			 char *err, size_t err_size)
+{
+	if (err[0])
+		return;
+	if (timed_out || (WIFSIGNALED(status) && WTERMSIG(status) == SIGALRM))
+		snprintf(err, err_size, "importing %s took more than %u s: the file is too large or malformed",
+			 path, seconds);
+	else if (WIFSIGNALED(status))
+		snprintf(err, err_size, "the importer crashed on %s (signal %d): the file is malformed",
+			 path, WTERMSIG(status));
+	else
+		snprintf(err, err_size, "cannot import %s: the importer stopped without a reply", path);
+}
+
+static unsigned import_seconds(const struct plan_mesh_options *o)
+{
+	const char *env = getenv("SDGC_IMPORT_SECONDS");
+	long s = env ? strtol(env, NULL, 10) : 0;
+	if (s > 0 && s < 3600)
+		return (unsigned)s;
+	return o->seconds ? o->seconds : PLAN_IMPORT_SECONDS;
+}
+
+bool plan_mesh_import(const char *path, const struct plan_mesh_options *options,
+		      struct arena *arena, struct plan_mesh *mesh, struct plan_mesh_look *look,
+		      char *err, size_t err_size)
+{
+	unsigned seconds = import_seconds(options);
+	int fds[2];
+	if (pipe(fds) != 0) {
+		snprintf(err, err_size, "cannot import %s: pipe: %s", path, strerror(errno));
+		return false;
+	}
+	fflush(NULL); /* the child must not flush our buffered output again */
+	pid_t child = fork();
+	if (child < 0) {
+		snprintf(err, err_size, "cannot import %s: fork: %s", path, strerror(errno));
+		close(fds[0]), close(fds[1]);
+		return false;
+	}
+	if (child == 0) {
+		close(fds[0]);
+		child_import(fds[1], path, seconds);
+		_exit(0);
+	}
+	close(fds[1]);
+	struct reader r = {fds[0], now() + seconds + 2, false};
+	bool ok = read_reply(&r, path, options, arena, mesh, look, err, err_size);
+	close(fds[0]);
+	if (r.timed_out)
+		kill(child, SIGKILL);
+	int status = 0;
+	while (waitpid(child, &status, 0) < 0 && errno == EINTR)
+		;
+	if (!ok)
+		explain_exit(status, r.timed_out, path, seconds, err, err_size);
+	return ok;
+}
+
+bool plan_mesh_plane(struct arena *arena, float size_x, float size_z, struct plan_mesh *mesh)
+{
+	static const float corners[4][2] = {{-0.5f, -0.5f}, {0.5f, -0.5f}, {0.5f, 0.5f}, {-0.5f, 0.5f}};
+	static const uint32_t triangles[6] = {0, 2, 1, 0, 3, 2}; /* counter-clockwise seen from +Y */
+	*mesh = (struct plan_mesh){.vertex_count = 4, .triangle_count = 2};
+	mesh->positions = arena_alloc(arena, 12 * sizeof(float));
+	mesh->normals = arena_alloc(arena, 12 * sizeof(float));
+	mesh->uvs = arena_alloc(arena, 8 * sizeof(float));
+	mesh->indices = arena_alloc(arena, sizeof triangles);
+	if (!mesh->positions || !mesh->normals || !mesh->uvs || !mesh->indices)
+		return false;
+	for (int i = 0; i < 4; i++) {
+		float *p = &mesh->positions[3 * i], *n = &mesh->normals[3 * i];
+		p[0] = corners[i][0] * size_x, p[1] = 0, p[2] = corners[i][1] * size_z;
+		n[0] = 0, n[1] = 1, n[2] = 0;
+		mesh->uvs[2 * i] = corners[i][0] + 0.5f, mesh->uvs[2 * i + 1] = corners[i][1] + 0.5f;
+	}
+	memcpy(mesh->indices, triangles, sizeof triangles);
+	return true;
+}

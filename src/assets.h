@@ -1,0 +1,52 @@
+/* assets.h: mesh files -> struct plan_mesh, at arm's length.
+ *
+ * plan_mesh_import() reads one mesh file (OBJ with MTL, PLY, STL, glTF 2.0
+ * and GLB, FBX, DAE: whatever assimp reads) into triangles in metres, Y up,
+ * together with the file's own base colour and texture. It never runs
+ * assimp in this process (DESIGN.md, decision 7): a forked child imports
+ * the file under a time limit (alarm) and a memory limit (setrlimit) and
+ * hands the result back through a pipe in the small format described in
+ * assets.c; a child that crashes, spins or runs out of memory becomes an
+ * ordinary error message.
+ *
+ * Ownership: the arrays of *mesh and the texture path are allocated in
+ * `arena`, which the caller owns (the plan's). */
+#ifndef SDGC_ASSETS_H
+#define SDGC_ASSETS_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "arena.h"
+#include "plan.h"
+
+struct plan_mesh_options {
+	float scale;      /* metres per file unit, times the scene's scale */
+	bool z_up;        /* the file's up axis is +Z: turn it to +Y */
+	unsigned seconds; /* the child's time limit; 0 = PLAN_IMPORT_SECONDS */
+};
+
+/* A child that imports for longer than this is killed. $SDGC_IMPORT_SECONDS
+ * overrides it (tests use it to keep a spinning import short). */
+#define PLAN_IMPORT_SECONDS 20
+/* The child's address space limit. */
+#define PLAN_IMPORT_BYTES ((size_t)4 << 30)
+/* Larger meshes are refused: a file's claim, not a need. */
+#define PLAN_MESH_MAX_VERTICES (64 << 20)
+
+/* The look a file gives its mesh: the first material's base colour and
+ * diffuse texture (resolved against the file's folder), when it has them. */
+struct plan_mesh_look {
+	bool has_color;
+	vec3 color;
+	const char *texture;
+};
+
+bool plan_mesh_import(const char *path, const struct plan_mesh_options *options,
+		      struct arena *arena, struct plan_mesh *mesh, struct plan_mesh_look *look,
+		      char *err, size_t err_size);
+
+/* A two-triangle square of size x by z in the XZ plane, facing +Y. */
+bool plan_mesh_plane(struct arena *arena, float size_x, float size_z, struct plan_mesh *mesh);
+
+#endif

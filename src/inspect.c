@@ -1,0 +1,172 @@
+/* inspect.c: look at a compiled scene without rendering it.
+ *
+ * Two views, for `sdgc --check` and `sdgc --plan`:
+ *   - plan_print_summary: what the compiler made of the scene -- classes
+ *     and their ids, assets with their triangle counts, how many instances
+ *     a frame can hold, an estimate of the memory a run needs, and the
+ *     outputs it writes;
+ *   - sample_print_frame: one sampled frame as one JSON line (camera,
+ *     lights, objects with their transforms, classes and colours), the
+ *     same values the renderer would receive, so distributions can be
+ *     checked with jq before spending any time on rendering. */
+#include "inspect.h"
+
+#include <inttypes.h>
+#include <jansson.h>
+#include <stdlib.h>
+
+/* Triangles of one part, as the renderer builds it (embree.c: a cylinder
+ * has 48 sides and two caps; a sphere is one analytic primitive). */
+static long part_triangles(const struct plan_part *part)
+{
+	switch (part->shape) {
+	case PLAN_SHAPE_BOX: return 12;
+	case PLAN_SHAPE_CYLINDER: return 4 * 48;
+	case PLAN_SHAPE_SPHERE: return 0;
+	case PLAN_SHAPE_MESH: return part->mesh->triangle_count;
+	}
+	return 0;
+}
+
+static long asset_triangles(const struct plan_asset *a)
+{
+	long n = 0;
+	for (int p = 0; p < a->part_count; p++)
+		n += part_triangles(&a->parts[p]);
+	return n;
+}
+
+/* Bytes the meshes take: our copy in the plan, Embree's vertex and index
+ * buffers, and its BVH (about 64 bytes a triangle at the quality we build). */
+static double mesh_bytes(const struct plan *plan)
+{
+	double bytes = 0;
+	const struct plan_mesh *seen = NULL;
+	for (int a = 0; a < plan->asset_count; a++) {
+		for (int p = 0; p < plan->assets[a].part_count; p++) {
+			const struct plan_part *part = &plan->assets[a].parts[p];
+			long t = part_triangles(part);
+			if (part->mesh && part->mesh == seen)
+				continue; /* a set's members share nothing, a file's users share one */
+			seen = part->mesh;
+			long v = part->mesh ? part->mesh->vertex_count : t * 3 / 2;
+			bytes += (double)v * (8 * 4 + 12) + (double)t * (12 + 12 + 64);
+		}
+	}
+	return bytes;
+}
+
+static void print_classes(FILE *out, const struct plan *plan)
+{
+	fprintf(out, "classes: %d\n", plan->class_count);
+	for (int c = 0; c < plan->class_count; c++)
+		fprintf(out, "  %-20s %5u%s\n", plan->classes[c].name, plan->classes[c].id,
+			plan->classes[c].id == plan->background_id ? "  (geometry without a class)"
+			: plan->classes[c].id == plan->unlabeled_id ? "  (rays that hit nothing)" : "");
+}
+
+static void print_assets(FILE *out, const struct plan *plan)
+{
+	long total = 0;
+	for (int a = 0; a < plan->asset_count; a++)
+		total += asset_triangles(&plan->assets[a]);
+	fprintf(out, "assets: %d, %ld triangles\n", plan->asset_count, total);
+	for (int a = 0; a < plan->asset_count; a++) {
+		const struct plan_asset *asset = &plan->assets[a];
+		vec3 lo = asset->bounds_min, hi = asset->bounds_max;
+		fprintf(out, "  %-24s %8ld triangles  %.3g x %.3g x %.3g m\n", asset->name,
+			asset_triangles(asset), (double)(hi.x - lo.x), (double)(hi.y - lo.y),
+			(double)(hi.z - lo.z));
+	}
+}
+
+void plan_print_summary(FILE *out, const struct plan *plan, int slots)
+{
+	const struct plan_render *r = &plan->render;
+	fprintf(out, "%s: ok\n", plan->scene_path);
+	print_classes(out, plan);
+	print_assets(out, plan);
+	fprintf(out, "objects: %d, scatter groups: %d, at most %d instances a frame\n",
+		plan->object_count, plan->scatter_count, plan_max_instances(plan));
+	fprintf(out, "lights: %d sphere%s\n", plan->sphere_light_count, plan->has_dome ? ", 1 dome" : "");
+	fprintf(out, "render: %d x %d, %d subframes, %d bounces\n", r->width, r->height, r->subframes,
+		r->max_bounces);
+	/* A slot holds rgb (3), semantic (2), instance (2) and depth (4) bytes
+	 * a pixel; the renderer accumulates 12 more a pixel while it works. */
+	double pixels = (double)r->width * r->height;
+	double frames = pixels * (11.0 * slots + 12.0);
+	double meshes = mesh_bytes(plan);
+	fprintf(out, "estimated memory: %.1f MiB (meshes %.1f MiB, %d frame slots %.1f MiB)\n",
+		(meshes + frames) / 1048576.0, meshes / 1048576.0, slots, frames / 1048576.0);
+	fprintf(out, "outputs: %s/ ->", plan->output.folder);
+	for (int k = 0; k < PLAN_OUT_COUNT; k++)
+		if (plan->output.enabled[k])
+			fprintf(out, " %s", plan_output_name((enum plan_output_kind)k));
+	fputc('\n', out);
+}
+
+/* ---- One frame as JSON -------------------------------------------------- */
+
+static json_t *vec(vec3 v)
+{
+	return json_pack("[f, f, f]", (double)v.x, (double)v.y, (double)v.z);
+}
+
+static json_t *matrix(const xform *t)
+{
+	json_t *rows = json_array();
+	for (int r = 0; r < 3; r++)
+		json_array_append_new(rows, json_pack("[f, f, f, f]", (double)t->m[r][0], (double)t->m[r][1],
+						      (double)t->m[r][2], (double)t->m[r][3]));
+	return rows;
+}
+
+static json_t *camera_json(const struct frame_camera *c)
+{
+	return json_pack("{s:o, s:o, s:o, s:f, s:f, s:f, s:f, s:f, s:i, s:i, s:o, s:o, s:o}",
+			 "position", vec(c->position), "look_at", vec(c->look_at), "up", vec(c->up),
+			 "fov_y", (double)c->fov_y_deg, "fx", (double)c->fx, "fy", (double)c->fy,
+			 "cx", (double)c->cx, "cy", (double)c->cy, "width", c->width, "height", c->height,
+			 "right", vec(c->right), "true_up", vec(c->true_up), "back", vec(c->back));
+}
+
+static json_t *lights_json(const struct frame *f)
+{
+	json_t *lights = json_array();
+	for (int l = 0; l < f->sphere_light_count; l++) {
+		const struct frame_sphere_light *s = &f->sphere_lights[l];
+		json_array_append_new(lights, json_pack("{s:s, s:o, s:f, s:f, s:f, s:o}", "type", "sphere",
+			"position", vec(s->position), "radius", (double)s->radius, "power", (double)s->power,
+			"temperature", (double)s->temperature, "rgb", vec(s->rgb)));
+	}
+	if (f->has_dome)
+		json_array_append_new(lights, json_pack("{s:s, s:f, s:o}", "type", "dome", "radiance",
+							(double)f->dome_scale, "rgb", vec(f->dome_radiance)));
+	return lights;
+}
+
+static json_t *object_json(const struct plan *plan, const struct frame_instance *fi, int i)
+{
+	const char *class_name = plan_class_name(plan, fi->class_id);
+	vec3 position = v3(fi->to_world.m[0][3], fi->to_world.m[1][3], fi->to_world.m[2][3]);
+	return json_pack("{s:i, s:s, s:s, s:s?, s:i, s:s, s:o, s:o, s:o}", "instance", i + 1, "name",
+			 fi->name, "asset", plan->assets[fi->asset].name, "class", class_name, "class_id",
+			 fi->class_id, "material", plan->material_count ? plan->materials[fi->material].name : "",
+			 "position", vec(position), "matrix", matrix(&fi->to_world), "albedo", vec(fi->albedo));
+}
+
+bool sample_print_frame(FILE *out, const struct plan *plan, const struct frame *frame)
+{
+	json_t *objects = json_array();
+	for (int i = 0; i < frame->instance_count; i++)
+		json_array_append_new(objects, object_json(plan, &frame->instances[i], i));
+	json_t *root = json_pack("{s:I, s:I, s:o, s:o, s:o, s:i}", "index", (json_int_t)frame->index,
+				 "seed", (json_int_t)frame->seed, "camera", camera_json(&frame->camera),
+				 "lights", lights_json(frame), "objects", objects, "dropped",
+				 frame->dropped_placements);
+	char *text = root ? json_dumps(root, JSON_COMPACT | JSON_REAL_PRECISION(9)) : NULL;
+	json_decref(root);
+	bool ok = text && fprintf(out, "%s\n", text) >= 0;
+	free(text);
+	return ok;
+}
