@@ -150,8 +150,10 @@ static bool lower_up_axis(struct dsl_ctx *ctx, const struct node *node, const ch
 static bool load_mesh(struct dsl_ctx *ctx, const struct node *at, const char *file,
 		      const struct plan_mesh_options *o, struct dsl_mesh_cache **out)
 {
-	char key[4200], err[1024];
-	snprintf(key, sizeof key, "%s|%.9g|%d", file, (double)o->scale, o->z_up);
+	char key[4200], err[1024], real[4096];
+	/* The canonical path, so "m/./a.obj" and "m/a.obj" are one file. */
+	snprintf(key, sizeof key, "%s|%.9g|%d", realpath(file, real) ? real : file, (double)o->scale,
+		 o->z_up);
 	for (struct dsl_mesh_cache *c = ctx->mesh_cache; c; c = c->next)
 		if (strcmp(c->key, key) == 0)
 			return (*out = c) != NULL;

@@ -80,11 +80,24 @@ static void child_look(const struct aiScene *scene, struct mesh_header *h, struc
 {
 	if (scene->mNumMeshes == 0 || scene->mNumMaterials == 0)
 		return;
-	unsigned m = scene->mMeshes[0]->mMaterialIndex;
+	const struct aiMesh *mesh = scene->mMeshes[0];
+	unsigned m = mesh->mMaterialIndex;
 	const struct aiMaterial *mat = scene->mMaterials[m < scene->mNumMaterials ? m : 0];
 	struct aiColor4D c;
-	if (aiGetMaterialColor(mat, AI_MATKEY_BASE_COLOR, &c) == aiReturn_SUCCESS ||
-	    aiGetMaterialColor(mat, AI_MATKEY_COLOR_DIFFUSE, &c) == aiReturn_SUCCESS) {
+	struct aiString name = {0};
+	aiGetMaterialString(mat, AI_MATKEY_NAME, &name);
+	/* assimp invents "DefaultMaterial" for files without one (STL, a bare
+	 * OBJ): its grey is not the file's colour. */
+	bool invented = strcmp(name.data, AI_DEFAULT_MATERIAL_NAME) == 0;
+	if (mesh->mColors[0] && mesh->mNumVertices > 0) { /* PLY: colours per vertex, averaged */
+		double sum[3] = {0, 0, 0};
+		for (unsigned v = 0; v < mesh->mNumVertices; v++)
+			sum[0] += mesh->mColors[0][v].r, sum[1] += mesh->mColors[0][v].g, sum[2] += mesh->mColors[0][v].b;
+		h->flags |= FLAG_COLOR;
+		for (int k = 0; k < 3; k++)
+			h->color[k] = (float)(sum[k] / mesh->mNumVertices);
+	} else if (!invented && (aiGetMaterialColor(mat, AI_MATKEY_BASE_COLOR, &c) == aiReturn_SUCCESS ||
+				 aiGetMaterialColor(mat, AI_MATKEY_COLOR_DIFFUSE, &c) == aiReturn_SUCCESS)) {
 		h->flags |= FLAG_COLOR;
 		h->color[0] = c.r, h->color[1] = c.g, h->color[2] = c.b;
 	}

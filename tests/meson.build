@@ -15,6 +15,9 @@ endforeach
 dist = executable('test_distributions', 'test_distributions.c', dependencies: [libsdgc_dep, cmocka_dep])
 test('distributions', dist, env: test_env, workdir: meson.project_source_root(), timeout: 120)
 
+meshes = executable('test_meshes', 'test_meshes.c', dependencies: [libsdgc_dep, cmocka_dep])
+test('meshes', meshes, env: test_env, workdir: meson.project_source_root(), timeout: 120)
+
 subdir('write')
 subdir('tools')
 

@@ -195,6 +195,22 @@ Objects:  {
 			a: %s
 		}
 		GeometryVersion: 124
+		LayerElementMaterial: 0 {
+			Version: 101
+			Name: ""
+			MappingInformationType: "AllSame"
+			ReferenceInformationType: "IndexToDirect"
+			Materials: *1 {
+				a: 0
+			}
+		}
+		Layer: 0 {
+			Version: 100
+			LayerElement:  {
+				Type: "LayerElementMaterial"
+				TypedIndex: 0
+			}
+		}
 	}
 	Model: 2000, "Model::%s", "Mesh" {
 		Version: 232
@@ -222,7 +238,8 @@ def main():
     stl_z_up_mm("keyboard", box(0.44, 0.02, 0.14))
     gltf("monitor", merge(box(0.20, 0.02, 0.15, (0, 0.01, 0)), box(0.55, 0.33, 0.03, (0, 0.185, 0))),
          (0.1, 0.1, 0.12))
-    dae("lamp", merge(cylinder(0.06, 0.02, 12), box(0.015, 0.30, 0.015, (0, 0.16, 0))), (0.9, 0.8, 0.2))
+    dae("lamp", merge(cylinder(0.06, 0.02, 12), box(0.03, 0.24, 0.03, (0, 0.13, 0)),
+                      box(0.16, 0.08, 0.16, (0, 0.28, 0))), (0.9, 0.8, 0.2))
     fbx("crate", box(0.12, 0.12, 0.12), (0.6, 0.45, 0.25))
 
 
