@@ -18,6 +18,10 @@ test('distributions', dist, env: test_env, workdir: meson.project_source_root(),
 meshes = executable('test_meshes', 'test_meshes.c', dependencies: [libsdgc_dep, cmocka_dep])
 test('meshes', meshes, env: test_env, workdir: meson.project_source_root(), timeout: 120)
 
+plan_cli = executable('test_plan_cli', 'test_plan_cli.c', dependencies: [libsdgc_dep, cmocka_dep])
+test('plan_cli', plan_cli, env: test_env, workdir: meson.project_source_root(), depends: sdgc_exe,
+  timeout: 120)
+
 subdir('write')
 subdir('tools')
 

@@ -1,0 +1,213 @@
+/* test_plan_cli.c: `sdgc --plan`, `--check` and `--set`, through the real
+ * program.
+ *
+ * `sdgc examples/office/scene.yaml -n 1000 --plan` must print 1000 JSON
+ * lines, one per frame in index order, and every value in them must lie in
+ * the range the scene declares for it (camera box, look-at box, lamp power
+ * and temperature, dome radiance, props on the table top, 3 to 12 props,
+ * the router in about half the frames). --set must change exactly the
+ * value it names, with YAML typing, and a bad override must fail like a
+ * bad scene (exit 65). --check must list the classes and assets. The
+ * program is found through $SDGC; the test runs from the project root. */
+#include <jansson.h>
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <cmocka.h>
+
+#define OFFICE "examples/office/scene.yaml"
+enum { FRAMES = 1000 };
+
+/* Run `sdgc ARGS`, return its stdout (malloc'ed) and exit status. */
+static char *run_sdgc(const char *args, int *status)
+{
+	char cmd[2048];
+	const char *sdgc = getenv("SDGC");
+	assert_non_null(sdgc);
+	snprintf(cmd, sizeof cmd, "%s %s 2>/dev/null", sdgc, args);
+	FILE *p = popen(cmd, "r");
+	assert_non_null(p);
+	size_t cap = 1 << 16, n = 0;
+	char *out = malloc(cap);
+	for (size_t got; (got = fread(out + n, 1, cap - n - 1, p)) > 0;) {
+		n += got;
+		if (cap - n < 2)
+			out = realloc(out, cap *= 2);
+	}
+	out[n] = '\0';
+	int raw = pclose(p);
+	*status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+	return out;
+}
+
+static double num(json_t *array, size_t i)
+{
+	return json_number_value(json_array_get(array, i));
+}
+
+static void assert_in(double v, double lo, double hi, const char *what)
+{
+	if (!(v >= lo - 1e-5 && v <= hi + 1e-5))
+		fail_msg("%s = %g, outside [%g, %g]", what, v, lo, hi);
+}
+
+static void assert_vec_in(json_t *v, const double lo[3], const double hi[3], const char *what)
+{
+	assert_int_equal(json_array_size(v), 3);
+	for (size_t i = 0; i < 3; i++)
+		assert_in(num(v, i), lo[i], hi[i], what);
+}
+
+static void check_camera(json_t *cam)
+{
+	static const double pos_lo[3] = {-1.2, 1.0, 1.0}, pos_hi[3] = {1.2, 1.8, 2.2};
+	static const double at_lo[3] = {-0.1, 0.65, -0.5}, at_hi[3] = {0.1, 0.85, -0.3};
+	assert_vec_in(json_object_get(cam, "position"), pos_lo, pos_hi, "camera.position");
+	assert_vec_in(json_object_get(cam, "look_at"), at_lo, at_hi, "camera.look_at");
+	assert_in(json_number_value(json_object_get(cam, "fov_y")), 60, 60, "camera.fov_y");
+	assert_int_equal(json_integer_value(json_object_get(cam, "width")), 512);
+}
+
+static void check_lights(json_t *lights)
+{
+	static const double lamp_lo[3] = {-0.3, 2.6, -0.3}, lamp_hi[3] = {0.3, 2.6, 0.3};
+	assert_int_equal(json_array_size(lights), 2);
+	json_t *lamp = json_array_get(lights, 0), *dome = json_array_get(lights, 1);
+	assert_vec_in(json_object_get(lamp, "position"), lamp_lo, lamp_hi, "lamp position");
+	assert_in(json_number_value(json_object_get(lamp, "power")), 40, 160, "lamp power");
+	assert_in(json_number_value(json_object_get(lamp, "temperature")), 2700, 6500, "lamp temperature");
+	assert_in(json_number_value(json_object_get(dome, "radiance")), 0.02, 0.2, "dome radiance");
+}
+
+/* Returns whether the router is there; counts the props. */
+static bool check_objects(json_t *objects, int *props)
+{
+	static const double top_lo[3] = {-0.75, 0.75, -0.75}, top_hi[3] = {0.75, 0.80, -0.05};
+	bool router = false;
+	int statics = 0;
+	*props = 0;
+	for (size_t i = 0; i < json_array_size(objects); i++) {
+		json_t *o = json_array_get(objects, i);
+		const char *name = json_string_value(json_object_get(o, "name"));
+		const char *cls = json_string_value(json_object_get(o, "class"));
+		assert_int_equal(json_integer_value(json_object_get(o, "instance")), (json_int_t)i + 1);
+		if (strcmp(name, "props") == 0 || strcmp(name, "router") == 0) {
+			assert_string_equal(cls, "props");
+			assert_vec_in(json_object_get(o, "position"), top_lo, top_hi, name);
+			router |= strcmp(name, "router") == 0;
+			*props += strcmp(name, "props") == 0;
+		} else {
+			statics++;
+		}
+	}
+	assert_int_equal(statics, 12);
+	return router;
+}
+
+static void test_plan_of_office(void **state)
+{
+	(void)state;
+	int status, routers = 0;
+	char *out = run_sdgc(OFFICE " -n 1000 --plan --seed 4", &status);
+	assert_int_equal(status, 0);
+	char *line = out;
+	int frames = 0;
+	for (char *end; (end = strchr(line, '\n')); line = end + 1, frames++) {
+		*end = '\0';
+		json_error_t error;
+		json_t *frame = json_loads(line, 0, &error);
+		if (!frame)
+			fail_msg("line %d is not JSON: %s", frames + 1, error.text);
+		assert_int_equal(json_integer_value(json_object_get(frame, "index")), frames);
+		check_camera(json_object_get(frame, "camera"));
+		check_lights(json_object_get(frame, "lights"));
+		int props, dropped = (int)json_integer_value(json_object_get(frame, "dropped"));
+		routers += check_objects(json_object_get(frame, "objects"), &props);
+		assert_in(props + dropped, 3, 13, "props placed + dropped"); /* + a dropped router */
+		json_decref(frame);
+	}
+	assert_int_equal(frames, FRAMES);
+	assert_string_equal(line, "");
+	/* probability 0.5: within 5 standard errors (0.079) of half. */
+	assert_true(fabs(routers / (double)FRAMES - 0.5) < 0.079);
+	free(out);
+}
+
+/* The same frame alone and in a run: --plan is a pure function too. */
+static void test_plan_frame_alone(void **state)
+{
+	(void)state;
+	int status;
+	char *all = run_sdgc(OFFICE " -n 8 --plan", &status);
+	char *one = run_sdgc(OFFICE " --first 7 -n 1 --plan", &status);
+	assert_int_equal(status, 0);
+	char *last = all + strlen(all) - 1;
+	*last = '\0';
+	last = strrchr(all, '\n');
+	assert_non_null(last);
+	assert_string_equal(last + 1, strtok(one, "\n"));
+	free(all);
+	free(one);
+}
+
+static void test_set(void **state)
+{
+	(void)state;
+	int status;
+	char *out = run_sdgc(OFFICE " -n 3 --plan --set camera.fov_y=35 "
+			     "--set 'lights[0].sphere.power={uniform: [500, 501]}' "
+			     "--set objects.bin.position=[1,0.175,-0.5]", &status);
+	assert_int_equal(status, 0);
+	json_t *frame = json_loads(strtok(out, "\n"), 0, NULL);
+	assert_non_null(frame);
+	assert_in(json_number_value(json_object_get(json_object_get(frame, "camera"), "fov_y")), 35, 35, "fov_y");
+	json_t *lamp = json_array_get(json_object_get(frame, "lights"), 0);
+	assert_in(json_number_value(json_object_get(lamp, "power")), 500, 501, "power");
+	json_t *objects = json_object_get(frame, "objects");
+	json_t *bin = json_array_get(objects, 11);
+	assert_string_equal(json_string_value(json_object_get(bin, "name")), "bin");
+	assert_in(num(json_object_get(bin, "position"), 0), 1, 1, "bin x");
+	json_decref(frame);
+	free(out);
+	free(run_sdgc(OFFICE " --check --set camera.fov_y=500", &status));
+	assert_int_equal(status, 65);
+	free(run_sdgc(OFFICE " --check --set objects.nobody.position=[0,0,0]", &status));
+	assert_int_equal(status, 65);
+	free(run_sdgc(OFFICE " --check --set nonsense", &status));
+	assert_int_equal(status, 2);
+}
+
+static void test_check(void **state)
+{
+	(void)state;
+	int status;
+	char *out = run_sdgc("examples/office/scene.yaml --check", &status);
+	assert_int_equal(status, 0);
+	assert_non_null(strstr(out, "classes: 4\n"));
+	assert_non_null(strstr(out, "  props                    2\n"));
+	assert_non_null(strstr(out, "assets: 13, 696 triangles\n"));
+	assert_non_null(strstr(out, "at most 25 instances a frame"));
+	assert_non_null(strstr(out, "estimated memory: "));
+	assert_non_null(strstr(out, "outputs: out/office/ -> rgb semantic instance depth\n"));
+	free(out);
+	free(run_sdgc("tests/dsl/bad/unknown_key.yaml --check", &status));
+	assert_int_equal(status, 65);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_plan_of_office),
+		cmocka_unit_test(test_plan_frame_alone),
+		cmocka_unit_test(test_set),
+		cmocka_unit_test(test_check),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
