@@ -35,6 +35,7 @@ struct node {
 
 	struct node *parent;   /* used while parsing only */
 	struct node *pending;  /* a mapping's key still waiting for its value */
+	const char *anchor;    /* an open collection's &anchor, used while parsing only */
 };
 
 #define node_each(child, parent) \

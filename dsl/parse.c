@@ -11,10 +11,13 @@
  * the depth of flow collections ("[[[[..."), and no scene needs more than
  * a handful of levels.
  *
- * Aliases are refused rather than expanded: a scene is small enough to
- * write out, and refusing them closes the door on "billion laughs" inputs
- * whose expansion is exponential in their size. Anchors alone are harmless
- * and ignored. */
+ * Anchors and aliases are expanded: an alias becomes a copy of the node
+ * its anchor named, and a mapping key `<<` merges a mapping (or a list of
+ * them) into its own, keys already there winning, as YAML 1.1's merge key
+ * does. A copy keeps the lines and columns of the anchored text, so an
+ * error in it points where it was written. The copies are counted: a
+ * "billion laughs" document, whose expansion is exponential in its size,
+ * stops with one error at MAX_EXPANDED nodes instead of filling memory. */
 #include "node.h"
 
 #include <stdlib.h>
@@ -22,7 +25,14 @@
 
 #include <yaml.h>
 
-enum { MAX_DEPTH = 32 };
+enum { MAX_DEPTH = 32, MAX_EXPANDED = 100000 };
+
+/* An anchor and the finished node it names. */
+struct anchor {
+	struct anchor *next;
+	const char *name;
+	const struct node *node;
+};
 
 struct builder {
 	struct arena *arena;
@@ -34,6 +44,8 @@ struct builder {
 	struct node *open;  /* the innermost collection not yet closed */
 	int depth;          /* collections open */
 	int documents;
+	struct anchor *anchors; /* most recent first: a later anchor of the same name wins */
+	long expanded;          /* nodes copied for aliases so far */
 	bool failed;        /* an error was reported: no tree */
 	bool stop;          /* the end, or an error after which parsing is pointless */
 };
@@ -182,6 +194,26 @@ static void refuse_tag(struct builder *b, const yaml_char_t *tag, yaml_mark_t ma
 	b->failed = true;
 }
 
+static const char *copy_name(struct builder *b, const char *name)
+{
+	char *copy = alloc(b, strlen(name) + 1);
+	return copy ? strcpy(copy, name) : NULL;
+}
+
+/* Remember that `name` (may be NULL) names `node`, finished now. */
+static void define_anchor(struct builder *b, const yaml_char_t *name, const struct node *node)
+{
+	if (!name || !node)
+		return;
+	struct anchor *a = alloc(b, sizeof(*a));
+	char *copy = a ? alloc(b, strlen((const char *)name) + 1) : NULL;
+	if (!copy)
+		return;
+	strcpy(copy, (const char *)name);
+	*a = (struct anchor){b->anchors, copy, node};
+	b->anchors = a;
+}
+
 static void on_scalar(struct builder *b, const yaml_event_t *event)
 {
 	refuse_tag(b, event->data.scalar.tag, event->start_mark);
@@ -193,23 +225,64 @@ static void on_scalar(struct builder *b, const yaml_event_t *event)
 	node->text = text;
 	node->len = event->data.scalar.length;
 	node->plain = event->data.scalar.style == YAML_PLAIN_SCALAR_STYLE;
+	define_anchor(b, event->data.scalar.anchor, node);
 	attach(b, node);
 }
 
-/* An alias is reported and stands in the tree as a null, so the rest of
- * the document is still parsed and its errors reported. */
+/* A deep copy of `node`, counted against MAX_EXPANDED. */
+static struct node *copy_node(struct builder *b, const struct node *node)
+{
+	if (++b->expanded > MAX_EXPANDED) {
+		b->failed = b->stop = true;
+		return NULL;
+	}
+	struct node *copy = alloc(b, sizeof(*copy));
+	if (!copy)
+		return NULL;
+	*copy = (struct node){.kind = node->kind, .line = node->line, .col = node->col,
+			      .text = node->text, .len = node->len, .plain = node->plain};
+	for (const struct node *child = node->first; child; child = child->next) {
+		struct node *c = copy_node(b, child);
+		if (!c)
+			return NULL;
+		c->key = child->key; /* keys are scalars, never changed: shared */
+		if (copy->last)
+			copy->last->next = c;
+		else
+			copy->first = c;
+		copy->last = c;
+		copy->count++;
+	}
+	return copy;
+}
+
+/* An alias stands for a copy of its anchor's node. An unknown one is
+ * reported and stands as a null, so the rest is still checked. */
 static void on_alias(struct builder *b, const yaml_event_t *event)
 {
-	diag_error(b->diag, mark_loc(b, event->start_mark),
-		   "YAML aliases are not supported (found '*%s'): write the value out",
-		   (const char *)event->data.alias.anchor);
-	b->failed = true;
-	struct node *node = new_node(b, NODE_SCALAR, event->start_mark);
-	if (!node)
-		return;
-	node->text = "";
-	node->plain = true;
-	attach(b, node);
+	const char *name = (const char *)event->data.alias.anchor;
+	const struct anchor *a = b->anchors;
+	while (a && strcmp(a->name, name) != 0)
+		a = a->next;
+	struct node *node = NULL;
+	if (a) {
+		node = copy_node(b, a->node);
+		if (!node && b->expanded > MAX_EXPANDED)
+			diag_error(b->diag, mark_loc(b, event->start_mark),
+				   "aliases expand to more than %d nodes: is this an alias bomb?", MAX_EXPANDED);
+		if (node)
+			node->line = (int)event->start_mark.line + 1, node->col = (int)event->start_mark.column + 1;
+	} else {
+		diag_error(b->diag, mark_loc(b, event->start_mark), "unknown anchor '*%s'%s", name,
+			   " (an anchor must be defined, with &name, before its aliases)");
+		b->failed = true;
+	}
+	if (!node && (node = new_node(b, NODE_SCALAR, event->start_mark))) {
+		node->text = "";
+		node->plain = true;
+	}
+	if (node)
+		attach(b, node);
 }
 
 static void on_open(struct builder *b, enum node_kind kind, const yaml_event_t *event)
@@ -227,7 +300,68 @@ static void on_open(struct builder *b, enum node_kind kind, const yaml_event_t *
 	if (!node)
 		return;
 	node->parent = b->open;
+	node->anchor = (const char *)(kind == NODE_MAP ? event->data.mapping_start.anchor
+						       : event->data.sequence_start.anchor);
+	if (node->anchor && !(node->anchor = copy_name(b, node->anchor)))
+		return;
 	b->open = node;
+}
+
+/* Move the entries of `from` whose keys `map` lacks to the end of `map`. */
+static void merge_one(struct builder *b, struct node *map, struct node *from)
+{
+	if (from->kind == NODE_SCALAR && from->len == 0)
+		return; /* a null (or an unknown alias, already reported) merges nothing */
+	if (from->kind != NODE_MAP) {
+		diag_error(b->diag, node_loc(b, from), "'<<' merges a mapping or a list of mappings");
+		b->failed = true;
+		return;
+	}
+	for (struct node *entry = from->first, *next; entry; entry = next) {
+		next = entry->next;
+		bool present = false;
+		for (const struct node *mine = map->first; mine && !present; mine = mine->next)
+			present = strcmp(mine->key->text, entry->key->text) == 0;
+		if (present)
+			continue;
+		entry->next = NULL;
+		if (map->last)
+			map->last->next = entry;
+		else
+			map->first = entry;
+		map->last = entry;
+		map->count++;
+	}
+}
+
+/* merge -> '<<': mapping | [mapping, ...]: the earlier mapping wins. */
+static void merge_keys(struct builder *b, struct node *map)
+{
+	struct node *merges[16];
+	int n = 0;
+	struct node **link = &map->first;
+	map->last = NULL;
+	while (*link) { /* take the '<<' entries out of the list */
+		struct node *entry = *link;
+		if (strcmp(entry->key->text, "<<") == 0 && entry->key->plain && n < 16) {
+			merges[n++] = entry;
+			*link = entry->next;
+			map->count--;
+			continue;
+		}
+		map->last = entry;
+		link = &entry->next;
+	}
+	for (int i = 0; i < n; i++) {
+		if (merges[i]->kind != NODE_SEQ) {
+			merge_one(b, map, merges[i]);
+			continue;
+		}
+		for (struct node *item = merges[i]->first, *next; item; item = next) {
+			next = item->next;
+			merge_one(b, map, item);
+		}
+	}
 }
 
 static void on_close(struct builder *b)
@@ -237,7 +371,10 @@ static void on_close(struct builder *b)
 	b->open = node->parent;
 	node->parent = NULL;
 	if (node->kind == NODE_MAP)
+		merge_keys(b, node);
+	if (node->kind == NODE_MAP)
 		check_duplicate_keys(b, node);
+	define_anchor(b, (const yaml_char_t *)node->anchor, node);
 	attach(b, node);
 }
 

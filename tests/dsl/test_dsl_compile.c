@@ -483,19 +483,47 @@ static void test_text_not_terminated(void **state)
 	plan_destroy(plan);
 }
 
-/* Aliases are refused, so no document can expand exponentially. */
+/* Aliases are expanded, but their expansion is bounded: a document that
+ * would grow exponentially stops with one error. */
 static void test_alias_bomb(void **state)
 {
 	(void)state;
 	static const char *const text =
 		"a: &a [x, x, x, x, x, x, x, x, x]\n"
 		"b: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a]\n"
-		"c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b]\n";
+		"c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b]\n"
+		"d: &d [*c, *c, *c, *c, *c, *c, *c, *c, *c]\n"
+		"e: &e [*d, *d, *d, *d, *d, *d, *d, *d, *d]\n"
+		"f: &f [*e, *e, *e, *e, *e, *e, *e, *e, *e]\n"
+		"g: &g [*f, *f, *f, *f, *f, *f, *f, *f, *f]\n"
+		"h: &h [*g, *g, *g, *g, *g, *g, *g, *g, *g]\n";
 	struct capture capture;
 	struct diag diag;
 	capture_init(&capture, &diag);
 	assert_null(dsl_compile_string("bomb.yaml", text, strlen(text), &diag));
-	assert_int_equal(diag.error_count, 18);
+	assert_int_equal(diag.error_count, 1);
+	assert_non_null(strstr(capture.text, "error: aliases expand to more than 100000 nodes"));
+}
+
+/* An alias is a copy of its anchor; '<<' merges, the mapping's own keys winning. */
+static void test_anchors_and_merge(void **state)
+{
+	(void)state;
+	static const char *const text = BASE
+		"materials:\n  grey: &grey {diffuse: [0.5, 0.5, 0.5]}\n  also: *grey\n"
+		"assets: {cube: {box: [1, 1, 1]}}\n"
+		"objects:\n  - &crate {name: a, asset: cube, material: also, position: [1, 2, 3]}\n"
+		"  - {<<: *crate, name: b, position: [4, 5, 6]}\n";
+	struct capture capture;
+	struct plan *plan = compile_text(text, &capture);
+	if (!plan)
+		fail_msg("%s", capture.text);
+	assert_int_equal(plan->material_count, 2);
+	assert_int_equal(plan->object_count, 2);
+	assert_int_equal(plan->objects[1].material, 1);
+	assert_vec3(plan->objects[1].position.lo, 4, 5, 6);
+	assert_vec3(plan->objects[0].position.lo, 1, 2, 3);
+	plan_destroy(plan);
 }
 
 /* Deep nesting is refused early: libyaml's time grows with its square. */
@@ -536,6 +564,7 @@ int main(void)
 		cmocka_unit_test(test_missing_file),
 		cmocka_unit_test(test_text_not_terminated),
 		cmocka_unit_test(test_alias_bomb),
+		cmocka_unit_test(test_anchors_and_merge),
 		cmocka_unit_test(test_deep_nesting),
 	};
 	return cmocka_run_group_tests_name("dsl_compile", tests, NULL, NULL);
