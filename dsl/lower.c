@@ -401,25 +401,96 @@ static bool lower_up(struct dsl_ctx *ctx, const struct node *node, vec3 *up)
 	return false;
 }
 
-/* camera -> { fov_y?: number, position: dist3, look_at: dist3, up?: vec3 }
- *           (fov_y in degrees, between 0 and 180 exclusive) */
+/* orbit -> { target: dist3, azimuth: dist, elevation: dist, distance: dist }
+ *          (degrees; azimuth about +Y from +Z, elevation -90..90; distance > 0) */
+static bool lower_orbit(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam)
+{
+	static const char *const keys[] = {"target", "azimuth", "elevation", "distance", NULL};
+	const struct node *v;
+	if (!dsl_want_map(ctx, node, "camera.orbit"))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, "camera.orbit", keys);
+	cam->orbit = true;
+	if ((v = dsl_lookup(node, "target")))
+		ok = dsl_dist(ctx, v, "camera.orbit.target", 3, RANGE_ANY, &cam->target) && ok;
+	if ((v = dsl_lookup(node, "azimuth")))
+		ok = dsl_dist(ctx, v, "camera.orbit.azimuth", 1, RANGE_ANY, &cam->azimuth) && ok;
+	if ((v = dsl_lookup(node, "elevation")))
+		ok = dsl_dist(ctx, v, "camera.orbit.elevation", 1, RANGE_CLOSED(-90, 90), &cam->elevation) && ok;
+	if ((v = dsl_lookup(node, "distance")))
+		ok = dsl_dist(ctx, v, "camera.orbit.distance", 1, RANGE_ABOVE(0), &cam->distance) && ok;
+	return ok;
+}
+
+/* Exactly one of `position` and `orbit`; at most one of `fov_y` and
+ * `focal_length`; `look_at` is required without an orbit. */
+static bool check_camera_choices(struct dsl_ctx *ctx, const struct node *node)
+{
+	const struct node *position = dsl_lookup(node, "position"), *orbit = dsl_lookup(node, "orbit");
+	const struct node *fov = dsl_lookup(node, "fov_y"), *focal = dsl_lookup(node, "focal_length");
+	if (position && orbit) {
+		diag_error(ctx->diag, dsl_at(ctx, orbit->key), "camera has both 'position' and 'orbit': give one");
+		return false;
+	}
+	if (fov && focal) {
+		diag_error(ctx->diag, dsl_at(ctx, focal->key), "camera has both 'fov_y' and 'focal_length': give one");
+		return false;
+	}
+	if (!position && !orbit) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "missing required key 'position' (or 'orbit') in camera");
+		return false;
+	}
+	if (!orbit && !dsl_lookup(node, "look_at")) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "missing required key 'look_at' in camera");
+		return false;
+	}
+	return true;
+}
+
+/* The lens: focal_length: dist (mm, > 0), sensor_height?: number (mm, default 24). */
+static bool lower_lens(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam)
+{
+	const struct node *v;
+	bool ok = true;
+	cam->sensor_mm = 24.0f;
+	if ((v = dsl_lookup(node, "sensor_height")))
+		ok = dsl_float(ctx, v, "camera.sensor_height", RANGE_ABOVE(0), &cam->sensor_mm) && ok;
+	if ((v = dsl_lookup(node, "focal_length"))) {
+		cam->use_focal = true;
+		ok = dsl_dist(ctx, v, "camera.focal_length", 1, RANGE_ABOVE(0), &cam->focal_mm) && ok;
+	}
+	return ok;
+}
+
+/* camera -> { fov_y?: number | focal_length?: dist, sensor_height?: number,
+ *             position: dist3 | orbit: orbit, look_at: dist3, up?: vec3, roll?: dist }
+ *           (fov_y in degrees, between 0 and 180 exclusive; roll in degrees) */
 static bool lower_camera(struct dsl_ctx *ctx, const struct node *node)
 {
-	static const char *const keys[] = {"fov_y?", "position", "look_at", "up?", NULL};
+	static const char *const keys[] = {"fov_y?", "focal_length?", "sensor_height?", "position?",
+					   "orbit?", "look_at?", "up?", "roll?", NULL};
 	struct plan_camera *cam = &ctx->plan->camera;
 	const struct node *v;
 	if (!dsl_want_map(ctx, node, "camera"))
 		return false;
 	bool ok = dsl_check_keys(ctx, node, "camera", keys);
+	ok = ok && check_camera_choices(ctx, node);
 	if ((v = dsl_lookup(node, "fov_y")))
 		ok = dsl_float(ctx, v, "camera.fov_y", RANGE_OPEN(0, 180), &cam->fov_y_deg) && ok;
+	ok = lower_lens(ctx, node, cam) && ok;
 	if ((v = dsl_lookup(node, "position")))
 		ok = dsl_dist(ctx, v, "camera.position", 3, RANGE_ANY, &cam->position) && ok;
+	if ((v = dsl_lookup(node, "orbit")))
+		ok = lower_orbit(ctx, v, cam) && ok;
 	if ((v = dsl_lookup(node, "look_at")))
 		ok = dsl_dist(ctx, v, "camera.look_at", 3, RANGE_ANY, &cam->look_at) && ok;
+	cam->look_at_set = v != NULL;
 	if ((v = dsl_lookup(node, "up")))
 		ok = lower_up(ctx, v, &cam->up) && ok;
-	return ok && check_view(ctx, node, cam);
+	cam->roll = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1, .stream = rng_stream_of("camera.roll")};
+	if ((v = dsl_lookup(node, "roll")))
+		ok = dsl_dist(ctx, v, "camera.roll", 1, RANGE_ANY, &cam->roll) && ok;
+	return ok && (cam->orbit || check_view(ctx, node, cam));
 }
 
 /* Objects and scatter groups share one namespace, sized here for both. */

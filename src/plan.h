@@ -179,11 +179,24 @@ struct plan_dome_light {
 
 /* ---- Camera, render and output settings -------------------------------- */
 
+/* The camera stands at `position`, or, with `orbit`, at `distance` from
+ * `target` in the direction given by `azimuth` (degrees about +Y, 0 = +Z)
+ * and `elevation` (degrees above the XZ plane); it looks at `look_at`
+ * (with an orbit, the target unless look_at is given), turned by `roll`
+ * degrees about its view axis. Its field of view is fov_y_deg, or, with
+ * `use_focal`, the one a `focal_mm` lens gives on a sensor `sensor_mm`
+ * high. */
 struct plan_camera {
 	float fov_y_deg;           /* vertical field of view */
 	struct plan_dist position; /* dim 3 */
 	struct plan_dist look_at;  /* dim 3 */
 	vec3 up;
+	bool use_focal;
+	struct plan_dist focal_mm; /* dim 1 */
+	float sensor_mm;           /* sensor height */
+	bool orbit, look_at_set;
+	struct plan_dist target, azimuth, elevation, distance; /* dim 3, 1, 1, 1 */
+	struct plan_dist roll;     /* dim 1, degrees */
 };
 
 struct plan_render {

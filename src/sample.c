@@ -82,19 +82,51 @@ vec3 sample_dist(const struct plan_dist *dist, uint64_t seed, int64_t index, uin
 
 /* ---- Camera ------------------------------------------------------------- */
 
+/* Where an orbit puts the camera: `distance` from the target, at
+ * `azimuth` about +Y (0 on +Z) and `elevation` above the XZ plane. */
+static vec3 orbit_position(const struct plan_camera *pc, vec3 target, uint64_t seed, int64_t index)
+{
+	const float rad = (float)M_PI / 180.0f;
+	float az = sample_dist(&pc->azimuth, seed, index, 0).x * rad;
+	float el = sample_dist(&pc->elevation, seed, index, 0).x * rad;
+	float d = sample_dist(&pc->distance, seed, index, 0).x;
+	return v3_add(target, v3_scale(v3(cosf(el) * sinf(az), sinf(el), cosf(el) * cosf(az)), d));
+}
+
+/* Turn the image by `roll` degrees about the view axis. */
+static void roll_camera(struct frame_camera *cam, float degrees)
+{
+	float a = degrees * (float)M_PI / 180.0f, c = cosf(a), s = sinf(a);
+	vec3 right = v3_add(v3_scale(cam->right, c), v3_scale(cam->true_up, s));
+	vec3 up = v3_sub(v3_scale(cam->true_up, c), v3_scale(cam->right, s));
+	cam->right = right, cam->true_up = up;
+}
+
 static void sample_camera(const struct plan *plan, uint64_t seed, int64_t index,
 			  struct frame_camera *cam)
 {
-	cam->position = sample_dist(&plan->camera.position, seed, index, 0);
-	cam->look_at = sample_dist(&plan->camera.look_at, seed, index, 0);
-	cam->up = plan->camera.up;
-	cam->fov_y_deg = plan->camera.fov_y_deg;
+	const struct plan_camera *pc = &plan->camera;
+	if (pc->orbit) {
+		vec3 target = sample_dist(&pc->target, seed, index, 0);
+		cam->position = orbit_position(pc, target, seed, index);
+		cam->look_at = pc->look_at_set ? sample_dist(&pc->look_at, seed, index, 0) : target;
+	} else {
+		cam->position = sample_dist(&pc->position, seed, index, 0);
+		cam->look_at = sample_dist(&pc->look_at, seed, index, 0);
+	}
+	cam->up = pc->up;
+	cam->fov_y_deg = pc->fov_y_deg;
+	if (pc->use_focal) /* a pinhole's fov: 2 atan(sensor / 2f) */
+		cam->fov_y_deg = 2.0f * atanf(0.5f * pc->sensor_mm / sample_dist(&pc->focal_mm, seed, index, 0).x) *
+				 180.0f / (float)M_PI;
 	cam->back = v3_norm(v3_sub(cam->position, cam->look_at));
 	cam->right = v3_cross(cam->up, cam->back);
 	if (v3_len(cam->right) < 1e-6f) /* looking straight along `up` */
 		cam->right = v3(1, 0, 0);
 	cam->right = v3_norm(cam->right);
 	cam->true_up = v3_cross(cam->back, cam->right);
+	if (pc->roll.kind != PLAN_DIST_CONST || pc->roll.lo.x != 0)
+		roll_camera(cam, sample_dist(&pc->roll, seed, index, 0).x);
 	cam->width = plan->render.width;
 	cam->height = plan->render.height;
 	float half_fov = 0.5f * cam->fov_y_deg * (float)M_PI / 180.0f;

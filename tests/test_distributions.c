@@ -306,6 +306,67 @@ static void test_probability(void **state)
 	plan_destroy(plan);
 }
 
+/* ---- Camera ------------------------------------------------------------- */
+
+static struct plan *camera_scene(const char *camera)
+{
+	char text[2048];
+	snprintf(text, sizeof text, "classes: {background: 0, unlabeled: 255}\ncamera: %s\n", camera);
+	return compile(text);
+}
+
+/* An orbit: every position at a drawn distance and elevation from the
+ * target, looking at it; azimuths cover the whole circle evenly. */
+static void test_orbit(void **state)
+{
+	(void)state;
+	struct plan *plan = camera_scene("{fov_y: 50, orbit: {target: [1, 0.5, -1], azimuth: {uniform: [0, 360]}, "
+					 "elevation: {uniform: [10, 40]}, distance: {uniform: [2, 3]}}}");
+	struct frame frame;
+	struct stats d = {0}, el = {0};
+	int quadrant[4] = {0};
+	assert_true(frame_init(&frame, plan));
+	for (int i = 0; i < N; i++) {
+		sample_frame(plan, 2, i, &frame);
+		vec3 off = v3_sub(frame.camera.position, v3(1, 0.5f, -1));
+		add(&d, v3_len(off));
+		add(&el, asin(off.y / v3_len(off)) * 180 / M_PI);
+		double az = atan2(off.x, off.z) * 180 / M_PI;
+		quadrant[(int)floor((az < 0 ? az + 360 : az) / 90) & 3]++;
+		assert_true(frame.camera.look_at.x == 1 && frame.camera.look_at.y == 0.5f);
+	}
+	assert_true(d.min >= 2 - 1e-4 && d.max <= 3 + 1e-4);
+	assert_moments(&d, 2.5, 1 / sqrt(12));
+	assert_true(el.min >= 10 - 1e-3 && el.max <= 40 + 1e-3);
+	assert_moments(&el, 25, 30 / sqrt(12));
+	for (int q = 0; q < 4; q++)
+		assert_share(quadrant[q], N, 0.25, "azimuth quadrant");
+	frame_finish(&frame);
+	plan_destroy(plan);
+}
+
+/* A 50 mm lens on a 24 mm sensor sees 2 atan(12 / 50) = 26.99 degrees;
+ * a roll of 90 degrees turns the image's right into its old up. */
+static void test_lens_and_roll(void **state)
+{
+	(void)state;
+	struct plan *level = camera_scene("{focal_length: 50, position: [0, 1, 3], look_at: [0, 1, 0]}");
+	struct plan *rolled = camera_scene("{focal_length: 50, position: [0, 1, 3], look_at: [0, 1, 0], roll: 90}");
+	struct frame a, b;
+	assert_true(frame_init(&a, level) && frame_init(&b, rolled));
+	sample_frame(level, 0, 0, &a);
+	sample_frame(rolled, 0, 0, &b);
+	assert_true(fabs(a.camera.fov_y_deg - 2 * atan(12.0 / 50) * 180 / M_PI) < 1e-4);
+	assert_true(fabs(a.camera.fy - 0.5 * a.camera.height * 50 / 12) < 1e-3 * a.camera.fy); /* f / pixel pitch */
+	assert_true(v3_len(v3_sub(b.camera.right, a.camera.true_up)) < 1e-5f);
+	assert_true(v3_len(v3_sub(b.camera.true_up, v3_scale(a.camera.right, -1))) < 1e-5f);
+	assert_memory_equal(&a.camera.back, &b.camera.back, sizeof(vec3));
+	frame_finish(&a);
+	frame_finish(&b);
+	plan_destroy(level);
+	plan_destroy(rolled);
+}
+
 /* ---- Stream independence ------------------------------------------------ */
 
 static char *read_text(const char *path)
@@ -370,6 +431,8 @@ int main(void)
 		cmocka_unit_test(test_uniform_int),
 		cmocka_unit_test(test_asset_choice),
 		cmocka_unit_test(test_probability),
+		cmocka_unit_test(test_orbit),
+		cmocka_unit_test(test_lens_and_roll),
 		cmocka_unit_test(test_new_light_leaves_the_rest),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
