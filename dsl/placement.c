@@ -10,6 +10,8 @@
  * counts are known. */
 #include "check.h"
 
+#include <string.h>
+
 #include "rng.h"
 
 /* Read an item's `name` first: the paths of its other errors use it. */
@@ -249,17 +251,123 @@ static bool lower_rectangle(struct dsl_ctx *ctx, const struct node *node, const 
 	return ok;
 }
 
-/* surface -> { rectangle: rectangle } */
+/* A static object by name (objects are lowered before groups). */
+static bool object_ref(struct dsl_ctx *ctx, const struct node *node, const char *path, int *index)
+{
+	if (!dsl_ref(ctx, node, path, &ctx->instances, "object", index))
+		return false;
+	if (*index < ctx->plan->object_count && ctx->plan->objects[*index].name &&
+	    strcmp(ctx->plan->objects[*index].name, node->text) == 0)
+		return true;
+	diag_error(ctx->diag, dsl_at(ctx, node), "'%s' is a scatter group: %s names a static object",
+		   node->text, path);
+	return false;
+}
+
+/* on_object -> { object: name, margin?: number }   (margin in metres, >= 0) */
+static bool lower_on_object(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			    struct plan_scatter *g)
+{
+	char sub[DSL_PATH_MAX];
+	const struct node *v;
+	bool ok = object_ref(ctx, dsl_lookup(node, "object"), dsl_path(sub, "%s.object", path), &g->on_object);
+	g->surface = PLAN_ON_OBJECT;
+	if ((v = dsl_lookup(node, "margin")))
+		ok = dsl_float(ctx, v, dsl_path(sub, "%s.margin", path), RANGE_AT_LEAST(0), &g->margin) && ok;
+	return ok;
+}
+
+/* surface -> { rectangle: rectangle } | on_object */
 static bool lower_surface(struct dsl_ctx *ctx, const struct node *node, const char *where,
 			  struct plan_scatter *g)
 {
-	static const char *const keys[] = {"rectangle", NULL};
+	static const char *const keys[] = {"rectangle?", "object?", "margin?", NULL};
 	char path[DSL_PATH_MAX];
 	dsl_path(path, "%s.on", where);
 	if (!dsl_want_map(ctx, node, path) || !dsl_check_keys(ctx, node, path, keys))
 		return false;
+	const struct node *rectangle = dsl_lookup(node, "rectangle"), *object = dsl_lookup(node, "object");
+	if (rectangle && object) {
+		diag_error(ctx->diag, dsl_at(ctx, object->key), "%s has both 'rectangle' and 'object': give one", path);
+		return false;
+	}
+	if (object)
+		return lower_on_object(ctx, node, path, g);
+	if (!rectangle) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "expected 'rectangle' or 'object' in %s", path);
+		return false;
+	}
 	dsl_path(path, "%s.on.rectangle", where);
-	return lower_rectangle(ctx, dsl_lookup(node, "rectangle"), path, g);
+	return lower_rectangle(ctx, rectangle, path, g);
+}
+
+/* volume -> { box: [[x, y, z], [x, y, z]] }   (min <= max) */
+static bool lower_volume(struct dsl_ctx *ctx, const struct node *node, const char *where,
+			 struct plan_scatter *g)
+{
+	static const char *const keys[] = {"box", NULL};
+	char path[DSL_PATH_MAX];
+	dsl_path(path, "%s.in", where);
+	if (!dsl_want_map(ctx, node, path) || !dsl_check_keys(ctx, node, path, keys))
+		return false;
+	const struct node *box = dsl_lookup(node, "box");
+	dsl_path(path, "%s.in.box", where);
+	if (!dsl_want_list(ctx, box, path, 2, "a list [[x, y, z], [x, y, z]]"))
+		return false;
+	bool ok = dsl_vec3(ctx, box->first, path, RANGE_ANY, &g->box_min);
+	ok = dsl_vec3(ctx, box->last, path, RANGE_ANY, &g->box_max) && ok;
+	if (ok && (g->box_min.x > g->box_max.x || g->box_min.y > g->box_max.y || g->box_min.z > g->box_max.z)) {
+		diag_error(ctx->diag, dsl_at(ctx, box), "the first corner of %s must be the lower one", path);
+		return false;
+	}
+	g->surface = PLAN_IN_BOX;
+	return ok;
+}
+
+/* Exactly one of on and in; at most one of rotation_y and rotation. */
+static bool check_layout_choices(struct dsl_ctx *ctx, const struct node *node, const char *where)
+{
+	const struct node *on = dsl_lookup(node, "on"), *in = dsl_lookup(node, "in");
+	const struct node *ry = dsl_lookup(node, "rotation_y"), *r = dsl_lookup(node, "rotation");
+	if (on && in)
+		diag_error(ctx->diag, dsl_at(ctx, in->key), "%s has both 'on' and 'in': give one", where);
+	else if (!on && !in)
+		diag_error(ctx->diag, dsl_at(ctx, node), "missing required key 'on' (or 'in') in %s", where);
+	else if (ry && r)
+		diag_error(ctx->diag, dsl_at(ctx, r->key), "%s has both 'rotation_y' and 'rotation': give one", where);
+	else
+		return true;
+	return false;
+}
+
+/* rotation -> random | dist3 (Euler degrees) */
+static bool lower_rotation(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			   struct plan_scatter *g)
+{
+	if (node->kind == NODE_SCALAR && node->plain && strcmp(node->text, "random") == 0) {
+		g->random_rotation = true;
+		return true;
+	}
+	if (node->kind == NODE_SCALAR)
+		return dsl_type_error(ctx, node, "'random' or a list of 3 angles", path);
+	g->euler_rotation = true;
+	return dsl_dist(ctx, node, path, 3, RANGE_ANY, &g->rotation);
+}
+
+/* avoid -> [object name, ...] */
+static bool lower_avoid(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			struct plan_scatter *g)
+{
+	if (!dsl_want_seq(ctx, node, path))
+		return false;
+	int *avoid = arena_alloc(&ctx->plan->arena, (size_t)(node->count ? node->count : 1) * sizeof(int));
+	if (!avoid)
+		return false;
+	bool ok = true;
+	node_each(item, node)
+		ok = object_ref(ctx, item, path, &avoid[g->avoid_count++]) && ok;
+	g->avoid = avoid;
+	return ok;
 }
 
 /* The group's largest count, added to what one frame may hold. */
@@ -289,8 +397,20 @@ static bool lower_layout(struct dsl_ctx *ctx, const struct node *node, const cha
 	if ((v = dsl_lookup(node, "count")))
 		ok = dsl_count(ctx, v, dsl_path(path, "%s.count", where), RANGE_CLOSED(0, DSL_MAX_INSTANCES),
 			       &g->count) && count_instances(ctx, v, g) && ok;
+	g->scale = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1, .lo = {1, 0, 0},
+		.stream = rng_stream_of(dsl_path(path, "%s.scale", where))};
+	if (!check_layout_choices(ctx, node, where))
+		ok = false;
 	if ((v = dsl_lookup(node, "on")))
 		ok = lower_surface(ctx, v, where, g) && ok;
+	if ((v = dsl_lookup(node, "in")))
+		ok = lower_volume(ctx, v, where, g) && ok;
+	if ((v = dsl_lookup(node, "rotation")))
+		ok = lower_rotation(ctx, v, dsl_path(path, "%s.rotation", where), g) && ok;
+	if ((v = dsl_lookup(node, "scale")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.scale", where), 1, RANGE_ABOVE(0), &g->scale) && ok;
+	if ((v = dsl_lookup(node, "avoid")))
+		ok = lower_avoid(ctx, v, dsl_path(path, "%s.avoid", where), g) && ok;
 	if ((v = dsl_lookup(node, "rotation_y")))
 		ok = dsl_dist(ctx, v, dsl_path(path, "%s.rotation_y", where), 1, RANGE_ANY,
 			      &g->rotation_y) && ok;
@@ -308,9 +428,9 @@ static bool lower_layout(struct dsl_ctx *ctx, const struct node *node, const cha
 static bool lower_group(struct dsl_ctx *ctx, const struct node *node, int index,
 			struct plan_scatter *g)
 {
-	static const char *const keys[] = {"name", "assets", "count", "on", "rotation_y?",
-					   "no_overlap?", "max_tries?", "material", "class?",
-					   "probability?", NULL};
+	static const char *const keys[] = {"name", "assets", "count", "on?", "in?", "rotation_y?",
+					   "rotation?", "scale?", "no_overlap?", "avoid?", "max_tries?",
+					   "material", "class?", "probability?", NULL};
 	char where[DSL_PATH_MAX];
 	const struct node *v;
 	if (!dsl_want_map(ctx, node, dsl_path(where, "scatter[%d]", index)))

@@ -158,6 +158,23 @@ struct plan_scatter {
 	int max_tries;
 	float probability;
 	uint64_t stream;             /* positions, choices, presence */
+
+	/* Where else a group may place (the rectangle above is the default):
+	 * on the top face of static object `on_object` (its asset's bounds,
+	 * moved with the object each frame, inset by `margin`), or with centres
+	 * anywhere in the box [box_min, box_max], not resting on anything. */
+	enum plan_surface { PLAN_ON_RECTANGLE, PLAN_ON_OBJECT, PLAN_IN_BOX } surface;
+	int on_object;
+	float margin;
+	vec3 box_min, box_max;
+	/* Orientation: about Y by rotation_y (the default), uniformly random in
+	 * 3D (`random_rotation`), or by Euler angles `rotation` (degrees). */
+	bool random_rotation, euler_rotation;
+	struct plan_dist rotation;   /* dim 3 */
+	struct plan_dist scale;      /* dim 1, uniform scale factor */
+	/* Static objects this group's placements must not overlap. */
+	int avoid_count;
+	const int *avoid;
 };
 
 /* ---- Lights ------------------------------------------------------------- */

@@ -214,8 +214,38 @@ struct footprint {
 	float bx, bz; /* the asset's +Z axis in world XZ */
 };
 
+/* The world box around an asset's bounds moved by t. */
+static void world_box(const struct plan_asset *asset, const xform *t, vec3 *lo, vec3 *hi)
+{
+	for (int c = 0; c < 8; c++) {
+		vec3 corner = v3(c & 1 ? asset->bounds_max.x : asset->bounds_min.x,
+				 c & 2 ? asset->bounds_max.y : asset->bounds_min.y,
+				 c & 4 ? asset->bounds_max.z : asset->bounds_min.z);
+		vec3 w = xform_point(t, corner);
+		*lo = c ? v3(fminf(lo->x, w.x), fminf(lo->y, w.y), fminf(lo->z, w.z)) : w;
+		*hi = c ? v3(fmaxf(hi->x, w.x), fmaxf(hi->y, w.y), fmaxf(hi->z, w.z)) : w;
+	}
+}
+
+/* Turned only about Y (and scaled): the footprint keeps its orientation. */
+static bool upright(const xform *t)
+{
+	return fabsf(t->m[1][0]) < 1e-6f && fabsf(t->m[1][2]) < 1e-6f && fabsf(t->m[0][1]) < 1e-6f &&
+	       fabsf(t->m[2][1]) < 1e-6f;
+}
+
+/* An upright instance's footprint is its bounds' rectangle, turned with it
+ * (axes scaled with it: the separating-axis test below is linear in them);
+ * any other's is the rectangle under its world box. */
 static struct footprint footprint_of(const struct plan_asset *asset, const xform *t)
 {
+	if (!upright(t)) {
+		vec3 lo, hi;
+		world_box(asset, t, &lo, &hi);
+		return (struct footprint){.cx = 0.5f * (lo.x + hi.x), .cz = 0.5f * (lo.z + hi.z),
+					  .hx = 0.5f * (hi.x - lo.x), .hz = 0.5f * (hi.z - lo.z),
+					  .ax = 1, .az = 0, .bx = 0, .bz = 1};
+	}
 	vec3 centre = v3_scale(v3_add(asset->bounds_min, asset->bounds_max), 0.5f);
 	vec3 c = xform_point(t, centre);
 	return (struct footprint){
@@ -248,12 +278,25 @@ static bool footprints_overlap(const struct footprint *a, const struct footprint
 	return true;
 }
 
-static bool overlaps_placed(const struct plan *plan, const struct frame *frame,
-			    const struct footprint *candidate)
+/* Does instance `other` count as an obstacle for group g? Those placed by
+ * no_overlap groups do, and the static objects g names in `avoid`. */
+static bool is_obstacle(const struct plan *plan, const struct plan_scatter *g,
+			const struct frame_instance *other)
+{
+	if (other->keeps_clear)
+		return true;
+	for (int k = 0; k < g->avoid_count; k++)
+		if (other->name == plan->objects[g->avoid[k]].name)
+			return true;
+	return false;
+}
+
+static bool overlaps_placed(const struct plan *plan, const struct plan_scatter *g,
+			    const struct frame *frame, const struct footprint *candidate)
 {
 	for (int i = 0; i < frame->instance_count; i++) {
 		const struct frame_instance *other = &frame->instances[i];
-		if (!other->keeps_clear)
+		if (!is_obstacle(plan, g, other))
 			continue;
 		struct footprint f = footprint_of(&plan->assets[other->asset], &other->to_world);
 		if (footprints_overlap(candidate, &f))
@@ -262,23 +305,98 @@ static bool overlaps_placed(const struct plan *plan, const struct frame *frame,
 	return false;
 }
 
-/* One try at placing: asset, point, rotation, all from the try's key. */
-static void draw_placement(const struct plan_scatter *g, const struct plan *plan, uint64_t seed,
-			   int64_t index, uint64_t try_key, uint64_t try_sub, int *asset, xform *t)
+/* A rotation uniform over all orientations, from three uniforms
+ * (Shoemake, "Uniform random rotations", Graphics Gems III, 1992). */
+static xform random_rotation(uint64_t key)
+{
+	float u1 = rng_float(key, 3), u2 = 2 * (float)M_PI * rng_float(key, 4),
+	      u3 = 2 * (float)M_PI * rng_float(key, 5);
+	float a = sqrtf(1 - u1), b = sqrtf(u1);
+	float w = a * sinf(u2), x = a * cosf(u2), y = b * sinf(u3), z = b * cosf(u3);
+	return (xform){{
+		{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y), 0},
+		{2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x), 0},
+		{2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y), 0},
+	}};
+}
+
+/* The try's orientation and scale, without translation. */
+static xform draw_orientation(const struct plan_scatter *g, uint64_t seed, int64_t index,
+			      uint64_t try_key, uint64_t try_sub)
+{
+	xform r;
+	if (g->random_rotation)
+		r = random_rotation(try_key);
+	else if (g->euler_rotation)
+		r = xform_from_euler(sample_dist(&g->rotation, seed, index, try_sub), v3(0, 0, 0));
+	else
+		r = xform_from_euler(v3(0, sample_dist(&g->rotation_y, seed, index, try_sub).x, 0), v3(0, 0, 0));
+	float s = g->scale.dim ? sample_dist(&g->scale, seed, index, try_sub).x : 1.0f; /* dim 0: none */
+	for (int i = 0; s != 1.0f && i < 3; i++)
+		for (int j = 0; j < 3; j++)
+			r.m[i][j] *= s;
+	return r;
+}
+
+/* The instance of static object `o` this frame, or NULL if it is absent. */
+static const struct frame_instance *find_object(const struct plan *plan, const struct frame *frame, int o)
+{
+	for (int i = 0; i < frame->instance_count; i++)
+		if (frame->instances[i].name == plan->objects[o].name)
+			return &frame->instances[i];
+	return NULL;
+}
+
+/* A point on the surface the group rests on; false if there is none this
+ * frame (the object it stands on is absent). */
+static bool draw_surface_point(const struct plan_scatter *g, const struct plan *plan,
+			       const struct frame *frame, uint64_t try_key, vec3 *p)
+{
+	float u = rng_float(try_key, 1), v = rng_float(try_key, 2);
+	if (g->surface == PLAN_ON_RECTANGLE) {
+		*p = v3(g->x0 + (g->x1 - g->x0) * u, g->y, g->z0 + (g->z1 - g->z0) * v);
+		return true;
+	}
+	const struct frame_instance *under = find_object(plan, frame, g->on_object);
+	if (!under)
+		return false;
+	/* The top face of its asset's bounds, inset by the margin, moved with it. */
+	const struct plan_asset *a = &plan->assets[under->asset];
+	float x0 = a->bounds_min.x + g->margin, x1 = a->bounds_max.x - g->margin;
+	float z0 = a->bounds_min.z + g->margin, z1 = a->bounds_max.z - g->margin;
+	vec3 local = v3(x0 + (x1 - x0) * u, a->bounds_max.y, z0 + (z1 - z0) * v);
+	*p = xform_point(&under->to_world, local);
+	return true;
+}
+
+/* One try at placing: asset, point, orientation, all from the try's key.
+ * On a surface the asset's footprint centre goes to the point and its
+ * lowest point to the surface; in a box its centre goes to the point. */
+static bool draw_placement(const struct plan_scatter *g, const struct plan *plan, const struct frame *frame,
+			   uint64_t seed, int64_t index, uint64_t try_key, uint64_t try_sub, int *asset, xform *t)
 {
 	int choice = (int)(rng_float(try_key, 0) * (float)g->asset_count);
 	if (g->asset_cumulative)
 		choice = sample_pick(g->asset_cumulative, g->asset_count, rng_float(try_key, 0));
 	*asset = g->assets[choice < g->asset_count ? choice : g->asset_count - 1];
-	float x = g->x0 + (g->x1 - g->x0) * rng_float(try_key, 1);
-	float z = g->z0 + (g->z1 - g->z0) * rng_float(try_key, 2);
-	float angle = sample_dist(&g->rotation_y, seed, index, try_sub).x;
-	/* The asset's footprint centre goes to (x, z), its lowest point to y. */
 	const struct plan_asset *a = &plan->assets[*asset];
-	xform rot = xform_from_euler(v3(0, angle, 0), v3(0, 0, 0));
-	vec3 anchor = xform_vector(&rot, v3(0.5f * (a->bounds_min.x + a->bounds_max.x), a->bounds_min.y,
+	*t = draw_orientation(g, seed, index, try_key, try_sub);
+	vec3 p, lo, hi;
+	if (g->surface == PLAN_IN_BOX) {
+		p = v3(g->box_min.x + (g->box_max.x - g->box_min.x) * rng_float(try_key, 1),
+		       g->box_min.y + (g->box_max.y - g->box_min.y) * rng_float(try_key, 6),
+		       g->box_min.z + (g->box_max.z - g->box_min.z) * rng_float(try_key, 2));
+	} else if (!draw_surface_point(g, plan, frame, try_key, &p)) {
+		return false;
+	}
+	world_box(a, t, &lo, &hi);
+	vec3 anchor = v3(0.5f * (lo.x + hi.x), g->surface == PLAN_IN_BOX ? 0.5f * (lo.y + hi.y) : lo.y,
+			 0.5f * (lo.z + hi.z));
+	if (upright(t) && g->surface != PLAN_IN_BOX) /* exactly as before for the common case */
+		anchor = xform_vector(t, v3(0.5f * (a->bounds_min.x + a->bounds_max.x), a->bounds_min.y,
 					    0.5f * (a->bounds_min.z + a->bounds_max.z)));
-	*t = xform_from_euler(v3(0, angle, 0), v3(x - anchor.x, g->y - anchor.y, z - anchor.z));
+	t->m[0][3] = p.x - anchor.x, t->m[1][3] = p.y - anchor.y, t->m[2][3] = p.z - anchor.z;
+	return true;
 }
 
 static void sample_scatter(const struct plan *plan, const struct plan_scatter *g, uint64_t seed,
@@ -290,17 +408,18 @@ static void sample_scatter(const struct plan *plan, const struct plan_scatter *g
 	int count = (int)sample_dist(&g->count, seed, index, 0).x;
 	for (int i = 0; i < count; i++) {
 		uint64_t placement_key = rng_subkey(group_key, (uint64_t)i + 1);
-		int tries = g->no_overlap ? (g->max_tries > 0 ? g->max_tries : 1) : 1;
+		int tries = g->no_overlap || g->avoid_count ? (g->max_tries > 0 ? g->max_tries : 1) : 1;
 		bool placed = false;
 		for (int t = 0; t < tries && !placed; t++) {
 			uint64_t try_sub = ((uint64_t)(i + 1) << 32) | (uint64_t)t;
 			int asset;
 			xform to_world;
-			draw_placement(g, plan, seed, index, rng_subkey(placement_key, (uint64_t)t), try_sub,
-				       &asset, &to_world);
-			if (g->no_overlap) {
+			if (!draw_placement(g, plan, frame, seed, index, rng_subkey(placement_key, (uint64_t)t),
+					    try_sub, &asset, &to_world))
+				break; /* nothing to stand on this frame */
+			if (g->no_overlap || g->avoid_count) {
 				struct footprint f = footprint_of(&plan->assets[asset], &to_world);
-				if (overlaps_placed(plan, frame, &f))
+				if (overlaps_placed(plan, g, frame, &f))
 					continue;
 			}
 			struct frame_instance *fi = add_instance(frame, asset, g->material, g->class_id, g->name);

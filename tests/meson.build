@@ -12,11 +12,10 @@ foreach name : ['sample', 'render_truth', 'shard']
   test(name, exe, env: test_env, timeout: 120)
 endforeach
 
-dist = executable('test_distributions', 'test_distributions.c', dependencies: [libsdgc_dep, cmocka_dep])
-test('distributions', dist, env: test_env, workdir: meson.project_source_root(), timeout: 120)
-
-meshes = executable('test_meshes', 'test_meshes.c', dependencies: [libsdgc_dep, cmocka_dep])
-test('meshes', meshes, env: test_env, workdir: meson.project_source_root(), timeout: 120)
+foreach name : ['distributions', 'placement', 'meshes']
+  exe = executable('test_' + name, 'test_' + name + '.c', dependencies: [libsdgc_dep, cmocka_dep])
+  test(name, exe, env: test_env, workdir: meson.project_source_root(), timeout: 120)
+endforeach
 
 plan_cli = executable('test_plan_cli', 'test_plan_cli.c', dependencies: [libsdgc_dep, cmocka_dep])
 test('plan_cli', plan_cli, env: test_env, workdir: meson.project_source_root(), depends: sdgc_exe,
