@@ -217,8 +217,8 @@ static bool lower_parts(struct dsl_ctx *ctx, const struct node *node, const char
 static bool lower_asset(struct dsl_ctx *ctx, const struct node *node, int index)
 {
 	static const char *const part_keys[] = {"box?", "cylinder?", "sphere?", "plane?", "offset?",
-						"parts?", "mesh?", NULL};
-	static const char *const parts_keys[] = {"parts", NULL};
+						"parts?", "mesh?", "class?", NULL};
+	static const char *const parts_keys[] = {"parts", "class?", NULL};
 	struct plan_asset *asset = &ctx->plan->assets[index];
 	char where[DSL_PATH_MAX];
 	bool ok;
@@ -239,6 +239,24 @@ static bool lower_asset(struct dsl_ctx *ctx, const struct node *node, int index)
 	}
 	dsl_asset_bounds(asset);
 	return ok;
+}
+
+/* class?: name -- the class of objects of this asset (or set) that give none */
+static bool lower_asset_class(struct dsl_ctx *ctx, const struct node *node, int index)
+{
+	char path[DSL_PATH_MAX];
+	const struct node *v = node->kind == NODE_MAP ? dsl_lookup(node, "class") : NULL;
+	int c;
+	if (!v)
+		return true;
+	if (!dsl_ref(ctx, v, dsl_path(path, "assets.%s.class", ctx->plan->assets[index].name), &ctx->classes,
+		     "class", &c))
+		return false;
+	for (int i = index; i < index + ctx->asset_span[index]; i++) {
+		ctx->plan->assets[i].has_class = true;
+		ctx->plan->assets[i].class_id = ctx->plan->classes[c].id;
+	}
+	return true;
 }
 
 bool dsl_reserve_assets(struct dsl_ctx *ctx, int more)
@@ -285,6 +303,7 @@ bool dsl_lower_assets(struct dsl_ctx *ctx, const struct node *node)
 		ok = dsl_define(ctx, &ctx->assets, value->key, "assets", "asset", index,
 				&plan->assets[index].name) && ok;
 		ok = lower_asset(ctx, value, index) && ok;
+		ok = lower_asset_class(ctx, value, index) && ok;
 	}
 	return ok;
 }

@@ -208,7 +208,7 @@ static const char *member_name(struct dsl_ctx *ctx, const char *set, const char 
  * after it, and ctx->asset_span[index] says how many there are. */
 bool dsl_lower_mesh(struct dsl_ctx *ctx, const struct node *node, const char *where, int index)
 {
-	static const char *const keys[] = {"mesh", "scale?", "unit?", "up?", NULL};
+	static const char *const keys[] = {"mesh", "scale?", "unit?", "up?", "class?", NULL};
 	char path[DSL_PATH_MAX];
 	const struct node *v, *mesh = dsl_lookup(node, "mesh");
 	struct plan_mesh_options o = {.scale = 1.0f};

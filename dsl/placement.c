@@ -201,6 +201,7 @@ static bool lower_object(struct dsl_ctx *ctx, const struct node *node, int index
 	if ((v = dsl_lookup(node, "asset")))
 		ok = lower_object_asset(ctx, v, where, o) && ok;
 	ok = lower_look(ctx, node, where, &o->material, &o->class_id, &o->probability) && ok;
+	o->class_set = dsl_lookup(node, "class") != NULL;
 	ok = lower_placement(ctx, node, where, "position", &o->position) && ok;
 	ok = lower_placement(ctx, node, where, "rotation", &o->rotation) && ok;
 	o->presence_stream = rng_stream_of(dsl_path(path, "%s.probability", where));
@@ -441,6 +442,7 @@ static bool lower_group(struct dsl_ctx *ctx, const struct node *node, int index,
 	if ((v = dsl_lookup(node, "assets")))
 		ok = lower_choices(ctx, v, where, g) && ok;
 	ok = lower_look(ctx, node, where, &g->material, &g->class_id, &g->probability) && ok;
+	g->class_set = dsl_lookup(node, "class") != NULL;
 	return lower_layout(ctx, node, where, g) && ok;
 }
 

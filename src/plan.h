@@ -61,6 +61,10 @@ float plan_dist_max(const struct plan_dist *dist);
 struct plan_class {
 	const char *name;
 	uint16_t id;
+	bool annotated;   /* listed by `annotate` (or no filter): others are
+	                     folded into background when the scene is compiled */
+	bool has_color;   /* a preview colour for masks, sRGB 0..1 */
+	vec3 color;
 };
 
 /* ---- Materials ---------------------------------------------------------- */
@@ -114,6 +118,8 @@ struct plan_asset {
 	int part_count;
 	struct plan_part *parts;
 	vec3 bounds_min, bounds_max;
+	bool has_class;   /* the asset's own class, for objects that give none */
+	uint16_t class_id;
 };
 
 /* ---- Objects and scatter groups ---------------------------------------- */
@@ -136,6 +142,7 @@ struct plan_object {
 	const int *asset_choices;
 	const float *asset_cumulative;
 	uint64_t asset_stream;
+	bool class_set;   /* the object names its class; else its asset's, else background */
 };
 
 /* A scatter group: `count` assets drawn with equal weight from `assets`,
@@ -175,6 +182,7 @@ struct plan_scatter {
 	/* Static objects this group's placements must not overlap. */
 	int avoid_count;
 	const int *avoid;
+	bool class_set;   /* as for objects */
 };
 
 /* ---- Lights ------------------------------------------------------------- */

@@ -171,6 +171,14 @@ static bool present(float probability, uint64_t seed, int64_t index, uint64_t st
 	return rng_float(rng_key(seed, (uint64_t)index, stream), 0) < probability;
 }
 
+/* An object's or group's class, else its asset's (DESIGN.md, decision 3). */
+static uint16_t class_of(const struct plan *plan, bool class_set, uint16_t class_id, int asset)
+{
+	if (class_set || !plan->assets[asset].has_class)
+		return class_id;
+	return plan->assets[asset].class_id;
+}
+
 static struct frame_instance *add_instance(struct frame *frame, int asset, int material,
 					   uint16_t class_id, const char *name)
 {
@@ -192,7 +200,8 @@ static void sample_objects(const struct plan *plan, uint64_t seed, int64_t index
 		if (po->asset_choice_count > 0)
 			asset = po->asset_choices[sample_pick(po->asset_cumulative, po->asset_choice_count,
 				rng_float(rng_key(seed, (uint64_t)index, po->asset_stream), 0))];
-		struct frame_instance *fi = add_instance(frame, asset, po->material, po->class_id, po->name);
+		struct frame_instance *fi = add_instance(frame, asset, po->material,
+							 class_of(plan, po->class_set, po->class_id, asset), po->name);
 		if (!fi)
 			return;
 		vec3 position = sample_dist(&po->position, seed, index, 0);
@@ -422,7 +431,8 @@ static void sample_scatter(const struct plan *plan, const struct plan_scatter *g
 				if (overlaps_placed(plan, g, frame, &f))
 					continue;
 			}
-			struct frame_instance *fi = add_instance(frame, asset, g->material, g->class_id, g->name);
+			struct frame_instance *fi = add_instance(frame, asset, g->material,
+								 class_of(plan, g->class_set, g->class_id, asset), g->name);
 			if (!fi)
 				return;
 			fi->to_world = to_world;

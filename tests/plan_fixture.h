@@ -27,9 +27,9 @@ static inline struct plan *fixture_plan(int width, int height, vec3 box)
 	plan->render = (struct plan_render){.width = width, .height = height, .subframes = 1, .max_bounces = 0};
 	plan->class_count = 3;
 	plan->classes = arena_alloc(&plan->arena, 3 * sizeof(*plan->classes));
-	plan->classes[0] = (struct plan_class){"background", 0};
-	plan->classes[1] = (struct plan_class){"thing", 1};
-	plan->classes[2] = (struct plan_class){"unlabeled", 255};
+	plan->classes[0] = (struct plan_class){.name = "background", .id = 0};
+	plan->classes[1] = (struct plan_class){.name = "thing", .id = 1};
+	plan->classes[2] = (struct plan_class){.name = "unlabeled", .id = 255};
 	plan->material_count = 1;
 	plan->materials = arena_alloc(&plan->arena, sizeof(*plan->materials));
 	plan->materials[0] = (struct plan_material){"grey", fixture_const3(v3(0.5f, 0.5f, 0.5f))};
@@ -37,7 +37,8 @@ static inline struct plan *fixture_plan(int width, int height, vec3 box)
 	plan->assets = arena_alloc(&plan->arena, sizeof(*plan->assets));
 	struct plan_part *part = arena_alloc(&plan->arena, sizeof(*part));
 	*part = (struct plan_part){.shape = PLAN_SHAPE_BOX, .size = box};
-	plan->assets[0] = (struct plan_asset){"box", 1, part, v3_scale(box, -0.5f), v3_scale(box, 0.5f)};
+	plan->assets[0] = (struct plan_asset){.name = "box", .part_count = 1, .parts = part,
+					      .bounds_min = v3_scale(box, -0.5f), .bounds_max = v3_scale(box, 0.5f)};
 	return plan;
 }
 

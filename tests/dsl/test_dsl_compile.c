@@ -526,6 +526,41 @@ static void test_anchors_and_merge(void **state)
 	plan_destroy(plan);
 }
 
+/* Classes: ids up to 65535, a preview colour, a class on an asset, and the
+ * annotate filter that folds unlisted classes into background. */
+static void test_classes(void **state)
+{
+	(void)state;
+	static const char *const scene =
+		"classes: {background: 0, table: 1, mug: {id: 300, color: [1, 0, 0]}, cap: 40000, unlabeled: 65535}\n"
+		"camera: {position: [0, 1, 3], look_at: [0, 0, 0]}\n"
+		"materials: {grey: {diffuse: [0.5, 0.5, 0.5]}}\n"
+		"assets: {cup: {cylinder: {radius: 0.1, height: 0.1}, class: mug}, top: {box: [1, 0.1, 1]}}\n"
+		"objects:\n  - {name: a, asset: cup, material: grey}\n"
+		"  - {name: b, asset: cup, material: grey, class: cap}\n"
+		"  - {name: c, asset: top, material: grey, class: table}\n";
+	char text[2048];
+	struct capture capture;
+	struct plan *plan = compile_text(scene, &capture);
+	if (!plan)
+		fail_msg("%s", capture.text);
+	assert_int_equal(plan->unlabeled_id, 65535);
+	assert_true(plan->classes[2].has_color && plan->classes[2].color.x == 1);
+	assert_true(plan->assets[0].has_class && plan->assets[0].class_id == 300);
+	assert_false(plan->objects[0].class_set);
+	assert_true(plan->objects[1].class_set && plan->objects[1].class_id == 40000);
+	plan_destroy(plan);
+	/* Only the table is annotated: the mug and the cap become background. */
+	snprintf(text, sizeof text, "%sannotate: [table]\n", scene);
+	plan = compile_text(text, &capture);
+	if (!plan)
+		fail_msg("%s", capture.text);
+	assert_int_equal(plan->assets[0].class_id, 0);
+	assert_int_equal(plan->objects[1].class_id, 0);
+	assert_int_equal(plan->objects[2].class_id, 1);
+	plan_destroy(plan);
+}
+
 /* Deep nesting is refused early: libyaml's time grows with its square. */
 static void test_deep_nesting(void **state)
 {
@@ -565,6 +600,7 @@ int main(void)
 		cmocka_unit_test(test_text_not_terminated),
 		cmocka_unit_test(test_alias_bomb),
 		cmocka_unit_test(test_anchors_and_merge),
+		cmocka_unit_test(test_classes),
 		cmocka_unit_test(test_deep_nesting),
 	};
 	return cmocka_run_group_tests_name("dsl_compile", tests, NULL, NULL);

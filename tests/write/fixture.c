@@ -24,7 +24,7 @@ struct plan *fixture_plan(void)
 	plan->class_count = 3;
 	plan->classes = arena_alloc(&plan->arena, 3 * sizeof(*plan->classes));
 	for (int c = 0; c < 3; c++)
-		plan->classes[c] = (struct plan_class){arena_strdup(&plan->arena, names[c]), (uint16_t)c};
+		plan->classes[c] = (struct plan_class){.name = arena_strdup(&plan->arena, names[c]), .id = (uint16_t)c};
 
 	plan->asset_count = 1;
 	plan->assets = arena_alloc(&plan->arena, sizeof(*plan->assets));
