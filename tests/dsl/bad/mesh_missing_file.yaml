@@ -1,0 +1,5 @@
+# Mesh paths are relative to the scene file.
+classes: {background: 0, unlabeled: 255}
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}
+assets:
+  chair: {mesh: models/chair.glb}

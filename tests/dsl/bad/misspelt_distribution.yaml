@@ -1,0 +1,6 @@
+# A misspelt law gets a suggestion.
+classes: {background: 0, prop: 1, unlabeled: 255}
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}
+materials: {grey: {diffuse: [0.5, 0.5, 0.5]}}
+assets: {cube: {box: [1, 1, 1]}}
+objects: [{name: a, asset: cube, material: grey, position: {unifrom: [[0, 0, 0], [1, 1, 1]]}}]
