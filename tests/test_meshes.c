@@ -40,7 +40,7 @@ struct format {
 static const struct format formats[] = {
 	{"mug.obj", "", 0.08f, 0.10f, 0.08f, 64, true, 0.8f, 0.15f, 0.1f},
 	{"book.ply", "", 0.20f, 0.04f, 0.28f, 12, true, 0.1f, 0.3f, 0.7f},
-	{"keyboard.stl", ", unit: mm, up: z", 0.44f, 0.02f, 0.14f, 12, false, 0, 0, 0},
+	{"cad/keyboard.stl", ", unit: mm, up: z", 0.44f, 0.02f, 0.14f, 12, false, 0, 0, 0},
 	{"monitor.gltf", "", 0.55f, 0.35f, 0.15f, 24, true, 0.1f, 0.1f, 0.12f},
 	{"lamp.dae", "", 0.16f, 0.33f, 0.16f, 72, true, 0.9f, 0.8f, 0.2f},
 	{"crate.fbx", "", 0.12f, 0.12f, 0.12f, 12, true, 0.6f, 0.45f, 0.25f},
@@ -139,14 +139,14 @@ static void test_folder_set_and_sharing(void **state)
 	struct plan *plan = compile(text, &capture);
 	if (!plan)
 		fail_msg("%s", capture.text);
-	assert_int_equal(plan->asset_count, 6 + 1 + 1);
+	assert_int_equal(plan->asset_count, 5 + 1 + 1);
 	assert_string_equal(plan->assets[0].name, "props/book.ply");
-	assert_string_equal(plan->assets[5].name, "props/mug.obj");
-	assert_string_equal(plan->assets[6].name, "mugs/mug.obj");
-	assert_ptr_equal(plan->assets[5].parts[0].mesh, plan->assets[7].parts[0].mesh);
-	assert_ptr_equal(plan->assets[6].parts[0].mesh, plan->assets[7].parts[0].mesh);
+	assert_string_equal(plan->assets[4].name, "props/mug.obj");
+	assert_string_equal(plan->assets[5].name, "mugs/mug.obj");
+	assert_ptr_equal(plan->assets[4].parts[0].mesh, plan->assets[6].parts[0].mesh);
+	assert_ptr_equal(plan->assets[5].parts[0].mesh, plan->assets[6].parts[0].mesh);
 	/* Naming the set draws one of its members. */
-	assert_int_equal(plan->objects[0].asset_choice_count, 6);
+	assert_int_equal(plan->objects[0].asset_choice_count, 5);
 	plan_destroy(plan);
 }
 

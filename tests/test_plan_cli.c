@@ -201,6 +201,30 @@ static void test_check(void **state)
 	assert_int_equal(status, 65);
 }
 
+/* Every example runs as it is: --check passes, and one small frame renders
+ * (--set makes it 64x64 with one subframe, so the suite stays fast). */
+static void test_examples_run(void **state)
+{
+	(void)state;
+	static const char *const examples[] = {"minimal", "office", "office-meshes", "warehouse"};
+	char args[1024], tmp[] = "/tmp/sdgc-examples-XXXXXX";
+	assert_non_null(mkdtemp(tmp));
+	for (size_t i = 0; i < sizeof examples / sizeof examples[0]; i++) {
+		int status;
+		snprintf(args, sizeof args, "examples/%s/scene.yaml --check", examples[i]);
+		free(run_sdgc(args, &status));
+		if (status != 0)
+			fail_msg("%s --check: exit %d", examples[i], status);
+		snprintf(args, sizeof args, "examples/%s/scene.yaml -n 1 -o %s/%s --set 'render.resolution=[64, 64]' "
+			 "--set render.subframes=1", examples[i], tmp, examples[i]);
+		free(run_sdgc(args, &status));
+		if (status != 0)
+			fail_msg("%s: exit %d", examples[i], status);
+	}
+	snprintf(args, sizeof args, "rm -rf %s", tmp);
+	assert_int_equal(system(args), 0);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -208,6 +232,7 @@ int main(void)
 		cmocka_unit_test(test_plan_frame_alone),
 		cmocka_unit_test(test_set),
 		cmocka_unit_test(test_check),
+		cmocka_unit_test(test_examples_run),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

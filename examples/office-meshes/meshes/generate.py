@@ -3,7 +3,8 @@
 #
 # The props of examples/office-meshes are made here, by the project, so the
 # repository carries no third-party models: a mug (OBJ + MTL), a book
-# (PLY), a keyboard (STL, in millimetres and Z up, as CAD tools write it),
+# (PLY), a keyboard (cad/keyboard.stl: millimetres and Z up, as CAD tools
+# write it),
 # a monitor (glTF 2.0 with its buffer inline), a lamp (COLLADA .dae) and a
 # box (FBX 7.4, ASCII). Each file keeps a base colour where its format has
 # one. The output is committed; run this again only to change the props:
@@ -54,6 +55,7 @@ def merge(*meshes):
 
 
 def write(name, text):
+    os.makedirs(os.path.dirname(os.path.join(HERE, name)), exist_ok=True)
     with open(os.path.join(HERE, name), "w") as f:
         f.write(text)
 
@@ -82,7 +84,7 @@ def stl_z_up_mm(name, mesh):
     """Y-up metres -> Z-up millimetres: (x, y, z) -> 1000 (x, -z, y)."""
     v, t = mesh
     w = [(1000 * x, -1000 * z, 1000 * y) for x, y, z in v]
-    lines = ["solid %s" % name]
+    lines = ["solid %s" % os.path.basename(name)]
     for a, b, c in t:
         pa, pb, pc = w[a], w[b], w[c]
         u = [pb[i] - pa[i] for i in range(3)]
@@ -93,7 +95,7 @@ def stl_z_up_mm(name, mesh):
         lines.append("    outer loop")
         lines += ["      vertex %.6g %.6g %.6g" % p for p in (pa, pb, pc)]
         lines += ["    endloop", "  endfacet"]
-    lines.append("endsolid %s" % name)
+    lines.append("endsolid %s" % os.path.basename(name))
     write(name + ".stl", "\n".join(lines) + "\n")
 
 
@@ -235,7 +237,8 @@ Connections:  {
 def main():
     obj("mug", cylinder(0.04, 0.10), (0.8, 0.15, 0.1))
     ply("book", box(0.20, 0.04, 0.28), (0.1, 0.3, 0.7))
-    stl_z_up_mm("keyboard", box(0.44, 0.02, 0.14))
+    # In its own folder: a folder set assumes one unit and up axis.
+    stl_z_up_mm("cad/keyboard", box(0.44, 0.02, 0.14))
     gltf("monitor", merge(box(0.20, 0.02, 0.15, (0, 0.01, 0)), box(0.55, 0.33, 0.03, (0, 0.185, 0))),
          (0.1, 0.1, 0.12))
     dae("lamp", merge(cylinder(0.06, 0.02, 12), box(0.03, 0.24, 0.03, (0, 0.13, 0)),
