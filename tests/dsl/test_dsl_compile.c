@@ -260,7 +260,16 @@ static void unescape_roff(char *line)
 	}
 }
 
-/* Every .EX block in the EXAMPLES section of sdgc-scene(5) is a scene. */
+/* Sections whose .EX blocks are not scenes: a synopsis, messages, shell. */
+static bool scene_section(const char *line)
+{
+	return strncmp(line, ".SH SYNOPSIS", 12) != 0 && strncmp(line, ".SH DIAGNOSTICS", 15) != 0 &&
+	       strncmp(line, ".SH OVERRIDES", 13) != 0;
+}
+
+/* Every .EX block of sdgc-scene(5), but for those sections, is a scene
+ * that compiles, read as if it were a file in examples/ (so its mesh paths
+ * name the example meshes). */
 static void test_manual_examples(void **state)
 {
 	(void)state;
@@ -268,18 +277,20 @@ static void test_manual_examples(void **state)
 	assert_non_null(file);
 	char line[1024], scene[16384];
 	size_t used = 0;
-	bool in_examples = false, in_block = false;
+	bool in_scenes = false, in_block = false;
 	int examples = 0;
 	while (fgets(line, sizeof line, file)) {
 		if (strncmp(line, ".SH", 3) == 0)
-			in_examples = strncmp(line, ".SH EXAMPLES", 12) == 0;
-		else if (in_examples && strncmp(line, ".EX", 3) == 0)
+			in_scenes = scene_section(line);
+		else if (in_scenes && strncmp(line, ".EX", 3) == 0)
 			in_block = true, used = 0;
 		else if (in_block && strncmp(line, ".EE", 3) == 0) {
 			struct capture capture;
-			struct plan *plan = compile_text(scene, &capture);
+			struct diag diag;
+			capture_init(&capture, &diag);
+			struct plan *plan = dsl_compile_string("examples/manual.yaml", scene, used, &diag);
 			if (!plan)
-				fail_msg("example %d of %s:\n%s", examples + 1, MANUAL, capture.text);
+				fail_msg("example %d of %s:\n%s\n%s", examples + 1, MANUAL, scene, capture.text);
 			plan_destroy(plan);
 			in_block = false, examples++;
 		} else if (in_block) {
@@ -289,7 +300,7 @@ static void test_manual_examples(void **state)
 		}
 	}
 	fclose(file);
-	assert_true(examples >= 2);
+	assert_true(examples >= 10);
 }
 
 /* ---- Streams ------------------------------------------------------------ */
