@@ -210,6 +210,16 @@ static void unknown_law(struct dsl_ctx *ctx, const struct node *key, const char 
 			   key->text, path, list);
 }
 
+/* The keys a choice's mapping may have besides its law. */
+static bool is_choice_key(const char *key)
+{
+	static const char *const choice_keys[] = {"weights?", NULL};
+	for (const char *const *k = choice_keys; *k; k++)
+		if (strncmp(*k, key, strcspn(*k, "?")) == 0 && key[strcspn(*k, "?")] == '\0')
+			return true;
+	return false;
+}
+
 /* The mapping's one law key; other keys are reported (weights go with choice). */
 static const struct node *find_law(struct dsl_ctx *ctx, const struct node *node,
 				   const char *path, const char *const *laws)
@@ -228,7 +238,7 @@ static const struct node *find_law(struct dsl_ctx *ctx, const struct node *node,
 		}
 		if (known)
 			law = value;
-		else if (strcmp(key, "weights") != 0)
+		else if (!is_choice_key(key))
 			unknown_law(ctx, value->key, path, laws), ok = false;
 	}
 	if (!law && ok)

@@ -4,9 +4,15 @@
 dsl_tests = {
   'dsl_compile': 'test_dsl_compile.c',
   'dsl_bad_scenes': 'test_dsl_bad.c',
+  'dsl_schema': 'test_dsl_schema.c',
 }
 foreach name, source : dsl_tests
   exe = executable('test_' + name, source,
     dependencies: [libsdgc_dep, cmocka_dep])
   test(name, exe, workdir: meson.project_source_root(), suite: 'dsl')
 endforeach
+
+# The examples against the schema, with check-jsonschema where installed
+# (the test skips, saying why, where it is not).
+test('dsl_schema_examples', find_program('sh'), args: [files('schema_examples.sh')],
+  workdir: meson.project_source_root(), suite: 'dsl')
