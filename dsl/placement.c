@@ -31,10 +31,39 @@ static bool item_name(struct dsl_ctx *ctx, const struct node *node, const char *
 	return ok;
 }
 
-/* What objects and groups both have: material: name, class?: name,
+/* material -> name | {choice: [name, ...], weights?: [...]}: one per instance */
+static bool lower_material_ref(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			       int *material, struct plan_choice *choice)
+{
+	static const char *const keys[] = {"choice", "weights?", NULL};
+	char sub[DSL_PATH_MAX];
+	if (node->kind != NODE_MAP)
+		return dsl_ref(ctx, node, path, &ctx->materials, "material", material);
+	const struct node *list = dsl_lookup(node, "choice"), *weights = dsl_lookup(node, "weights");
+	if (!dsl_check_keys(ctx, node, path, keys) || !dsl_want_seq(ctx, list, dsl_path(sub, "%s.choice", path)))
+		return false;
+	if (list->count == 0) {
+		diag_error(ctx->diag, dsl_at(ctx, list), "%s is empty: name at least one material", sub);
+		return false;
+	}
+	int *items = arena_alloc(&ctx->plan->arena, (size_t)list->count * sizeof(*items));
+	bool ok = items != NULL;
+	choice->count = 0;
+	node_each(item, list)
+		ok = ok && dsl_ref(ctx, item, sub, &ctx->materials, "material", &items[choice->count++]);
+	choice->items = items;
+	choice->stream = rng_stream_of(path);
+	*material = ok ? items[0] : 0;
+	if (weights)
+		return ok && dsl_weights(ctx, weights, dsl_path(sub, "%s.weights", path), list->count,
+					 &choice->cumulative);
+	return ok && (choice->cumulative = dsl_equal_weights(ctx, list->count)) != NULL;
+}
+
+/* What objects and groups both have: material: material, class?: name,
  * probability?: number (0..1, default 1). */
 static bool lower_look(struct dsl_ctx *ctx, const struct node *node, const char *where,
-		       int *material, uint16_t *class_id, float *probability)
+		       int *material, struct plan_choice *choice, uint16_t *class_id, float *probability)
 {
 	char path[DSL_PATH_MAX];
 	const struct node *v;
@@ -43,8 +72,7 @@ static bool lower_look(struct dsl_ctx *ctx, const struct node *node, const char 
 	*class_id = ctx->plan->background_id;
 	*probability = 1.0f;
 	if ((v = dsl_lookup(node, "material")))
-		ok = dsl_ref(ctx, v, dsl_path(path, "%s.material", where), &ctx->materials, "material",
-			     material) && ok;
+		ok = lower_material_ref(ctx, v, dsl_path(path, "%s.material", where), material, choice) && ok;
 	if ((v = dsl_lookup(node, "class")) &&
 	    dsl_ref(ctx, v, dsl_path(path, "%s.class", where), &ctx->classes, "class", &index))
 		*class_id = ctx->plan->classes[index].id;
@@ -200,7 +228,8 @@ static bool lower_object(struct dsl_ctx *ctx, const struct node *node, int index
 	ok = dsl_check_keys(ctx, node, where, keys) && ok;
 	if ((v = dsl_lookup(node, "asset")))
 		ok = lower_object_asset(ctx, v, where, o) && ok;
-	ok = lower_look(ctx, node, where, &o->material, &o->class_id, &o->probability) && ok;
+	ok = lower_look(ctx, node, where, &o->material, &o->material_choice, &o->class_id,
+			&o->probability) && ok;
 	o->class_set = dsl_lookup(node, "class") != NULL;
 	ok = lower_placement(ctx, node, where, "position", &o->position) && ok;
 	ok = lower_placement(ctx, node, where, "rotation", &o->rotation) && ok;
@@ -441,7 +470,8 @@ static bool lower_group(struct dsl_ctx *ctx, const struct node *node, int index,
 	g->stream = rng_stream_of(where);
 	if ((v = dsl_lookup(node, "assets")))
 		ok = lower_choices(ctx, v, where, g) && ok;
-	ok = lower_look(ctx, node, where, &g->material, &g->class_id, &g->probability) && ok;
+	ok = lower_look(ctx, node, where, &g->material, &g->material_choice, &g->class_id,
+			&g->probability) && ok;
 	g->class_set = dsl_lookup(node, "class") != NULL;
 	return lower_layout(ctx, node, where, g) && ok;
 }

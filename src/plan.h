@@ -53,6 +53,15 @@ struct plan_dist {
 /* The largest value a scalar distribution can draw (for sizing). */
 float plan_dist_max(const struct plan_dist *dist);
 
+/* A choice among table entries (materials), drawn per instance: `count`
+ * indices with running weights ending in 1. count 0: no choice. */
+struct plan_choice {
+	int count;
+	const int *items;
+	const float *cumulative;
+	uint64_t stream;
+};
+
 /* ---- Classes ------------------------------------------------------------ */
 
 /* Semantic classes are declared in the scene with fixed ids (DESIGN.md,
@@ -143,6 +152,7 @@ struct plan_object {
 	const float *asset_cumulative;
 	uint64_t asset_stream;
 	bool class_set;   /* the object names its class; else its asset's, else background */
+	struct plan_choice material_choice; /* material: {choice: [...]}, else `material` */
 };
 
 /* A scatter group: `count` assets drawn with equal weight from `assets`,
@@ -183,6 +193,7 @@ struct plan_scatter {
 	int avoid_count;
 	const int *avoid;
 	bool class_set;   /* as for objects */
+	struct plan_choice material_choice; /* drawn for each placed item */
 };
 
 /* ---- Lights ------------------------------------------------------------- */

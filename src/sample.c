@@ -171,6 +171,16 @@ static bool present(float probability, uint64_t seed, int64_t index, uint64_t st
 	return rng_float(rng_key(seed, (uint64_t)index, stream), 0) < probability;
 }
 
+/* The material of one instance: the fixed one, or drawn from the choice. */
+static int material_of(const struct plan_choice *choice, int material, uint64_t seed, int64_t index,
+		       uint64_t sub)
+{
+	if (choice->count == 0)
+		return material;
+	uint64_t key = rng_subkey(rng_key(seed, (uint64_t)index, choice->stream), sub);
+	return choice->items[sample_pick(choice->cumulative, choice->count, rng_float(key, 0))];
+}
+
 /* An object's or group's class, else its asset's (DESIGN.md, decision 3). */
 static uint16_t class_of(const struct plan *plan, bool class_set, uint16_t class_id, int asset)
 {
@@ -200,7 +210,8 @@ static void sample_objects(const struct plan *plan, uint64_t seed, int64_t index
 		if (po->asset_choice_count > 0)
 			asset = po->asset_choices[sample_pick(po->asset_cumulative, po->asset_choice_count,
 				rng_float(rng_key(seed, (uint64_t)index, po->asset_stream), 0))];
-		struct frame_instance *fi = add_instance(frame, asset, po->material,
+		int material = material_of(&po->material_choice, po->material, seed, index, 0);
+		struct frame_instance *fi = add_instance(frame, asset, material,
 							 class_of(plan, po->class_set, po->class_id, asset), po->name);
 		if (!fi)
 			return;
@@ -208,7 +219,7 @@ static void sample_objects(const struct plan *plan, uint64_t seed, int64_t index
 		vec3 rotation = sample_dist(&po->rotation, seed, index, 0);
 		fi->to_world = xform_from_euler(rotation, position);
 		/* Each object draws its own colour, even when it shares a material. */
-		fi->albedo = sample_dist(&plan->materials[po->material].diffuse, seed, index,
+		fi->albedo = sample_dist(&plan->materials[material].diffuse, seed, index,
 					 rng_stream_of(po->name));
 	}
 }
@@ -431,13 +442,14 @@ static void sample_scatter(const struct plan *plan, const struct plan_scatter *g
 				if (overlaps_placed(plan, g, frame, &f))
 					continue;
 			}
-			struct frame_instance *fi = add_instance(frame, asset, g->material,
+			int material = material_of(&g->material_choice, g->material, seed, index, (uint64_t)i);
+			struct frame_instance *fi = add_instance(frame, asset, material,
 								 class_of(plan, g->class_set, g->class_id, asset), g->name);
 			if (!fi)
 				return;
 			fi->to_world = to_world;
 			fi->keeps_clear = g->no_overlap;
-			fi->albedo = sample_dist(&plan->materials[g->material].diffuse, seed, index,
+			fi->albedo = sample_dist(&plan->materials[material].diffuse, seed, index,
 						 rng_subkey(g->stream, (uint64_t)i));
 			placed = true;
 		}

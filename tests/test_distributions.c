@@ -282,6 +282,39 @@ static void test_asset_choice(void **state)
 	plan_destroy(plan);
 }
 
+/* A material chosen per instance; a class from the asset when the object
+ * or group gives none. */
+static void test_material_choice_and_asset_class(void **state)
+{
+	(void)state;
+	struct plan *plan = compile("classes: {background: 0, prop: 1, mug: 2, unlabeled: 255}\n"
+		"camera: {position: [0, 1, 3], look_at: [0, 0, 0]}\n"
+		"materials: {red: {diffuse: [1, 0, 0]}, blue: {diffuse: [0, 0, 1]}}\n"
+		"assets: {cup: {cylinder: {radius: 0.05, height: 0.1}, class: mug}, cube: {box: [0.1, 0.1, 0.1]}}\n"
+		"objects:\n  - {name: a, asset: cup, material: {choice: [red, blue], weights: [1, 3]}}\n"
+		"  - {name: b, asset: cup, material: red, class: prop}\n"
+		"scatter:\n  - {name: s, assets: [cup, cube], count: 4, material: {choice: [red, blue]},\n"
+		"     on: {rectangle: {x: [-1, 1], z: [-1, 1], y: 0}}}\n");
+	struct frame frame;
+	int blue_objects = 0, blue_items = 0, items = 0;
+	assert_true(frame_init(&frame, plan));
+	for (int i = 0; i < N / 10; i++) {
+		sample_frame(plan, 4, i, &frame);
+		blue_objects += frame.instances[0].material == 1;
+		assert_true(frame.instances[0].albedo.z == (frame.instances[0].material == 1 ? 1.0f : 0.0f));
+		assert_int_equal(frame.instances[0].class_id, 2); /* the asset's */
+		assert_int_equal(frame.instances[1].class_id, 1); /* its own */
+		for (int k = 2; k < frame.instance_count; k++, items++) {
+			blue_items += frame.instances[k].material == 1;
+			assert_int_equal(frame.instances[k].class_id, frame.instances[k].asset == 0 ? 2 : 0);
+		}
+	}
+	assert_share(blue_objects, N / 10, 0.75, "blue object");
+	assert_share(blue_items, items, 0.5, "blue item");
+	frame_finish(&frame);
+	plan_destroy(plan);
+}
+
 static void test_probability(void **state)
 {
 	(void)state;
@@ -430,6 +463,7 @@ int main(void)
 		cmocka_unit_test(test_choice_equal),
 		cmocka_unit_test(test_uniform_int),
 		cmocka_unit_test(test_asset_choice),
+		cmocka_unit_test(test_material_choice_and_asset_class),
 		cmocka_unit_test(test_probability),
 		cmocka_unit_test(test_orbit),
 		cmocka_unit_test(test_lens_and_roll),
