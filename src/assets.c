@@ -171,9 +171,11 @@ static bool child_write_indices(int fd, const struct aiScene *scene)
 
 static void child_import(int fd, const char *path, unsigned seconds)
 {
-	struct rlimit as = {PLAN_IMPORT_BYTES, PLAN_IMPORT_BYTES};
 	alarm(seconds);
+#ifndef __SANITIZE_ADDRESS__ /* AddressSanitizer reserves terabytes of shadow address space */
+	struct rlimit as = {PLAN_IMPORT_BYTES, PLAN_IMPORT_BYTES};
 	setrlimit(RLIMIT_AS, &as);
+#endif
 	const struct aiScene *scene = aiImportFile(path, aiProcess_Triangulate | aiProcess_PreTransformVertices |
 						   aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |
 						   aiProcess_SortByPType);

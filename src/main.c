@@ -104,9 +104,7 @@ int main(int argc, char **argv)
 		{0},
 	};
 	struct run_options opt = {.frames = 1, .progress = isatty(STDERR_FILENO)};
-	const char **sets = calloc((size_t)argc, sizeof(*sets)); /* at most one per argument */
-	if (!sets)
-		return RUN_FAILED;
+	const char *sets[argc]; /* --set values: at most one per argument */
 	opt.sets = sets;
 	int c;
 	int64_t value, shards = 0;
@@ -177,7 +175,5 @@ int main(int argc, char **argv)
 	opt.echo_lines = !tar && !isatty(STDOUT_FILENO);
 
 	handle_signals();
-	int status = run(&opt, &interrupted);
-	free(sets);
-	return status;
+	return run(&opt, &interrupted);
 }
