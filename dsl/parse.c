@@ -324,12 +324,17 @@ static void merge_one(struct builder *b, struct node *map, struct node *from)
 			present = strcmp(mine->key->text, entry->key->text) == 0;
 		if (present)
 			continue;
-		entry->next = NULL;
+		/* An anchored mapping may be aliased later: merge copies of it. */
+		struct node *moved = from->anchor ? copy_node(b, entry) : entry;
+		if (!moved)
+			return;
+		moved->key = entry->key;
+		moved->next = NULL;
 		if (map->last)
-			map->last->next = entry;
+			map->last->next = moved;
 		else
-			map->first = entry;
-		map->last = entry;
+			map->first = moved;
+		map->last = moved;
 		map->count++;
 	}
 }
