@@ -348,7 +348,8 @@ static void merge_keys(struct builder *b, struct node *map)
 	map->last = NULL;
 	while (*link) { /* take the '<<' entries out of the list */
 		struct node *entry = *link;
-		if (strcmp(entry->key->text, "<<") == 0 && entry->key->plain && n < 16) {
+		if (entry->key->kind == NODE_SCALAR && entry->key->plain && strcmp(entry->key->text, "<<") == 0 &&
+		    n < 16) {
 			merges[n++] = entry;
 			*link = entry->next;
 			map->count--;
@@ -375,7 +376,7 @@ static void on_close(struct builder *b)
 	b->depth--;
 	b->open = node->parent;
 	node->parent = NULL;
-	if (node->kind == NODE_MAP)
+	if (node->kind == NODE_MAP && !b->failed) /* a failed tree may hold keys that are not scalars */
 		merge_keys(b, node);
 	if (node->kind == NODE_MAP)
 		check_duplicate_keys(b, node);
