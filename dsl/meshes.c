@@ -72,8 +72,15 @@ static int list_folder(struct dsl_ctx *ctx, const char *folder, const char ***ou
 	for (struct dirent *e; files && (e = readdir(dir));) {
 		if (e->d_name[0] == '.' || !is_mesh_file(e->d_name))
 			continue;
-		if (count == cap && !(files = realloc(files, (size_t)(cap *= 2) * sizeof(*files))))
-			break;
+		if (count == cap) {
+			const char **more = realloc(files, (size_t)(cap *= 2) * sizeof(*files));
+			if (!more) {
+				free(files);
+				files = NULL;
+				break;
+			}
+			files = more;
+		}
 		char *path = arena_alloc(&ctx->plan->arena, strlen(folder) + strlen(e->d_name) + 2);
 		if (path)
 			sprintf(path, "%s%s%s", folder, folder[strlen(folder) - 1] == '/' ? "" : "/", e->d_name);
