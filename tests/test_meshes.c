@@ -1,7 +1,8 @@
 /* test_meshes.c: real mesh files, in every format sdgc reads, end to end.
  *
  * The props of examples/office-meshes (written by its generate.py: OBJ +
- * MTL, PLY, STL in millimetres with Z up, glTF, COLLADA, FBX) are each
+ * MTL with a texture, PLY, STL in millimetres with Z up, glTF and GLB,
+ * COLLADA, FBX) are each
  * compiled into a scene with one object of class "prop" (id 7), imported
  * through the forked assimp child, rendered by the real renderer at 64x64,
  * and the semantic mask must show class 7 where the mesh is. The sizes,
@@ -44,6 +45,7 @@ static const struct format formats[] = {
 	{"monitor.gltf", "", 0.55f, 0.35f, 0.15f, 24, true, 0.1f, 0.1f, 0.12f},
 	{"lamp.dae", "", 0.16f, 0.33f, 0.16f, 72, true, 0.9f, 0.8f, 0.2f},
 	{"crate.fbx", "", 0.12f, 0.12f, 0.12f, 12, true, 0.6f, 0.45f, 0.25f},
+	{"stapler.glb", "", 0.04f, 0.045f, 0.16f, 24, true, 0.15f, 0.15f, 0.15f},
 };
 
 static struct plan *compile(const char *text, struct capture *capture)
@@ -123,6 +125,22 @@ static void test_stl_mm_z_up(void **state) { (void)state; check_format(&formats[
 static void test_gltf(void **state) { (void)state; check_format(&formats[3]); }
 static void test_dae(void **state) { (void)state; check_format(&formats[4]); }
 static void test_fbx(void **state) { (void)state; check_format(&formats[5]); }
+static void test_glb(void **state) { (void)state; check_format(&formats[6]); }
+
+/* The MTL's map_Kd comes through as a path beside the OBJ, with the UVs. */
+static void test_obj_texture(void **state)
+{
+	(void)state;
+	char text[2048];
+	struct capture capture;
+	probe_scene(text, sizeof text, &formats[0]);
+	struct plan *plan = compile(text, &capture);
+	assert_non_null(plan);
+	assert_string_equal(plan->assets[0].parts[0].texture, DIR "mug_glaze.png");
+	assert_non_null(plan->assets[0].parts[0].mesh->uvs);
+	assert_non_null(plan->assets[0].parts[0].mesh->normals);
+	plan_destroy(plan);
+}
 
 /* A folder is a set of one asset per file, sorted; a file named by two
  * assets (with the same scale) is imported once and shared. */
@@ -139,14 +157,15 @@ static void test_folder_set_and_sharing(void **state)
 	struct plan *plan = compile(text, &capture);
 	if (!plan)
 		fail_msg("%s", capture.text);
-	assert_int_equal(plan->asset_count, 5 + 1 + 1);
+	assert_int_equal(plan->asset_count, 6 + 1 + 1);
 	assert_string_equal(plan->assets[0].name, "props/book.ply");
 	assert_string_equal(plan->assets[4].name, "props/mug.obj");
-	assert_string_equal(plan->assets[5].name, "mugs/mug.obj");
-	assert_ptr_equal(plan->assets[4].parts[0].mesh, plan->assets[6].parts[0].mesh);
-	assert_ptr_equal(plan->assets[5].parts[0].mesh, plan->assets[6].parts[0].mesh);
+	assert_string_equal(plan->assets[5].name, "props/stapler.glb");
+	assert_string_equal(plan->assets[6].name, "mugs/mug.obj");
+	assert_ptr_equal(plan->assets[4].parts[0].mesh, plan->assets[7].parts[0].mesh);
+	assert_ptr_equal(plan->assets[6].parts[0].mesh, plan->assets[7].parts[0].mesh);
 	/* Naming the set draws one of its members. */
-	assert_int_equal(plan->objects[0].asset_choice_count, 5);
+	assert_int_equal(plan->objects[0].asset_choice_count, 6);
 	plan_destroy(plan);
 }
 
@@ -233,6 +252,8 @@ int main(void)
 		cmocka_unit_test(test_gltf),
 		cmocka_unit_test(test_dae),
 		cmocka_unit_test(test_fbx),
+		cmocka_unit_test(test_glb),
+		cmocka_unit_test(test_obj_texture),
 		cmocka_unit_test(test_folder_set_and_sharing),
 		cmocka_unit_test(test_broken_files),
 		cmocka_unit_test(test_spinning_import_is_stopped),

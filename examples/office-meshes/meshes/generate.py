@@ -5,14 +5,16 @@
 # repository carries no third-party models: a mug (OBJ + MTL), a book
 # (PLY), a keyboard (cad/keyboard.stl: millimetres and Z up, as CAD tools
 # write it),
-# a monitor (glTF 2.0 with its buffer inline), a lamp (COLLADA .dae) and a
-# box (FBX 7.4, ASCII). Each file keeps a base colour where its format has
+# a monitor (glTF 2.0 with its buffer inline), a stapler (binary glTF,
+# .glb), a lamp (COLLADA .dae) and a box (FBX 7.4, ASCII); the mug's MTL
+# also names a texture (mug_glaze.png, written here too) for its UVs. Each file keeps a base colour where its format has
 # one. The output is committed; run this again only to change the props:
 #     python3 examples/office-meshes/meshes/generate.py
 import base64
 import math
 import os
 import struct
+import zlib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -60,12 +62,28 @@ def write(name, text):
         f.write(text)
 
 
+def png(name, width, height, pixels):
+    """An 8-bit RGB PNG: pixels is a list of rows of (r, g, b)."""
+    raw = b"".join(b"\0" + bytes(c for px in row for c in px) for row in pixels)
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+    data = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+    with open(os.path.join(HERE, name), "wb") as f:
+        f.write(data)
+
+
 def obj(name, mesh, color):
+    """OBJ + MTL with a diffuse colour, a texture (stripes) and UVs wrapped around Y."""
     v, t = mesh
-    write(name + ".mtl", "# %s.mtl: the mug's glaze\nnewmtl glaze\nKd %g %g %g\n" % ((name,) + color))
+    png(name + "_glaze.png", 8, 8, [[(200, 40, 30) if (x // 2) % 2 else (240, 220, 200) for x in range(8)]
+                                     for y in range(8)])
+    write(name + ".mtl", "# %s.mtl: the mug's glaze\nnewmtl glaze\nKd %g %g %g\nmap_Kd %s_glaze.png\n"
+          % ((name,) + color + (name,)))
     lines = ["# %s.obj: made by generate.py" % name, "mtllib %s.mtl" % name, "usemtl glaze"]
     lines += ["v %.6g %.6g %.6g" % p for p in v]
-    lines += ["f %d %d %d" % (a + 1, b + 1, c + 1) for a, b, c in t]
+    lines += ["vt %.6g %.6g" % (0.5 + math.atan2(p[2], p[0]) / (2 * math.pi), 0.5 + p[1] * 5) for p in v]
+    lines += ["f %d/%d %d/%d %d/%d" % (a + 1, a + 1, b + 1, b + 1, c + 1, c + 1) for a, b, c in t]
     write(name + ".obj", "\n".join(lines) + "\n")
 
 
@@ -126,6 +144,33 @@ def gltf(name, mesh, color):
 """ % (name, color[0], color[1], color[2], len(data), base64.b64encode(data).decode(), len(positions),
        len(positions), len(indices), len(v), lo[0], lo[1], lo[2], hi[0], hi[1], hi[2], 3 * len(t))
     write(name + ".gltf", doc)
+
+
+def glb(name, mesh, color):
+    """The binary form of glTF: a 12-byte header, a JSON chunk, a BIN chunk."""
+    v, t = mesh
+    positions = b"".join(struct.pack("<3f", *p) for p in v)
+    indices = b"".join(struct.pack("<3H", *f) for f in t)
+    data = positions + indices
+    data += b"\0" * (-len(data) % 4)
+    lo = [min(p[i] for p in v) for i in range(3)]
+    hi = [max(p[i] for p in v) for i in range(3)]
+    doc = ('{"asset": {"version": "2.0", "generator": "sdgc generate.py"}, "scene": 0, '
+           '"scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}], '
+           '"meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]}], '
+           '"materials": [{"pbrMetallicRoughness": {"baseColorFactor": [%g, %g, %g, 1.0]}}], '
+           '"buffers": [{"byteLength": %d}], '
+           '"bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": %d}, '
+           '{"buffer": 0, "byteOffset": %d, "byteLength": %d}], '
+           '"accessors": [{"bufferView": 0, "componentType": 5126, "count": %d, "type": "VEC3", '
+           '"min": [%g, %g, %g], "max": [%g, %g, %g]}, '
+           '{"bufferView": 1, "componentType": 5123, "count": %d, "type": "SCALAR"}]}'
+           % (color + (len(data), len(positions), len(positions), len(indices), len(v)) + tuple(lo) + tuple(hi)
+              + (3 * len(t),))).encode()
+    doc += b" " * (-len(doc) % 4)
+    body = struct.pack("<II", len(doc), 0x4E4F534A) + doc + struct.pack("<II", len(data), 0x004E4942) + data
+    with open(os.path.join(HERE, name + ".glb"), "wb") as f:
+        f.write(struct.pack("<III", 0x46546C67, 2, 12 + len(body)) + body)
 
 
 def dae(name, mesh, color):
@@ -244,6 +289,8 @@ def main():
     dae("lamp", merge(cylinder(0.06, 0.02, 12), box(0.03, 0.24, 0.03, (0, 0.13, 0)),
                       box(0.16, 0.08, 0.16, (0, 0.28, 0))), (0.9, 0.8, 0.2))
     fbx("crate", box(0.12, 0.12, 0.12), (0.6, 0.45, 0.25))
+    glb("stapler", merge(box(0.04, 0.02, 0.16, (0, 0.01, 0)), box(0.035, 0.02, 0.14, (0, 0.035, 0.005))),
+        (0.15, 0.15, 0.15))
 
 
 if __name__ == "__main__":
