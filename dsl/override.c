@@ -123,12 +123,13 @@ static bool step_key(struct cursor *c, struct node **node, const char *key, stru
 	return true;
 }
 
-static bool step_index(struct cursor *c, struct node **node, long index, struct node *value,
-		       const char *text)
+static bool step_index(struct cursor *c, struct node **node, long index, struct node *value)
 {
 	struct node *child = (*node)->kind == NODE_SEQ && index >= 0 ? child_at(*node, index) : NULL;
+	char number[32];
+	snprintf(number, sizeof number, "[%ld]", index);
 	if (!child)
-		return fail(c, "there is no list item", text);
+		return fail(c, "there is no list item", number);
 	if (value)
 		put(*node, child, value, NULL);
 	*node = value ? value : child;
@@ -158,7 +159,7 @@ static bool walk(struct cursor *c, struct node *root, char *path, struct node *v
 			if (end == bracket + 1 || *end != ']')
 				return fail(c, "expected [index] in", c->set);
 			bracket = end[1] == '[' ? end + 1 : NULL;
-			if (!step_index(c, &node, index, !bracket && !dot ? value : NULL, c->set))
+			if (!step_index(c, &node, index, !bracket && !dot ? value : NULL))
 				return false;
 		}
 		segment = dot ? dot + 1 : NULL;

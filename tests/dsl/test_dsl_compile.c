@@ -572,6 +572,52 @@ static void test_classes(void **state)
 	plan_destroy(plan);
 }
 
+/* --set: replaces a value, adds a missing key (and the mappings on the
+ * way), finds list items by index or name, types values as YAML, and
+ * reports a path it cannot follow or a bad value. */
+static struct plan *compile_set(const char *text, const char *const *sets, int n, struct capture *capture)
+{
+	struct diag diag;
+	capture_init(capture, &diag);
+	return dsl_compile_string_set("test.yaml", text, strlen(text), sets, n, &diag);
+}
+
+static void test_overrides(void **state)
+{
+	(void)state;
+	static const char *const text = BASE
+		"materials: {grey: {diffuse: [0.5, 0.5, 0.5]}}\n"
+		"assets: {cube: {box: [1, 1, 1]}}\n"
+		"objects:\n  - {name: a, asset: cube, material: grey}\n  - {name: b, asset: cube, material: grey}\n";
+	static const char *const sets[] = {
+		"camera.fov_y=35", "render.subframes=3", "objects.b.position={uniform: [[0, 0, 0], [1, 1, 1]]}",
+		"objects[0].probability=0.25", "camera.position=[0, 2, 5]",
+	};
+	struct capture capture;
+	struct plan *plan = compile_set(text, sets, 5, &capture);
+	if (!plan)
+		fail_msg("%s", capture.text);
+	assert_true(plan->camera.fov_y_deg == 35);
+	assert_int_equal(plan->render.subframes, 3);
+	assert_int_equal(plan->objects[1].position.kind, PLAN_DIST_UNIFORM);
+	assert_true(plan->objects[0].probability == 0.25f);
+	assert_vec3(plan->camera.position.lo, 0, 2, 5);
+	plan_destroy(plan);
+
+	static const struct { const char *set, *first; } bad[] = {
+		{"camera.fov_y=500", "--set: error: camera.fov_y must be greater than 0 and less than 180, got 500"},
+		{"camera.fov_y='50'", "--set: error: expected a number for camera.fov_y, got '50'"},
+		{"objects.c.position=[0, 0, 0]", "--set: error: objects.c.position=[0, 0, 0]: no item of the list is named 'c'"},
+		{"objects[7].position=[0, 0, 0]", "--set: error: objects[7].position=[0, 0, 0]: there is no list item '[7]'"},
+		{"camera.postion=[0, 1, 3]", "--set: error: unknown key 'postion' in camera (did you mean 'position'?)"},
+	};
+	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+		char line[512];
+		assert_null(compile_set(text, &bad[i].set, 1, &capture));
+		assert_string_equal(capture_first_line(&capture, line, sizeof line), bad[i].first);
+	}
+}
+
 /* Deep nesting is refused early: libyaml's time grows with its square. */
 static void test_deep_nesting(void **state)
 {
@@ -612,6 +658,7 @@ int main(void)
 		cmocka_unit_test(test_alias_bomb),
 		cmocka_unit_test(test_anchors_and_merge),
 		cmocka_unit_test(test_classes),
+		cmocka_unit_test(test_overrides),
 		cmocka_unit_test(test_deep_nesting),
 	};
 	return cmocka_run_group_tests_name("dsl_compile", tests, NULL, NULL);
