@@ -60,7 +60,8 @@ static bool lower_material_ref(struct dsl_ctx *ctx, const struct node *node, con
 	return ok && (choice->cumulative = dsl_equal_weights(ctx, list->count)) != NULL;
 }
 
-/* What objects and groups both have: material: material, class?: name,
+/* What objects and groups both have: material?: material (default: the
+ * asset's own look, PLAN_OWN_LOOK), class?: name,
  * probability?: number (0..1, default 1). */
 static bool lower_look(struct dsl_ctx *ctx, const struct node *node, const char *where,
 		       int *material, struct plan_choice *choice, uint16_t *class_id, float *probability)
@@ -71,6 +72,7 @@ static bool lower_look(struct dsl_ctx *ctx, const struct node *node, const char 
 	bool ok = true;
 	*class_id = ctx->plan->background_id;
 	*probability = 1.0f;
+	*material = PLAN_OWN_LOOK;
 	if ((v = dsl_lookup(node, "material")))
 		ok = lower_material_ref(ctx, v, dsl_path(path, "%s.material", where), material, choice) && ok;
 	if ((v = dsl_lookup(node, "class")) &&
@@ -212,13 +214,13 @@ static bool lower_object_asset(struct dsl_ctx *ctx, const struct node *node, con
 	return o->asset_cumulative != NULL;
 }
 
-/* object -> { name: name, asset: name, material: name, position?: dist3,
+/* object -> { name: name, asset: name, material?: name, position?: dist3,
  *             rotation?: dist3, class?: name, probability?: number }
  *            (rotation in degrees, X then Y then Z; position in metres) */
 static bool lower_object(struct dsl_ctx *ctx, const struct node *node, int index,
 			 struct plan_object *o)
 {
-	static const char *const keys[] = {"name",     "asset", "material",    "position?",
+	static const char *const keys[] = {"name",     "asset", "material?",   "position?",
 					   "rotation?", "class?", "probability?", NULL};
 	char where[DSL_PATH_MAX], path[DSL_PATH_MAX];
 	const struct node *v;
@@ -454,13 +456,13 @@ static bool lower_layout(struct dsl_ctx *ctx, const struct node *node, const cha
 
 /* group -> { name: name, assets: [name, ...], count: count, on: surface,
  *            rotation_y?: dist, no_overlap?: bool, max_tries?: integer,
- *            material: name, class?: name, probability?: number } */
+ *            material?: name, class?: name, probability?: number } */
 static bool lower_group(struct dsl_ctx *ctx, const struct node *node, int index,
 			struct plan_scatter *g)
 {
 	static const char *const keys[] = {"name", "assets", "count", "on?", "in?", "rotation_y?",
 					   "rotation?", "scale?", "no_overlap?", "avoid?", "max_tries?",
-					   "material", "class?", "probability?", NULL};
+					   "material?", "class?", "probability?", NULL};
 	char where[DSL_PATH_MAX];
 	const struct node *v;
 	if (!dsl_want_map(ctx, node, dsl_path(where, "scatter[%d]", index)))

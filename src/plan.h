@@ -133,13 +133,19 @@ struct plan_asset {
 
 /* ---- Objects and scatter groups ---------------------------------------- */
 
+/* The material index of an object or group that names none: it keeps its
+ * asset's own look, the base colour (and texture) its mesh file gives
+ * (plan_part.has_color), or a neutral grey. A frame instance then carries
+ * this index too, and its albedo is that colour. */
+#define PLAN_OWN_LOOK (-1)
+
 /* A static object: one asset placed by a position and Euler rotation
  * (degrees, X then Y then Z). `probability` < 1 makes it present in only
  * that share of the frames. */
 struct plan_object {
 	const char *name;
 	int asset;
-	int material;
+	int material;              /* PLAN_OWN_LOOK: the asset's own (see below) */
 	uint16_t class_id;
 	struct plan_dist position; /* dim 3 */
 	struct plan_dist rotation; /* dim 3, degrees */
@@ -166,7 +172,7 @@ struct plan_scatter {
 	int asset_count;
 	int *assets;
 	const float *asset_cumulative; /* running weights ending in 1; NULL: equal */
-	int material;
+	int material;                  /* or PLAN_OWN_LOOK */
 	uint16_t class_id;
 	struct plan_dist count;      /* dim 1, integer */
 	float x0, x1, z0, z1, y;

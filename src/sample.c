@@ -181,6 +181,20 @@ static int material_of(const struct plan_choice *choice, int material, uint64_t 
 	return choice->items[sample_pick(choice->cumulative, choice->count, rng_float(key, 0))];
 }
 
+/* The albedo of one instance: its material's (drawn per instance), or,
+ * with PLAN_OWN_LOOK, the colour its asset's file gives, else grey. */
+static vec3 albedo_of(const struct plan *plan, int material, int asset, uint64_t seed, int64_t index,
+		      uint64_t stream)
+{
+	if (material != PLAN_OWN_LOOK)
+		return sample_dist(&plan->materials[material].diffuse, seed, index, stream);
+	const struct plan_asset *a = &plan->assets[asset];
+	for (int p = 0; p < a->part_count; p++)
+		if (a->parts[p].has_color)
+			return a->parts[p].color;
+	return v3(0.5f, 0.5f, 0.5f);
+}
+
 /* An object's or group's class, else its asset's (DESIGN.md, decision 3). */
 static uint16_t class_of(const struct plan *plan, bool class_set, uint16_t class_id, int asset)
 {
@@ -219,8 +233,7 @@ static void sample_objects(const struct plan *plan, uint64_t seed, int64_t index
 		vec3 rotation = sample_dist(&po->rotation, seed, index, 0);
 		fi->to_world = xform_from_euler(rotation, position);
 		/* Each object draws its own colour, even when it shares a material. */
-		fi->albedo = sample_dist(&plan->materials[material].diffuse, seed, index,
-					 rng_stream_of(po->name));
+		fi->albedo = albedo_of(plan, material, asset, seed, index, rng_stream_of(po->name));
 	}
 }
 
@@ -449,8 +462,7 @@ static void sample_scatter(const struct plan *plan, const struct plan_scatter *g
 				return;
 			fi->to_world = to_world;
 			fi->keeps_clear = g->no_overlap;
-			fi->albedo = sample_dist(&plan->materials[material].diffuse, seed, index,
-						 rng_subkey(g->stream, (uint64_t)i));
+			fi->albedo = albedo_of(plan, material, asset, seed, index, rng_subkey(g->stream, (uint64_t)i));
 			placed = true;
 		}
 		if (!placed)

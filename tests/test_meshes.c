@@ -140,6 +140,22 @@ static void test_obj_texture(void **state)
 	assert_non_null(plan->assets[0].parts[0].mesh->uvs);
 	assert_non_null(plan->assets[0].parts[0].mesh->normals);
 	plan_destroy(plan);
+	/* Without a material, an object keeps the file's own colour. */
+	static const char *const own =
+		"classes: {background: 0, unlabeled: 255}\n"
+		"camera: {position: [0, 1, 3], look_at: [0, 0, 0]}\n"
+		"assets: {mug: {mesh: mug.obj}}\n"
+		"objects: [{name: it, asset: mug}]\n";
+	plan = compile(own, &capture);
+	if (!plan)
+		fail_msg("%s", capture.text);
+	struct frame frame;
+	assert_true(frame_init(&frame, plan));
+	sample_frame(plan, 0, 0, &frame);
+	assert_int_equal(frame.instances[0].material, PLAN_OWN_LOOK);
+	assert_true(fabsf(frame.instances[0].albedo.x - 0.8f) < 1e-6f && fabsf(frame.instances[0].albedo.y - 0.15f) < 1e-6f);
+	frame_finish(&frame);
+	plan_destroy(plan);
 }
 
 /* A folder is a set of one asset per file, sorted; a file named by two

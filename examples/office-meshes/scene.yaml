@@ -4,7 +4,8 @@
 #
 #   - one of three tables in every frame, the custom one in half of them;
 #   - 3 to 10 props on whichever table it is, drawn from a folder of mesh
-#     files, turned about Y and scaled a little, never overlapping;
+#     files, in their files' own colours, turned about Y and scaled a
+#     little, never overlapping;
 #   - a router on the table in a third of the frames;
 #   - a ceiling lamp whose power is log-uniform and whose colour
 #     temperature is normal around warm white;
@@ -91,7 +92,8 @@ scatter:
     rotation_y: {uniform: [0, 360]}
     scale: {normal: {mean: 1.0, std: 0.1, clamp: [0.8, 1.2]}}
     no_overlap: true
-    material: prop
+    # No material: each prop keeps the base colour its file gives it
+    # (the STL keyboard has none, and is grey).
   - name: router
     assets: [router]
     count: 1
