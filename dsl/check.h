@@ -153,7 +153,7 @@ bool dsl_define(struct dsl_ctx *ctx, struct names *names, const struct node *nod
 bool dsl_ref(struct dsl_ctx *ctx, const struct node *node, const char *path,
 	     const struct names *names, const char *what, int *index);
 
-/* ---- Sections (lower.c, geometry.c, placement.c) ------------------------ */
+/* ---- Sections (lower.c, geometry.c, meshes.c, placement.c) --------------- */
 
 bool dsl_lower(struct dsl_ctx *ctx, const struct node *root);
 bool dsl_lower_materials(struct dsl_ctx *ctx, const struct node *node);

@@ -1,10 +1,11 @@
 /* dsl.h: the scene compiler, scene.yaml -> struct plan.
  *
- * The compiler runs in three steps, one file each: parse.c turns libyaml's
- * events into a small tree that remembers every line and column; check.c
- * reads that tree with typed accessors that report wrong keys, types and
- * ranges; lower.c, geometry.c and placement.c fill the plan section by
- * section. The language is described in sdgc-scene(5).
+ * The compiler runs in three steps: parse.c turns libyaml's events into a
+ * small tree that remembers every line and column (expanding anchors and
+ * aliases, within a bound), and override.c applies --set to that tree;
+ * check.c and dist.c read it with typed accessors that report wrong keys,
+ * types and ranges; lower.c, geometry.c, meshes.c and placement.c fill the
+ * plan section by section. The language is described in sdgc-scene(5).
  *
  * Ownership: the caller owns `diag` and the text; a returned plan is the
  * caller's, freed with plan_destroy(). Nothing the compiler allocates
