@@ -491,7 +491,8 @@ static bool check_camera_choices(struct dsl_ctx *ctx, const struct node *node)
 		return false;
 	}
 	if (fov && focal) {
-		diag_error(ctx->diag, dsl_at(ctx, focal->key), "camera has both 'fov_y' and 'focal_length': give one");
+		diag_error(ctx->diag, dsl_at(ctx, focal->key),
+			   "camera has both 'fov_y' and 'focal_length': give one");
 		return false;
 	}
 	if (!position && !orbit) {

@@ -320,7 +320,8 @@ static bool lower_surface(struct dsl_ctx *ctx, const struct node *node, const ch
 		return false;
 	const struct node *rectangle = dsl_lookup(node, "rectangle"), *object = dsl_lookup(node, "object");
 	if (rectangle && object) {
-		diag_error(ctx->diag, dsl_at(ctx, object->key), "%s has both 'rectangle' and 'object': give one", path);
+		diag_error(ctx->diag, dsl_at(ctx, object->key), "%s has both 'rectangle' and 'object': give one",
+			   path);
 		return false;
 	}
 	if (object)
@@ -366,7 +367,8 @@ static bool check_layout_choices(struct dsl_ctx *ctx, const struct node *node, c
 	else if (!on && !in)
 		diag_error(ctx->diag, dsl_at(ctx, node), "missing required key 'on' (or 'in') in %s", where);
 	else if (ry && r)
-		diag_error(ctx->diag, dsl_at(ctx, r->key), "%s has both 'rotation_y' and 'rotation': give one", where);
+		diag_error(ctx->diag, dsl_at(ctx, r->key), "%s has both 'rotation_y' and 'rotation': give one",
+			   where);
 	else
 		return true;
 	return false;

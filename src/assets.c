@@ -91,8 +91,10 @@ static void child_look(const struct aiScene *scene, struct mesh_header *h, struc
 	bool invented = strcmp(name.data, AI_DEFAULT_MATERIAL_NAME) == 0;
 	if (mesh->mColors[0] && mesh->mNumVertices > 0) { /* PLY: colours per vertex, averaged */
 		double sum[3] = {0, 0, 0};
-		for (unsigned v = 0; v < mesh->mNumVertices; v++)
-			sum[0] += mesh->mColors[0][v].r, sum[1] += mesh->mColors[0][v].g, sum[2] += mesh->mColors[0][v].b;
+		for (unsigned v = 0; v < mesh->mNumVertices; v++) {
+			const struct aiColor4D *vc = &mesh->mColors[0][v];
+			sum[0] += vc->r, sum[1] += vc->g, sum[2] += vc->b;
+		}
 		h->flags |= FLAG_COLOR;
 		for (int k = 0; k < 3; k++)
 			h->color[k] = (float)(sum[k] / mesh->mNumVertices);
@@ -160,7 +162,8 @@ static bool child_write_indices(int fd, const struct aiScene *scene)
 			const struct aiFace *face = &mesh->mFaces[f];
 			if (face->mNumIndices != 3)
 				continue;
-			uint32_t t[3] = {base + face->mIndices[0], base + face->mIndices[1], base + face->mIndices[2]};
+			const unsigned *i = face->mIndices;
+			uint32_t t[3] = {base + i[0], base + i[1], base + i[2]};
 			if (!write_all(fd, t, sizeof t))
 				return false;
 		}

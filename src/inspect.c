@@ -148,10 +148,11 @@ static json_t *lights_json(const struct frame *f)
 static json_t *object_json(const struct plan *plan, const struct frame_instance *fi, int i)
 {
 	const char *class_name = plan_class_name(plan, fi->class_id);
+	const char *material = fi->material >= 0 ? plan->materials[fi->material].name : "(the asset's own)";
 	vec3 position = v3(fi->to_world.m[0][3], fi->to_world.m[1][3], fi->to_world.m[2][3]);
 	return json_pack("{s:i, s:s, s:s, s:s?, s:i, s:s, s:o, s:o, s:o}", "instance", i + 1, "name",
 			 fi->name, "asset", plan->assets[fi->asset].name, "class", class_name, "class_id",
-			 fi->class_id, "material", fi->material >= 0 ? plan->materials[fi->material].name : "(the asset's own)",
+			 fi->class_id, "material", material,
 			 "position", vec(position), "matrix", matrix(&fi->to_world), "albedo", vec(fi->albedo));
 }
 
