@@ -22,6 +22,8 @@
 #include <sys/wait.h>
 #include <cmocka.h>
 
+#include "image_io.h"
+
 #define OFFICE "examples/office/scene.yaml"
 enum { FRAMES = 1000 };
 
@@ -225,6 +227,41 @@ static void test_examples_run(void **state)
 	assert_int_equal(system(args), 0);
 }
 
+/* office-meshes through the real program: its props, read from mesh files,
+ * reach the written semantic masks with their class (props = 2), and the
+ * table with its class (1), in nearly every frame. */
+static void test_office_meshes_masks(void **state)
+{
+	(void)state;
+	enum { FRAMES_OM = 12 };
+	char args[1024], path[600], err[256], tmp[] = "/tmp/sdgc-om-XXXXXX";
+	int status, with_props = 0, with_table = 0;
+	assert_non_null(mkdtemp(tmp));
+	snprintf(args, sizeof args, "examples/office-meshes/scene.yaml -n %d -o %s --set 'render.resolution=[64, 64]' "
+		 "--set render.subframes=1", FRAMES_OM, tmp);
+	free(run_sdgc(args, &status));
+	assert_int_equal(status, 0);
+	for (int i = 0; i < FRAMES_OM; i++) {
+		int w, h, c;
+		void *pixels;
+		snprintf(path, sizeof path, "%s/semantic/%08d.png", tmp, i);
+		if (!image_read(path, &w, &h, &c, IMAGE_U16, &pixels, err, sizeof err))
+			fail_msg("%s: %s", path, err);
+		bool props = false, table = false;
+		for (int p = 0; p < w * h * c; p++) {
+			uint16_t id = ((uint16_t *)pixels)[p];
+			/* image_read scales 8-bit values to 16 bits: 2 reads as 2 * 257. */
+			props |= id == 2 || id == 2 * 257, table |= id == 1 || id == 257;
+			assert_true(id != 4 && id != 4 * 257); /* the lamp is not annotated */
+		}
+		with_props += props, with_table += table;
+		free(pixels);
+	}
+	assert_true(with_props >= FRAMES_OM - 1 && with_table >= FRAMES_OM - 1);
+	snprintf(args, sizeof args, "rm -rf %s", tmp);
+	assert_int_equal(system(args), 0);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -233,6 +270,7 @@ int main(void)
 		cmocka_unit_test(test_set),
 		cmocka_unit_test(test_check),
 		cmocka_unit_test(test_examples_run),
+		cmocka_unit_test(test_office_meshes_masks),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
