@@ -8,8 +8,9 @@
  * and the semantic mask must show class 7 where the mesh is. The sizes,
  * triangle counts and base colours the files declare must come through;
  * a file used twice is imported once; and broken files -- missing,
- * garbage, or a PLY header claiming 10^12 vertices (DESIGN.md, decision
- * 7) -- are errors at their line, not crashes or hangs. */
+ * garbage, a PLY header claiming 10^12 vertices (DESIGN.md, decision 7),
+ * a read that never ends -- are errors at their line, not crashes or
+ * hangs. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -18,6 +19,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <cmocka.h>
 
@@ -224,24 +226,41 @@ static void test_broken_files(void **state)
 		fail_msg("got: %s", line);
 }
 
-/* The case of DESIGN.md, decision 7: assimp spins on this header. The
- * child is killed at its time limit and the compiler reports it. */
-static void test_spinning_import_is_stopped(void **state)
+/* The case of DESIGN.md, decision 7: a PLY header claiming 10^12
+ * vertices. Under the child's memory limit assimp's allocation fails at
+ * once (std::bad_alloc) instead of spinning; either way it is an error at
+ * the asset's line, and the parent is still here to say so. */
+static void test_vertex_bomb_is_refused(void **state)
 {
 	(void)state;
 	char line[512], want[512];
 	const char *bomb = write_temp("bomb.ply", "ply\nformat ascii 1.0\nelement vertex 1000000000000\n"
 				      "property float x\nend_header\n");
-	setenv("SDGC_IMPORT_SECONDS", "2", 1);
 	time_t start = time(NULL);
 	first_error(bomb, line, sizeof line);
+	assert_true(time(NULL) - start <= 5);
+	snprintf(want, sizeof want, DIR "probe.yaml:4:15: error: cannot import %s: ", bomb);
+	if (strncmp(line, want, strlen(want)) != 0)
+		fail_msg("got: %s", line);
+}
+
+/* An import that never ends -- here a FIFO nobody writes to, on which the
+ * child's read blocks -- is killed at the time limit (1 s here) and
+ * reported as such. */
+static void test_hanging_import_is_stopped(void **state)
+{
+	(void)state;
+	char path[128], line[512], want[512];
+	snprintf(path, sizeof path, "%s/hang.obj", tmp);
+	assert_int_equal(mkfifo(path, 0600), 0);
+	setenv("SDGC_IMPORT_SECONDS", "1", 1);
+	time_t start = time(NULL);
+	first_error(path, line, sizeof line);
 	unsetenv("SDGC_IMPORT_SECONDS");
-	assert_true(time(NULL) - start <= 6);
-	snprintf(want, sizeof want, DIR "probe.yaml:4:15: error: ");
-	assert_true(strncmp(line, want, strlen(want)) == 0);
-	/* Whatever assimp does with it -- refuse, spin or run out of memory --
-	 * it is an error, and the parent is still here to say so. */
-	assert_non_null(strstr(line, bomb));
+	assert_true(time(NULL) - start <= 5);
+	snprintf(want, sizeof want, DIR "probe.yaml:4:15: error: importing %s took more than 1 s: "
+		 "the file is too large or malformed", path);
+	assert_string_equal(line, want);
 }
 
 static int make_tmp(void **state)
@@ -272,7 +291,8 @@ int main(void)
 		cmocka_unit_test(test_obj_texture),
 		cmocka_unit_test(test_folder_set_and_sharing),
 		cmocka_unit_test(test_broken_files),
-		cmocka_unit_test(test_spinning_import_is_stopped),
+		cmocka_unit_test(test_vertex_bomb_is_refused),
+		cmocka_unit_test(test_hanging_import_is_stopped),
 	};
 	return cmocka_run_group_tests(tests, make_tmp, remove_tmp);
 }
