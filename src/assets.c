@@ -172,10 +172,26 @@ static bool child_write_indices(int fd, const struct aiScene *scene)
 	return true;
 }
 
+/* AddressSanitizer, as gcc (__SANITIZE_ADDRESS__) and clang (__has_feature)
+ * announce it. */
+#if defined(__SANITIZE_ADDRESS__)
+#define SDGC_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SDGC_UNDER_ASAN 1
+#endif
+#endif
+
 static void child_import(int fd, const char *path, unsigned seconds)
 {
+	/* A crash inside the importer must kill the child by its signal, so the
+	 * parent can say so; handlers inherited from the parent (a sanitizer's
+	 * or a fuzzer's) would report it as their own. */
+	static const int fatal[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT};
+	for (size_t i = 0; i < sizeof fatal / sizeof *fatal; i++)
+		signal(fatal[i], SIG_DFL);
 	alarm(seconds);
-#ifndef __SANITIZE_ADDRESS__ /* AddressSanitizer reserves terabytes of shadow address space */
+#ifndef SDGC_UNDER_ASAN /* AddressSanitizer reserves terabytes of shadow address space */
 	struct rlimit as = {PLAN_IMPORT_BYTES, PLAN_IMPORT_BYTES};
 	setrlimit(RLIMIT_AS, &as);
 #endif

@@ -4,6 +4,7 @@
 fuzz_deps = {
   'scene': [libsdgc_dep],
   'manifest': [libsdgc_dep, tool_dep],
+  'mesh': [libsdgc_dep],
 }
 foreach name, deps : fuzz_deps
   executable('fuzz_' + name, 'fuzz_' + name + '.c',
