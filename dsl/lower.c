@@ -181,6 +181,24 @@ static bool lower_depth_file(struct dsl_ctx *ctx, const struct node *node, struc
 	return f >= 0 && ok;
 }
 
+/* A scene may come from anywhere, so the folder it names must stay below
+ * the working directory: relative, with no '..' part. Writing elsewhere is
+ * the user's choice, made with -o on the command line. */
+static bool folder_stays_below(struct dsl_ctx *ctx, const struct node *v, const char *folder)
+{
+	bool up = false;
+	for (const char *p = folder; *p; p += strcspn(p, "/"), p += *p == '/') {
+		size_t n = strcspn(p, "/");
+		up |= n == 2 && p[0] == '.' && p[1] == '.';
+	}
+	if (folder[0] != '/' && !up)
+		return true;
+	diag_error(ctx->diag, dsl_at(ctx, v),
+		   "output.folder '%s' leaves the working directory: a scene may only name a relative "
+		   "folder without '..' (give -o DIR to write elsewhere)", folder);
+	return false;
+}
+
 /* output -> { folder?: string, write?: write, rgb?: rgb, depth?: depth } */
 static bool lower_output(struct dsl_ctx *ctx, const struct node *node)
 {
@@ -191,7 +209,7 @@ static bool lower_output(struct dsl_ctx *ctx, const struct node *node)
 		return false;
 	bool ok = dsl_check_keys(ctx, node, "output", keys);
 	if ((v = dsl_lookup(node, "folder")))
-		ok = dsl_string(ctx, v, "output.folder", &out->folder) && ok;
+		ok = dsl_string(ctx, v, "output.folder", &out->folder) && folder_stays_below(ctx, v, out->folder) && ok;
 	if ((v = dsl_lookup(node, "write")))
 		ok = lower_write(ctx, v, out) && ok;
 	if ((v = dsl_lookup(node, "rgb")))
