@@ -53,3 +53,5 @@ bad_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
 test('bad_inputs', find_program('test_bad_inputs.sh'), env: bad_env,
   depends: [sdgc_exe, sdgc_tools['split']], timeout: 300)
 test('readonly', find_program('test_readonly.sh'), env: test_env, depends: sdgc_exe, timeout: 120)
+test('nan', executable('test_nan', 'test_nan.c', dependencies: libsdgc_dep),
+  env: test_env, depends: sdgc_exe, timeout: 120)
