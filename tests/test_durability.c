@@ -43,6 +43,7 @@
 
 #include "image_io.h"
 #include "rng.h"
+#include "test_files.h"
 
 enum { FRAMES = 120, KILLS = 12 };
 
@@ -106,26 +107,6 @@ static void sleep_us(long us)
 
 /* ---- Files -------------------------------------------------------------- */
 
-static char *read_file(const char *path, size_t *length)
-{
-	FILE *f = fopen(path, "rb");
-	if (!f)
-		return NULL;
-	fseek(f, 0, SEEK_END);
-	long n = ftell(f);
-	fseek(f, 0, SEEK_SET);
-	char *text = malloc((size_t)n + 1);
-	if (text && fread(text, 1, (size_t)n, f) != (size_t)n) {
-		free(text);
-		text = NULL;
-	}
-	if (text)
-		text[n] = '\0';
-	fclose(f);
-	if (length)
-		*length = (size_t)n;
-	return text;
-}
 
 static int count_lines(const char *folder)
 {
@@ -163,7 +144,7 @@ static int count_temporaries(const char *folder)
 	(void)system(command);
 	char path[300];
 	snprintf(path, sizeof path, "%s/count", tmp);
-	char *text = read_file(path, NULL);
+	char *text = test_read_file(path, NULL);
 	int n = text ? atoi(text) : -1;
 	free(text);
 	return n;
@@ -177,7 +158,7 @@ static int assert_consistent(const char *folder)
 	char path[600];
 	snprintf(path, sizeof path, "%s/frames.jsonl", folder);
 	size_t size = 0;
-	char *text = read_file(path, &size);
+	char *text = test_read_file(path, &size);
 	assert_non_null(text);
 	assert_true(size == 0 || text[size - 1] == '\n');
 	int frames = 0;
@@ -233,7 +214,7 @@ static int setup(void **state)
 	char example[512];
 	const char *root = getenv("SDGC_SOURCE_ROOT");
 	snprintf(example, sizeof example, "%s/examples/office/scene.yaml", root ? root : ".");
-	char *text = read_file(example, NULL);
+	char *text = test_read_file(example, NULL);
 	if (!text)
 		return -1;
 	text = replace_once(text, "resolution: [512, 512]", "resolution: [32, 32]");
@@ -357,7 +338,7 @@ static void closed_stdout_ends_the_run_141(void **state)
 	assert_true(assert_consistent(out) >= 1);
 	char path[400];
 	snprintf(path, sizeof path, "%s/frames.jsonl", out);
-	char *manifest = read_file(path, NULL);
+	char *manifest = test_read_file(path, NULL);
 	assert_memory_equal(manifest, head, sizeof head);
 	free(manifest);
 }
@@ -384,7 +365,7 @@ static void summary_shows_the_renderer_waiting_for_writers(void **state)
 		sleep_us(40000); /* 40 ms a frame: ten times the render, twice under ASan */
 	fclose(in);
 	assert_int_equal(wait_exit(pid), 0);
-	char *err = read_file(err_path, NULL);
+	char *err = test_read_file(err_path, NULL);
 	const char *at = strstr(err, "renderer waited ");
 	double waited = -1, share = -1;
 	if (!at || sscanf(at, "renderer waited %lf s for the writers, %lf%% of the run", &waited,
@@ -409,7 +390,7 @@ static void file_size_limit_exits_74_naming_the_file(void **state)
 	assert_int_equal(wait_exit(spawn(&io, args)), 74);
 	int frames = assert_consistent(out);
 	assert_true(frames > 0 && frames < FRAMES);
-	char *err = read_file(err_path, NULL);
+	char *err = test_read_file(err_path, NULL);
 	char expected[400];
 	snprintf(expected, sizeof expected, "%s/frames.jsonl: File too large", out);
 	if (!strstr(err, expected))
@@ -466,7 +447,7 @@ static void peak_memory_is_the_same_for_100_and_10000_frames(void **state)
 	print_message("skipped: peak memory means nothing under a sanitizer\n");
 	skip();
 #endif
-	char *text = read_file(scene, NULL);
+	char *text = test_read_file(scene, NULL);
 	text = replace_once(text, "resolution: [32, 32]", "resolution: [16, 16]");
 	char tiny[300], out[300];
 	snprintf(tiny, sizeof tiny, "%s/tiny.yaml", tmp);
@@ -502,7 +483,7 @@ static void a_dataset_is_never_mixed(void **state)
 	assert_int_equal(run_sdgc(NULL, first), 0);
 	/* Again without --resume or --force: refused, and nothing changed. */
 	assert_int_equal(run_sdgc(err_path, first), 73);
-	char *err = read_file(err_path, NULL);
+	char *err = test_read_file(err_path, NULL);
 	assert_non_null(strstr(err, "already holds a dataset"));
 	free(err);
 	/* Resuming with another seed would mix two datasets. */

@@ -33,6 +33,7 @@
 #include <cmocka.h>
 
 #include "image_io.h"
+#include "test_files.h"
 
 enum { SIZE = 64, FRAMES = 100 };
 
@@ -41,26 +42,6 @@ static char scene[300];
 
 /* ---- Helpers ------------------------------------------------------------ */
 
-static char *read_file(const char *path, size_t *length)
-{
-	FILE *f = fopen(path, "rb");
-	if (!f)
-		return NULL;
-	fseek(f, 0, SEEK_END);
-	long n = ftell(f);
-	fseek(f, 0, SEEK_SET);
-	char *text = malloc((size_t)n + 1);
-	if (text && fread(text, 1, (size_t)n, f) != (size_t)n) {
-		free(text);
-		text = NULL;
-	}
-	if (text)
-		text[n] = '\0';
-	fclose(f);
-	if (length)
-		*length = (size_t)n;
-	return text;
-}
 
 static void write_text(const char *path, const char *text)
 {
@@ -123,7 +104,7 @@ static void path_of(char *out, size_t size, const char *dir, const char *kind, i
 static void assert_same_file(const char *a, const char *b)
 {
 	size_t na, nb;
-	char *ta = read_file(a, &na), *tb = read_file(b, &nb);
+	char *ta = test_read_file(a, &na), *tb = test_read_file(b, &nb);
 	assert_non_null(ta);
 	assert_non_null(tb);
 	assert_int_equal(na, nb);
@@ -138,7 +119,7 @@ static void assert_same_manifest_prefix(const char *dir_a, const char *dir_b, in
 	char pa[512], pb[512];
 	snprintf(pa, sizeof pa, "%s/frames.jsonl", dir_a);
 	snprintf(pb, sizeof pb, "%s/frames.jsonl", dir_b);
-	char *ta = read_file(pa, NULL), *tb = read_file(pb, NULL);
+	char *ta = test_read_file(pa, NULL), *tb = test_read_file(pb, NULL);
 	assert_non_null(ta);
 	assert_non_null(tb);
 	const char *ea = ta, *eb = tb;
@@ -181,7 +162,7 @@ static int make_small_office(void **state)
 	char example[512];
 	const char *root = getenv("SDGC_SOURCE_ROOT");
 	snprintf(example, sizeof example, "%s/examples/office/scene.yaml", root ? root : ".");
-	char *text = read_file(example, NULL);
+	char *text = test_read_file(example, NULL);
 	if (!text)
 		return -1;
 	text = replace_once(text, "resolution: [512, 512]", "resolution: [64, 64]");
@@ -345,7 +326,7 @@ static void memory_does_not_grow_with_frames(void **state)
 static int png_bit_depth(const char *path)
 {
 	size_t n;
-	unsigned char *bytes = (unsigned char *)read_file(path, &n);
+	unsigned char *bytes = (unsigned char *)test_read_file(path, &n);
 	assert_non_null(bytes);
 	assert_true(n > 24 && memcmp(bytes + 1, "PNG", 3) == 0);
 	int depth = bytes[24];
@@ -366,7 +347,7 @@ static float srgb(float linear)
  * frames 0..2 into tmp/`name`. */
 static void render_with_output(const char *name, const char *output_line)
 {
-	char *text = read_file(scene, NULL);
+	char *text = test_read_file(scene, NULL);
 	text = replace_once(text, "output:   {folder: out/office, write: [rgb, semantic, instance, depth]}",
 			    output_line);
 	char variant[400], out[300];
@@ -407,7 +388,7 @@ static void output_formats_hold_the_same_frame(void **state)
 	}
 	print_message("JPEG q90: mean absolute error %.2f levels\n", error / (SIZE * SIZE * 3));
 	assert_true(error / (SIZE * SIZE * 3) < 12.0); /* noisy 4-subframe pixels */
-	char *manifest = read_file(strcat(strcpy(path, out), "/frames.jsonl"), NULL);
+	char *manifest = test_read_file(strcat(strcpy(path, out), "/frames.jsonl"), NULL);
 	assert_non_null(strstr(manifest, "\"rgb\":\"rgb/00000001.jpg\""));
 	assert_non_null(strstr(manifest, "\"depth\":\"depth/00000001.png\""));
 	free(manifest);
@@ -419,7 +400,7 @@ static void output_formats_hold_the_same_frame(void **state)
 	for (int i = 0; i < SIZE * SIZE * 3; i++)
 		assert_int_equal((int)(srgb(linear[i]) + 0.5f), png[i]);
 
-	char *text = read_file(scene, NULL);
+	char *text = test_read_file(scene, NULL);
 	text = replace_once(text, "props: 2,", "props: 300,");
 	char wide[400];
 	snprintf(wide, sizeof wide, "%s/wide.yaml", tmp);
@@ -457,7 +438,7 @@ static void malformed_scene_names_file_line_column(void **state)
 			"  postion: [0, 1, 2]\n");
 	const char *args[] = {bad, "-n", "1", "-o", tmp, NULL};
 	assert_int_equal(run_sdgc(err_path, NULL, args), 65);
-	char *text = read_file(err_path, NULL);
+	char *text = test_read_file(err_path, NULL);
 	assert_non_null(text);
 	char expected[400];
 	snprintf(expected, sizeof expected, "%s:4:3: error: unknown key 'postion'", bad);

@@ -75,13 +75,11 @@ int write_all(int fd, const void *data, size_t size)
 	return 0;
 }
 
-int write_file_at(int dir_fd, const char *name, const void *data, size_t size)
+/* A fresh temporary `temp` holding data[0..size), closed. A temporary left
+ * by a crashed run would make O_EXCL fail: it is removed first, and ours is
+ * created new, so nobody else's file is ever written into. */
+static int write_temporary(int dir_fd, const char *temp, const void *data, size_t size)
 {
-	char temp[256];
-	if (strchr(name, '/') || snprintf(temp, sizeof(temp), ".%s.tmp", name) >= (int)sizeof(temp))
-		return EINVAL;
-	/* A temporary left by a crashed run would make O_EXCL fail: remove it,
-	 * then create ours fresh, so nobody else's file is ever written into. */
 	if (unlinkat(dir_fd, temp, 0) != 0 && errno != ENOENT)
 		return errno;
 	int fd = openat(dir_fd, temp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
@@ -91,6 +89,17 @@ int write_file_at(int dir_fd, const char *name, const void *data, size_t size)
 	/* close() can report a deferred write error (NFS, quotas): check it. */
 	if (close(fd) != 0 && !error)
 		error = errno;
+	if (error)
+		unlinkat(dir_fd, temp, 0);
+	return error;
+}
+
+int write_file_at(int dir_fd, const char *name, const void *data, size_t size)
+{
+	char temp[256];
+	if (strchr(name, '/') || snprintf(temp, sizeof(temp), ".%s.tmp", name) >= (int)sizeof(temp))
+		return EINVAL;
+	int error = write_temporary(dir_fd, temp, data, size);
 	if (!error && renameat(dir_fd, temp, dir_fd, name) != 0)
 		error = errno;
 	if (error)
@@ -144,13 +153,7 @@ int write_shared_file_at(int dir_fd, const char *name, const void *data, size_t 
 	if (strchr(name, '/') ||
 	    snprintf(temp, sizeof temp, ".%s.%ld.tmp", name, (long)getpid()) >= (int)sizeof temp)
 		return EINVAL;
-	unlinkat(dir_fd, temp, 0);
-	int fd = openat(dir_fd, temp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-	if (fd < 0)
-		return errno;
-	int error = write_all(fd, data, size);
-	if (close(fd) != 0 && !error)
-		error = errno;
+	int error = write_temporary(dir_fd, temp, data, size);
 	if (!error && linkat(dir_fd, temp, dir_fd, name, 0) != 0)
 		error = errno == EEXIST ? compare_file_at(dir_fd, name, data, size) : errno;
 	unlinkat(dir_fd, temp, 0);

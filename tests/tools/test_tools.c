@@ -62,7 +62,7 @@ static json_t *load_manifest(const char *dir)
 {
 	char path[800];
 	snprintf(path, sizeof path, "%s/frames.jsonl", dir);
-	char *text = slurp(path, NULL);
+	char *text = test_read_file(path, NULL);
 	assert_non_null(text);
 	json_t *list = json_array();
 	for (char *line = strtok(text, "\n"); line; line = strtok(NULL, "\n")) {
@@ -83,7 +83,7 @@ static int setup(void **state)
 	char example[512], scene[400];
 	const char *source = getenv("SDGC_SOURCE_ROOT");
 	snprintf(example, sizeof example, "%s/examples/office/scene.yaml", source ? source : ".");
-	char *text = slurp(example, NULL);
+	char *text = test_read_file(example, NULL);
 	if (!text)
 		return -1;
 	text = replace_once(text, "resolution: [512, 512]", "resolution: [32, 32]");
@@ -377,7 +377,7 @@ static char *label_file(const char *yolo, const json_t *frame)
 	long index = json_integer_value(json_object_get(frame, "index"));
 	for (int k = 0; k < 3; k++) {
 		snprintf(path, sizeof path, "%s/labels/%s/%08ld.txt", yolo, names[k], index);
-		char *text = slurp(path, NULL);
+		char *text = test_read_file(path, NULL);
 		if (text)
 			return text;
 	}
@@ -414,7 +414,7 @@ static void yolo_boxes_round_trip(void **state)
 	snprintf(out, sizeof out, "%s/yolo", root);
 	run_yolo(out, false);
 	snprintf(path, sizeof path, "%s/data.yaml", out);
-	char *yaml = slurp(path, NULL);
+	char *yaml = test_read_file(path, NULL);
 	assert_non_null(yaml);
 	assert_non_null(strstr(yaml, "nc: 2\n"));
 	size_t i;
@@ -604,7 +604,7 @@ static void split_stable_as_dataset_grows(void **state)
 	assert_int_equal(r.status, 0);
 	run_result_finish(&r);
 	snprintf(path, sizeof path, "%s/train.txt", out);
-	char *list = slurp(path, NULL);
+	char *list = test_read_file(path, NULL);
 	assert_non_null(list);
 	assert_non_null(strstr(list, "rgb/0000000"));
 	free(list);
@@ -708,7 +708,7 @@ static void report_self_contained(void **state)
 	struct run_result r = run_program(root, "sdgc-report", "-o", out, "--samples", "2", ds, NULL);
 	assert_int_equal(r.status, 0);
 	run_result_finish(&r);
-	char *html = slurp(out, NULL);
+	char *html = test_read_file(out, NULL);
 	assert_non_null(html);
 	assert_true(strncmp(html, "<!DOCTYPE html>", 15) == 0);
 	assert_int_equal(count_of(html, "<svg"), 6); /* share, objects, cameras, power, temperature, drops */
@@ -761,7 +761,7 @@ static void truncated_manifest_line(void **state)
 	/* Cut the last line in half, as a crash during a copy would. */
 	snprintf(path, sizeof path, "%s/frames.jsonl", bad);
 	size_t length = 0;
-	char *text = slurp(path, &length);
+	char *text = test_read_file(path, &length);
 	char *last = text + length - 1;
 	while (last > text && last[-1] != '\n')
 		last--;

@@ -17,6 +17,7 @@
 #include <string.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include "../test_files.h"
 
 /* A run's exit status and its standard output and error, whole. */
 struct run_result {
@@ -24,26 +25,6 @@ struct run_result {
 	char *out, *err;
 };
 
-static char *slurp(const char *path, size_t *length)
-{
-	FILE *f = fopen(path, "rb");
-	if (!f)
-		return NULL;
-	fseek(f, 0, SEEK_END);
-	long n = ftell(f);
-	fseek(f, 0, SEEK_SET);
-	char *text = malloc((size_t)n + 1);
-	if (text && fread(text, 1, (size_t)n, f) != (size_t)n) {
-		free(text);
-		text = NULL;
-	}
-	if (text)
-		text[n] = '\0';
-	fclose(f);
-	if (length)
-		*length = (size_t)n;
-	return text;
-}
 
 static void spit(const char *path, const char *text, size_t length)
 {
@@ -108,8 +89,8 @@ static struct run_result finish_program(const struct started *s)
 	waitpid(s->pid, &status, 0);
 	struct run_result r = {
 		.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status),
-		.out = slurp(s->out_path, NULL),
-		.err = slurp(s->err_path, NULL),
+		.out = test_read_file(s->out_path, NULL),
+		.err = test_read_file(s->err_path, NULL),
 	};
 	return r;
 }
