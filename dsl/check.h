@@ -157,6 +157,9 @@ bool dsl_ref(struct dsl_ctx *ctx, const struct node *node, const char *path,
 
 bool dsl_lower(struct dsl_ctx *ctx, const struct node *root);
 bool dsl_lower_materials(struct dsl_ctx *ctx, const struct node *node);
+/* An image file named by `node` (relative to the scene), loaded once. */
+const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct node *node,
+					    const char *path);
 bool dsl_lower_assets(struct dsl_ctx *ctx, const struct node *node);
 /* Room for `more` assets after plan->asset_count (moves plan->assets). */
 bool dsl_reserve_assets(struct dsl_ctx *ctx, int more);

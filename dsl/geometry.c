@@ -7,22 +7,90 @@
  * the sampler can rest a prop on a table without looking at its parts. */
 #include "check.h"
 
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "assets.h"
+#include "image_io.h"
 
-/* material -> { diffuse: dist3 }   (linear RGB albedo, each in [0, 1]) */
+/* A file named in the scene, relative to the scene file's folder. */
+static const char *scene_relative(struct dsl_ctx *ctx, const char *name)
+{
+	const char *slash = strrchr(ctx->file, '/');
+	if (name[0] == '/' || !slash)
+		return name;
+	size_t dir = (size_t)(slash - ctx->file) + 1, len = strlen(name);
+	char *path = arena_alloc(&ctx->plan->arena, dir + len + 1);
+	if (!path)
+		return name;
+	memcpy(path, ctx->file, dir);
+	memcpy(path + dir, name, len + 1);
+	return path;
+}
+
+/* Load an image once, into the plan's arena, for a material's texture or
+ * a dome's environment. The error names the scene's line. */
+const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct node *node,
+					    const char *path)
+{
+	const char *name;
+	char err[512];
+	float *rgb = NULL;
+	int w, h;
+	if (!dsl_string(ctx, node, path, &name))
+		return NULL;
+	const char *file = scene_relative(ctx, name);
+	if (!image_read_texture(file, &w, &h, &rgb, err, sizeof err)) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "cannot read the image for %s: %s", path, err);
+		return NULL;
+	}
+	struct plan_texture *t = arena_alloc(&ctx->plan->arena, sizeof(*t));
+	float *texels = arena_alloc(&ctx->plan->arena, (size_t)w * (size_t)h * 3 * sizeof(float));
+	if (t && texels) {
+		memcpy(texels, rgb, (size_t)w * (size_t)h * 3 * sizeof(float));
+		*t = (struct plan_texture){.path = file, .width = w, .height = h, .rgb = texels};
+	}
+	free(rgb);
+	return t && texels ? t : NULL;
+}
+
+/* material -> { diffuse: dist3, roughness?: dist, metallic?: dist,
+ *               emission?: dist3, texture?: string }
+ *   (diffuse: linear RGB base colour, each in [0, 1]; roughness and
+ *    metallic in [0, 1], naming either adds the GGX lobe; emission:
+ *    radiance, each at least 0; texture: an image whose colour multiplies
+ *    diffuse, relative to the scene file) */
 static bool lower_material(struct dsl_ctx *ctx, const struct node *node, struct plan_material *m)
 {
-	static const char *const keys[] = {"diffuse", NULL};
+	static const char *const keys[] = {"diffuse", "roughness?", "metallic?", "emission?",
+					   "texture?", NULL};
 	char where[DSL_PATH_MAX], path[DSL_PATH_MAX];
 	const struct node *v;
 	if (!dsl_want_map(ctx, node, dsl_path(where, "materials.%s", m->name)))
 		return false;
 	bool ok = dsl_check_keys(ctx, node, where, keys);
+	m->roughness = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1, .lo = {0.5f, 0, 0}};
+	m->metallic = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1};
+	m->emission = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 3};
 	if ((v = dsl_lookup(node, "diffuse")))
 		ok = dsl_dist(ctx, v, dsl_path(path, "%s.diffuse", where), 3, RANGE_CLOSED(0, 1),
 			      &m->diffuse) && ok;
+	if ((v = dsl_lookup(node, "roughness"))) {
+		m->glossy = true;
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.roughness", where), 1, RANGE_CLOSED(0, 1),
+			      &m->roughness) && ok;
+	}
+	if ((v = dsl_lookup(node, "metallic"))) {
+		m->glossy = true;
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.metallic", where), 1, RANGE_CLOSED(0, 1),
+			      &m->metallic) && ok;
+	}
+	if ((v = dsl_lookup(node, "emission")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.emission", where), 3, RANGE_AT_LEAST(0),
+			      &m->emission) && ok;
+	if ((v = dsl_lookup(node, "texture")))
+		ok = (m->texture = dsl_load_texture(ctx, v, dsl_path(path, "%s.texture", where))) && ok;
 	return ok;
 }
 

@@ -23,10 +23,12 @@ static bool lower_resolution(struct dsl_ctx *ctx, const struct node *node, struc
 	return dsl_int(ctx, node->last, "render.resolution", pixels, &r->height) && ok;
 }
 
-/* render -> { resolution?: [width, height], subframes?: integer, max_bounces?: integer } */
+/* render -> { resolution?: [width, height], subframes?: integer, max_bounces?: integer,
+ *             exposure?: number }   (exposure in stops, -20..20) */
 static bool lower_render(struct dsl_ctx *ctx, const struct node *node)
 {
-	static const char *const keys[] = {"resolution?", "subframes?", "max_bounces?", NULL};
+	static const char *const keys[] = {"resolution?", "subframes?", "max_bounces?", "exposure?",
+					   NULL};
 	struct plan_render *r = &ctx->plan->render;
 	const struct node *v;
 	if (!dsl_want_map(ctx, node, "render"))
@@ -38,13 +40,15 @@ static bool lower_render(struct dsl_ctx *ctx, const struct node *node)
 		ok = dsl_int(ctx, v, "render.subframes", RANGE_CLOSED(1, 65536), &r->subframes) && ok;
 	if ((v = dsl_lookup(node, "max_bounces")))
 		ok = dsl_int(ctx, v, "render.max_bounces", RANGE_CLOSED(0, 64), &r->max_bounces) && ok;
+	if ((v = dsl_lookup(node, "exposure")))
+		ok = dsl_float(ctx, v, "render.exposure", RANGE_CLOSED(-20, 20), &r->exposure) && ok;
 	return ok;
 }
 
 /* One entry of output.write: the output it names, or -1. */
 static int output_kind(struct dsl_ctx *ctx, const struct node *node)
 {
-	static const char *const names[] = {"rgb", "semantic", "instance", "depth", NULL};
+	static const char *const names[] = {"rgb", "semantic", "instance", "depth", "normal", NULL};
 	const char *name;
 	if (!dsl_name(ctx, node, "output.write", "output", &name))
 		return -1;
@@ -57,11 +61,11 @@ static int output_kind(struct dsl_ctx *ctx, const struct node *node)
 			   name, hint);
 	else
 		diag_error(ctx->diag, dsl_at(ctx, node),
-			   "unknown output '%s': outputs are rgb, semantic, instance and depth", name);
+			   "unknown output '%s': outputs are rgb, semantic, instance, depth and normal", name);
 	return -1;
 }
 
-/* write -> [rgb | semantic | instance | depth, ...]   (each at most once) */
+/* write -> [rgb | semantic | instance | depth | normal, ...]   (each at most once) */
 static bool lower_write(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out)
 {
 	bool seen[PLAN_OUT_COUNT] = {false}, ok = true;
@@ -69,7 +73,7 @@ static bool lower_write(struct dsl_ctx *ctx, const struct node *node, struct pla
 		return false;
 	if (node->count == 0) {
 		diag_error(ctx->diag, dsl_at(ctx, node),
-			   "output.write is empty: name at least one of rgb, semantic, instance, depth");
+			   "output.write is empty: name at least one of rgb, semantic, instance, depth, normal");
 		return false;
 	}
 	node_each(item, node) {
@@ -339,6 +343,29 @@ static void apply_annotate(struct plan *plan)
 		plan->assets[a].class_id = annotated(plan, plan->assets[a].class_id);
 }
 
+/* A light's colour: temperature?: dist, in kelvin, default 6500. */
+static bool lower_temperature(struct dsl_ctx *ctx, const struct node *node, const char *light,
+			      struct plan_dist *out)
+{
+	char path[DSL_PATH_MAX];
+	const struct node *v;
+	*out = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1, .lo = {6500, 0, 0},
+		.stream = rng_stream_of(dsl_path(path, "%s.temperature", light))};
+	if (!(v = dsl_lookup(node, "temperature")))
+		return true;
+	return dsl_dist(ctx, v, path, 1, RANGE_CLOSED(1000, 40000), out);
+}
+
+/* Room for one more light of a kind that holds at most `max`. */
+static bool has_room(struct dsl_ctx *ctx, const struct node *node, int count, int max,
+		     const char *kind)
+{
+	if (count < max)
+		return true;
+	diag_error(ctx->diag, dsl_at(ctx, node), "too many %s lights: at most %d", kind, max);
+	return false;
+}
+
 /* sphere -> { position: dist3, radius: number, power: dist, temperature?: dist }
  *           (power in watts, at least 0; temperature in kelvin, 1000..40000) */
 static bool lower_sphere_light(struct dsl_ctx *ctx, const struct node *node, const char *light)
@@ -347,16 +374,11 @@ static bool lower_sphere_light(struct dsl_ctx *ctx, const struct node *node, con
 	struct plan *plan = ctx->plan;
 	char path[DSL_PATH_MAX], where[DSL_PATH_MAX];
 	const struct node *v;
-	if (plan->sphere_light_count == PLAN_MAX_SPHERE_LIGHTS) {
-		diag_error(ctx->diag, dsl_at(ctx, node), "too many sphere lights: at most %d",
-			   PLAN_MAX_SPHERE_LIGHTS);
+	if (!has_room(ctx, node, plan->sphere_light_count, PLAN_MAX_SPHERE_LIGHTS, "sphere"))
 		return false;
-	}
 	if (!dsl_want_map(ctx, node, dsl_path(where, "%s.sphere", light)))
 		return false;
 	struct plan_sphere_light *l = &plan->sphere_lights[plan->sphere_light_count++];
-	l->temperature = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1, .lo = {6500, 0, 0},
-		.stream = rng_stream_of(dsl_path(path, "%s.temperature", light))};
 	bool ok = dsl_check_keys(ctx, node, where, keys);
 	if ((v = dsl_lookup(node, "position")))
 		ok = dsl_dist(ctx, v, dsl_path(path, "%s.position", light), 3, RANGE_ANY, &l->position) && ok;
@@ -364,16 +386,86 @@ static bool lower_sphere_light(struct dsl_ctx *ctx, const struct node *node, con
 		ok = dsl_float(ctx, v, dsl_path(path, "%s.radius", light), RANGE_ABOVE(0), &l->radius) && ok;
 	if ((v = dsl_lookup(node, "power")))
 		ok = dsl_dist(ctx, v, dsl_path(path, "%s.power", light), 1, RANGE_AT_LEAST(0), &l->power) && ok;
-	if ((v = dsl_lookup(node, "temperature")))
-		ok = dsl_dist(ctx, v, dsl_path(path, "%s.temperature", light), 1,
-			      RANGE_CLOSED(1000, 40000), &l->temperature) && ok;
-	return ok;
+	return lower_temperature(ctx, node, light, &l->temperature) && ok;
 }
 
-/* dome -> { radiance: dist, color?: vec3 }   (radiance at least 0, color in [0, 1]) */
+/* size -> [width, height]   (each greater than 0) */
+static bool lower_rect_size(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			    struct plan_rect_light *l)
+{
+	if (node->kind != NODE_SEQ || node->count != 2)
+		return dsl_type_error(ctx, node, "a list [width, height]", path);
+	bool ok = dsl_float(ctx, node->first, path, RANGE_ABOVE(0), &l->width);
+	return dsl_float(ctx, node->last, path, RANGE_ABOVE(0), &l->height) && ok;
+}
+
+/* rect -> { position: dist3, rotation?: dist3, size: [width, height],
+ *           power: dist, temperature?: dist }
+ *         (emits from its -Y side; power in watts, at least 0) */
+static bool lower_rect_light(struct dsl_ctx *ctx, const struct node *node, const char *light)
+{
+	static const char *const keys[] = {"position", "rotation?", "size", "power", "temperature?",
+					   NULL};
+	struct plan *plan = ctx->plan;
+	char path[DSL_PATH_MAX], where[DSL_PATH_MAX];
+	const struct node *v;
+	if (!has_room(ctx, node, plan->rect_light_count, PLAN_MAX_RECT_LIGHTS, "rect"))
+		return false;
+	if (!dsl_want_map(ctx, node, dsl_path(where, "%s.rect", light)))
+		return false;
+	struct plan_rect_light *l = &plan->rect_lights[plan->rect_light_count++];
+	l->rotation = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 3};
+	bool ok = dsl_check_keys(ctx, node, where, keys);
+	if ((v = dsl_lookup(node, "position")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.position", light), 3, RANGE_ANY, &l->position) && ok;
+	if ((v = dsl_lookup(node, "rotation")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.rotation", light), 3, RANGE_ANY, &l->rotation) && ok;
+	if ((v = dsl_lookup(node, "size")))
+		ok = lower_rect_size(ctx, v, dsl_path(path, "%s.size", light), l) && ok;
+	if ((v = dsl_lookup(node, "power")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.power", light), 1, RANGE_AT_LEAST(0), &l->power) && ok;
+	return lower_temperature(ctx, node, light, &l->temperature) && ok;
+}
+
+/* distant -> { direction: dist3, angle?: number, irradiance: dist, temperature?: dist }
+ *            (direction towards the light, not zero; angle: the disc's
+ *             angular diameter in degrees, (0, 90], default 0.53 as the
+ *             sun's; irradiance in W m^-2, at least 0) */
+static bool lower_distant_light(struct dsl_ctx *ctx, const struct node *node, const char *light)
+{
+	static const char *const keys[] = {"direction", "angle?", "irradiance", "temperature?", NULL};
+	struct plan *plan = ctx->plan;
+	char path[DSL_PATH_MAX], where[DSL_PATH_MAX];
+	const struct node *v;
+	if (!has_room(ctx, node, plan->distant_light_count, PLAN_MAX_DISTANT_LIGHTS, "distant"))
+		return false;
+	if (!dsl_want_map(ctx, node, dsl_path(where, "%s.distant", light)))
+		return false;
+	struct plan_distant_light *l = &plan->distant_lights[plan->distant_light_count++];
+	l->angle_deg = 0.53f;
+	bool ok = dsl_check_keys(ctx, node, where, keys);
+	if ((v = dsl_lookup(node, "direction"))) {
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.direction", light), 3, RANGE_ANY, &l->direction) && ok;
+		if (l->direction.kind == PLAN_DIST_CONST && v3_len(l->direction.lo) == 0.0f) {
+			diag_error(ctx->diag, dsl_at(ctx, v), "%s must not be zero", path);
+			ok = false;
+		}
+	}
+	if ((v = dsl_lookup(node, "angle")))
+		ok = dsl_float(ctx, v, dsl_path(path, "%s.angle", light), RANGE_CLOSED(1e-3, 90),
+			       &l->angle_deg) && ok;
+	if ((v = dsl_lookup(node, "irradiance")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.irradiance", light), 1, RANGE_AT_LEAST(0),
+			      &l->irradiance) && ok;
+	return lower_temperature(ctx, node, light, &l->temperature) && ok;
+}
+
+/* dome -> { radiance: dist, color?: vec3, image?: string, rotation_y?: dist }
+ *         (radiance at least 0, color in [0, 1]; image: an equirectangular
+ *          environment, relative to the scene file, that radiance scales) */
 static bool lower_dome_light(struct dsl_ctx *ctx, const struct node *node, const char *light)
 {
-	static const char *const keys[] = {"radiance", "color?", NULL};
+	static const char *const keys[] = {"radiance", "color?", "image?", "rotation_y?", NULL};
 	struct plan *plan = ctx->plan;
 	char path[DSL_PATH_MAX], where[DSL_PATH_MAX];
 	const struct node *v;
@@ -385,6 +477,7 @@ static bool lower_dome_light(struct dsl_ctx *ctx, const struct node *node, const
 		return false;
 	plan->has_dome = true;
 	plan->dome.color = v3(1, 1, 1);
+	plan->dome.rotation_y = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1};
 	bool ok = dsl_check_keys(ctx, node, where, keys);
 	if ((v = dsl_lookup(node, "radiance")))
 		ok = dsl_dist(ctx, v, dsl_path(path, "%s.radiance", light), 1, RANGE_AT_LEAST(0),
@@ -392,51 +485,74 @@ static bool lower_dome_light(struct dsl_ctx *ctx, const struct node *node, const
 	if ((v = dsl_lookup(node, "color")))
 		ok = dsl_vec3(ctx, v, dsl_path(path, "%s.color", light), RANGE_CLOSED(0, 1),
 			      &plan->dome.color) && ok;
+	if ((v = dsl_lookup(node, "image")))
+		ok = (plan->dome.image = dsl_load_texture(ctx, v, dsl_path(path, "%s.image", light))) && ok;
+	if ((v = dsl_lookup(node, "rotation_y")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.rotation_y", light), 1, RANGE_ANY,
+			      &plan->dome.rotation_y) && ok;
 	return ok;
+}
+
+static const struct {
+	const char *kind;
+	bool (*lower)(struct dsl_ctx *ctx, const struct node *node, const char *light);
+} light_kinds[] = {
+	{"sphere", lower_sphere_light},
+	{"rect", lower_rect_light},
+	{"distant", lower_distant_light},
+	{"dome", lower_dome_light},
+};
+enum { LIGHT_KINDS = sizeof light_kinds / sizeof light_kinds[0] };
+
+static int light_kind(const char *kind)
+{
+	for (int k = 0; k < LIGHT_KINDS; k++)
+		if (strcmp(kind, light_kinds[k].kind) == 0)
+			return k;
+	return -1;
 }
 
 /* A light's one key names its kind. */
 static bool check_light_kind(struct dsl_ctx *ctx, const struct node *node, const char *light)
 {
-	static const char *const kinds[] = {"sphere", "dome", NULL};
+	static const char *const kinds[] = {"sphere", "rect", "distant", "dome", NULL};
 	bool ok = true;
 	node_each(value, node) {
 		const char *kind = value->key->text, *hint;
-		if (strcmp(kind, "sphere") == 0 || strcmp(kind, "dome") == 0)
+		if (light_kind(kind) >= 0)
 			continue;
 		if ((hint = dsl_reporting(ctx) ? dsl_suggest(kinds, kind) : NULL))
 			diag_error(ctx->diag, dsl_at(ctx, value->key),
 				   "unknown light '%s' in %s (did you mean '%s'?)", kind, light, hint);
 		else
 			diag_error(ctx->diag, dsl_at(ctx, value->key),
-				   "unknown light '%s' in %s: lights are 'sphere' or 'dome'", kind, light);
+				   "unknown light '%s' in %s: lights are 'sphere', 'rect', 'distant' "
+				   "or 'dome'", kind, light);
 		ok = false;
 	}
 	return ok;
 }
 
-/* light -> { sphere: sphere } | { dome: dome } */
+/* light -> { sphere: sphere } | { rect: rect } | { distant: distant } | { dome: dome } */
 static bool lower_light(struct dsl_ctx *ctx, const struct node *node, int index)
 {
 	char light[DSL_PATH_MAX];
 	dsl_path(light, "lights[%d]", index);
 	if (!dsl_want_map(ctx, node, light) || !check_light_kind(ctx, node, light))
 		return false;
-	const struct node *sphere = dsl_lookup(node, "sphere"), *dome = dsl_lookup(node, "dome");
-	if (sphere && dome) {
-		diag_error(ctx->diag, dsl_at(ctx, dome->key),
-			   "%s is both a sphere and a dome light: give each light its own list item",
-			   light);
+	if (node->count > 1) {
+		diag_error(ctx->diag, dsl_at(ctx, node->last->key),
+			   "%s is both a %s and a %s light: give each light its own list item",
+			   light, node->first->key->text, node->last->key->text);
 		return false;
 	}
-	if (sphere)
-		return lower_sphere_light(ctx, sphere, light);
-	if (dome)
-		return lower_dome_light(ctx, dome, light);
-	diag_error(ctx->diag, dsl_at(ctx, node), "expected 'sphere' or 'dome' in %s", light);
-	return false;
+	if (node->count == 0) {
+		diag_error(ctx->diag, dsl_at(ctx, node),
+			   "expected 'sphere', 'rect', 'distant' or 'dome' in %s", light);
+		return false;
+	}
+	return light_kinds[light_kind(node->first->key->text)].lower(ctx, node->first, light);
 }
-
 /* lights -> [light, ...] */
 static bool lower_lights(struct dsl_ctx *ctx, const struct node *node)
 {

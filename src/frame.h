@@ -39,6 +39,25 @@ struct frame_sphere_light {
 	vec3 radiance;     /* emitted radiance, W sr^-1 m^-2 per channel */
 };
 
+/* A rectangle light: centre, the half-extent axes (world), the unit
+ * normal it emits along, its area. */
+struct frame_rect_light {
+	vec3 position, half_u, half_v, normal;
+	float area;
+	float power;       /* W */
+	float temperature; /* K */
+	vec3 rgb, radiance;
+};
+
+struct frame_distant_light {
+	vec3 direction;    /* unit, towards the light */
+	float cos_max;     /* cosine of the disc's angular radius */
+	float solid_angle; /* sr, of the disc */
+	float irradiance;  /* W m^-2 */
+	float temperature; /* K */
+	vec3 rgb, radiance;
+};
+
 /* One object present in this frame. Its instance id is its index + 1, so
  * instance id 0 in the mask means "no object". */
 struct frame_instance {
@@ -47,7 +66,9 @@ struct frame_instance {
 	uint16_t class_id;
 	const char *name;   /* the object's or scatter group's name, from the plan */
 	xform to_world;
-	vec3 albedo;
+	vec3 albedo;        /* base colour (multiplies the texture, if any) */
+	float roughness, metallic;
+	vec3 emission;
 	bool keeps_clear;   /* placed by a no_overlap scatter group: others avoid it */
 };
 
@@ -58,9 +79,14 @@ struct frame {
 
 	int sphere_light_count;
 	struct frame_sphere_light sphere_lights[PLAN_MAX_SPHERE_LIGHTS];
+	int rect_light_count;
+	struct frame_rect_light rect_lights[PLAN_MAX_RECT_LIGHTS];
+	int distant_light_count;
+	struct frame_distant_light distant_lights[PLAN_MAX_DISTANT_LIGHTS];
 	bool has_dome;
 	vec3 dome_radiance;
 	float dome_scale; /* the sampled scalar radiance */
+	float dome_rotation_y; /* degrees */
 
 	int instance_count, instance_capacity;
 	struct frame_instance *instances;

@@ -25,6 +25,7 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -166,6 +167,57 @@ bool read(const char *path, int *width, int *height, int *channels, image_type t
 	return true;
 }
 
+/* The sRGB transfer function, inverted (IEC 61966-2-1). */
+float srgb_to_linear(float s)
+{
+	return s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
+}
+
+/* Any image as 3-channel linear float: grey is repeated, alpha dropped;
+ * integer files are taken as sRGB-encoded unless they say they are
+ * linear, float files (EXR, HDR) as linear already. */
+bool read_texture(const char *path, int *width, int *height, float **rgb, std::string &error)
+{
+	auto in = OIIO::ImageInput::open(path);
+	if (!in) {
+		error = OIIO::geterror();
+		return false;
+	}
+	const OIIO::ImageSpec &spec = in->spec();
+	int channels = spec.nchannels;
+	size_t pixels = spec.image_pixels();
+	if (channels < 1 || pixels == 0) {
+		error = "the image is empty";
+		return false;
+	}
+	std::vector<float> data(pixels * (size_t)channels);
+	if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, data.data())) {
+		error = in->geterror();
+		return false;
+	}
+	bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT ||
+			spec.format.basetype == OIIO::TypeDesc::HALF;
+	std::string space = spec.get_string_attribute("oiio:ColorSpace");
+	bool linear = is_float || space == "Linear" || space == "linear";
+	float *out = static_cast<float *>(std::malloc(pixels * 3 * sizeof(float)));
+	if (!out) {
+		error = "out of memory";
+		return false;
+	}
+	for (size_t i = 0; i < pixels; i++) {
+		for (int c = 0; c < 3; c++) {
+			float v = data[i * (size_t)channels + (size_t)(c < channels ? c : 0)];
+			if (channels == 2 && c > 0)
+				v = data[i * 2];
+			out[3 * i + (size_t)c] = linear ? v : srgb_to_linear(v);
+		}
+	}
+	*width = spec.width;
+	*height = spec.height;
+	*rgb = out;
+	return true;
+}
+
 /* Encode one tiny image of every kind sdgc writes, on the thread that
  * creates the encoder (the writer's start, before its threads exist). This
  * loads OIIO's plugins and fills its global string table (ustring) with
@@ -218,6 +270,22 @@ extern "C" bool image_read(const char *path, int *width, int *height, int *chann
 	try {
 		std::string error;
 		if (read(path, width, height, channels, type, pixels, error))
+			return true;
+		set_error(err, err_size, std::string(path) + ": " + error);
+	} catch (const std::exception &e) {
+		set_error(err, err_size, std::string(path) + ": " + e.what());
+	} catch (...) {
+		set_error(err, err_size, std::string(path) + ": unknown error in OpenImageIO");
+	}
+	return false;
+}
+
+extern "C" bool image_read_texture(const char *path, int *width, int *height, float **rgb,
+				   char *err, size_t err_size)
+{
+	try {
+		std::string error;
+		if (read_texture(path, width, height, rgb, error))
 			return true;
 		set_error(err, err_size, std::string(path) + ": " + error);
 	} catch (const std::exception &e) {

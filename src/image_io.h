@@ -46,6 +46,13 @@ bool image_write(const char *path, enum image_format format, int width, int heig
 bool image_read(const char *path, int *width, int *height, int *channels, enum image_type type,
 		void **pixels, char *err, size_t err_size);
 
+/* Read an image to use as a texture or environment: *rgb is malloc'd,
+ * 3 linear floats per texel, rows from the top; the caller frees it.
+ * Integer files (PNG, JPEG) are decoded from sRGB unless tagged linear;
+ * float files (EXR, HDR) are taken as linear. */
+bool image_read_texture(const char *path, int *width, int *height, float **rgb, char *err,
+			size_t err_size);
+
 /* An encoder keeps its output buffer from one image to the next, so a
  * writer thread does not reallocate a megabyte per frame. Create encoders
  * before starting the threads that use them: creating one encodes a tiny

@@ -18,11 +18,14 @@ struct plan *plan_create(void)
 		.up = {0, 1, 0},
 	};
 	plan->output.folder = "out";
+	/* Normals are written only when asked for: existing scenes keep
+	 * their four folders. */
 	for (int k = 0; k < PLAN_OUT_COUNT; k++)
-		plan->output.enabled[k] = true;
+		plan->output.enabled[k] = k != PLAN_OUT_NORMAL;
 	plan->output.format[PLAN_OUT_DEPTH] = PLAN_FILE_EXR;
 	plan->output.png_compression = 1;
 	plan->output.jpeg_quality = 95;
+	plan->output.format[PLAN_OUT_NORMAL] = PLAN_FILE_EXR;
 	plan->background_id = 0;
 	plan->unlabeled_id = 255;
 	return plan;
@@ -76,6 +79,7 @@ const char *plan_output_name(enum plan_output_kind kind)
 		[PLAN_OUT_SEMANTIC] = "semantic",
 		[PLAN_OUT_INSTANCE] = "instance",
 		[PLAN_OUT_DEPTH] = "depth",
+		[PLAN_OUT_NORMAL] = "normal",
 	};
 	return kind < PLAN_OUT_COUNT ? names[kind] : NULL;
 }

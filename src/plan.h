@@ -78,11 +78,27 @@ struct plan_class {
 
 /* ---- Materials ---------------------------------------------------------- */
 
-/* Lambertian diffuse. A randomized colour is drawn per object instance, so
- * ten props sharing one material get ten colours. */
+/* A texture: texels in linear RGB, loaded once by dsl/ through
+ * image_io.h (8- and 16-bit files are sRGB-decoded, float files kept). */
+struct plan_texture {
+	const char *path;
+	int width, height;
+	float *rgb; /* 3 per texel, rows from the top */
+};
+
+/* Lambertian diffuse, optionally with a GGX glossy lobe, and emission.
+ * Every distribution is drawn per object instance, so ten props sharing
+ * one material get ten colours. A material that names neither roughness
+ * nor metallic is purely diffuse (`glossy` false), as materials were
+ * before the glossy lobe existed. */
 struct plan_material {
 	const char *name;
-	struct plan_dist diffuse; /* dim 3, linear RGB albedo in [0, 1] */
+	struct plan_dist diffuse;   /* dim 3, linear RGB base colour in [0, 1] */
+	bool glossy;                /* has the GGX lobe                        */
+	struct plan_dist roughness; /* dim 1, [0, 1]; GGX alpha = roughness^2  */
+	struct plan_dist metallic;  /* dim 1, [0, 1]                           */
+	struct plan_dist emission;  /* dim 3, radiance W sr^-1 m^-2, >= 0      */
+	const struct plan_texture *texture; /* multiplies diffuse, or NULL     */
 };
 
 /* ---- Assets ------------------------------------------------------------- */
@@ -213,10 +229,35 @@ struct plan_sphere_light {
 	struct plan_dist temperature; /* dim 1, K */
 };
 
-/* A uniform environment: the same radiance from every direction. */
+/* A rectangular panel of full size width x height in its own XZ plane,
+ * emitting from its -Y side (a ceiling panel faces down unrotated), placed
+ * by position and Euler rotation (degrees, as objects). */
+struct plan_rect_light {
+	struct plan_dist position;    /* dim 3 */
+	struct plan_dist rotation;    /* dim 3, degrees */
+	float width, height;
+	struct plan_dist power;       /* dim 1, W, radiant flux of the one side */
+	struct plan_dist temperature; /* dim 1, K */
+};
+
+/* A far light such as the sun: a disc of angular diameter `angle` seen in
+ * `direction` (towards the light), giving `irradiance` on a surface facing
+ * it. */
+struct plan_distant_light {
+	struct plan_dist direction;   /* dim 3, need not be unit */
+	float angle_deg;              /* (0, 90] */
+	struct plan_dist irradiance;  /* dim 1, W m^-2 */
+	struct plan_dist temperature; /* dim 1, K */
+};
+
+/* An environment: the same radiance from every direction, or an
+ * equirectangular image (u along azimuth, v from +Y down to -Y) scaled by
+ * it, turned about Y by `rotation_y` degrees. */
 struct plan_dome_light {
 	struct plan_dist radiance; /* dim 1, W sr^-1 m^-2 */
 	vec3 color;                /* linear RGB, multiplies radiance */
+	const struct plan_texture *image; /* or NULL: constant */
+	struct plan_dist rotation_y;      /* dim 1, degrees */
 };
 
 /* ---- Camera, render and output settings -------------------------------- */
@@ -244,7 +285,8 @@ struct plan_camera {
 struct plan_render {
 	int width, height;
 	int subframes;   /* jittered samples per pixel, accumulated */
-	int max_bounces; /* diffuse reflections after the first hit; 0 = direct */
+	int max_bounces; /* reflections after the first hit; 0 = direct */
+	float exposure;  /* stops: radiance is scaled by 2^exposure */
 };
 
 enum plan_output_kind {
@@ -252,6 +294,7 @@ enum plan_output_kind {
 	PLAN_OUT_SEMANTIC, /* 8-bit PNG of class ids                         */
 	PLAN_OUT_INSTANCE, /* 16-bit PNG of instance ids, 0 = nothing         */
 	PLAN_OUT_DEPTH,    /* float32 EXR, metres along the optical axis      */
+	PLAN_OUT_NORMAL,   /* float32 RGB EXR, camera-space unit normal       */
 	PLAN_OUT_COUNT,
 };
 
@@ -273,6 +316,8 @@ struct plan_output {
 /* ---- The plan ----------------------------------------------------------- */
 
 #define PLAN_MAX_SPHERE_LIGHTS 8
+#define PLAN_MAX_RECT_LIGHTS 8
+#define PLAN_MAX_DISTANT_LIGHTS 4
 
 struct plan {
 	struct arena arena;
@@ -298,6 +343,10 @@ struct plan {
 
 	int sphere_light_count;
 	struct plan_sphere_light sphere_lights[PLAN_MAX_SPHERE_LIGHTS];
+	int rect_light_count;
+	struct plan_rect_light rect_lights[PLAN_MAX_RECT_LIGHTS];
+	int distant_light_count;
+	struct plan_distant_light distant_lights[PLAN_MAX_DISTANT_LIGHTS];
 	bool has_dome;
 	struct plan_dome_light dome;
 };

@@ -138,28 +138,93 @@ static void sample_camera(const struct plan *plan, uint64_t seed, int64_t index,
 
 /* ---- Lights ------------------------------------------------------------- */
 
+/* A light's colour of unit luminance, and its radiance at that colour. */
+static vec3 light_rgb(const struct plan_dist *temperature, uint64_t seed, int64_t index, float *kelvin)
+{
+	*kelvin = sample_dist(temperature, seed, index, 0).x;
+	return render_blackbody_rgb(*kelvin);
+}
+
+static void sample_sphere_light(const struct plan_sphere_light *pl, uint64_t seed, int64_t index,
+				struct frame_sphere_light *fl)
+{
+	fl->position = sample_dist(&pl->position, seed, index, 0);
+	fl->radius = pl->radius;
+	fl->power = sample_dist(&pl->power, seed, index, 0).x;
+	fl->rgb = light_rgb(&pl->temperature, seed, index, &fl->temperature);
+	/* A sphere whose surface emits radiance L uniformly has flux
+	 * Phi = L * pi * 4 pi r^2, so L = Phi / (4 pi^2 r^2). */
+	float r = fl->radius;
+	float radiance = fl->power / (4.0f * (float)M_PI * (float)M_PI * r * r);
+	fl->radiance = v3_scale(fl->rgb, radiance);
+}
+
+static void sample_rect_light(const struct plan_rect_light *pl, uint64_t seed, int64_t index,
+			      struct frame_rect_light *fl)
+{
+	vec3 rotation = sample_dist(&pl->rotation, seed, index, 0);
+	xform t = xform_from_euler(rotation, sample_dist(&pl->position, seed, index, 0));
+	fl->position = v3(t.m[0][3], t.m[1][3], t.m[2][3]);
+	fl->half_u = xform_vector(&t, v3(0.5f * pl->width, 0, 0));
+	fl->half_v = xform_vector(&t, v3(0, 0, 0.5f * pl->height));
+	fl->normal = v3_norm(xform_vector(&t, v3(0, -1, 0)));
+	fl->area = pl->width * pl->height;
+	fl->power = sample_dist(&pl->power, seed, index, 0).x;
+	fl->rgb = light_rgb(&pl->temperature, seed, index, &fl->temperature);
+	/* One Lambertian side of area A emitting L has flux Phi = L * pi * A. */
+	fl->radiance = v3_scale(fl->rgb, fl->power / ((float)M_PI * fl->area));
+}
+
+static void sample_distant_light(const struct plan_distant_light *pl, uint64_t seed, int64_t index,
+				 struct frame_distant_light *fl)
+{
+	fl->direction = v3_norm(sample_dist(&pl->direction, seed, index, 0));
+	float half = 0.5f * pl->angle_deg * (float)M_PI / 180.0f;
+	fl->cos_max = cosf(half);
+	/* 2 pi (1 - cos h) written without the cancellation of 1 - cos. */
+	float sin_quarter = sinf(0.5f * half);
+	fl->solid_angle = 4.0f * (float)M_PI * sin_quarter * sin_quarter;
+	fl->irradiance = sample_dist(&pl->irradiance, seed, index, 0).x;
+	fl->rgb = light_rgb(&pl->temperature, seed, index, &fl->temperature);
+	/* A disc of uniform radiance L and angular radius h gives, on a
+	 * surface facing it, E = L * pi * sin^2 h. */
+	float sin_half = sinf(half);
+	fl->radiance = v3_scale(fl->rgb, fl->irradiance / ((float)M_PI * sin_half * sin_half));
+}
+
 static void sample_lights(const struct plan *plan, uint64_t seed, int64_t index, struct frame *frame)
 {
 	frame->sphere_light_count = plan->sphere_light_count;
-	for (int l = 0; l < plan->sphere_light_count; l++) {
-		const struct plan_sphere_light *pl = &plan->sphere_lights[l];
-		struct frame_sphere_light *fl = &frame->sphere_lights[l];
-		fl->position = sample_dist(&pl->position, seed, index, 0);
-		fl->radius = pl->radius;
-		fl->power = sample_dist(&pl->power, seed, index, 0).x;
-		fl->temperature = sample_dist(&pl->temperature, seed, index, 0).x;
-		fl->rgb = render_blackbody_rgb(fl->temperature);
-		/* A sphere whose surface emits radiance L uniformly has flux
-		 * Phi = L * pi * 4 pi r^2, so L = Phi / (4 pi^2 r^2). */
-		float r = fl->radius;
-		float radiance = fl->power / (4.0f * (float)M_PI * (float)M_PI * r * r);
-		fl->radiance = v3_scale(fl->rgb, radiance);
-	}
+	for (int l = 0; l < plan->sphere_light_count; l++)
+		sample_sphere_light(&plan->sphere_lights[l], seed, index, &frame->sphere_lights[l]);
+	frame->rect_light_count = plan->rect_light_count;
+	for (int l = 0; l < plan->rect_light_count; l++)
+		sample_rect_light(&plan->rect_lights[l], seed, index, &frame->rect_lights[l]);
+	frame->distant_light_count = plan->distant_light_count;
+	for (int l = 0; l < plan->distant_light_count; l++)
+		sample_distant_light(&plan->distant_lights[l], seed, index, &frame->distant_lights[l]);
 	frame->has_dome = plan->has_dome;
 	if (plan->has_dome) {
 		frame->dome_scale = sample_dist(&plan->dome.radiance, seed, index, 0).x;
 		frame->dome_radiance = v3_scale(plan->dome.color, frame->dome_scale);
+		frame->dome_rotation_y = sample_dist(&plan->dome.rotation_y, seed, index, 0).x;
 	}
+}
+
+/* An instance's draws from its material besides the colour (albedo_of):
+ * roughness, metallic and emission, each from the material's distribution
+ * with the instance's sub-stream `sub`. An asset's own look is matte. */
+static void sample_material(const struct plan *plan, int material, uint64_t seed, int64_t index,
+			    uint64_t sub, struct frame_instance *fi)
+{
+	if (material == PLAN_OWN_LOOK) {
+		fi->roughness = 1.0f, fi->metallic = 0.0f, fi->emission = v3(0, 0, 0);
+		return;
+	}
+	const struct plan_material *m = &plan->materials[material];
+	fi->roughness = m->glossy ? sample_dist(&m->roughness, seed, index, sub).x : 1.0f;
+	fi->metallic = m->glossy ? sample_dist(&m->metallic, seed, index, sub).x : 0.0f;
+	fi->emission = sample_dist(&m->emission, seed, index, sub);
 }
 
 /* ---- Objects ------------------------------------------------------------ */
@@ -234,6 +299,7 @@ static void sample_objects(const struct plan *plan, uint64_t seed, int64_t index
 		fi->to_world = xform_from_euler(rotation, position);
 		/* Each object draws its own colour, even when it shares a material. */
 		fi->albedo = albedo_of(plan, material, asset, seed, index, rng_stream_of(po->name));
+		sample_material(plan, material, seed, index, rng_stream_of(po->name), fi);
 	}
 }
 
@@ -463,6 +529,7 @@ static void sample_scatter(const struct plan *plan, const struct plan_scatter *g
 			fi->to_world = to_world;
 			fi->keeps_clear = g->no_overlap;
 			fi->albedo = albedo_of(plan, material, asset, seed, index, rng_subkey(g->stream, (uint64_t)i));
+			sample_material(plan, material, seed, index, rng_subkey(g->stream, (uint64_t)i), fi);
 			placed = true;
 		}
 		if (!placed)

@@ -21,10 +21,12 @@ bool slot_init(struct slot *slot, const struct plan *plan)
 	slot->rgb_linear = linear ? malloc(pixels * 3 * sizeof(float)) : NULL;
 	slot->instance = malloc(pixels * sizeof(uint16_t));
 	slot->depth = malloc(pixels * sizeof(float));
+	slot->normal = malloc(pixels * 3 * sizeof(float));
+	slot->radiance = calloc(pixels * 3, sizeof(float));
 	int n = slot->frame.instance_capacity > 0 ? slot->frame.instance_capacity : 1;
 	slot->stats = calloc((size_t)n, sizeof(*slot->stats));
-	if (!slot->rgb || !slot->semantic || !slot->instance || !slot->depth || !slot->stats ||
-	    (linear && !slot->rgb_linear)) {
+	if (!slot->rgb || !slot->semantic || !slot->instance || !slot->depth || !slot->normal ||
+	    !slot->radiance || !slot->stats || (linear && !slot->rgb_linear)) {
 		slot_finish(slot);
 		return false;
 	}
@@ -39,6 +41,8 @@ void slot_finish(struct slot *slot)
 	free(slot->rgb_linear);
 	free(slot->instance);
 	free(slot->depth);
+	free(slot->normal);
+	free(slot->radiance);
 	free(slot->stats);
 	memset(slot, 0, sizeof(*slot));
 }
@@ -47,7 +51,11 @@ void slot_count_instances(struct slot *slot)
 {
 	int n = slot->frame.instance_count;
 	for (int i = 0; i < n; i++)
-		slot->stats[i] = (struct slot_instance_stats){0, slot->width, slot->height, -1, -1};
+	{
+		struct slot_instance_stats *s = &slot->stats[i];
+		s->pixels = 0;
+		s->x_min = slot->width, s->y_min = slot->height, s->x_max = s->y_max = -1;
+	}
 	for (int y = 0; y < slot->height; y++) {
 		const uint16_t *row = slot->instance + (size_t)y * (size_t)slot->width;
 		for (int x = 0; x < slot->width; x++) {

@@ -24,10 +24,22 @@
 
 #include "frame.h"
 
-/* Per-instance ground truth, counted from the instance mask. */
+/* Per-instance ground truth. `pixels` and the box are counted from the
+ * instance mask; `unoccluded_pixels` by the renderer's second pass, which
+ * traces the same pixel-centre rays against this instance alone, so
+ * visible_fraction = pixels / unoccluded_pixels is exact (0 when the
+ * instance is out of view). box3d are the 8 corners of the asset's box
+ * (corner c has x max if c & 1, y max if c & 2, z max if c & 4, in the
+ * asset's frame): world position, and image position (u, v in pixels from
+ * the top-left corner, depth in metres along the optical axis; negative
+ * depth means behind the camera). */
 struct slot_instance_stats {
 	uint32_t pixels;            /* visible pixels                       */
 	int x_min, y_min, x_max, y_max; /* tight box, inclusive; valid if pixels > 0 */
+	uint32_t unoccluded_pixels;
+	float visible_fraction;
+	vec3 box3d_world[8];
+	vec3 box3d_image[8];
 };
 
 struct slot {
@@ -40,6 +52,13 @@ struct slot {
 	uint16_t *semantic;          /* width*height class ids                */
 	uint16_t *instance;          /* width*height instance ids, 0 = none  */
 	float *depth;                /* width*height metres; +inf = escaped  */
+	/* width*height*3 camera-space unit normals, OpenGL convention: +X
+	 * right, +Y up, +Z towards the camera; turned to face the camera;
+	 * (0, 0, 0) where the ray escaped. */
+	float *normal;
+	/* width*height*3 linear RGB after exposure, before clipping and sRGB:
+	 * what rgb encodes, kept for known-answer tests and float outputs. */
+	float *radiance;
 
 	struct slot_instance_stats *stats; /* frame.instance_capacity entries */
 

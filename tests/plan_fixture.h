@@ -32,7 +32,7 @@ static inline struct plan *fixture_plan(int width, int height, vec3 box)
 	plan->classes[2] = (struct plan_class){.name = "unlabeled", .id = 255};
 	plan->material_count = 1;
 	plan->materials = arena_alloc(&plan->arena, sizeof(*plan->materials));
-	plan->materials[0] = (struct plan_material){"grey", fixture_const3(v3(0.5f, 0.5f, 0.5f))};
+	plan->materials[0] = (struct plan_material){.name = "grey", .diffuse = fixture_const3(v3(0.5f, 0.5f, 0.5f))};
 	plan->asset_count = 1;
 	plan->assets = arena_alloc(&plan->arena, sizeof(*plan->assets));
 	struct plan_part *part = arena_alloc(&plan->arena, sizeof(*part));

@@ -27,7 +27,12 @@ struct embree_scene {
 	RTCScene top;            /* instances of this frame                  */
 	int instance_capacity;
 	RTCGeometry *instances;  /* pool; geometry id i = frame instance i   */
+	/* A second pool for the visible-fraction pass: instance i alone in a
+	 * top-level scene of its own (a geometry belongs to one scene). */
+	RTCScene *solo;
+	RTCGeometry *solo_instances;
 	bool *enabled;
+	xform *to_world;         /* per instance, for hit points in its frame */
 	float (*normal_matrix)[3][3]; /* inverse transpose per instance      */
 	size_t triangles;
 	char error[256];         /* last message from the error callback     */
@@ -184,7 +189,11 @@ static bool create_instance_pool(struct embree_scene *scene, char *err, size_t e
 	scene->instances = calloc((size_t)(n > 0 ? n : 1), sizeof(RTCGeometry));
 	scene->enabled = calloc((size_t)(n > 0 ? n : 1), sizeof(bool));
 	scene->normal_matrix = calloc((size_t)(n > 0 ? n : 1), sizeof(*scene->normal_matrix));
-	if (!scene->instances || !scene->enabled || !scene->normal_matrix) {
+	scene->to_world = calloc((size_t)(n > 0 ? n : 1), sizeof(*scene->to_world));
+	scene->solo = calloc((size_t)(n > 0 ? n : 1), sizeof(RTCScene));
+	scene->solo_instances = calloc((size_t)(n > 0 ? n : 1), sizeof(RTCGeometry));
+	if (!scene->instances || !scene->enabled || !scene->normal_matrix || !scene->to_world ||
+	    !scene->solo || !scene->solo_instances) {
 		snprintf(err, err_size, "out of memory for %d instances", n);
 		return false;
 	}
@@ -195,6 +204,14 @@ static bool create_instance_pool(struct embree_scene *scene, char *err, size_t e
 		rtcCommitGeometry(inst);
 		rtcAttachGeometryByID(scene->top, inst, (unsigned)i);
 		scene->instances[i] = inst;
+		/* Its twin, alone in a scene: committed only when the instance is
+		 * in the frame, so it costs nothing otherwise. */
+		RTCGeometry twin = rtcNewGeometry(scene->device, RTC_GEOMETRY_TYPE_INSTANCE);
+		rtcSetGeometryInstancedScene(twin, scene->assets[0]);
+		rtcCommitGeometry(twin);
+		scene->solo[i] = rtcNewScene(scene->device);
+		rtcAttachGeometryByID(scene->solo[i], twin, (unsigned)i);
+		scene->solo_instances[i] = twin;
 	}
 	return true;
 }
@@ -250,6 +267,12 @@ void embree_scene_destroy(struct embree_scene *scene)
 	for (int i = 0; i < scene->instance_capacity && scene->instances; i++)
 		if (scene->instances[i])
 			rtcReleaseGeometry(scene->instances[i]);
+	for (int i = 0; i < scene->instance_capacity && scene->solo; i++) {
+		if (scene->solo_instances && scene->solo_instances[i])
+			rtcReleaseGeometry(scene->solo_instances[i]);
+		if (scene->solo[i])
+			rtcReleaseScene(scene->solo[i]);
+	}
 	if (scene->top)
 		rtcReleaseScene(scene->top);
 	for (int a = 0; a < scene->asset_count && scene->assets; a++)
@@ -260,6 +283,9 @@ void embree_scene_destroy(struct embree_scene *scene)
 	free(scene->instances);
 	free(scene->enabled);
 	free(scene->normal_matrix);
+	free(scene->to_world);
+	free(scene->solo);
+	free(scene->solo_instances);
 	free(scene->assets);
 	free(scene);
 }
@@ -293,6 +319,12 @@ bool embree_scene_update(struct embree_scene *scene, const struct frame *frame, 
 			rtcSetGeometryInstancedScene(inst, scene->assets[fi->asset]);
 			rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, &fi->to_world.m[0][0]);
 			inverse_transpose(&fi->to_world, scene->normal_matrix[i]);
+			scene->to_world[i] = fi->to_world;
+			RTCGeometry twin = scene->solo_instances[i];
+			rtcSetGeometryInstancedScene(twin, scene->assets[fi->asset]);
+			rtcSetGeometryTransform(twin, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, &fi->to_world.m[0][0]);
+			rtcCommitGeometry(twin);
+			rtcCommitScene(scene->solo[i]);
 			if (!scene->enabled[i])
 				rtcEnableGeometry(inst);
 			scene->enabled[i] = true;
@@ -326,6 +358,10 @@ struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin
 		return hit;
 	hit.t = rh.ray.tfar;
 	hit.instance = (int)rh.hit.instID[0];
+	hit.part = (int)rh.hit.geomID;
+	hit.prim = (int)rh.hit.primID;
+	hit.u = rh.hit.u, hit.v = rh.hit.v;
+	hit.local_normal = v3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
 	/* Embree gives the geometric normal in the asset's own space. */
 	float(*n)[3] = scene->normal_matrix[hit.instance];
 	vec3 ng = v3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
@@ -345,6 +381,30 @@ bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, fl
 	rtcOccluded1(scene->top, &context, &ray);
 	/* Embree marks an occluded ray by setting tfar to -inf. */
 	return ray.tfar < 0.0f;
+}
+
+bool embree_occluded_solo(const struct embree_scene *scene, int instance, vec3 origin, vec3 dir,
+			  float t_max)
+{
+	struct RTCIntersectContext context;
+	rtcInitIntersectContext(&context);
+	struct RTCRay ray = {.org_x = origin.x, .org_y = origin.y, .org_z = origin.z, .tnear = 0.0f,
+			     .dir_x = dir.x, .dir_y = dir.y, .dir_z = dir.z, .tfar = t_max,
+			     .mask = 0xffffffffu};
+	rtcOccluded1(scene->solo[instance], &context, &ray);
+	return ray.tfar < 0.0f;
+}
+
+/* The inverse of a transform is the transpose of its inverse transpose,
+ * which embree_scene_update keeps per instance already. */
+vec3 embree_to_local(const struct embree_scene *scene, int instance, vec3 p)
+{
+	const xform *t = &scene->to_world[instance];
+	const float(*n)[3] = (const float(*)[3])scene->normal_matrix[instance];
+	vec3 d = v3(p.x - t->m[0][3], p.y - t->m[1][3], p.z - t->m[2][3]);
+	return v3(n[0][0] * d.x + n[1][0] * d.y + n[2][0] * d.z,
+		  n[0][1] * d.x + n[1][1] * d.y + n[2][1] * d.z,
+		  n[0][2] * d.x + n[1][2] * d.y + n[2][2] * d.z);
 }
 
 size_t embree_scene_triangles(const struct embree_scene *scene)

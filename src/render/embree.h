@@ -28,6 +28,12 @@ struct embree_hit {
 	float t;
 	int instance;
 	vec3 normal;
+	/* Where on the asset: its part (the bottom-level geometry id, which is
+	 * the part's index), the triangle, Embree's barycentrics (p = (1-u-v)
+	 * p0 + u p1 + v p2) and the geometric normal in the asset's frame. */
+	int part, prim;
+	float u, v;
+	vec3 local_normal;
 };
 
 /* Build the device and every asset's bottom-level scene. `threads` is the
@@ -46,6 +52,14 @@ struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin
 
 /* Is anything in the way of origin + t*dir for t in [0, t_max]? */
 bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, float t_max);
+
+/* Is origin + t*dir, t in [0, t_max], blocked by instance `instance`
+ * alone? The visible-fraction pass asks this of every pixel-centre ray. */
+bool embree_occluded_solo(const struct embree_scene *scene, int instance, vec3 origin, vec3 dir,
+			  float t_max);
+
+/* World point p in the frame of the asset of instance `instance`. */
+vec3 embree_to_local(const struct embree_scene *scene, int instance, vec3 p);
 
 /* Triangle count of all bottom-level scenes (for --check and the report). */
 size_t embree_scene_triangles(const struct embree_scene *scene);

@@ -1,18 +1,26 @@
-/* trace.c: the path tracer and the ground-truth pass (see render.h).
+/* trace.c: the path tracer (see render.h), and the frame's top-level
+ * order: move the instances, shade the tiles, count the instances.
  *
  * Per pixel, in this order:
- *   1. Ground truth: one ray through the pixel centre. Its closest hit gives
- *      the instance id, the class id, and the depth along the optical axis.
+ *   1. Ground truth: one ray through the pixel centre (truth.c).
  *   2. Colour: `subframes` rays jittered over the pixel, each followed as a
- *      diffuse path. At every vertex the sphere lights are sampled directly
- *      (next-event estimation: pick a direction in the cone the sphere
- *      subtends, trace a shadow ray); then the path continues in a cosine-
- *      distributed direction. A path that escapes sees the dome.
- *   3. Resolve: the mean of the subframes, clipped to [0, 1], sRGB-encoded.
+ *      path. At every surface the path meets, each light is sampled once
+ *      (next-event estimation, a shadow ray), and the path goes on in a
+ *      direction drawn from the surface's BSDF (bsdf.h); a bounce that runs
+ *      into a light counts it too. The two estimates of the same light are
+ *      combined by multiple importance sampling with the power heuristic
+ *      (Veach and Guibas, SIGGRAPH 1995), so small bright lamps and glossy
+ *      reflections of big ones are both low in noise. At the last vertex
+ *      (max_bounces) there is no bounce, so the light sample counts whole.
+ *      After 3 bounces a path survives with probability q (its throughput,
+ *      at most 0.95) and is divided by q if it does: Russian roulette,
+ *      unbiased. Emitting surfaces are found by paths only, at full weight.
+ *   3. Resolve: the mean of the subframes, times 2^exposure, kept linear in
+ *      slot->radiance, then clipped to [0, 1] and sRGB-encoded.
+ * Camera rays see the lamps (lights.c) in colour, never in the masks.
  *
- * The lamps are not Embree geometry: they light the scene but are never hit
- * by a camera or bounce ray, so their light is counted exactly once (by
- * next-event estimation) and they never appear in the masks. */
+ * Random numbers are keyed by (seed, frame, pixel, subframe) and a
+ * counter that names each use (RNG_* below), never by thread. */
 #include "render.h"
 
 #include <math.h>
@@ -20,37 +28,24 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "embree.h"
+#include "bsdf.h"
+#include "render_internal.h"
 #include "rng.h"
 
 enum { TILE = 16 };
 
 /* Counters within one sample's stream: two for the pixel jitter, then a
- * block of RNG_PER_BOUNCE per path vertex (two for the bounce direction,
- * two per sphere light). */
-enum { RNG_PER_BOUNCE = 2 + 2 * PLAN_MAX_SPHERE_LIGHTS };
+ * block per path vertex: lobe choice, two for the bounce direction, one
+ * for Russian roulette, two per light. */
+enum {
+	RNG_MAX_LIGHTS = PLAN_MAX_SPHERE_LIGHTS + PLAN_MAX_RECT_LIGHTS + PLAN_MAX_DISTANT_LIGHTS + 1,
+	RNG_PER_BOUNCE = 4 + 2 * RNG_MAX_LIGHTS,
+	ROULETTE_AFTER = 3,
+};
 
 /* The pixel stream of a frame: stream numbers below 2^16 are reserved for
  * the renderer; scene streams are 64-bit hashes of names. */
 enum { STREAM_PIXELS = 1 };
-
-/* Surface offset along the normal for rays leaving a surface, in metres:
- * far above float rounding at room scale, far below any scene detail. */
-static const float RAY_EPSILON = 1e-4f;
-
-struct render_scene {
-	struct embree_scene *embree;
-	int threads;
-};
-
-/* What every pixel of one frame needs to know. */
-struct frame_context {
-	const struct embree_scene *embree;
-	const struct frame *frame;
-	const struct plan *plan;
-	struct slot *slot;
-	uint64_t pixel_key;
-};
 
 struct render_scene *render_scene_create(const struct plan *plan, int threads, char *err,
 					 size_t err_size)
@@ -61,9 +56,15 @@ struct render_scene *render_scene_create(const struct plan *plan, int threads, c
 		return NULL;
 	}
 	scene->threads = threads > 0 ? threads : omp_get_num_procs();
+	if (!render_dome_map_init(&scene->dome, plan->has_dome ? plan->dome.image : NULL)) {
+		snprintf(err, err_size, "out of memory for the dome's sampling tables");
+		free(scene);
+		return NULL;
+	}
 	scene->embree = embree_scene_create(plan, plan_max_instances(plan), scene->threads, err,
 					    err_size);
 	if (!scene->embree) {
+		render_dome_map_finish(&scene->dome);
 		free(scene);
 		return NULL;
 	}
@@ -75,137 +76,187 @@ void render_scene_destroy(struct render_scene *scene)
 	if (!scene)
 		return;
 	embree_scene_destroy(scene->embree);
+	render_dome_map_finish(&scene->dome);
 	free(scene);
 }
 
-/* ---- Camera ------------------------------------------------------------- */
+/* ---- Surfaces ----------------------------------------------------------- */
 
-/* Direction of the ray through image point (px, py), in pixels from the
- * top-left corner: the pinhole looks down -back, +y of the image is down. */
-static vec3 camera_ray(const struct frame_camera *cam, float px, float py)
+/* Texture coordinates (v up, OpenGL style) of a hit: a mesh's own UVs,
+ * interpolated; for primitives, generated in the part's frame: a box face
+ * spans [0, 1]^2, a cylinder's side wraps u around Y with v up its height
+ * (caps planar), a sphere is equirectangular. */
+static void surface_uv(const struct render_ctx *ctx, const struct embree_hit *hit, vec3 p, float *u,
+		       float *v)
 {
-	vec3 d = v3_sub(v3_add(v3_scale(cam->right, (px - cam->cx) / cam->fx),
-			       v3_scale(cam->true_up, (cam->cy - py) / cam->fy)),
-			cam->back);
-	return v3_norm(d);
+	const struct frame_instance *fi = &ctx->frame->instances[hit->instance];
+	const struct plan_part *part = &ctx->plan->assets[fi->asset].parts[hit->part];
+	if (part->shape == PLAN_SHAPE_MESH) {
+		const struct plan_mesh *m = part->mesh;
+		*u = *v = 0.0f;
+		if (!m->uvs)
+			return;
+		const uint32_t *t = m->indices + 3 * hit->prim;
+		float w0 = 1.0f - hit->u - hit->v;
+		*u = w0 * m->uvs[2 * t[0]] + hit->u * m->uvs[2 * t[1]] + hit->v * m->uvs[2 * t[2]];
+		*v = w0 * m->uvs[2 * t[0] + 1] + hit->u * m->uvs[2 * t[1] + 1] + hit->v * m->uvs[2 * t[2] + 1];
+		return;
+	}
+	vec3 q = v3_sub(embree_to_local(ctx->embree, hit->instance, p), part->offset);
+	vec3 s = part->size, n = hit->local_normal;
+	float ax = fabsf(n.x), ay = fabsf(n.y), az = fabsf(n.z);
+	float around = 0.5f + atan2f(q.x, q.z) / (2.0f * (float)M_PI);
+	switch (part->shape) {
+	case PLAN_SHAPE_BOX:
+		if (ax >= ay && ax >= az)
+			*u = q.z / s.z + 0.5f, *v = q.y / s.y + 0.5f;
+		else if (ay >= az)
+			*u = q.x / s.x + 0.5f, *v = q.z / s.z + 0.5f;
+		else
+			*u = q.x / s.x + 0.5f, *v = q.y / s.y + 0.5f;
+		return;
+	case PLAN_SHAPE_CYLINDER:
+		if (ay > 0.9f * (ax + az + ay))
+			*u = q.x / (2.0f * s.x) + 0.5f, *v = q.z / (2.0f * s.x) + 0.5f;
+		else
+			*u = around, *v = q.y / s.y + 0.5f;
+		return;
+	case PLAN_SHAPE_SPHERE:
+		*u = around, *v = 1.0f - acosf(fmaxf(-1.0f, fminf(1.0f, q.y / s.x))) / (float)M_PI;
+		return;
+	case PLAN_SHAPE_MESH: return;
+	}
 }
 
-/* ---- Sampling helpers --------------------------------------------------- */
-
-/* An orthonormal basis around n (Duff et al., "Building an Orthonormal
- * Basis, Revisited", JCGT 2017): branch-free and continuous. */
-static void basis_around(vec3 n, vec3 *t, vec3 *b)
+/* Bilinear, repeating; texel rows run from the top, so v = 1 is row 0. */
+static vec3 texture_at(const struct plan_texture *t, float u, float v)
 {
-	float sign = copysignf(1.0f, n.z);
-	float a = -1.0f / (sign + n.z);
-	float c = n.x * n.y * a;
-	*t = v3(1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x);
-	*b = v3(c, sign + n.y * n.y * a, -n.y);
-}
-
-static vec3 from_local(vec3 n, float x, float y, float z)
-{
-	vec3 t, b;
-	basis_around(n, &t, &b);
-	return v3_add(v3_add(v3_scale(t, x), v3_scale(b, y)), v3_scale(n, z));
-}
-
-/* Cosine-weighted direction about n: pdf = cos(theta) / pi, which cancels
- * the Lambertian BRDF's cosine and 1/pi, so the throughput just picks up
- * the albedo. */
-static vec3 sample_cosine(vec3 n, float u1, float u2)
-{
-	float r = sqrtf(u1), phi = 2.0f * (float)M_PI * u2;
-	return from_local(n, r * cosf(phi), r * sinf(phi), sqrtf(fmaxf(0.0f, 1.0f - u1)));
-}
-
-/* Direct light from one sphere lamp at point p with normal n: sample a
- * direction uniformly in the cone the sphere subtends (pdf = 1/solid angle)
- * and trace a shadow ray to the sphere's surface. */
-static vec3 sphere_light_direct(const struct frame_context *fc, const struct frame_sphere_light *light,
-				vec3 p, vec3 n, float u1, float u2)
-{
-	vec3 to_centre = v3_sub(light->position, p);
-	float dist2 = v3_dot(to_centre, to_centre), r2 = light->radius * light->radius;
-	if (dist2 <= r2)
-		return v3(0, 0, 0);
-	float dist = sqrtf(dist2);
-	vec3 w = v3_scale(to_centre, 1.0f / dist);
-	float sin2_max = r2 / dist2;
-	float cos_max = sqrtf(1.0f - sin2_max);
-	float one_minus_cos_max = sin2_max / (1.0f + cos_max); /* exact for small cones */
-	float cos_t = 1.0f - u1 * one_minus_cos_max;
-	float sin_t = sqrtf(fmaxf(0.0f, 1.0f - cos_t * cos_t));
-	float phi = 2.0f * (float)M_PI * u2;
-	vec3 dir = from_local(w, sin_t * cosf(phi), sin_t * sinf(phi), cos_t);
-	float cos_surface = v3_dot(n, dir);
-	if (cos_surface <= 0.0f)
-		return v3(0, 0, 0);
-	/* Distance to the near side of the sphere along dir. */
-	float along = dist * cos_t;
-	float t_light = along - sqrtf(fmaxf(0.0f, r2 - dist2 * sin_t * sin_t));
-	if (embree_occluded(fc->embree, v3_add(p, v3_scale(n, RAY_EPSILON)), dir, t_light))
-		return v3(0, 0, 0);
-	float solid_angle = 2.0f * (float)M_PI * one_minus_cos_max;
-	return v3_scale(light->radiance, cos_surface * solid_angle / (float)M_PI);
-}
-
-/* ---- One path ----------------------------------------------------------- */
-
-static vec3 trace_path(const struct frame_context *fc, vec3 origin, vec3 dir, uint64_t key)
-{
-	const struct frame *frame = fc->frame;
-	vec3 radiance = v3(0, 0, 0), throughput = v3(1, 1, 1);
-	for (int bounce = 0;; bounce++) {
-		struct embree_hit hit = embree_intersect(fc->embree, origin, dir, INFINITY);
-		if (!hit.hit) {
-			if (frame->has_dome)
-				radiance = v3_add(radiance, v3_mul(throughput, frame->dome_radiance));
-			break;
+	float x = (u - floorf(u)) * (float)t->width - 0.5f;
+	float y = (1.0f - (v - floorf(v))) * (float)t->height - 0.5f;
+	int x0 = (int)floorf(x), y0 = (int)floorf(y);
+	float fx = x - (float)x0, fy = y - (float)y0;
+	vec3 sum = v3(0, 0, 0);
+	for (int j = 0; j < 2; j++)
+		for (int i = 0; i < 2; i++) {
+			int xi = ((x0 + i) % t->width + t->width) % t->width;
+			int yj = ((y0 + j) % t->height + t->height) % t->height;
+			const float *c = t->rgb + 3 * ((size_t)yj * (size_t)t->width + (size_t)xi);
+			float w = (i ? fx : 1.0f - fx) * (j ? fy : 1.0f - fy);
+			sum = v3_add(sum, v3_scale(v3(c[0], c[1], c[2]), w));
 		}
+	return sum;
+}
+
+static struct render_bsdf surface_bsdf(const struct render_ctx *ctx, const struct embree_hit *hit,
+				       vec3 p)
+{
+	const struct frame_instance *fi = &ctx->frame->instances[hit->instance];
+	const struct plan_material *m = &ctx->plan->materials[fi->material];
+	vec3 base = fi->albedo;
+	if (m->texture) {
+		float u = 0.0f, v = 0.0f;
+		surface_uv(ctx, hit, p, &u, &v);
+		base = v3_mul(base, texture_at(m->texture, u, v));
+	}
+	return render_bsdf_make(base, fi->roughness, fi->metallic, m->glossy);
+}
+
+/* ---- Light ---------------------------------------------------------------- */
+
+/* The power heuristic's weight of a strategy of pdf a against one of b. */
+static float mis(float a, float b)
+{
+	return a * a / (a * a + b * b);
+}
+
+/* Next-event estimation: one sample of every light, through a shadow ray. */
+static vec3 direct_light(const struct render_ctx *ctx, const struct render_bsdf *b, vec3 p, vec3 n,
+			 vec3 wo, uint64_t key, uint32_t c, bool last)
+{
+	vec3 sum = v3(0, 0, 0);
+	vec3 origin = v3_add(p, v3_scale(n, RENDER_RAY_EPSILON));
+	for (int l = 0; l < ctx->light_count; l++) {
+		struct render_light_sample s;
+		uint32_t cl = c + 4 + 2 * (uint32_t)l;
+		if (!render_light_sample(ctx, l, p, rng_float(key, cl), rng_float(key, cl + 1), &s))
+			continue;
+		float pdf_b;
+		vec3 f = render_bsdf_eval(b, n, wo, s.dir, &pdf_b);
+		if (f.x + f.y + f.z <= 0.0f)
+			continue;
+		float t_max = isfinite(s.dist) ? s.dist * 0.9999f : INFINITY;
+		if (embree_occluded(ctx->embree, origin, s.dir, t_max))
+			continue;
+		float w = last ? 1.0f : mis(s.pdf, pdf_b);
+		sum = v3_add(sum, v3_scale(v3_mul(f, s.radiance), w / s.pdf));
+	}
+	return sum;
+}
+
+/* The lights a ray from p runs into before t_max, each weighed against
+ * its own light sample by MIS (pdf_b < 0: a camera ray, counted whole). */
+static vec3 lights_along(const struct render_ctx *ctx, vec3 p, vec3 dir, float t_max, float pdf_b)
+{
+	vec3 sum = v3(0, 0, 0);
+	for (int l = 0; l < ctx->light_count; l++) {
+		vec3 radiance;
+		float pdf_l;
+		if (!render_light_hit(ctx, l, p, dir, t_max, &radiance, &pdf_l))
+			continue;
+		float w = pdf_b < 0.0f ? 1.0f : mis(pdf_b, pdf_l);
+		sum = v3_add(sum, v3_scale(radiance, w));
+	}
+	return sum;
+}
+
+static float max3(vec3 v)
+{
+	return fmaxf(v.x, fmaxf(v.y, v.z));
+}
+
+/* ---- One path ------------------------------------------------------------- */
+
+static vec3 trace_path(const struct render_ctx *ctx, vec3 origin, vec3 dir, uint64_t key)
+{
+	const struct frame *frame = ctx->frame;
+	vec3 radiance = v3(0, 0, 0), throughput = v3(1, 1, 1);
+	struct embree_hit hit = embree_intersect(ctx->embree, origin, dir, INFINITY);
+	radiance = lights_along(ctx, origin, dir, hit.hit ? hit.t : INFINITY, -1.0f);
+	for (int bounce = 0; hit.hit; bounce++) {
 		vec3 p = v3_add(origin, v3_scale(dir, hit.t));
 		vec3 n = v3_dot(hit.normal, dir) < 0.0f ? hit.normal : v3_scale(hit.normal, -1.0f);
-		vec3 albedo = frame->instances[hit.instance].albedo;
+		vec3 wo = v3_scale(dir, -1.0f);
+		radiance = v3_add(radiance, v3_mul(throughput, frame->instances[hit.instance].emission));
+		struct render_bsdf b = surface_bsdf(ctx, &hit, p);
 		uint32_t c = 2u + (uint32_t)bounce * RNG_PER_BOUNCE;
-
-		/* Next-event estimation towards every lamp. */
-		for (int l = 0; l < frame->sphere_light_count; l++) {
-			vec3 direct = sphere_light_direct(fc, &frame->sphere_lights[l], p, n,
-							  rng_float(key, c + 2 + 2 * (uint32_t)l),
-							  rng_float(key, c + 3 + 2 * (uint32_t)l));
-			radiance = v3_add(radiance, v3_mul(v3_mul(throughput, albedo), direct));
-		}
-		if (bounce >= fc->plan->render.max_bounces)
+		bool last = bounce >= ctx->plan->render.max_bounces;
+		vec3 direct = direct_light(ctx, &b, p, n, wo, key, c, last);
+		radiance = v3_add(radiance, v3_mul(throughput, direct));
+		if (last)
 			break;
 
-		/* Continue the path: diffuse bounce. */
-		throughput = v3_mul(throughput, albedo);
-		origin = v3_add(p, v3_scale(n, RAY_EPSILON));
-		dir = sample_cosine(n, rng_float(key, c), rng_float(key, c + 1));
+		/* Continue the path in a direction drawn from the BSDF. */
+		vec3 weight;
+		float pdf_b;
+		if (!render_bsdf_sample(&b, n, wo, rng_float(key, c), rng_float(key, c + 1),
+					rng_float(key, c + 2), &dir, &weight, &pdf_b))
+			break;
+		throughput = v3_mul(throughput, weight);
+		if (bounce >= ROULETTE_AFTER) {
+			float q = fminf(0.95f, max3(throughput));
+			if (!(rng_float(key, c + 3) < q))
+				break;
+			throughput = v3_scale(throughput, 1.0f / q);
+		}
+		origin = v3_add(p, v3_scale(n, RENDER_RAY_EPSILON));
+		hit = embree_intersect(ctx->embree, origin, dir, INFINITY);
+		vec3 seen = lights_along(ctx, origin, dir, hit.hit ? hit.t : INFINITY, pdf_b);
+		radiance = v3_add(radiance, v3_mul(throughput, seen));
 	}
 	return radiance;
 }
 
-/* ---- Pixels ------------------------------------------------------------- */
-
-static void ground_truth_pixel(const struct frame_context *fc, int x, int y)
-{
-	const struct frame_camera *cam = &fc->frame->camera;
-	size_t i = (size_t)y * (size_t)cam->width + (size_t)x;
-	vec3 dir = camera_ray(cam, (float)x + 0.5f, (float)y + 0.5f);
-	struct embree_hit hit = embree_intersect(fc->embree, cam->position, dir, INFINITY);
-	struct slot *slot = fc->slot;
-	if (!hit.hit) {
-		slot->instance[i] = 0;
-		slot->semantic[i] = fc->plan->unlabeled_id;
-		slot->depth[i] = INFINITY;
-		return;
-	}
-	slot->instance[i] = (uint16_t)(hit.instance + 1);
-	slot->semantic[i] = fc->frame->instances[hit.instance].class_id;
-	/* Depth is the distance along the optical axis, not along the ray. */
-	slot->depth[i] = hit.t * -v3_dot(dir, cam->back);
-}
+/* ---- Pixels --------------------------------------------------------------- */
 
 static uint8_t encode_srgb(float linear)
 {
@@ -217,38 +268,40 @@ static uint8_t encode_srgb(float linear)
 	return (uint8_t)(s * 255.0f + 0.5f);
 }
 
-static void colour_pixel(const struct frame_context *fc, int x, int y)
+static void colour_pixel(const struct render_ctx *ctx, int x, int y)
 {
-	const struct frame_camera *cam = &fc->frame->camera;
+	const struct frame_camera *cam = &ctx->frame->camera;
 	size_t i = (size_t)y * (size_t)cam->width + (size_t)x;
-	uint64_t pixel_key = rng_subkey(fc->pixel_key, i);
-	int subframes = fc->plan->render.subframes;
+	uint64_t pixel_key = rng_subkey(ctx->pixel_key, i);
+	int subframes = ctx->plan->render.subframes;
 	vec3 sum = v3(0, 0, 0);
 	for (int s = 0; s < subframes; s++) {
 		uint64_t key = rng_subkey(pixel_key, (uint64_t)s);
-		vec3 dir = camera_ray(cam, (float)x + rng_float(key, 0), (float)y + rng_float(key, 1));
-		sum = v3_add(sum, trace_path(fc, cam->position, dir, key));
+		vec3 dir = render_camera_ray(cam, (float)x + rng_float(key, 0), (float)y + rng_float(key, 1));
+		sum = v3_add(sum, trace_path(ctx, cam->position, dir, key));
 	}
-	sum = v3_scale(sum, 1.0f / (float)subframes);
-	fc->slot->rgb[3 * i + 0] = encode_srgb(sum.x);
-	fc->slot->rgb[3 * i + 1] = encode_srgb(sum.y);
-	fc->slot->rgb[3 * i + 2] = encode_srgb(sum.z);
-	float *linear = fc->slot->rgb_linear; /* rgb written as EXR: keep the radiance */
+	sum = v3_scale(sum, ctx->exposure_scale / (float)subframes);
+	float *out = ctx->slot->radiance + 3 * i;
+	out[0] = sum.x, out[1] = sum.y, out[2] = sum.z;
+	ctx->slot->rgb[3 * i + 0] = encode_srgb(sum.x);
+	ctx->slot->rgb[3 * i + 1] = encode_srgb(sum.y);
+	ctx->slot->rgb[3 * i + 2] = encode_srgb(sum.z);
+	float *linear = ctx->slot->rgb_linear; /* rgb written as EXR: keep the radiance */
 	if (linear)
 		linear[3 * i] = sum.x, linear[3 * i + 1] = sum.y, linear[3 * i + 2] = sum.z;
 }
 
-static void render_tile(const struct frame_context *fc, int tile, int tiles_x)
+static void render_tile(const struct render_ctx *ctx, int tile, int tiles_x)
 {
-	const struct frame_camera *cam = &fc->frame->camera;
+	const struct frame_camera *cam = &ctx->frame->camera;
 	int x0 = (tile % tiles_x) * TILE, y0 = (tile / tiles_x) * TILE;
 	int x1 = x0 + TILE < cam->width ? x0 + TILE : cam->width;
 	int y1 = y0 + TILE < cam->height ? y0 + TILE : cam->height;
 	for (int y = y0; y < y1; y++) {
 		for (int x = x0; x < x1; x++) {
-			ground_truth_pixel(fc, x, y);
-			if (fc->plan->output.enabled[PLAN_OUT_RGB])
-				colour_pixel(fc, x, y);
+			render_truth_pixel(ctx, x, y);
+			if (ctx->plan->output.enabled[PLAN_OUT_RGB])
+				colour_pixel(ctx, x, y);
 		}
 	}
 }
@@ -259,12 +312,15 @@ bool render_frame(struct render_scene *scene, const struct plan *plan, struct sl
 	const struct frame *frame = &slot->frame;
 	if (!embree_scene_update(scene->embree, frame, err, err_size))
 		return false;
-	struct frame_context fc = {
+	struct render_ctx ctx = {
 		.embree = scene->embree,
 		.frame = frame,
 		.plan = plan,
+		.dome = &scene->dome,
 		.slot = slot,
 		.pixel_key = rng_key(frame->seed, (uint64_t)frame->index, STREAM_PIXELS),
+		.exposure_scale = exp2f(plan->render.exposure),
+		.light_count = render_light_count(frame),
 	};
 	int tiles_x = (frame->camera.width + TILE - 1) / TILE;
 	int tiles_y = (frame->camera.height + TILE - 1) / TILE;
@@ -273,7 +329,7 @@ bool render_frame(struct render_scene *scene, const struct plan *plan, struct sl
 	 * see. Which thread takes a tile changes nothing in its pixels. */
 #pragma omp parallel for schedule(dynamic, 1) num_threads(scene->threads)
 	for (int tile = 0; tile < tiles; tile++)
-		render_tile(&fc, tile, tiles_x);
-	slot_count_instances(slot);
+		render_tile(&ctx, tile, tiles_x);
+	render_truth_instances(&ctx, scene->threads);
 	return true;
 }

@@ -11,7 +11,8 @@
  *     property of the scene and the same in every frame;
  *   - depth as PNG is millimetres in 16 bits, rounded: 0 where the ray
  *     escaped, and at most 65535 (65.535 m);
- *   - rgb as EXR is the linear radiance the renderer kept (slot.h). */
+ *   - rgb as EXR is the linear radiance the renderer kept (slot.h).
+ * Normals are float RGB EXR, straight from the slot. */
 #include "write_internal.h"
 
 #include <math.h>
@@ -44,6 +45,8 @@ struct write_format write_format_of(const struct plan *plan, enum plan_output_ki
 		if (file == PLAN_FILE_PNG)
 			return (struct write_format){IMAGE_PNG, 1, IMAGE_U16, "png"};
 		return (struct write_format){IMAGE_EXR, 1, IMAGE_F32, "exr"};
+	case PLAN_OUT_NORMAL:
+		return (struct write_format){IMAGE_EXR, 3, IMAGE_F32, "exr"};
 	case PLAN_OUT_COUNT:
 		break;
 	}
@@ -99,6 +102,7 @@ const void *write_pixels(const struct plan *plan, const struct slot *slot,
 	case PLAN_OUT_SEMANTIC: return slot->semantic;
 	case PLAN_OUT_INSTANCE: return slot->instance;
 	case PLAN_OUT_DEPTH: return slot->depth;
+	case PLAN_OUT_NORMAL: return slot->normal;
 	case PLAN_OUT_COUNT: break;
 	}
 	return NULL;

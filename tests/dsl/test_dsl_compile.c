@@ -100,8 +100,9 @@ static void test_office_settings(void **state)
 	assert_int_equal(plan->render.subframes, 25);
 	assert_int_equal(plan->render.max_bounces, 4);
 	assert_string_equal(plan->output.folder, "out/office");
+	/* The four outputs of the office; normals only when asked for. */
 	for (int k = 0; k < PLAN_OUT_COUNT; k++)
-		assert_true(plan->output.enabled[k]);
+		assert_true(plan->output.enabled[k] == (k != PLAN_OUT_NORMAL));
 
 	assert_int_equal(plan->class_count, 4);
 	assert_int_equal(plan->background_id, 0);
@@ -374,8 +375,9 @@ static void test_defaults(void **state)
 	assert_int_equal(plan->render.subframes, 16);
 	assert_int_equal(plan->render.max_bounces, 4);
 	assert_string_equal(plan->output.folder, "out");
+	/* The four outputs of the office; normals only when asked for. */
 	for (int k = 0; k < PLAN_OUT_COUNT; k++)
-		assert_true(plan->output.enabled[k]);
+		assert_true(plan->output.enabled[k] == (k != PLAN_OUT_NORMAL));
 	assert_int_equal(plan->background_id, 7);
 	assert_int_equal(plan->unlabeled_id, 200);
 	const struct plan_object *crate = &plan->objects[0];

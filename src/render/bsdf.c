@@ -1,0 +1,150 @@
+/* bsdf.c: Lambertian + GGX, evaluated and sampled in the local frame of
+ * the normal (z along n). See bsdf.h for the model and why its energy is
+ * bounded. */
+#include "bsdf.h"
+
+#include <math.h>
+
+static const float PI = (float)M_PI;
+
+void render_basis(vec3 n, vec3 *t, vec3 *b)
+{
+	float sign = copysignf(1.0f, n.z);
+	float a = -1.0f / (sign + n.z);
+	float c = n.x * n.y * a;
+	*t = v3(1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x);
+	*b = v3(c, sign + n.y * n.y * a, -n.y);
+}
+
+struct render_bsdf render_bsdf_make(vec3 base, float roughness, float metallic, bool glossy)
+{
+	float alpha = roughness * roughness;
+	return (struct render_bsdf){.base = base, .alpha = alpha > 1e-3f ? alpha : 1e-3f,
+				    .metallic = metallic, .glossy = glossy};
+}
+
+/* ---- The two lobes' weights --------------------------------------------- */
+
+static float schlick(float f0, float cos_o)
+{
+	float m = 1.0f - cos_o, m2 = m * m;
+	return f0 + (1.0f - f0) * m2 * m2 * m;
+}
+
+/* The glossy lobe's share s and its colour c (each component <= 1). */
+static float glossy_share(const struct render_bsdf *b, float cos_o, vec3 *colour)
+{
+	if (!b->glossy) {
+		*colour = v3(0, 0, 0);
+		return 0.0f;
+	}
+	float fd = schlick(0.04f, cos_o), m = b->metallic;
+	float s = m + (1.0f - m) * fd;
+	vec3 metal = v3(schlick(b->base.x, cos_o), schlick(b->base.y, cos_o), schlick(b->base.z, cos_o));
+	vec3 c = v3_add(v3_scale(metal, m), v3(fd * (1.0f - m), fd * (1.0f - m), fd * (1.0f - m)));
+	*colour = s > 0.0f ? v3_scale(c, 1.0f / s) : v3(0, 0, 0);
+	return s;
+}
+
+/* ---- GGX ---------------------------------------------------------------- */
+
+static float ggx_d(float alpha, float cos_h)
+{
+	float a2 = alpha * alpha, c2 = cos_h * cos_h;
+	float d = c2 * (a2 - 1.0f) + 1.0f;
+	return a2 / (PI * d * d);
+}
+
+/* Smith's Lambda for direction w (local, w.z > 0). */
+static float ggx_lambda(float alpha, vec3 w)
+{
+	float c2 = w.z * w.z, s2 = fmaxf(0.0f, 1.0f - c2);
+	if (s2 <= 0.0f)
+		return 0.0f;
+	float tan2 = s2 / c2;
+	return 0.5f * (-1.0f + sqrtf(1.0f + alpha * alpha * tan2));
+}
+
+/* Heitz 2018: a normal drawn from the GGX normals visible from wo. */
+static vec3 ggx_sample_visible(float alpha, vec3 wo, float u1, float u2)
+{
+	vec3 vh = v3_norm(v3(alpha * wo.x, alpha * wo.y, wo.z));
+	float lensq = vh.x * vh.x + vh.y * vh.y;
+	vec3 t1 = lensq > 0.0f ? v3_scale(v3(-vh.y, vh.x, 0), 1.0f / sqrtf(lensq)) : v3(1, 0, 0);
+	vec3 t2 = v3_cross(vh, t1);
+	float r = sqrtf(u1), phi = 2.0f * PI * u2;
+	float p1 = r * cosf(phi), p2 = r * sinf(phi);
+	float s = 0.5f * (1.0f + vh.z);
+	p2 = (1.0f - s) * sqrtf(fmaxf(0.0f, 1.0f - p1 * p1)) + s * p2;
+	vec3 nh = v3_add(v3_add(v3_scale(t1, p1), v3_scale(t2, p2)),
+			 v3_scale(vh, sqrtf(fmaxf(0.0f, 1.0f - p1 * p1 - p2 * p2))));
+	return v3_norm(v3(alpha * nh.x, alpha * nh.y, fmaxf(1e-6f, nh.z)));
+}
+
+/* ---- Local frame -------------------------------------------------------- */
+
+static vec3 to_local(vec3 n, vec3 w)
+{
+	vec3 t, b;
+	render_basis(n, &t, &b);
+	return v3(v3_dot(w, t), v3_dot(w, b), v3_dot(w, n));
+}
+
+static vec3 to_world(vec3 n, vec3 w)
+{
+	vec3 t, b;
+	render_basis(n, &t, &b);
+	return v3_add(v3_add(v3_scale(t, w.x), v3_scale(b, w.y)), v3_scale(n, w.z));
+}
+
+/* f cos and the mixture pdf, all local. */
+static vec3 eval_local(const struct render_bsdf *b, vec3 wo, vec3 wi, float *pdf)
+{
+	*pdf = 0.0f;
+	if (wo.z <= 1e-6f || wi.z <= 0.0f)
+		return v3(0, 0, 0);
+	vec3 colour;
+	float s = glossy_share(b, wo.z, &colour);
+	vec3 f = v3_scale(b->base, (1.0f - s) * wi.z / PI);
+	*pdf = (1.0f - s) * wi.z / PI;
+	if (s > 0.0f) {
+		vec3 h = v3_norm(v3_add(wo, wi));
+		float d = ggx_d(b->alpha, h.z);
+		float lo = ggx_lambda(b->alpha, wo), li = ggx_lambda(b->alpha, wi);
+		float g2 = 1.0f / (1.0f + lo + li);
+		f = v3_add(f, v3_scale(colour, s * d * g2 / (4.0f * wo.z)));
+		/* Visible-normal pdf with the reflection's Jacobian 1/(4 wo.h):
+		 * G1(wo) D(h) / (4 cos_o). */
+		*pdf += s * d / ((1.0f + lo) * 4.0f * wo.z);
+	}
+	return f;
+}
+
+vec3 render_bsdf_eval(const struct render_bsdf *b, vec3 n, vec3 wo, vec3 wi, float *pdf)
+{
+	return eval_local(b, to_local(n, wo), to_local(n, wi), pdf);
+}
+
+bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, float u1, float u2,
+			vec3 *wi, vec3 *weight, float *pdf)
+{
+	vec3 lo = to_local(n, wo), li, colour;
+	if (lo.z <= 1e-6f)
+		return false;
+	float s = glossy_share(b, lo.z, &colour);
+	if (u0 < s) {
+		vec3 h = ggx_sample_visible(b->alpha, lo, u1, u2);
+		li = v3_sub(v3_scale(h, 2.0f * v3_dot(lo, h)), lo);
+	} else {
+		float r = sqrtf(u1), phi = 2.0f * PI * u2;
+		li = v3(r * cosf(phi), r * sinf(phi), sqrtf(fmaxf(0.0f, 1.0f - u1)));
+	}
+	if (li.z <= 0.0f)
+		return false;
+	vec3 f = eval_local(b, lo, li, pdf);
+	if (!(*pdf > 0.0f))
+		return false;
+	*weight = v3_scale(f, 1.0f / *pdf);
+	*wi = to_world(n, li);
+	return true;
+}

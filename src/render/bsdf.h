@@ -1,0 +1,54 @@
+/* bsdf.h: how a surface reflects light -- Lambertian diffuse plus an
+ * optional GGX microfacet glossy lobe (roughness, metallic).
+ *
+ * The one idea: the surface is a convex mix of two lobes that each
+ * reflect at most all the light that arrives, so the whole reflects at
+ * most all of it, for every roughness and angle (test_render_light checks
+ * it by integration). The mix weight is the Fresnel reflectance at the
+ * viewing angle,
+ *     s = metallic + (1 - metallic) * F_schlick(0.04, cos_o),
+ * and
+ *     f = (1 - s) * base / pi  +  s * c_spec * D G2 / (4 cos_o cos_i)
+ * with D the GGX (Trowbridge-Reitz) distribution of alpha = roughness^2,
+ * G2 Smith's height-correlated masking-shadowing and c_spec <= 1 the
+ * Fresnel colour (metal: Schlick of the base colour). Evaluating Fresnel
+ * at the view angle rather than the half vector is what makes the bound
+ * exact; the price is that f is not symmetric in (wo, wi), which a path
+ * traced from the camera never needs.
+ *
+ * Sampling picks the glossy lobe with probability s and then a visible
+ * normal (Heitz, "Sampling the GGX Distribution of Visible Normals", JCGT
+ * 7(4), 2018), or the diffuse lobe with 1 - s and a cosine direction; the
+ * pdf returned is that of the mixture, as multiple importance sampling
+ * needs. Directions are unit world vectors; n faces wo. */
+#ifndef SDGC_RENDER_BSDF_H
+#define SDGC_RENDER_BSDF_H
+
+#include <stdbool.h>
+
+#include "vecmath.h"
+
+struct render_bsdf {
+	vec3 base;      /* diffuse albedo, or the metal's colour  */
+	float alpha;    /* GGX roughness: roughness^2, >= 1e-3     */
+	float metallic; /* 0 dielectric .. 1 metal                */
+	bool glossy;    /* false: Lambertian only                 */
+};
+
+/* A BSDF from a material's drawn values. */
+struct render_bsdf render_bsdf_make(vec3 base, float roughness, float metallic, bool glossy);
+
+/* f(wo, wi) * cos(n, wi), and in *pdf the solid-angle pdf with which
+ * render_bsdf_sample would have chosen wi. Zero below the surface. */
+vec3 render_bsdf_eval(const struct render_bsdf *b, vec3 n, vec3 wo, vec3 wi, float *pdf);
+
+/* Draw wi from three uniform numbers. *weight = f cos / pdf. False when
+ * the sample carries no light (it fell below the surface). */
+bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, float u1, float u2,
+			vec3 *wi, vec3 *weight, float *pdf);
+
+/* An orthonormal basis (t, b) around unit n, branch-free (Duff et al.,
+ * "Building an Orthonormal Basis, Revisited", JCGT 6(1), 2017). */
+void render_basis(vec3 n, vec3 *t, vec3 *b);
+
+#endif

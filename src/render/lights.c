@@ -1,0 +1,241 @@
+/* lights.c: every light kind, both ways a path tracer meets it.
+ *
+ * Next-event estimation asks a light for a direction (render_light_sample);
+ * a path that bounces in some direction asks whether it runs into a light
+ * (render_light_hit). Both give the same solid-angle pdf for the same
+ * direction, which is what lets trace.c weigh the two strategies by
+ * multiple importance sampling without bias:
+ *   - sphere:  directions uniform in the cone the sphere subtends;
+ *   - rect:    points uniform on its area, pdf = d^2 / (cos * area);
+ *   - distant: directions uniform in the cone of the disc;
+ *   - dome:    uniform on the sphere when constant, else by the image's
+ *              luminance (dome.c).
+ * Lights are not Embree geometry: they are never in the masks, and they do
+ * not shadow each other -- only geometry stops a shadow ray -- which both
+ * strategies agree on. */
+#include "render_internal.h"
+
+#include <math.h>
+
+#include "bsdf.h"
+
+static const float PI = (float)M_PI;
+
+int render_light_count(const struct frame *frame)
+{
+	return frame->sphere_light_count + frame->rect_light_count + frame->distant_light_count +
+	       (frame->has_dome ? 1 : 0);
+}
+
+static vec3 from_local(vec3 n, float x, float y, float z)
+{
+	vec3 t, b;
+	render_basis(n, &t, &b);
+	return v3_add(v3_add(v3_scale(t, x), v3_scale(b, y)), v3_scale(n, z));
+}
+
+/* A direction uniform in the cone about w whose 1 - cos(half angle) is
+ * `one_minus_cos` (kept apart so tiny cones such as the sun's keep their
+ * precision). */
+static vec3 sample_cone(vec3 w, float one_minus_cos, float u1, float u2)
+{
+	float cos_t = 1.0f - u1 * one_minus_cos;
+	float sin_t = sqrtf(fmaxf(0.0f, u1 * one_minus_cos * (2.0f - u1 * one_minus_cos)));
+	float phi = 2.0f * PI * u2;
+	return from_local(w, sin_t * cosf(phi), sin_t * sinf(phi), cos_t);
+}
+
+/* ---- Sphere ------------------------------------------------------------- */
+
+/* 1 - cos of the cone a sphere subtends from p, or -1 when p is inside. */
+static float sphere_cone(const struct frame_sphere_light *l, vec3 p, vec3 *w, float *dist)
+{
+	vec3 to_centre = v3_sub(l->position, p);
+	float dist2 = v3_dot(to_centre, to_centre), r2 = l->radius * l->radius;
+	if (dist2 <= r2)
+		return -1.0f;
+	*dist = sqrtf(dist2);
+	*w = v3_scale(to_centre, 1.0f / *dist);
+	float sin2_max = r2 / dist2;
+	return sin2_max / (1.0f + sqrtf(1.0f - sin2_max)); /* exact for small cones */
+}
+
+/* Nearest t > 0 where p + t dir meets the sphere, or INFINITY. */
+static float sphere_t(const struct frame_sphere_light *l, vec3 p, vec3 dir)
+{
+	vec3 oc = v3_sub(p, l->position);
+	float b = v3_dot(oc, dir);
+	/* c - b^2 computed from the perpendicular part, stable at distance. */
+	vec3 perp = v3_sub(oc, v3_scale(dir, b));
+	float h = l->radius * l->radius - v3_dot(perp, perp);
+	if (h < 0.0f)
+		return INFINITY;
+	float t = -b - sqrtf(h);
+	return t > 0.0f ? t : INFINITY;
+}
+
+static bool sphere_sample(const struct frame_sphere_light *l, vec3 p, float u1, float u2,
+			  struct render_light_sample *out)
+{
+	vec3 w;
+	float dist, omc = sphere_cone(l, p, &w, &dist);
+	if (omc <= 0.0f)
+		return false;
+	out->dir = sample_cone(w, omc, u1, u2);
+	float t = sphere_t(l, p, out->dir);
+	out->dist = isfinite(t) ? t : dist; /* grazing the rim: stop at the centre's distance */
+	out->radiance = l->radiance;
+	out->pdf = 1.0f / (2.0f * PI * omc);
+	return true;
+}
+
+static bool sphere_hit(const struct frame_sphere_light *l, vec3 p, vec3 dir, float t_max,
+		       vec3 *radiance, float *pdf)
+{
+	vec3 w;
+	float dist, omc = sphere_cone(l, p, &w, &dist);
+	if (omc <= 0.0f || !(sphere_t(l, p, dir) < t_max))
+		return false;
+	*radiance = l->radiance;
+	*pdf = 1.0f / (2.0f * PI * omc);
+	return true;
+}
+
+/* ---- Rectangle ---------------------------------------------------------- */
+
+static bool rect_sample(const struct frame_rect_light *l, vec3 p, float u1, float u2,
+			struct render_light_sample *out)
+{
+	vec3 q = v3_add(l->position, v3_add(v3_scale(l->half_u, 2.0f * u1 - 1.0f),
+					     v3_scale(l->half_v, 2.0f * u2 - 1.0f)));
+	vec3 d = v3_sub(q, p);
+	float dist2 = v3_dot(d, d);
+	if (dist2 <= 0.0f)
+		return false;
+	float dist = sqrtf(dist2);
+	out->dir = v3_scale(d, 1.0f / dist);
+	float cos_l = -v3_dot(out->dir, l->normal);
+	if (cos_l <= 0.0f)
+		return false; /* p is behind the emitting side */
+	out->dist = dist;
+	out->radiance = l->radiance;
+	out->pdf = dist2 / (cos_l * l->area);
+	return true;
+}
+
+static bool rect_hit(const struct frame_rect_light *l, vec3 p, vec3 dir, float t_max, vec3 *radiance,
+		     float *pdf)
+{
+	float cos_l = -v3_dot(dir, l->normal);
+	if (cos_l <= 0.0f)
+		return false;
+	float t = v3_dot(v3_sub(p, l->position), l->normal) / cos_l;
+	if (!(t > 0.0f) || !(t < t_max))
+		return false;
+	vec3 q = v3_sub(v3_add(p, v3_scale(dir, t)), l->position);
+	float a = v3_dot(q, l->half_u) / v3_dot(l->half_u, l->half_u);
+	float b = v3_dot(q, l->half_v) / v3_dot(l->half_v, l->half_v);
+	if (fabsf(a) > 1.0f || fabsf(b) > 1.0f)
+		return false;
+	*radiance = l->radiance;
+	*pdf = t * t / (cos_l * l->area);
+	return true;
+}
+
+/* ---- Distant ------------------------------------------------------------ */
+
+static bool distant_sample(const struct frame_distant_light *l, float u1, float u2,
+			   struct render_light_sample *out)
+{
+	out->dir = sample_cone(l->direction, l->solid_angle / (2.0f * PI), u1, u2);
+	out->dist = INFINITY;
+	out->radiance = l->radiance;
+	out->pdf = 1.0f / l->solid_angle;
+	return true;
+}
+
+static bool distant_hit(const struct frame_distant_light *l, vec3 dir, float t_max, vec3 *radiance,
+			float *pdf)
+{
+	if (isfinite(t_max) || v3_dot(dir, l->direction) < l->cos_max)
+		return false;
+	*radiance = l->radiance;
+	*pdf = 1.0f / l->solid_angle;
+	return true;
+}
+
+/* ---- Dome --------------------------------------------------------------- */
+
+/* The dome's image is turned about Y by the frame's rotation. */
+static vec3 rotate_y(vec3 d, float degrees)
+{
+	float a = degrees * PI / 180.0f, c = cosf(a), s = sinf(a);
+	return v3(c * d.x + s * d.z, d.y, -s * d.x + c * d.z);
+}
+
+static bool dome_sample(const struct render_ctx *ctx, float u1, float u2,
+			struct render_light_sample *out)
+{
+	const struct frame *f = ctx->frame;
+	out->dist = INFINITY;
+	if (ctx->dome->width == 0) {
+		float z = 1.0f - 2.0f * u1, r = sqrtf(fmaxf(0.0f, 1.0f - z * z)), phi = 2.0f * PI * u2;
+		out->dir = v3(r * cosf(phi), r * sinf(phi), z);
+		out->radiance = f->dome_radiance;
+		out->pdf = 1.0f / (4.0f * PI);
+		return true;
+	}
+	vec3 texel;
+	vec3 d = render_dome_map_sample(ctx->dome, ctx->plan->dome.image, u1, u2, &out->pdf, &texel);
+	out->dir = rotate_y(d, f->dome_rotation_y);
+	out->radiance = v3_mul(f->dome_radiance, texel);
+	return out->pdf > 0.0f;
+}
+
+static bool dome_hit(const struct render_ctx *ctx, vec3 dir, float t_max, vec3 *radiance, float *pdf)
+{
+	const struct frame *f = ctx->frame;
+	if (isfinite(t_max))
+		return false;
+	if (ctx->dome->width == 0) {
+		*radiance = f->dome_radiance;
+		*pdf = 1.0f / (4.0f * PI);
+		return true;
+	}
+	vec3 texel = render_dome_map_lookup(ctx->dome, ctx->plan->dome.image,
+					    rotate_y(dir, -f->dome_rotation_y), pdf);
+	*radiance = v3_mul(f->dome_radiance, texel);
+	return true;
+}
+
+/* ---- By number ---------------------------------------------------------- */
+
+bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, float u1, float u2,
+			 struct render_light_sample *out)
+{
+	const struct frame *f = ctx->frame;
+	if (light < f->sphere_light_count)
+		return sphere_sample(&f->sphere_lights[light], p, u1, u2, out);
+	light -= f->sphere_light_count;
+	if (light < f->rect_light_count)
+		return rect_sample(&f->rect_lights[light], p, u1, u2, out);
+	light -= f->rect_light_count;
+	if (light < f->distant_light_count)
+		return distant_sample(&f->distant_lights[light], u1, u2, out);
+	return dome_sample(ctx, u1, u2, out);
+}
+
+bool render_light_hit(const struct render_ctx *ctx, int light, vec3 p, vec3 dir, float t_max,
+		      vec3 *radiance, float *pdf)
+{
+	const struct frame *f = ctx->frame;
+	if (light < f->sphere_light_count)
+		return sphere_hit(&f->sphere_lights[light], p, dir, t_max, radiance, pdf);
+	light -= f->sphere_light_count;
+	if (light < f->rect_light_count)
+		return rect_hit(&f->rect_lights[light], p, dir, t_max, radiance, pdf);
+	light -= f->rect_light_count;
+	if (light < f->distant_light_count)
+		return distant_hit(&f->distant_lights[light], dir, t_max, radiance, pdf);
+	return dome_hit(ctx, dir, t_max, radiance, pdf);
+}

@@ -1,0 +1,104 @@
+/* render_internal.h: what the renderer's files share -- the scene built
+ * once per run, the context of one frame, and the light interface.
+ *
+ * trace.c (paths), lights.c (each light kind, sampled and hit), dome.c
+ * (the environment image's sampling tables) and truth.c (the ground-truth
+ * passes) see each other only through this header. */
+#ifndef SDGC_RENDER_INTERNAL_H
+#define SDGC_RENDER_INTERNAL_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "embree.h"
+#include "frame.h"
+#include "plan.h"
+#include "slot.h"
+#include "vecmath.h"
+
+/* Surface offset along the normal for rays leaving a surface, in metres:
+ * far above float rounding at room scale, far below any scene detail. */
+#define RENDER_RAY_EPSILON 1e-4f
+
+/* Piecewise-constant sampling tables over an equirectangular image, with
+ * texel weights luminance * sin(theta) so directions are drawn in
+ * proportion to the light they bring (pbrt-v3, 14.2.4). */
+struct render_dome_map {
+	int width, height;
+	float *marginal;    /* height + 1 entries: CDF over rows           */
+	float *conditional; /* height * (width + 1): CDF within each row   */
+	float *row_weight;  /* height: the unnormalised weight of each row  */
+	float total;        /* sum of all weights                           */
+};
+
+struct render_scene {
+	struct embree_scene *embree;
+	int threads;
+	struct render_dome_map dome; /* width 0 when the dome is constant */
+};
+
+/* What every pixel of one frame needs to know. */
+struct render_ctx {
+	const struct embree_scene *embree;
+	const struct frame *frame;
+	const struct plan *plan;
+	const struct render_dome_map *dome;
+	struct slot *slot;
+	uint64_t pixel_key;
+	float exposure_scale;
+	int light_count;
+};
+
+/* ---- Lights (lights.c) -------------------------------------------------- */
+
+/* Lights are numbered spheres, rects, distants, then the dome. */
+int render_light_count(const struct frame *frame);
+
+/* One sample of a light seen from p: direction, distance to travel for a
+ * shadow ray (INFINITY for distant and dome), radiance arriving, and the
+ * solid-angle pdf. False when the light cannot reach p. */
+struct render_light_sample {
+	vec3 dir;
+	float dist;
+	vec3 radiance;
+	float pdf;
+};
+bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, float u1, float u2,
+			 struct render_light_sample *out);
+
+/* What a ray from p along unit dir sees of `light` before distance t_max
+ * (INFINITY when the ray escapes the geometry): the radiance, and the pdf
+ * render_light_sample would have drawn dir with. False: it misses. */
+bool render_light_hit(const struct render_ctx *ctx, int light, vec3 p, vec3 dir, float t_max,
+		      vec3 *radiance, float *pdf);
+
+/* ---- Dome image (dome.c) ------------------------------------------------ */
+
+bool render_dome_map_init(struct render_dome_map *map, const struct plan_texture *image);
+void render_dome_map_finish(struct render_dome_map *map);
+/* Direction (world, before the dome's rotation) and pdf from two numbers. */
+vec3 render_dome_map_sample(const struct render_dome_map *map, const struct plan_texture *image,
+			    float u1, float u2, float *pdf, vec3 *texel);
+/* The texel and pdf of a direction (in the image's frame). */
+vec3 render_dome_map_lookup(const struct render_dome_map *map, const struct plan_texture *image,
+			    vec3 dir, float *pdf);
+
+/* ---- Ground truth (truth.c) --------------------------------------------- */
+
+/* Centre ray of pixel (x, y): instance, class, depth, normal. */
+void render_truth_pixel(const struct render_ctx *ctx, int x, int y);
+/* After the whole mask is done: per-instance stats, visible fractions and
+ * projected 3D boxes. Parallel over instances, deterministic. */
+void render_truth_instances(const struct render_ctx *ctx, int threads);
+
+/* Direction of the ray through image point (px, py), in pixels from the
+ * top-left corner: the pinhole looks down -back, +y of the image is down. */
+static inline vec3 render_camera_ray(const struct frame_camera *cam, float px, float py)
+{
+	vec3 d = v3_sub(v3_add(v3_scale(cam->right, (px - cam->cx) / cam->fx),
+			       v3_scale(cam->true_up, (cam->cy - py) / cam->fy)),
+			cam->back);
+	return v3_norm(d);
+}
+
+#endif

@@ -1,0 +1,123 @@
+/* truth.c: the ground truth, from one unjittered ray per pixel centre
+ * (DESIGN.md, decision 4).
+ *
+ * Per pixel: the closest hit's instance id and class id, its depth along
+ * the optical axis, and its geometric normal in camera space (OpenGL
+ * convention: +X right, +Y up, +Z towards the camera, turned to face the
+ * camera). A ray that escapes is `unlabeled`, instance 0, depth +inf and
+ * normal (0, 0, 0).
+ *
+ * Per instance, once the masks are done:
+ *   - pixel count and tight box, counted from the instance mask;
+ *   - the 8 corners of its asset's box, in the world and projected;
+ *   - its visible fraction: the same pixel-centre rays are traced against
+ *     the instance alone (its own one-instance Embree scene), which counts
+ *     the pixels it would cover if nothing stood in front of it. Only the
+ *     pixels inside its projected 3D box can be covered, so only those are
+ *     traced (all of them when a corner is behind the camera). */
+#include "render_internal.h"
+
+#include <math.h>
+
+/* ---- Pixels ------------------------------------------------------------- */
+
+void render_truth_pixel(const struct render_ctx *ctx, int x, int y)
+{
+	const struct frame_camera *cam = &ctx->frame->camera;
+	size_t i = (size_t)y * (size_t)cam->width + (size_t)x;
+	vec3 dir = render_camera_ray(cam, (float)x + 0.5f, (float)y + 0.5f);
+	struct embree_hit hit = embree_intersect(ctx->embree, cam->position, dir, INFINITY);
+	struct slot *slot = ctx->slot;
+	float *normal = slot->normal + 3 * i;
+	if (!hit.hit) {
+		slot->instance[i] = 0;
+		slot->semantic[i] = ctx->plan->unlabeled_id;
+		slot->depth[i] = INFINITY;
+		normal[0] = normal[1] = normal[2] = 0.0f;
+		return;
+	}
+	slot->instance[i] = (uint16_t)(hit.instance + 1);
+	slot->semantic[i] = ctx->frame->instances[hit.instance].class_id;
+	/* Depth is the distance along the optical axis, not along the ray. */
+	slot->depth[i] = hit.t * -v3_dot(dir, cam->back);
+	vec3 n = v3_dot(hit.normal, dir) < 0.0f ? hit.normal : v3_scale(hit.normal, -1.0f);
+	normal[0] = v3_dot(n, cam->right);
+	normal[1] = v3_dot(n, cam->true_up);
+	normal[2] = v3_dot(n, cam->back);
+}
+
+/* ---- Instances ---------------------------------------------------------- */
+
+/* Corner c of the asset's box: x max if c & 1, y max if c & 2, z max if c & 4. */
+static void project_box(const struct plan_asset *asset, const struct frame_instance *fi,
+			const struct frame_camera *cam, struct slot_instance_stats *s)
+{
+	for (int c = 0; c < 8; c++) {
+		vec3 local = v3((c & 1) ? asset->bounds_max.x : asset->bounds_min.x,
+				(c & 2) ? asset->bounds_max.y : asset->bounds_min.y,
+				(c & 4) ? asset->bounds_max.z : asset->bounds_min.z);
+		vec3 w = xform_point(&fi->to_world, local);
+		vec3 d = v3_sub(w, cam->position);
+		float depth = -v3_dot(d, cam->back);
+		float u = cam->cx + cam->fx * v3_dot(d, cam->right) / depth;
+		float v = cam->cy - cam->fy * v3_dot(d, cam->true_up) / depth;
+		s->box3d_world[c] = w;
+		s->box3d_image[c] = v3(u, v, depth);
+	}
+}
+
+/* The pixels whose centres the projected box can cover: [x0, x1) x [y0, y1). */
+static void box_pixels(const struct slot_instance_stats *s, const struct frame_camera *cam, int *x0,
+		       int *y0, int *x1, int *y1)
+{
+	float lo_u = INFINITY, lo_v = INFINITY, hi_u = -INFINITY, hi_v = -INFINITY;
+	*x0 = 0, *y0 = 0, *x1 = cam->width, *y1 = cam->height;
+	for (int c = 0; c < 8; c++) {
+		vec3 p = s->box3d_image[c];
+		if (!(p.z > 1e-6f))
+			return; /* a corner behind the camera: the whole image */
+		lo_u = fminf(lo_u, p.x), hi_u = fmaxf(hi_u, p.x);
+		lo_v = fminf(lo_v, p.y), hi_v = fmaxf(hi_v, p.y);
+	}
+	/* A pixel centre is at i + 0.5; one pixel of margin for rounding. */
+	int a = (int)floorf(lo_u) - 1, b = (int)ceilf(hi_u) + 1;
+	int c = (int)floorf(lo_v) - 1, d = (int)ceilf(hi_v) + 1;
+	*x0 = a > 0 ? a : 0, *x1 = b < cam->width ? b : cam->width;
+	*y0 = c > 0 ? c : 0, *y1 = d < cam->height ? d : cam->height;
+}
+
+static uint32_t unoccluded_pixels(const struct render_ctx *ctx, int instance,
+				  const struct slot_instance_stats *s)
+{
+	const struct frame_camera *cam = &ctx->frame->camera;
+	int x0, y0, x1, y1;
+	box_pixels(s, cam, &x0, &y0, &x1, &y1);
+	uint32_t count = 0;
+	for (int y = y0; y < y1; y++)
+		for (int x = x0; x < x1; x++) {
+			vec3 dir = render_camera_ray(cam, (float)x + 0.5f, (float)y + 0.5f);
+			count += embree_occluded_solo(ctx->embree, instance, cam->position, dir, INFINITY);
+		}
+	return count;
+}
+
+void render_truth_instances(const struct render_ctx *ctx, int threads)
+{
+	struct slot *slot = ctx->slot;
+	const struct frame *frame = ctx->frame;
+	slot_count_instances(slot);
+	int n = frame->instance_count;
+	/* One instance per task: each count is a sum over the same pixels
+	 * whichever thread does it, so the result is the same for any -j. */
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+	for (int i = 0; i < n; i++) {
+		struct slot_instance_stats *s = &slot->stats[i];
+		const struct frame_instance *fi = &frame->instances[i];
+		project_box(&ctx->plan->assets[fi->asset], fi, &frame->camera, s);
+		s->unoccluded_pixels = unoccluded_pixels(ctx, i, s);
+		/* A pixel the instance wins is one it covers alone; the guard
+		 * only keeps a float corner case from reading above 1. */
+		uint32_t covered = s->unoccluded_pixels > s->pixels ? s->unoccluded_pixels : s->pixels;
+		s->visible_fraction = covered > 0 ? (float)s->pixels / (float)covered : 0.0f;
+	}
+}
