@@ -1,0 +1,506 @@
+/* test_render_light.c: the light is right -- known answers in closed form.
+ *
+ * Each test compiles a small scene with the real compiler, renders it with
+ * the real renderer, and compares the linear radiance (slot->radiance)
+ * with a number worked out by hand:
+ *   - furnace: inside a closed box whose walls have albedo a and emit L,
+ *     every pixel is L + a L/(1-a) with unlimited bounces (the reflected
+ *     part a L/(1-a)), and L + a L with one;
+ *   - a diffuse sphere of albedo a under a uniform dome of radiance L is
+ *     a L, with one bounce or many (light sampled from the dome and from
+ *     the BSDF, weighed by MIS);
+ *   - an image dome: an upward plane under a sky whose two halves have
+ *     radiance 3 and 1 receives the mean, 2: importance sampling by the
+ *     image is unbiased;
+ *   - a sphere lamp over a diffuse plane: radiance a Le R^2 h / D^3 along a
+ *     row of pixels (irradiance of a sphere source, exact while the whole
+ *     sphere is above the horizon);
+ *   - a rectangle lamp and a distant light give their stated irradiance;
+ *   - GGX white furnace: for every roughness, metallic and angle, the
+ *     reflected energy is at most 1 (and near 1 for a smooth metal);
+ *   - colour temperature against the CIE 1931 Planckian locus;
+ *   - visible fraction: 1 for an object in full view, 0.5 for one half
+ *     hidden behind a wall. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <cmocka.h>
+
+#include "dsl.h"
+#include "image_io.h"
+#include "render/bsdf.h"
+#include "render/render.h"
+#include "rng.h"
+#include "sample.h"
+#include "slot.h"
+
+/* ---- Helpers ------------------------------------------------------------ */
+
+static struct plan *compile(const char *text)
+{
+	struct diag diag;
+	diag_init_stderr(&diag);
+	struct plan *plan = dsl_compile_string("test.yaml", text, strlen(text), &diag);
+	assert_non_null(plan);
+	return plan;
+}
+
+/* Render frame 0 of the plan into a fresh slot; the caller finishes it. */
+static void render(struct plan *plan, struct slot *slot)
+{
+	char err[256] = "";
+	struct render_scene *scene = render_scene_create(plan, 2, err, sizeof err);
+	assert_non_null(scene);
+	assert_true(slot_init(slot, plan));
+	sample_frame(plan, 0, 0, &slot->frame);
+	assert_true(render_frame(scene, plan, slot, err, sizeof err));
+	render_scene_destroy(scene);
+}
+
+/* Mean of channel c of the linear radiance over all pixels. */
+static double mean_radiance(const struct slot *slot, int c)
+{
+	double sum = 0;
+	size_t n = (size_t)slot->width * (size_t)slot->height;
+	for (size_t i = 0; i < n; i++)
+		sum += slot->radiance[3 * i + (size_t)c];
+	return sum / (double)n;
+}
+
+static void assert_within(double got, double want, double relative)
+{
+	if (fabs(got - want) > relative * fabs(want))
+		fail_msg("got %.6f, want %.6f (within %.2f%%)", got, want, 100 * relative);
+}
+
+/* ---- Furnace ------------------------------------------------------------ */
+
+static const char *furnace_box =
+	"render: {resolution: [16, 16], subframes: 256, max_bounces: %d}\n"
+	"classes: {background: 0, unlabeled: 255}\n"
+	"materials: {glow: {diffuse: [%g, %g, %g], emission: [1, 1, 1]}}\n"
+	"assets: {room: {box: [2, 2, 2]}}\n"
+	"objects: [{name: room, asset: room, material: glow}]\n"
+	"camera: {position: [0.2, -0.1, 0.3], look_at: [0, 0, -1], fov_y: 90}\n";
+
+static void furnace_closed_box(double a, int bounces, double want)
+{
+	char text[1024];
+	snprintf(text, sizeof text, furnace_box, bounces, a, a, a);
+	struct plan *plan = compile(text);
+	struct slot slot;
+	render(plan, &slot);
+	for (int c = 0; c < 3; c++)
+		assert_within(mean_radiance(&slot, c), want, 0.01);
+	slot_finish(&slot);
+	plan_destroy(plan);
+}
+
+static void furnace_unlimited_bounces(void **state)
+{
+	(void)state;
+	/* L + a L/(1-a) = L/(1-a); 64 bounces leave 0.5^64 of it out. */
+	furnace_closed_box(0.5, 64, 1.0 + 0.5 / (1 - 0.5));
+	furnace_closed_box(0.8, 64, 1.0 + 0.8 / (1 - 0.8));
+}
+
+static void furnace_one_bounce(void **state)
+{
+	(void)state;
+	furnace_closed_box(0.5, 1, 1.0 + 0.5);
+	furnace_closed_box(0.5, 0, 1.0);
+}
+
+static const char *dome_sphere =
+	"render: {resolution: [32, 32], subframes: 128, max_bounces: %d}\n"
+	"classes: {background: 0, unlabeled: 255}\n"
+	"materials: {m: {diffuse: [0.6, 0.6, 0.6]%s}}\n"
+	"assets: {ball: {sphere: {radius: 1}}}\n"
+	"objects: [{name: ball, asset: ball, material: m}]\n"
+	"lights: [{dome: {radiance: 2}}]\n"
+	"camera: {position: [0, 0, 3], look_at: [0, 0, 0], fov_y: 30}\n";
+
+/* The mean radiance of the pixels that see the object. */
+static double mean_on_object(const struct slot *slot, int c)
+{
+	double sum = 0;
+	int n = 0;
+	for (int i = 0; i < slot->width * slot->height; i++)
+		if (slot->instance[i]) {
+			sum += slot->radiance[3 * i + c];
+			n++;
+		}
+	assert_true(n > 0);
+	return sum / n;
+}
+
+static void furnace_sphere_in_dome(void **state)
+{
+	(void)state;
+	for (int bounces = 0; bounces <= 4; bounces += 4) {
+		char text[1024];
+		snprintf(text, sizeof text, dome_sphere, bounces, "");
+		struct plan *plan = compile(text);
+		struct slot slot;
+		render(plan, &slot);
+		assert_within(mean_on_object(&slot, 1), 0.6 * 2.0, 0.01);
+		slot_finish(&slot);
+		plan_destroy(plan);
+	}
+}
+
+static void glossy_sphere_in_dome_never_gains_energy(void **state)
+{
+	(void)state;
+	const char *looks[] = {", roughness: 0.05, metallic: 1", ", roughness: 0.5, metallic: 1",
+			       ", roughness: 1, metallic: 1", ", roughness: 0.3, metallic: 0"};
+	for (int k = 0; k < 4; k++) {
+		char text[1024];
+		snprintf(text, sizeof text, dome_sphere, 4, looks[k]);
+		/* A white metal: base colour 1. */
+		char *base = strstr(text, "0.6, 0.6, 0.6");
+		memcpy(base, "1.0, 1.0, 1.0", 13);
+		struct plan *plan = compile(text);
+		struct slot slot;
+		render(plan, &slot);
+		double got = mean_on_object(&slot, 1);
+		if (getenv("SDGC_DEBUG"))
+			fprintf(stderr, "%s: %.4f\n", looks[k], got / 2.0);
+		if (got > 2.0 * 1.01 || got < 2.0 * 0.3)
+			fail_msg("%s: %.4f of a dome of 2", looks[k], got);
+		slot_finish(&slot);
+		plan_destroy(plan);
+	}
+}
+
+/* ---- Image dome --------------------------------------------------------- */
+
+static void image_dome_is_importance_sampled_without_bias(void **state)
+{
+	(void)state;
+	/* A sky whose columns are 3 on one half of the azimuth and 1 on the
+	 * other, with a small very bright spot near the horizon (where
+	 * importance sampling matters) below the plane, where it must not
+	 * count. An upward plane of albedo a sees the upper hemisphere:
+	 * radiance a * mean = a * 2. */
+	enum { W = 64, H = 32 };
+	static float texels[W * H * 3];
+	for (int y = 0; y < H; y++)
+		for (int x = 0; x < W; x++)
+			for (int c = 0; c < 3; c++)
+				texels[3 * (y * W + x) + c] = x < W / 2 ? 3.0f : 1.0f;
+	for (int c = 0; c < 3; c++)
+		texels[3 * ((H - 6) * W + 5) + c] = 5000.0f;
+	char path[] = "/tmp/sdgc-dome-XXXXXX.exr", err[256];
+	int fd = mkstemps(path, 4);
+	assert_true(fd >= 0);
+	close(fd);
+	assert_true(image_write(path, IMAGE_EXR, W, H, 3, IMAGE_F32, texels, err, sizeof err));
+	char text[1024];
+	snprintf(text, sizeof text,
+		 "render: {resolution: [16, 16], subframes: 256, max_bounces: 0}\n"
+		 "classes: {background: 0, unlabeled: 255}\n"
+		 "materials: {m: {diffuse: [0.5, 0.5, 0.5]}}\n"
+		 "assets: {slab: {box: [200, 0.01, 200]}}\n"
+		 "objects: [{name: floor, asset: slab, material: m, position: [0, -0.005, 0]}]\n"
+		 "lights: [{dome: {radiance: 1, image: '%s', rotation_y: 37}}]\n"
+		 "camera: {position: [0, 1, 0], look_at: [0, 0, 0.001], fov_y: 20}\n", path);
+	struct plan *plan = compile(text);
+	unlink(path);
+	struct slot slot;
+	render(plan, &slot);
+	assert_within(mean_radiance(&slot, 0), 0.5 * 2.0, 0.01);
+	slot_finish(&slot);
+	plan_destroy(plan);
+}
+
+/* ---- A sphere lamp over a plane ----------------------------------------- */
+
+static void sphere_light_over_plane_matches_closed_form(void **state)
+{
+	(void)state;
+	const double a = 0.5, R = 0.2, h = 1.0, power = 100.0;
+	const double Le = power / (4 * M_PI * M_PI * R * R);
+	struct plan *plan = compile(
+		"render: {resolution: [64, 8], subframes: 256, max_bounces: 1}\n"
+		"classes: {background: 0, unlabeled: 255}\n"
+		"materials: {m: {diffuse: [0.5, 0.5, 0.5]}}\n"
+		"assets: {slab: {box: [40, 0.01, 40]}}\n"
+		"objects: [{name: floor, asset: slab, material: m, position: [0, -0.005, 0]}]\n"
+		"lights: [{sphere: {position: [0.3, 1, 0], radius: 0.2, power: 100, temperature: 6500}}]\n"
+		"camera: {position: [0, 3, 0], look_at: [0, 0, 0], up: [0, 0, -1], fov_y: 20}\n");
+	struct slot slot;
+	render(plan, &slot);
+	const struct frame_camera *cam = &slot.frame.camera;
+	const vec3 rgb = slot.frame.sphere_lights[0].rgb;
+	int checked = 0;
+	for (int x = 0; x < slot.width; x++) {
+		/* The ratio to the closed form, averaged down the column's rows
+		 * to beat the noise of 256 samples a pixel. */
+		double ratio = 0;
+		bool sees_lamp = false;
+		for (int y = 0; y < slot.height; y++) {
+			/* The closed form, averaged over the pixel as the jitter is. */
+			double want = 0;
+			for (int j = 0; j < 8; j++)
+				for (int i = 0; i < 8; i++) {
+					double px = x + (i + 0.5) / 8, py = y + (j + 0.5) / 8;
+					double dx = (px - cam->cx) / cam->fx, dy = (cam->cy - py) / cam->fy;
+					/* The camera looks down -Y with +X right and -Z up. */
+					double X = 3.0 * dx, Z = -3.0 * dy;
+					double d2 = (X - 0.3) * (X - 0.3) + Z * Z, D = sqrt(d2 + h * h);
+					want += a * Le * R * R * h / (D * D * D) / 64;
+					/* Where the ray passes the lamp's height, 2 m down. */
+					sees_lamp |= d2 * 4.0 / 9.0 < 0.3 * 0.3;
+				}
+			size_t p = (size_t)y * (size_t)slot.width + (size_t)x;
+			ratio += slot.radiance[3 * p + 1] / rgb.y / want / slot.height;
+		}
+		if (sees_lamp)
+			continue;
+		assert_within(ratio, 1.0, 0.01);
+		checked++;
+	}
+	assert_true(checked > 40);
+	slot_finish(&slot);
+	plan_destroy(plan);
+}
+
+/* A rectangle lamp facing down, seen from straight below at distance h:
+ * irradiance Le * (solid-angle integral), compared with the closed form
+ * for a point under the centre of a rectangle (the view factor of a
+ * rectangle parallel to a point's plane). */
+static void rect_light_irradiance(void **state)
+{
+	(void)state;
+	const double w = 1.0, l = 0.5, h = 2.0, power = 50.0, a = 0.5;
+	const double Le = power / (M_PI * w * l);
+	/* View factor from a point to a parallel rectangle centred above it,
+	 * four corner quadrants of (w/2, l/2) each. */
+	double X = w / 2 / h, Y = l / 2 / h;
+	double F = 4.0 / (2 * M_PI) * (X / sqrt(1 + X * X) * atan(Y / sqrt(1 + X * X)) +
+				       Y / sqrt(1 + Y * Y) * atan(X / sqrt(1 + Y * Y)));
+	double want = a * Le * F; /* a/pi * E, E = pi Le F */
+	struct plan *plan = compile(
+		"render: {resolution: [8, 8], subframes: 512, max_bounces: 1}\n"
+		"classes: {background: 0, unlabeled: 255}\n"
+		"materials: {m: {diffuse: [0.5, 0.5, 0.5]}}\n"
+		"assets: {slab: {box: [40, 0.01, 40]}}\n"
+		"objects: [{name: floor, asset: slab, material: m, position: [0, -0.005, 0]}]\n"
+		"lights: [{rect: {position: [0, 2, 0], size: [1, 0.5], power: 50}}]\n"
+		"camera: {position: [0, 1, 0], look_at: [0, 0, 0], up: [0, 0, -1], fov_y: 0.5}\n");
+	struct slot slot;
+	render(plan, &slot);
+	assert_within(mean_radiance(&slot, 1) / slot.frame.rect_lights[0].rgb.y, want, 0.01);
+	slot_finish(&slot);
+	plan_destroy(plan);
+}
+
+static void distant_light_irradiance(void **state)
+{
+	(void)state;
+	/* Sun 60 degrees from the zenith, 1000 W m^-2: a plane of albedo a
+	 * shows a/pi * 1000 * cos 60. */
+	struct plan *plan = compile(
+		"render: {resolution: [8, 8], subframes: 256, max_bounces: 2}\n"
+		"classes: {background: 0, unlabeled: 255}\n"
+		"materials: {m: {diffuse: [0.5, 0.5, 0.5]}}\n"
+		"assets: {slab: {box: [40, 0.01, 40]}}\n"
+		"objects: [{name: floor, asset: slab, material: m, position: [0, -0.005, 0]}]\n"
+		"lights: [{distant: {direction: [0.8660254, 0.5, 0], angle: 2, irradiance: 1000}}]\n"
+		"camera: {position: [0, 1, 0], look_at: [0, 0, 0], up: [0, 0, -1], fov_y: 10}\n");
+	struct slot slot;
+	render(plan, &slot);
+	double want = 0.5 / M_PI * 1000 * 0.5;
+	assert_within(mean_radiance(&slot, 1) / slot.frame.distant_lights[0].rgb.y, want, 0.01);
+	slot_finish(&slot);
+	plan_destroy(plan);
+}
+
+/* ---- GGX white furnace -------------------------------------------------- */
+
+/* Reflected energy for light arriving from wo: the integral of f cos over
+ * the hemisphere, once by the BSDF's own samples and once by an estimator
+ * of the test's own that does not trust them: half the samples cosine-
+ * distributed, half from GGX's normal distribution D(h) cos(h) (not the
+ * visible normals the BSDF uses), weighed by the mixture of both pdfs. */
+static void bsdf_energy(const struct render_bsdf *b, vec3 wo, double *sampled, double *integrated)
+{
+	const vec3 n = v3(0, 0, 1);
+	enum { N = 256 };
+	double s = 0, g = 0, a2 = (double)b->alpha * b->alpha;
+	for (int j = 0; j < N; j++)
+		for (int i = 0; i < N; i++) {
+			float u1 = ((float)i + 0.5f) / N, u2 = ((float)j + 0.5f) / N;
+			vec3 wi, weight;
+			float pdf;
+			float u0 = rng_float(12345, (uint32_t)(j * N + i));
+			if (render_bsdf_sample(b, n, wo, u0, u1, u2, &wi, &weight, &pdf))
+				s += weight.y;
+			double phi = 2 * M_PI * u2;
+			vec3 w;
+			if ((i + j) % 2 == 0) {
+				double r = sqrt(u1);
+				w = v3((float)(r * cos(phi)), (float)(r * sin(phi)), (float)sqrt(1 - u1));
+			} else {
+				double c2 = (1 - u1) / (1 + (a2 - 1) * u1), c = sqrt(c2), st = sqrt(1 - c2);
+				vec3 h = v3((float)(st * cos(phi)), (float)(st * sin(phi)), (float)c);
+				w = v3_sub(v3_scale(h, 2.0f * v3_dot(wo, h)), wo);
+			}
+			if (w.z <= 0.0f)
+				continue;
+			vec3 h = v3_norm(v3_add(wo, w));
+			double d = a2 / (M_PI * pow(h.z * h.z * (a2 - 1) + 1, 2));
+			double p_mix = 0.5 * w.z / M_PI + 0.5 * d * h.z / (4 * fabs(v3_dot(wo, h)));
+			vec3 f = render_bsdf_eval(b, n, wo, v3_norm(w), &pdf);
+			g += f.y / p_mix;
+		}
+	*sampled = s / (N * N);
+	*integrated = g / (N * N);
+}
+
+static void ggx_white_furnace_energy_at_most_one(void **state)
+{
+	(void)state;
+	const float roughness[] = {0.05f, 0.1f, 0.2f, 0.35f, 0.5f, 0.7f, 1.0f};
+	const float metallic[] = {0.0f, 0.5f, 1.0f};
+	const float view_deg[] = {0.0f, 30.0f, 60.0f, 80.0f, 88.0f};
+	for (int r = 0; r < 7; r++)
+		for (int m = 0; m < 3; m++)
+			for (int v = 0; v < 5; v++) {
+				struct render_bsdf b = render_bsdf_make(v3(1, 1, 1), roughness[r], metallic[m], true);
+				float t = view_deg[v] * (float)M_PI / 180.0f;
+				double sampled, integrated;
+				bsdf_energy(&b, v3(sinf(t), 0, cosf(t)), &sampled, &integrated);
+				if (sampled > 1.0 + 1e-3 || integrated > 1.0 + 0.01)
+					fail_msg("roughness %g metallic %g at %g deg: energy %.4f (sampled) %.4f "
+						 "(integrated)", roughness[r], metallic[m], view_deg[v], sampled,
+						 integrated);
+				if (getenv("SDGC_DEBUG"))
+					fprintf(stderr, "r %.2f m %.1f v %2.0f: %.4f %.4f\n", roughness[r],
+						metallic[m], view_deg[v], sampled, integrated);
+				/* The samples and their pdf agree with the BSDF they sample
+				 * (a smooth lobe is too narrow for the uniform grid). */
+				if (view_deg[v] <= 80.0f && fabs(sampled - integrated) > 0.02)
+					fail_msg("roughness %g metallic %g at %g deg: sampled %.4f, integrated %.4f",
+						 roughness[r], metallic[m], view_deg[v], sampled, integrated);
+			}
+	/* Not vacuous: a smooth white metal seen head-on reflects nearly all. */
+	struct render_bsdf mirror = render_bsdf_make(v3(1, 1, 1), 0.1f, 1.0f, true);
+	double sampled, integrated;
+	bsdf_energy(&mirror, v3(0, 0, 1), &sampled, &integrated);
+	assert_true(sampled > 0.97);
+	/* And white Lambertian reflects exactly all. */
+	struct render_bsdf white = render_bsdf_make(v3(1, 1, 1), 1.0f, 0.0f, false);
+	bsdf_energy(&white, v3(0.6f, 0, 0.8f), &sampled, &integrated);
+	assert_within(sampled, 1.0, 1e-4);
+	assert_within(integrated, 1.0, 1e-3);
+}
+
+/* ---- Colour temperature ------------------------------------------------- */
+
+/* The CIE 1931 Planckian locus by the cubic splines of Kim et al.,
+ * "Design of Advanced Color Temperature Control System for HDTV
+ * Applications", J. Korean Physical Society 41(6), 2002 (valid 1667 K to
+ * 25000 K): an independent published fit to check against. */
+static void planckian_xy(double T, double *x, double *y)
+{
+	double t = 1e3 / T, t2 = t * t, t3 = t2 * t;
+	*x = T <= 4000 ? -0.2661239 * t3 - 0.2343589 * t2 + 0.8776956 * t + 0.179910
+		       : -3.0258469 * t3 + 2.1070379 * t2 + 0.2226347 * t + 0.240390;
+	double a = *x, a2 = a * a, a3 = a2 * a;
+	if (T <= 2222)
+		*y = -1.1063814 * a3 - 1.34811020 * a2 + 2.18555832 * a - 0.20219683;
+	else if (T <= 4000)
+		*y = -0.9549476 * a3 - 1.37418593 * a2 + 2.09137015 * a - 0.16748867;
+	else
+		*y = 3.0817580 * a3 - 5.87338670 * a2 + 3.75112997 * a - 0.37001483;
+}
+
+static void temperature_matches_the_planckian_locus(void **state)
+{
+	(void)state;
+	const float kelvin[] = {2700, 3000, 4000, 5000, 6500, 10000};
+	for (int k = 0; k < 6; k++) {
+		vec3 c = render_blackbody_rgb(kelvin[k]);
+		/* Linear sRGB back to XYZ (IEC 61966-2-1). */
+		double X = 0.4124564 * c.x + 0.3575761 * c.y + 0.1804375 * c.z;
+		double Y = 0.2126729 * c.x + 0.7151522 * c.y + 0.0721750 * c.z;
+		double Z = 0.0193339 * c.x + 0.1191920 * c.y + 0.9503041 * c.z;
+		double x, y;
+		planckian_xy(kelvin[k], &x, &y);
+		double gx = X / (X + Y + Z), gy = Y / (X + Y + Z);
+		if (fabs(gx - x) > 0.003 || fabs(gy - y) > 0.003)
+			fail_msg("%g K: xy (%.4f, %.4f), the locus has (%.4f, %.4f)", kelvin[k], gx, gy, x, y);
+		assert_within(Y, 1.0, 1e-3); /* unit luminance */
+	}
+	/* 6500 K is near white (D65 is 6504 K, a little off the locus)... */
+	vec3 d65 = render_blackbody_rgb(6500);
+	assert_true(fabsf(d65.x - 1) < 0.1f && fabsf(d65.y - 1) < 0.1f && fabsf(d65.z - 1) < 0.1f);
+	/* ...and 2700 K, an incandescent bulb, is warm: red over green over blue. */
+	vec3 warm = render_blackbody_rgb(2700);
+	assert_true(warm.x > warm.y && warm.y > warm.z && warm.z < 0.5f * warm.x);
+}
+
+/* ---- Visible fraction --------------------------------------------------- */
+
+static void visible_fraction_full_and_half(void **state)
+{
+	(void)state;
+	/* A cube seen head-on, and a wall in front whose top edge is on the
+	 * optical axis, hiding the lower half of the cube's face. */
+	struct plan *plan = compile(
+		"render: {resolution: [64, 64], subframes: 1, max_bounces: 0}\n"
+		"classes: {background: 0, thing: 1, unlabeled: 255}\n"
+		"materials: {m: {diffuse: [0.5, 0.5, 0.5]}}\n"
+		"assets: {cube: {box: [1, 1, 1]}, wall: {box: [4, 2, 0.01]}, ball: {sphere: {radius: 0.2}}}\n"
+		"objects:\n"
+		"  - {name: cube, asset: cube, material: m, class: thing}\n"
+		"  - {name: wall, asset: wall, material: m, position: [0, -1, 1.5]}\n"
+		"  - {name: ball, asset: ball, material: m, class: thing, position: [1.2, 0.6, 0]}\n"
+		"camera: {position: [0, 0, 5], look_at: [0, 0, 0], fov_y: 40}\n");
+	plan->output.enabled[PLAN_OUT_RGB] = false;
+	struct slot slot;
+	render(plan, &slot);
+	const struct slot_instance_stats *cube = &slot.stats[0], *ball = &slot.stats[2];
+	assert_true(cube->unoccluded_pixels > 200);
+	/* Half, within one row of the cube's projected width. */
+	double row = (double)(cube->x_max - cube->x_min + 1) / cube->unoccluded_pixels;
+	if (fabs(cube->visible_fraction - 0.5) > row)
+		fail_msg("cube: visible fraction %.4f", cube->visible_fraction);
+	assert_true(ball->pixels > 20);
+	assert_true(ball->visible_fraction == 1.0f);
+	/* The projected box's corners: the cube's front face (z max) spans
+	 * +-0.5 m at 4.5 m. */
+	const struct frame_camera *cam = &slot.frame.camera;
+	vec3 c7 = cube->box3d_image[7]; /* x, y, z max */
+	assert_float_equal(c7.z, 4.5, 1e-4);
+	assert_float_equal(c7.x, cam->cx + cam->fx * 0.5 / 4.5, 1e-3);
+	assert_float_equal(c7.y, cam->cy - cam->fy * 0.5 / 4.5, 1e-3);
+	slot_finish(&slot);
+	plan_destroy(plan);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(furnace_unlimited_bounces),
+		cmocka_unit_test(furnace_one_bounce),
+		cmocka_unit_test(furnace_sphere_in_dome),
+		cmocka_unit_test(glossy_sphere_in_dome_never_gains_energy),
+		cmocka_unit_test(image_dome_is_importance_sampled_without_bias),
+		cmocka_unit_test(sphere_light_over_plane_matches_closed_form),
+		cmocka_unit_test(rect_light_irradiance),
+		cmocka_unit_test(distant_light_irradiance),
+		cmocka_unit_test(ggx_white_furnace_energy_at_most_one),
+		cmocka_unit_test(temperature_matches_the_planckian_locus),
+		cmocka_unit_test(visible_fraction_full_and_half),
+	};
+	return cmocka_run_group_tests_name("render_light", tests, NULL, NULL);
+}
