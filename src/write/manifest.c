@@ -215,6 +215,46 @@ static json_t *dome_light_json(const struct frame *f)
 	put(o, "type", json_string("dome"), &ok);
 	put(o, "radiance", real(f->dome_scale), &ok);
 	put(o, "rgb", vec(f->dome_radiance), &ok);
+	put(o, "rotation_y", real(f->dome_rotation_y), &ok);
+	if (!ok) {
+		json_decref(o);
+		return NULL;
+	}
+	return o;
+}
+
+static json_t *rect_light_json(const struct frame_rect_light *l)
+{
+	json_t *o = json_object();
+	bool ok = o != NULL;
+	if (!ok)
+		return NULL;
+	put(o, "type", json_string("rect"), &ok);
+	put(o, "position", vec(l->position), &ok);
+	put(o, "half_u", vec(l->half_u), &ok);
+	put(o, "half_v", vec(l->half_v), &ok);
+	put(o, "normal", vec(l->normal), &ok);
+	put(o, "power", real(l->power), &ok);
+	put(o, "temperature", real(l->temperature), &ok);
+	put(o, "rgb", vec(l->rgb), &ok);
+	if (!ok) {
+		json_decref(o);
+		return NULL;
+	}
+	return o;
+}
+
+static json_t *distant_light_json(const struct frame_distant_light *l)
+{
+	json_t *o = json_object();
+	bool ok = o != NULL;
+	if (!ok)
+		return NULL;
+	put(o, "type", json_string("distant"), &ok);
+	put(o, "direction", vec(l->direction), &ok);
+	put(o, "irradiance", real(l->irradiance), &ok);
+	put(o, "temperature", real(l->temperature), &ok);
+	put(o, "rgb", vec(l->rgb), &ok);
 	if (!ok) {
 		json_decref(o);
 		return NULL;
@@ -228,6 +268,10 @@ static json_t *lights_json(const struct frame *f)
 	bool ok = lights != NULL;
 	for (int i = 0; ok && i < f->sphere_light_count; i++)
 		append(lights, sphere_light_json(&f->sphere_lights[i]), &ok);
+	for (int i = 0; ok && i < f->rect_light_count; i++)
+		append(lights, rect_light_json(&f->rect_lights[i]), &ok);
+	for (int i = 0; ok && i < f->distant_light_count; i++)
+		append(lights, distant_light_json(&f->distant_lights[i]), &ok);
 	if (ok && f->has_dome)
 		append(lights, dome_light_json(f), &ok);
 	if (!ok) {
@@ -237,7 +281,23 @@ static json_t *lights_json(const struct frame *f)
 	return lights;
 }
 
-/* {"id":1,"name":..,"class":..,"class_id":..,"asset":..,"pixels":..,"bbox":[..] or null} */
+/* The 8 corners of an instance's 3D box, as [[x, y, z], ...]. */
+static json_t *corners_json(const vec3 corners[8])
+{
+	json_t *list = json_array();
+	bool ok = list != NULL;
+	for (int c = 0; ok && c < 8; c++)
+		append(list, vec(corners[c]), &ok);
+	if (!ok) {
+		json_decref(list);
+		return NULL;
+	}
+	return list;
+}
+
+/* {"id":1,"name":..,"class":..,"class_id":..,"asset":..,"pixels":..,"bbox":[..] or null,
+ *  "unoccluded_pixels":..,"visible_fraction":..,"box3d":[[u,v,depth] x 8],
+ *  "box3d_world":[[x,y,z] x 8]} */
 static json_t *instance_json(const struct plan *plan, const struct slot *slot, int i)
 {
 	const struct frame_instance *inst = &slot->frame.instances[i];
@@ -258,6 +318,10 @@ static json_t *instance_json(const struct plan *plan, const struct slot *slot, i
 		put(o, "bbox", json_pack("[iiii]", s->x_min, s->y_min, s->x_max, s->y_max), &ok);
 	else
 		put(o, "bbox", json_null(), &ok);
+	put(o, "unoccluded_pixels", json_integer(s->unoccluded_pixels), &ok);
+	put(o, "visible_fraction", real(s->visible_fraction), &ok);
+	put(o, "box3d", corners_json(s->box3d_image), &ok);
+	put(o, "box3d_world", corners_json(s->box3d_world), &ok);
 	if (!ok) {
 		json_decref(o);
 		return NULL;
