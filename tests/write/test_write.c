@@ -183,9 +183,13 @@ static const char golden_line_10[] =
 	"\"cam_to_world\":[[1.0,0.0,0.0,1.0],[0.0,1.0,0.0,2.0],[0.0,0.0,1.0,3.0],[0.0,0.0,0.0,1.0]]},"
 	"\"lights\":[{\"type\":\"sphere\",\"position\":[0.0,3.0,0.0],\"radius\":0.1,\"power\":60.0,"
 	"\"temperature\":3000.0,\"rgb\":[1.0,0.8,0.6]},"
-	"{\"type\":\"dome\",\"radiance\":0.2,\"rgb\":[0.2,0.2,0.25]}],"
+	"{\"type\":\"dome\",\"radiance\":0.2,\"rgb\":[0.2,0.2,0.25],\"rotation_y\":0.0}],"
 	"\"instances\":[{\"id\":1,\"name\":\"crate\",\"class\":\"crate\",\"class_id\":1,"
-	"\"asset\":\"crate_box\",\"pixels\":9,\"bbox\":[2,1,4,3]}],"
+	"\"asset\":\"crate_box\",\"pixels\":9,\"bbox\":[2,1,4,3],"
+	/* The renderer's second pass and projected box; the fixture leaves them 0. */
+	"\"unoccluded_pixels\":0,\"visible_fraction\":0.0,"
+	"\"box3d\":[[0.0,0.0,0.0],[0.0,0.0,0.0],[0.0,0.0,0.0],[0.0,0.0,0.0],[0.0,0.0,0.0],[0.0,0.0,0.0],[0.0,0.0,0.0],[0.0,0.0,0.0]],"
+	"\"box3d_world\":[[0.0,0.0,0.0],[0.0,0.0,0.0],[0.0,0.0,0.0],[0.0,0.0,0.0],[0.0,0.0,0.0],[0.0,0.0,0.0],[0.0,0.0,0.0],[0.0,0.0,0.0]]}],"
 	"\"dropped_placements\":0}\n";
 
 static const char golden_classes[] =
