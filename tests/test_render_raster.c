@@ -10,7 +10,10 @@
  * pixel centres with a z-buffer in double precision, interpolating
  * 1/depth. Nothing of the renderer is used but its output: the instance
  * mask must agree everywhere except a one-pixel border around each
- * region of the reference, and depth within 1e-4 relative. */
+ * region of the reference, and depth within 1e-4 relative.
+ *
+ * It also checks the renderer's fast path against its plain one: camera
+ * rays traced in 16-wide packets and one by one. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -239,10 +242,56 @@ static void masks_match_rasterized_office(void **state)
 	plan_destroy(plan);
 }
 
+/* Camera rays in 16-wide packets (the fast path) and one by one (the
+ * plain one) give the same masks and depth, and the same colour but for
+ * the last bits of a float. */
+static void packets_match_single_rays(void **state)
+{
+	(void)state;
+	char path[512];
+	const char *root = getenv("SDGC_SOURCE_ROOT");
+	snprintf(path, sizeof path, "%s/examples/office/scene.yaml", root ? root : ".");
+	struct diag diag;
+	diag_init_stderr(&diag);
+	struct plan *plan = dsl_compile_file(path, &diag);
+	assert_non_null(plan);
+	plan->render.width = 64, plan->render.height = 48, plan->render.subframes = 2;
+	char err[256];
+	struct render_scene *scene = render_scene_create(plan, 2, err, sizeof err);
+	assert_non_null(scene);
+	struct slot a, b;
+	assert_true(slot_init(&a, plan) && slot_init(&b, plan));
+	for (int f = 0; f < 3; f++) {
+		sample_frame(plan, 7, f, &a.frame);
+		sample_frame(plan, 7, f, &b.frame);
+		render_scene_use_packets(scene, true);
+		assert_true(render_frame(scene, plan, &a, err, sizeof err));
+		render_scene_use_packets(scene, false);
+		assert_true(render_frame(scene, plan, &b, err, sizeof err));
+		size_t n = (size_t)a.width * (size_t)a.height;
+		assert_memory_equal(a.instance, b.instance, n * sizeof(uint16_t));
+		assert_memory_equal(a.semantic, b.semantic, n);
+		for (size_t i = 0; i < n; i++) {
+			if (!(fabsf(a.depth[i] - b.depth[i]) <= 1e-5f * a.depth[i]) && a.depth[i] != b.depth[i])
+				fail_msg("frame %d pixel %zu: depth %.7f (packet) %.7f (single)", f, i, a.depth[i],
+					 b.depth[i]);
+			for (int c = 0; c < 3; c++)
+				if (fabsf(a.radiance[3 * i + c] - b.radiance[3 * i + c]) > 1e-3f * (1 + a.radiance[3 * i + c]))
+					fail_msg("frame %d pixel %zu: colour %.6f (packet) %.6f (single)", f, i,
+						 a.radiance[3 * i + c], b.radiance[3 * i + c]);
+		}
+	}
+	slot_finish(&a);
+	slot_finish(&b);
+	render_scene_destroy(scene);
+	plan_destroy(plan);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(masks_match_rasterized_office),
+		cmocka_unit_test(packets_match_single_rays),
 	};
 	return cmocka_run_group_tests_name("render_raster", tests, NULL, NULL);
 }

@@ -14,6 +14,7 @@
 #include "embree.h"
 
 #include <embree3/rtcore.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -341,6 +342,28 @@ bool embree_scene_update(struct embree_scene *scene, const struct frame *frame, 
 
 /* ---- Queries ------------------------------------------------------------ */
 
+/* Our hit record from Embree's: the normal, which Embree gives in the
+ * asset's own space, goes to world space by the instance's inverse
+ * transpose. */
+static struct embree_hit to_hit(const struct embree_scene *scene, unsigned geom_id, unsigned inst_id,
+				unsigned prim_id, float t, float u, float v, vec3 ng)
+{
+	struct embree_hit hit = {.hit = geom_id != RTC_INVALID_GEOMETRY_ID};
+	if (!hit.hit)
+		return hit;
+	hit.t = t;
+	hit.instance = (int)inst_id;
+	hit.part = (int)geom_id;
+	hit.prim = (int)prim_id;
+	hit.u = u, hit.v = v;
+	hit.local_normal = ng;
+	float(*n)[3] = scene->normal_matrix[hit.instance];
+	hit.normal = v3_norm(v3(n[0][0] * ng.x + n[0][1] * ng.y + n[0][2] * ng.z,
+				n[1][0] * ng.x + n[1][1] * ng.y + n[1][2] * ng.z,
+				n[2][0] * ng.x + n[2][1] * ng.y + n[2][2] * ng.z));
+	return hit;
+}
+
 struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin, vec3 dir,
 				   float t_max)
 {
@@ -353,22 +376,38 @@ struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin
 		.hit = {.geomID = RTC_INVALID_GEOMETRY_ID, .instID = {RTC_INVALID_GEOMETRY_ID}},
 	};
 	rtcIntersect1(scene->top, &context, &rh);
-	struct embree_hit hit = {.hit = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID};
-	if (!hit.hit)
-		return hit;
-	hit.t = rh.ray.tfar;
-	hit.instance = (int)rh.hit.instID[0];
-	hit.part = (int)rh.hit.geomID;
-	hit.prim = (int)rh.hit.primID;
-	hit.u = rh.hit.u, hit.v = rh.hit.v;
-	hit.local_normal = v3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-	/* Embree gives the geometric normal in the asset's own space. */
-	float(*n)[3] = scene->normal_matrix[hit.instance];
-	vec3 ng = v3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-	hit.normal = v3_norm(v3(n[0][0] * ng.x + n[0][1] * ng.y + n[0][2] * ng.z,
-				n[1][0] * ng.x + n[1][1] * ng.y + n[1][2] * ng.z,
-				n[2][0] * ng.x + n[2][1] * ng.y + n[2][2] * ng.z));
-	return hit;
+	return to_hit(scene, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.ray.tfar, rh.hit.u,
+		      rh.hit.v, v3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
+}
+
+/* A packet of up to 16 rays from one origin (camera rays). The context is
+ * marked coherent: these rays are neighbours. (Occlusion queries are not
+ * given this flag: rtcOccluded1M with it did not return on an instanced
+ * scene here, issue 8.) */
+void embree_intersect16(const struct embree_scene *scene, vec3 origin, const vec3 *dirs, int count,
+			struct embree_hit *hits)
+{
+	struct RTCIntersectContext context;
+	rtcInitIntersectContext(&context);
+	context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+	struct RTCRayHit16 rh;
+	int valid[16];
+	for (int i = 0; i < 16; i++) {
+		bool on = i < count;
+		vec3 d = on ? dirs[i] : v3(0, 0, 1);
+		valid[i] = on ? -1 : 0;
+		rh.ray.org_x[i] = origin.x, rh.ray.org_y[i] = origin.y, rh.ray.org_z[i] = origin.z;
+		rh.ray.dir_x[i] = d.x, rh.ray.dir_y[i] = d.y, rh.ray.dir_z[i] = d.z;
+		rh.ray.tnear[i] = 0.0f, rh.ray.tfar[i] = INFINITY, rh.ray.time[i] = 0.0f;
+		rh.ray.mask[i] = 0xffffffffu, rh.ray.id[i] = (unsigned)i, rh.ray.flags[i] = 0;
+		rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+		rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+	}
+	rtcIntersect16(valid, scene->top, &context, &rh);
+	for (int i = 0; i < count; i++)
+		hits[i] = to_hit(scene, rh.hit.geomID[i], rh.hit.instID[0][i], rh.hit.primID[i],
+				 rh.ray.tfar[i], rh.hit.u[i], rh.hit.v[i],
+				 v3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]));
 }
 
 bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, float t_max)

@@ -50,6 +50,11 @@ bool embree_scene_update(struct embree_scene *scene, const struct frame *frame,
 struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin, vec3 dir,
 				   float t_max);
 
+/* Closest hits of count <= 16 rays from one origin, t in [0, inf), as one
+ * 16-wide packet: what camera rays cost when traced together. */
+void embree_intersect16(const struct embree_scene *scene, vec3 origin, const vec3 *dirs, int count,
+			struct embree_hit *hits);
+
 /* Is anything in the way of origin + t*dir for t in [0, t_max]? */
 bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, float t_max);
 

@@ -26,6 +26,10 @@ struct render_scene *render_scene_create(const struct plan *plan, int threads, c
 					 size_t err_size);
 void render_scene_destroy(struct render_scene *scene);
 
+/* Trace camera rays in 16-wide packets (true, the default) or one by
+ * one; the images agree, and tests compare the two. */
+void render_scene_use_packets(struct render_scene *scene, bool packets);
+
 /* Render `frame` into `slot` (whose frame must be a copy of it). */
 bool render_frame(struct render_scene *scene, const struct plan *plan, struct slot *slot,
 		  char *err, size_t err_size);

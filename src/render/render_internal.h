@@ -34,6 +34,7 @@ struct render_dome_map {
 struct render_scene {
 	struct embree_scene *embree;
 	int threads;
+	bool packets; /* camera rays in 16-wide packets (the default) */
 	struct render_dome_map dome; /* width 0 when the dome is constant */
 };
 
@@ -47,6 +48,7 @@ struct render_ctx {
 	uint64_t pixel_key;
 	float exposure_scale;
 	int light_count;
+	int constant_dome; /* the dome's light number if it is constant, else -1 */
 };
 
 /* ---- Lights (lights.c) -------------------------------------------------- */
@@ -85,8 +87,9 @@ vec3 render_dome_map_lookup(const struct render_dome_map *map, const struct plan
 
 /* ---- Ground truth (truth.c) --------------------------------------------- */
 
-/* Centre ray of pixel (x, y): instance, class, depth, normal. */
-void render_truth_pixel(const struct render_ctx *ctx, int x, int y);
+/* Centre rays of the pixels [x0, x1) x [y0, y1), at most 16 of them:
+ * instance, class, depth, normal; as one packet or ray by ray. */
+void render_truth_block(const struct render_ctx *ctx, int x0, int y0, int x1, int y1, bool packets);
 /* After the whole mask is done: per-instance stats, visible fractions and
  * projected 3D boxes. Parallel over instances, deterministic. */
 void render_truth_instances(const struct render_ctx *ctx, int threads);

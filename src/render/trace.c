@@ -12,6 +12,9 @@
  *      (Veach and Guibas, SIGGRAPH 1995), so small bright lamps and glossy
  *      reflections of big ones are both low in noise. At the last vertex
  *      (max_bounces) there is no bounce, so the light sample counts whole.
+ *      A constant dome is the exception: the BSDF's own samples are the
+ *      better strategy for it, so it is left to them (weight 1) but for
+ *      the last vertex, which saves a shadow ray per vertex.
  *      After 3 bounces a path survives with probability q (its throughput,
  *      at most 0.95) and is divided by q if it does: Russian roulette,
  *      unbiased. Emitting surfaces are found by paths only, at full weight.
@@ -56,6 +59,7 @@ struct render_scene *render_scene_create(const struct plan *plan, int threads, c
 		return NULL;
 	}
 	scene->threads = threads > 0 ? threads : omp_get_num_procs();
+	scene->packets = true;
 	if (!render_dome_map_init(&scene->dome, plan->has_dome ? plan->dome.image : NULL)) {
 		snprintf(err, err_size, "out of memory for the dome's sampling tables");
 		free(scene);
@@ -178,6 +182,8 @@ static vec3 direct_light(const struct render_ctx *ctx, const struct render_bsdf 
 	for (int l = 0; l < ctx->light_count; l++) {
 		struct render_light_sample s;
 		uint32_t cl = c + 4 + 2 * (uint32_t)l;
+		if (!last && l == ctx->constant_dome)
+			continue; /* found by the bounce alone: see lights_along */
 		if (!render_light_sample(ctx, l, p, rng_float(key, cl), rng_float(key, cl + 1), &s))
 			continue;
 		float pdf_b;
@@ -203,7 +209,13 @@ static vec3 lights_along(const struct render_ctx *ctx, vec3 p, vec3 dir, float t
 		float pdf_l;
 		if (!render_light_hit(ctx, l, p, dir, t_max, &radiance, &pdf_l))
 			continue;
-		float w = pdf_b < 0.0f ? 1.0f : mis(pdf_b, pdf_l);
+		/* A constant dome is left to the BSDF's own samples, which are
+		 * the better strategy for it (for a diffuse surface, exactly
+		 * proportional to what it contributes): weight 1 here and 0 for
+		 * its light sample, except at the last vertex, where no bounce is
+		 * traced and the light sample counts whole. */
+		bool bsdf_only = l == ctx->constant_dome;
+		float w = pdf_b < 0.0f || bsdf_only ? 1.0f : mis(pdf_b, pdf_l);
 		sum = v3_add(sum, v3_scale(radiance, w));
 	}
 	return sum;
@@ -216,11 +228,12 @@ static float max3(vec3 v)
 
 /* ---- One path ------------------------------------------------------------- */
 
-static vec3 trace_path(const struct render_ctx *ctx, vec3 origin, vec3 dir, uint64_t key)
+/* The path of a camera ray whose first hit is `hit`. */
+static vec3 trace_path(const struct render_ctx *ctx, vec3 origin, vec3 dir, struct embree_hit hit,
+		       uint64_t key)
 {
 	const struct frame *frame = ctx->frame;
 	vec3 radiance = v3(0, 0, 0), throughput = v3(1, 1, 1);
-	struct embree_hit hit = embree_intersect(ctx->embree, origin, dir, INFINITY);
 	radiance = lights_along(ctx, origin, dir, hit.hit ? hit.t : INFINITY, -1.0f);
 	for (int bounce = 0; hit.hit; bounce++) {
 		vec3 p = v3_add(origin, v3_scale(dir, hit.t));
@@ -268,42 +281,76 @@ static uint8_t encode_srgb(float linear)
 	return (uint8_t)(s * 255.0f + 0.5f);
 }
 
-static void colour_pixel(const struct render_ctx *ctx, int x, int y)
+/* The colour of the pixels [x0, x1) x [y0, y1), at most 16: for each
+ * subframe, the block's jittered camera rays are traced together (one
+ * packet), then each path goes on alone. Per pixel, the subframes are
+ * summed in the same order either way. */
+static void colour_block(const struct render_ctx *ctx, int x0, int y0, int x1, int y1, bool packets)
 {
 	const struct frame_camera *cam = &ctx->frame->camera;
-	size_t i = (size_t)y * (size_t)cam->width + (size_t)x;
-	uint64_t pixel_key = rng_subkey(ctx->pixel_key, i);
 	int subframes = ctx->plan->render.subframes;
-	vec3 sum = v3(0, 0, 0);
+	uint64_t pixel_keys[16];
+	vec3 sums[16], dirs[16];
+	struct embree_hit hits[16];
+	int n = 0;
+	for (int y = y0; y < y1; y++)
+		for (int x = x0; x < x1; x++, n++) {
+			pixel_keys[n] = rng_subkey(ctx->pixel_key, (size_t)y * (size_t)cam->width + (size_t)x);
+			sums[n] = v3(0, 0, 0);
+		}
 	for (int s = 0; s < subframes; s++) {
-		uint64_t key = rng_subkey(pixel_key, (uint64_t)s);
-		vec3 dir = render_camera_ray(cam, (float)x + rng_float(key, 0), (float)y + rng_float(key, 1));
-		sum = v3_add(sum, trace_path(ctx, cam->position, dir, key));
+		uint64_t keys[16];
+		int k = 0;
+		for (int y = y0; y < y1; y++)
+			for (int x = x0; x < x1; x++, k++) {
+				keys[k] = rng_subkey(pixel_keys[k], (uint64_t)s);
+				dirs[k] = render_camera_ray(cam, (float)x + rng_float(keys[k], 0),
+							    (float)y + rng_float(keys[k], 1));
+			}
+		if (packets)
+			embree_intersect16(ctx->embree, cam->position, dirs, n, hits);
+		else
+			for (k = 0; k < n; k++)
+				hits[k] = embree_intersect(ctx->embree, cam->position, dirs[k], INFINITY);
+		for (k = 0; k < n; k++)
+			sums[k] = v3_add(sums[k], trace_path(ctx, cam->position, dirs[k], hits[k], keys[k]));
 	}
-	sum = v3_scale(sum, ctx->exposure_scale / (float)subframes);
-	float *out = ctx->slot->radiance + 3 * i;
-	out[0] = sum.x, out[1] = sum.y, out[2] = sum.z;
-	ctx->slot->rgb[3 * i + 0] = encode_srgb(sum.x);
-	ctx->slot->rgb[3 * i + 1] = encode_srgb(sum.y);
-	ctx->slot->rgb[3 * i + 2] = encode_srgb(sum.z);
-	float *linear = ctx->slot->rgb_linear; /* rgb written as EXR: keep the radiance */
-	if (linear)
-		linear[3 * i] = sum.x, linear[3 * i + 1] = sum.y, linear[3 * i + 2] = sum.z;
+	n = 0;
+	for (int y = y0; y < y1; y++)
+		for (int x = x0; x < x1; x++, n++) {
+			size_t i = (size_t)y * (size_t)cam->width + (size_t)x;
+			vec3 c = v3_scale(sums[n], ctx->exposure_scale / (float)subframes);
+			float *out = ctx->slot->radiance + 3 * i;
+			out[0] = c.x, out[1] = c.y, out[2] = c.z;
+			ctx->slot->rgb[3 * i + 0] = encode_srgb(c.x);
+			ctx->slot->rgb[3 * i + 1] = encode_srgb(c.y);
+			ctx->slot->rgb[3 * i + 2] = encode_srgb(c.z);
+			float *linear = ctx->slot->rgb_linear; /* rgb written as EXR: keep the radiance */
+			if (linear)
+				linear[3 * i] = c.x, linear[3 * i + 1] = c.y, linear[3 * i + 2] = c.z;
+		}
 }
 
-static void render_tile(const struct render_ctx *ctx, int tile, int tiles_x)
+/* A tile is done in 4x4 blocks, the shape of a 16-ray packet. */
+static void render_tile(const struct render_ctx *ctx, int tile, int tiles_x, bool packets)
 {
 	const struct frame_camera *cam = &ctx->frame->camera;
-	int x0 = (tile % tiles_x) * TILE, y0 = (tile / tiles_x) * TILE;
-	int x1 = x0 + TILE < cam->width ? x0 + TILE : cam->width;
-	int y1 = y0 + TILE < cam->height ? y0 + TILE : cam->height;
-	for (int y = y0; y < y1; y++) {
-		for (int x = x0; x < x1; x++) {
-			render_truth_pixel(ctx, x, y);
+	int tx = (tile % tiles_x) * TILE, ty = (tile / tiles_x) * TILE;
+	int tx1 = tx + TILE < cam->width ? tx + TILE : cam->width;
+	int ty1 = ty + TILE < cam->height ? ty + TILE : cam->height;
+	for (int y0 = ty; y0 < ty1; y0 += 4) {
+		for (int x0 = tx; x0 < tx1; x0 += 4) {
+			int x1 = x0 + 4 < tx1 ? x0 + 4 : tx1, y1 = y0 + 4 < ty1 ? y0 + 4 : ty1;
+			render_truth_block(ctx, x0, y0, x1, y1, packets);
 			if (ctx->plan->output.enabled[PLAN_OUT_RGB])
-				colour_pixel(ctx, x, y);
+				colour_block(ctx, x0, y0, x1, y1, packets);
 		}
 	}
+}
+
+void render_scene_use_packets(struct render_scene *scene, bool packets)
+{
+	scene->packets = packets;
 }
 
 bool render_frame(struct render_scene *scene, const struct plan *plan, struct slot *slot,
@@ -321,6 +368,7 @@ bool render_frame(struct render_scene *scene, const struct plan *plan, struct sl
 		.pixel_key = rng_key(frame->seed, (uint64_t)frame->index, STREAM_PIXELS),
 		.exposure_scale = exp2f(plan->render.exposure),
 		.light_count = render_light_count(frame),
+		.constant_dome = frame->has_dome && scene->dome.width == 0 ? render_light_count(frame) - 1 : -1,
 	};
 	int tiles_x = (frame->camera.width + TILE - 1) / TILE;
 	int tiles_y = (frame->camera.height + TILE - 1) / TILE;
@@ -329,7 +377,7 @@ bool render_frame(struct render_scene *scene, const struct plan *plan, struct sl
 	 * see. Which thread takes a tile changes nothing in its pixels. */
 #pragma omp parallel for schedule(dynamic, 1) num_threads(scene->threads)
 	for (int tile = 0; tile < tiles; tile++)
-		render_tile(&ctx, tile, tiles_x);
+		render_tile(&ctx, tile, tiles_x, scene->packets);
 	render_truth_instances(&ctx, scene->threads);
 	return true;
 }

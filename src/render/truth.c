@@ -21,29 +21,47 @@
 
 /* ---- Pixels ------------------------------------------------------------- */
 
-void render_truth_pixel(const struct render_ctx *ctx, int x, int y)
+/* Store what the centre ray of pixel i, along dir, hit. */
+static void store(const struct render_ctx *ctx, size_t i, vec3 dir, const struct embree_hit *hit)
 {
 	const struct frame_camera *cam = &ctx->frame->camera;
-	size_t i = (size_t)y * (size_t)cam->width + (size_t)x;
-	vec3 dir = render_camera_ray(cam, (float)x + 0.5f, (float)y + 0.5f);
-	struct embree_hit hit = embree_intersect(ctx->embree, cam->position, dir, INFINITY);
 	struct slot *slot = ctx->slot;
 	float *normal = slot->normal + 3 * i;
-	if (!hit.hit) {
+	if (!hit->hit) {
 		slot->instance[i] = 0;
 		slot->semantic[i] = ctx->plan->unlabeled_id;
 		slot->depth[i] = INFINITY;
 		normal[0] = normal[1] = normal[2] = 0.0f;
 		return;
 	}
-	slot->instance[i] = (uint16_t)(hit.instance + 1);
-	slot->semantic[i] = ctx->frame->instances[hit.instance].class_id;
+	slot->instance[i] = (uint16_t)(hit->instance + 1);
+	slot->semantic[i] = ctx->frame->instances[hit->instance].class_id;
 	/* Depth is the distance along the optical axis, not along the ray. */
-	slot->depth[i] = hit.t * -v3_dot(dir, cam->back);
-	vec3 n = v3_dot(hit.normal, dir) < 0.0f ? hit.normal : v3_scale(hit.normal, -1.0f);
+	slot->depth[i] = hit->t * -v3_dot(dir, cam->back);
+	vec3 n = v3_dot(hit->normal, dir) < 0.0f ? hit->normal : v3_scale(hit->normal, -1.0f);
 	normal[0] = v3_dot(n, cam->right);
 	normal[1] = v3_dot(n, cam->true_up);
 	normal[2] = v3_dot(n, cam->back);
+}
+
+void render_truth_block(const struct render_ctx *ctx, int x0, int y0, int x1, int y1, bool packets)
+{
+	const struct frame_camera *cam = &ctx->frame->camera;
+	vec3 dirs[16];
+	struct embree_hit hits[16];
+	int n = 0;
+	for (int y = y0; y < y1; y++)
+		for (int x = x0; x < x1; x++)
+			dirs[n++] = render_camera_ray(cam, (float)x + 0.5f, (float)y + 0.5f);
+	if (packets)
+		embree_intersect16(ctx->embree, cam->position, dirs, n, hits);
+	else
+		for (int k = 0; k < n; k++)
+			hits[k] = embree_intersect(ctx->embree, cam->position, dirs[k], INFINITY);
+	n = 0;
+	for (int y = y0; y < y1; y++)
+		for (int x = x0; x < x1; x++, n++)
+			store(ctx, (size_t)y * (size_t)cam->width + (size_t)x, dirs[n], &hits[n]);
 }
 
 /* ---- Instances ---------------------------------------------------------- */
