@@ -16,6 +16,7 @@
  *     row of pixels (irradiance of a sphere source, exact while the whole
  *     sphere is above the horizon);
  *   - a rectangle lamp and a distant light give their stated irradiance;
+ *   - a textured face shows its texels' linear (sRGB-decoded) colours;
  *   - GGX white furnace: for every roughness, metallic and angle, the
  *     reflected energy is at most 1 (and near 1 for a smooth metal);
  *   - colour temperature against the CIE 1931 Planckian locus;
@@ -216,6 +217,57 @@ static void image_dome_is_importance_sampled_without_bias(void **state)
 	struct slot slot;
 	render(plan, &slot);
 	assert_within(mean_radiance(&slot, 0), 0.5 * 2.0, 0.01);
+	slot_finish(&slot);
+	plan_destroy(plan);
+}
+
+/* ---- Textures ----------------------------------------------------------- */
+
+static void textured_box_shows_its_texture(void **state)
+{
+	(void)state;
+	/* An 8 x 1 sRGB PNG, the left half (255, 128, 0) and the right half
+	 * (0, 64, 255), on a white box face seen head-on under a dome of 1:
+	 * a convex face sees the whole dome, so it shows its texel's linear
+	 * colour: 128 decodes to 0.2158605, 64 to 0.0512695. */
+	uint8_t texels[8 * 3];
+	for (int x = 0; x < 8; x++) {
+		const uint8_t a[3] = {255, 128, 0}, b[3] = {0, 64, 255};
+		memcpy(texels + 3 * x, x < 4 ? a : b, 3);
+	}
+	char path[] = "/tmp/sdgc-texture-XXXXXX.png", err[256], text[1024];
+	int fd = mkstemps(path, 4);
+	assert_true(fd >= 0);
+	close(fd);
+	assert_true(image_write(path, IMAGE_PNG, 8, 1, 3, IMAGE_U8, texels, err, sizeof err));
+	snprintf(text, sizeof text,
+		 "render: {resolution: [40, 40], subframes: 64, max_bounces: 0}\n"
+		 "classes: {background: 0, unlabeled: 255}\n"
+		 "materials: {m: {diffuse: [1, 1, 1], texture: '%s'}}\n"
+		 "assets: {cube: {box: [1, 1, 1]}}\n"
+		 "objects: [{name: cube, asset: cube, material: m}]\n"
+		 "lights: [{dome: {radiance: 1}}]\n"
+		 "camera: {position: [0, 0, 3], look_at: [0, 0, 0], fov_y: 15}\n", path);
+	struct plan *plan = compile(text);
+	unlink(path);
+	struct slot slot;
+	render(plan, &slot);
+	const struct frame_camera *cam = &slot.frame.camera;
+	int checked = 0;
+	for (int x = 0; x < slot.width; x++) {
+		/* u across the face at this pixel's centre (the face is 2.5 m away). */
+		double u = ((x + 0.5 - cam->cx) / cam->fx) * 2.5 + 0.5;
+		bool left = u > 0.15 && u < 0.35, right = u > 0.65 && u < 0.85;
+		if (!left && !right)
+			continue;
+		const float *c = slot.radiance + 3 * ((size_t)(slot.height / 2) * (size_t)slot.width + (size_t)x);
+		const double want[2][3] = {{1, 0.2158605, 0}, {0, 0.0512695, 1}};
+		for (int k = 0; k < 3; k++)
+			if (fabs(c[k] - want[right][k]) > 0.01)
+				fail_msg("pixel %d channel %d: %.4f, the texel is %.4f", x, k, c[k], want[right][k]);
+		checked++;
+	}
+	assert_true(checked >= 8);
 	slot_finish(&slot);
 	plan_destroy(plan);
 }
@@ -495,6 +547,7 @@ int main(void)
 		cmocka_unit_test(furnace_sphere_in_dome),
 		cmocka_unit_test(glossy_sphere_in_dome_never_gains_energy),
 		cmocka_unit_test(image_dome_is_importance_sampled_without_bias),
+		cmocka_unit_test(textured_box_shows_its_texture),
 		cmocka_unit_test(sphere_light_over_plane_matches_closed_form),
 		cmocka_unit_test(rect_light_irradiance),
 		cmocka_unit_test(distant_light_irradiance),

@@ -8,8 +8,8 @@
  *   - sphere:  directions uniform in the cone the sphere subtends;
  *   - rect:    points uniform on its area, pdf = d^2 / (cos * area);
  *   - distant: directions uniform in the cone of the disc;
- *   - dome:    uniform on the sphere when constant, else by the image's
- *              luminance (dome.c).
+ *   - dome:    by the image's luminance (dome.c); a constant dome by
+ *              cosine about the normal, used at a path's last vertex only.
  * Lights are not Embree geometry: they are never in the masks, and they do
  * not shadow each other -- only geometry stops a shadow ray -- which both
  * strategies agree on. */
@@ -173,17 +173,22 @@ static vec3 rotate_y(vec3 d, float degrees)
 	return v3(c * d.x + s * d.z, d.y, -s * d.x + c * d.z);
 }
 
-static bool dome_sample(const struct render_ctx *ctx, float u1, float u2,
+/* A constant dome is sampled by cosine about the normal: for a diffuse
+ * surface that is exactly what it contributes, so an unshadowed point
+ * gets it without noise. trace.c gives this sample weight only at a
+ * path's last vertex (elsewhere the bounce finds the dome), so its pdf
+ * need not match render_light_hit's. */
+static bool dome_sample(const struct render_ctx *ctx, vec3 n, float u1, float u2,
 			struct render_light_sample *out)
 {
 	const struct frame *f = ctx->frame;
 	out->dist = INFINITY;
 	if (ctx->dome->width == 0) {
-		float z = 1.0f - 2.0f * u1, r = sqrtf(fmaxf(0.0f, 1.0f - z * z)), phi = 2.0f * PI * u2;
-		out->dir = v3(r * cosf(phi), r * sinf(phi), z);
+		float r = sqrtf(u1), phi = 2.0f * PI * u2, z = sqrtf(fmaxf(0.0f, 1.0f - u1));
+		out->dir = from_local(n, r * cosf(phi), r * sinf(phi), z);
 		out->radiance = f->dome_radiance;
-		out->pdf = 1.0f / (4.0f * PI);
-		return true;
+		out->pdf = z / PI;
+		return out->pdf > 0.0f;
 	}
 	vec3 texel;
 	vec3 d = render_dome_map_sample(ctx->dome, ctx->plan->dome.image, u1, u2, &out->pdf, &texel);
@@ -210,8 +215,8 @@ static bool dome_hit(const struct render_ctx *ctx, vec3 dir, float t_max, vec3 *
 
 /* ---- By number ---------------------------------------------------------- */
 
-bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, float u1, float u2,
-			 struct render_light_sample *out)
+bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, vec3 n, float u1,
+			 float u2, struct render_light_sample *out)
 {
 	const struct frame *f = ctx->frame;
 	if (light < f->sphere_light_count)
@@ -222,7 +227,7 @@ bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, float 
 	light -= f->rect_light_count;
 	if (light < f->distant_light_count)
 		return distant_sample(&f->distant_lights[light], u1, u2, out);
-	return dome_sample(ctx, u1, u2, out);
+	return dome_sample(ctx, n, u1, u2, out);
 }
 
 bool render_light_hit(const struct render_ctx *ctx, int light, vec3 p, vec3 dir, float t_max,

@@ -32,9 +32,14 @@ struct render_dome_map {
 };
 
 struct render_scene {
+	const struct plan *plan;
 	struct embree_scene *embree;
 	int threads;
 	bool packets; /* camera rays in 16-wide packets (the default) */
+	/* Textures named by mesh files, loaded once: part p of asset a has
+	 * part_textures[part_first[a] + p] (width 0 when it has none). */
+	int *part_first;
+	struct plan_texture *part_textures;
 	struct render_dome_map dome; /* width 0 when the dome is constant */
 };
 
@@ -44,6 +49,7 @@ struct render_ctx {
 	const struct frame *frame;
 	const struct plan *plan;
 	const struct render_dome_map *dome;
+	const struct render_scene *scene;
 	struct slot *slot;
 	uint64_t pixel_key;
 	float exposure_scale;
@@ -56,7 +62,7 @@ struct render_ctx {
 /* Lights are numbered spheres, rects, distants, then the dome. */
 int render_light_count(const struct frame *frame);
 
-/* One sample of a light seen from p: direction, distance to travel for a
+/* One sample of a light seen from p (normal n): direction, distance to travel for a
  * shadow ray (INFINITY for distant and dome), radiance arriving, and the
  * solid-angle pdf. False when the light cannot reach p. */
 struct render_light_sample {
@@ -65,8 +71,8 @@ struct render_light_sample {
 	vec3 radiance;
 	float pdf;
 };
-bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, float u1, float u2,
-			 struct render_light_sample *out);
+bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, vec3 n, float u1,
+			 float u2, struct render_light_sample *out);
 
 /* What a ray from p along unit dir sees of `light` before distance t_max
  * (INFINITY when the ray escapes the geometry): the radiance, and the pdf

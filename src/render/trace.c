@@ -32,6 +32,7 @@
 #include <stdlib.h>
 
 #include "bsdf.h"
+#include "image_io.h"
 #include "render_internal.h"
 #include "rng.h"
 
@@ -50,9 +51,49 @@ enum {
  * the renderer; scene streams are 64-bit hashes of names. */
 enum { STREAM_PIXELS = 1 };
 
+/* The textures mesh files name (plan_part.texture), each read once. A
+ * file that cannot be read fails the run, as a missing mesh would. */
+static bool load_part_textures(struct render_scene *scene, const struct plan *plan, char *err,
+			       size_t err_size)
+{
+	int parts = 0;
+	scene->part_first = calloc((size_t)plan->asset_count + 1, sizeof(int));
+	if (!scene->part_first)
+		return false;
+	for (int a = 0; a < plan->asset_count; a++) {
+		scene->part_first[a] = parts;
+		parts += plan->assets[a].part_count;
+	}
+	scene->part_textures = calloc((size_t)parts + 1, sizeof(struct plan_texture));
+	if (!scene->part_textures)
+		return false;
+	for (int a = 0; a < plan->asset_count; a++)
+		for (int p = 0; p < plan->assets[a].part_count; p++) {
+			const struct plan_part *part = &plan->assets[a].parts[p];
+			struct plan_texture *t = &scene->part_textures[scene->part_first[a] + p];
+			if (!part->texture)
+				continue;
+			t->path = part->texture;
+			if (!image_read_texture(part->texture, &t->width, &t->height, &t->rgb, err, err_size))
+				return false;
+		}
+	return true;
+}
+
+static void free_part_textures(struct render_scene *scene, const struct plan *plan)
+{
+	if (scene->part_textures && scene->part_first)
+		for (int i = 0; i < scene->part_first[plan->asset_count]; i++)
+			free(scene->part_textures[i].rgb);
+	free(scene->part_textures);
+	free(scene->part_first);
+}
+
 struct render_scene *render_scene_create(const struct plan *plan, int threads, char *err,
 					 size_t err_size)
 {
+	if (err_size > 0)
+		err[0] = '\0';
 	struct render_scene *scene = calloc(1, sizeof(*scene));
 	if (!scene) {
 		snprintf(err, err_size, "out of memory");
@@ -65,11 +106,17 @@ struct render_scene *render_scene_create(const struct plan *plan, int threads, c
 		free(scene);
 		return NULL;
 	}
+	scene->plan = plan;
+	if (!load_part_textures(scene, plan, err, err_size)) {
+		if (!err[0])
+			snprintf(err, err_size, "out of memory for the meshes' textures");
+		render_scene_destroy(scene);
+		return NULL;
+	}
 	scene->embree = embree_scene_create(plan, plan_max_instances(plan), scene->threads, err,
 					    err_size);
 	if (!scene->embree) {
-		render_dome_map_finish(&scene->dome);
-		free(scene);
+		render_scene_destroy(scene);
 		return NULL;
 	}
 	return scene;
@@ -81,6 +128,7 @@ void render_scene_destroy(struct render_scene *scene)
 		return;
 	embree_scene_destroy(scene->embree);
 	render_dome_map_finish(&scene->dome);
+	free_part_textures(scene, scene->plan);
 	free(scene);
 }
 
@@ -157,10 +205,18 @@ static struct render_bsdf surface_bsdf(const struct render_ctx *ctx, const struc
 	const struct frame_instance *fi = &ctx->frame->instances[hit->instance];
 	const struct plan_material *m = &ctx->plan->materials[fi->material];
 	vec3 base = fi->albedo;
-	if (m->texture) {
+	/* The material's texture, else the one the mesh file names: the
+	 * material's colour multiplies either. */
+	const struct plan_texture *t = m->texture;
+	if (!t) {
+		const struct render_scene *scene = ctx->scene;
+		const struct plan_texture *own = &scene->part_textures[scene->part_first[fi->asset] + hit->part];
+		t = own->width > 0 ? own : NULL;
+	}
+	if (t) {
 		float u = 0.0f, v = 0.0f;
 		surface_uv(ctx, hit, p, &u, &v);
-		base = v3_mul(base, texture_at(m->texture, u, v));
+		base = v3_mul(base, texture_at(t, u, v));
 	}
 	return render_bsdf_make(base, fi->roughness, fi->metallic, m->glossy);
 }
@@ -184,7 +240,7 @@ static vec3 direct_light(const struct render_ctx *ctx, const struct render_bsdf 
 		uint32_t cl = c + 4 + 2 * (uint32_t)l;
 		if (!last && l == ctx->constant_dome)
 			continue; /* found by the bounce alone: see lights_along */
-		if (!render_light_sample(ctx, l, p, rng_float(key, cl), rng_float(key, cl + 1), &s))
+		if (!render_light_sample(ctx, l, p, n, rng_float(key, cl), rng_float(key, cl + 1), &s))
 			continue;
 		float pdf_b;
 		vec3 f = render_bsdf_eval(b, n, wo, s.dir, &pdf_b);
@@ -364,6 +420,7 @@ bool render_frame(struct render_scene *scene, const struct plan *plan, struct sl
 		.frame = frame,
 		.plan = plan,
 		.dome = &scene->dome,
+		.scene = scene,
 		.slot = slot,
 		.pixel_key = rng_key(frame->seed, (uint64_t)frame->index, STREAM_PIXELS),
 		.exposure_scale = exp2f(plan->render.exposure),
