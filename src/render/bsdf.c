@@ -83,18 +83,26 @@ static vec3 ggx_sample_visible(float alpha, vec3 wo, float u1, float u2)
 
 /* ---- Local frame -------------------------------------------------------- */
 
-static vec3 to_local(vec3 n, vec3 w)
+/* The basis about n, computed once per call rather than per vector. */
+struct frame3 {
+	vec3 t, b, n;
+};
+
+static struct frame3 frame_of(vec3 n)
 {
-	vec3 t, b;
-	render_basis(n, &t, &b);
-	return v3(v3_dot(w, t), v3_dot(w, b), v3_dot(w, n));
+	struct frame3 f = {.n = n};
+	render_basis(n, &f.t, &f.b);
+	return f;
 }
 
-static vec3 to_world(vec3 n, vec3 w)
+static vec3 to_local(const struct frame3 *f, vec3 w)
 {
-	vec3 t, b;
-	render_basis(n, &t, &b);
-	return v3_add(v3_add(v3_scale(t, w.x), v3_scale(b, w.y)), v3_scale(n, w.z));
+	return v3(v3_dot(w, f->t), v3_dot(w, f->b), v3_dot(w, f->n));
+}
+
+static vec3 to_world(const struct frame3 *f, vec3 w)
+{
+	return v3_add(v3_add(v3_scale(f->t, w.x), v3_scale(f->b, w.y)), v3_scale(f->n, w.z));
 }
 
 /* f cos and the mixture pdf, all local. */
@@ -122,13 +130,15 @@ static vec3 eval_local(const struct render_bsdf *b, vec3 wo, vec3 wi, float *pdf
 
 vec3 render_bsdf_eval(const struct render_bsdf *b, vec3 n, vec3 wo, vec3 wi, float *pdf)
 {
-	return eval_local(b, to_local(n, wo), to_local(n, wi), pdf);
+	struct frame3 f = frame_of(n);
+	return eval_local(b, to_local(&f, wo), to_local(&f, wi), pdf);
 }
 
 bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, float u1, float u2,
 			vec3 *wi, vec3 *weight, float *pdf)
 {
-	vec3 lo = to_local(n, wo), li, colour;
+	struct frame3 frame = frame_of(n);
+	vec3 lo = to_local(&frame, wo), li, colour;
 	if (lo.z <= 1e-6f)
 		return false;
 	float s = glossy_share(b, lo.z, &colour);
@@ -145,6 +155,6 @@ bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, 
 	if (!(*pdf > 0.0f))
 		return false;
 	*weight = v3_scale(f, 1.0f / *pdf);
-	*wi = to_world(n, li);
+	*wi = to_world(&frame, li);
 	return true;
 }
