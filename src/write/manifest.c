@@ -296,8 +296,9 @@ static json_t *corners_json(const vec3 corners[8])
 }
 
 /* {"id":1,"name":..,"class":..,"class_id":..,"asset":..,"pixels":..,"bbox":[..] or null,
- *  "unoccluded_pixels":..,"visible_fraction":..,"box3d":[[u,v,depth] x 8],
- *  "box3d_world":[[x,y,z] x 8]} */
+ *  "unoccluded_pixels":..,"visible_fraction":..,"box3d":[[u,v,depth] x 8]}
+ * The world corners are left out: with the intrinsics and cam_to_world
+ * they follow from (u, v, depth), and a line per frame stays short. */
 static json_t *instance_json(const struct plan *plan, const struct slot *slot, int i)
 {
 	const struct frame_instance *inst = &slot->frame.instances[i];
@@ -321,7 +322,6 @@ static json_t *instance_json(const struct plan *plan, const struct slot *slot, i
 	put(o, "unoccluded_pixels", json_integer(s->unoccluded_pixels), &ok);
 	put(o, "visible_fraction", real(s->visible_fraction), &ok);
 	put(o, "box3d", corners_json(s->box3d_image), &ok);
-	put(o, "box3d_world", corners_json(s->box3d_world), &ok);
 	if (!ok) {
 		json_decref(o);
 		return NULL;

@@ -559,7 +559,7 @@ static void fake_dataset(const char *dir, size_t count)
 	snprintf(path, sizeof path, "%s/classes.json", dir);
 	assert_int_equal(json_dump_file(classes, path, 0), 0);
 	json_t *frame = json_deep_copy(json_array_get(frames, 0));
-	size_t size = 0, capacity = count * 4096;
+	size_t size = 0, capacity = count * 32768; /* a line of the office: about 10 KB */
 	char *text = malloc(capacity);
 	for (size_t i = 0; i < count; i++) {
 		json_object_set_new(frame, "index", json_integer((json_int_t)i));
