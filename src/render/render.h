@@ -2,11 +2,14 @@
  *
  * render_frame() takes one sampled frame, moves the instances of the
  * top-level scene, and fills a slot's buffers:
- *   - ground truth (semantic id, instance id, depth) from one unjittered ray
- *     through each pixel centre (DESIGN.md, decision 4), so labels are crisp;
- *   - colour from `subframes` jittered paths per pixel, averaged, then
- *     encoded as 8-bit sRGB.
- * Pixels are shaded in parallel tiles with OpenMP. Each pixel's random
+ *   - ground truth (semantic id, instance id, depth, camera-space normal)
+ *     from one unjittered ray through each pixel centre (DESIGN.md,
+ *     decision 4), so labels are crisp; then per instance its pixel count,
+ *     box, projected 3D box and visible fraction (truth.c);
+ *   - colour from `subframes` jittered paths per pixel, averaged, scaled by
+ *     the exposure, kept linear and encoded as 8-bit sRGB (trace.c).
+ * Pixels are shaded in parallel tiles with OpenMP, camera rays 16 at a
+ * time in Embree packets. Each pixel's random
  * numbers are keyed by (seed, frame, pixel, subframe), never by thread, so
  * the image is bit-identical for any -j. */
 #ifndef SDGC_RENDER_H

@@ -1,8 +1,8 @@
 /* trace.c: the path tracer (see render.h), and the frame's top-level
  * order: move the instances, shade the tiles, count the instances.
  *
- * Per pixel, in this order:
- *   1. Ground truth: one ray through the pixel centre (truth.c).
+ * Per 4x4 block of pixels (one 16-ray packet of camera rays), in order:
+ *   1. Ground truth: one ray through each pixel centre (truth.c).
  *   2. Colour: `subframes` rays jittered over the pixel, each followed as a
  *      path. At every surface the path meets, each light is sampled once
  *      (next-event estimation, a shadow ray), and the path goes on in a
