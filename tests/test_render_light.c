@@ -21,7 +21,7 @@
  *     reflected energy is at most 1 (and near 1 for a smooth metal);
  *   - colour temperature against the CIE 1931 Planckian locus;
  *   - visible fraction: 1 for an object in full view, 0.5 for one half
- *     hidden behind a wall. */
+ *     hidden behind a wall; and camera-space normals of a face and a ball. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -528,6 +528,24 @@ static void visible_fraction_full_and_half(void **state)
 		fail_msg("cube: visible fraction %.4f", cube->visible_fraction);
 	assert_true(ball->pixels > 20);
 	assert_true(ball->visible_fraction == 1.0f);
+	/* Normals in camera space: the cube's face looks at the camera (+Z);
+	 * the ball's upper-right pixels lean right and up; escaped rays are 0. */
+	size_t centre = (size_t)(cube->y_min + 2) * (size_t)slot.width + (size_t)(slot.width / 2);
+	assert_int_equal(slot.instance[centre], 1);
+	assert_float_equal(slot.normal[3 * centre + 0], 0, 1e-5);
+	assert_float_equal(slot.normal[3 * centre + 1], 0, 1e-5);
+	assert_float_equal(slot.normal[3 * centre + 2], 1, 1e-5);
+	int mid_x = (ball->x_min + ball->x_max) / 2, mid_y = (ball->y_min + ball->y_max) / 2;
+	for (size_t i = 0; i < (size_t)slot.width * (size_t)slot.height; i++) {
+		const float *n = slot.normal + 3 * i;
+		int x = (int)(i % (size_t)slot.width), y = (int)(i / (size_t)slot.width);
+		if (slot.instance[i] == 0)
+			assert_true(n[0] == 0 && n[1] == 0 && n[2] == 0);
+		else
+			assert_float_equal(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1, 1e-4);
+		if (slot.instance[i] == 3 && abs(x - mid_x) > 2 && abs(y - mid_y) > 2)
+			assert_true((n[0] > 0) == (x > mid_x) && (n[1] > 0) == (y < mid_y) && n[2] > 0);
+	}
 	/* The projected box's corners: the cube's front face (z max) spans
 	 * +-0.5 m at 4.5 m. */
 	const struct frame_camera *cam = &slot.frame.camera;
