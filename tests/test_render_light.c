@@ -17,6 +17,7 @@
  *     sphere is above the horizon);
  *   - a rectangle lamp and a distant light give their stated irradiance;
  *   - a textured face shows its texels' linear (sRGB-decoded) colours;
+ *   - a mesh is shaded by its vertex normals, its masks by its triangles;
  *   - GGX white furnace: for every roughness, metallic and angle, the
  *     reflected energy is at most 1 (and near 1 for a smooth metal);
  *   - colour temperature against the CIE 1931 Planckian locus;
@@ -34,6 +35,7 @@
 #include <cmocka.h>
 
 #include "dsl.h"
+#include "plan_fixture.h"
 #include "image_io.h"
 #include "render/bsdf.h"
 #include "render/render.h"
@@ -270,6 +272,56 @@ static void textured_box_shows_its_texture(void **state)
 	assert_true(checked >= 8);
 	slot_finish(&slot);
 	plan_destroy(plan);
+}
+
+/* ---- Vertex normals ------------------------------------------------------ */
+
+/* A flat square mesh facing +Y under a sun at the zenith: with vertex
+ * normals straight up it shows a/pi E; with all of them tilted 60 degrees
+ * it is shaded as if turned, a/pi E cos 60. The mask and depth do not
+ * change: they keep the geometric surface. */
+static double lit_square(float tilt_deg)
+{
+	struct plan *plan = fixture_plan(16, 16, v3(1, 1, 1));
+	static float positions[] = {-1, 0, -1, 1, 0, -1, 1, 0, 1, -1, 0, 1};
+	static uint32_t indices[] = {0, 2, 1, 0, 3, 2};
+	static float normals[12];
+	float t = tilt_deg * (float)M_PI / 180.0f;
+	for (int v = 0; v < 4; v++)
+		normals[3 * v] = sinf(t), normals[3 * v + 1] = cosf(t), normals[3 * v + 2] = 0;
+	static struct plan_mesh mesh;
+	mesh = (struct plan_mesh){.vertex_count = 4, .positions = positions, .normals = normals,
+				  .triangle_count = 2, .indices = indices};
+	plan->assets[0].parts[0] = (struct plan_part){.shape = PLAN_SHAPE_MESH, .mesh = &mesh};
+	plan->assets[0].bounds_min = v3(-1, 0, -1), plan->assets[0].bounds_max = v3(1, 0, 1);
+	fixture_add_object(plan, "square", v3(0, 0, 0), v3(0, 0, 0));
+	plan->render.subframes = 16;
+	plan->distant_light_count = 1;
+	plan->distant_lights[0] = (struct plan_distant_light){
+		.direction = fixture_const3(v3(0, 1, 0)), .angle_deg = 0.53f,
+		.irradiance = {.kind = PLAN_DIST_CONST, .dim = 1, .lo = {100, 0, 0}},
+		.temperature = {.kind = PLAN_DIST_CONST, .dim = 1, .lo = {6500, 0, 0}}};
+	plan->camera.position = fixture_const3(v3(0, 2, 0));
+	plan->camera.look_at = fixture_const3(v3(0, 0, 0));
+	plan->camera.up = v3(0, 0, -1);
+	plan->camera.fov_y_deg = 20;
+	struct slot slot;
+	render(plan, &slot);
+	for (int i = 0; i < 16 * 16; i++) {
+		assert_int_equal(slot.instance[i], 1);
+		assert_float_equal(slot.normal[3 * i + 2], 1, 1e-5); /* geometric, facing the camera */
+	}
+	double got = mean_radiance(&slot, 1) / slot.frame.distant_lights[0].rgb.y;
+	slot_finish(&slot);
+	plan_destroy(plan);
+	return got;
+}
+
+static void mesh_vertex_normals_shade(void **state)
+{
+	(void)state;
+	assert_within(lit_square(0), 0.5 / M_PI * 100, 0.01);
+	assert_within(lit_square(60), 0.5 / M_PI * 100 * 0.5, 0.01);
 }
 
 /* ---- A sphere lamp over a plane ----------------------------------------- */
@@ -566,6 +618,7 @@ int main(void)
 		cmocka_unit_test(glossy_sphere_in_dome_never_gains_energy),
 		cmocka_unit_test(image_dome_is_importance_sampled_without_bias),
 		cmocka_unit_test(textured_box_shows_its_texture),
+		cmocka_unit_test(mesh_vertex_normals_shade),
 		cmocka_unit_test(sphere_light_over_plane_matches_closed_form),
 		cmocka_unit_test(rect_light_irradiance),
 		cmocka_unit_test(distant_light_irradiance),

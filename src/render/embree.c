@@ -357,11 +357,16 @@ static struct embree_hit to_hit(const struct embree_scene *scene, unsigned geom_
 	hit.prim = (int)prim_id;
 	hit.u = u, hit.v = v;
 	hit.local_normal = ng;
-	float(*n)[3] = scene->normal_matrix[hit.instance];
-	hit.normal = v3_norm(v3(n[0][0] * ng.x + n[0][1] * ng.y + n[0][2] * ng.z,
-				n[1][0] * ng.x + n[1][1] * ng.y + n[1][2] * ng.z,
-				n[2][0] * ng.x + n[2][1] * ng.y + n[2][2] * ng.z));
+	hit.normal = embree_normal_to_world(scene, hit.instance, ng);
 	return hit;
+}
+
+vec3 embree_normal_to_world(const struct embree_scene *scene, int instance, vec3 n)
+{
+	const float(*m)[3] = (const float(*)[3])scene->normal_matrix[instance];
+	return v3_norm(v3(m[0][0] * n.x + m[0][1] * n.y + m[0][2] * n.z,
+			  m[1][0] * n.x + m[1][1] * n.y + m[1][2] * n.z,
+			  m[2][0] * n.x + m[2][1] * n.y + m[2][2] * n.z));
 }
 
 struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin, vec3 dir,

@@ -63,6 +63,9 @@ bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, fl
 bool embree_occluded_solo(const struct embree_scene *scene, int instance, vec3 origin, vec3 dir,
 			  float t_max);
 
+/* A normal of instance `instance`'s asset, in world space, unit length. */
+vec3 embree_normal_to_world(const struct embree_scene *scene, int instance, vec3 n);
+
 /* World point p in the frame of the asset of instance `instance`. */
 vec3 embree_to_local(const struct embree_scene *scene, int instance, vec3 p);
 

@@ -199,6 +199,32 @@ static vec3 texture_at(const struct plan_texture *t, float u, float v)
 	return sum;
 }
 
+/* The normal light is shaded with: a mesh's vertex normals interpolated
+ * (smooth surfaces from few triangles), else the geometric one ng. It is
+ * turned to ng's side, the side the ray came from; rays still leave from
+ * that side, and trace.c drops any light or bounce direction below the
+ * geometric surface, so smoothing never leaks light through it. The
+ * ground truth keeps the geometric normal: it is the exact one. */
+static vec3 shading_normal(const struct render_ctx *ctx, const struct embree_hit *hit, vec3 ng)
+{
+	const struct frame_instance *fi = &ctx->frame->instances[hit->instance];
+	const struct plan_part *part = &ctx->plan->assets[fi->asset].parts[hit->part];
+	if (part->shape != PLAN_SHAPE_MESH || !part->mesh->normals)
+		return ng;
+	const struct plan_mesh *m = part->mesh;
+	const uint32_t *t = m->indices + 3 * hit->prim;
+	float w0 = 1.0f - hit->u - hit->v, w[3] = {w0, hit->u, hit->v};
+	vec3 sum = v3(0, 0, 0);
+	for (int k = 0; k < 3; k++) {
+		const float *n = m->normals + 3 * t[k];
+		sum = v3_add(sum, v3_scale(v3(n[0], n[1], n[2]), w[k]));
+	}
+	if (v3_dot(sum, sum) <= 0.0f)
+		return ng;
+	vec3 ns = embree_normal_to_world(ctx->embree, hit->instance, sum);
+	return v3_dot(ns, ng) < 0.0f ? v3_scale(ns, -1.0f) : ns;
+}
+
 static struct render_bsdf surface_bsdf(const struct render_ctx *ctx, const struct embree_hit *hit,
 				       vec3 p)
 {
@@ -231,7 +257,7 @@ static float mis(float a, float b)
 
 /* Next-event estimation: one sample of every light, through a shadow ray. */
 static vec3 direct_light(const struct render_ctx *ctx, const struct render_bsdf *b, vec3 p, vec3 n,
-			 vec3 wo, uint64_t key, uint32_t c, bool last)
+			 vec3 ns, vec3 wo, uint64_t key, uint32_t c, bool last)
 {
 	vec3 sum = v3(0, 0, 0);
 	vec3 origin = v3_add(p, v3_scale(n, RENDER_RAY_EPSILON));
@@ -240,10 +266,12 @@ static vec3 direct_light(const struct render_ctx *ctx, const struct render_bsdf 
 		uint32_t cl = c + 4 + 2 * (uint32_t)l;
 		if (!last && l == ctx->constant_dome)
 			continue; /* found by the bounce alone: see lights_along */
-		if (!render_light_sample(ctx, l, p, n, rng_float(key, cl), rng_float(key, cl + 1), &s))
+		if (!render_light_sample(ctx, l, p, ns, rng_float(key, cl), rng_float(key, cl + 1), &s))
 			continue;
 		float pdf_b;
-		vec3 f = render_bsdf_eval(b, n, wo, s.dir, &pdf_b);
+		if (v3_dot(s.dir, n) <= 0.0f)
+			continue; /* below the geometric surface */
+		vec3 f = render_bsdf_eval(b, ns, wo, s.dir, &pdf_b);
 		if (f.x + f.y + f.z <= 0.0f)
 			continue;
 		float t_max = isfinite(s.dist) ? s.dist * 0.9999f : INFINITY;
@@ -297,9 +325,10 @@ static vec3 trace_path(const struct render_ctx *ctx, vec3 origin, vec3 dir, stru
 		vec3 wo = v3_scale(dir, -1.0f);
 		radiance = v3_add(radiance, v3_mul(throughput, frame->instances[hit.instance].emission));
 		struct render_bsdf b = surface_bsdf(ctx, &hit, p);
+		vec3 ns = shading_normal(ctx, &hit, n);
 		uint32_t c = 2u + (uint32_t)bounce * RNG_PER_BOUNCE;
 		bool last = bounce >= ctx->plan->render.max_bounces;
-		vec3 direct = direct_light(ctx, &b, p, n, wo, key, c, last);
+		vec3 direct = direct_light(ctx, &b, p, n, ns, wo, key, c, last);
 		radiance = v3_add(radiance, v3_mul(throughput, direct));
 		if (last)
 			break;
@@ -307,8 +336,9 @@ static vec3 trace_path(const struct render_ctx *ctx, vec3 origin, vec3 dir, stru
 		/* Continue the path in a direction drawn from the BSDF. */
 		vec3 weight;
 		float pdf_b;
-		if (!render_bsdf_sample(&b, n, wo, rng_float(key, c), rng_float(key, c + 1),
-					rng_float(key, c + 2), &dir, &weight, &pdf_b))
+		if (!render_bsdf_sample(&b, ns, wo, rng_float(key, c), rng_float(key, c + 1),
+					rng_float(key, c + 2), &dir, &weight, &pdf_b) ||
+		    v3_dot(dir, n) <= 0.0f)
 			break;
 		throughput = v3_mul(throughput, weight);
 		if (bounce >= ROULETTE_AFTER) {
