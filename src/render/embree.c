@@ -427,16 +427,31 @@ bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, fl
 	return ray.tfar < 0.0f;
 }
 
-bool embree_occluded_solo(const struct embree_scene *scene, int instance, vec3 origin, vec3 dir,
-			  float t_max)
+/* The visible-fraction pass: up to 16 rays from one origin against one
+ * instance alone (its one-instance scene), as one packet with an
+ * incoherent context (see embree_intersect16); returns how many it
+ * blocks. */
+int embree_occluded16_solo(const struct embree_scene *scene, int instance, vec3 origin,
+			   const vec3 *dirs, int count)
 {
 	struct RTCIntersectContext context;
 	rtcInitIntersectContext(&context);
-	struct RTCRay ray = {.org_x = origin.x, .org_y = origin.y, .org_z = origin.z, .tnear = 0.0f,
-			     .dir_x = dir.x, .dir_y = dir.y, .dir_z = dir.z, .tfar = t_max,
-			     .mask = 0xffffffffu};
-	rtcOccluded1(scene->solo[instance], &context, &ray);
-	return ray.tfar < 0.0f;
+	struct RTCRay16 ray;
+	int valid[16];
+	for (int i = 0; i < 16; i++) {
+		bool on = i < count;
+		vec3 d = on ? dirs[i] : v3(0, 0, 1);
+		valid[i] = on ? -1 : 0;
+		ray.org_x[i] = origin.x, ray.org_y[i] = origin.y, ray.org_z[i] = origin.z;
+		ray.dir_x[i] = d.x, ray.dir_y[i] = d.y, ray.dir_z[i] = d.z;
+		ray.tnear[i] = 0.0f, ray.tfar[i] = INFINITY, ray.time[i] = 0.0f;
+		ray.mask[i] = 0xffffffffu, ray.id[i] = (unsigned)i, ray.flags[i] = 0;
+	}
+	rtcOccluded16(valid, scene->solo[instance], &context, &ray);
+	int blocked = 0;
+	for (int i = 0; i < count; i++)
+		blocked += ray.tfar[i] < 0.0f;
+	return blocked;
 }
 
 /* The inverse of a transform is the transpose of its inverse transpose,

@@ -58,10 +58,11 @@ void embree_intersect16(const struct embree_scene *scene, vec3 origin, const vec
 /* Is anything in the way of origin + t*dir for t in [0, t_max]? */
 bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, float t_max);
 
-/* Is origin + t*dir, t in [0, t_max], blocked by instance `instance`
- * alone? The visible-fraction pass asks this of every pixel-centre ray. */
-bool embree_occluded_solo(const struct embree_scene *scene, int instance, vec3 origin, vec3 dir,
-			  float t_max);
+/* How many of count <= 16 rays from one origin instance `instance` alone
+ * blocks, traced as one packet: the visible-fraction pass asks this of
+ * every pixel-centre ray its projected box covers. */
+int embree_occluded16_solo(const struct embree_scene *scene, int instance, vec3 origin,
+			   const vec3 *dirs, int count);
 
 /* A normal of instance `instance`'s asset, in world space, unit length. */
 vec3 embree_normal_to_world(const struct embree_scene *scene, int instance, vec3 n);

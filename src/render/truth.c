@@ -110,12 +110,20 @@ static uint32_t unoccluded_pixels(const struct render_ctx *ctx, int instance,
 	const struct frame_camera *cam = &ctx->frame->camera;
 	int x0, y0, x1, y1;
 	box_pixels(s, cam, &x0, &y0, &x1, &y1);
+	/* Sixteen neighbouring pixel-centre rays at a time, as one packet. */
 	uint32_t count = 0;
+	vec3 dirs[16];
+	int n = 0;
 	for (int y = y0; y < y1; y++)
 		for (int x = x0; x < x1; x++) {
-			vec3 dir = render_camera_ray(cam, (float)x + 0.5f, (float)y + 0.5f);
-			count += embree_occluded_solo(ctx->embree, instance, cam->position, dir, INFINITY);
+			dirs[n++] = render_camera_ray(cam, (float)x + 0.5f, (float)y + 0.5f);
+			if (n == 16) {
+				count += (uint32_t)embree_occluded16_solo(ctx->embree, instance, cam->position, dirs, n);
+				n = 0;
+			}
 		}
+	if (n > 0)
+		count += (uint32_t)embree_occluded16_solo(ctx->embree, instance, cam->position, dirs, n);
 	return count;
 }
 
