@@ -191,7 +191,8 @@ static void image_dome_is_importance_sampled_without_bias(void **state)
 	 * other, with a small very bright spot near the horizon (where
 	 * importance sampling matters) below the plane, where it must not
 	 * count. An upward plane of albedo a sees the upper hemisphere:
-	 * radiance a * mean = a * 2. */
+	 * radiance a * mean = a * 2, whether the sky is found by light samples
+	 * or by bounces (one bounce: both, weighed by MIS). */
 	enum { W = 64, H = 32 };
 	static float texels[W * H * 3];
 	for (int y = 0; y < H; y++)
@@ -207,7 +208,7 @@ static void image_dome_is_importance_sampled_without_bias(void **state)
 	assert_true(image_write(path, IMAGE_EXR, W, H, 3, IMAGE_F32, texels, err, sizeof err));
 	char text[1024];
 	snprintf(text, sizeof text,
-		 "render: {resolution: [16, 16], subframes: 256, max_bounces: 0}\n"
+		 "render: {resolution: [16, 16], subframes: 256, max_bounces: 1}\n"
 		 "classes: {background: 0, unlabeled: 255}\n"
 		 "materials: {m: {diffuse: [0.5, 0.5, 0.5]}}\n"
 		 "assets: {slab: {box: [200, 0.01, 200]}}\n"
