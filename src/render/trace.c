@@ -317,9 +317,12 @@ static vec3 trace_path(const struct render_ctx *ctx, vec3 origin, vec3 dir, stru
 		       uint64_t key)
 {
 	const struct frame *frame = ctx->frame;
-	vec3 radiance = v3(0, 0, 0), throughput = v3(1, 1, 1);
-	radiance = lights_along(ctx, origin, dir, hit.hit ? hit.t : INFINITY, -1.0f);
+	vec3 throughput = v3(1, 1, 1);
+	/* What the camera sees of the lights directly, counted whole. */
+	vec3 radiance = lights_along(ctx, origin, dir, hit.hit ? hit.t : INFINITY, -1.0f);
 	for (int bounce = 0; hit.hit; bounce++) {
+		/* The surface: where, which way it faces, what it emits and how
+		 * it reflects; then light from every lamp, sampled. */
 		vec3 p = v3_add(origin, v3_scale(dir, hit.t));
 		vec3 n = v3_dot(hit.normal, dir) < 0.0f ? hit.normal : v3_scale(hit.normal, -1.0f);
 		vec3 wo = v3_scale(dir, -1.0f);
@@ -341,12 +344,14 @@ static vec3 trace_path(const struct render_ctx *ctx, vec3 origin, vec3 dir, stru
 		    v3_dot(dir, n) <= 0.0f)
 			break;
 		throughput = v3_mul(throughput, weight);
+		/* Russian roulette: end some paths, weigh up the others. */
 		if (bounce >= ROULETTE_AFTER) {
 			float q = fminf(0.95f, max3(throughput));
 			if (!(rng_float(key, c + 3) < q))
 				break;
 			throughput = v3_scale(throughput, 1.0f / q);
 		}
+		/* The next segment, and any light it runs into on the way. */
 		origin = v3_add(p, v3_scale(n, RENDER_RAY_EPSILON));
 		hit = embree_intersect(ctx->embree, origin, dir, INFINITY);
 		vec3 seen = lights_along(ctx, origin, dir, hit.hit ? hit.t : INFINITY, pdf_b);
