@@ -41,6 +41,12 @@ const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct no
 	if (!dsl_string(ctx, node, path, &name))
 		return NULL;
 	const char *file = scene_relative(ctx, name);
+	/* Materials that name the same file share one copy. */
+	for (int m = 0; m < ctx->plan->material_count; m++) {
+		const struct plan_texture *t = ctx->plan->materials[m].texture;
+		if (t && strcmp(t->path, file) == 0)
+			return t;
+	}
 	if (!image_read_texture(file, &w, &h, &rgb, err, sizeof err)) {
 		diag_error(ctx->diag, dsl_at(ctx, node), "cannot read the image for %s: %s", path, err);
 		return NULL;
