@@ -17,16 +17,14 @@ bool slot_init(struct slot *slot, const struct plan *plan)
 		return false;
 	slot->rgb = malloc(pixels * 3);
 	slot->semantic = malloc(pixels * sizeof(uint16_t));
-	bool linear = plan->output.enabled[PLAN_OUT_RGB] && plan->output.format[PLAN_OUT_RGB] == PLAN_FILE_EXR;
-	slot->rgb_linear = linear ? malloc(pixels * 3 * sizeof(float)) : NULL;
+	slot->rgb_linear = calloc(pixels * 3, sizeof(float));
 	slot->instance = malloc(pixels * sizeof(uint16_t));
 	slot->depth = malloc(pixels * sizeof(float));
 	slot->normal = malloc(pixels * 3 * sizeof(float));
-	slot->radiance = calloc(pixels * 3, sizeof(float));
 	int n = slot->frame.instance_capacity > 0 ? slot->frame.instance_capacity : 1;
 	slot->stats = calloc((size_t)n, sizeof(*slot->stats));
-	if (!slot->rgb || !slot->semantic || !slot->instance || !slot->depth || !slot->normal ||
-	    !slot->radiance || !slot->stats || (linear && !slot->rgb_linear)) {
+	if (!slot->rgb || !slot->rgb_linear || !slot->semantic || !slot->instance || !slot->depth ||
+	    !slot->normal || !slot->stats) {
 		slot_finish(slot);
 		return false;
 	}
@@ -42,7 +40,6 @@ void slot_finish(struct slot *slot)
 	free(slot->instance);
 	free(slot->depth);
 	free(slot->normal);
-	free(slot->radiance);
 	free(slot->stats);
 	memset(slot, 0, sizeof(*slot));
 }

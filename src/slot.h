@@ -47,8 +47,10 @@ struct slot {
 	struct frame frame;          /* the sampled frame these buffers show */
 
 	uint8_t *rgb;                /* width*height*3, sRGB 8-bit          */
-	float *rgb_linear;           /* width*height*3 linear RGB, only when rgb
-	                                is written as EXR; else NULL          */
+	/* width*height*3 linear RGB after exposure, before clipping and sRGB:
+	 * what rgb encodes, what an EXR rgb output writes, and what the
+	 * known-answer tests of the light read. */
+	float *rgb_linear;
 	uint16_t *semantic;          /* width*height class ids                */
 	uint16_t *instance;          /* width*height instance ids, 0 = none  */
 	float *depth;                /* width*height metres; +inf = escaped  */
@@ -56,9 +58,6 @@ struct slot {
 	 * right, +Y up, +Z towards the camera; turned to face the camera;
 	 * (0, 0, 0) where the ray escaped. */
 	float *normal;
-	/* width*height*3 linear RGB after exposure, before clipping and sRGB:
-	 * what rgb encodes, kept for known-answer tests and float outputs. */
-	float *radiance;
 
 	struct slot_instance_stats *stats; /* frame.instance_capacity entries */
 

@@ -1,7 +1,7 @@
 /* test_render_light.c: the light is right -- known answers in closed form.
  *
  * Each test compiles a small scene with the real compiler, renders it with
- * the real renderer, and compares the linear radiance (slot->radiance)
+ * the real renderer, and compares the linear radiance (slot->rgb_linear)
  * with a number worked out by hand:
  *   - furnace: inside a closed box whose walls have albedo a and emit L,
  *     every pixel is L + a L/(1-a) with unlimited bounces (the reflected
@@ -72,7 +72,7 @@ static double mean_radiance(const struct slot *slot, int c)
 	double sum = 0;
 	size_t n = (size_t)slot->width * (size_t)slot->height;
 	for (size_t i = 0; i < n; i++)
-		sum += slot->radiance[3 * i + (size_t)c];
+		sum += slot->rgb_linear[3 * i + (size_t)c];
 	return sum / (double)n;
 }
 
@@ -136,7 +136,7 @@ static double mean_on_object(const struct slot *slot, int c)
 	int n = 0;
 	for (int i = 0; i < slot->width * slot->height; i++)
 		if (slot->instance[i]) {
-			sum += slot->radiance[3 * i + c];
+			sum += slot->rgb_linear[3 * i + c];
 			n++;
 		}
 	assert_true(n > 0);
@@ -263,7 +263,7 @@ static void textured_box_shows_its_texture(void **state)
 		bool left = u > 0.15 && u < 0.35, right = u > 0.65 && u < 0.85;
 		if (!left && !right)
 			continue;
-		const float *c = slot.radiance + 3 * ((size_t)(slot.height / 2) * (size_t)slot.width + (size_t)x);
+		const float *c = slot.rgb_linear + 3 * ((size_t)(slot.height / 2) * (size_t)slot.width + (size_t)x);
 		const double want[2][3] = {{1, 0.2158605, 0}, {0, 0.0512695, 1}};
 		for (int k = 0; k < 3; k++)
 			if (fabs(c[k] - want[right][k]) > 0.01)
@@ -365,7 +365,7 @@ static void sphere_light_over_plane_matches_closed_form(void **state)
 					sees_lamp |= d2 * 4.0 / 9.0 < 0.3 * 0.3;
 				}
 			size_t p = (size_t)y * (size_t)slot.width + (size_t)x;
-			ratio += slot.radiance[3 * p + 1] / rgb.y / want / slot.height;
+			ratio += slot.rgb_linear[3 * p + 1] / rgb.y / want / slot.height;
 		}
 		if (sees_lamp)
 			continue;

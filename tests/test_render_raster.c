@@ -276,9 +276,9 @@ static void packets_match_single_rays(void **state)
 				fail_msg("frame %d pixel %zu: depth %.7f (packet) %.7f (single)", f, i, a.depth[i],
 					 b.depth[i]);
 			for (int c = 0; c < 3; c++)
-				if (fabsf(a.radiance[3 * i + c] - b.radiance[3 * i + c]) > 1e-3f * (1 + a.radiance[3 * i + c]))
+				if (fabsf(a.rgb_linear[3 * i + c] - b.rgb_linear[3 * i + c]) > 1e-3f * (1 + a.rgb_linear[3 * i + c]))
 					fail_msg("frame %d pixel %zu: colour %.6f (packet) %.6f (single)", f, i,
-						 a.radiance[3 * i + c], b.radiance[3 * i + c]);
+						 a.rgb_linear[3 * i + c], b.rgb_linear[3 * i + c]);
 		}
 	}
 	slot_finish(&a);

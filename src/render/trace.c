@@ -19,7 +19,7 @@
  *      at most 0.95) and is divided by q if it does: Russian roulette,
  *      unbiased. Emitting surfaces are found by paths only, at full weight.
  *   3. Resolve: the mean of the subframes, times 2^exposure, kept linear in
- *      slot->radiance, then clipped to [0, 1] and sRGB-encoded.
+ *      slot->rgb_linear, then clipped to [0, 1] and sRGB-encoded.
  * Camera rays see the lamps (lights.c) in colour, never in the masks.
  *
  * Random numbers are keyed by (seed, frame, pixel, subframe) and a
@@ -411,14 +411,11 @@ static void colour_block(const struct render_ctx *ctx, int x0, int y0, int x1, i
 		for (int x = x0; x < x1; x++, n++) {
 			size_t i = (size_t)y * (size_t)cam->width + (size_t)x;
 			vec3 c = v3_scale(sums[n], ctx->exposure_scale / (float)subframes);
-			float *out = ctx->slot->radiance + 3 * i;
-			out[0] = c.x, out[1] = c.y, out[2] = c.z;
+			float *linear = ctx->slot->rgb_linear + 3 * i;
+			linear[0] = c.x, linear[1] = c.y, linear[2] = c.z;
 			ctx->slot->rgb[3 * i + 0] = encode_srgb(c.x);
 			ctx->slot->rgb[3 * i + 1] = encode_srgb(c.y);
 			ctx->slot->rgb[3 * i + 2] = encode_srgb(c.z);
-			float *linear = ctx->slot->rgb_linear; /* rgb written as EXR: keep the radiance */
-			if (linear)
-				linear[3 * i] = c.x, linear[3 * i + 1] = c.y, linear[3 * i + 2] = c.z;
 		}
 }
 
