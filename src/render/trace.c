@@ -229,22 +229,27 @@ static struct render_bsdf surface_bsdf(const struct render_ctx *ctx, const struc
 				       vec3 p)
 {
 	const struct frame_instance *fi = &ctx->frame->instances[hit->instance];
-	const struct plan_material *m = &ctx->plan->materials[fi->material];
+	bool own_look = fi->material == PLAN_OWN_LOOK;
+	const struct plan_material *m = own_look ? NULL : &ctx->plan->materials[fi->material];
+	const struct plan_part *part = &ctx->plan->assets[fi->asset].parts[hit->part];
 	vec3 base = fi->albedo;
-	/* The material's texture, else the one the mesh file names: the
-	 * material's colour multiplies either. */
-	const struct plan_texture *t = m->texture;
+	/* The material's texture, else the one the mesh file names; the
+	 * material's colour (or the file's, for an asset's own look: as MTL
+	 * has it, Kd times map_Kd) multiplies either. */
+	const struct plan_texture *t = m ? m->texture : NULL;
 	if (!t) {
 		const struct render_scene *scene = ctx->scene;
 		const struct plan_texture *own = &scene->part_textures[scene->part_first[fi->asset] + hit->part];
 		t = own->width > 0 ? own : NULL;
+		if (t && own_look && !part->has_color)
+			base = v3(1, 1, 1);
 	}
 	if (t) {
 		float u = 0.0f, v = 0.0f;
 		surface_uv(ctx, hit, p, &u, &v);
 		base = v3_mul(base, texture_at(t, u, v));
 	}
-	return render_bsdf_make(base, fi->roughness, fi->metallic, m->glossy);
+	return render_bsdf_make(base, fi->roughness, fi->metallic, m && m->glossy);
 }
 
 /* ---- Light ---------------------------------------------------------------- */
