@@ -310,12 +310,26 @@ static void inverse_transpose(const xform *t, float out[3][3])
 	out[2][2] = (m[0][0] * m[1][1] - m[0][1] * m[1][0]) * inv;
 }
 
+/* A transform that shrinks an asset below 1e-8 of its size (volume below
+ * 1e-24) can cover no pixel, and Embree's packet kernels assert on the
+ * rays it maps into the asset's space (test_nan's props scaled by 1e-30).
+ * Such an instance is left out of the frame's scenes: it is in no mask,
+ * and its visible fraction is 0. */
+static bool degenerate(const xform *t)
+{
+	const float(*m)[4] = (const float(*)[4])t->m;
+	float det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+		    m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+		    m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+	return !(fabsf(det) > 1e-24f);
+}
+
 bool embree_scene_update(struct embree_scene *scene, const struct frame *frame, char *err,
 			 size_t err_size)
 {
 	for (int i = 0; i < scene->instance_capacity; i++) {
 		RTCGeometry inst = scene->instances[i];
-		if (i < frame->instance_count) {
+		if (i < frame->instance_count && !degenerate(&frame->instances[i].to_world)) {
 			const struct frame_instance *fi = &frame->instances[i];
 			rtcSetGeometryInstancedScene(inst, scene->assets[fi->asset]);
 			rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, &fi->to_world.m[0][0]);
@@ -434,6 +448,8 @@ bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, fl
 int embree_occluded16_solo(const struct embree_scene *scene, int instance, vec3 origin,
 			   const vec3 *dirs, int count)
 {
+	if (!scene->enabled[instance])
+		return 0; /* left out of the frame: see degenerate() */
 	struct RTCIntersectContext context;
 	rtcInitIntersectContext(&context);
 	struct RTCRay16 ray;
