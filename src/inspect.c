@@ -80,6 +80,17 @@ static void print_assets(FILE *out, const struct plan *plan)
 	}
 }
 
+double plan_estimate_bytes(const struct plan *plan, int slots, double *meshes, double *frames)
+{
+	/* A slot holds, a pixel: rgb (3 bytes), linear rgb (12), semantic (2),
+	 * instance (2), depth (4) and normal (12); Embree's BVHs take about as
+	 * much again as the triangles they index. */
+	double pixels = (double)plan->render.width * plan->render.height;
+	*frames = pixels * 35.0 * slots;
+	*meshes = 2.0 * mesh_bytes(plan);
+	return *meshes + *frames;
+}
+
 void plan_print_summary(FILE *out, const struct plan *plan, int slots)
 {
 	const struct plan_render *r = &plan->render;
@@ -91,13 +102,10 @@ void plan_print_summary(FILE *out, const struct plan *plan, int slots)
 	fprintf(out, "lights: %d sphere%s\n", plan->sphere_light_count, plan->has_dome ? ", 1 dome" : "");
 	fprintf(out, "render: %d x %d, %d subframes, %d bounces\n", r->width, r->height, r->subframes,
 		r->max_bounces);
-	/* A slot holds rgb (3), semantic (2), instance (2) and depth (4) bytes
-	 * a pixel; the renderer accumulates 12 more a pixel while it works. */
-	double pixels = (double)r->width * r->height;
-	double frames = pixels * (11.0 * slots + 12.0);
-	double meshes = mesh_bytes(plan);
+	double meshes, frames;
+	double total = plan_estimate_bytes(plan, slots, &meshes, &frames);
 	fprintf(out, "estimated memory: %.1f MiB (meshes %.1f MiB, %d frame slots %.1f MiB)\n",
-		(meshes + frames) / 1048576.0, meshes / 1048576.0, slots, frames / 1048576.0);
+		total / 1048576.0, meshes / 1048576.0, slots, frames / 1048576.0);
 	fprintf(out, "outputs: %s/ ->", plan->output.folder);
 	for (int k = 0; k < PLAN_OUT_COUNT; k++)
 		if (plan->output.enabled[k])

@@ -29,6 +29,8 @@ static const char usage_text[] =
 	"      --seed S       seed of the run (default 0)\n"
 	"  -j, --threads N    render threads (default: one per core)\n"
 	"      --writers N    writer threads (default: one per four cores)\n"
+	"      --max-memory SIZE  refuse a run whose estimate (see --check) is larger;\n"
+	"                     SIZE in bytes, or with K, M or G (default: 3/4 of RAM)\n"
 	"      --resume       continue the dataset already in the output folder\n"
 	"      --force        write over the dataset already in the output folder\n"
 	"      --set PATH=VALUE  override a value of the scene (YAML), repeatable\n"
@@ -81,10 +83,25 @@ static bool parse_int(const char *text, int64_t min, int64_t max, int64_t *out)
 	return true;
 }
 
+/* A size in bytes, with an optional K, M or G (powers of 1024). */
+static bool parse_size(const char *text, int64_t *out)
+{
+	char *end;
+	errno = 0;
+	long long v = strtoll(text, &end, 10);
+	int shift = *end == 'K' ? 10 : *end == 'M' ? 20 : *end == 'G' ? 30 : 0;
+	if (shift)
+		end++;
+	if (errno || end == text || *end || v < 1 || v > (INT64_MAX >> shift))
+		return false;
+	*out = (int64_t)v << shift;
+	return true;
+}
+
 int main(int argc, char **argv)
 {
 	enum { OPT_SEED = 256, OPT_WRITERS, OPT_VERSION, OPT_FIRST, OPT_SHARD, OPT_SHARDS, OPT_RESUME,
-	       OPT_FORCE, OPT_SET, OPT_CHECK, OPT_PLAN };
+	       OPT_FORCE, OPT_SET, OPT_CHECK, OPT_PLAN, OPT_MAX_MEMORY };
 	static const struct option long_options[] = {
 		{"frames", required_argument, NULL, 'n'},
 		{"first", required_argument, NULL, OPT_FIRST},
@@ -94,6 +111,7 @@ int main(int argc, char **argv)
 		{"seed", required_argument, NULL, OPT_SEED},
 		{"threads", required_argument, NULL, 'j'},
 		{"writers", required_argument, NULL, OPT_WRITERS},
+		{"max-memory", required_argument, NULL, OPT_MAX_MEMORY},
 		{"resume", no_argument, NULL, OPT_RESUME},
 		{"force", no_argument, NULL, OPT_FORCE},
 		{"set", required_argument, NULL, OPT_SET},
@@ -138,6 +156,10 @@ int main(int argc, char **argv)
 			if (!parse_int(optarg, 0, 1024, &value))
 				return usage_error("-j expects a thread count in 0..1024, not '%s'", optarg);
 			opt.threads = (int)value;
+			break;
+		case OPT_MAX_MEMORY:
+			if (!parse_size(optarg, &opt.max_memory))
+				return usage_error("--max-memory expects a size such as 2G or 512M, not '%s'", optarg);
 			break;
 		case OPT_WRITERS:
 			if (!parse_int(optarg, 1, 64, &value))

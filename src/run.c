@@ -137,6 +137,25 @@ static int print_frames(const struct run_options *opt, const struct plan *plan)
 	return status;
 }
 
+/* --max-memory (default: three quarters of the machine's memory) against
+ * the estimate that --check prints. */
+static bool fits_in_memory(const struct run_options *opt, const struct plan *plan, int slots)
+{
+	double limit = (double)opt->max_memory;
+	if (limit <= 0) {
+		long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+		limit = pages > 0 && page > 0 ? 0.75 * (double)pages * (double)page : 0;
+	}
+	double meshes, frames, need = plan_estimate_bytes(plan, slots, &meshes, &frames);
+	if (limit <= 0 || need <= limit)
+		return true;
+	fprintf(stderr, "sdgc: %s: the run needs about %.0f MiB (meshes %.0f MiB, %d frame slots %.0f MiB; "
+		"see --check), more than the %.0f MiB of --max-memory: lower render.resolution, or raise "
+		"--max-memory\n", opt->scene_path, need / 1048576.0, meshes / 1048576.0, slots,
+		frames / 1048576.0, limit / 1048576.0);
+	return false;
+}
+
 /* --check and --plan stop after compiling. */
 static int inspect(const struct run_options *opt, const struct plan *plan)
 {
@@ -168,6 +187,13 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 		return status;
 	}
 
+	/* Refuse a run that would not fit, before building anything. */
+	int writers = opt->writers > 0 ? opt->writers : default_writers();
+	if (!fits_in_memory(opt, plan, writers + 2)) {
+		status = RUN_BAD_SCENE;
+		goto done;
+	}
+
 	/* Build the assets, once. */
 	scene = render_scene_create(plan, opt->threads, err, sizeof err);
 	if (!scene) {
@@ -176,7 +202,6 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 	}
 
 	/* Start the writers. */
-	int writers = opt->writers > 0 ? opt->writers : default_writers();
 	ring = ring_create(writers + 2, plan);
 	if (!ring) {
 		fprintf(stderr, "sdgc: out of memory for the frame slots\n");

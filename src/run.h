@@ -35,6 +35,7 @@ struct run_options {
 	uint64_t seed;
 	int threads;          /* render threads; 0 = one per core           */
 	int writers;          /* writer threads; 0 = chosen from the cores  */
+	int64_t max_memory;   /* bytes a run may need; 0 = 3/4 of the machine */
 	bool progress;        /* print a progress line on stderr            */
 	bool resume;          /* continue the dataset in the folder          */
 	bool force;           /* write over the dataset in the folder        */

@@ -43,5 +43,13 @@ for manifest in "$root"/tests/bad/manifests/*.jsonl; do
 	check "${manifest#"$root"/}" "$(sed -n 1p "$expect")" "$got" "$(sed -n 2p "$expect")" "$(head -n 1 "$work/err")"
 done
 
+# Limits: a run that would need more memory than --max-memory allows is
+# refused before anything is built or written.
+cd "$root"
+"$sdgc" examples/office/scene.yaml -n 1 --max-memory 8M -o "$work/big" > /dev/null 2> "$work/err"
+got=$?
+check "--max-memory 8M" 65 "$got" "limit named" "$(grep -o 'more than the 8 MiB of --max-memory' "$work/err" | sed 's/.*/limit named/')"
+[ ! -e "$work/big" ] || check "--max-memory writes nothing" 0 1 "" ""
+
 echo "$((cases - failures)) of $cases bad inputs answered as expected"
 [ "$failures" -eq 0 ] && [ "$cases" -ge 60 ]
