@@ -35,6 +35,29 @@ static void file_error(struct diag *diag, const char *file, const char *what)
 	diag_error(diag, file_loc(file), "%s", what);
 }
 
+/* All assets' triangles together, against plan_limits.triangles. Spheres
+ * are analytic and count as none, other primitives as at most 200 (a
+ * cylinder has 192). */
+static bool triangles_within_limit(struct dsl_ctx *ctx)
+{
+	const struct plan *plan = ctx->plan;
+	int64_t total = 0;
+	for (int a = 0; a < plan->asset_count; a++) {
+		for (int p = 0; p < plan->assets[a].part_count; p++) {
+			const struct plan_part *part = &plan->assets[a].parts[p];
+			total += part->shape == PLAN_SHAPE_MESH ? part->mesh->triangle_count
+				 : part->shape == PLAN_SHAPE_SPHERE ? 0 : 200;
+		}
+	}
+	if (total <= plan_limits.triangles)
+		return true;
+	char message[200];
+	snprintf(message, sizeof message, "the assets have %lld triangles, above the limit of %lld "
+		 "(raise it with --limit triangles=N)", (long long)total, (long long)plan_limits.triangles);
+	file_error(ctx->diag, ctx->file, message);
+	return false;
+}
+
 /* Parse the copy, apply the overrides, and lower the tree into `plan`. */
 static bool compile(struct dsl_ctx *ctx, const char *text, size_t length,
 		    const char *const *sets, int set_count)
@@ -46,7 +69,7 @@ static bool compile(struct dsl_ctx *ctx, const char *text, size_t length,
 			   "'classes' and 'camera'");
 	for (int i = 0; root && i < set_count; i++)
 		ok = dsl_apply_set(ctx->scratch, ctx->diag, root, sets[i]) && ok;
-	return root && ok && dsl_lower(ctx, root);
+	return root && ok && dsl_lower(ctx, root) && triangles_within_limit(ctx);
 }
 
 struct plan *dsl_compile_string(const char *name, const char *text, size_t length,
@@ -64,7 +87,10 @@ struct plan *dsl_compile_string_set(const char *name, const char *text, size_t l
 	arena_init(&scratch);
 	struct plan *plan = NULL;
 	if (length > DSL_MAX_SCENE_BYTES) {
-		file_error(diag, name, "the scene is larger than 16 MiB");
+		char message[160];
+		snprintf(message, sizeof message, "the scene is larger than %lld bytes (raise it with --limit scene_bytes=N)",
+			 (long long)plan_limits.scene_bytes);
+		file_error(diag, name, message);
 		goto fail;
 	}
 	char *copy = arena_alloc(&scratch, length + 1);

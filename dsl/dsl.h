@@ -16,10 +16,12 @@
 #include <stddef.h>
 
 #include "diag.h"
+#include "plan_limits.h"
 #include "plan.h"
 
 /* Scene files larger than this are refused before they are parsed. */
-#define DSL_MAX_SCENE_BYTES ((size_t)16 * 1024 * 1024)
+/* The largest scene file: plan_limits.scene_bytes (plan_limits.h), 16 MiB by default. */
+#define DSL_MAX_SCENE_BYTES ((size_t)plan_limits.scene_bytes)
 
 /* Compile a scene file. On success returns a plan (caller frees with
  * plan_destroy); on any error reports every error it finds (diag caps the

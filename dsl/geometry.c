@@ -6,6 +6,7 @@
  * (the box around all parts, in its own frame) are worked out here once, so
  * the sampler can rest a prop on a table without looking at its parts. */
 #include "check.h"
+#include "plan_limits.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -47,7 +48,7 @@ const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct no
 		if (t && strcmp(t->path, file) == 0)
 			return t;
 	}
-	if (!image_read_texture(file, &w, &h, &rgb, err, sizeof err)) {
+	if (!image_read_texture(file, plan_limits.texture_pixels, &w, &h, &rgb, err, sizeof err)) {
 		diag_error(ctx->diag, dsl_at(ctx, node), "cannot read the image for %s: %s", path, err);
 		return NULL;
 	}

@@ -11,16 +11,31 @@
 
 #include <string.h>
 
+#include "plan_limits.h"
 #include "rng.h"
 
-/* resolution -> [width, height]   (each 1..16384) */
+/* An integer of at least 1 and at most a limit of plan_limits.h, whose message
+ * says how to raise it. */
+static bool int_within_limit(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			     int64_t limit, const char *limit_name, int *out)
+{
+	if (!dsl_int(ctx, node, path, RANGE_AT_LEAST(1), out))
+		return false;
+	if (*out <= limit)
+		return true;
+	diag_error(ctx->diag, dsl_at(ctx, node), "%s %d is above the limit of %lld (raise it with "
+		   "--limit %s=N)", path, *out, (long long)limit, limit_name);
+	return false;
+}
+
+/* resolution -> [width, height]   (each 1..plan_limits.resolution, 16384) */
 static bool lower_resolution(struct dsl_ctx *ctx, const struct node *node, struct plan_render *r)
 {
-	const struct range pixels = RANGE_CLOSED(1, 16384);
 	if (node->kind != NODE_SEQ || node->count != 2)
 		return dsl_type_error(ctx, node, "a list [width, height]", "render.resolution");
-	bool ok = dsl_int(ctx, node->first, "render.resolution", pixels, &r->width);
-	return dsl_int(ctx, node->last, "render.resolution", pixels, &r->height) && ok;
+	int64_t limit = plan_limits.resolution;
+	bool ok = int_within_limit(ctx, node->first, "render.resolution", limit, "resolution", &r->width);
+	return int_within_limit(ctx, node->last, "render.resolution", limit, "resolution", &r->height) && ok;
 }
 
 /* render -> { resolution?: [width, height], subframes?: integer, max_bounces?: integer,
@@ -37,7 +52,8 @@ static bool lower_render(struct dsl_ctx *ctx, const struct node *node)
 	if ((v = dsl_lookup(node, "resolution")))
 		ok = lower_resolution(ctx, v, r) && ok;
 	if ((v = dsl_lookup(node, "subframes")))
-		ok = dsl_int(ctx, v, "render.subframes", RANGE_CLOSED(1, 65536), &r->subframes) && ok;
+		ok = int_within_limit(ctx, v, "render.subframes", plan_limits.subframes, "subframes",
+				      &r->subframes) && ok;
 	if ((v = dsl_lookup(node, "max_bounces")))
 		ok = dsl_int(ctx, v, "render.max_bounces", RANGE_CLOSED(0, 64), &r->max_bounces) && ok;
 	if ((v = dsl_lookup(node, "exposure")))

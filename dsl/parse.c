@@ -25,7 +25,11 @@
 
 #include <yaml.h>
 
-enum { MAX_DEPTH = 32, MAX_EXPANDED = 100000 };
+#include "plan_limits.h"
+
+/* The bounds of plan_limits.h: nesting depth and nodes after alias expansion. */
+#define MAX_DEPTH plan_limits.yaml_depth
+#define MAX_EXPANDED plan_limits.yaml_nodes
 
 /* An anchor and the finished node it names. */
 struct anchor {
@@ -269,7 +273,8 @@ static void on_alias(struct builder *b, const yaml_event_t *event)
 		node = copy_node(b, a->node);
 		if (!node && b->expanded > MAX_EXPANDED)
 			diag_error(b->diag, mark_loc(b, event->start_mark),
-				   "aliases expand to more than %d nodes: is this an alias bomb?", MAX_EXPANDED);
+				   "aliases expand to more than %lld nodes: is this an alias bomb? (raise the limit "
+				   "with --limit yaml_nodes=N)", (long long)MAX_EXPANDED);
 		if (node)
 			node->line = (int)event->start_mark.line + 1, node->col = (int)event->start_mark.column + 1;
 	} else {
@@ -292,7 +297,8 @@ static void on_open(struct builder *b, enum node_kind kind, const yaml_event_t *
 	refuse_tag(b, tag, event->start_mark);
 	if (++b->depth > MAX_DEPTH) {
 		diag_error(b->diag, mark_loc(b, event->start_mark),
-			   "the scene is nested more than %d levels deep", MAX_DEPTH);
+			   "the scene is nested more than %lld levels deep (raise it with --limit yaml_depth=N)",
+			   (long long)MAX_DEPTH);
 		b->failed = b->stop = true;
 		return;
 	}

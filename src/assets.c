@@ -291,8 +291,9 @@ static bool read_mesh(struct reader *r, const char *path, const struct plan_mesh
 		return false;
 	if (h.vertices == 0 || h.triangles == 0 || h.vertices > PLAN_MESH_MAX_VERTICES ||
 	    h.triangles > 2u * PLAN_MESH_MAX_VERTICES || h.texture_length > 4096) {
-		snprintf(err, err_size, "%s has %u vertices and %u triangles: expected 1 to %d vertices",
-			 path, h.vertices, h.triangles, PLAN_MESH_MAX_VERTICES);
+		snprintf(err, err_size, "%s has %u vertices and %u triangles: expected 1 to %llu vertices "
+			 "(raise it with --limit mesh_vertices=N)", path, h.vertices, h.triangles,
+			 (unsigned long long)PLAN_MESH_MAX_VERTICES);
 		return false;
 	}
 	*mesh = (struct plan_mesh){.vertex_count = (int)h.vertices, .triangle_count = (int)h.triangles};

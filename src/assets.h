@@ -18,6 +18,7 @@
 #include <stddef.h>
 
 #include "arena.h"
+#include "plan_limits.h"
 #include "plan.h"
 
 struct plan_mesh_options {
@@ -31,8 +32,9 @@ struct plan_mesh_options {
 #define PLAN_IMPORT_SECONDS 20
 /* The child's address space limit. */
 #define PLAN_IMPORT_BYTES ((size_t)4 << 30)
-/* Larger meshes are refused: a file's claim, not a need. */
-#define PLAN_MESH_MAX_VERTICES (64 << 20)
+/* Larger meshes are refused: a file's claim, not a need. The bound is
+ * plan_limits.mesh_vertices (plan_limits.h), 64 Mi by default. */
+#define PLAN_MESH_MAX_VERTICES ((uint64_t)plan_limits.mesh_vertices)
 
 /* The look a file gives its mesh: the first material's base colour and
  * diffuse texture (resolved against the file's folder), when it has them. */

@@ -176,7 +176,8 @@ float srgb_to_linear(float s)
 /* Any image as 3-channel linear float: grey is repeated, alpha dropped;
  * integer files are taken as sRGB-encoded unless they say they are
  * linear, float files (EXR, HDR) as linear already. */
-bool read_texture(const char *path, int *width, int *height, float **rgb, std::string &error)
+bool read_texture(const char *path, int64_t max_pixels, int *width, int *height, float **rgb,
+		  std::string &error)
 {
 	auto in = OIIO::ImageInput::open(path);
 	if (!in) {
@@ -188,6 +189,12 @@ bool read_texture(const char *path, int *width, int *height, float **rgb, std::s
 	size_t pixels = spec.image_pixels();
 	if (channels < 1 || pixels == 0) {
 		error = "the image is empty";
+		return false;
+	}
+	if ((int64_t)pixels > max_pixels) {
+		error = std::to_string(spec.width) + " x " + std::to_string(spec.height) +
+			" texels is above the limit of " + std::to_string(max_pixels) +
+			" (raise it with --limit texture_pixels=N)";
 		return false;
 	}
 	std::vector<float> data(pixels * (size_t)channels);
@@ -280,12 +287,12 @@ extern "C" bool image_read(const char *path, int *width, int *height, int *chann
 	return false;
 }
 
-extern "C" bool image_read_texture(const char *path, int *width, int *height, float **rgb,
-				   char *err, size_t err_size)
+extern "C" bool image_read_texture(const char *path, int64_t max_pixels, int *width, int *height,
+				   float **rgb, char *err, size_t err_size)
 {
 	try {
 		std::string error;
-		if (read_texture(path, width, height, rgb, error))
+		if (read_texture(path, max_pixels, width, height, rgb, error))
 			return true;
 		set_error(err, err_size, std::string(path) + ": " + error);
 	} catch (const std::exception &e) {

@@ -19,6 +19,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -49,9 +50,10 @@ bool image_read(const char *path, int *width, int *height, int *channels, enum i
 /* Read an image to use as a texture or environment: *rgb is malloc'd,
  * 3 linear floats per texel, rows from the top; the caller frees it.
  * Integer files (PNG, JPEG) are decoded from sRGB unless tagged linear;
- * float files (EXR, HDR) are taken as linear. */
-bool image_read_texture(const char *path, int *width, int *height, float **rgb, char *err,
-			size_t err_size);
+ * float files (EXR, HDR) are taken as linear. An image of more than
+ * `max_pixels` texels is refused before any of it is read. */
+bool image_read_texture(const char *path, int64_t max_pixels, int *width, int *height, float **rgb,
+			char *err, size_t err_size);
 
 /* An encoder keeps its output buffer from one image to the next, so a
  * writer thread does not reallocate a megabyte per frame. Create encoders

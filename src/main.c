@@ -11,6 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "plan_limits.h"
 #include "run.h"
 #include "shard.h"
 
@@ -31,6 +32,7 @@ static const char usage_text[] =
 	"      --writers N    writer threads (default: one per four cores)\n"
 	"      --max-memory SIZE  refuse a run whose estimate (see --check) is larger;\n"
 	"                     SIZE in bytes, or with K, M or G (default: 3/4 of RAM)\n"
+	"      --limit NAME=N raise (or lower) one of the limits below\n"
 	"      --resume       continue the dataset already in the output folder\n"
 	"      --force        write over the dataset already in the output folder\n"
 	"      --set PATH=VALUE  override a value of the scene (YAML), repeatable\n"
@@ -101,7 +103,7 @@ static bool parse_size(const char *text, int64_t *out)
 int main(int argc, char **argv)
 {
 	enum { OPT_SEED = 256, OPT_WRITERS, OPT_VERSION, OPT_FIRST, OPT_SHARD, OPT_SHARDS, OPT_RESUME,
-	       OPT_FORCE, OPT_SET, OPT_CHECK, OPT_PLAN, OPT_MAX_MEMORY };
+	       OPT_FORCE, OPT_SET, OPT_CHECK, OPT_PLAN, OPT_MAX_MEMORY, OPT_LIMIT };
 	static const struct option long_options[] = {
 		{"frames", required_argument, NULL, 'n'},
 		{"first", required_argument, NULL, OPT_FIRST},
@@ -112,6 +114,7 @@ int main(int argc, char **argv)
 		{"threads", required_argument, NULL, 'j'},
 		{"writers", required_argument, NULL, OPT_WRITERS},
 		{"max-memory", required_argument, NULL, OPT_MAX_MEMORY},
+		{"limit", required_argument, NULL, OPT_LIMIT},
 		{"resume", no_argument, NULL, OPT_RESUME},
 		{"force", no_argument, NULL, OPT_FORCE},
 		{"set", required_argument, NULL, OPT_SET},
@@ -126,6 +129,7 @@ int main(int argc, char **argv)
 	opt.sets = sets;
 	int c;
 	int64_t value, shards = 0;
+	char limit_err[256];
 	const char *shard_spec = NULL;
 	opterr = 0;
 	while ((c = getopt_long(argc, argv, ":n:o:j:h", long_options, NULL)) != -1) {
@@ -157,6 +161,10 @@ int main(int argc, char **argv)
 				return usage_error("-j expects a thread count in 0..1024, not '%s'", optarg);
 			opt.threads = (int)value;
 			break;
+		case OPT_LIMIT:
+			if (!plan_limits_set(optarg, limit_err, sizeof limit_err))
+				return usage_error("%s", limit_err);
+			break;
 		case OPT_MAX_MEMORY:
 			if (!parse_size(optarg, &opt.max_memory))
 				return usage_error("--max-memory expects a size such as 2G or 512M, not '%s'", optarg);
@@ -176,7 +184,11 @@ int main(int argc, char **argv)
 		case OPT_CHECK: opt.check = true; break;
 		case OPT_PLAN: opt.print_plan = true; break;
 		case OPT_VERSION: printf("sdgc %s\n", SDGC_VERSION); return RUN_OK;
-		case 'h': fputs(usage_text, stdout); return RUN_OK;
+		case 'h':
+			fputs(usage_text, stdout);
+			printf("\nLimits (--limit NAME=N; each bounds what a scene, mesh or image may ask):\n");
+			plan_limits_print(stdout);
+			return RUN_OK;
 		case ':': return usage_error("option '%s' needs a value", argv[optind - 1]);
 		default: return usage_error("unknown option '%s'", argv[optind - 1]);
 		}

@@ -3,6 +3,7 @@
 sdgc_sources += files(
   'arena.c',
   'diag.c',
+  'plan_limits.c',
   'plan.c',
   'assets.c',
   'frame.c',

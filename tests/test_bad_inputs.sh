@@ -51,5 +51,27 @@ got=$?
 check "--max-memory 8M" 65 "$got" "limit named" "$(grep -o 'more than the 8 MiB of --max-memory' "$work/err" | sed 's/.*/limit named/')"
 [ ! -e "$work/big" ] || check "--max-memory writes nothing" 0 1 "" ""
 
+# Every limit names itself and how to raise it, and raising it lets the
+# input through.
+limit_case() { # limit_case STATUS MESSAGE ARGS...: sdgc ARGS exits STATUS, first line has MESSAGE
+	local want=$1 message=$2
+	shift 2
+	"$sdgc" "$@" > /dev/null 2> "$work/err"
+	local got=$?
+	check "sdgc $*" "$want" "$got" "$message" "$(head -n 1 "$work/err" | grep -o -F -- "$message")"
+}
+limit_case 65 "is above the limit of 100 (raise it with --limit resolution=N)" \
+	examples/office/scene.yaml --check --limit resolution=100
+limit_case 65 "above the limit of 100 (raise it with --limit triangles=N)" \
+	examples/office/scene.yaml --check --limit triangles=100
+limit_case 65 "(raise it with --limit mesh_vertices=N)" \
+	examples/office-meshes/scene.yaml --check --limit mesh_vertices=3
+limit_case 1 "texels is above the limit of 4 (raise it with --limit texture_pixels=N)" \
+	examples/office-meshes/scene.yaml --set 'render.resolution=[16, 16]' --set render.subframes=1 \
+	-n 1 --limit texture_pixels=4 -o "$work/texture"
+limit_case 65 "(raise it with --limit subframes=N)" tests/dsl/bad/subframes_range.yaml --check
+limit_case 0 "" tests/dsl/bad/subframes_range.yaml --check --limit subframes=200000
+limit_case 2 "--limit: no limit named 'pixels'" examples/office/scene.yaml --limit pixels=1
+
 echo "$((cases - failures)) of $cases bad inputs answered as expected"
 [ "$failures" -eq 0 ] && [ "$cases" -ge 60 ]

@@ -33,6 +33,7 @@
 
 #include "bsdf.h"
 #include "image_io.h"
+#include "plan_limits.h"
 #include "render_internal.h"
 #include "rng.h"
 
@@ -74,7 +75,8 @@ static bool load_part_textures(struct render_scene *scene, const struct plan *pl
 			if (!part->texture)
 				continue;
 			t->path = part->texture;
-			if (!image_read_texture(part->texture, &t->width, &t->height, &t->rgb, err, err_size))
+			if (!image_read_texture(part->texture, plan_limits.texture_pixels, &t->width,
+						&t->height, &t->rgb, err, err_size))
 				return false;
 		}
 	return true;

@@ -422,7 +422,7 @@ static void test_many_errors(void **state)
 	capture_init(&capture, &diag);
 	assert_null(dsl_compile_string("test.yaml", text, strlen(text), &diag));
 	assert_int_equal(diag.error_count, 4);
-	assert_non_null(strstr(capture.text, "test.yaml:2:21: error: render.subframes must be between 1 and 65536, got 0\n"));
+	assert_non_null(strstr(capture.text, "test.yaml:2:21: error: render.subframes must be at least 1, got 0\n"));
 	assert_non_null(strstr(capture.text, "test.yaml:2:24: error: unknown key 'max_bouncs' in render (did you mean 'max_bounces'?)\n"));
 	assert_non_null(strstr(capture.text, "test.yaml:3:17: error: camera.fov_y must be greater than 0 and less than 180, got 0\n"));
 	assert_non_null(strstr(capture.text, "test.yaml:3:50: error: expected a list of 3 numbers for camera.look_at, got a list of 2 items\n"));
@@ -464,7 +464,7 @@ static void test_too_large(void **state)
 	struct diag diag;
 	capture_init(&capture, &diag);
 	assert_null(dsl_compile_string("big.yaml", text, length, &diag));
-	assert_string_equal(capture.text, "big.yaml: error: the scene is larger than 16 MiB\n");
+	assert_string_equal(capture.text, "big.yaml: error: the scene is larger than 16777216 bytes (raise it with --limit scene_bytes=N)\n");
 	free(text);
 }
 
@@ -634,7 +634,7 @@ static void test_deep_nesting(void **state)
 	capture_init(&capture, &diag);
 	assert_null(dsl_compile_string("deep.yaml", text, n, &diag));
 	assert_int_equal(diag.error_count, 1);
-	assert_non_null(strstr(capture.text, "deep.yaml:1:35: error: the scene is nested more than 32 levels deep\n"));
+	assert_non_null(strstr(capture.text, "deep.yaml:1:35: error: the scene is nested more than 32 levels deep (raise it with --limit yaml_depth=N)\n"));
 }
 
 int main(void)
