@@ -410,7 +410,7 @@ void embree_intersect16(const struct embree_scene *scene, vec3 origin, const vec
 	rtcInitIntersectContext(&context);
 	context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
 	struct RTCRayHit16 rh;
-	int valid[16];
+	_Alignas(64) int valid[16]; /* Embree reads the mask with aligned vector loads */
 	for (int i = 0; i < 16; i++) {
 		bool on = i < count;
 		vec3 d = on ? dirs[i] : v3(0, 0, 1);
@@ -453,7 +453,7 @@ int embree_occluded16_solo(const struct embree_scene *scene, int instance, vec3 
 	struct RTCIntersectContext context;
 	rtcInitIntersectContext(&context);
 	struct RTCRay16 ray;
-	int valid[16];
+	_Alignas(64) int valid[16]; /* Embree reads the mask with aligned vector loads */
 	for (int i = 0; i < 16; i++) {
 		bool on = i < count;
 		vec3 d = on ? dirs[i] : v3(0, 0, 1);

@@ -65,6 +65,7 @@ static bool load_part_textures(struct render_scene *scene, const struct plan *pl
 		scene->part_first[a] = parts;
 		parts += plan->assets[a].part_count;
 	}
+	scene->part_first[plan->asset_count] = parts; /* the end, for free_part_textures */
 	scene->part_textures = calloc((size_t)parts + 1, sizeof(struct plan_texture));
 	if (!scene->part_textures)
 		return false;
