@@ -181,23 +181,27 @@ static bool lower_rgb_file(struct dsl_ctx *ctx, const struct node *node, struct 
 }
 
 /* depth -> exr | png | { format: exr | png }
- *          (exr: float32 metres; png: 16-bit millimetres, 0 where rays escaped) */
-static bool lower_depth_file(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out)
+ *          (exr: float32 metres; png: 16-bit millimetres, 0 where rays escaped)
+ * normal -> exr | png | { format: exr | png }
+ *          (exr: float camera-space vectors; png: 8-bit (n + 1) / 2, 0 where rays escaped) */
+static bool lower_exr_or_png(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out,
+			     enum plan_output_kind kind, const char *path, const char *listed)
 {
 	static const char *const keys[] = {"format", NULL};
 	static const char *const formats[] = {"exr", "png", NULL};
-	const char *listed = "depth is written as exr (metres) or png (16-bit millimetres)";
+	char what[64];
+	snprintf(what, sizeof what, "%s format", path);
 	bool ok = true;
 	if (node->kind != NODE_SCALAR) {
-		if (!dsl_want_map(ctx, node, "output.depth"))
+		if (!dsl_want_map(ctx, node, path))
 			return false;
-		ok = dsl_check_keys(ctx, node, "output.depth", keys);
+		ok = dsl_check_keys(ctx, node, path, keys);
 		if (!(node = dsl_lookup(node, "format")))
 			return false;
 	}
-	int f = lower_choice(ctx, node, "output.depth format", formats, listed);
+	int f = lower_choice(ctx, node, what, formats, listed);
 	if (f >= 0)
-		out->format[PLAN_OUT_DEPTH] = f == 0 ? PLAN_FILE_EXR : PLAN_FILE_PNG;
+		out->format[kind] = f == 0 ? PLAN_FILE_EXR : PLAN_FILE_PNG;
 	return f >= 0 && ok;
 }
 
@@ -222,7 +226,7 @@ static bool folder_stays_below(struct dsl_ctx *ctx, const struct node *v, const 
 /* output -> { folder?: string, write?: write, rgb?: rgb, depth?: depth } */
 static bool lower_output(struct dsl_ctx *ctx, const struct node *node)
 {
-	static const char *const keys[] = {"folder?", "write?", "rgb?", "depth?", NULL};
+	static const char *const keys[] = {"folder?", "write?", "rgb?", "depth?", "normal?", NULL};
 	struct plan_output *out = &ctx->plan->output;
 	const struct node *v;
 	if (!dsl_want_map(ctx, node, "output"))
@@ -235,7 +239,11 @@ static bool lower_output(struct dsl_ctx *ctx, const struct node *node)
 	if ((v = dsl_lookup(node, "rgb")))
 		ok = lower_rgb_file(ctx, v, out) && ok;
 	if ((v = dsl_lookup(node, "depth")))
-		ok = lower_depth_file(ctx, v, out) && ok;
+		ok = lower_exr_or_png(ctx, v, out, PLAN_OUT_DEPTH, "output.depth",
+				      "depth is written as exr (metres) or png (16-bit millimetres)") && ok;
+	if ((v = dsl_lookup(node, "normal")))
+		ok = lower_exr_or_png(ctx, v, out, PLAN_OUT_NORMAL, "output.normal",
+				      "normals are written as exr (float) or png (8-bit, (n + 1) / 2)") && ok;
 	return ok;
 }
 

@@ -362,7 +362,8 @@ static void render_with_output(const char *name, const char *output_line)
 /* The other formats hold the same frame as the defaults (folder "a" of the
  * first test): depth as 16-bit millimetres is the EXR's metres rounded, a
  * JPEG is the PNG give or take compression, a linear EXR encodes to the
- * PNG's sRGB bytes, and class ids above 255 make a 16-bit semantic mask. */
+ * PNG's sRGB bytes, 8-bit normals are the float ones as (n + 1) / 2, and
+ * class ids above 255 make a 16-bit semantic mask. */
 static void output_formats_hold_the_same_frame(void **state)
 {
 	(void)state;
@@ -399,6 +400,26 @@ static void output_formats_hold_the_same_frame(void **state)
 	float *linear = read_image(path, IMAGE_F32, 3);
 	for (int i = 0; i < SIZE * SIZE * 3; i++)
 		assert_int_equal((int)(srgb(linear[i]) + 0.5f), png[i]);
+
+	/* Normals as 8-bit PNG are the EXR's floats as (n + 1) / 2, and 0 0 0
+	 * where the ray escaped. */
+	render_with_output("normal_exr", "output: {write: [normal]}");
+	render_with_output("normal_png", "output: {write: [normal], normal: png}");
+	snprintf(out, sizeof out, "%s/normal_exr", tmp);
+	path_of(path, sizeof path, out, "normal", 1, "exr");
+	float *normal = read_image(path, IMAGE_F32, 3);
+	snprintf(out, sizeof out, "%s/normal_png", tmp);
+	path_of(path, sizeof path, out, "normal", 1, "png");
+	assert_int_equal(png_bit_depth(path), 8);
+	uint8_t *normal8 = read_image(path, IMAGE_U8, 3);
+	for (int i = 0; i < SIZE * SIZE; i++) {
+		const float *n = &normal[3 * i];
+		bool escaped = n[0] == 0 && n[1] == 0 && n[2] == 0;
+		for (int c = 0; c < 3; c++)
+			assert_int_equal(normal8[3 * i + c], escaped ? 0 : (int)((n[c] + 1.0f) * 127.5f + 0.5f));
+	}
+	free(normal);
+	free(normal8);
 
 	char *text = test_read_file(scene, NULL);
 	text = replace_once(text, "props: 2,", "props: 300,");

@@ -3,7 +3,7 @@
  * The scene's output section picks a file format per output (plan.h);
  * this file turns that into what the encoder needs -- format, channels,
  * channel type, extension -- and into the pixels it encodes. Most outputs
- * are encoded straight from the slot's buffers. Three are converted first,
+ * are encoded straight from the slot's buffers. Four are converted first,
  * into a writer thread's scratch buffer:
  *   - the semantic mask is rendered as 16-bit ids, and written as 8-bit
  *     PNG when every declared class id fits in a byte (the usual case,
@@ -12,7 +12,8 @@
  *   - depth as PNG is millimetres in 16 bits, rounded: 0 where the ray
  *     escaped, and at most 65535 (65.535 m);
  *   - rgb as EXR is the linear radiance the renderer kept (slot.h).
- * Normals are float RGB EXR, straight from the slot. */
+ *   - normals as PNG are 8-bit (n + 1) / 2 per component, 0 0 0 where the
+ *     ray escaped; as EXR (the default) they are the slot's floats. */
 #include "write_internal.h"
 
 #include <math.h>
@@ -46,6 +47,8 @@ struct write_format write_format_of(const struct plan *plan, enum plan_output_ki
 			return (struct write_format){IMAGE_PNG, 1, IMAGE_U16, "png"};
 		return (struct write_format){IMAGE_EXR, 1, IMAGE_F32, "exr"};
 	case PLAN_OUT_NORMAL:
+		if (file == PLAN_FILE_PNG)
+			return (struct write_format){IMAGE_PNG, 3, IMAGE_U8, "png"};
 		return (struct write_format){IMAGE_EXR, 3, IMAGE_F32, "exr"};
 	case PLAN_OUT_COUNT:
 		break;
@@ -80,6 +83,17 @@ static uint16_t millimetres(float metres)
 	return mm >= 65535.0f ? 65535 : (uint16_t)mm;
 }
 
+/* A unit normal as 8-bit (n + 1) / 2 per component; the zero vector of an
+ * escaped ray stays 0 0 0, which no unit normal encodes. */
+static void encode_normal(const float n[3], uint8_t out[3])
+{
+	bool escaped = n[0] == 0.0f && n[1] == 0.0f && n[2] == 0.0f;
+	for (int c = 0; c < 3; c++) {
+		float v = (n[c] + 1.0f) * 127.5f + 0.5f;
+		out[c] = escaped || !(v > 0.0f) ? 0 : v >= 255.0f ? 255 : (uint8_t)v;
+	}
+}
+
 const void *write_pixels(const struct plan *plan, const struct slot *slot,
 			 enum plan_output_kind kind, struct write_scratch *scratch)
 {
@@ -90,6 +104,12 @@ const void *write_pixels(const struct plan *plan, const struct slot *slot,
 		for (size_t i = 0; narrow && i < n; i++)
 			narrow[i] = (uint8_t)slot->semantic[i];
 		return narrow;
+	}
+	if (kind == PLAN_OUT_NORMAL && f.format == IMAGE_PNG) {
+		uint8_t *rgb = scratch_of(scratch, 3 * n);
+		for (size_t i = 0; rgb && i < n; i++)
+			encode_normal(&slot->normal[3 * i], &rgb[3 * i]);
+		return rgb;
 	}
 	if (kind == PLAN_OUT_DEPTH && f.format == IMAGE_PNG) {
 		uint16_t *mm = scratch_of(scratch, n * sizeof(uint16_t));
