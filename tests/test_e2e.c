@@ -196,6 +196,21 @@ static void *read_image(const char *path, enum image_type type, int channels)
 	return pixels;
 }
 
+static int png_bit_depth(const char *path);
+
+/* An id mask, 8- or 16-bit (by the scene's id range), as 16-bit ids. */
+static uint16_t *read_ids(const char *path)
+{
+	if (png_bit_depth(path) == 16)
+		return read_image(path, IMAGE_U16, 1);
+	uint8_t *narrow = read_image(path, IMAGE_U8, 1);
+	uint16_t *ids = malloc(sizeof(uint16_t) * SIZE * SIZE);
+	for (int i = 0; i < SIZE * SIZE; i++)
+		ids[i] = narrow[i];
+	free(narrow);
+	return ids;
+}
+
 /* The manifest's instances agree with the masks; returns which classes
  * are visible as bits (1 << id for ids < 32). */
 static unsigned check_frame(const char *dir, json_t *line, int index)
@@ -205,7 +220,7 @@ static unsigned check_frame(const char *dir, json_t *line, int index)
 	path_of(path, sizeof path, dir, "semantic", index, "png");
 	uint8_t *semantic = read_image(path, IMAGE_U8, 1);
 	path_of(path, sizeof path, dir, "instance", index, "png");
-	uint16_t *instance = read_image(path, IMAGE_U16, 1);
+	uint16_t *instance = read_ids(path);
 	path_of(path, sizeof path, dir, "rgb", index, "png");
 	free(read_image(path, IMAGE_U8, 3));
 	path_of(path, sizeof path, dir, "depth", index, "exr");
@@ -401,6 +416,28 @@ static void output_formats_hold_the_same_frame(void **state)
 	for (int i = 0; i < SIZE * SIZE * 3; i++)
 		assert_int_equal((int)(srgb(linear[i]) + 0.5f), png[i]);
 
+	/* A scene that can hold more than 255 instances writes 16-bit instance
+	 * masks, with the same ids. */
+	{
+		char *many = test_read_file(scene, NULL);
+		many = replace_once(many, "count: {uniform_int: [3, 12]}", "count: {uniform_int: [3, 300]}");
+		char many_scene[400], many_out[300];
+		snprintf(many_scene, sizeof many_scene, "%s/many.yaml", tmp);
+		snprintf(many_out, sizeof many_out, "%s/many", tmp);
+		write_text(many_scene, many);
+		free(many);
+		const char *many_args[] = {many_scene, "-n", "2", "-o", many_out, NULL};
+		assert_int_equal(run_sdgc(NULL, NULL, many_args), 0);
+		path_of(path, sizeof path, many_out, "instance", 1, "png");
+		assert_int_equal(png_bit_depth(path), 16);
+		uint16_t *wide_ids = read_ids(path);
+		int most = 0;
+		for (int i = 0; i < SIZE * SIZE; i++)
+			most = wide_ids[i] > most ? wide_ids[i] : most;
+		assert_true(most > 12); /* props beyond the walls and furniture */
+		free(wide_ids);
+	}
+
 	/* Normals as 8-bit PNG are the EXR's floats as (n + 1) / 2, and 0 0 0
 	 * where the ray escaped. */
 	render_with_output("normal_exr", "output: {write: [normal]}");
@@ -432,6 +469,11 @@ static void output_formats_hold_the_same_frame(void **state)
 	assert_int_equal(run_sdgc(NULL, NULL, args), 0);
 	path_of(path, sizeof path, out, "semantic", 1, "png");
 	assert_int_equal(png_bit_depth(path), 16);
+	/* ... and the instance mask stays 8-bit (25 instances at most) until the
+	 * scene can hold more than 255. */
+	path_of(path, sizeof path, out, "instance", 1, "png");
+	assert_int_equal(png_bit_depth(path), 8);
+	path_of(path, sizeof path, out, "semantic", 1, "png");
 	uint16_t *ids = read_image(path, IMAGE_U16, 1);
 	path_of(path, sizeof path, a, "semantic", 1, "png");
 	assert_int_equal(png_bit_depth(path), 8);

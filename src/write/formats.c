@@ -3,12 +3,13 @@
  * The scene's output section picks a file format per output (plan.h);
  * this file turns that into what the encoder needs -- format, channels,
  * channel type, extension -- and into the pixels it encodes. Most outputs
- * are encoded straight from the slot's buffers. Four are converted first,
+ * are encoded straight from the slot's buffers. Five are converted first,
  * into a writer thread's scratch buffer:
- *   - the semantic mask is rendered as 16-bit ids, and written as 8-bit
- *     PNG when every declared class id fits in a byte (the usual case,
- *     half the bytes and what most loaders expect), so the bit depth is a
- *     property of the scene and the same in every frame;
+ *   - the semantic and instance masks are rendered as 16-bit ids, and
+ *     written as 8-bit PNG when every id the scene can produce fits in a
+ *     byte (every declared class id; as many instances as a frame can
+ *     hold): the usual case, half the bytes and what most loaders expect.
+ *     The bit depth is a property of the scene, the same in every frame;
  *   - depth as PNG is millimetres in 16 bits, rounded: 0 where the ray
  *     escaped, and at most 65535 (65.535 m);
  *   - rgb as EXR is the linear radiance the renderer kept (slot.h).
@@ -40,8 +41,9 @@ struct write_format write_format_of(const struct plan *plan, enum plan_output_ki
 		return (struct write_format){IMAGE_PNG, 3, IMAGE_U8, "png"};
 	case PLAN_OUT_SEMANTIC:
 		return (struct write_format){IMAGE_PNG, 1, wide_semantic(plan) ? IMAGE_U16 : IMAGE_U8, "png"};
-	case PLAN_OUT_INSTANCE:
-		return (struct write_format){IMAGE_PNG, 1, IMAGE_U16, "png"};
+	case PLAN_OUT_INSTANCE: /* 8-bit when every instance id of the scene fits */
+		return (struct write_format){IMAGE_PNG, 1, plan_max_instances(plan) > 255 ? IMAGE_U16 : IMAGE_U8,
+					     "png"};
 	case PLAN_OUT_DEPTH:
 		if (file == PLAN_FILE_PNG)
 			return (struct write_format){IMAGE_PNG, 1, IMAGE_U16, "png"};
@@ -99,10 +101,11 @@ const void *write_pixels(const struct plan *plan, const struct slot *slot,
 {
 	size_t n = (size_t)slot->width * (size_t)slot->height;
 	struct write_format f = write_format_of(plan, kind);
-	if (kind == PLAN_OUT_SEMANTIC && f.type == IMAGE_U8) {
+	if ((kind == PLAN_OUT_SEMANTIC || kind == PLAN_OUT_INSTANCE) && f.type == IMAGE_U8) {
+		const uint16_t *ids = kind == PLAN_OUT_SEMANTIC ? slot->semantic : slot->instance;
 		uint8_t *narrow = scratch_of(scratch, n);
 		for (size_t i = 0; narrow && i < n; i++)
-			narrow[i] = (uint8_t)slot->semantic[i];
+			narrow[i] = (uint8_t)ids[i];
 		return narrow;
 	}
 	if (kind == PLAN_OUT_NORMAL && f.format == IMAGE_PNG) {

@@ -121,13 +121,27 @@ static uint16_t *instance_mask(const json_t *frame)
 	char path[800], err[256];
 	snprintf(path, sizeof path, "%s/%s", ds,
 		 json_string_value(json_object_get(json_object_get(frame, "files"), "instance")));
+	/* The PNG's own bit depth (the byte after IHDR's width and height):
+	 * image_read would scale an 8-bit id to 16 bits (2 becomes 514). */
+	unsigned char header[25] = {0};
+	FILE *f = fopen(path, "rb");
+	assert_non_null(f);
+	assert_int_equal(fread(header, 1, sizeof header, f), sizeof header);
+	fclose(f);
 	int w, h, c;
 	void *pixels;
-	assert_true(image_read(path, &w, &h, &c, IMAGE_U16, &pixels, err, sizeof err));
+	bool narrow = header[24] == 8;
+	assert_true(image_read(path, &w, &h, &c, narrow ? IMAGE_U8 : IMAGE_U16, &pixels, err, sizeof err));
 	assert_int_equal(w, SIZE);
 	assert_int_equal(h, SIZE);
 	assert_int_equal(c, 1);
-	return pixels;
+	if (!narrow)
+		return pixels;
+	uint16_t *ids = malloc(sizeof(uint16_t) * SIZE * SIZE);
+	for (int i = 0; i < SIZE * SIZE; i++)
+		ids[i] = ((uint8_t *)pixels)[i];
+	free(pixels);
+	return ids;
 }
 
 static int class_id(const char *key)

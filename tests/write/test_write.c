@@ -90,14 +90,16 @@ static void assert_frame_files(const struct plan *plan, const char *folder, int6
 	char name[64];
 	snprintf(name, sizeof(name), "rgb/%08" PRId64 ".png", index);
 	assert_image(folder, name, IMAGE_U8, 3, expected.rgb, pixels * 3);
-	/* Every class id of the fixture fits a byte: an 8-bit mask. */
-	uint8_t semantic[8 * 6];
-	for (size_t i = 0; i < pixels; i++)
+	/* Every class id and instance id of the fixture fits a byte: 8-bit masks. */
+	uint8_t semantic[8 * 6], instance[8 * 6];
+	for (size_t i = 0; i < pixels; i++) {
 		semantic[i] = (uint8_t)expected.semantic[i];
+		instance[i] = (uint8_t)expected.instance[i];
+	}
 	snprintf(name, sizeof(name), "semantic/%08" PRId64 ".png", index);
 	assert_image(folder, name, IMAGE_U8, 1, semantic, pixels);
 	snprintf(name, sizeof(name), "instance/%08" PRId64 ".png", index);
-	assert_image(folder, name, IMAGE_U16, 1, expected.instance, pixels * 2);
+	assert_image(folder, name, IMAGE_U8, 1, instance, pixels);
 	snprintf(name, sizeof(name), "depth/%08" PRId64 ".exr", index);
 	assert_image(folder, name, IMAGE_F32, 1, expected.depth, pixels * 4);
 	slot_finish(&expected);
