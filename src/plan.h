@@ -292,7 +292,7 @@ struct plan_render {
 enum plan_output_kind {
 	PLAN_OUT_RGB,      /* 8-bit sRGB PNG                                 */
 	PLAN_OUT_SEMANTIC, /* 8-bit PNG of class ids                         */
-	PLAN_OUT_INSTANCE, /* 16-bit PNG of instance ids, 0 = nothing         */
+	PLAN_OUT_INSTANCE, /* PNG of instance ids, 0 = nothing; 8 or 16 bit  */
 	PLAN_OUT_DEPTH,    /* float32 EXR, metres along the optical axis      */
 	PLAN_OUT_NORMAL,   /* float32 RGB EXR, camera-space unit normal       */
 	PLAN_OUT_COUNT,

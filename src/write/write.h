@@ -38,7 +38,7 @@
  *                            shard's own manifest_name)
  *     rgb/00000012.png       8-bit sRGB (or .jpg; or .exr, linear)
  *     semantic/00000012.png  class ids, 8-bit unless an id is above 255
- *     instance/00000012.png  16-bit instance ids
+ *     instance/00000012.png  instance ids, 8- or 16-bit by the scene
  *     depth/00000012.exr     float32 metres, +inf where rays escaped (or
  *                            .png, 16-bit millimetres, 0 where they escaped)
  * With the folder "-", the same files go, in frame order, into one tar
