@@ -21,6 +21,7 @@
 #include "assets.h"
 
 #include <errno.h>
+#include <math.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdint.h>
@@ -289,9 +290,14 @@ static bool read_mesh(struct reader *r, const char *path, const struct plan_mesh
 	struct mesh_header h;
 	if (!read_all(r, &h, sizeof h))
 		return false;
-	if (h.vertices == 0 || h.triangles == 0 || h.vertices > PLAN_MESH_MAX_VERTICES ||
-	    h.triangles > 2u * PLAN_MESH_MAX_VERTICES || h.texture_length > 4096) {
-		snprintf(err, err_size, "%s has %u vertices and %u triangles: expected 1 to %llu vertices "
+	if (h.vertices == 0 || h.triangles == 0) {
+		snprintf(err, err_size, "%s has no triangles (%u vertices, %u triangles)", path, h.vertices,
+			 h.triangles);
+		return false;
+	}
+	if (h.vertices > PLAN_MESH_MAX_VERTICES || h.triangles > 2u * PLAN_MESH_MAX_VERTICES ||
+	    h.texture_length > 4096) {
+		snprintf(err, err_size, "%s has %u vertices and %u triangles: expected at most %llu vertices "
 			 "(raise it with --limit mesh_vertices=N)", path, h.vertices, h.triangles,
 			 (unsigned long long)PLAN_MESH_MAX_VERTICES);
 		return false;
@@ -306,6 +312,15 @@ static bool read_mesh(struct reader *r, const char *path, const struct plan_mesh
 		if (mesh->indices[i] >= h.vertices) {
 			snprintf(err, err_size, "%s: a triangle names vertex %u of %u", path, mesh->indices[i],
 				 h.vertices);
+			return false;
+		}
+	}
+	/* NaN or infinite coordinates would reach the BVH and every pixel that
+	 * sees them: refuse them here, with the file's name. */
+	for (size_t i = 0; i < 3 * (size_t)h.vertices; i++) {
+		if (!isfinite(mesh->positions[i])) {
+			snprintf(err, err_size, "%s: vertex %zu has a coordinate that is not a finite number",
+				 path, i / 3 + 1);
 			return false;
 		}
 	}
