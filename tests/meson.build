@@ -55,3 +55,4 @@ test('bad_inputs', find_program('test_bad_inputs.sh'), env: bad_env,
 test('readonly', find_program('test_readonly.sh'), env: test_env, depends: sdgc_exe, timeout: 120)
 test('nan', executable('test_nan', 'test_nan.c', dependencies: libsdgc_dep),
   env: test_env, depends: sdgc_exe, timeout: 120)
+test('symlinks', find_program('test_symlinks.sh'), env: test_env, depends: sdgc_exe, timeout: 120)
