@@ -187,49 +187,51 @@ static json_t *camera_json(const struct frame_camera *c)
 	return cam;
 }
 
-static json_t *sphere_light_json(const struct frame_sphere_light *l)
+/* A light's JSON object, its "type" first; *ok false when out of memory. */
+static json_t *light_object(const char *type, bool *ok)
 {
 	json_t *o = json_object();
-	bool ok = o != NULL;
-	if (!ok)
-		return NULL;
-	put(o, "type", json_string("sphere"), &ok);
+	*ok = o != NULL;
+	if (o)
+		put(o, "type", json_string(type), ok);
+	return o;
+}
+
+/* The object when every field went in, else NULL (and the object freed). */
+static json_t *finished(json_t *o, bool ok)
+{
+	if (ok)
+		return o;
+	json_decref(o);
+	return NULL;
+}
+
+static json_t *sphere_light_json(const struct frame_sphere_light *l)
+{
+	bool ok = true;
+	json_t *o = light_object("sphere", &ok);
 	put(o, "position", vec(l->position), &ok);
 	put(o, "radius", real(l->radius), &ok);
 	put(o, "power", real(l->power), &ok);
 	put(o, "temperature", real(l->temperature), &ok);
 	put(o, "rgb", vec(l->rgb), &ok);
-	if (!ok) {
-		json_decref(o);
-		return NULL;
-	}
-	return o;
+	return finished(o, ok);
 }
 
 static json_t *dome_light_json(const struct frame *f)
 {
-	json_t *o = json_object();
-	bool ok = o != NULL;
-	if (!ok)
-		return NULL;
-	put(o, "type", json_string("dome"), &ok);
+	bool ok = true;
+	json_t *o = light_object("dome", &ok);
 	put(o, "radiance", real(f->dome_scale), &ok);
 	put(o, "rgb", vec(f->dome_radiance), &ok);
 	put(o, "rotation_y", real(f->dome_rotation_y), &ok);
-	if (!ok) {
-		json_decref(o);
-		return NULL;
-	}
-	return o;
+	return finished(o, ok);
 }
 
 static json_t *rect_light_json(const struct frame_rect_light *l)
 {
-	json_t *o = json_object();
-	bool ok = o != NULL;
-	if (!ok)
-		return NULL;
-	put(o, "type", json_string("rect"), &ok);
+	bool ok = true;
+	json_t *o = light_object("rect", &ok);
 	put(o, "position", vec(l->position), &ok);
 	put(o, "half_u", vec(l->half_u), &ok);
 	put(o, "half_v", vec(l->half_v), &ok);
@@ -237,29 +239,18 @@ static json_t *rect_light_json(const struct frame_rect_light *l)
 	put(o, "power", real(l->power), &ok);
 	put(o, "temperature", real(l->temperature), &ok);
 	put(o, "rgb", vec(l->rgb), &ok);
-	if (!ok) {
-		json_decref(o);
-		return NULL;
-	}
-	return o;
+	return finished(o, ok);
 }
 
 static json_t *distant_light_json(const struct frame_distant_light *l)
 {
-	json_t *o = json_object();
-	bool ok = o != NULL;
-	if (!ok)
-		return NULL;
-	put(o, "type", json_string("distant"), &ok);
+	bool ok = true;
+	json_t *o = light_object("distant", &ok);
 	put(o, "direction", vec(l->direction), &ok);
 	put(o, "irradiance", real(l->irradiance), &ok);
 	put(o, "temperature", real(l->temperature), &ok);
 	put(o, "rgb", vec(l->rgb), &ok);
-	if (!ok) {
-		json_decref(o);
-		return NULL;
-	}
-	return o;
+	return finished(o, ok);
 }
 
 static json_t *lights_json(const struct frame *f)
