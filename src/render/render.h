@@ -17,6 +17,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "frame.h"
 #include "plan.h"
@@ -32,6 +33,36 @@ void render_scene_destroy(struct render_scene *scene);
 /* Trace camera rays in 16-wide packets (true, the default) or one by
  * one; the images agree, and tests compare the two. */
 void render_scene_use_packets(struct render_scene *scene, bool packets);
+
+/* Where the last frame's render time went, for the benchmark (tools/bench)
+ * and the run's summary: wall-clock seconds per stage, and the rays traced
+ * per kind. The stages run inside each tile, in parallel, so a stage's
+ * time is its threads' time divided by the thread count. */
+enum render_ray_kind {
+	RENDER_RAYS_TRUTH,   /* pixel-centre rays of the ground truth       */
+	RENDER_RAYS_CAMERA,  /* jittered camera rays, one per subframe      */
+	RENDER_RAYS_BOUNCE,  /* path continuations                          */
+	RENDER_RAYS_SHADOW,  /* light samples (next-event estimation)       */
+	RENDER_RAYS_VISIBLE, /* the visible-fraction pass, per instance     */
+	RENDER_RAY_KINDS
+};
+struct render_timing {
+	double commit_s;     /* the top-level scene's update                */
+	double truth_s;      /* centre rays: masks, depth, normals          */
+	double paths_s;      /* colour: tracing and shading the paths       */
+	double resolve_s;    /* mean of the subframes, exposure, sRGB       */
+	double instances_s;  /* per-instance boxes and visible fractions    */
+	/* With render_scene_measure_trace_only: the very same rays traced
+	 * again, in the same packets, with no shading (0 otherwise). */
+	double trace_only_s;
+	uint64_t rays[RENDER_RAY_KINDS];
+};
+const struct render_timing *render_last_timing(const struct render_scene *scene);
+
+/* Also time the frame's rays traced alone (render_timing.trace_only_s):
+ * what the frame would cost if shading, sampling and output were free.
+ * The images are the same either way; the frame takes longer. */
+void render_scene_measure_trace_only(struct render_scene *scene, bool on);
 
 /* Render `frame` into `slot` (whose frame must be a copy of it). */
 bool render_frame(struct render_scene *scene, const struct plan *plan, struct slot *slot,

@@ -13,6 +13,7 @@
 #include "embree.h"
 #include "frame.h"
 #include "plan.h"
+#include "render.h"
 #include "slot.h"
 #include "vecmath.h"
 
@@ -36,6 +37,8 @@ struct render_scene {
 	struct embree_scene *embree;
 	int threads;
 	bool packets; /* camera rays in 16-wide packets (the default) */
+	bool measure_trace_only;
+	struct render_timing timing; /* of the last frame */
 	/* Textures named by mesh files, loaded once: part p of asset a has
 	 * part_textures[part_first[a] + p] (width 0 when it has none). */
 	int *part_first;

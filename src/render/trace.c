@@ -30,6 +30,7 @@
 #include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <time.h>
 
 #include "bsdf.h"
 #include "image_io.h"
@@ -449,12 +450,34 @@ void render_scene_use_packets(struct render_scene *scene, bool packets)
 	scene->packets = packets;
 }
 
+void render_scene_measure_trace_only(struct render_scene *scene, bool on)
+{
+	scene->measure_trace_only = on;
+}
+
+const struct render_timing *render_last_timing(const struct render_scene *scene)
+{
+	return &scene->timing;
+}
+
+static double seconds_now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 bool render_frame(struct render_scene *scene, const struct plan *plan, struct slot *slot,
 		  char *err, size_t err_size)
 {
 	const struct frame *frame = &slot->frame;
+	struct render_timing *timing = &scene->timing;
+	*timing = (struct render_timing){0};
+	double t0 = seconds_now();
 	if (!embree_scene_update(scene->embree, frame, err, err_size))
 		return false;
+	double t1 = seconds_now();
+	timing->commit_s = t1 - t0;
 	struct render_ctx ctx = {
 		.embree = scene->embree,
 		.frame = frame,
@@ -475,6 +498,9 @@ bool render_frame(struct render_scene *scene, const struct plan *plan, struct sl
 #pragma omp parallel for schedule(dynamic, 1) num_threads(scene->threads)
 	for (int tile = 0; tile < tiles; tile++)
 		render_tile(&ctx, tile, tiles_x, scene->packets);
+	double t2 = seconds_now();
+	timing->paths_s = t2 - t1;
 	render_truth_instances(&ctx, scene->threads);
+	timing->instances_s = seconds_now() - t2;
 	return true;
 }
