@@ -399,34 +399,59 @@ struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin
 		      rh.hit.v, v3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
 }
 
-/* A packet of up to 16 rays from one origin (camera rays). The context is
- * marked coherent: these rays are neighbours. (Occlusion queries are not
- * given this flag: rtcOccluded1M with it did not return on an instanced
- * scene here, issue 8.) */
-void embree_intersect16(const struct embree_scene *scene, vec3 origin, const vec3 *dirs, int count,
-			struct embree_hit *hits)
+/* Embree's 16-wide ray layout from ours; lanes not in use get a harmless
+ * ray and a 0 in the valid mask. (Occlusion queries of instanced scenes
+ * are never marked coherent: rtcOccluded1M with that flag did not return
+ * here, issue 8, so we keep away from the combination.) */
+static void fill_ray16(const struct embree_packet *packet, struct RTCRay16 *ray, int valid[16])
+{
+	for (int i = 0; i < 16; i++) {
+		bool on = packet->active >> i & 1u;
+		vec3 o = on ? packet->origin[i] : v3(0, 0, 0), d = on ? packet->dir[i] : v3(0, 0, 1);
+		valid[i] = on ? -1 : 0;
+		ray->org_x[i] = o.x, ray->org_y[i] = o.y, ray->org_z[i] = o.z;
+		ray->dir_x[i] = d.x, ray->dir_y[i] = d.y, ray->dir_z[i] = d.z;
+		ray->tnear[i] = 0.0f, ray->tfar[i] = on ? packet->t_max[i] : 0.0f, ray->time[i] = 0.0f;
+		ray->mask[i] = 0xffffffffu, ray->id[i] = (unsigned)i, ray->flags[i] = 0;
+	}
+}
+
+void embree_intersect_packet(const struct embree_scene *scene, const struct embree_packet *packet,
+			     struct embree_hit hits[16])
 {
 	struct RTCIntersectContext context;
 	rtcInitIntersectContext(&context);
-	context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+	context.flags = packet->coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
+					 : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
 	struct RTCRayHit16 rh;
 	_Alignas(64) int valid[16]; /* Embree reads the mask with aligned vector loads */
+	fill_ray16(packet, &rh.ray, valid);
 	for (int i = 0; i < 16; i++) {
-		bool on = i < count;
-		vec3 d = on ? dirs[i] : v3(0, 0, 1);
-		valid[i] = on ? -1 : 0;
-		rh.ray.org_x[i] = origin.x, rh.ray.org_y[i] = origin.y, rh.ray.org_z[i] = origin.z;
-		rh.ray.dir_x[i] = d.x, rh.ray.dir_y[i] = d.y, rh.ray.dir_z[i] = d.z;
-		rh.ray.tnear[i] = 0.0f, rh.ray.tfar[i] = INFINITY, rh.ray.time[i] = 0.0f;
-		rh.ray.mask[i] = 0xffffffffu, rh.ray.id[i] = (unsigned)i, rh.ray.flags[i] = 0;
 		rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
 		rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
 	}
 	rtcIntersect16(valid, scene->top, &context, &rh);
-	for (int i = 0; i < count; i++)
-		hits[i] = to_hit(scene, rh.hit.geomID[i], rh.hit.instID[0][i], rh.hit.primID[i],
-				 rh.ray.tfar[i], rh.hit.u[i], rh.hit.v[i],
-				 v3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]));
+	for (int i = 0; i < 16; i++)
+		if (packet->active >> i & 1u)
+			hits[i] = to_hit(scene, rh.hit.geomID[i], rh.hit.instID[0][i], rh.hit.primID[i],
+					 rh.ray.tfar[i], rh.hit.u[i], rh.hit.v[i],
+					 v3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]));
+}
+
+uint32_t embree_occluded_packet(const struct embree_scene *scene, const struct embree_packet *packet)
+{
+	struct RTCIntersectContext context;
+	rtcInitIntersectContext(&context);
+	context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+	struct RTCRay16 ray;
+	_Alignas(64) int valid[16];
+	fill_ray16(packet, &ray, valid);
+	rtcOccluded16(valid, scene->top, &context, &ray);
+	uint32_t blocked = 0;
+	for (int i = 0; i < 16; i++)
+		if ((packet->active >> i & 1u) && ray.tfar[i] < 0.0f) /* Embree's mark: tfar = -inf */
+			blocked |= 1u << i;
+	return blocked;
 }
 
 bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, float t_max)
@@ -443,26 +468,21 @@ bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, fl
 
 /* The visible-fraction pass: up to 16 rays from one origin against one
  * instance alone (its one-instance scene), as one packet with an
- * incoherent context (see embree_intersect16); returns how many it
+ * incoherent context (see fill_ray16); returns how many it
  * blocks. */
 int embree_occluded16_solo(const struct embree_scene *scene, int instance, vec3 origin,
 			   const vec3 *dirs, int count)
 {
 	if (!scene->enabled[instance])
 		return 0; /* left out of the frame: see degenerate() */
+	struct embree_packet packet = {.active = count >= 16 ? 0xffffu : (1u << count) - 1u};
+	for (int i = 0; i < count; i++)
+		packet.origin[i] = origin, packet.dir[i] = dirs[i], packet.t_max[i] = INFINITY;
 	struct RTCIntersectContext context;
 	rtcInitIntersectContext(&context);
 	struct RTCRay16 ray;
-	_Alignas(64) int valid[16]; /* Embree reads the mask with aligned vector loads */
-	for (int i = 0; i < 16; i++) {
-		bool on = i < count;
-		vec3 d = on ? dirs[i] : v3(0, 0, 1);
-		valid[i] = on ? -1 : 0;
-		ray.org_x[i] = origin.x, ray.org_y[i] = origin.y, ray.org_z[i] = origin.z;
-		ray.dir_x[i] = d.x, ray.dir_y[i] = d.y, ray.dir_z[i] = d.z;
-		ray.tnear[i] = 0.0f, ray.tfar[i] = INFINITY, ray.time[i] = 0.0f;
-		ray.mask[i] = 0xffffffffu, ray.id[i] = (unsigned)i, ray.flags[i] = 0;
-	}
+	_Alignas(64) int valid[16];
+	fill_ray16(&packet, &ray, valid);
 	rtcOccluded16(valid, scene->solo[instance], &context, &ray);
 	int blocked = 0;
 	for (int i = 0; i < count; i++)

@@ -13,6 +13,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "frame.h"
 #include "plan.h"
@@ -50,10 +51,24 @@ bool embree_scene_update(struct embree_scene *scene, const struct frame *frame,
 struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin, vec3 dir,
 				   float t_max);
 
-/* Closest hits of count <= 16 rays from one origin, t in [0, inf), as one
- * 16-wide packet: what camera rays cost when traced together. */
-void embree_intersect16(const struct embree_scene *scene, vec3 origin, const vec3 *dirs, int count,
-			struct embree_hit *hits);
+/* Up to 16 rays traced together as one Embree packet, its widest: lane i
+ * is in use when bit i of `active` is set. `coherent` tells Embree the
+ * rays are neighbours (camera rays), which lets it traverse them as a
+ * group; paths' bounces and shadow rays are not. */
+struct embree_packet {
+	uint32_t active;
+	bool coherent;
+	vec3 origin[16], dir[16];
+	float t_max[16];
+};
+
+/* Closest hits of a packet's active lanes (the others' hits are left
+ * alone). */
+void embree_intersect_packet(const struct embree_scene *scene, const struct embree_packet *packet,
+			     struct embree_hit hits[16]);
+
+/* The active lanes with something in the way, as a mask. */
+uint32_t embree_occluded_packet(const struct embree_scene *scene, const struct embree_packet *packet);
 
 /* Is anything in the way of origin + t*dir for t in [0, t_max]? */
 bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, float t_max);

@@ -7,5 +7,6 @@ sdgc_sources += files(
   'dome.c',
   'truth.c',
   'color.c',
+  'rays.c',
   'trace.c',
 )

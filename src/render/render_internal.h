@@ -32,6 +32,23 @@ struct render_dome_map {
 	float total;        /* sum of all weights                           */
 };
 
+/* One packet as rays.c logged it, for the trace-only replay. */
+struct render_logged_packet {
+	bool occlude; /* an occlusion query, else a closest hit */
+	struct embree_packet packet;
+};
+
+/* What one render thread keeps for itself (rays.c): counts, stage times
+ * and the replay log. Padded to its own cache lines, so threads never
+ * write to a line another thread writes. */
+struct render_thread {
+	_Alignas(64) uint64_t rays[RENDER_RAY_KINDS];
+	double truth_s, paths_s, resolve_s, trace_only_s;
+	struct render_logged_packet *log;
+	size_t log_length, log_capacity;
+	uint32_t replay_sink;
+};
+
 struct render_scene {
 	const struct plan *plan;
 	struct embree_scene *embree;
@@ -39,6 +56,7 @@ struct render_scene {
 	bool packets; /* camera rays in 16-wide packets (the default) */
 	bool measure_trace_only;
 	struct render_timing timing; /* of the last frame */
+	struct render_thread *thread_state; /* one per render thread */
 	/* Textures named by mesh files, loaded once: part p of asset a has
 	 * part_textures[part_first[a] + p] (width 0 when it has none). */
 	int *part_first;
@@ -58,7 +76,25 @@ struct render_ctx {
 	float exposure_scale;
 	int light_count;
 	int constant_dome; /* the dome's light number if it is constant, else -1 */
+	bool packets;      /* rays to Embree in packets, else one by one      */
+	bool record;       /* log every packet for the trace-only replay      */
+	struct render_thread *threads; /* indexed by omp_get_thread_num()     */
 };
+
+/* ---- Rays (rays.c) ------------------------------------------------------ */
+
+/* Closest hits of a packet's active lanes, counted as `kind`. */
+void render_trace(const struct render_ctx *ctx, enum render_ray_kind kind,
+		  const struct embree_packet *packet, struct embree_hit hits[16]);
+/* The active lanes something blocks, as a mask, counted as `kind`. */
+uint32_t render_occlude(const struct render_ctx *ctx, enum render_ray_kind kind,
+			const struct embree_packet *packet);
+/* Trace the thread's logged packets again, timed, and empty the log. */
+void render_replay(const struct render_ctx *ctx, struct render_thread *thread);
+struct render_thread *render_this_thread(const struct render_ctx *ctx);
+void render_threads_free(struct render_thread *threads, int count);
+/* A monotonic clock, in seconds. */
+double render_seconds(void);
 
 /* ---- Lights (lights.c) -------------------------------------------------- */
 
@@ -97,8 +133,8 @@ vec3 render_dome_map_lookup(const struct render_dome_map *map, const struct plan
 /* ---- Ground truth (truth.c) --------------------------------------------- */
 
 /* Centre rays of the pixels [x0, x1) x [y0, y1), at most 16 of them:
- * instance, class, depth, normal; as one packet or ray by ray. */
-void render_truth_block(const struct render_ctx *ctx, int x0, int y0, int x1, int y1, bool packets);
+ * instance, class, depth, normal. */
+void render_truth_block(const struct render_ctx *ctx, int x0, int y0, int x1, int y1);
 /* After the whole mask is done: per-instance stats, visible fractions and
  * projected 3D boxes. Parallel over instances, deterministic. */
 void render_truth_instances(const struct render_ctx *ctx, int threads);

@@ -1,7 +1,7 @@
 /* trace.c: the path tracer (see render.h), and the frame's top-level
  * order: move the instances, shade the tiles, count the instances.
  *
- * Per 4x4 block of pixels (one 16-ray packet of camera rays), in order:
+ * Per 16x16 tile, in 4x4 blocks (one 16-ray packet each), in order:
  *   1. Ground truth: one ray through each pixel centre (truth.c).
  *   2. Colour: `subframes` rays jittered over the pixel, each followed as a
  *      path. At every surface the path meets, each light is sampled once
@@ -18,8 +18,12 @@
  *      After 3 bounces a path survives with probability q (its throughput,
  *      at most 0.95) and is divided by q if it does: Russian roulette,
  *      unbiased. Emitting surfaces are found by paths only, at full weight.
+ *      The block's 16 paths go on together, so their shadow and bounce
+ *      rays reach Embree as packets too (see "Paths, sixteen at a time").
  *   3. Resolve: the mean of the subframes, times 2^exposure, kept linear in
  *      slot->rgb_linear, then clipped to [0, 1] and sRGB-encoded.
+ * Every ray goes through rays.c, which counts it and, for the benchmark's
+ * trace-only measure, logs it and replays it.
  * Camera rays see the lamps (lights.c) in colour, never in the masks.
  *
  * Random numbers are keyed by (seed, frame, pixel, subframe) and a
@@ -105,8 +109,17 @@ struct render_scene *render_scene_create(const struct plan *plan, int threads, c
 	}
 	scene->threads = threads > 0 ? threads : omp_get_num_procs();
 	scene->packets = true;
+	scene->thread_state = aligned_alloc(64, sizeof(struct render_thread) * (size_t)scene->threads);
+	if (!scene->thread_state) {
+		snprintf(err, err_size, "out of memory");
+		free(scene);
+		return NULL;
+	}
+	for (int t = 0; t < scene->threads; t++)
+		scene->thread_state[t] = (struct render_thread){0};
 	if (!render_dome_map_init(&scene->dome, plan->has_dome ? plan->dome.image : NULL)) {
 		snprintf(err, err_size, "out of memory for the dome's sampling tables");
+		render_threads_free(scene->thread_state, scene->threads);
 		free(scene);
 		return NULL;
 	}
@@ -133,6 +146,7 @@ void render_scene_destroy(struct render_scene *scene)
 	embree_scene_destroy(scene->embree);
 	render_dome_map_finish(&scene->dome);
 	free_part_textures(scene, scene->plan);
+	render_threads_free(scene->thread_state, scene->threads);
 	free(scene);
 }
 
@@ -264,34 +278,6 @@ static float mis(float a, float b)
 	return a * a / (a * a + b * b);
 }
 
-/* Next-event estimation: one sample of every light, through a shadow ray. */
-static vec3 direct_light(const struct render_ctx *ctx, const struct render_bsdf *b, vec3 p, vec3 n,
-			 vec3 ns, vec3 wo, uint64_t key, uint32_t c, bool last)
-{
-	vec3 sum = v3(0, 0, 0);
-	vec3 origin = v3_add(p, v3_scale(n, RENDER_RAY_EPSILON));
-	for (int l = 0; l < ctx->light_count; l++) {
-		struct render_light_sample s;
-		uint32_t cl = c + 4 + 2 * (uint32_t)l;
-		if (!last && l == ctx->constant_dome)
-			continue; /* found by the bounce alone: see lights_along */
-		if (!render_light_sample(ctx, l, p, ns, rng_float(key, cl), rng_float(key, cl + 1), &s))
-			continue;
-		float pdf_b;
-		if (v3_dot(s.dir, n) <= 0.0f)
-			continue; /* below the geometric surface */
-		vec3 f = render_bsdf_eval(b, ns, wo, s.dir, &pdf_b);
-		if (f.x + f.y + f.z <= 0.0f)
-			continue;
-		float t_max = isfinite(s.dist) ? s.dist * 0.9999f : INFINITY;
-		if (embree_occluded(ctx->embree, origin, s.dir, t_max))
-			continue;
-		float w = last ? 1.0f : mis(s.pdf, pdf_b);
-		sum = v3_add(sum, v3_scale(v3_mul(f, s.radiance), w / s.pdf));
-	}
-	return sum;
-}
-
 /* The lights a ray from p runs into before t_max, each weighed against
  * its own light sample by MIS (pdf_b < 0: a camera ray, counted whole). */
 static vec3 lights_along(const struct render_ctx *ctx, vec3 p, vec3 dir, float t_max, float pdf_b)
@@ -319,54 +305,181 @@ static float max3(vec3 v)
 	return fmaxf(v.x, fmaxf(v.y, v.z));
 }
 
-/* ---- One path ------------------------------------------------------------- */
+/* ---- Paths, sixteen at a time --------------------------------------------
+ *
+ * A block's 16 paths of one subframe go on together: at each depth, every
+ * live path shades its vertex, then the block's shadow rays towards each
+ * light are traced as one packet, then its bounce rays as another. Rays
+ * from neighbouring pixels start near each other and, towards one lamp,
+ * point the same way, so Embree traverses them faster as a packet than
+ * one by one (issue 8 measured shadow rays at 2-3x). Each path's
+ * arithmetic is the same as if it were traced alone, in the same order;
+ * only which rays share a packet changes, never the numbers drawn. */
 
-/* The path of a camera ray whose first hit is `hit`. */
-static vec3 trace_path(const struct render_ctx *ctx, vec3 origin, vec3 dir, struct embree_hit hit,
-		       uint64_t key)
+/* One path of a packet. */
+struct path {
+	uint64_t pixel_key;    /* the pixel's stream...                  */
+	uint32_t subframe;     /* ...and which of its samples this is    */
+	uint64_t key;          /* both together: the path's own stream   */
+	vec3 throughput;       /* what the camera gets of light here     */
+	vec3 radiance;         /* what it has gathered so far            */
+	vec3 origin, dir;      /* the segment last traced                */
+	float pdf_b;           /* the pdf the BSDF chose `dir` with      */
+	struct embree_hit hit; /* where that segment ended               */
+};
+
+/* A path vertex: the surface a path has reached, ready to shade. */
+struct vertex {
+	vec3 p, n, ns, wo;     /* point, geometric and shading normals, to the eye */
+	struct render_bsdf bsdf;
+};
+
+/* Random number `dim` of a path (the dimensions are listed at RNG_*). */
+static float path_random(const struct path *path, uint32_t dim)
 {
-	const struct frame *frame = ctx->frame;
-	vec3 throughput = v3(1, 1, 1);
-	/* What the camera sees of the lights directly, counted whole. */
-	vec3 radiance = lights_along(ctx, origin, dir, hit.hit ? hit.t : INFINITY, -1.0f);
-	for (int bounce = 0; hit.hit; bounce++) {
-		/* The surface: where, which way it faces, what it emits and how
-		 * it reflects; then light from every lamp, sampled. */
-		vec3 p = v3_add(origin, v3_scale(dir, hit.t));
-		vec3 n = v3_dot(hit.normal, dir) < 0.0f ? hit.normal : v3_scale(hit.normal, -1.0f);
-		vec3 wo = v3_scale(dir, -1.0f);
-		radiance = v3_add(radiance, v3_mul(throughput, frame->instances[hit.instance].emission));
-		struct render_bsdf b = surface_bsdf(ctx, &hit, p);
-		vec3 ns = shading_normal(ctx, &hit, n);
-		uint32_t c = 2u + (uint32_t)bounce * RNG_PER_BOUNCE;
-		bool last = bounce >= ctx->plan->render.max_bounces;
-		vec3 direct = direct_light(ctx, &b, p, n, ns, wo, key, c, last);
-		radiance = v3_add(radiance, v3_mul(throughput, direct));
-		if (last)
-			break;
+	return rng_float(path->key, dim);
+}
 
-		/* Continue the path in a direction drawn from the BSDF. */
-		vec3 weight;
-		float pdf_b;
-		if (!render_bsdf_sample(&b, ns, wo, rng_float(key, c), rng_float(key, c + 1),
-					rng_float(key, c + 2), &dir, &weight, &pdf_b) ||
-		    v3_dot(dir, n) <= 0.0f)
-			break;
-		throughput = v3_mul(throughput, weight);
-		/* Russian roulette: end some paths, weigh up the others. */
-		if (bounce >= ROULETTE_AFTER) {
-			float q = fminf(0.95f, max3(throughput));
-			if (!(rng_float(key, c + 3) < q))
-				break;
-			throughput = v3_scale(throughput, 1.0f / q);
-		}
-		/* The next segment, and any light it runs into on the way. */
-		origin = v3_add(p, v3_scale(n, RENDER_RAY_EPSILON));
-		hit = embree_intersect(ctx->embree, origin, dir, INFINITY);
-		vec3 seen = lights_along(ctx, origin, dir, hit.hit ? hit.t : INFINITY, pdf_b);
-		radiance = v3_add(radiance, v3_mul(throughput, seen));
+/* Iterate over the set bits of a 16-lane mask. */
+#define FOR_LANES(k, mask) \
+	for (uint32_t rest_ = (mask), k; rest_ && (k = (uint32_t)__builtin_ctz(rest_), 1); \
+	     rest_ &= rest_ - 1)
+
+static uint32_t lane_bit(uint32_t k)
+{
+	return 1u << k;
+}
+
+/* Where a path's last segment ended, as a surface to shade; the emission
+ * there counts at once. */
+static void reach_vertex(const struct render_ctx *ctx, struct path *path, struct vertex *v)
+{
+	const struct embree_hit *hit = &path->hit;
+	v->p = v3_add(path->origin, v3_scale(path->dir, hit->t));
+	v->n = v3_dot(hit->normal, path->dir) < 0.0f ? hit->normal : v3_scale(hit->normal, -1.0f);
+	v->wo = v3_scale(path->dir, -1.0f);
+	vec3 emission = ctx->frame->instances[hit->instance].emission;
+	path->radiance = v3_add(path->radiance, v3_mul(path->throughput, emission));
+	v->bsdf = surface_bsdf(ctx, hit, v->p);
+	v->ns = shading_normal(ctx, hit, v->n);
+}
+
+/* Light l's contribution to a vertex if nothing is in the way, and the
+ * shadow ray that decides it. False: the sample brings nothing. */
+static bool light_sample(const struct render_ctx *ctx, int l, const struct path *path,
+			 const struct vertex *v, uint32_t c, bool last, vec3 *contribution,
+			 vec3 *origin, vec3 *dir, float *t_max)
+{
+	struct render_light_sample s;
+	uint32_t cl = c + 4 + 2 * (uint32_t)l;
+	if (!render_light_sample(ctx, l, v->p, v->ns, path_random(path, cl), path_random(path, cl + 1),
+				 &s))
+		return false;
+	if (v3_dot(s.dir, v->n) <= 0.0f)
+		return false; /* below the geometric surface */
+	float pdf_b;
+	vec3 f = render_bsdf_eval(&v->bsdf, v->ns, v->wo, s.dir, &pdf_b);
+	if (f.x + f.y + f.z <= 0.0f)
+		return false;
+	float w = last ? 1.0f : mis(s.pdf, pdf_b);
+	*contribution = v3_scale(v3_mul(f, s.radiance), w / s.pdf);
+	*origin = v3_add(v->p, v3_scale(v->n, RENDER_RAY_EPSILON));
+	*dir = s.dir;
+	*t_max = isfinite(s.dist) ? s.dist * 0.9999f : INFINITY;
+	return true;
+}
+
+/* Next-event estimation at every live vertex: one sample of each light,
+ * the block's shadow rays towards it traced as one packet. */
+static void direct_light(const struct render_ctx *ctx, struct path paths[16],
+			 const struct vertex v[16], uint32_t live, uint32_t c, bool last)
+{
+	vec3 direct[16];
+	FOR_LANES(k, live)
+		direct[k] = v3(0, 0, 0);
+	for (int l = 0; l < ctx->light_count; l++) {
+		if (!last && l == ctx->constant_dome)
+			continue; /* found by the bounce alone: see lights_along */
+		struct embree_packet shadow = {0};
+		vec3 contribution[16];
+		FOR_LANES(k, live)
+			if (light_sample(ctx, l, &paths[k], &v[k], c, last, &contribution[k],
+					 &shadow.origin[k], &shadow.dir[k], &shadow.t_max[k]))
+				shadow.active |= lane_bit(k);
+		if (!shadow.active)
+			continue;
+		uint32_t lit = shadow.active & ~render_occlude(ctx, RENDER_RAYS_SHADOW, &shadow);
+		FOR_LANES(k, lit)
+			direct[k] = v3_add(direct[k], contribution[k]);
 	}
-	return radiance;
+	FOR_LANES(k, live)
+		paths[k].radiance = v3_add(paths[k].radiance, v3_mul(paths[k].throughput, direct[k]));
+}
+
+/* Draw a path's next direction from its BSDF, and play Russian roulette.
+ * False: the path ends here. */
+static bool choose_bounce(struct path *path, const struct vertex *v, int bounce, uint32_t c)
+{
+	vec3 weight;
+	if (!render_bsdf_sample(&v->bsdf, v->ns, v->wo, path_random(path, c), path_random(path, c + 1),
+				path_random(path, c + 2), &path->dir, &weight, &path->pdf_b) ||
+	    v3_dot(path->dir, v->n) <= 0.0f)
+		return false;
+	path->throughput = v3_mul(path->throughput, weight);
+	/* Russian roulette: end some paths, weigh up the others. */
+	if (bounce >= ROULETTE_AFTER) {
+		float q = fminf(0.95f, max3(path->throughput));
+		if (!(path_random(path, c + 3) < q))
+			return false;
+		path->throughput = v3_scale(path->throughput, 1.0f / q);
+	}
+	path->origin = v3_add(v->p, v3_scale(v->n, RENDER_RAY_EPSILON));
+	return true;
+}
+
+/* The live paths' next segments, as one packet, and any light each runs
+ * into on the way. Returns the paths that reached a surface. */
+static uint32_t bounce(const struct render_ctx *ctx, struct path paths[16], const struct vertex v[16],
+		       uint32_t live, int depth, uint32_t c)
+{
+	struct embree_packet rays = {0};
+	FOR_LANES(k, live)
+		if (choose_bounce(&paths[k], &v[k], depth, c)) {
+			rays.active |= lane_bit(k);
+			rays.origin[k] = paths[k].origin, rays.dir[k] = paths[k].dir;
+			rays.t_max[k] = INFINITY;
+		}
+	if (!rays.active)
+		return 0;
+	struct embree_hit hits[16];
+	render_trace(ctx, RENDER_RAYS_BOUNCE, &rays, hits);
+	uint32_t reached = 0;
+	FOR_LANES(k, rays.active) {
+		struct path *path = &paths[k];
+		path->hit = hits[k];
+		vec3 seen = lights_along(ctx, path->origin, path->dir, hits[k].hit ? hits[k].t : INFINITY,
+					 path->pdf_b);
+		path->radiance = v3_add(path->radiance, v3_mul(path->throughput, seen));
+		if (hits[k].hit)
+			reached |= lane_bit(k);
+	}
+	return reached;
+}
+
+/* Follow the paths whose camera rays hit something (`live`) to the end. */
+static void trace_paths(const struct render_ctx *ctx, struct path paths[16], uint32_t live)
+{
+	for (int depth = 0; live; depth++) {
+		struct vertex v[16];
+		FOR_LANES(k, live)
+			reach_vertex(ctx, &paths[k], &v[k]);
+		uint32_t c = 2u + (uint32_t)depth * RNG_PER_BOUNCE;
+		bool last = depth >= ctx->plan->render.max_bounces;
+		direct_light(ctx, paths, v, live, c, last);
+		if (last)
+			return;
+		live = bounce(ctx, paths, v, live, depth, c);
+	}
 }
 
 /* ---- Pixels --------------------------------------------------------------- */
@@ -381,68 +494,120 @@ static uint8_t encode_srgb(float linear)
 	return (uint8_t)(s * 255.0f + 0.5f);
 }
 
-/* The colour of the pixels [x0, x1) x [y0, y1), at most 16: for each
- * subframe, the block's jittered camera rays are traced together (one
- * packet), then each path goes on alone. Per pixel, the subframes are
- * summed in the same order either way. */
-static void colour_block(const struct render_ctx *ctx, int x0, int y0, int x1, int y1, bool packets)
+/* A block of pixels [x0, x1) x [y0, y1), at most 4x4: its lanes in row
+ * order. */
+struct block {
+	int x0, y0, x1, y1;
+};
+
+static uint32_t block_lanes(const struct block *b)
+{
+	int n = (b->x1 - b->x0) * (b->y1 - b->y0);
+	return n >= 16 ? 0xffffu : lane_bit((uint32_t)n) - 1u;
+}
+
+/* The linear colour of a block: for each subframe, its jittered camera
+ * rays as one coherent packet, then their paths together. Per pixel, the
+ * subframes are summed in order; the mean times 2^exposure goes to
+ * slot->rgb_linear. */
+static void colour_block(const struct render_ctx *ctx, const struct block *b)
 {
 	const struct frame_camera *cam = &ctx->frame->camera;
 	int subframes = ctx->plan->render.subframes;
+	uint32_t lanes = block_lanes(b);
 	uint64_t pixel_keys[16];
-	vec3 sums[16], dirs[16];
-	struct embree_hit hits[16];
-	int n = 0;
-	for (int y = y0; y < y1; y++)
-		for (int x = x0; x < x1; x++, n++) {
-			pixel_keys[n] = rng_subkey(ctx->pixel_key, (size_t)y * (size_t)cam->width + (size_t)x);
-			sums[n] = v3(0, 0, 0);
+	vec3 sums[16];
+	for (int y = b->y0, k = 0; y < b->y1; y++)
+		for (int x = b->x0; x < b->x1; x++, k++) {
+			pixel_keys[k] = rng_subkey(ctx->pixel_key, (size_t)y * (size_t)cam->width + (size_t)x);
+			sums[k] = v3(0, 0, 0);
 		}
 	for (int s = 0; s < subframes; s++) {
-		uint64_t keys[16];
-		int k = 0;
-		for (int y = y0; y < y1; y++)
-			for (int x = x0; x < x1; x++, k++) {
-				keys[k] = rng_subkey(pixel_keys[k], (uint64_t)s);
-				dirs[k] = render_camera_ray(cam, (float)x + rng_float(keys[k], 0),
-							    (float)y + rng_float(keys[k], 1));
+		struct path paths[16];
+		struct embree_packet rays = {.active = lanes, .coherent = true};
+		for (int y = b->y0, k = 0; y < b->y1; y++)
+			for (int x = b->x0; x < b->x1; x++, k++) {
+				struct path *path = &paths[k];
+				*path = (struct path){.pixel_key = pixel_keys[k], .subframe = (uint32_t)s,
+						      .key = rng_subkey(pixel_keys[k], (uint64_t)s),
+						      .throughput = v3(1, 1, 1), .origin = cam->position};
+				path->dir = render_camera_ray(cam, (float)x + path_random(path, 0),
+							      (float)y + path_random(path, 1));
+				rays.origin[k] = cam->position, rays.dir[k] = path->dir;
+				rays.t_max[k] = INFINITY;
 			}
-		if (packets)
-			embree_intersect16(ctx->embree, cam->position, dirs, n, hits);
-		else
-			for (k = 0; k < n; k++)
-				hits[k] = embree_intersect(ctx->embree, cam->position, dirs[k], INFINITY);
-		for (k = 0; k < n; k++)
-			sums[k] = v3_add(sums[k], trace_path(ctx, cam->position, dirs[k], hits[k], keys[k]));
+		struct embree_hit hits[16];
+		render_trace(ctx, RENDER_RAYS_CAMERA, &rays, hits);
+		uint32_t live = 0;
+		FOR_LANES(k, lanes) {
+			/* What the camera sees of the lights directly, counted whole. */
+			paths[k].hit = hits[k];
+			paths[k].radiance = lights_along(ctx, cam->position, paths[k].dir,
+							 hits[k].hit ? hits[k].t : INFINITY, -1.0f);
+			if (hits[k].hit)
+				live |= lane_bit(k);
+		}
+		trace_paths(ctx, paths, live);
+		FOR_LANES(k, lanes)
+			sums[k] = v3_add(sums[k], paths[k].radiance);
 	}
-	n = 0;
-	for (int y = y0; y < y1; y++)
-		for (int x = x0; x < x1; x++, n++) {
-			size_t i = (size_t)y * (size_t)cam->width + (size_t)x;
-			vec3 c = v3_scale(sums[n], ctx->exposure_scale / (float)subframes);
-			float *linear = ctx->slot->rgb_linear + 3 * i;
+	for (int y = b->y0, k = 0; y < b->y1; y++)
+		for (int x = b->x0; x < b->x1; x++, k++) {
+			vec3 c = v3_scale(sums[k], ctx->exposure_scale / (float)subframes);
+			float *linear = ctx->slot->rgb_linear + 3 * ((size_t)y * (size_t)cam->width + (size_t)x);
 			linear[0] = c.x, linear[1] = c.y, linear[2] = c.z;
-			ctx->slot->rgb[3 * i + 0] = encode_srgb(c.x);
-			ctx->slot->rgb[3 * i + 1] = encode_srgb(c.y);
-			ctx->slot->rgb[3 * i + 2] = encode_srgb(c.z);
 		}
 }
 
-/* A tile is done in 4x4 blocks, the shape of a 16-ray packet. */
-static void render_tile(const struct render_ctx *ctx, int tile, int tiles_x, bool packets)
+/* Clip to [0, 1] and encode as 8-bit sRGB. */
+static void resolve_block(const struct render_ctx *ctx, const struct block *b)
+{
+	int width = ctx->frame->camera.width;
+	for (int y = b->y0; y < b->y1; y++)
+		for (int x = b->x0; x < b->x1; x++) {
+			size_t i = 3 * ((size_t)y * (size_t)width + (size_t)x);
+			for (int c = 0; c < 3; c++)
+				ctx->slot->rgb[i + c] = encode_srgb(ctx->slot->rgb_linear[i + c]);
+		}
+}
+
+/* The 4x4 blocks of a tile, the shape of a 16-ray packet, clipped to the
+ * image; returns how many. */
+static int tile_blocks(const struct render_ctx *ctx, int tile, int tiles_x, struct block out[16])
 {
 	const struct frame_camera *cam = &ctx->frame->camera;
 	int tx = (tile % tiles_x) * TILE, ty = (tile / tiles_x) * TILE;
 	int tx1 = tx + TILE < cam->width ? tx + TILE : cam->width;
 	int ty1 = ty + TILE < cam->height ? ty + TILE : cam->height;
-	for (int y0 = ty; y0 < ty1; y0 += 4) {
-		for (int x0 = tx; x0 < tx1; x0 += 4) {
-			int x1 = x0 + 4 < tx1 ? x0 + 4 : tx1, y1 = y0 + 4 < ty1 ? y0 + 4 : ty1;
-			render_truth_block(ctx, x0, y0, x1, y1, packets);
-			if (ctx->plan->output.enabled[PLAN_OUT_RGB])
-				colour_block(ctx, x0, y0, x1, y1, packets);
-		}
-	}
+	int n = 0;
+	for (int y0 = ty; y0 < ty1; y0 += 4)
+		for (int x0 = tx; x0 < tx1; x0 += 4)
+			out[n++] = (struct block){x0, y0, x0 + 4 < tx1 ? x0 + 4 : tx1,
+						  y0 + 4 < ty1 ? y0 + 4 : ty1};
+	return n;
+}
+
+/* A tile in three stages, each timed on the thread that does it: ground
+ * truth, colour, resolve; then, when measuring, the replay of its rays. */
+static void render_tile(const struct render_ctx *ctx, int tile, int tiles_x)
+{
+	struct block blocks[16];
+	int n = tile_blocks(ctx, tile, tiles_x, blocks);
+	struct render_thread *thread = render_this_thread(ctx);
+	bool colour = ctx->plan->output.enabled[PLAN_OUT_RGB];
+	double t0 = render_seconds();
+	for (int i = 0; i < n; i++)
+		render_truth_block(ctx, blocks[i].x0, blocks[i].y0, blocks[i].x1, blocks[i].y1);
+	double t1 = render_seconds();
+	for (int i = 0; colour && i < n; i++)
+		colour_block(ctx, &blocks[i]);
+	double t2 = render_seconds();
+	for (int i = 0; colour && i < n; i++)
+		resolve_block(ctx, &blocks[i]);
+	double t3 = render_seconds();
+	thread->truth_s += t1 - t0, thread->paths_s += t2 - t1, thread->resolve_s += t3 - t2;
+	if (ctx->record)
+		render_replay(ctx, thread);
 }
 
 void render_scene_use_packets(struct render_scene *scene, bool packets)
@@ -460,24 +625,48 @@ const struct render_timing *render_last_timing(const struct render_scene *scene)
 	return &scene->timing;
 }
 
-static double seconds_now(void)
+
+/* The frame's timing, from what each thread kept: a stage's threads'
+ * time over their number is its share of the wall clock. */
+static void sum_timing(struct render_scene *scene, double instances_s)
 {
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+	struct render_timing *timing = &scene->timing;
+	double per_thread = 1.0 / (double)scene->threads;
+	for (int t = 0; t < scene->threads; t++) {
+		const struct render_thread *thread = &scene->thread_state[t];
+		for (int k = 0; k < RENDER_RAY_KINDS; k++)
+			timing->rays[k] += thread->rays[k];
+		timing->truth_s += thread->truth_s * per_thread;
+		timing->paths_s += thread->paths_s * per_thread;
+		timing->resolve_s += thread->resolve_s * per_thread;
+		timing->trace_only_s += thread->trace_only_s * per_thread;
+	}
+	timing->instances_s = instances_s;
+	/* The visible-fraction pass is tracing and nothing else already. */
+	if (scene->measure_trace_only)
+		timing->trace_only_s += instances_s;
+}
+
+static void reset_threads(struct render_scene *scene)
+{
+	for (int t = 0; t < scene->threads; t++) {
+		struct render_thread *thread = &scene->thread_state[t];
+		for (int k = 0; k < RENDER_RAY_KINDS; k++)
+			thread->rays[k] = 0;
+		thread->truth_s = thread->paths_s = thread->resolve_s = thread->trace_only_s = 0.0;
+	}
 }
 
 bool render_frame(struct render_scene *scene, const struct plan *plan, struct slot *slot,
 		  char *err, size_t err_size)
 {
 	const struct frame *frame = &slot->frame;
-	struct render_timing *timing = &scene->timing;
-	*timing = (struct render_timing){0};
-	double t0 = seconds_now();
+	scene->timing = (struct render_timing){0};
+	reset_threads(scene);
+	double t0 = render_seconds();
 	if (!embree_scene_update(scene->embree, frame, err, err_size))
 		return false;
-	double t1 = seconds_now();
-	timing->commit_s = t1 - t0;
+	scene->timing.commit_s = render_seconds() - t0;
 	struct render_ctx ctx = {
 		.embree = scene->embree,
 		.frame = frame,
@@ -489,6 +678,9 @@ bool render_frame(struct render_scene *scene, const struct plan *plan, struct sl
 		.exposure_scale = exp2f(plan->render.exposure),
 		.light_count = render_light_count(frame),
 		.constant_dome = frame->has_dome && scene->dome.width == 0 ? render_light_count(frame) - 1 : -1,
+		.packets = scene->packets,
+		.record = scene->measure_trace_only,
+		.threads = scene->thread_state,
 	};
 	int tiles_x = (frame->camera.width + TILE - 1) / TILE;
 	int tiles_y = (frame->camera.height + TILE - 1) / TILE;
@@ -497,10 +689,9 @@ bool render_frame(struct render_scene *scene, const struct plan *plan, struct sl
 	 * see. Which thread takes a tile changes nothing in its pixels. */
 #pragma omp parallel for schedule(dynamic, 1) num_threads(scene->threads)
 	for (int tile = 0; tile < tiles; tile++)
-		render_tile(&ctx, tile, tiles_x, scene->packets);
-	double t2 = seconds_now();
-	timing->paths_s = t2 - t1;
+		render_tile(&ctx, tile, tiles_x);
+	double t1 = render_seconds();
 	render_truth_instances(&ctx, scene->threads);
-	timing->instances_s = seconds_now() - t2;
+	sum_timing(scene, render_seconds() - t1);
 	return true;
 }

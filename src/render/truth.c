@@ -44,20 +44,20 @@ static void store(const struct render_ctx *ctx, size_t i, vec3 dir, const struct
 	normal[2] = v3_dot(n, cam->back);
 }
 
-void render_truth_block(const struct render_ctx *ctx, int x0, int y0, int x1, int y1, bool packets)
+void render_truth_block(const struct render_ctx *ctx, int x0, int y0, int x1, int y1)
 {
 	const struct frame_camera *cam = &ctx->frame->camera;
+	struct embree_packet rays = {.coherent = true};
 	vec3 dirs[16];
-	struct embree_hit hits[16];
-	int n = 0;
+	uint32_t n = 0;
 	for (int y = y0; y < y1; y++)
-		for (int x = x0; x < x1; x++)
-			dirs[n++] = render_camera_ray(cam, (float)x + 0.5f, (float)y + 0.5f);
-	if (packets)
-		embree_intersect16(ctx->embree, cam->position, dirs, n, hits);
-	else
-		for (int k = 0; k < n; k++)
-			hits[k] = embree_intersect(ctx->embree, cam->position, dirs[k], INFINITY);
+		for (int x = x0; x < x1; x++, n++) {
+			dirs[n] = render_camera_ray(cam, (float)x + 0.5f, (float)y + 0.5f);
+			rays.origin[n] = cam->position, rays.dir[n] = dirs[n], rays.t_max[n] = INFINITY;
+			rays.active |= 1u << n;
+		}
+	struct embree_hit hits[16];
+	render_trace(ctx, RENDER_RAYS_TRUTH, &rays, hits);
 	n = 0;
 	for (int y = y0; y < y1; y++)
 		for (int x = x0; x < x1; x++, n++)
@@ -111,6 +111,7 @@ static uint32_t unoccluded_pixels(const struct render_ctx *ctx, int instance,
 	int x0, y0, x1, y1;
 	box_pixels(s, cam, &x0, &y0, &x1, &y1);
 	/* Sixteen neighbouring pixel-centre rays at a time, as one packet. */
+	render_this_thread(ctx)->rays[RENDER_RAYS_VISIBLE] += (uint64_t)(x1 - x0) * (uint64_t)(y1 - y0);
 	uint32_t count = 0;
 	vec3 dirs[16];
 	int n = 0;
