@@ -6,7 +6,7 @@ test_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
 
 subdir('dsl')
 
-foreach name : ['sample', 'render_truth', 'render_light', 'render_raster', 'shard']
+foreach name : ['sample', 'render_truth', 'render_light', 'render_raster', 'render_sobol', 'shard']
   exe = executable('test_' + name, 'test_' + name + '.c',
     dependencies: [libsdgc_dep, cmocka_dep])
   test(name, exe, env: test_env, timeout: 120)

@@ -8,5 +8,6 @@ sdgc_sources += files(
   'truth.c',
   'color.c',
   'rays.c',
+  'sobol.c',
   'trace.c',
 )

@@ -30,9 +30,13 @@ struct render_scene *render_scene_create(const struct plan *plan, int threads, c
 					 size_t err_size);
 void render_scene_destroy(struct render_scene *scene);
 
-/* Trace camera rays in 16-wide packets (true, the default) or one by
- * one; the images agree, and tests compare the two. */
+/* Trace rays in 16-wide packets (true, the default) or one by one; the
+ * images agree, and tests compare the two. */
 void render_scene_use_packets(struct render_scene *scene, bool packets);
+
+/* Draw the paths' random numbers from scrambled Sobol points (true, the
+ * default: less noise for the same subframes) or independently. */
+void render_scene_use_sobol(struct render_scene *scene, bool sobol);
 
 /* Where the last frame's render time went, for the benchmark (tools/bench)
  * and the run's summary: wall-clock seconds per stage, and the rays traced

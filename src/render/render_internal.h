@@ -53,7 +53,8 @@ struct render_scene {
 	const struct plan *plan;
 	struct embree_scene *embree;
 	int threads;
-	bool packets; /* camera rays in 16-wide packets (the default) */
+	bool packets; /* rays in 16-wide packets (the default)          */
+	bool sobol;   /* scrambled Sobol samples (the default)           */
 	bool measure_trace_only;
 	struct render_timing timing; /* of the last frame */
 	struct render_thread *thread_state; /* one per render thread */
@@ -77,6 +78,7 @@ struct render_ctx {
 	int light_count;
 	int constant_dome; /* the dome's light number if it is constant, else -1 */
 	bool packets;      /* rays to Embree in packets, else one by one      */
+	bool sobol;        /* Sobol samples, else independent ones (sobol.c)  */
 	bool record;       /* log every packet for the trace-only replay      */
 	struct render_thread *threads; /* indexed by omp_get_thread_num()     */
 };

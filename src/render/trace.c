@@ -41,6 +41,7 @@
 #include "plan_limits.h"
 #include "render_internal.h"
 #include "rng.h"
+#include "sobol.h"
 
 enum { TILE = 16 };
 
@@ -51,6 +52,13 @@ enum {
 	RNG_MAX_LIGHTS = PLAN_MAX_SPHERE_LIGHTS + PLAN_MAX_RECT_LIGHTS + PLAN_MAX_DISTANT_LIGHTS + 1,
 	RNG_PER_BOUNCE = 4 + 2 * RNG_MAX_LIGHTS,
 	ROULETTE_AFTER = 3,
+	/* Sobol points for the pixel jitter and the first vertex's numbers
+	 * (its light samples and the first bounce), independent ones after:
+	 * beyond the first bounce the integral has too many dimensions for
+	 * 25 points to beat chance. Measured on test_render_sobol's frames:
+	 * the same 27% lower RMSE as Sobol points everywhere, at a fraction
+	 * of their cost. */
+	SOBOL_COUNTERS = 2 + RNG_PER_BOUNCE,
 };
 
 /* The pixel stream of a frame: stream numbers below 2^16 are reserved for
@@ -109,6 +117,7 @@ struct render_scene *render_scene_create(const struct plan *plan, int threads, c
 	}
 	scene->threads = threads > 0 ? threads : omp_get_num_procs();
 	scene->packets = true;
+	scene->sobol = true;
 	scene->thread_state = aligned_alloc(64, sizeof(struct render_thread) * (size_t)scene->threads);
 	if (!scene->thread_state) {
 		snprintf(err, err_size, "out of memory");
@@ -334,10 +343,57 @@ struct vertex {
 	struct render_bsdf bsdf;
 };
 
-/* Random number `dim` of a path (the dimensions are listed at RNG_*). */
-static float path_random(const struct path *path, uint32_t dim)
+/* The group of Sobol dimensions (sobol.c) a path's random number
+ * `counter` belongs to, and its dimension there: the pixel jitter is group
+ * 0; each depth has a group for its bounce -- its two direction numbers
+ * first, the best stratified pair, then the lobe choice and Russian
+ * roulette -- and one per light sample. */
+static uint32_t sobol_group(uint32_t counter, int *dim)
 {
-	return rng_float(path->key, dim);
+	if (counter < 2) {
+		*dim = (int)counter;
+		return 0;
+	}
+	static const int bounce_dims[4] = {2, 0, 1, 3}; /* lobe, direction u, v, roulette */
+	uint32_t depth = (counter - 2) / RNG_PER_BOUNCE, within = (counter - 2) % RNG_PER_BOUNCE;
+	uint32_t first = 1 + depth * (1 + RNG_MAX_LIGHTS);
+	if (within < 4) {
+		*dim = bounce_dims[within];
+		return first;
+	}
+	*dim = (int)((within - 4) & 1u);
+	return first + 1 + (within - 4) / 2;
+}
+
+static uint64_t sobol_group_key(const struct path *path, uint32_t group)
+{
+	return rng_mix64(path->pixel_key ^ (0x9e3779b97f4a7c15ull * (group + 1)));
+}
+
+/* Random number `counter` of a path (the numbers are listed at RNG_*):
+ * from the pixel's scrambled Sobol points (the default) or independent. */
+static float path_random(const struct render_ctx *ctx, const struct path *path, uint32_t counter)
+{
+	if (!ctx->sobol || counter >= SOBOL_COUNTERS)
+		return rng_float(path->key, counter);
+	int dim;
+	uint32_t group = sobol_group(counter, &dim);
+	return render_sobol_sample(sobol_group_key(path, group), path->subframe, dim);
+}
+
+/* Random numbers `counter` and `counter + 1`, which are always dimensions
+ * 0 and 1 of one group: a pixel's jitter, a bounce's direction, a light
+ * sample. */
+static void path_random2(const struct render_ctx *ctx, const struct path *path, uint32_t counter,
+			 float *u0, float *u1)
+{
+	if (!ctx->sobol || counter >= SOBOL_COUNTERS) {
+		*u0 = rng_float(path->key, counter), *u1 = rng_float(path->key, counter + 1);
+		return;
+	}
+	int dim;
+	uint32_t group = sobol_group(counter, &dim);
+	render_sobol_pair(sobol_group_key(path, group), path->subframe, u0, u1);
 }
 
 /* Iterate over the set bits of a 16-lane mask. */
@@ -372,8 +428,9 @@ static bool light_sample(const struct render_ctx *ctx, int l, const struct path 
 {
 	struct render_light_sample s;
 	uint32_t cl = c + 4 + 2 * (uint32_t)l;
-	if (!render_light_sample(ctx, l, v->p, v->ns, path_random(path, cl), path_random(path, cl + 1),
-				 &s))
+	float u0, u1;
+	path_random2(ctx, path, cl, &u0, &u1);
+	if (!render_light_sample(ctx, l, v->p, v->ns, u0, u1, &s))
 		return false;
 	if (v3_dot(s.dir, v->n) <= 0.0f)
 		return false; /* below the geometric surface */
@@ -418,18 +475,22 @@ static void direct_light(const struct render_ctx *ctx, struct path paths[16],
 
 /* Draw a path's next direction from its BSDF, and play Russian roulette.
  * False: the path ends here. */
-static bool choose_bounce(struct path *path, const struct vertex *v, int bounce, uint32_t c)
+static bool choose_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
+			  int bounce, uint32_t c)
 {
 	vec3 weight;
-	if (!render_bsdf_sample(&v->bsdf, v->ns, v->wo, path_random(path, c), path_random(path, c + 1),
-				path_random(path, c + 2), &path->dir, &weight, &path->pdf_b) ||
+	/* The lobe choice only matters where there are two lobes. */
+	float lobe = v->bsdf.glossy ? path_random(ctx, path, c) : 0.5f, u1, u2;
+	path_random2(ctx, path, c + 1, &u1, &u2);
+	if (!render_bsdf_sample(&v->bsdf, v->ns, v->wo, lobe, u1, u2, &path->dir, &weight,
+				&path->pdf_b) ||
 	    v3_dot(path->dir, v->n) <= 0.0f)
 		return false;
 	path->throughput = v3_mul(path->throughput, weight);
 	/* Russian roulette: end some paths, weigh up the others. */
 	if (bounce >= ROULETTE_AFTER) {
 		float q = fminf(0.95f, max3(path->throughput));
-		if (!(path_random(path, c + 3) < q))
+		if (!(path_random(ctx, path, c + 3) < q))
 			return false;
 		path->throughput = v3_scale(path->throughput, 1.0f / q);
 	}
@@ -444,7 +505,7 @@ static uint32_t bounce(const struct render_ctx *ctx, struct path paths[16], cons
 {
 	struct embree_packet rays = {0};
 	FOR_LANES(k, live)
-		if (choose_bounce(&paths[k], &v[k], depth, c)) {
+		if (choose_bounce(ctx, &paths[k], &v[k], depth, c)) {
 			rays.active |= lane_bit(k);
 			rays.origin[k] = paths[k].origin, rays.dir[k] = paths[k].dir;
 			rays.t_max[k] = INFINITY;
@@ -531,8 +592,9 @@ static void colour_block(const struct render_ctx *ctx, const struct block *b)
 				*path = (struct path){.pixel_key = pixel_keys[k], .subframe = (uint32_t)s,
 						      .key = rng_subkey(pixel_keys[k], (uint64_t)s),
 						      .throughput = v3(1, 1, 1), .origin = cam->position};
-				path->dir = render_camera_ray(cam, (float)x + path_random(path, 0),
-							      (float)y + path_random(path, 1));
+				float jx, jy;
+				path_random2(ctx, path, 0, &jx, &jy);
+				path->dir = render_camera_ray(cam, (float)x + jx, (float)y + jy);
 				rays.origin[k] = cam->position, rays.dir[k] = path->dir;
 				rays.t_max[k] = INFINITY;
 			}
@@ -615,6 +677,11 @@ void render_scene_use_packets(struct render_scene *scene, bool packets)
 	scene->packets = packets;
 }
 
+void render_scene_use_sobol(struct render_scene *scene, bool sobol)
+{
+	scene->sobol = sobol;
+}
+
 void render_scene_measure_trace_only(struct render_scene *scene, bool on)
 {
 	scene->measure_trace_only = on;
@@ -679,6 +746,7 @@ bool render_frame(struct render_scene *scene, const struct plan *plan, struct sl
 		.light_count = render_light_count(frame),
 		.constant_dome = frame->has_dome && scene->dome.width == 0 ? render_light_count(frame) - 1 : -1,
 		.packets = scene->packets,
+		.sobol = scene->sobol,
 		.record = scene->measure_trace_only,
 		.threads = scene->thread_state,
 	};

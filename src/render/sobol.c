@@ -1,0 +1,160 @@
+/* sobol.c: low-discrepancy samples for the path tracer -- Owen-scrambled
+ * Sobol points, padded, keyed by (pixel, subframe, dimension).
+ *
+ * Why: with independent random numbers, the subframes of a pixel can
+ * clump (two jitters in one corner, two shadow samples on one side of
+ * the lamp), and noise falls as 1/sqrt(subframes). A Sobol sequence
+ * places its first 2^k points so that every dyadic box of area 2^-k
+ * holds exactly one, so the subframes of a pixel cover the pixel, the
+ * lamp and the hemisphere evenly, and the same noise needs fewer of them
+ * (issue 8; test_render_sobol measures it).
+ *
+ * How (Burley, "Practical Hash-based Owen Scrambling", JCGT 9(4), 2020):
+ *   - the random numbers a path uses are grouped in at most 4 dimensions
+ *     that belong together: the pixel jitter (2), a bounce (its two
+ *     direction numbers, the lobe choice, Russian roulette), one light
+ *     sample (2); trace.c uses them for the jitter and the path's first
+ *     vertex, where they pay;
+ *   - each group uses the first 4 dimensions of Sobol's sequence, whose
+ *     2D projections are the best stratified, with its own seed drawn
+ *     from the pixel's key and the group's number;
+ *   - the seed shuffles the subframe index (a nested uniform scramble of
+ *     its bits), so the groups of one path are decorrelated -- this is
+ *     the "padding" -- and the points of different pixels differ;
+ *   - each coordinate is Owen-scrambled with a hash of the seed and its
+ *     dimension: random, but still one point per dyadic box.
+ * Everything is a pure function of (seed, index, dimension), like the
+ * rest of sdgc's randomness (rng.h): no tables per pixel, nothing shared
+ * between threads. */
+#include "sobol.h"
+
+#include <threads.h>
+
+/* Generator matrices of Sobol's first 4 dimensions, as 32 direction
+ * numbers each (bit 31 is the first binary digit). Dimension 0 is van der
+ * Corput's; 1 to 3 come from the primitive polynomials x + 1, x^2 + x + 1
+ * and x^3 + x + 1 with initial numbers m = {1}, {1, 3}, {1, 3, 1} (Joe
+ * and Kuo's table) by Bratley and Fox's recurrence; test_render_sobol
+ * recomputes them. */
+const uint32_t render_sobol_matrix[RENDER_SOBOL_DIMENSIONS][32] = {
+	{
+		0x80000000, 0x40000000, 0x20000000, 0x10000000, 0x08000000, 0x04000000,
+		0x02000000, 0x01000000, 0x00800000, 0x00400000, 0x00200000, 0x00100000,
+		0x00080000, 0x00040000, 0x00020000, 0x00010000, 0x00008000, 0x00004000,
+		0x00002000, 0x00001000, 0x00000800, 0x00000400, 0x00000200, 0x00000100,
+		0x00000080, 0x00000040, 0x00000020, 0x00000010, 0x00000008, 0x00000004,
+		0x00000002, 0x00000001,
+	},
+	{
+		0x80000000, 0xc0000000, 0xa0000000, 0xf0000000, 0x88000000, 0xcc000000,
+		0xaa000000, 0xff000000, 0x80800000, 0xc0c00000, 0xa0a00000, 0xf0f00000,
+		0x88880000, 0xcccc0000, 0xaaaa0000, 0xffff0000, 0x80008000, 0xc000c000,
+		0xa000a000, 0xf000f000, 0x88008800, 0xcc00cc00, 0xaa00aa00, 0xff00ff00,
+		0x80808080, 0xc0c0c0c0, 0xa0a0a0a0, 0xf0f0f0f0, 0x88888888, 0xcccccccc,
+		0xaaaaaaaa, 0xffffffff,
+	},
+	{
+		0x80000000, 0xc0000000, 0x60000000, 0x90000000, 0xe8000000, 0x5c000000,
+		0x8e000000, 0xc5000000, 0x68800000, 0x9cc00000, 0xee600000, 0x55900000,
+		0x80680000, 0xc09c0000, 0x60ee0000, 0x90550000, 0xe8808000, 0x5cc0c000,
+		0x8e606000, 0xc5909000, 0x6868e800, 0x9c9c5c00, 0xeeee8e00, 0x5555c500,
+		0x8000e880, 0xc0005cc0, 0x60008e60, 0x9000c590, 0xe8006868, 0x5c009c9c,
+		0x8e00eeee, 0xc5005555,
+	},
+	{
+		0x80000000, 0xc0000000, 0x20000000, 0x50000000, 0xf8000000, 0x74000000,
+		0xa2000000, 0x93000000, 0xd8800000, 0x25400000, 0x59e00000, 0xe6d00000,
+		0x78080000, 0xb40c0000, 0x82020000, 0xc3050000, 0x208f8000, 0x51474000,
+		0xfbea2000, 0x75d93000, 0xa0858800, 0x914e5400, 0xdbe79e00, 0x25db6d00,
+		0x58800080, 0xe54000c0, 0x79e00020, 0xb6d00050, 0x800800f8, 0xc00c0074,
+		0x200200a2, 0x50050093,
+	},
+};
+
+/* A Sobol point is the XOR of the direction numbers of its index's set
+ * bits. The shuffled indices have all 32 bits in play, so a loop over
+ * them costs a branch per bit; instead each byte of the index looks up
+ * the XOR of its 8 direction numbers, made once per process: four loads
+ * per coordinate. */
+static uint32_t sobol_by_byte[RENDER_SOBOL_DIMENSIONS][4][256];
+static once_flag sobol_tables_made = ONCE_FLAG_INIT;
+
+static void make_sobol_tables(void)
+{
+	for (int d = 0; d < RENDER_SOBOL_DIMENSIONS; d++)
+		for (int byte = 0; byte < 4; byte++)
+			for (uint32_t value = 0; value < 256; value++) {
+				uint32_t x = 0;
+				for (int bit = 0; bit < 8; bit++)
+					if (value >> bit & 1u)
+						x ^= render_sobol_matrix[d][8 * byte + bit];
+				sobol_by_byte[d][byte][value] = x;
+			}
+}
+
+static uint32_t sobol(uint32_t index, int dim)
+{
+	uint32_t(*t)[256] = sobol_by_byte[dim];
+	return t[0][index & 0xffu] ^ t[1][index >> 8 & 0xffu] ^ t[2][index >> 16 & 0xffu] ^
+	       t[3][index >> 24];
+}
+
+static uint32_t reverse_bits(uint32_t x)
+{
+	x = __builtin_bswap32(x);
+	x = ((x & 0x0f0f0f0fu) << 4) | ((x & 0xf0f0f0f0u) >> 4);
+	x = ((x & 0x33333333u) << 2) | ((x & 0xccccccccu) >> 2);
+	x = ((x & 0x55555555u) << 1) | ((x & 0xaaaaaaaau) >> 1);
+	return x;
+}
+
+/* Burley's hash-based Owen scramble: on bit-reversed input, each bit is
+ * flipped by a hash of the bits below it (the higher digits of x), which
+ * is what an Owen scramble's tree of random flips does. */
+static uint32_t laine_karras(uint32_t x, uint32_t seed)
+{
+	x += seed;
+	x ^= x * 0x6c50b47cu;
+	x ^= x * 0xb82f1e52u;
+	x ^= x * 0xc7afe638u;
+	x ^= x * 0x8d22f6e6u;
+	return x;
+}
+
+uint32_t render_owen_scramble(uint32_t x, uint32_t seed)
+{
+	return reverse_bits(laine_karras(reverse_bits(x), seed));
+}
+
+/* A 32-bit mixer (Chris Wellons' "lowbias32"): the per-dimension seeds
+ * of one group from its key, cheaply. */
+static uint32_t mix32(uint32_t x)
+{
+	x ^= x >> 16;
+	x *= 0x7feb352du;
+	x ^= x >> 15;
+	x *= 0x846ca68bu;
+	x ^= x >> 16;
+	return x;
+}
+
+static float coordinate(uint64_t group_key, uint32_t shuffled, int dim)
+{
+	uint32_t seed = mix32((uint32_t)(group_key >> 32) ^ (0x9e3779b9u * (uint32_t)(dim + 1)));
+	uint32_t x = render_owen_scramble(sobol(shuffled, dim), seed);
+	return (float)(x >> 8) * 0x1p-24f;
+}
+
+float render_sobol_sample(uint64_t group_key, uint32_t index, int dim)
+{
+	call_once(&sobol_tables_made, make_sobol_tables);
+	return coordinate(group_key, render_owen_scramble(index, (uint32_t)group_key), dim);
+}
+
+void render_sobol_pair(uint64_t group_key, uint32_t index, float *u0, float *u1)
+{
+	call_once(&sobol_tables_made, make_sobol_tables);
+	uint32_t shuffled = render_owen_scramble(index, (uint32_t)group_key);
+	*u0 = coordinate(group_key, shuffled, 0);
+	*u1 = coordinate(group_key, shuffled, 1);
+}
