@@ -92,9 +92,12 @@ static bool sphere_sample(const struct frame_sphere_light *l, vec3 p, float u1, 
 static bool sphere_hit(const struct frame_sphere_light *l, vec3 p, vec3 dir, float t_max,
 		       vec3 *radiance, float *pdf)
 {
+	/* Most rays miss the lamp: the intersection first, the cone after. */
+	if (!(sphere_t(l, p, dir) < t_max))
+		return false;
 	vec3 w;
 	float dist, omc = sphere_cone(l, p, &w, &dist);
-	if (omc <= 0.0f || !(sphere_t(l, p, dir) < t_max))
+	if (omc <= 0.0f)
 		return false;
 	*radiance = l->radiance;
 	*pdf = 1.0f / (2.0f * PI * omc);
