@@ -73,30 +73,36 @@ const uint32_t render_sobol_matrix[RENDER_SOBOL_DIMENSIONS][32] = {
 
 /* A Sobol point is the XOR of the direction numbers of its index's set
  * bits. The shuffled indices have all 32 bits in play, so a loop over
- * them costs a branch per bit; instead each byte of the index looks up
- * the XOR of its 8 direction numbers, made once per process: four loads
- * per coordinate. */
+ * them costs a branch per bit; instead each byte looks up the XOR of its
+ * 8 direction numbers, made once per process: four loads per coordinate.
+ * The tables work in bit-reversed order at both ends -- they take the
+ * index reversed and give the point reversed -- because that is the
+ * order the Owen scrambles below work in, which saves two reversals per
+ * coordinate. */
 static uint32_t sobol_by_byte[RENDER_SOBOL_DIMENSIONS][4][256];
 static once_flag sobol_tables_made = ONCE_FLAG_INIT;
+
+static uint32_t reverse_bits(uint32_t x);
 
 static void make_sobol_tables(void)
 {
 	for (int d = 0; d < RENDER_SOBOL_DIMENSIONS; d++)
 		for (int byte = 0; byte < 4; byte++)
 			for (uint32_t value = 0; value < 256; value++) {
+				/* Bit b of the reversed index is bit 31 - b of the index. */
 				uint32_t x = 0;
 				for (int bit = 0; bit < 8; bit++)
 					if (value >> bit & 1u)
-						x ^= render_sobol_matrix[d][8 * byte + bit];
-				sobol_by_byte[d][byte][value] = x;
+						x ^= render_sobol_matrix[d][31 - (8 * byte + bit)];
+				sobol_by_byte[d][byte][value] = reverse_bits(x);
 			}
 }
 
-static uint32_t sobol(uint32_t index, int dim)
+/* reverse(Sobol point of index reverse(r)), dimension dim. */
+static uint32_t sobol_reversed(uint32_t r, int dim)
 {
 	uint32_t(*t)[256] = sobol_by_byte[dim];
-	return t[0][index & 0xffu] ^ t[1][index >> 8 & 0xffu] ^ t[2][index >> 16 & 0xffu] ^
-	       t[3][index >> 24];
+	return t[0][r & 0xffu] ^ t[1][r >> 8 & 0xffu] ^ t[2][r >> 16 & 0xffu] ^ t[3][r >> 24];
 }
 
 static uint32_t reverse_bits(uint32_t x)
@@ -121,11 +127,6 @@ static uint32_t laine_karras(uint32_t x, uint32_t seed)
 	return x;
 }
 
-uint32_t render_owen_scramble(uint32_t x, uint32_t seed)
-{
-	return reverse_bits(laine_karras(reverse_bits(x), seed));
-}
-
 /* A 32-bit mixer (Chris Wellons' "lowbias32"): the per-dimension seeds
  * of one group from its key, cheaply. */
 static uint32_t mix32(uint32_t x)
@@ -138,23 +139,31 @@ static uint32_t mix32(uint32_t x)
 	return x;
 }
 
-static float coordinate(uint64_t group_key, uint32_t shuffled, int dim)
+/* Coordinate dim of the point whose shuffled index, bit-reversed, is r:
+ * the scramble is laine_karras on the reversed point, reversed back. */
+static float coordinate(uint64_t group_key, uint32_t r, int dim)
 {
 	uint32_t seed = mix32((uint32_t)(group_key >> 32) ^ (0x9e3779b9u * (uint32_t)(dim + 1)));
-	uint32_t x = render_owen_scramble(sobol(shuffled, dim), seed);
+	uint32_t x = reverse_bits(laine_karras(sobol_reversed(r, dim), seed));
 	return (float)(x >> 8) * 0x1p-24f;
+}
+
+/* The index shuffle, left in reversed order for sobol_reversed. */
+static uint32_t shuffled_reversed(uint64_t group_key, uint32_t index)
+{
+	return laine_karras(reverse_bits(index), (uint32_t)group_key);
 }
 
 float render_sobol_sample(uint64_t group_key, uint32_t index, int dim)
 {
 	call_once(&sobol_tables_made, make_sobol_tables);
-	return coordinate(group_key, render_owen_scramble(index, (uint32_t)group_key), dim);
+	return coordinate(group_key, shuffled_reversed(group_key, index), dim);
 }
 
 void render_sobol_pair(uint64_t group_key, uint32_t index, float *u0, float *u1)
 {
 	call_once(&sobol_tables_made, make_sobol_tables);
-	uint32_t shuffled = render_owen_scramble(index, (uint32_t)group_key);
-	*u0 = coordinate(group_key, shuffled, 0);
-	*u1 = coordinate(group_key, shuffled, 1);
+	uint32_t r = shuffled_reversed(group_key, index);
+	*u0 = coordinate(group_key, r, 0);
+	*u1 = coordinate(group_key, r, 1);
 }

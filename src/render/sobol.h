@@ -19,7 +19,4 @@ float render_sobol_sample(uint64_t group_key, uint32_t index, int dim);
  * calls: the best stratified pair of the group. */
 void render_sobol_pair(uint64_t group_key, uint32_t index, float *u0, float *u1);
 
-/* A nested uniform (Owen) scramble of x's bits, keyed by seed. */
-uint32_t render_owen_scramble(uint32_t x, uint32_t seed);
-
 #endif

@@ -457,7 +457,8 @@ static void direct_light(const struct render_ctx *ctx, struct path paths[16],
 	for (int l = 0; l < ctx->light_count; l++) {
 		if (!last && l == ctx->constant_dome)
 			continue; /* found by the bounce alone: see lights_along */
-		struct embree_packet shadow = {0};
+		struct embree_packet shadow; /* lanes are read only where active */
+		shadow.active = 0, shadow.coherent = false;
 		vec3 contribution[16];
 		FOR_LANES(k, live)
 			if (light_sample(ctx, l, &paths[k], &v[k], c, last, &contribution[k],
@@ -503,7 +504,8 @@ static bool choose_bounce(const struct render_ctx *ctx, struct path *path, const
 static uint32_t bounce(const struct render_ctx *ctx, struct path paths[16], const struct vertex v[16],
 		       uint32_t live, int depth, uint32_t c)
 {
-	struct embree_packet rays = {0};
+	struct embree_packet rays; /* lanes are read only where active */
+	rays.active = 0, rays.coherent = false;
 	FOR_LANES(k, live)
 		if (choose_bounce(ctx, &paths[k], &v[k], depth, c)) {
 			rays.active |= lane_bit(k);
