@@ -242,9 +242,9 @@ static void masks_match_rasterized_office(void **state)
 	plan_destroy(plan);
 }
 
-/* Camera rays in 16-wide packets (the fast path) and one by one (the
- * plain one) give the same masks and depth, and the same colour but for
- * the last bits of a float. */
+/* Rays in 16-wide packets (the fast path: camera, truth, bounce and
+ * shadow rays) and one by one (the plain one) give the same masks and
+ * depth, and the same colour but for the last bits of a float. */
 static void packets_match_single_rays(void **state)
 {
 	(void)state;
@@ -287,11 +287,56 @@ static void packets_match_single_rays(void **state)
 	plan_destroy(plan);
 }
 
+/* The benchmark's trace-only measure logs every packet and traces it
+ * again; the frame it measures must be the very frame it would render
+ * otherwise, byte for byte, and the ray counts must add up: one truth ray
+ * and `subframes` camera rays per pixel, and the replay traces them all. */
+static void trace_only_changes_nothing(void **state)
+{
+	(void)state;
+	char path[512];
+	const char *root = getenv("SDGC_SOURCE_ROOT");
+	snprintf(path, sizeof path, "%s/examples/office/scene.yaml", root ? root : ".");
+	struct diag diag;
+	diag_init_stderr(&diag);
+	struct plan *plan = dsl_compile_file(path, &diag);
+	assert_non_null(plan);
+	plan->render.width = 48, plan->render.height = 32, plan->render.subframes = 3;
+	char err[256];
+	struct render_scene *scene = render_scene_create(plan, 2, err, sizeof err);
+	assert_non_null(scene);
+	struct slot a, b;
+	assert_true(slot_init(&a, plan) && slot_init(&b, plan));
+	sample_frame(plan, 3, 5, &a.frame);
+	sample_frame(plan, 3, 5, &b.frame);
+	assert_true(render_frame(scene, plan, &a, err, sizeof err));
+	struct render_timing plain = *render_last_timing(scene);
+	render_scene_measure_trace_only(scene, true);
+	assert_true(render_frame(scene, plan, &b, err, sizeof err));
+	struct render_timing measured = *render_last_timing(scene);
+	size_t n = (size_t)a.width * (size_t)a.height;
+	assert_memory_equal(a.rgb, b.rgb, 3 * n);
+	assert_memory_equal(a.rgb_linear, b.rgb_linear, 3 * n * sizeof(float));
+	assert_memory_equal(a.instance, b.instance, n * sizeof(uint16_t));
+	assert_memory_equal(a.depth, b.depth, n * sizeof(float));
+	assert_int_equal(plain.rays[RENDER_RAYS_TRUTH], n);
+	assert_int_equal(plain.rays[RENDER_RAYS_CAMERA], 3 * n);
+	for (int k = 0; k < RENDER_RAY_KINDS; k++)
+		assert_int_equal(plain.rays[k], measured.rays[k]);
+	assert_true(plain.rays[RENDER_RAYS_BOUNCE] > 0 && plain.rays[RENDER_RAYS_SHADOW] > 0);
+	assert_true(plain.trace_only_s == 0.0 && measured.trace_only_s > 0.0);
+	slot_finish(&a);
+	slot_finish(&b);
+	render_scene_destroy(scene);
+	plan_destroy(plan);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(masks_match_rasterized_office),
 		cmocka_unit_test(packets_match_single_rays),
+		cmocka_unit_test(trace_only_changes_nothing),
 	};
 	return cmocka_run_group_tests_name("render_raster", tests, NULL, NULL);
 }
