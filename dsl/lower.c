@@ -589,94 +589,136 @@ static bool lower_lights(struct dsl_ctx *ctx, const struct node *node)
 	return ok;
 }
 
+/* Every camera function takes `at`, the camera's path in the scene:
+ * "camera", or "cameras.NAME" for a named view. It names the camera in
+ * messages and keys its random streams ("cameras.left.position"), so a
+ * view draws the same values whatever other cameras the scene declares. */
+
 /* A fixed camera must have somewhere to look and a way to stand up. */
-static bool check_view(struct dsl_ctx *ctx, const struct node *node, const struct plan_camera *cam)
+static bool check_view(struct dsl_ctx *ctx, const struct node *node, const struct plan_camera *cam,
+		       const char *at)
 {
 	if (cam->position.kind != PLAN_DIST_CONST || cam->look_at.kind != PLAN_DIST_CONST)
 		return true;
 	vec3 view = v3_sub(cam->look_at.lo, cam->position.lo);
 	if (v3_len(view) == 0.0f) {
-		diag_error(ctx->diag, dsl_at(ctx, node), "camera.look_at is the camera's own position");
+		diag_error(ctx->diag, dsl_at(ctx, node), "%s.look_at is the camera's own position", at);
 		return false;
 	}
 	if (v3_len(v3_cross(view, cam->up)) == 0.0f) {
-		diag_error(ctx->diag, dsl_at(ctx, node), "camera.up is parallel to the view direction");
+		diag_error(ctx->diag, dsl_at(ctx, node), "%s.up is parallel to the view direction", at);
 		return false;
 	}
 	return true;
 }
 
 /* up -> vec3, not zero */
-static bool lower_up(struct dsl_ctx *ctx, const struct node *node, vec3 *up)
+static bool lower_up(struct dsl_ctx *ctx, const struct node *node, vec3 *up, const char *at)
 {
-	if (!dsl_vec3(ctx, node, "camera.up", RANGE_ANY, up))
+	char path[DSL_PATH_MAX];
+	if (!dsl_vec3(ctx, node, dsl_path(path, "%s.up", at), RANGE_ANY, up))
 		return false;
 	if (v3_len(*up) > 0.0f)
 		return true;
-	diag_error(ctx->diag, dsl_at(ctx, node), "camera.up must not be zero");
+	diag_error(ctx->diag, dsl_at(ctx, node), "%s.up must not be zero", at);
 	return false;
 }
 
 /* orbit -> { target: dist3, azimuth: dist, elevation: dist, distance: dist }
  *          (degrees; azimuth about +Y from +Z, elevation -90..90; distance > 0) */
-static bool lower_orbit(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam)
+static bool lower_orbit(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
+			const char *at)
 {
 	static const char *const keys[] = {"target", "azimuth", "elevation", "distance", NULL};
+	char path[DSL_PATH_MAX], orbit[DSL_PATH_MAX];
 	const struct node *v;
-	if (!dsl_want_map(ctx, node, "camera.orbit"))
+	dsl_path(orbit, "%s.orbit", at);
+	if (!dsl_want_map(ctx, node, orbit))
 		return false;
-	bool ok = dsl_check_keys(ctx, node, "camera.orbit", keys);
+	bool ok = dsl_check_keys(ctx, node, orbit, keys);
 	cam->orbit = true;
 	if ((v = dsl_lookup(node, "target")))
-		ok = dsl_dist(ctx, v, "camera.orbit.target", 3, RANGE_ANY, &cam->target) && ok;
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.target", orbit), 3, RANGE_ANY, &cam->target) && ok;
 	if ((v = dsl_lookup(node, "azimuth")))
-		ok = dsl_dist(ctx, v, "camera.orbit.azimuth", 1, RANGE_ANY, &cam->azimuth) && ok;
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.azimuth", orbit), 1, RANGE_ANY, &cam->azimuth) && ok;
 	if ((v = dsl_lookup(node, "elevation")))
-		ok = dsl_dist(ctx, v, "camera.orbit.elevation", 1, RANGE_CLOSED(-90, 90), &cam->elevation) && ok;
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.elevation", orbit), 1, RANGE_CLOSED(-90, 90),
+			      &cam->elevation) && ok;
 	if ((v = dsl_lookup(node, "distance")))
-		ok = dsl_dist(ctx, v, "camera.orbit.distance", 1, RANGE_ABOVE(0), &cam->distance) && ok;
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.distance", orbit), 1, RANGE_ABOVE(0),
+			      &cam->distance) && ok;
 	return ok;
 }
 
 /* Exactly one of `position` and `orbit`; at most one of `fov_y` and
  * `focal_length`; `look_at` is required without an orbit. */
-static bool check_camera_choices(struct dsl_ctx *ctx, const struct node *node)
+static bool check_camera_choices(struct dsl_ctx *ctx, const struct node *node, const char *at)
 {
 	const struct node *position = dsl_lookup(node, "position"), *orbit = dsl_lookup(node, "orbit");
 	const struct node *fov = dsl_lookup(node, "fov_y"), *focal = dsl_lookup(node, "focal_length");
 	if (position && orbit) {
-		diag_error(ctx->diag, dsl_at(ctx, orbit->key), "camera has both 'position' and 'orbit': give one");
+		diag_error(ctx->diag, dsl_at(ctx, orbit->key), "%s has both 'position' and 'orbit': give one", at);
 		return false;
 	}
 	if (fov && focal) {
 		diag_error(ctx->diag, dsl_at(ctx, focal->key),
-			   "camera has both 'fov_y' and 'focal_length': give one");
+			   "%s has both 'fov_y' and 'focal_length': give one", at);
 		return false;
 	}
 	if (!position && !orbit) {
-		diag_error(ctx->diag, dsl_at(ctx, node), "missing required key 'position' (or 'orbit') in camera");
+		diag_error(ctx->diag, dsl_at(ctx, node), "missing required key 'position' (or 'orbit') in %s", at);
 		return false;
 	}
 	if (!orbit && !dsl_lookup(node, "look_at")) {
-		diag_error(ctx->diag, dsl_at(ctx, node), "missing required key 'look_at' in camera");
+		diag_error(ctx->diag, dsl_at(ctx, node), "missing required key 'look_at' in %s", at);
 		return false;
 	}
 	return true;
 }
 
 /* The lens: focal_length: dist (mm, > 0), sensor_height?: number (mm, default 24). */
-static bool lower_lens(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam)
+static bool lower_lens(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
+		       const char *at)
 {
+	char path[DSL_PATH_MAX];
 	const struct node *v;
 	bool ok = true;
 	cam->sensor_mm = 24.0f;
 	if ((v = dsl_lookup(node, "sensor_height")))
-		ok = dsl_float(ctx, v, "camera.sensor_height", RANGE_ABOVE(0), &cam->sensor_mm) && ok;
+		ok = dsl_float(ctx, v, dsl_path(path, "%s.sensor_height", at), RANGE_ABOVE(0), &cam->sensor_mm) && ok;
 	if ((v = dsl_lookup(node, "focal_length"))) {
 		cam->use_focal = true;
-		ok = dsl_dist(ctx, v, "camera.focal_length", 1, RANGE_ABOVE(0), &cam->focal_mm) && ok;
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.focal_length", at), 1, RANGE_ABOVE(0), &cam->focal_mm) && ok;
 	}
 	return ok;
+}
+
+/* One camera's keys, into `cam` (which holds the defaults); `keys` is
+ * the list to check, which for a named view also allows `name`. */
+static bool lower_one_camera(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
+			     const char *at, const char *const *keys)
+{
+	char path[DSL_PATH_MAX];
+	const struct node *v;
+	bool ok = dsl_check_keys(ctx, node, at, keys);
+	ok = ok && check_camera_choices(ctx, node, at);
+	if ((v = dsl_lookup(node, "fov_y")))
+		ok = dsl_float(ctx, v, dsl_path(path, "%s.fov_y", at), RANGE_OPEN(0, 180), &cam->fov_y_deg) && ok;
+	ok = lower_lens(ctx, node, cam, at) && ok;
+	if ((v = dsl_lookup(node, "position")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.position", at), 3, RANGE_ANY, &cam->position) && ok;
+	if ((v = dsl_lookup(node, "orbit")))
+		ok = lower_orbit(ctx, v, cam, at) && ok;
+	if ((v = dsl_lookup(node, "look_at")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.look_at", at), 3, RANGE_ANY, &cam->look_at) && ok;
+	cam->look_at_set = v != NULL;
+	if ((v = dsl_lookup(node, "up")))
+		ok = lower_up(ctx, v, &cam->up, at) && ok;
+	cam->roll = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1,
+				       .stream = rng_stream_of(dsl_path(path, "%s.roll", at))};
+	if ((v = dsl_lookup(node, "roll")))
+		ok = dsl_dist(ctx, v, path, 1, RANGE_ANY, &cam->roll) && ok;
+	return ok && (cam->orbit || check_view(ctx, node, cam, at));
 }
 
 /* camera -> { fov_y?: number | focal_length?: dist, sensor_height?: number,
@@ -686,28 +728,71 @@ static bool lower_camera(struct dsl_ctx *ctx, const struct node *node)
 {
 	static const char *const keys[] = {"fov_y?", "focal_length?", "sensor_height?", "position?",
 					   "orbit?", "look_at?", "up?", "roll?", NULL};
-	struct plan_camera *cam = &ctx->plan->camera;
-	const struct node *v;
 	if (!dsl_want_map(ctx, node, "camera"))
 		return false;
-	bool ok = dsl_check_keys(ctx, node, "camera", keys);
-	ok = ok && check_camera_choices(ctx, node);
-	if ((v = dsl_lookup(node, "fov_y")))
-		ok = dsl_float(ctx, v, "camera.fov_y", RANGE_OPEN(0, 180), &cam->fov_y_deg) && ok;
-	ok = lower_lens(ctx, node, cam) && ok;
-	if ((v = dsl_lookup(node, "position")))
-		ok = dsl_dist(ctx, v, "camera.position", 3, RANGE_ANY, &cam->position) && ok;
-	if ((v = dsl_lookup(node, "orbit")))
-		ok = lower_orbit(ctx, v, cam) && ok;
-	if ((v = dsl_lookup(node, "look_at")))
-		ok = dsl_dist(ctx, v, "camera.look_at", 3, RANGE_ANY, &cam->look_at) && ok;
-	cam->look_at_set = v != NULL;
-	if ((v = dsl_lookup(node, "up")))
-		ok = lower_up(ctx, v, &cam->up) && ok;
-	cam->roll = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1, .stream = rng_stream_of("camera.roll")};
-	if ((v = dsl_lookup(node, "roll")))
-		ok = dsl_dist(ctx, v, "camera.roll", 1, RANGE_ANY, &cam->roll) && ok;
-	return ok && (cam->orbit || check_view(ctx, node, cam));
+	return lower_one_camera(ctx, node, &ctx->plan->cameras[0], "camera", keys);
+}
+
+/* cameras -> [ { name: name, <the keys of camera> }, ... ]
+ *            (1 to PLAN_MAX_CAMERAS views, names unique)
+ * Each view starts from the same defaults as `camera:`; the first is the
+ * one --plan and the single-view tools see first. */
+static bool lower_cameras(struct dsl_ctx *ctx, const struct node *node)
+{
+	static const char *const keys[] = {"name",  "fov_y?", "focal_length?", "sensor_height?", "position?",
+					   "orbit?", "look_at?", "up?", "roll?", NULL};
+	struct plan *plan = ctx->plan;
+	struct names names;
+	if (!dsl_want_seq(ctx, node, "cameras"))
+		return false;
+	if (node->count < 1 || node->count > PLAN_MAX_CAMERAS) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "cameras has %d entries: give 1 to %d", node->count,
+			   PLAN_MAX_CAMERAS);
+		return false;
+	}
+	if (!dsl_names_init(&names, ctx->scratch, (size_t)node->count))
+		return false;
+	struct plan_camera defaults = plan->cameras[0];
+	bool ok = true;
+	int index = 0;
+	node_each(item, node) {
+		char at[DSL_PATH_MAX];
+		struct plan_camera *cam = &plan->cameras[index];
+		*cam = defaults;
+		dsl_path(at, "cameras[%d]", index);
+		if (!dsl_want_map(ctx, item, at)) {
+			ok = false, index++;
+			continue;
+		}
+		const struct node *name = dsl_lookup(item, "name");
+		if (name && !dsl_define(ctx, &names, name, dsl_path(at, "cameras[%d].name", index), "camera",
+					index, &cam->name))
+			ok = false;
+		if (name && cam->name)
+			dsl_path(at, "cameras.%s", cam->name);
+		else
+			dsl_path(at, "cameras[%d]", index);
+		ok = lower_one_camera(ctx, item, cam, at, keys) && ok;
+		index++;
+	}
+	plan->camera_count = index;
+	return ok;
+}
+
+/* The scene has one `camera` or a list of `cameras`, never both. */
+static bool check_cameras(struct dsl_ctx *ctx, const struct node *root)
+{
+	const struct node *one = dsl_lookup(root, "camera"), *many = dsl_lookup(root, "cameras");
+	if (one && many) {
+		diag_error(ctx->diag, dsl_at(ctx, many->key),
+			   "the scene has both 'camera' and 'cameras': give one");
+		return false;
+	}
+	if (!one && !many) {
+		diag_error(ctx->diag, dsl_at(ctx, root), "missing required key 'camera' (or 'cameras') in the scene");
+		return false;
+	}
+	return true;
 }
 
 /* Objects and scatter groups share one namespace, sized here for both. */
@@ -721,11 +806,12 @@ static bool init_instances(struct dsl_ctx *ctx, const struct node *root)
 
 /* scene -> { render?: render, output?: output, classes: classes, annotate?: annotate,
  *            materials?: materials, assets?: assets, objects?: objects,
- *            scatter?: scatter, lights?: lights, camera: camera } */
+ *            scatter?: scatter, lights?: lights, camera: camera | cameras: cameras } */
 bool dsl_lower(struct dsl_ctx *ctx, const struct node *root)
 {
 	static const char *const keys[] = {"render?",  "output?",  "classes", "annotate?", "materials?",
-					   "assets?", "objects?", "scatter?", "lights?", "camera", NULL};
+					   "assets?", "objects?", "scatter?", "lights?", "camera?", "cameras?",
+					   NULL};
 	static const struct {
 		const char *key;
 		bool (*lower)(struct dsl_ctx *ctx, const struct node *node);
@@ -735,11 +821,12 @@ bool dsl_lower(struct dsl_ctx *ctx, const struct node *root)
 		{"materials", dsl_lower_materials},
 		{"assets", dsl_lower_assets},   {"objects", dsl_lower_objects},
 		{"scatter", dsl_lower_scatter}, {"lights", lower_lights},
-		{"camera", lower_camera},
+		{"camera", lower_camera},       {"cameras", lower_cameras},
 	};
 	if (!dsl_want_map(ctx, root, "the scene") || !init_instances(ctx, root))
 		return false;
 	bool ok = dsl_check_keys(ctx, root, "the scene", keys);
+	ok = check_cameras(ctx, root) && ok;
 	for (size_t i = 0; i < sizeof sections / sizeof sections[0]; i++) {
 		const struct node *node = dsl_lookup(root, sections[i].key);
 		if (node)

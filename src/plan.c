@@ -11,7 +11,8 @@ struct plan *plan_create(void)
 		return NULL;
 	arena_init(&plan->arena);
 	plan->render = (struct plan_render){.width = 512, .height = 512, .subframes = 16, .max_bounces = 4};
-	plan->camera = (struct plan_camera){
+	plan->camera_count = 1;
+	plan->cameras[0] = (struct plan_camera){
 		.fov_y_deg = 60.0f,
 		.position = {.kind = PLAN_DIST_CONST, .dim = 3, .lo = {0, 1, 3}},
 		.look_at = {.kind = PLAN_DIST_CONST, .dim = 3},
@@ -82,4 +83,9 @@ const char *plan_output_name(enum plan_output_kind kind)
 		[PLAN_OUT_NORMAL] = "normal",
 	};
 	return kind < PLAN_OUT_COUNT ? names[kind] : NULL;
+}
+
+bool plan_has_views(const struct plan *plan)
+{
+	return plan->cameras[0].name != NULL;
 }

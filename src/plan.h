@@ -270,6 +270,7 @@ struct plan_dome_light {
  * `use_focal`, the one a `focal_mm` lens gives on a sensor `sensor_mm`
  * high. */
 struct plan_camera {
+	const char *name;          /* a view's name under `cameras:`; NULL for `camera:` */
 	float fov_y_deg;           /* vertical field of view */
 	struct plan_dist position; /* dim 3 */
 	struct plan_dist look_at;  /* dim 3 */
@@ -318,6 +319,7 @@ struct plan_output {
 #define PLAN_MAX_SPHERE_LIGHTS 8
 #define PLAN_MAX_RECT_LIGHTS 8
 #define PLAN_MAX_DISTANT_LIGHTS 4
+#define PLAN_MAX_CAMERAS 16
 
 struct plan {
 	struct arena arena;
@@ -326,7 +328,13 @@ struct plan {
 
 	struct plan_render render;
 	struct plan_output output;
-	struct plan_camera camera;
+	/* The views of every frame: one unnamed camera (`camera:`), or
+	 * several named ones (`cameras:`) that all see the same sampled
+	 * scene, each drawing its own values from streams keyed by its name
+	 * ("cameras.left.position"). camera_count >= 1; with one unnamed
+	 * camera a dataset is written exactly as before views existed. */
+	int camera_count;
+	struct plan_camera cameras[PLAN_MAX_CAMERAS];
 
 	int class_count;
 	struct plan_class *classes;
@@ -360,6 +368,10 @@ int plan_max_instances(const struct plan *plan);
 
 /* Name of a class id, or NULL. */
 const char *plan_class_name(const struct plan *plan, uint16_t id);
+
+/* True when the plan's frames are written as named views (`cameras:`):
+ * file names and manifest lines then carry the view's name. */
+bool plan_has_views(const struct plan *plan);
 
 /* Name of an output kind as used in the scene, folders and manifest. */
 const char *plan_output_name(enum plan_output_kind kind);

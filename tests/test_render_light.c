@@ -302,10 +302,10 @@ static double lit_square(float tilt_deg)
 		.direction = fixture_const3(v3(0, 1, 0)), .angle_deg = 0.53f,
 		.irradiance = {.kind = PLAN_DIST_CONST, .dim = 1, .lo = {100, 0, 0}},
 		.temperature = {.kind = PLAN_DIST_CONST, .dim = 1, .lo = {6500, 0, 0}}};
-	plan->camera.position = fixture_const3(v3(0, 2, 0));
-	plan->camera.look_at = fixture_const3(v3(0, 0, 0));
-	plan->camera.up = v3(0, 0, -1);
-	plan->camera.fov_y_deg = 20;
+	plan->cameras[0].position = fixture_const3(v3(0, 2, 0));
+	plan->cameras[0].look_at = fixture_const3(v3(0, 0, 0));
+	plan->cameras[0].up = v3(0, 0, -1);
+	plan->cameras[0].fov_y_deg = 20;
 	struct slot slot;
 	render(plan, &slot);
 	for (int i = 0; i < 16 * 16; i++) {

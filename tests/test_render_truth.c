@@ -41,9 +41,9 @@ static void box_covers_its_analytic_projection(void **state)
 	 * face is the square |x|, |y| < 0.5 at distance 4.5. */
 	struct plan *plan = fixture_plan(W, H, v3(1, 1, 1));
 	fixture_add_object(plan, "cube", v3(0, 0, 0), v3(0, 0, 0));
-	plan->camera.position = fixture_const3(v3(0, 0, 5));
-	plan->camera.look_at = fixture_const3(v3(0, 0, 0));
-	plan->camera.fov_y_deg = 40.0f;
+	plan->cameras[0].position = fixture_const3(v3(0, 0, 5));
+	plan->cameras[0].look_at = fixture_const3(v3(0, 0, 0));
+	plan->cameras[0].fov_y_deg = 40.0f;
 	struct slot slot;
 	render_ground_truth(plan, &slot);
 
@@ -95,8 +95,8 @@ static void depth_of_a_facing_plane_is_its_distance(void **state)
 	fixture_add_object(plan, "slab", centre, rotation);
 	xform t = xform_from_euler(rotation, centre);
 	vec3 normal = v3_norm(xform_vector(&t, v3(0, 0, 1)));
-	plan->camera.position = fixture_const3(v3_add(centre, v3_scale(normal, distance + 0.5f * thickness)));
-	plan->camera.look_at = fixture_const3(centre);
+	plan->cameras[0].position = fixture_const3(v3_add(centre, v3_scale(normal, distance + 0.5f * thickness)));
+	plan->cameras[0].look_at = fixture_const3(centre);
 	struct slot slot;
 	render_ground_truth(plan, &slot);
 	for (size_t i = 0; i < (size_t)W * H; i++) {
@@ -112,8 +112,8 @@ static void ground_truth_does_not_depend_on_subframes(void **state)
 	(void)state;
 	struct plan *plan = fixture_plan(W, H, v3(1, 1, 1));
 	fixture_add_object(plan, "cube", v3(0, 0, 0), v3(10, 20, 30));
-	plan->camera.position = fixture_const3(v3(1, 2, 4));
-	plan->camera.look_at = fixture_const3(v3(0, 0, 0));
+	plan->cameras[0].position = fixture_const3(v3(1, 2, 4));
+	plan->cameras[0].look_at = fixture_const3(v3(0, 0, 0));
 	struct slot a, b;
 	render_ground_truth(plan, &a);
 	plan->render.subframes = 7;

@@ -22,8 +22,8 @@
 static struct plan *randomized_plan(void)
 {
 	struct plan *plan = fixture_plan(32, 32, v3(0.3f, 0.1f, 0.1f));
-	plan->camera.position = fixture_uniform(3, v3(-1, 1, 2), v3(1, 2, 3), "camera.position");
-	plan->camera.look_at = fixture_uniform(3, v3(-0.1f, 0, -0.1f), v3(0.1f, 0.2f, 0.1f), "camera.look_at");
+	plan->cameras[0].position = fixture_uniform(3, v3(-1, 1, 2), v3(1, 2, 3), "camera.position");
+	plan->cameras[0].look_at = fixture_uniform(3, v3(-0.1f, 0, -0.1f), v3(0.1f, 0.2f, 0.1f), "camera.look_at");
 	plan->scatter_count = 1;
 	plan->scatters = arena_alloc(&plan->arena, sizeof(*plan->scatters));
 	int *assets = arena_alloc(&plan->arena, sizeof(int));

@@ -184,7 +184,7 @@ static void test_office_camera_and_lights(void **state)
 {
 	(void)state;
 	struct plan *plan = must_compile_file(OFFICE);
-	const struct plan_camera *cam = &plan->camera;
+	const struct plan_camera *cam = &plan->cameras[0];
 	assert_float_equal(cam->fov_y_deg, 60, 0);
 	assert_int_equal(cam->position.kind, PLAN_DIST_UNIFORM);
 	assert_int_equal(cam->position.dim, 3);
@@ -310,9 +310,9 @@ static void test_streams_are_paths(void **state)
 {
 	(void)state;
 	struct plan *plan = must_compile_file(OFFICE);
-	assert_true(plan->camera.position.stream == rng_stream_of("camera.position"));
-	assert_true(plan->camera.look_at.stream == rng_stream_of("camera.look_at"));
-	assert_true(plan->camera.position.stream != plan->camera.look_at.stream);
+	assert_true(plan->cameras[0].position.stream == rng_stream_of("camera.position"));
+	assert_true(plan->cameras[0].look_at.stream == rng_stream_of("camera.look_at"));
+	assert_true(plan->cameras[0].position.stream != plan->cameras[0].look_at.stream);
 	assert_true(plan->sphere_lights[0].power.stream == rng_stream_of("lights[0].power"));
 	assert_true(plan->dome.radiance.stream == rng_stream_of("lights[1].radiance"));
 	assert_true(plan->scatters[0].stream == rng_stream_of("scatter.props"));
@@ -386,8 +386,8 @@ static void test_defaults(void **state)
 	assert_int_equal(crate->position.kind, PLAN_DIST_CONST);
 	assert_vec3(crate->position.lo, 0, 0, 0);
 	assert_vec3(crate->rotation.lo, 0, 0, 0);
-	assert_float_equal(plan->camera.fov_y_deg, 60, 0);
-	assert_vec3(plan->camera.up, 0, 1, 0);
+	assert_float_equal(plan->cameras[0].fov_y_deg, 60, 0);
+	assert_vec3(plan->cameras[0].up, 0, 1, 0);
 	assert_float_equal(plan->sphere_lights[0].temperature.lo.x, 6500, 0);
 	assert_false(plan->has_dome);
 	assert_int_equal(plan->scatter_count, 0);
@@ -599,11 +599,11 @@ static void test_overrides(void **state)
 	struct plan *plan = compile_set(text, sets, 5, &capture);
 	if (!plan)
 		fail_msg("%s", capture.text);
-	assert_true(plan->camera.fov_y_deg == 35);
+	assert_true(plan->cameras[0].fov_y_deg == 35);
 	assert_int_equal(plan->render.subframes, 3);
 	assert_int_equal(plan->objects[1].position.kind, PLAN_DIST_UNIFORM);
 	assert_true(plan->objects[0].probability == 0.25f);
-	assert_vec3(plan->camera.position.lo, 0, 2, 5);
+	assert_vec3(plan->cameras[0].position.lo, 0, 2, 5);
 	plan_destroy(plan);
 
 	static const struct { const char *set, *first; } bad[] = {
