@@ -20,3 +20,13 @@ void frame_finish(struct frame *frame)
 	frame->instances = NULL;
 	frame->instance_capacity = 0;
 }
+
+void frame_copy(struct frame *dst, const struct frame *src)
+{
+	struct frame_instance *instances = dst->instances;
+	int capacity = dst->instance_capacity;
+	*dst = *src;
+	dst->instances = instances;
+	dst->instance_capacity = capacity;
+	memcpy(instances, src->instances, (size_t)src->instance_count * sizeof(*instances));
+}

@@ -75,6 +75,9 @@ struct frame_instance {
 struct frame {
 	uint64_t seed;
 	int64_t index;
+	/* The view this frame is seen from: plan->cameras[view]. Every view
+	 * of one index shares everything below but the camera. */
+	int view;
 	struct frame_camera camera;
 
 	int sphere_light_count;
@@ -95,5 +98,8 @@ struct frame {
 
 bool frame_init(struct frame *frame, const struct plan *plan);
 void frame_finish(struct frame *frame);
+/* Copy `src` into `dst`, both set up by frame_init for the same plan:
+ * the instances are copied into dst's own array, never shared. */
+void frame_copy(struct frame *dst, const struct frame *src);
 
 #endif

@@ -15,6 +15,8 @@
 #include <jansson.h>
 #include <stdlib.h>
 
+#include "sample.h"
+
 /* Triangles of one part, as the renderer builds it (embree.c: a cylinder
  * has 48 sides and two caps; a sphere is one analytic primitive). */
 static long part_triangles(const struct plan_part *part)
@@ -65,6 +67,33 @@ static void print_classes(FILE *out, const struct plan *plan)
 			: plan->classes[c].id == plan->unlabeled_id ? "  (rays that hit nothing)" : "");
 }
 
+/* A camera in a few words: its lens and how it is placed. */
+static void print_lens(FILE *out, const struct plan_camera *c)
+{
+	if (c->use_focal)
+		fprintf(out, "focal_length %s mm on %.3g mm", c->focal_mm.kind == PLAN_DIST_CONST ? "fixed" : "drawn",
+			(double)c->sensor_mm);
+	else
+		fprintf(out, "fov_y %.3g deg", (double)c->fov_y_deg);
+	fprintf(out, ", %s\n", c->orbit ? "orbit" : "position");
+}
+
+/* One camera, or the named views each frame is written from, in the order
+ * their lines follow each other in frames.jsonl. */
+static void print_cameras(FILE *out, const struct plan *plan)
+{
+	if (!plan_has_views(plan)) {
+		fprintf(out, "camera: ");
+		print_lens(out, &plan->cameras[0]);
+		return;
+	}
+	fprintf(out, "cameras: %d views of every frame\n", plan->camera_count);
+	for (int v = 0; v < plan->camera_count; v++) {
+		fprintf(out, "  %-20s ", plan->cameras[v].name);
+		print_lens(out, &plan->cameras[v]);
+	}
+}
+
 static void print_assets(FILE *out, const struct plan *plan)
 {
 	long total = 0;
@@ -100,6 +129,7 @@ void plan_print_summary(FILE *out, const struct plan *plan, int slots)
 	fprintf(out, "objects: %d, scatter groups: %d, at most %d instances a frame\n",
 		plan->object_count, plan->scatter_count, plan_max_instances(plan));
 	fprintf(out, "lights: %d sphere%s\n", plan->sphere_light_count, plan->has_dome ? ", 1 dome" : "");
+	print_cameras(out, plan);
 	fprintf(out, "render: %d x %d, %d subframes, %d bounces\n", r->width, r->height, r->subframes,
 		r->max_bounces);
 	double meshes, frames;
@@ -164,13 +194,28 @@ static json_t *object_json(const struct plan *plan, const struct frame_instance 
 			 "position", vec(position), "matrix", matrix(&fi->to_world), "albedo", vec(fi->albedo));
 }
 
+/* With named views, "cameras": {"left": {...}, ...}: the frame seen from
+ * each, in the scene's order. */
+static json_t *views_json(const struct plan *plan, const struct frame *frame)
+{
+	json_t *views = json_object();
+	for (int v = 0; views && v < plan->camera_count; v++) {
+		struct frame seen = *frame; /* sample_view changes only the camera */
+		sample_view(plan, v, &seen);
+		json_object_set_new(views, plan->cameras[v].name, camera_json(&seen.camera));
+	}
+	return views;
+}
+
 bool sample_print_frame(FILE *out, const struct plan *plan, const struct frame *frame)
 {
 	json_t *objects = json_array();
 	for (int i = 0; i < frame->instance_count; i++)
 		json_array_append_new(objects, object_json(plan, &frame->instances[i], i));
 	json_t *root = json_pack("{s:I, s:I, s:o, s:o, s:o, s:i}", "index", (json_int_t)frame->index,
-				 "seed", (json_int_t)frame->seed, "camera", camera_json(&frame->camera),
+				 "seed", (json_int_t)frame->seed,
+				 plan_has_views(plan) ? "cameras" : "camera",
+				 plan_has_views(plan) ? views_json(plan, frame) : camera_json(&frame->camera),
 				 "lights", lights_json(frame), "objects", objects, "dropped",
 				 frame->dropped_placements);
 	char *text = root ? json_dumps(root, JSON_COMPACT | JSON_REAL_PRECISION(9)) : NULL;

@@ -57,39 +57,64 @@ static void print_progress(int64_t done, int64_t total, double seconds)
 	fflush(stderr);
 }
 
-/* The loop over frames. Returns the status of the loop itself; the
- * writers' errors are reported by write_finish. */
+/* One view of a sampled frame: take a slot, give it the frame seen from
+ * camera `view`, render it, hand it to the writers. */
+static int render_view(const struct run_options *opt, const struct plan *plan,
+		       struct render_scene *scene, struct ring *ring, struct writer *writer,
+		       const struct frame *sampled, int view)
+{
+	char err[512];
+	struct slot *slot = ring_acquire(ring);
+	if (write_failed(writer)) {
+		ring_release(ring, slot);
+		return RUN_IO_ERROR;
+	}
+	double t0 = now_seconds();
+	frame_copy(&slot->frame, sampled);
+	sample_view(plan, view, &slot->frame);
+	if (!render_frame(scene, plan, slot, err, sizeof err)) {
+		fprintf(stderr, "sdgc: frame %" PRId64 ": %s\n"
+			"sdgc: to render just this frame: sdgc %s --seed %" PRIu64 " --first %" PRId64 " -n 1\n",
+			sampled->index, err, opt->scene_path, opt->seed, sampled->index);
+		ring_release(ring, slot);
+		return RUN_FAILED;
+	}
+	slot->render_seconds = now_seconds() - t0;
+	ring_submit(ring, slot);
+	return RUN_OK;
+}
+
+/* The loop over frames: each is sampled once, then rendered from every
+ * camera, so all views of a frame show the very same scene. Returns the
+ * status of the loop itself; the writers' errors are reported by
+ * write_finish. */
 static int render_frames(const struct run_options *opt, int64_t first, int64_t frames,
 			 const struct plan *plan, struct render_scene *scene, struct ring *ring,
 			 struct writer *writer, volatile sig_atomic_t *stop, double start)
 {
-	char err[512];
-	for (int64_t i = write_resume_index(writer) - first; i < frames; i++) {
-		if (stop && *stop)
-			return 128 + *stop;
-		if (write_stdout_closed(writer))
-			return RUN_BROKEN_PIPE;
-		struct slot *slot = ring_acquire(ring);
-		if (write_failed(writer)) {
-			ring_release(ring, slot);
-			return RUN_IO_ERROR;
+	struct frame sampled;
+	if (!frame_init(&sampled, plan))
+		return RUN_FAILED;
+	int status = RUN_OK;
+	for (int64_t i = write_resume_index(writer) - first; i < frames && status == RUN_OK; i++) {
+		/* A signal stops the run between frames, never between the
+		 * views of one, so an interrupted run claims whole frames. */
+		if (stop && *stop) {
+			status = 128 + *stop;
+			break;
 		}
-		int64_t index = first + i;
-		double t0 = now_seconds();
-		sample_frame(plan, opt->seed, index, &slot->frame);
-		if (!render_frame(scene, plan, slot, err, sizeof err)) {
-			fprintf(stderr, "sdgc: frame %" PRId64 ": %s\n"
-				"sdgc: to render just this frame: sdgc %s --seed %" PRIu64 " --first %" PRId64 " -n 1\n",
-				index, err, opt->scene_path, opt->seed, index);
-			ring_release(ring, slot);
-			return RUN_FAILED;
+		if (write_stdout_closed(writer)) {
+			status = RUN_BROKEN_PIPE;
+			break;
 		}
-		slot->render_seconds = now_seconds() - t0;
-		ring_submit(ring, slot);
-		if (opt->progress)
+		sample_frame(plan, opt->seed, first + i, &sampled);
+		for (int view = 0; view < plan->camera_count && status == RUN_OK; view++)
+			status = render_view(opt, plan, scene, ring, writer, &sampled, view);
+		if (status == RUN_OK && opt->progress)
 			print_progress(i + 1, frames, now_seconds() - start);
 	}
-	return RUN_OK;
+	frame_finish(&sampled);
+	return status;
 }
 
 /* The one summary line. The renderer's wait for free slots is the time

@@ -102,10 +102,9 @@ static void roll_camera(struct frame_camera *cam, float degrees)
 	cam->right = right, cam->true_up = up;
 }
 
-static void sample_camera(const struct plan *plan, uint64_t seed, int64_t index,
-			  struct frame_camera *cam)
+static void sample_camera(const struct plan *plan, const struct plan_camera *pc, uint64_t seed,
+			  int64_t index, struct frame_camera *cam)
 {
-	const struct plan_camera *pc = &plan->camera;
 	if (pc->orbit) {
 		vec3 target = sample_dist(&pc->target, seed, index, 0);
 		cam->position = orbit_position(pc, target, seed, index);
@@ -543,9 +542,16 @@ void sample_frame(const struct plan *plan, uint64_t seed, int64_t index, struct 
 	frame->index = index;
 	frame->instance_count = 0;
 	frame->dropped_placements = 0;
-	sample_camera(plan, seed, index, &frame->camera);
+	frame->view = 0;
+	sample_camera(plan, &plan->cameras[0], seed, index, &frame->camera);
 	sample_lights(plan, seed, index, frame);
 	sample_objects(plan, seed, index, frame);
 	for (int g = 0; g < plan->scatter_count; g++)
 		sample_scatter(plan, &plan->scatters[g], seed, index, frame);
+}
+
+void sample_view(const struct plan *plan, int view, struct frame *frame)
+{
+	frame->view = view;
+	sample_camera(plan, &plan->cameras[view], frame->seed, frame->index, &frame->camera);
 }

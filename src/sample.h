@@ -13,8 +13,14 @@
 #include "frame.h"
 #include "plan.h"
 
-/* `frame` must have been set up with frame_init() for this plan. */
+/* `frame` must have been set up with frame_init() for this plan. The
+ * frame is seen from the plan's first camera (view 0). */
 void sample_frame(const struct plan *plan, uint64_t seed, int64_t index, struct frame *frame);
+
+/* See the same sampled frame from plan->cameras[view] instead: only
+ * frame->view and frame->camera change. Each camera draws from streams of
+ * its own, so a view is the same whatever other cameras the scene has. */
+void sample_view(const struct plan *plan, int view, struct frame *frame);
 
 /* One draw of a distribution; `sub` selects an independent copy (an
  * instance of a group), 0 for values drawn once per frame. Scalars use .x. */

@@ -17,7 +17,9 @@
  *     ray escaped; as EXR (the default) they are the slot's floats. */
 #include "write_internal.h"
 
+#include <inttypes.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 /* Whether some class id needs 16 bits. */
@@ -129,4 +131,18 @@ const void *write_pixels(const struct plan *plan, const struct slot *slot,
 	case PLAN_OUT_COUNT: break;
 	}
 	return NULL;
+}
+
+/* With named views the view's name goes before the extension, so the views
+ * of a frame sort together in each output's folder and a file's name alone
+ * says which frame and which view it is. */
+void write_file_name(const struct plan *plan, const struct frame *frame, enum plan_output_kind kind,
+		     char *buf, size_t size)
+{
+	const char *extension = write_format_of(plan, kind).extension;
+	if (plan_has_views(plan))
+		snprintf(buf, size, "%08" PRId64 ".%s.%s", frame->index, plan->cameras[frame->view].name,
+			 extension);
+	else
+		snprintf(buf, size, "%08" PRId64 ".%s", frame->index, extension);
 }

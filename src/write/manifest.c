@@ -102,7 +102,26 @@ static char *dump_line(json_t *root, size_t flags)
 
 /* ---- classes.json ------------------------------------------------------- */
 
-/* {"classes":[{"name":"background","id":0},...],"background":0,"unlabeled":255} */
+/* A class's preview colour as the 8-bit sRGB triple [r, g, b] (0..255). */
+static json_t *color_json(vec3 c)
+{
+	json_t *a = json_array();
+	bool ok = a != NULL;
+	const float v[3] = {c.x, c.y, c.z};
+	for (int i = 0; ok && i < 3; i++)
+		append(a, json_integer(lrintf(255.0f * v[i])), &ok);
+	if (!ok) {
+		json_decref(a);
+		return NULL;
+	}
+	return a;
+}
+
+/* {"classes":[{"name":"background","id":0},...],"background":0,"unlabeled":255}
+ * A class that declares a preview colour carries it, "color": [r, g, b]
+ * in 8-bit sRGB, for the viewers and tools that colour masks; the others
+ * have none, and each tool keeps its own default for them, so a scene
+ * without colours gives the classes.json it always gave. */
 char *write_classes_json(const struct plan *plan)
 {
 	json_t *root = json_object(), *classes = json_array();
@@ -115,6 +134,8 @@ char *write_classes_json(const struct plan *plan)
 		}
 		put(entry, "name", json_string(plan->classes[c].name), &ok);
 		put(entry, "id", json_integer(plan->classes[c].id), &ok);
+		if (plan->classes[c].has_color)
+			put(entry, "color", color_json(plan->classes[c].color), &ok);
 		append(classes, entry, &ok);
 	}
 	if (!ok) {
@@ -142,9 +163,9 @@ static json_t *files_json(const struct plan *plan, const struct slot *slot,
 	for (int k = 0; ok && k < PLAN_OUT_COUNT; k++) {
 		if (!enabled[k])
 			continue;
-		char path[64];
-		snprintf(path, sizeof(path), "%s/%08" PRId64 ".%s", plan_output_name((enum plan_output_kind)k),
-			 slot->frame.index, write_format_of(plan, (enum plan_output_kind)k).extension);
+		char name[WRITE_NAME_MAX], path[WRITE_NAME_MAX + 16];
+		write_file_name(plan, &slot->frame, (enum plan_output_kind)k, name, sizeof(name));
+		snprintf(path, sizeof(path), "%s/%s", plan_output_name((enum plan_output_kind)k), name);
 		put(files, plan_output_name((enum plan_output_kind)k), json_string(path), &ok);
 	}
 	if (!ok) {
@@ -347,6 +368,8 @@ char *write_frame_line(const struct plan *plan, const struct slot *slot,
 		return NULL;
 	put(root, "index", json_integer(f->index), &ok);
 	put(root, "seed", json_integer((json_int_t)f->seed), &ok);
+	if (plan_has_views(plan)) /* one line per view, in the cameras' order */
+		put(root, "view", json_string(plan->cameras[f->view].name), &ok);
 	put(root, "key", json_string(key), &ok);
 	put(root, "files", files_json(plan, slot, enabled), &ok);
 	put(root, "camera", camera_json(&f->camera), &ok);
@@ -407,6 +430,13 @@ char *write_dataset_json(const struct plan *plan, uint64_t seed)
 		put(root, "scene_hash", json_string(hash), &ok);
 		put(root, "seed", json_integer((json_int_t)seed), &ok);
 		put(root, "command", json_string(command), &ok);
+	}
+	if (ok && plan_has_views(plan)) { /* the views of every frame, in line order */
+		json_t *views = json_array();
+		ok = views != NULL;
+		for (int v = 0; ok && v < plan->camera_count; v++)
+			append(views, json_string(plan->cameras[v].name), &ok);
+		put(root, "views", views, &ok);
 	}
 	free(command);
 	if (!ok) {

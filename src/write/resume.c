@@ -9,31 +9,54 @@
  * past a gap. Only the unbroken run of lines from `first` is kept;
  * whatever follows is cut off and its frames are rendered again. A frame
  * is a pure function of its index, so rendering one twice gives the same
- * bytes, and the resumed dataset is the uninterrupted one, byte for byte. */
+ * bytes, and the resumed dataset is the uninterrupted one, byte for byte.
+ *
+ * With named views a frame has one line per view, in the cameras' order;
+ * a frame counts as done only when all of them are there, so a run cut
+ * between two views of a frame renders that whole frame again. */
 #include "write_internal.h"
 
 #include <errno.h>
 #include <jansson.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <unistd.h>
 
-/* The "index" of one manifest line, or -1 when it is not a whole line of
- * a manifest (no newline at its end, not JSON, no index). */
-static int64_t line_index(const char *line, ssize_t length)
+/* The "index" of one manifest line, and its "view" (NULL when it has
+ * none), or -1 when it is not a whole line of a manifest (no newline at
+ * its end, not JSON, no index). `view` must be freed. */
+static int64_t line_index(const char *line, ssize_t length, char **view)
 {
+	*view = NULL;
 	if (length < 2 || line[length - 1] != '\n')
 		return -1;
 	json_t *root = json_loadb(line, (size_t)length, 0, NULL);
 	json_t *index = json_object_get(root, "index");
 	int64_t value = json_is_integer(index) ? (int64_t)json_integer_value(index) : -1;
+	const char *name = json_string_value(json_object_get(root, "view"));
+	if (name && !(*view = strdup(name)))
+		value = -1;
 	json_decref(root);
 	return value;
 }
 
-int write_scan_manifest(int fd, int64_t first, int64_t end, struct write_resume *out)
+/* Is this the line the writer appends at (frame `next`, view `v`)? */
+static bool expected_line(const struct plan *plan, int64_t index, const char *view, int64_t next, int v)
+{
+	if (index != next)
+		return false;
+	if (!plan || !plan_has_views(plan))
+		return view == NULL;
+	return view && strcmp(view, plan->cameras[v].name) == 0;
+}
+
+int write_scan_manifest(int fd, int64_t first, int64_t end, const struct plan *plan,
+			struct write_resume *out)
 {
 	*out = (struct write_resume){.next = first, .kept = 0, .starts_at = -1};
+	int views = plan ? plan->camera_count : 1, view = 0;
+	off_t pending = 0; /* bytes of the lines of frame `next` seen so far */
 	int copy = dup(fd);
 	FILE *f = copy >= 0 ? fdopen(copy, "r") : NULL;
 	if (!f) {
@@ -42,24 +65,31 @@ int write_scan_manifest(int fd, int64_t first, int64_t end, struct write_resume 
 			close(copy);
 		return error;
 	}
-	char *line = NULL;
+	char *line = NULL, *name = NULL;
 	size_t capacity = 0;
 	ssize_t length;
 	bool broken = false;
 	errno = 0;
 	while (out->next < end && (length = getline(&line, &capacity, f)) > 0) {
-		int64_t index = line_index(line, length);
+		int64_t index = line_index(line, length, &name);
 		if (out->starts_at < 0)
 			out->starts_at = index;
-		if (index != out->next) {
+		bool expected = expected_line(plan, index, name, out->next, view);
+		free(name);
+		if (!expected) {
 			broken = true;
 			break;
 		}
-		out->next++;
-		out->kept += (off_t)length;
+		pending += (off_t)length;
+		if (++view == views) { /* the frame's last view: it is done */
+			out->next++;
+			out->kept += pending;
+			pending = 0, view = 0;
+		}
 	}
 	int error = ferror(f) ? (errno ? errno : EIO) : 0;
-	out->whole = !broken;
+	/* A frame with only some of its views is cut off and rendered again. */
+	out->whole = !broken && view == 0;
 	free(line);
 	fclose(f);
 	return error;

@@ -114,10 +114,22 @@ static void fail_slot(struct slot *slot, int error, const char *message)
 
 /* ---- One frame ---------------------------------------------------------- */
 
-static void output_name(const struct writer *w, char *buf, size_t size, int64_t index,
+static void output_name(const struct writer *w, char *buf, size_t size, const struct frame *frame,
 			enum plan_output_kind kind)
 {
-	snprintf(buf, size, "%08" PRId64 ".%s", index, write_format_of(w->plan, kind).extension);
+	write_file_name(w->plan, frame, kind, buf, size);
+}
+
+/* The writer orders lines by (frame, view): line number `index * views +
+ * view` of the whole dataset. With one camera that is the frame index. */
+static int64_t line_of(const struct writer *w, const struct frame *frame)
+{
+	return frame->index * w->plan->camera_count + frame->view;
+}
+
+static int64_t frame_of_line(const struct writer *w, int64_t line)
+{
+	return line < 0 ? line : line / w->plan->camera_count;
 }
 
 /* A copy of an encoded file, for the tar stream: the encoder's buffer is
@@ -143,8 +155,8 @@ static bool write_output(struct writer_thread *t, struct slot *slot, enum plan_o
 	struct writer *w = t->writer;
 	struct write_format f = write_format_of(w->plan, kind);
 	struct image_settings settings = write_settings_of(w->plan);
-	char name[32], what[300], message[512];
-	output_name(w, name, sizeof(name), slot->frame.index, kind);
+	char name[WRITE_NAME_MAX], what[300], message[512];
+	output_name(w, name, sizeof(name), &slot->frame, kind);
 	snprintf(what, sizeof(what), "%s/%s/%s", w->folder, plan_output_name(kind), name);
 
 	const void *data;
@@ -176,13 +188,13 @@ static bool write_output(struct writer_thread *t, struct slot *slot, enum plan_o
 }
 
 /* Take back the files of a frame that will not be claimed. */
-static void remove_outputs(struct writer *w, int64_t index, const bool placed[PLAN_OUT_COUNT])
+static void remove_outputs(struct writer *w, const struct frame *frame, const bool placed[PLAN_OUT_COUNT])
 {
 	for (int k = 0; k < PLAN_OUT_COUNT; k++) {
 		if (!placed[k])
 			continue;
-		char name[32];
-		output_name(w, name, sizeof(name), index, (enum plan_output_kind)k);
+		char name[WRITE_NAME_MAX];
+		output_name(w, name, sizeof(name), frame, (enum plan_output_kind)k);
 		unlinkat(w->output_fd[k], name, 0);
 	}
 }
@@ -193,7 +205,8 @@ static void write_frame(struct writer_thread *t, struct slot *slot)
 	int64_t index = slot->frame.index;
 	slot->write_errno = 0;
 	slot->write_error[0] = '\0';
-	if (index < w->first_index || index >= w->end_index) {
+	if (index < w->first_index || index >= w->end_index || slot->frame.view < 0 ||
+	    slot->frame.view >= w->plan->camera_count) {
 		/* A caller's bug; fail the run rather than write stray files. */
 		fail_slot(slot, EINVAL, "frame index outside the run");
 		record_failure(w, EINVAL, index, slot->write_error);
@@ -226,7 +239,7 @@ static void write_frame(struct writer_thread *t, struct slot *slot)
 	if (failed_before) {
 		fail_slot(slot, ECANCELED, "not written: an earlier frame failed");
 	} else if (!ok) {
-		remove_outputs(w, index, placed);
+		remove_outputs(w, &slot->frame, placed);
 		record_failure(w, slot->write_errno, index, slot->write_error);
 	}
 
@@ -235,8 +248,9 @@ static void write_frame(struct writer_thread *t, struct slot *slot)
 		write_bundle_destroy(files);
 		files = NULL;
 	}
-	int64_t bad_index = index;
-	int error = write_order_put(&w->order, index, line, files, &bad_index);
+	int64_t bad_line = line_of(w, &slot->frame);
+	int error = write_order_put(&w->order, bad_line, line, files, &bad_line);
+	int64_t bad_index = frame_of_line(w, bad_line);
 	if (error) {
 		char message[400], what[300];
 		snprintf(what, sizeof(what), "%s/%s", w->folder, w->manifest_name);
@@ -342,7 +356,7 @@ static bool resume_manifest(struct writer *w, char *err, size_t err_size)
 {
 	char what[300];
 	struct write_resume r;
-	int error = write_scan_manifest(w->manifest_fd, w->first_index, w->end_index, &r);
+	int error = write_scan_manifest(w->manifest_fd, w->first_index, w->end_index, w->plan, &r);
 	if (!error && r.starts_at >= 0 && r.starts_at != w->first_index) {
 		snprintf(what, sizeof(what), "holds frames from %" PRId64 " on, and this run starts at "
 			 "%" PRId64 ": resume with the same --first", r.starts_at, w->first_index);
@@ -589,7 +603,8 @@ static bool check_options(const struct plan *plan, const struct write_options *o
 	else if (!opts->folder || !opts->folder[0])
 		problem = "no output folder";
 	else if (opts->first_index < 0 || opts->frame_count < 0 ||
-		 opts->frame_count > INT64_MAX - opts->first_index)
+		 opts->frame_count > INT64_MAX - opts->first_index ||
+		 opts->first_index + opts->frame_count > INT64_MAX / plan->camera_count)
 		problem = "frame indices out of range";
 	else if (opts->writer_count < 1)
 		problem = "at least one writer thread is needed";
@@ -613,8 +628,9 @@ struct writer *write_start(const struct plan *plan, const struct write_options *
 	}
 	if (!(w->tar_mode ? prepare_tar(w, err, err_size) : prepare_folder(w, err, err_size)))
 		goto fail;
-	if (!write_order_init(&w->order, w->manifest_fd, w->resume_index,
-			      w->end_index - w->resume_index, ring_slot_count(ring))) {
+	int64_t views = plan->camera_count;
+	if (!write_order_init(&w->order, w->manifest_fd, w->resume_index * views,
+			      (w->end_index - w->resume_index) * views, ring_slot_count(ring))) {
 		format_error(err, err_size, ENOMEM, "cannot start the writer");
 		goto fail;
 	}
@@ -667,7 +683,7 @@ static void finish_tar(struct writer *w)
 	} else if (error) {
 		char message[256];
 		format_error(message, sizeof(message), error, "standard output");
-		record_failure(w, error, w->order.next, message);
+		record_failure(w, error, frame_of_line(w, w->order.next), message);
 	}
 }
 
@@ -676,8 +692,9 @@ static void close_manifest(struct writer *w)
 {
 	char message[400], what[300];
 	snprintf(what, sizeof(what), "%s/%s", w->folder, w->manifest_name);
-	int64_t bad_index = -1;
-	int error = write_order_drain(&w->order, &bad_index);
+	int64_t bad_line = -1;
+	int error = write_order_drain(&w->order, &bad_line);
+	int64_t bad_index = frame_of_line(w, bad_line);
 	if (error) {
 		format_error(message, sizeof(message), error, what);
 		record_failure(w, error, bad_index, message);
@@ -689,7 +706,7 @@ static void close_manifest(struct writer *w)
 	if (close(fd) != 0) {
 		error = errno;
 		format_error(message, sizeof(message), error, what);
-		record_failure(w, error, w->order.next, message);
+		record_failure(w, error, frame_of_line(w, w->order.next), message);
 	}
 }
 
@@ -707,13 +724,13 @@ bool write_finish(struct writer *writer, struct write_summary *summary)
 	if (writer->order.echo_error) {
 		char message[256];
 		format_error(message, sizeof(message), writer->order.echo_error, "standard output");
-		record_failure(writer, writer->order.echo_error, writer->order.next, message);
+		record_failure(writer, writer->order.echo_error, frame_of_line(writer, writer->order.next), message);
 	}
 	for (int i = 0; i < writer->threads_allocated; i++) {
 		s.encode_s += writer->threads[i].encode_s;
 		s.write_s += writer->threads[i].write_s;
 	}
-	s.frames_written = writer->order.appended;
+	s.frames_written = writer->order.appended / writer->plan->camera_count;
 	s.stdout_closed = atomic_load(&writer->order.stdout_closed);
 	bool ok = !atomic_load(&writer->failed);
 	if (!ok) {

@@ -26,6 +26,10 @@
 #include "plan.h"
 #include "slot.h"
 
+/* Room for one file's name in its output folder: 8 digits, a view's name
+ * (up to 64 bytes), the dots and the extension. */
+#define WRITE_NAME_MAX 96
+
 /* ---- formats.c ---------------------------------------------------------- */
 
 /* How one output of the plan is encoded, and its file name's extension. */
@@ -36,6 +40,11 @@ struct write_format {
 	const char *extension;
 };
 struct write_format write_format_of(const struct plan *plan, enum plan_output_kind kind);
+
+/* The name of a frame's file of `kind` in that output's folder:
+ * "00000012.png", or with named views "00000012.left.png". */
+void write_file_name(const struct plan *plan, const struct frame *frame, enum plan_output_kind kind,
+		     char *buf, size_t size);
 struct image_settings write_settings_of(const struct plan *plan);
 
 /* A writer thread's buffer for converted pixels, grown as needed. */
@@ -97,8 +106,11 @@ struct write_resume {
 };
 
 /* Read the manifest open on `fd` (left where it was) for the lines of
- * frames first, first + 1, ... up to end. Returns 0 or an errno. */
-int write_scan_manifest(int fd, int64_t first, int64_t end, struct write_resume *out);
+ * frames first, first + 1, ... up to end: with named views in `plan`, one
+ * line per view in the cameras' order (plan NULL: one unnamed view).
+ * Returns 0 or an errno. */
+int write_scan_manifest(int fd, int64_t first, int64_t end, const struct plan *plan,
+			struct write_resume *out);
 
 /* ---- tar.c -------------------------------------------------------------- */
 
@@ -118,7 +130,7 @@ void write_tar_destroy(struct write_tar *tar);
  * malloc'd, freed by write_bundle_destroy (which accepts NULL). */
 struct write_bundle {
 	int count;
-	char path[PLAN_OUT_COUNT][64];
+	char path[PLAN_OUT_COUNT][WRITE_NAME_MAX + 16]; /* "semantic/" + the name */
 	void *data[PLAN_OUT_COUNT];
 	size_t size[PLAN_OUT_COUNT];
 };

@@ -25,7 +25,7 @@ static void scan_for_resume(const uint8_t *data, size_t size)
 		return;
 	if (write(fd, data, size) == (ssize_t)size) {
 		struct write_resume resume;
-		if (write_scan_manifest(fd, 0, 1000000, &resume) == 0 && resume.kept > (off_t)size)
+		if (write_scan_manifest(fd, 0, 1000000, NULL, &resume) == 0 && resume.kept > (off_t)size)
 			abort(); /* would keep bytes that are not there */
 	}
 	close(fd);

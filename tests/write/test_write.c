@@ -315,7 +315,7 @@ static struct write_resume scan(const struct fx *fx, const char *text, int64_t f
 	int fd = open(path, O_RDONLY);
 	assert_true(fd >= 0);
 	struct write_resume r;
-	assert_int_equal(write_scan_manifest(fd, first, end, &r), 0);
+	assert_int_equal(write_scan_manifest(fd, first, end, NULL, &r), 0);
 	close(fd);
 	free(path);
 	return r;
