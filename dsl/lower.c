@@ -650,19 +650,46 @@ static bool lower_orbit(struct dsl_ctx *ctx, const struct node *node, struct pla
 	return ok;
 }
 
+/* A camera that follows another takes that camera's pose: none of its
+ * own, and `offset` only with `follow`. */
+static bool check_follower(struct dsl_ctx *ctx, const struct node *node, const char *at)
+{
+	static const char *const pose[] = {"position", "orbit", "look_at", "up", "roll", NULL};
+	const struct node *follow = dsl_lookup(node, "follow"), *offset = dsl_lookup(node, "offset");
+	if (!follow) {
+		if (!offset)
+			return true;
+		diag_error(ctx->diag, dsl_at(ctx, offset->key), "%s has 'offset' but no 'follow': an offset "
+			   "is taken from the camera it follows", at);
+		return false;
+	}
+	for (int i = 0; pose[i]; i++) {
+		const struct node *v = dsl_lookup(node, pose[i]);
+		if (v) {
+			diag_error(ctx->diag, dsl_at(ctx, v->key), "%s follows another camera and takes its pose: "
+				   "remove '%s'", at, pose[i]);
+			return false;
+		}
+	}
+	return true;
+}
+
 /* Exactly one of `position` and `orbit`; at most one of `fov_y` and
- * `focal_length`; `look_at` is required without an orbit. */
+ * `focal_length`; `look_at` is required without an orbit. A follower
+ * has none of these but its lens. */
 static bool check_camera_choices(struct dsl_ctx *ctx, const struct node *node, const char *at)
 {
 	const struct node *position = dsl_lookup(node, "position"), *orbit = dsl_lookup(node, "orbit");
 	const struct node *fov = dsl_lookup(node, "fov_y"), *focal = dsl_lookup(node, "focal_length");
-	if (position && orbit) {
-		diag_error(ctx->diag, dsl_at(ctx, orbit->key), "%s has both 'position' and 'orbit': give one", at);
-		return false;
-	}
 	if (fov && focal) {
 		diag_error(ctx->diag, dsl_at(ctx, focal->key),
 			   "%s has both 'fov_y' and 'focal_length': give one", at);
+		return false;
+	}
+	if (dsl_lookup(node, "follow") || dsl_lookup(node, "offset"))
+		return check_follower(ctx, node, at);
+	if (position && orbit) {
+		diag_error(ctx->diag, dsl_at(ctx, orbit->key), "%s has both 'position' and 'orbit': give one", at);
 		return false;
 	}
 	if (!position && !orbit) {
@@ -718,7 +745,7 @@ static bool lower_one_camera(struct dsl_ctx *ctx, const struct node *node, struc
 				       .stream = rng_stream_of(dsl_path(path, "%s.roll", at))};
 	if ((v = dsl_lookup(node, "roll")))
 		ok = dsl_dist(ctx, v, path, 1, RANGE_ANY, &cam->roll) && ok;
-	return ok && (cam->orbit || check_view(ctx, node, cam, at));
+	return ok && (cam->orbit || cam->follows >= 0 || check_view(ctx, node, cam, at));
 }
 
 /* camera -> { fov_y?: number | focal_length?: dist, sensor_height?: number,
@@ -733,14 +760,49 @@ static bool lower_camera(struct dsl_ctx *ctx, const struct node *node)
 	return lower_one_camera(ctx, node, &ctx->plan->cameras[0], "camera", keys);
 }
 
-/* cameras -> [ { name: name, <the keys of camera> }, ... ]
+/* follow?: name (a camera listed before this one), offset?: vec3 (metres
+ * along that camera's right, up and back; default 0). The names table
+ * holds only the cameras before this one, so a view can only follow an
+ * earlier one, and a rig can never be a loop. */
+static bool lower_follow(struct dsl_ctx *ctx, const struct node *node, const struct names *names,
+			 struct plan_camera *cam, const char *at)
+{
+	char path[DSL_PATH_MAX];
+	const struct node *v;
+	bool ok = true;
+	cam->follows = -1;
+	cam->offset = v3(0, 0, 0);
+	const char *followed;
+	if ((v = dsl_lookup(node, "follow")) && !dsl_name(ctx, v, dsl_path(path, "%s.follow", at), "camera",
+							   &followed)) {
+		ok = false;
+	} else if (v) {
+		const struct name_slot *leader = dsl_names_find(names, v->text);
+		const char *hint = leader || !dsl_reporting(ctx) ? NULL : dsl_names_suggest(names, v->text);
+		if (leader)
+			cam->follows = leader->index;
+		else if (hint)
+			diag_error(ctx->diag, dsl_at(ctx, v), "unknown camera '%s' to follow (did you mean '%s'?)",
+				   v->text, hint);
+		else
+			diag_error(ctx->diag, dsl_at(ctx, v), "unknown camera '%s' to follow: a view follows one "
+				   "listed before it", v->text);
+		ok = leader != NULL && ok;
+	}
+	if ((v = dsl_lookup(node, "offset")))
+		ok = dsl_vec3(ctx, v, dsl_path(path, "%s.offset", at), RANGE_ANY, &cam->offset) && ok;
+	return ok;
+}
+
+/* cameras -> [ { name: name, <the keys of camera> | follow: name, offset?: vec3,
+ *                <the lens keys of camera> }, ... ]
  *            (1 to PLAN_MAX_CAMERAS views, names unique)
  * Each view starts from the same defaults as `camera:`; the first is the
  * one --plan and the single-view tools see first. */
 static bool lower_cameras(struct dsl_ctx *ctx, const struct node *node)
 {
 	static const char *const keys[] = {"name",  "fov_y?", "focal_length?", "sensor_height?", "position?",
-					   "orbit?", "look_at?", "up?", "roll?", NULL};
+					   "orbit?", "look_at?", "up?", "roll?", "follow?", "offset?", NULL};
 	struct plan *plan = ctx->plan;
 	struct names names;
 	if (!dsl_want_seq(ctx, node, "cameras"))
@@ -764,14 +826,14 @@ static bool lower_cameras(struct dsl_ctx *ctx, const struct node *node)
 			ok = false, index++;
 			continue;
 		}
+		/* The view's path is its name; it follows only the cameras
+		 * before it, so its own name enters the table last. */
 		const struct node *name = dsl_lookup(item, "name");
-		if (name && !dsl_define(ctx, &names, name, dsl_path(at, "cameras[%d].name", index), "camera",
-					index, &cam->name))
+		if (name && name->kind == NODE_SCALAR)
+			dsl_path(at, "cameras.%.*s", (int)name->len, name->text);
+		ok = lower_follow(ctx, item, &names, cam, at) && ok;
+		if (name && !dsl_define(ctx, &names, name, at, "camera", index, &cam->name))
 			ok = false;
-		if (name && cam->name)
-			dsl_path(at, "cameras.%s", cam->name);
-		else
-			dsl_path(at, "cameras[%d]", index);
 		ok = lower_one_camera(ctx, item, cam, at, keys) && ok;
 		index++;
 	}

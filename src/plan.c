@@ -17,6 +17,7 @@ struct plan *plan_create(void)
 		.position = {.kind = PLAN_DIST_CONST, .dim = 3, .lo = {0, 1, 3}},
 		.look_at = {.kind = PLAN_DIST_CONST, .dim = 3},
 		.up = {0, 1, 0},
+		.follows = -1,
 	};
 	plan->output.folder = "out";
 	/* Normals are written only when asked for: existing scenes keep

@@ -268,7 +268,7 @@ struct plan_dome_light {
  * (with an orbit, the target unless look_at is given), turned by `roll`
  * degrees about its view axis. Its field of view is fov_y_deg, or, with
  * `use_focal`, the one a `focal_mm` lens gives on a sensor `sensor_mm`
- * high. */
+ * high. With `follow`, a view rides on another camera instead (below). */
 struct plan_camera {
 	const char *name;          /* a view's name under `cameras:`; NULL for `camera:` */
 	float fov_y_deg;           /* vertical field of view */
@@ -281,6 +281,11 @@ struct plan_camera {
 	bool orbit, look_at_set;
 	struct plan_dist target, azimuth, elevation, distance; /* dim 3, 1, 1, 1 */
 	struct plan_dist roll;     /* dim 1, degrees */
+	/* A view mounted on camera `follows` (an earlier one; -1: none) takes
+	 * that camera's pose moved by `offset`, metres along its right, up
+	 * and back axes; it keeps its own lens. */
+	int follows;
+	vec3 offset;
 };
 
 struct plan_render {

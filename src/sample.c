@@ -102,9 +102,22 @@ static void roll_camera(struct frame_camera *cam, float degrees)
 	cam->right = right, cam->true_up = up;
 }
 
-static void sample_camera(const struct plan *plan, const struct plan_camera *pc, uint64_t seed,
-			  int64_t index, struct frame_camera *cam)
+/* Where the camera stands and which way it faces: position, look_at, up
+ * and the three axes. A camera that follows another is mounted on it:
+ * the other's pose, moved by `offset` along that camera's own right, up
+ * and back axes, facing the same way. It draws nothing of its own, so the
+ * two move together, as the two halves of a stereo rig do. */
+static void place_camera(const struct plan *plan, const struct plan_camera *pc, uint64_t seed,
+			 int64_t index, struct frame_camera *cam)
 {
+	if (pc->follows >= 0) {
+		place_camera(plan, &plan->cameras[pc->follows], seed, index, cam);
+		vec3 d = v3_add(v3_add(v3_scale(cam->right, pc->offset.x), v3_scale(cam->true_up, pc->offset.y)),
+				v3_scale(cam->back, pc->offset.z));
+		cam->position = v3_add(cam->position, d);
+		cam->look_at = v3_add(cam->look_at, d);
+		return;
+	}
 	if (pc->orbit) {
 		vec3 target = sample_dist(&pc->target, seed, index, 0);
 		cam->position = orbit_position(pc, target, seed, index);
@@ -114,10 +127,6 @@ static void sample_camera(const struct plan *plan, const struct plan_camera *pc,
 		cam->look_at = sample_dist(&pc->look_at, seed, index, 0);
 	}
 	cam->up = pc->up;
-	cam->fov_y_deg = pc->fov_y_deg;
-	if (pc->use_focal) /* a pinhole's fov: 2 atan(sensor / 2f) */
-		cam->fov_y_deg = 2.0f * atanf(0.5f * pc->sensor_mm / sample_dist(&pc->focal_mm, seed, index, 0).x) *
-				 180.0f / (float)M_PI;
 	cam->back = v3_norm(v3_sub(cam->position, cam->look_at));
 	cam->right = v3_cross(cam->up, cam->back);
 	if (v3_len(cam->right) < 1e-6f) /* looking straight along `up` */
@@ -126,6 +135,18 @@ static void sample_camera(const struct plan *plan, const struct plan_camera *pc,
 	cam->true_up = v3_cross(cam->back, cam->right);
 	if (pc->roll.kind != PLAN_DIST_CONST || pc->roll.lo.x != 0)
 		roll_camera(cam, sample_dist(&pc->roll, seed, index, 0).x);
+}
+
+/* The pose, then the lens (each camera its own, a follower's too) and the
+ * intrinsics it gives at the image's size. */
+static void sample_camera(const struct plan *plan, const struct plan_camera *pc, uint64_t seed,
+			  int64_t index, struct frame_camera *cam)
+{
+	place_camera(plan, pc, seed, index, cam);
+	cam->fov_y_deg = pc->fov_y_deg;
+	if (pc->use_focal) /* a pinhole's fov: 2 atan(sensor / 2f) */
+		cam->fov_y_deg = 2.0f * atanf(0.5f * pc->sensor_mm / sample_dist(&pc->focal_mm, seed, index, 0).x) *
+				 180.0f / (float)M_PI;
 	cam->width = plan->render.width;
 	cam->height = plan->render.height;
 	float half_fov = 0.5f * cam->fov_y_deg * (float)M_PI / 180.0f;
