@@ -21,4 +21,9 @@ if check-jsonschema --schemafile "$schema" "$bad" >/dev/null 2>&1; then
 	echo "a scene with 'postion' validated: the schema lets unknown keys through" >&2
 	exit 1
 fi
+printf 'classes: {background: 0, unlabeled: 255}\ncameras:\n  - {name: left, postion: [0, 1, 3], look_at: [0, 0, 0]}\n' > "$bad"
+if check-jsonschema --schemafile "$schema" "$bad" >/dev/null 2>&1; then
+	echo "a camera of 'cameras' with 'postion' validated: the schema lets unknown keys through" >&2
+	exit 1
+fi
 echo "examples validate; a misspelt key does not"
