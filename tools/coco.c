@@ -1,8 +1,9 @@
 /* sdgc-coco: a dataset as one COCO "instances" JSON file, the format that
  * Detectron2, MMDetection and pycocotools read.
  *
- * images come from the manifest (id = the frame index, file_name = the RGB
- * file relative to the dataset), categories from the class table with the
+ * images come from the manifest (id = the frame index, or with named views
+ * index * views + the view's place, so the views of a frame are different
+ * images; file_name = the RGB file relative to the dataset), categories from the class table with the
  * table's own ids, and one annotation per visible object instance: its
  * segmentation as COCO run-length encoding of the instance mask, its area
  * (the mask's pixel count), its bbox [x, y, width, height] and iscrowd 0.
@@ -133,8 +134,8 @@ static bool wanted(const struct options *o, const struct tool_classes *classes,
 }
 
 /* One frame: its image entry and the annotations of its instances. */
-static bool add_frame(const struct tool_dataset *ds, const json_t *frame, const struct options *o,
-		      json_t *images, json_t *annotations)
+static bool add_frame(const struct tool_dataset *ds, const json_t *frame, long image_id,
+		      const struct options *o, json_t *images, json_t *annotations)
 {
 	char path[4200];
 	int w, h;
@@ -150,7 +151,7 @@ static bool add_frame(const struct tool_dataset *ds, const json_t *frame, const 
 		return tool_error(TOOL_DATAERR, path, "is %dx%d, the manifest says %dx%d", w, h,
 				  tool_frame_width(frame), tool_frame_height(frame));
 	}
-	json_array_append_new(images, json_pack("{s:I,s:s,s:i,s:i}", "id", (json_int_t)index, "file_name",
+	json_array_append_new(images, json_pack("{s:I,s:s,s:i,s:i}", "id", (json_int_t)image_id, "file_name",
 						rgb, "width", w, "height", h));
 	uint32_t *counts = malloc(((size_t)w * (size_t)h + 1) * sizeof *counts);
 	bool ok = counts != NULL;
@@ -161,7 +162,7 @@ static bool add_frame(const struct tool_dataset *ds, const json_t *frame, const 
 		tool_instance_get(item, &in);
 		if (!ok || !wanted(o, &ds->classes, &in))
 			continue;
-		json_t *a = annotation(mask, w, h, &in, index, (long)json_array_size(annotations) + 1, counts);
+		json_t *a = annotation(mask, w, h, &in, image_id, (long)json_array_size(annotations) + 1, counts);
 		ok = a && json_array_append_new(annotations, a) == 0;
 	}
 	free(counts);
@@ -177,7 +178,7 @@ static json_t *build(const struct tool_dataset *ds, const struct options *o)
 		if (o->split != TOOL_SPLITS && tool_split_of(&o->splitter, ds->indices[i]) != o->split)
 			continue;
 		json_t *frame = tool_dataset_frame(ds, i);
-		ok = frame && add_frame(ds, frame, o, images, annotations);
+		ok = frame && add_frame(ds, frame, tool_dataset_image_id(ds, i), o, images, annotations);
 		json_decref(frame);
 	}
 	if (!ok) {

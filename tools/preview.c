@@ -218,13 +218,17 @@ static void draw_header(struct canvas *c, const struct tool_classes *classes, co
 static bool draw_row(struct canvas *c, const struct tool_dataset *ds, const json_t *frame,
 		     const struct layout *l, int y)
 {
-	char path[4200], label[32];
+	char path[4200], label[32], view[10];
 	int w, h, mw, mh;
 	uint8_t *rgb = NULL, *colours = NULL;
 	uint16_t *ids = NULL;
 	float *depth = NULL;
 	snprintf(label, sizeof label, "#%ld", tool_frame_index(frame));
 	draw_text(c, MARGIN, y, label);
+	if (tool_frame_view(frame)) { /* under the number, as much as the label column holds */
+		snprintf(view, sizeof view, "%s", tool_frame_view(frame));
+		draw_text(c, MARGIN, y + LINE, view);
+	}
 	int x = MARGIN + LABEL_W;
 	bool ok = tool_frame_path(ds, frame, "rgb", path, sizeof path) && tool_read_rgb(path, &w, &h, &rgb);
 	if (ok)

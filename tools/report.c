@@ -306,7 +306,12 @@ static bool sample_frame(struct tool_text *t, struct image_encoder *encoder, con
 	if (ok) {
 		tool_text_printf(t, "<figure>");
 		ok = embed_png(t, encoder, rgb, w, h, "rgb") && embed_png(t, encoder, colours, w, h, "semantic");
-		tool_text_printf(t, "<figcaption>frame %ld</figcaption></figure>\n", tool_frame_index(frame));
+		tool_text_printf(t, "<figcaption>frame %ld", tool_frame_index(frame));
+		if (tool_frame_view(frame)) {
+			tool_text_printf(t, ", ");
+			tool_text_escaped(t, tool_frame_view(frame));
+		}
+		tool_text_printf(t, "</figcaption></figure>\n");
 	}
 	free(rgb);
 	free(ids);

@@ -106,6 +106,8 @@ static void print_list(const struct tool_dataset *ds, const struct options *o)
 {
 	for (size_t i = 0; i < ds->count; i++) {
 		long index = ds->indices[i];
+		if (i > 0 && ds->indices[i - 1] == index)
+			continue; /* another view of the same frame: one split for all */
 		printf("%ld %s\n", index, tool_split_names[tool_split_of(&o->splitter, index)]);
 	}
 }

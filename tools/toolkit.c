@@ -81,6 +81,23 @@ static int optional_id(const json_t *root, const char *key)
 	return json_is_integer(v) ? (int)json_integer_value(v) : -1;
 }
 
+/* An optional "color": [r, g, b], each an integer 0..255. */
+static bool read_color(const json_t *color, struct tool_class *c)
+{
+	if (!color)
+		return true;
+	if (!json_is_array(color) || json_array_size(color) != 3)
+		return false;
+	for (size_t i = 0; i < 3; i++) {
+		const json_t *v = json_array_get(color, i);
+		if (!json_is_integer(v) || json_integer_value(v) < 0 || json_integer_value(v) > 255)
+			return false;
+		c->color[i] = (uint8_t)json_integer_value(v);
+	}
+	c->has_color = true;
+	return true;
+}
+
 bool tool_classes_load(struct tool_classes *classes, const char *path)
 {
 	*classes = (struct tool_classes){.background = -1, .unlabeled = -1};
@@ -105,7 +122,13 @@ bool tool_classes_load(struct tool_classes *classes, const char *path)
 					      "class %zu needs a \"name\" and an \"id\" in 0..65535", i);
 			break;
 		}
-		classes->items[classes->count++] = (struct tool_class){strdup(name), (int)json_integer_value(id)};
+		struct tool_class *c = &classes->items[classes->count++];
+		*c = (struct tool_class){strdup(name), (int)json_integer_value(id), false, {0, 0, 0}};
+		if (!read_color(json_object_get(entry, "color"), c)) {
+			ok = tool_error(TOOL_DATAERR, path, "class '%s' has a \"color\" that is not [r, g, b] in 0..255",
+					name);
+			break;
+		}
 	}
 	classes->background = optional_id(root, "background");
 	classes->unlabeled = optional_id(root, "unlabeled");
@@ -192,15 +215,24 @@ static bool add_frame(struct tool_dataset *ds, size_t offset, long index, size_t
 		size_t grown = *capacity ? 2 * *capacity : 64;
 		size_t *lines = realloc(ds->lines, grown * sizeof *lines);
 		long *indices = lines ? realloc(ds->indices, grown * sizeof *indices) : NULL;
+		int *ranks = indices ? realloc(ds->ranks, grown * sizeof *ranks) : NULL;
 		if (lines)
 			ds->lines = lines;
-		if (!lines || !indices)
+		if (indices)
+			ds->indices = indices;
+		if (!lines || !indices || !ranks)
 			return tool_error(TOOL_INTERNAL, NULL, "out of memory");
-		ds->indices = indices;
+		ds->ranks = ranks;
 		*capacity = grown;
 	}
-	ds->lines[ds->count] = offset;
-	ds->indices[ds->count++] = index;
+	/* The views of a frame are consecutive lines of the same index. */
+	size_t i = ds->count;
+	ds->ranks[i] = i > 0 && ds->indices[i - 1] == index ? ds->ranks[i - 1] + 1 : 0;
+	if (ds->ranks[i] + 1 > ds->views)
+		ds->views = ds->ranks[i] + 1;
+	ds->lines[i] = offset;
+	ds->indices[i] = index;
+	ds->count++;
 	return true;
 }
 
@@ -316,6 +348,7 @@ void tool_dataset_finish(struct tool_dataset *ds)
 	free(ds->text);
 	free(ds->lines);
 	free(ds->indices);
+	free(ds->ranks);
 	tool_classes_finish(&ds->classes);
 	free(ds->dir);
 	*ds = (struct tool_dataset){.classes = {.background = -1, .unlabeled = -1}};
@@ -327,6 +360,16 @@ json_t *tool_dataset_frame(const struct tool_dataset *ds, size_t i)
 	if (!frame) /* the line parsed when loaded: only memory can fail now */
 		tool_error(TOOL_INTERNAL, NULL, "out of memory");
 	return frame;
+}
+
+const char *tool_frame_view(const json_t *frame)
+{
+	return json_string_value(json_object_get(frame, "view"));
+}
+
+long tool_dataset_image_id(const struct tool_dataset *ds, size_t i)
+{
+	return ds->views > 1 ? ds->indices[i] * ds->views + ds->ranks[i] : ds->indices[i];
 }
 
 long tool_frame_index(const json_t *frame)

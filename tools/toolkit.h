@@ -53,6 +53,8 @@ int tool_usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)))
 struct tool_class {
 	char *name;
 	int id;
+	bool has_color;   /* the scene's preview colour, "color": [r, g, b] */
+	uint8_t color[3];
 };
 
 struct tool_classes {
@@ -79,6 +81,12 @@ struct tool_dataset {
 	long *indices;  /* [count]: each frame's index, in manifest order */
 	char *text;     /* the manifest, each line NUL-terminated */
 	size_t *lines;  /* [count]: where each frame's line starts in text */
+	/* A scene with named views writes one line per (frame, view), the
+	 * views of a frame one after another: `views` is the most lines any
+	 * index has (1 without views), ranks[i] the place of line i among its
+	 * frame's. */
+	int views;
+	int *ranks;     /* [count] */
 };
 
 /* Load classes.json and frames.jsonl. Each line is checked for what the
@@ -92,6 +100,12 @@ void tool_dataset_finish(struct tool_dataset *ds);
 json_t *tool_dataset_frame(const struct tool_dataset *ds, size_t i);
 
 long tool_frame_index(const json_t *frame);
+/* The line's "view" (the camera's name), or NULL for a scene with one camera. */
+const char *tool_frame_view(const json_t *frame);
+/* An id for line i that no other line of the dataset has: its frame index
+ * without views, else index * views + rank, which is the line's place in a
+ * whole dataset. */
+long tool_dataset_image_id(const struct tool_dataset *ds, size_t i);
 int tool_frame_width(const json_t *frame);
 int tool_frame_height(const json_t *frame);
 /* The full path of the frame's `kind` file ("rgb", "semantic", ...);
@@ -118,8 +132,9 @@ bool tool_read_rgb(const char *path, int *width, int *height, uint8_t **rgb);
 bool tool_read_depth(const char *path, int *width, int *height, float **depth);
 
 /* Colours that stay the same for an id from run to run and tool to tool:
- * background dark grey, unlabeled black, other ids spread around the hue
- * circle by a golden-ratio step so neighbouring ids differ. */
+ * the class's own colour when classes.json gives one (the scene's
+ * `color`), else background dark grey, unlabeled black, other ids spread
+ * around the hue circle by a golden-ratio step so neighbouring ids differ. */
 void tool_class_colour(const struct tool_classes *classes, int id, uint8_t rgb[3]);
 void tool_instance_colour(int id, uint8_t rgb[3]);
 

@@ -130,6 +130,12 @@ static void hsv_to_rgb(double h, double s, double v, uint8_t rgb[3])
 
 void tool_class_colour(const struct tool_classes *classes, int id, uint8_t rgb[3])
 {
+	for (size_t i = 0; i < classes->count; i++) {
+		if (classes->items[i].id == id && classes->items[i].has_color) {
+			memcpy(rgb, classes->items[i].color, 3);
+			return;
+		}
+	}
 	if (id == classes->unlabeled) {
 		rgb[0] = rgb[1] = rgb[2] = 0;
 		return;
