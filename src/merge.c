@@ -12,6 +12,10 @@
  * frames.jsonl from an earlier merge) counts once; two different lines for
  * one index mean two datasets were mixed, and are an error.
  *
+ * A scene with named views (dataset.json lists them) has one line per
+ * view, the views of a frame in the cameras' order: lines are merged by
+ * (index, view), and a frame counts as there only when all its views are.
+ *
  * When frames are missing nothing is written; the missing ranges are
  * listed with the commands that render them (a shard's own command, with
  * --resume, so what it finished is kept). */
@@ -49,6 +53,7 @@ struct stream {
 	char *line;
 	size_t capacity;
 	int64_t index; /* -1 at the end */
+	int64_t key;   /* index * views + the view's place: the merge order */
 	bool incomplete; /* the current line's frame lacks a file */
 	int shard, shards; /* from the name; -1 for frames.jsonl */
 };
@@ -62,6 +67,8 @@ struct merge {
 	int stream_count;
 	struct stream streams[MAX_MANIFESTS];
 	int shards;              /* the N of frames.shard-I-of-N; 0 if none */
+	int views;               /* lines per frame: dataset.json's "views", or 1 */
+	char *view_names[64];    /* NULL-free when views > 1 */
 	int64_t missing_ranges;
 };
 
@@ -103,13 +110,25 @@ static bool files_present(const struct merge *m, json_t *line, char *missing, si
 	return json_is_object(files);
 }
 
+/* The place of a line's view among the dataset's, 0 for a line without
+ * one in a dataset without views, -1 when it does not belong. */
+static int view_of(const struct merge *m, const char *view)
+{
+	if (m->views == 1)
+		return view ? -1 : 0;
+	for (int v = 0; view && v < m->views; v++)
+		if (strcmp(view, m->view_names[v]) == 0)
+			return v;
+	return -1;
+}
+
 /* Read the stream's next line and its index. Returns false on a bad line. */
 static bool advance(struct merge *m, struct stream *s)
 {
 	s->incomplete = false;
 	ssize_t n = getline(&s->line, &s->capacity, s->file);
 	if (n < 0) {
-		s->index = -1;
+		s->index = s->key = -1;
 		return true;
 	}
 	s->line_number++;
@@ -123,9 +142,17 @@ static bool advance(struct merge *m, struct stream *s)
 		return false;
 	}
 	int64_t next = json_integer_value(index);
+	int view = view_of(m, json_string_value(json_object_get(json, "view")));
+	if (view < 0 || next < 0 || next > (INT64_MAX - view) / m->views) {
+		fprintf(stderr, "sdgc-merge: %s/%s:%" PRId64 ": frame %" PRId64 " has a view that dataset.json does "
+			"not list\n", m->dir, s->name, s->line_number, next);
+		json_decref(json);
+		return false;
+	}
+	int64_t key = next * m->views + view;
 	char missing[512];
 	bool ok = true;
-	if (next <= s->index) {
+	if (key <= s->key) {
 		fprintf(stderr, "sdgc-merge: %s/%s:%" PRId64 ": frame %" PRId64 " is out of order\n", m->dir,
 			s->name, s->line_number, next);
 		ok = false;
@@ -140,6 +167,7 @@ static bool advance(struct merge *m, struct stream *s)
 		m->seed = json_integer_value(seed);
 	json_decref(json);
 	s->index = next;
+	s->key = key;
 	return ok;
 }
 
@@ -172,7 +200,7 @@ static bool open_manifests(struct merge *m)
 		if (shards > 0)
 			m->shards = shards;
 		struct stream *s = &m->streams[m->stream_count++];
-		*s = (struct stream){.index = -1, .shard = shard, .shards = shards};
+		*s = (struct stream){.index = -1, .key = -1, .shard = shard, .shards = shards};
 		snprintf(s->name, sizeof s->name, "%s", entry->d_name);
 		int fd = openat(m->dir_fd, s->name, O_RDONLY | O_CLOEXEC);
 		s->file = fd >= 0 ? fdopen(fd, "r") : NULL;
@@ -201,10 +229,11 @@ static void report_missing(struct merge *m, int64_t from, int64_t to)
 		m->scene ? m->scene : "SCENE", m->seed, from, to - from, m->dir);
 }
 
-/* Take frame `index` from every stream at it; write its line to `out`.
- * `found` tells whether the frame is there with all its files. */
-static bool take_frame(struct merge *m, int64_t index, FILE *out, bool *found)
+/* Take line `key` (frame index * views + view) from every stream at it;
+ * write it to `out`. `found` tells whether it is there with all its files. */
+static bool take_line(struct merge *m, int64_t key, FILE *out, bool *found)
 {
+	int64_t index = key / m->views;
 	const char *line = NULL;
 	const char *first_name = NULL;
 	char *copy = NULL;
@@ -212,7 +241,7 @@ static bool take_frame(struct merge *m, int64_t index, FILE *out, bool *found)
 	*found = false;
 	for (int i = 0; i < m->stream_count; i++) {
 		struct stream *s = &m->streams[i];
-		if (s->index != index)
+		if (s->key != key)
 			continue;
 		if (!line) {
 			copy = strdup(s->line);
@@ -236,8 +265,12 @@ static bool merge_all(struct merge *m, FILE *out)
 	bool ok = true;
 	int64_t gap_from = -1;
 	for (int64_t index = 0; index < m->frames; index++) {
-		bool found;
-		ok = take_frame(m, index, ok ? out : NULL, &found) && ok;
+		bool found = true;
+		for (int v = 0; v < m->views; v++) {
+			bool there;
+			ok = take_line(m, index * m->views + v, ok ? out : NULL, &there) && ok;
+			found = found && there;
+		}
 		if (!found && gap_from < 0)
 			gap_from = index;
 		if (found && gap_from >= 0) {
@@ -273,6 +306,32 @@ static void scene_from_dataset_json(struct merge *m)
 	json_decref(dataset);
 }
 
+/* The views of every frame, in line order, from dataset.json; a dataset
+ * without "views" has one unnamed view. */
+static bool views_from_dataset_json(struct merge *m)
+{
+	char path[4096];
+	snprintf(path, sizeof path, "%s/dataset.json", m->dir);
+	json_t *dataset = json_load_file(path, 0, NULL);
+	json_t *views = json_object_get(dataset, "views");
+	bool ok = true;
+	m->views = 1;
+	if (views) {
+		size_t n = json_array_size(views);
+		ok = n >= 1 && n <= sizeof m->view_names / sizeof m->view_names[0];
+		for (size_t v = 0; ok && v < n; v++) {
+			const char *name = json_string_value(json_array_get(views, v));
+			ok = name && (m->view_names[v] = strdup(name));
+		}
+		if (ok)
+			m->views = (int)n;
+		else
+			fprintf(stderr, "sdgc-merge: %s: \"views\" is not a list of names\n", path);
+	}
+	json_decref(dataset);
+	return ok;
+}
+
 static int finish(struct merge *m, bool ok)
 {
 	for (int i = 0; i < m->stream_count; i++) {
@@ -280,6 +339,8 @@ static int finish(struct merge *m, bool ok)
 			fclose(m->streams[i].file);
 		free(m->streams[i].line);
 	}
+	for (size_t v = 0; v < sizeof m->view_names / sizeof m->view_names[0]; v++)
+		free(m->view_names[v]);
 	return ok ? 0 : 1;
 }
 
@@ -323,6 +384,8 @@ int main(int argc, char **argv)
 		return 2;
 	}
 	scene_from_dataset_json(&m);
+	if (!views_from_dataset_json(&m))
+		return finish(&m, false);
 	if (!open_manifests(&m))
 		return finish(&m, false);
 	if (m.stream_count == 0) {
