@@ -68,14 +68,20 @@ static void print_classes(FILE *out, const struct plan *plan)
 }
 
 /* A camera in a few words: its lens and how it is placed. */
-static void print_lens(FILE *out, const struct plan_camera *c)
+static void print_lens(FILE *out, const struct plan *plan, const struct plan_camera *c)
 {
-	if (c->use_focal)
-		fprintf(out, "focal_length %s mm on %.3g mm", c->focal_mm.kind == PLAN_DIST_CONST ? "fixed" : "drawn",
+	if (c->use_focal && c->focal_mm.kind == PLAN_DIST_CONST)
+		fprintf(out, "focal_length %.3g mm on a %.3g mm sensor", (double)c->focal_mm.lo.x,
 			(double)c->sensor_mm);
+	else if (c->use_focal)
+		fprintf(out, "focal_length drawn each frame, %.3g mm sensor", (double)c->sensor_mm);
 	else
 		fprintf(out, "fov_y %.3g deg", (double)c->fov_y_deg);
-	fprintf(out, ", %s\n", c->orbit ? "orbit" : "position");
+	if (c->follows >= 0)
+		fprintf(out, ", follows %s at [%.3g, %.3g, %.3g]\n", plan->cameras[c->follows].name,
+			(double)c->offset.x, (double)c->offset.y, (double)c->offset.z);
+	else
+		fprintf(out, ", %s\n", c->orbit ? "orbit" : "position");
 }
 
 /* One camera, or the named views each frame is written from, in the order
@@ -84,13 +90,13 @@ static void print_cameras(FILE *out, const struct plan *plan)
 {
 	if (!plan_has_views(plan)) {
 		fprintf(out, "camera: ");
-		print_lens(out, &plan->cameras[0]);
+		print_lens(out, plan, &plan->cameras[0]);
 		return;
 	}
 	fprintf(out, "cameras: %d views of every frame\n", plan->camera_count);
 	for (int v = 0; v < plan->camera_count; v++) {
 		fprintf(out, "  %-20s ", plan->cameras[v].name);
-		print_lens(out, &plan->cameras[v]);
+		print_lens(out, plan, &plan->cameras[v]);
 	}
 }
 

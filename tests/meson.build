@@ -44,6 +44,15 @@ durability = executable('test_durability', 'test_durability.c',
   dependencies: [libsdgc_dep, cmocka_dep])
 test('durability', durability, env: test_env, depends: sdgc_exe, timeout: 300, is_parallel: false)
 
+# Several cameras: views of one sampled scene, through the real programs.
+views_env = environment()
+views_env.set('SDGC', sdgc_exe.full_path())
+views_env.set('SDGC_MERGE', sdgc_merge_exe.full_path())
+views_env.set('SDGC_TOOLS', meson.project_build_root() / 'tools')
+views = executable('test_views', 'test_views.c', dependencies: [libsdgc_dep, cmocka_dep, jansson_dep])
+test('views', views, env: views_env, depends: [sdgc_exe, sdgc_merge_exe] + sdgc_tool_exes,
+  timeout: 300, is_parallel: false)
+
 # Bad input of every kind, through the real programs: exit status and the
 # first line of the error.
 bad_env = environment()
