@@ -584,6 +584,51 @@ static struct plan *compile_set(const char *text, const char *const *sets, int n
 	return dsl_compile_string_set("test.yaml", text, strlen(text), sets, n, &diag);
 }
 
+/* cameras: views in the order listed, each with streams keyed by its
+ * name (so listing or adding another changes none of its draws), a
+ * follower pointing at its leader, and --set reaching a view by name. */
+static void test_cameras(void **state)
+{
+	(void)state;
+	static const char *const text =
+		"classes: {background: 0, unlabeled: 255}\n"
+		"cameras:\n"
+		"  - {name: top, orbit: {target: [0, 0, 0], azimuth: {uniform: [0, 360]}, elevation: 60, distance: 3}}\n"
+		"  - {name: left, fov_y: 50, position: {uniform: [[-1, 1, 2], [1, 2, 3]]}, look_at: [0, 0, 0]}\n"
+		"  - {name: right, follow: left, offset: [0.12, 0, 0], focal_length: {uniform: [20, 30]}}\n";
+	static const char *const sets[] = {"cameras.left.fov_y=40"};
+	struct capture capture;
+	struct plan *plan = compile_set(text, sets, 1, &capture);
+	if (!plan)
+		fail_msg("%s", capture.text);
+	assert_int_equal(plan->camera_count, 3);
+	assert_true(plan_has_views(plan));
+	assert_string_equal(plan->cameras[0].name, "top");
+	assert_string_equal(plan->cameras[1].name, "left");
+	assert_string_equal(plan->cameras[2].name, "right");
+	assert_true(plan->cameras[0].orbit);
+	assert_true(plan->cameras[0].azimuth.stream == rng_stream_of("cameras.top.orbit.azimuth"));
+	assert_true(plan->cameras[1].position.stream == rng_stream_of("cameras.left.position"));
+	assert_true(plan->cameras[1].roll.stream == rng_stream_of("cameras.left.roll"));
+	assert_true(plan->cameras[1].fov_y_deg == 40);
+	assert_int_equal(plan->cameras[0].follows, -1);
+	assert_int_equal(plan->cameras[1].follows, -1);
+	assert_int_equal(plan->cameras[2].follows, 1);
+	assert_vec3(plan->cameras[2].offset, 0.12f, 0, 0);
+	assert_true(plan->cameras[2].use_focal);
+	assert_true(plan->cameras[2].focal_mm.stream == rng_stream_of("cameras.right.focal_length"));
+	plan_destroy(plan);
+
+	/* camera: is one unnamed view, as before cameras existed. */
+	plan = compile_text(BASE, &capture);
+	assert_non_null(plan);
+	assert_int_equal(plan->camera_count, 1);
+	assert_false(plan_has_views(plan));
+	assert_null(plan->cameras[0].name);
+	assert_int_equal(plan->cameras[0].follows, -1);
+	plan_destroy(plan);
+}
+
 static void test_overrides(void **state)
 {
 	(void)state;
@@ -660,6 +705,7 @@ int main(void)
 		cmocka_unit_test(test_alias_bomb),
 		cmocka_unit_test(test_anchors_and_merge),
 		cmocka_unit_test(test_classes),
+		cmocka_unit_test(test_cameras),
 		cmocka_unit_test(test_overrides),
 		cmocka_unit_test(test_deep_nesting),
 	};
