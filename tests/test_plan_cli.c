@@ -208,7 +208,7 @@ static void test_check(void **state)
 static void test_examples_run(void **state)
 {
 	(void)state;
-	static const char *const examples[] = {"minimal", "office", "office-meshes", "warehouse"};
+	static const char *const examples[] = {"minimal", "office", "office-meshes", "warehouse", "stereo"};
 	char args[1024], tmp[] = "/tmp/sdgc-examples-XXXXXX";
 	assert_non_null(mkdtemp(tmp));
 	for (size_t i = 0; i < sizeof examples / sizeof examples[0]; i++) {
