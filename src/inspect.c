@@ -3,10 +3,11 @@
  * Two views, for `sdgc --check` and `sdgc --plan`:
  *   - plan_print_summary: what the compiler made of the scene -- classes
  *     and their ids, assets with their triangle counts, how many instances
- *     a frame can hold, an estimate of the memory a run needs, and the
- *     outputs it writes;
- *   - sample_print_frame: one sampled frame as one JSON line (camera,
- *     lights, objects with their transforms, classes and colours), the
+ *     a frame can hold, the cameras, an estimate of the memory a run needs,
+ *     and the outputs it writes;
+ *   - sample_print_frame: one sampled frame as one JSON line (camera, or
+ *     each named view's camera, lights, objects with their transforms,
+ *     classes and colours), the
  *     same values the renderer would receive, so distributions can be
  *     checked with jq before spending any time on rendering. */
 #include "inspect.h"

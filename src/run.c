@@ -4,10 +4,12 @@
  *   build the assets           render_scene_create  one Embree scene each
  *   start the writers          write_start        threads waiting on the ring
  *   for each frame index:
- *     take a free slot         ring_acquire       waits if writers lag
  *     sample the frame         sample_frame       a pure function of the index
- *     render it                render_frame       ground truth + colour
- *     hand it to the writers   ring_submit
+ *     for each camera (view):
+ *       take a free slot       ring_acquire       waits if writers lag
+ *       see it from the camera frame_copy, sample_view
+ *       render it              render_frame       ground truth + colour
+ *       hand it to the writers ring_submit
  *   drain and report           write_finish, then one summary line
  *
  * The render loop is the only producer; OpenMP parallelises inside a frame,

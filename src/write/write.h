@@ -14,10 +14,13 @@
  *     files are in place. A frame that fails leaves no file and no line.
  *   - The manifest is the same whatever the number of writers: lines are
  *     appended in frame index order (a small reorder buffer holds lines that
- *     finish early), and everything in a line comes from the slot.
+ *     finish early), and everything in a line comes from the slot. With the
+ *     plan's named views a slot is one view of a frame and has its own line;
+ *     the lines go in (index, view) order, the views as the plan lists them.
  *
  * The producer must submit frames first_index, first_index + 1, ... in
- * order, each once, stopping wherever it likes: a writer whose frame is far
+ * order (with views, every view of a frame in the plan's order before the
+ * next frame), each once, stopping wherever it likes: a writer whose frame is far
  * ahead waits for the earlier ones to be appended, so a frame that is never
  * submitted while later ones are would stall the writers. A frame outside
  * [first_index, first_index + frame_count), or one submitted twice, fails
@@ -41,6 +44,8 @@
  *     instance/00000012.png  instance ids, 8- or 16-bit by the scene
  *     depth/00000012.exr     float32 metres, +inf where rays escaped (or
  *                            .png, 16-bit millimetres, 0 where they escaped)
+ * and with named views the view's name before the extension in each,
+ * rgb/00000012.left.png, with dataset.json listing the views.
  * With the folder "-", the same files go, in frame order, into one tar
  * stream on standard output (tar.c), frames.jsonl last.
  *
@@ -77,7 +82,7 @@ struct write_options {
 };
 
 struct write_summary {
-	int64_t frames_written;  /* lines appended to frames.jsonl */
+	int64_t frames_written;  /* frames appended to frames.jsonl (lines / views) */
 	double encode_s, write_s; /* summed over the writer threads */
 	int error_errno;         /* of the first failure; 0 if none (or no errno) */
 	char error[512];         /* the first failure's message, "" if none */

@@ -305,7 +305,8 @@ static void tar_stream_holds_the_folder(void **state)
 
 /* What --resume keeps of a manifest: the unbroken run of whole lines from
  * the first frame; a gap, a torn last line or a foreign line ends it. */
-static struct write_resume scan(const struct fx *fx, const char *text, int64_t first, int64_t end)
+static struct write_resume scan_views(const struct fx *fx, const struct plan *plan, const char *text,
+				      int64_t first, int64_t end)
 {
 	char *path = join(fx->folder, "frames.jsonl");
 	FILE *f = fopen(path, "w");
@@ -315,10 +316,15 @@ static struct write_resume scan(const struct fx *fx, const char *text, int64_t f
 	int fd = open(path, O_RDONLY);
 	assert_true(fd >= 0);
 	struct write_resume r;
-	assert_int_equal(write_scan_manifest(fd, first, end, NULL, &r), 0);
+	assert_int_equal(write_scan_manifest(fd, first, end, plan, &r), 0);
 	close(fd);
 	free(path);
 	return r;
+}
+
+static struct write_resume scan(const struct fx *fx, const char *text, int64_t first, int64_t end)
+{
+	return scan_views(fx, NULL, text, first, end);
 }
 
 static void resume_keeps_the_unbroken_start(void **state)
@@ -340,6 +346,51 @@ static void resume_keeps_the_unbroken_start(void **state)
 	assert_true(r.next == 1 && r.whole);
 	r = scan(fx, two, 5, 10); /* another range: the caller refuses it */
 	assert_true(r.next == 5 && r.kept == 0 && r.starts_at == 0);
+}
+
+/* With named views a frame is kept only when all its views' lines are
+ * there, in the cameras' order. */
+static void resume_keeps_whole_frames_of_views(void **state)
+{
+	struct fx *fx = *state;
+	struct plan *plan = fx->plan;
+	plan->camera_count = 2;
+	plan->cameras[0].name = "left";
+	plan->cameras[1] = plan->cameras[0];
+	plan->cameras[1].name = "right";
+	static const char frame0[] = "{\"index\":0,\"view\":\"left\"}\n{\"index\":0,\"view\":\"right\"}\n";
+	char text[512];
+	struct write_resume r = scan_views(fx, plan, frame0, 0, 10);
+	assert_true(r.next == 1 && r.kept == (off_t)strlen(frame0) && r.whole && r.starts_at == 0);
+	snprintf(text, sizeof text, "%s{\"index\":1,\"view\":\"left\"}\n", frame0); /* cut between views */
+	r = scan_views(fx, plan, text, 0, 10);
+	assert_true(r.next == 1 && r.kept == (off_t)strlen(frame0) && !r.whole);
+	snprintf(text, sizeof text, "%s{\"index\":1,\"view\":\"right\"}\n", frame0); /* left missing */
+	r = scan_views(fx, plan, text, 0, 10);
+	assert_true(r.next == 1 && r.kept == (off_t)strlen(frame0) && !r.whole);
+	r = scan_views(fx, plan, "{\"index\":0}\n", 0, 10); /* a line without a view */
+	assert_true(r.next == 0 && r.kept == 0 && !r.whole);
+	r = scan(fx, frame0, 0, 10); /* and a view where the plan has none */
+	assert_true(r.next == 0 && r.kept == 0 && !r.whole);
+	plan->camera_count = 1;
+	plan->cameras[0].name = NULL;
+}
+
+/* classes.json gives a class's preview colour in 8-bit sRGB, rounded,
+ * and nothing for a class without one. */
+static void classes_json_has_declared_colours(void **state)
+{
+	struct fx *fx = *state;
+	struct plan_class *crate = &fx->plan->classes[1];
+	crate->has_color = true;
+	crate->color = v3(1.0f, 0.5f, 0.2f);
+	char *text = write_classes_json(fx->plan);
+	assert_non_null(text);
+	assert_non_null(strstr(text, "\"name\": \"crate\",\n      \"id\": 1,\n      \"color\": [\n        255,\n"
+				     "        128,\n        51\n      ]\n    },"));
+	assert_int_equal(strstr(strstr(text, "\"color\"") + 1, "\"color\"") != NULL, 0); /* only crate's */
+	free(text);
+	crate->has_color = false;
 }
 
 static void only_enabled_outputs(void **state)
@@ -445,6 +496,8 @@ int main(void)
 		cmocka_unit_test_setup_teardown(same_bytes_any_thread_count, setup, teardown),
 		cmocka_unit_test_setup_teardown(tar_stream_holds_the_folder, setup, teardown),
 		cmocka_unit_test_setup_teardown(resume_keeps_the_unbroken_start, setup, teardown),
+		cmocka_unit_test_setup_teardown(resume_keeps_whole_frames_of_views, setup, teardown),
+		cmocka_unit_test_setup_teardown(classes_json_has_declared_colours, setup, teardown),
 		cmocka_unit_test_setup_teardown(only_enabled_outputs, setup, teardown),
 		cmocka_unit_test_setup_teardown(stale_temporary_is_replaced, setup, teardown),
 		cmocka_unit_test_setup_teardown(start_errors_are_messages, setup, teardown),
