@@ -14,7 +14,7 @@
  *     and lines byte for byte the same;
  *   - a scene with one `camera:` writes no view anywhere, and its images
  *     equal those of the same fixed camera given as a one-entry `cameras:`;
- *   - -j 1 and -j 2 give the same bytes;
+ *   - -j 1 and -j 2 give the same bytes, and -o - streams the same files;
  *   - --resume after a manifest cut between two views of a frame, and
  *     after SIGKILLs, ends in the uninterrupted folder, byte for byte;
  *   - shards joined by sdgc-merge give the single run's frames.jsonl;
@@ -426,6 +426,21 @@ static void thread_count_changes_no_byte(void **state)
 	assert_same_tree("ref", "j1");
 }
 
+/* -o - streams the views' files, in (frame, view) order, to the same tree. */
+static void tar_stream_holds_every_view(void **state)
+{
+	(void)state;
+	assert_int_equal(shell("mkdir '%s/tar' && '%s' '%s' -n 6 -o - 2>/dev/null | tar -x -C '%s/tar'", root,
+			       getenv("SDGC"), stereo, root), 0);
+	assert_same_tree("ref", "tar");
+	assert_int_equal(shell("'%s' '%s' -n 2 -o - 2>/dev/null | tar -t | grep '^rgb/.' | tr '\\n' ' ' > '%s/list'",
+			       getenv("SDGC"), stereo, root), 0);
+	char *list = read_in(".", "list", NULL);
+	assert_string_equal(list, "rgb/00000000.left.png rgb/00000000.right.png rgb/00000000.top.png "
+				  "rgb/00000001.left.png rgb/00000001.right.png rgb/00000001.top.png ");
+	free(list);
+}
+
 /* A run killed after view "left" of frame 3 was claimed but before
  * "right": resume renders frame 3 again, whole. */
 static void resume_after_a_frame_cut_between_views(void **state)
@@ -587,6 +602,7 @@ int main(void)
 		cmocka_unit_test(adding_a_camera_changes_no_other_view),
 		cmocka_unit_test(one_camera_writes_no_view),
 		cmocka_unit_test(thread_count_changes_no_byte),
+		cmocka_unit_test(tar_stream_holds_every_view),
 		cmocka_unit_test(resume_after_a_frame_cut_between_views),
 		cmocka_unit_test(sigkill_then_resume_with_views),
 		cmocka_unit_test(shards_merge_with_views),
