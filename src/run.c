@@ -13,13 +13,19 @@
  *   drain and report           write_finish, then one summary line
  *
  * The render loop is the only producer; OpenMP parallelises inside a frame,
- * so frames reach the writers in index order and memory stays fixed. */
+ * so frames reach the writers in index order and memory stays fixed.
+ *
+ * Along the way run() times each step into a struct run_stats (run.h),
+ * which the benchmark (tools/bench.c) reads; its trace-only pass takes a
+ * side road after the assets are built: every frame rendered into one
+ * slot with the trace-only measurement on, and nothing written. */
 #include "run.h"
 
 #include <errno.h>
 #include <inttypes.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -59,29 +65,75 @@ static void print_progress(int64_t done, int64_t total, double seconds)
 	fflush(stderr);
 }
 
-/* One view of a sampled frame: take a slot, give it the frame seen from
- * camera `view`, render it, hand it to the writers. */
-static int render_view(const struct run_options *opt, const struct plan *plan,
-		       struct render_scene *scene, struct ring *ring, struct writer *writer,
-		       const struct frame *sampled, int view)
+/* Add one view's render times to the run's: each of the renderer's
+ * stages and ray counts. */
+static void add_render_timing(struct run_stats *stats, const struct render_timing *t)
+{
+	struct render_timing *sum = &stats->render;
+	sum->commit_s += t->commit_s;
+	sum->truth_s += t->truth_s;
+	sum->paths_s += t->paths_s;
+	sum->resolve_s += t->resolve_s;
+	sum->instances_s += t->instances_s;
+	sum->trace_only_s += t->trace_only_s;
+	for (int k = 0; k < RENDER_RAY_KINDS; k++)
+		sum->rays[k] += t->rays[k];
+}
+
+/* Sample frame `index` once for all its views, timed. */
+static void sample_timed(const struct run_options *opt, const struct plan *plan, int64_t index,
+			 struct frame *sampled, struct run_stats *stats)
+{
+	double t0 = now_seconds();
+	sample_frame(plan, opt->seed, index, sampled);
+	stats->sample_s += now_seconds() - t0;
+}
+
+/* A frame is done once all its views are: count it, and note when the
+ * first one was. */
+static void frame_done(struct run_stats *stats, double start)
+{
+	if (++stats->frames == 1)
+		stats->first_frame_s = now_seconds() - start;
+}
+
+/* Give the slot the frame seen from camera `view` and render it, timed.
+ * A frame that fails prints the command that renders just that frame. */
+static bool render_into(const struct run_options *opt, const struct plan *plan,
+			struct render_scene *scene, struct slot *slot, const struct frame *sampled,
+			int view, struct run_stats *stats)
 {
 	char err[512];
+	double t0 = now_seconds();
+	frame_copy(&slot->frame, sampled);
+	sample_view(plan, view, &slot->frame);
+	stats->sample_s += now_seconds() - t0;
+	if (!render_frame(scene, plan, slot, err, sizeof err)) {
+		fprintf(stderr, "sdgc: frame %" PRId64 ": %s\n"
+			"sdgc: to render just this frame: sdgc %s --seed %" PRIu64 " --first %" PRId64 " -n 1\n",
+			sampled->index, err, opt->scene_path, opt->seed, sampled->index);
+		return false;
+	}
+	slot->render_seconds = now_seconds() - t0;
+	add_render_timing(stats, render_last_timing(scene));
+	return true;
+}
+
+/* One view of a sampled frame: take a slot, render the frame seen from
+ * camera `view` into it, hand it to the writers. */
+static int render_view(const struct run_options *opt, const struct plan *plan,
+		       struct render_scene *scene, struct ring *ring, struct writer *writer,
+		       const struct frame *sampled, int view, struct run_stats *stats)
+{
 	struct slot *slot = ring_acquire(ring);
 	if (write_failed(writer)) {
 		ring_release(ring, slot);
 		return RUN_IO_ERROR;
 	}
-	double t0 = now_seconds();
-	frame_copy(&slot->frame, sampled);
-	sample_view(plan, view, &slot->frame);
-	if (!render_frame(scene, plan, slot, err, sizeof err)) {
-		fprintf(stderr, "sdgc: frame %" PRId64 ": %s\n"
-			"sdgc: to render just this frame: sdgc %s --seed %" PRIu64 " --first %" PRId64 " -n 1\n",
-			sampled->index, err, opt->scene_path, opt->seed, sampled->index);
+	if (!render_into(opt, plan, scene, slot, sampled, view, stats)) {
 		ring_release(ring, slot);
 		return RUN_FAILED;
 	}
-	slot->render_seconds = now_seconds() - t0;
 	ring_submit(ring, slot);
 	return RUN_OK;
 }
@@ -92,7 +144,8 @@ static int render_view(const struct run_options *opt, const struct plan *plan,
  * write_finish. */
 static int render_frames(const struct run_options *opt, int64_t first, int64_t frames,
 			 const struct plan *plan, struct render_scene *scene, struct ring *ring,
-			 struct writer *writer, volatile sig_atomic_t *stop, double start)
+			 struct writer *writer, volatile sig_atomic_t *stop, double start,
+			 struct run_stats *stats)
 {
 	struct frame sampled;
 	if (!frame_init(&sampled, plan))
@@ -109,12 +162,51 @@ static int render_frames(const struct run_options *opt, int64_t first, int64_t f
 			status = RUN_BROKEN_PIPE;
 			break;
 		}
-		sample_frame(plan, opt->seed, first + i, &sampled);
+		sample_timed(opt, plan, first + i, &sampled, stats);
 		for (int view = 0; view < plan->camera_count && status == RUN_OK; view++)
-			status = render_view(opt, plan, scene, ring, writer, &sampled, view);
+			status = render_view(opt, plan, scene, ring, writer, &sampled, view, stats);
+		if (status == RUN_OK)
+			frame_done(stats, start);
 		if (status == RUN_OK && opt->progress)
 			print_progress(i + 1, frames, now_seconds() - start);
 	}
+	frame_finish(&sampled);
+	return status;
+}
+
+/* The trace-only pass: each frame sampled, and each of its views rendered
+ * into one slot of its own with render_scene_measure_trace_only on, so
+ * render_timing.trace_only_s says what its rays cost alone; nothing is
+ * written. */
+static int trace_frames(const struct run_options *opt, int64_t first, int64_t frames,
+			const struct plan *plan, struct render_scene *scene,
+			volatile sig_atomic_t *stop, double start, struct run_stats *stats)
+{
+	struct frame sampled;
+	struct slot slot;
+	if (!frame_init(&sampled, plan))
+		return RUN_FAILED;
+	if (!slot_init(&slot, plan)) {
+		fprintf(stderr, "sdgc: out of memory for the frame slot\n");
+		frame_finish(&sampled);
+		return RUN_FAILED;
+	}
+	render_scene_measure_trace_only(scene, true);
+	int status = RUN_OK;
+	for (int64_t i = 0; i < frames && status == RUN_OK; i++) {
+		if (stop && *stop) {
+			status = 128 + *stop;
+			break;
+		}
+		sample_timed(opt, plan, first + i, &sampled, stats);
+		for (int view = 0; view < plan->camera_count && status == RUN_OK; view++)
+			if (!render_into(opt, plan, scene, &slot, &sampled, view, stats))
+				status = RUN_FAILED;
+		if (status == RUN_OK)
+			frame_done(stats, start);
+	}
+	render_scene_measure_trace_only(scene, false);
+	slot_finish(&slot);
 	frame_finish(&sampled);
 	return status;
 }
@@ -193,9 +285,36 @@ static int inspect(const struct run_options *opt, const struct plan *plan)
 	return fflush(stdout) == 0 ? RUN_OK : RUN_IO_ERROR;
 }
 
+/* The process's peak resident memory so far, in bytes (Linux reports
+ * ru_maxrss in KiB). */
+static int64_t peak_rss_bytes(void)
+{
+	struct rusage usage;
+	return getrusage(RUSAGE_SELF, &usage) == 0 ? (int64_t)usage.ru_maxrss * 1024 : 0;
+}
+
+/* The whole run's figures, once it is over (or has failed: then they
+ * cover what it did). */
+static void finish_stats(struct run_stats *out, const struct run_stats *stats,
+			 const struct plan *plan, double start, double loop_start)
+{
+	double end = now_seconds();
+	*out = *stats;
+	out->width = plan->render.width;
+	out->height = plan->render.height;
+	out->subframes = plan->render.subframes;
+	out->wall_s = end - start;
+	if (loop_start > 0) {
+		out->startup_s = loop_start - start;
+		out->loop_s = end - loop_start;
+	}
+	out->peak_rss_bytes = peak_rss_bytes();
+}
+
 int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 {
-	double start = now_seconds();
+	double start = now_seconds(), loop_start = 0;
+	struct run_stats stats = {0};
 	int status = RUN_FAILED;
 	char err[512];
 	struct render_scene *scene = NULL;
@@ -208,6 +327,7 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 	struct plan *plan = dsl_compile_file_set(opt->scene_path, opt->sets, opt->set_count, &diag);
 	if (!plan)
 		return RUN_BAD_SCENE;
+	stats.compile_s = now_seconds() - start;
 	if (opt->check || opt->print_plan) {
 		status = inspect(opt, plan);
 		plan_destroy(plan);
@@ -216,15 +336,28 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 
 	/* Refuse a run that would not fit, before building anything. */
 	int writers = opt->writers > 0 ? opt->writers : default_writers();
-	if (!fits_in_memory(opt, plan, writers + 2)) {
+	if (!fits_in_memory(opt, plan, opt->trace_only ? 1 : writers + 2)) {
 		status = RUN_BAD_SCENE;
 		goto done;
 	}
 
 	/* Build the assets, once. */
+	double assets_start = now_seconds();
 	scene = render_scene_create(plan, opt->threads, err, sizeof err);
 	if (!scene) {
 		fprintf(stderr, "sdgc: %s\n", err);
+		goto done;
+	}
+	stats.assets_s = now_seconds() - assets_start;
+
+	/* This process's share of the frames. */
+	int64_t first, frames;
+	shard_range(opt->shard, opt->first_frame, opt->frames, &first, &frames);
+
+	/* The benchmark's trace-only pass: render every frame, write nothing. */
+	if (opt->trace_only) {
+		loop_start = now_seconds();
+		status = trace_frames(opt, first, frames, plan, scene, stop, start, &stats);
 		goto done;
 	}
 
@@ -234,11 +367,9 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 		fprintf(stderr, "sdgc: out of memory for the frame slots\n");
 		goto done;
 	}
-	/* This process's share of the frames, and its own manifest when it
-	 * renders a piece of a dataset (a shard, or a range from --first), so
-	 * the pieces can share one folder; sdgc-merge joins their manifests. */
-	int64_t first, frames;
-	shard_range(opt->shard, opt->first_frame, opt->frames, &first, &frames);
+	/* Its own manifest when this process renders a piece of a dataset (a
+	 * shard, or a range from --first), so the pieces can share one folder;
+	 * sdgc-merge joins their manifests. */
 	char manifest[64] = "frames.jsonl";
 	if (opt->shard.count > 1)
 		snprintf(manifest, sizeof manifest, "frames.shard-%05" PRId64 "-of-%05" PRId64 ".jsonl",
@@ -270,7 +401,8 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 	print_resume(wo.folder, first, frames, write_resume_index(writer));
 
 	/* Render every frame. */
-	status = render_frames(opt, first, frames, plan, scene, ring, writer, stop, start);
+	loop_start = now_seconds();
+	status = render_frames(opt, first, frames, plan, scene, ring, writer, stop, start, &stats);
 
 	/* Drain the writers and report. */
 	ring_close(ring);
@@ -289,12 +421,18 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 	struct ring_stats rs;
 	ring_get_stats(ring, &rs);
 	print_summary(&ws, &rs, now_seconds() - start);
+	stats.slot_wait_s = rs.producer_wait_s;
+	stats.writer_wait_s = rs.consumer_wait_s;
+	stats.encode_s = ws.encode_s;
+	stats.write_s = ws.write_s;
 done:
 	if (writer) {
 		ring_close(ring);
 		struct write_summary ignored;
 		write_finish(writer, &ignored);
 	}
+	if (opt->stats)
+		finish_stats(opt->stats, &stats, plan, start, loop_start);
 	ring_destroy(ring);
 	render_scene_destroy(scene);
 	plan_destroy(plan);

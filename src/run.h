@@ -11,6 +11,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "render/render.h"
 #include "shard.h"
 
 /* Exit statuses, as sysexits(3) names them and sdgc(1) documents them. */
@@ -23,6 +24,31 @@ enum run_status {
 	RUN_IO_ERROR = 74,    /* EX_IOERR: an output could not be written    */
 	RUN_INTERRUPTED = 130, /* 128 + SIGINT; a signal s gives 128 + s     */
 	RUN_BROKEN_PIPE = 141, /* 128 + SIGPIPE: standard output went away   */
+};
+
+/* Where a run's time and memory went, for the benchmark (tools/bench.c).
+ * run() fills it when run_options.stats is set; times are wall-clock
+ * seconds from CLOCK_MONOTONIC, summed over the frames. The renderer's
+ * stages are the frame loop's, one after another; the writers' run beside
+ * it on their own threads, summed over those threads, so the two sides do
+ * not add up to the wall time. */
+struct run_stats {
+	int64_t frames;          /* frames rendered, each from every camera (and
+	                            written, unless trace-only)                    */
+	int width, height, subframes; /* of the plan, after --set */
+	double wall_s;           /* run() called -> the writers drained            */
+	double startup_s;        /* run() called (the scene file read) -> the first frame begins */
+	double first_frame_s;    /* run() called -> the first frame rendered       */
+	double compile_s;        /* of which: scene file -> plan                   */
+	double assets_s;         /* of which: the assets' Embree scenes built      */
+	double loop_s;           /* the first frame begins -> the writers drained  */
+	double sample_s;         /* sample_frame, and sample_view for each camera  */
+	struct render_timing render; /* render_last_timing of every view, summed   */
+	double slot_wait_s;      /* the renderer waiting for a free slot           */
+	double encode_s, write_s; /* the writers: encoding, and files or the tar   */
+	double writer_wait_s;    /* the writers waiting for a rendered slot        */
+	int64_t peak_rss_bytes;  /* the process's high-water mark (getrusage): of
+	                            the whole process so far, not of this run alone */
 };
 
 struct run_options {
@@ -44,6 +70,11 @@ struct run_options {
 	bool print_plan;      /* --plan: print each sampled frame as JSON, render nothing */
 	const char *const *sets; /* --set PATH=VALUE overrides, in order  */
 	int set_count;
+	/* Render every frame with render_scene_measure_trace_only on, and
+	 * write nothing: no writers, no output folder (the benchmark's
+	 * --trace-only). */
+	bool trace_only;
+	struct run_stats *stats; /* NULL, or filled by run() (see above)    */
 };
 
 /* Run the pipeline; returns an exit status. `stop` is polled between
