@@ -393,6 +393,7 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 		goto done;
 	}
 	writer = write_start(plan, &wo, ring, err, sizeof err);
+	stats.writers = writer ? writers : 0;
 	if (!writer) {
 		status = errno == EEXIST ? RUN_EXISTS : RUN_IO_ERROR;
 		fprintf(stderr, "sdgc: %s\n", err);

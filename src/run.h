@@ -36,6 +36,7 @@ struct run_stats {
 	int64_t frames;          /* frames rendered, each from every camera (and
 	                            written, unless trace-only)                    */
 	int width, height, subframes; /* of the plan, after --set */
+	int writers;             /* writer threads started (0 when trace-only)     */
 	double wall_s;           /* run() called -> the writers drained            */
 	double startup_s;        /* run() called (the scene file read) -> the first frame begins */
 	double first_frame_s;    /* run() called -> the first frame rendered       */

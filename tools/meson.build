@@ -15,3 +15,11 @@ foreach name : ['eval', 'coco', 'yolo', 'preview', 'report', 'split']
   sdgc_tools += {name: exe}
   sdgc_tool_exes += exe
 endforeach
+
+# The benchmark (sdgc-bench(1)): runs the pipeline itself, through run(),
+# so it links libsdgc only; with no scene given it renders the office
+# example of this source tree.
+sdgc_bench_exe = executable('sdgc-bench', 'bench.c',
+  dependencies: [libsdgc_dep, m_dep],
+  c_args: '-DSDGC_BENCH_SCENE="@0@"'.format(meson.project_source_root() / 'examples/office/scene.yaml'),
+  install: true)

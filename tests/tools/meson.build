@@ -15,6 +15,11 @@ foreach name : ['eval', 'tools']
   test('tools_' + name, exe, env: tools_env, depends: tool_exes, timeout: 120)
 endforeach
 
+# The benchmark, by behaviour only: the report's keys and values on a tiny
+# run, --compare, --json -, and run()'s trace-only pass writing nothing.
+test_bench = executable('test_bench', 'test_bench.c', dependencies: [libsdgc_dep, cmocka_dep, jansson_dep])
+test('tools_bench', test_bench, env: tools_env, depends: sdgc_bench_exe, timeout: 120)
+
 python3 = find_program('python3', required: false)
 if python3.found()
   foreach check : ['coco', 'chromium']
@@ -27,7 +32,8 @@ endif
 # Each tool's man page is clean under mandoc's linter (warnings fail).
 mandoc = find_program('mandoc', required: false)
 if mandoc.found()
-  foreach page : ['sdgc-eval.1', 'sdgc-coco.1', 'sdgc-yolo.1', 'sdgc-preview.1', 'sdgc-report.1', 'sdgc-split.1']
+  foreach page : ['sdgc-eval.1', 'sdgc-coco.1', 'sdgc-yolo.1', 'sdgc-preview.1', 'sdgc-report.1', 'sdgc-split.1',
+      'sdgc-bench.1']
     test('man_' + page, mandoc,
       args: ['-Tlint', '-W', 'warning', meson.project_source_root() / 'man' / page])
   endforeach

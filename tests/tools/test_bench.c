@@ -1,0 +1,219 @@
+/* test_bench.c: sdgc-bench and the run_stats under it, by behaviour only.
+ *
+ * Timing is measured by the benchmark and never asserted here: these tests
+ * check what the report holds, not how fast anything was.
+ *   - sdgc-bench on the office example at 32x32, 2 subframes, 2 frames,
+ *     with --trace-only: exit 0, a JSON report that parses, frames == 2,
+ *     every stage and every ray kind there as a number >= 0, the
+ *     trace-only block with its efficiency, and its temporary folder gone;
+ *   - --json - puts the JSON alone on standard output;
+ *   - --compare of a report with itself: every ratio 1;
+ *   - --help (0, standard output), a usage error (2), and a report for
+ *     --compare that does not parse (1, naming the file);
+ *   - run() with trace_only: every frame rendered, counted in the stats,
+ *     and nothing written -- the output folder is never created. */
+#include <dirent.h>
+#include <jansson.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <cmocka.h>
+
+#include "run.h"
+#include "tool_run.h"
+
+static const char *const stage_keys[] = {"sample", "commit", "truth", "paths", "resolve",
+					 "instances", "slot_wait", "encode", "write", "writer_wait",
+					 "other", "total"};
+static const char *const ray_keys[] = {"truth", "camera", "bounce", "shadow", "visible", "total"};
+
+static char scratch[256];
+
+static void office(char *out, size_t size)
+{
+	const char *root = getenv("SDGC_SOURCE_ROOT");
+	snprintf(out, size, "%s/examples/office/scene.yaml", root ? root : ".");
+}
+
+/* Every key of `keys` in object `key` of the report, a number >= 0. */
+static void assert_numbers(const json_t *report, const char *key, const char *const *keys, size_t n)
+{
+	const json_t *object = json_object_get(report, key);
+	assert_true(json_is_object(object));
+	for (size_t i = 0; i < n; i++) {
+		const json_t *v = json_object_get(object, keys[i]);
+		if (!json_is_number(v))
+			fail_msg("%s.%s is missing or not a number", key, keys[i]);
+		assert_true(json_number_value(v) >= 0);
+	}
+}
+
+static int count_entries(const char *dir)
+{
+	DIR *d = opendir(dir);
+	int n = 0;
+	for (struct dirent *e; d && (e = readdir(d));)
+		n += strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0;
+	if (d)
+		closedir(d);
+	return n;
+}
+
+static void test_report(void **state)
+{
+	(void)state;
+	char scene[1024], json_path[300], tmp[300];
+	office(scene, sizeof scene);
+	snprintf(json_path, sizeof json_path, "%s/report.json", scratch);
+	snprintf(tmp, sizeof tmp, "%s/tmp", scratch);
+	assert_int_equal(mkdir(tmp, 0755), 0);
+	setenv("TMPDIR", tmp, 1); /* where the bench puts its own folder */
+	struct run_result r = run_program(scratch, "sdgc-bench", "-n", "2", "--set",
+					  "render.resolution=[32,32]", "--set", "render.subframes=2",
+					  "--trace-only", "--json", json_path, scene, NULL);
+	unsetenv("TMPDIR");
+	if (r.status != 0)
+		fail_msg("sdgc-bench exited %d: %s", r.status, r.err);
+	assert_non_null(strstr(r.out, "frames/s"));
+	assert_int_equal(count_entries(tmp), 0); /* the temporary folder is gone */
+
+	json_error_t error;
+	json_t *report = json_load_file(json_path, 0, &error);
+	if (!report)
+		fail_msg("%s:%d: %s", json_path, error.line, error.text);
+	assert_int_equal(json_integer_value(json_object_get(report, "frames")), 2);
+	assert_int_equal(json_integer_value(json_object_get(report, "subframes")), 2);
+	assert_numbers(report, "ms_per_frame", stage_keys, sizeof stage_keys / sizeof *stage_keys);
+	assert_numbers(report, "rays_per_frame", ray_keys, sizeof ray_keys / sizeof *ray_keys);
+	assert_numbers(report, "rays_per_s", ray_keys, sizeof ray_keys / sizeof *ray_keys);
+	static const char *const top[] = {"frames_per_s", "startup_s", "compile_s", "assets_s",
+					  "mrays_per_s", "peak_rss_mib"};
+	for (size_t i = 0; i < sizeof top / sizeof *top; i++)
+		assert_true(json_number_value(json_object_get(report, top[i])) >= 0);
+	assert_true(json_number_value(json_object_get(report, "peak_rss_mib")) > 0);
+	const json_t *trace = json_object_get(report, "trace_only");
+	assert_int_equal(json_integer_value(json_object_get(trace, "frames")), 2);
+	assert_true(json_is_number(json_object_get(trace, "efficiency")));
+	assert_true(json_number_value(json_object_get(trace, "efficiency")) >= 0);
+	assert_true(json_is_string(json_object_get(json_object_get(report, "machine"), "cpu")));
+	json_decref(report);
+	run_result_finish(&r);
+
+	/* --compare of the report with itself: every ratio is 1. */
+	r = run_program(scratch, "sdgc-bench", "--compare", json_path, json_path, NULL);
+	assert_int_equal(r.status, 0);
+	assert_non_null(strstr(r.out, "ms_per_frame.paths"));
+	for (char *line = strtok(r.out, "\n"); line; line = strtok(NULL, "\n")) {
+		char *last = strrchr(line, ' ');
+		if (last && strcmp(last + 1, "-") != 0 && strcmp(last + 1, "B/A") != 0)
+			assert_string_equal(last + 1, "1.000");
+	}
+	run_result_finish(&r);
+}
+
+static void test_json_stdout(void **state)
+{
+	(void)state;
+	char scene[1024];
+	office(scene, sizeof scene);
+	struct run_result r = run_program(scratch, "sdgc-bench", "-n", "1", "--set",
+					  "render.resolution=[16,16]", "--set", "render.subframes=1",
+					  "--json", "-", scene, NULL);
+	assert_int_equal(r.status, 0);
+	json_error_t error;
+	json_t *report = json_loads(r.out, 0, &error);
+	if (!report)
+		fail_msg("standard output is not one JSON report: %s", error.text);
+	assert_int_equal(json_integer_value(json_object_get(report, "frames")), 1);
+	assert_non_null(strstr(r.err, "frames/s")); /* the table went to stderr */
+	json_decref(report);
+	run_result_finish(&r);
+}
+
+static void test_usage(void **state)
+{
+	(void)state;
+	struct run_result r = run_program(scratch, "sdgc-bench", "--help", NULL);
+	assert_int_equal(r.status, 0);
+	assert_non_null(strstr(r.out, "usage: sdgc-bench"));
+	run_result_finish(&r);
+	r = run_program(scratch, "sdgc-bench", "-n", "0", NULL);
+	assert_int_equal(r.status, 2);
+	assert_non_null(strstr(r.err, "-n expects"));
+	run_result_finish(&r);
+	r = run_program(scratch, "sdgc-bench", "--compare", "one.json", NULL);
+	assert_int_equal(r.status, 2);
+	run_result_finish(&r);
+	/* A report that does not parse: 1, naming the file. */
+	char broken[300];
+	snprintf(broken, sizeof broken, "%s/broken.json", scratch);
+	spit(broken, "{\"frames\": ", 11);
+	r = run_program(scratch, "sdgc-bench", "--compare", broken, broken, NULL);
+	assert_int_equal(r.status, 1);
+	assert_non_null(strstr(r.err, "broken.json"));
+	run_result_finish(&r);
+}
+
+/* run() itself: trace-only renders every frame and writes nothing. */
+static void test_trace_only_writes_nothing(void **state)
+{
+	(void)state;
+	char scene[1024], output[300];
+	office(scene, sizeof scene);
+	snprintf(output, sizeof output, "%s/never", scratch);
+	const char *sets[] = {"render.resolution=[16,16]", "render.subframes=1"};
+	struct run_stats stats;
+	memset(&stats, 0xff, sizeof stats); /* run() must fill every field */
+	struct run_options opt = {
+		.scene_path = scene,
+		.output = output,
+		.frames = 3,
+		.shard = {0, 1},
+		.threads = 1,
+		.sets = sets,
+		.set_count = 2,
+		.trace_only = true,
+		.stats = &stats,
+	};
+	assert_int_equal(run(&opt, NULL), RUN_OK);
+	struct stat st;
+	assert_int_equal(stat(output, &st), -1); /* no output folder at all */
+	assert_int_equal(stats.frames, 3);
+	assert_int_equal(stats.writers, 0);
+	assert_int_equal(stats.width, 16);
+	assert_int_equal(stats.subframes, 1);
+	assert_true(stats.encode_s == 0 && stats.write_s == 0 && stats.slot_wait_s == 0);
+	assert_true(stats.render.trace_only_s >= 0 && stats.render.paths_s >= 0);
+	assert_true(stats.wall_s >= stats.startup_s && stats.startup_s >= stats.compile_s);
+	assert_true(stats.peak_rss_bytes > 0);
+}
+
+static int setup(void **state)
+{
+	(void)state;
+	make_scratch(scratch, sizeof scratch, "bench");
+	return 0;
+}
+
+static int teardown(void **state)
+{
+	(void)state;
+	remove_tree(scratch);
+	return 0;
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_report),
+		cmocka_unit_test(test_json_stdout),
+		cmocka_unit_test(test_usage),
+		cmocka_unit_test(test_trace_only_writes_nothing),
+	};
+	return cmocka_run_group_tests_name("bench", tests, setup, teardown);
+}

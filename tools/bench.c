@@ -1,0 +1,678 @@
+/* bench.c: sdgc-bench, where a run's time goes, as a table and as JSON.
+ *
+ * It runs the real pipeline -- run() from libsdgc, the very function sdgc
+ * calls -- on the office example (or a scene given), into a temporary
+ * folder it removes, and reads back the struct run_stats that run() fills
+ * (run.h): frames/s, the time per frame split by stage, the rays traced
+ * per kind, start-up and peak memory. Three more modes build on that one
+ * measurement:
+ *   --trace-only  a second pass over the same frames that traces the very
+ *                 same rays with no shading and writes nothing, so the
+ *                 report can give the efficiency: trace-only time over
+ *                 full time per frame;
+ *   --scaling     the scaling report of the performance issue, each point
+ *                 a child process of this program (so each has its own
+ *                 start-up and peak memory), each against its target;
+ *   --compare     two JSON reports side by side, with the ratio per line.
+ * Timing is measured here and only here: no test asserts a time. */
+#include <errno.h>
+#include <fcntl.h>
+#include <ftw.h>
+#include <getopt.h>
+#include <inttypes.h>
+#include <jansson.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "run.h"
+
+static const char usage_text[] =
+	"usage: sdgc-bench [options] [SCENE]\n"
+	"       sdgc-bench --compare A.json B.json\n"
+	"\n"
+	"Render N frames of SCENE (default: the office example) into a temporary\n"
+	"folder and print where the time went: frames/s, time per frame by stage,\n"
+	"rays/s by kind, start-up and peak memory.\n"
+	"\n"
+	"  -n, --frames N     frames to render (default 5; per point with --scaling: 4)\n"
+	"  -j, --threads N    render threads (default: one per core)\n"
+	"      --writers N    writer threads (default: as sdgc chooses)\n"
+	"      --seed S       seed of the run (default 0)\n"
+	"      --set PATH=VALUE  override a value of the scene, as sdgc does\n"
+	"      --json FILE    also write the report as JSON to FILE ('-': stdout)\n"
+	"      --trace-only   also trace the same frames with no shading and no\n"
+	"                     output, and report trace-only time / full time\n"
+	"      --scaling      the scaling report: pixels, subframes, threads,\n"
+	"                     start-up, memory, encoding-bound, each with its target\n"
+	"      --compare A B  print two JSON reports side by side with B/A\n"
+	"  -h, --help         print this help and exit\n"
+	"\n"
+	"See sdgc-bench(1).\n";
+
+#define MAX_SETS 64
+
+struct bench_options {
+	const char *scene;
+	int64_t frames;
+	bool frames_given;
+	int threads, writers;
+	uint64_t seed;
+	const char *sets[MAX_SETS];
+	int set_count;
+	const char *json_path;
+	bool trace_only, scaling;
+};
+
+/* The stages of a frame, in the order they happen, with the run_stats
+ * field each reads; the renderer's first, then the writers' (which run
+ * beside it, on their own threads). */
+struct stage {
+	const char *key, *label;
+	double (*seconds)(const struct run_stats *s);
+	bool writers; /* a writer threads' stage */
+};
+static double sample_s(const struct run_stats *s) { return s->sample_s; }
+static double commit_s(const struct run_stats *s) { return s->render.commit_s; }
+static double truth_s(const struct run_stats *s) { return s->render.truth_s; }
+static double paths_s(const struct run_stats *s) { return s->render.paths_s; }
+static double resolve_s(const struct run_stats *s) { return s->render.resolve_s; }
+static double instances_s(const struct run_stats *s) { return s->render.instances_s; }
+static double slot_wait_s(const struct run_stats *s) { return s->slot_wait_s; }
+static double encode_s(const struct run_stats *s) { return s->encode_s; }
+static double write_s(const struct run_stats *s) { return s->write_s; }
+static double writer_wait_s(const struct run_stats *s) { return s->writer_wait_s; }
+
+static const struct stage stages[] = {
+	{"sample", "sample the frame", sample_s, false},
+	{"commit", "top-level commit", commit_s, false},
+	{"truth", "ground truth", truth_s, false},
+	{"paths", "path tracing", paths_s, false},
+	{"resolve", "resolve, tone map", resolve_s, false},
+	{"instances", "boxes, visible fractions", instances_s, false},
+	{"slot_wait", "wait for a free slot", slot_wait_s, false},
+	{"encode", "encode", encode_s, true},
+	{"write", "write the files", write_s, true},
+	{"writer_wait", "wait for work", writer_wait_s, true},
+};
+#define STAGE_COUNT (sizeof stages / sizeof stages[0])
+
+/* Keys of the ray kinds, in enum render_ray_kind's order. */
+static const char *const ray_keys[RENDER_RAY_KINDS] = {"truth", "camera", "bounce", "shadow",
+						       "visible"};
+
+/* ---- One measurement ---------------------------------------------------- */
+
+static int remove_entry(const char *path, const struct stat *st, int flag, struct FTW *ftw)
+{
+	(void)st, (void)flag, (void)ftw;
+	return remove(path);
+}
+
+/* A folder of our own under $TMPDIR, for the run's output and the
+ * scaling points' reports; removed whole at the end. */
+static bool make_scratch(char *out, size_t size)
+{
+	const char *tmp = getenv("TMPDIR");
+	snprintf(out, size, "%s/sdgc-bench-XXXXXX", tmp && *tmp ? tmp : "/tmp");
+	if (!mkdtemp(out)) {
+		fprintf(stderr, "sdgc-bench: %s: %s\n", out, strerror(errno));
+		return false;
+	}
+	return true;
+}
+
+static void remove_scratch(const char *path)
+{
+	nftw(path, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
+}
+
+/* One run() of the scene into `scratch`/out, with its figures in `stats`:
+ * the full pipeline, or with `trace_only` the trace-only pass. */
+static bool measure(const struct bench_options *o, const char *scratch, bool trace_only,
+		    struct run_stats *stats)
+{
+	char output[1100];
+	snprintf(output, sizeof output, "%s/out", scratch);
+	struct run_options ro = {
+		.scene_path = o->scene,
+		.output = output,
+		.frames = o->frames,
+		.shard = {0, 1},
+		.seed = o->seed,
+		.threads = o->threads,
+		.writers = o->writers,
+		.force = true,
+		.sets = o->sets,
+		.set_count = o->set_count,
+		.trace_only = trace_only,
+		.stats = stats,
+	};
+	int status = run(&ro, NULL);
+	if (status != RUN_OK)
+		fprintf(stderr, "sdgc-bench: the %s run failed with status %d\n",
+			trace_only ? "trace-only" : "full", status);
+	return status == RUN_OK;
+}
+
+/* ---- The machine -------------------------------------------------------- */
+
+/* The CPU's model name, as lscpu prints it (from /proc/cpuinfo). */
+static void cpu_model(char *out, size_t size)
+{
+	snprintf(out, size, "unknown");
+	FILE *f = fopen("/proc/cpuinfo", "r");
+	if (!f)
+		return;
+	char line[512];
+	while (fgets(line, sizeof line, f)) {
+		char *colon = strchr(line, ':');
+		if (strncmp(line, "model name", 10) == 0 && colon) {
+			snprintf(out, size, "%s", colon + 2);
+			out[strcspn(out, "\n")] = '\0';
+			break;
+		}
+	}
+	fclose(f);
+}
+
+/* Seconds from this process's creation to now: when called first thing
+ * in main, what loading the program and its libraries cost (their static
+ * constructors included). /proc/self/stat counts in clock ticks, so this
+ * is good to about 10 ms. */
+static double process_age_s(void)
+{
+	FILE *f = fopen("/proc/self/stat", "r");
+	char text[1024];
+	size_t n = f ? fread(text, 1, sizeof text - 1, f) : 0;
+	if (f)
+		fclose(f);
+	text[n] = '\0';
+	char *p = strrchr(text, ')'); /* after the command name, which may hold spaces */
+	unsigned long long start_ticks = 0;
+	for (int field = 2; p && field < 22; field++)
+		p = strchr(p + 1, ' ');
+	if (!p || sscanf(p, " %llu", &start_ticks) != 1)
+		return 0;
+	struct timespec now;
+	clock_gettime(CLOCK_BOOTTIME, &now);
+	double age = (double)now.tv_sec + 1e-9 * (double)now.tv_nsec -
+		     (double)start_ticks / (double)sysconf(_SC_CLK_TCK);
+	return age > 0 ? age : 0;
+}
+
+static json_t *machine_json(void)
+{
+	char model[256], date[32];
+	cpu_model(model, sizeof model);
+	double load[3] = {0, 0, 0};
+	getloadavg(load, 3);
+	time_t t = time(NULL);
+	strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&t));
+	return json_pack("{s:s, s:I, s:[f,f,f], s:s}", "cpu", model, "cores",
+			 (json_int_t)sysconf(_SC_NPROCESSORS_ONLN), "load_average", load[0], load[1],
+			 load[2], "date", date);
+}
+
+/* ---- The report as JSON ------------------------------------------------- */
+
+static double per(double total, int64_t n)
+{
+	return n > 0 ? total / (double)n : 0;
+}
+
+/* Each stage's ms per frame; "total" is the frame loop's wall time (the
+ * writers' drain at the end included) and "other" what of it no stage of
+ * the renderer's accounts for. */
+static json_t *stages_json(const struct run_stats *s)
+{
+	json_t *ms = json_object();
+	double renderer = 0;
+	for (size_t i = 0; i < STAGE_COUNT; i++) {
+		double seconds = stages[i].seconds(s);
+		json_object_set_new(ms, stages[i].key, json_real(1e3 * per(seconds, s->frames)));
+		renderer += stages[i].writers ? 0 : seconds;
+	}
+	double other = s->loop_s - renderer;
+	json_object_set_new(ms, "other", json_real(1e3 * per(other > 0 ? other : 0, s->frames)));
+	json_object_set_new(ms, "total", json_real(1e3 * per(s->loop_s, s->frames)));
+	return ms;
+}
+
+static json_t *rays_json(const struct run_stats *s, bool per_second)
+{
+	json_t *rays = json_object();
+	double total = 0;
+	for (int k = 0; k < RENDER_RAY_KINDS; k++) {
+		double n = (double)s->render.rays[k];
+		total += n;
+		json_object_set_new(rays, ray_keys[k],
+				    json_real(per_second ? (s->loop_s > 0 ? n / s->loop_s : 0)
+							 : per(n, s->frames)));
+	}
+	json_object_set_new(rays, "total", json_real(per_second ? (s->loop_s > 0 ? total / s->loop_s : 0)
+								: per(total, s->frames)));
+	return rays;
+}
+
+/* Trace-only time per frame over the full run's time per frame. */
+static double efficiency(const struct run_stats *full, const struct run_stats *trace)
+{
+	double full_frame = per(full->loop_s, full->frames);
+	return full_frame > 0 ? per(trace->render.trace_only_s, trace->frames) / full_frame : 0;
+}
+
+static json_t *report_json(const struct bench_options *o, const struct run_stats *s,
+			   const struct run_stats *trace, double process_start_s)
+{
+	json_t *sets = json_array();
+	for (int i = 0; i < o->set_count; i++)
+		json_array_append_new(sets, json_string(o->sets[i]));
+	json_t *rays_s = rays_json(s, true);
+	double mrays = json_real_value(json_object_get(rays_s, "total")) / 1e6;
+	json_t *r = json_pack(
+		"{s:i, s:s, s:o, s:s, s:o, s:i, s:i, s:[i,i], s:i, s:I, s:f, s:f, s:f, s:f, s:f, s:f, "
+		"s:f, s:f, s:o, s:o, s:o, s:f, s:f}",
+		"sdgc_bench", 1, "version", SDGC_VERSION, "machine", machine_json(), "scene", o->scene,
+		"sets", sets, "threads", o->threads > 0 ? o->threads : (int)sysconf(_SC_NPROCESSORS_ONLN),
+		"writers", s->writers, "resolution", s->width,
+		s->height, "subframes", s->subframes, "frames", (json_int_t)s->frames, "wall_s",
+		s->wall_s, "loop_s", s->loop_s, "startup_s", s->startup_s, "first_frame_s",
+		s->first_frame_s, "compile_s", s->compile_s, "assets_s", s->assets_s,
+		"process_start_s", process_start_s, "frames_per_s",
+		s->loop_s > 0 ? (double)s->frames / s->loop_s : 0.0, "ms_per_frame", stages_json(s),
+		"rays_per_frame", rays_json(s, false), "rays_per_s", rays_s, "mrays_per_s", mrays,
+		"peak_rss_mib", (double)s->peak_rss_bytes / 1048576.0);
+	if (trace)
+		json_object_set_new(r, "trace_only",
+				    json_pack("{s:I, s:f, s:f, s:f}", "frames", (json_int_t)trace->frames,
+					      "ms_per_frame", 1e3 * per(trace->render.trace_only_s, trace->frames),
+					      "pass_ms_per_frame", 1e3 * per(trace->loop_s, trace->frames),
+					      "efficiency", efficiency(s, trace)));
+	return r;
+}
+
+static bool write_json(const char *path, json_t *json)
+{
+	int flags = JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(6);
+	if (strcmp(path, "-") == 0) {
+		bool ok = json_dumpf(json, stdout, flags) == 0 && fputc('\n', stdout) != EOF;
+		return fflush(stdout) == 0 && ok;
+	}
+	if (json_dump_file(json, path, flags) != 0) {
+		fprintf(stderr, "sdgc-bench: %s: cannot write the report\n", path);
+		return false;
+	}
+	return true;
+}
+
+/* ---- The report as a table ---------------------------------------------- */
+
+static void print_table(FILE *out, const struct bench_options *o, const json_t *r)
+{
+	const json_t *m = json_object_get(r, "machine"), *ms = json_object_get(r, "ms_per_frame");
+	const json_t *rays = json_object_get(r, "rays_per_s"), *load = json_object_get(m, "load_average");
+	fprintf(out, "%s: %" JSON_INTEGER_FORMAT "x%" JSON_INTEGER_FORMAT ", %" JSON_INTEGER_FORMAT
+		" subframes, %" JSON_INTEGER_FORMAT " frames, -j %d\n",
+		o->scene, json_integer_value(json_array_get(json_object_get(r, "resolution"), 0)),
+		json_integer_value(json_array_get(json_object_get(r, "resolution"), 1)),
+		json_integer_value(json_object_get(r, "subframes")),
+		json_integer_value(json_object_get(r, "frames")), (int)json_integer_value(json_object_get(r, "threads")));
+	fprintf(out, "%s, %" JSON_INTEGER_FORMAT " cores, load average %.2f\n\n",
+		json_string_value(json_object_get(m, "cpu")), json_integer_value(json_object_get(m, "cores")),
+		json_real_value(json_array_get(load, 0)));
+	fprintf(out, "%-28s %10.3f\n", "frames/s", json_real_value(json_object_get(r, "frames_per_s")));
+	fprintf(out, "%-28s %10.1f ms  (compile %.1f, assets %.1f)\n", "start-up, scene to frame 0",
+		1e3 * json_real_value(json_object_get(r, "startup_s")),
+		1e3 * json_real_value(json_object_get(r, "compile_s")),
+		1e3 * json_real_value(json_object_get(r, "assets_s")));
+	fprintf(out, "%-28s %10.1f ms\n", "time per frame", json_real_value(json_object_get(ms, "total")));
+	for (size_t i = 0; i < STAGE_COUNT; i++) {
+		if (stages[i].writers && !stages[i - 1].writers)
+			fprintf(out, "  %-26s %10.1f ms\n  beside it, the writer threads (%" JSON_INTEGER_FORMAT
+				", summed):\n", "other (drain, scheduling)",
+				json_real_value(json_object_get(ms, "other")),
+				json_integer_value(json_object_get(r, "writers")));
+		fprintf(out, "  %-26s %10.1f ms\n", stages[i].label,
+			json_real_value(json_object_get(ms, stages[i].key)));
+	}
+	fprintf(out, "rays/s\n");
+	for (int k = 0; k < RENDER_RAY_KINDS; k++)
+		fprintf(out, "  %-26s %10.3g\n", ray_keys[k], json_real_value(json_object_get(rays, ray_keys[k])));
+	fprintf(out, "%-28s %10.2f\n", "Mrays/s, all kinds", json_real_value(json_object_get(r, "mrays_per_s")));
+	fprintf(out, "%-28s %10.1f MiB\n", "peak memory (RSS)", json_real_value(json_object_get(r, "peak_rss_mib")));
+	const json_t *t = json_object_get(r, "trace_only");
+	if (t) {
+		double ms_t = json_real_value(json_object_get(t, "ms_per_frame"));
+		fprintf(out, "%-28s %10.1f ms per frame%s\n", "trace-only", ms_t,
+			ms_t > 0 ? "" : "  (not measured by this renderer yet)");
+		fprintf(out, "%-28s %10.3f  (trace-only time / full time)\n", "efficiency",
+			json_real_value(json_object_get(t, "efficiency")));
+	}
+}
+
+/* ---- --compare ---------------------------------------------------------- */
+
+/* Every number of `a`, by its dotted path, beside the same one of `b`. */
+static void compare_values(const char *prefix, const json_t *a, const json_t *b)
+{
+	const char *key;
+	const json_t *va;
+	json_object_foreach((json_t *)a, key, va) {
+		char path[256];
+		snprintf(path, sizeof path, "%s%s%s", prefix, *prefix ? "." : "", key);
+		const json_t *vb = json_object_get(b, key);
+		if (json_is_object(va) && strcmp(key, "machine") != 0) {
+			compare_values(path, va, vb);
+		} else if (json_is_number(va) && json_is_number(vb)) {
+			double x = json_number_value(va), y = json_number_value(vb);
+			if (x != 0)
+				printf("%-34s %12.4g %12.4g %8.3f\n", path, x, y, y / x);
+			else
+				printf("%-34s %12.4g %12.4g %8s\n", path, x, y, "-");
+		}
+	}
+}
+
+static int compare(const char *a_path, const char *b_path)
+{
+	json_error_t error;
+	json_t *a = json_load_file(a_path, 0, &error), *b = a ? json_load_file(b_path, 0, &error) : NULL;
+	if (!a || !b) {
+		fprintf(stderr, "sdgc-bench: %s:%d: %s\n", a ? b_path : a_path, error.line, error.text);
+		json_decref(a);
+		return 1;
+	}
+	printf("%-34s %12s %12s %8s\n", "", "A", "B", "B/A");
+	compare_values("", a, b);
+	json_decref(a);
+	json_decref(b);
+	return fflush(stdout) == 0 ? 0 : 1;
+}
+
+/* ---- --scaling ---------------------------------------------------------- */
+
+/* One point of the scaling report: this same program, run as a child with
+ * its own start-up and peak memory, its report read back from JSON. */
+struct point {
+	const char *name;
+	int size, subframes, threads; /* threads -1: the user's -j */
+	int frames_times;             /* -n times this */
+	bool png;                     /* the encoding-bound case: PNG colour */
+	json_t *report;
+};
+
+static bool run_point(const struct bench_options *o, const char *scratch, struct point *p)
+{
+	char self[1024], json_path[1100], log_path[1100], n[32], j[32], res[64], sub[64];
+	ssize_t len = readlink("/proc/self/exe", self, sizeof self - 1);
+	if (len < 0)
+		return false;
+	self[len] = '\0';
+	snprintf(json_path, sizeof json_path, "%s/%s.json", scratch, p->name);
+	snprintf(log_path, sizeof log_path, "%s/%s.log", scratch, p->name);
+	snprintf(n, sizeof n, "%" PRId64, o->frames * p->frames_times);
+	snprintf(j, sizeof j, "%d", p->threads >= 0 ? p->threads : o->threads);
+	snprintf(res, sizeof res, "render.resolution=[%d,%d]", p->size, p->size);
+	snprintf(sub, sizeof sub, "render.subframes=%d", p->subframes);
+	const char *argv[2 * MAX_SETS + 24] = {self, "-n", n, "-j", j, "--json", json_path};
+	int argc = 7;
+	for (int i = 0; i < o->set_count; i++) {
+		argv[argc++] = "--set";
+		argv[argc++] = o->sets[i];
+	}
+	const char *extra[] = {"--set", res, "--set", sub, "--set", "output.rgb=png"};
+	for (size_t i = 0; i < (p->png ? 6u : 4u); i++)
+		argv[argc++] = extra[i];
+	argv[argc++] = o->scene;
+	argv[argc] = NULL;
+
+	fflush(NULL);
+	pid_t pid = fork();
+	if (pid == 0) {
+		int log = open(log_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+		int null = open("/dev/null", O_WRONLY);
+		dup2(null, STDOUT_FILENO);
+		dup2(log, STDERR_FILENO);
+		execv(self, (char *const *)argv);
+		_exit(127);
+	}
+	int wstatus;
+	if (pid < 0 || waitpid(pid, &wstatus, 0) != pid || !WIFEXITED(wstatus) ||
+	    WEXITSTATUS(wstatus) != 0) {
+		fprintf(stderr, "sdgc-bench: scaling point %s failed; its log is %s\n", p->name, log_path);
+		return false;
+	}
+	json_error_t error;
+	p->report = json_load_file(json_path, 0, &error);
+	return p->report != NULL;
+}
+
+static double number(const json_t *report, const char *key, const char *sub)
+{
+	const json_t *v = json_object_get(report, key);
+	return json_number_value(sub ? json_object_get(v, sub) : v);
+}
+
+/* A time per frame of a point, in ms. */
+static double frame_ms(const struct point *p)
+{
+	return number(p->report, "ms_per_frame", "total");
+}
+
+/* One line of the report, and one entry of its JSON. */
+static void check(json_t *checks, const char *what, double value, const char *unit,
+		  const char *target, bool pass)
+{
+	printf("  %-44s %10.3f %-4s %-22s %s\n", what, value, unit, target, pass ? "PASS" : "FAIL");
+	json_array_append_new(checks, json_pack("{s:s, s:f, s:s, s:s, s:b}", "check", what, "value",
+						value, "unit", unit, "target", target, "pass", pass));
+}
+
+static void print_point(const struct point *p)
+{
+	printf("  %-10s %4dx%-4d %3d subframes  -j %-2.0f  %5.0f frames  %9.1f ms/frame  %7.1f MiB\n",
+	       p->name, p->size, p->size, p->subframes, number(p->report, "threads", NULL),
+	       number(p->report, "frames", NULL), frame_ms(p), number(p->report, "peak_rss_mib", NULL));
+}
+
+/* The issue's targets, each against its measurement. */
+static void scaling_checks(struct point *pt, json_t *checks)
+{
+	/* Pixels: every other cost is per pixel too, so time is proportional. */
+	check(checks, "pixels x4 (128->256): time x", frame_ms(&pt[1]) / frame_ms(&pt[0]), "",
+	      "4 within 10%", fabs(frame_ms(&pt[1]) / frame_ms(&pt[0]) / 4 - 1) <= 0.10);
+	check(checks, "pixels x4 (256->512): time x", frame_ms(&pt[2]) / frame_ms(&pt[1]), "",
+	      "4 within 10%", fabs(frame_ms(&pt[2]) / frame_ms(&pt[1]) / 4 - 1) <= 0.10);
+	/* Subframes: the ground truth and the encoding are once a frame, so
+	 * time is a fixed cost plus one per subframe, and linear means each
+	 * added subframe costs the same: the slope 10->25 over that of 5->10. */
+	double slope1 = (frame_ms(&pt[3]) - frame_ms(&pt[1])) / 5;
+	double slope2 = (frame_ms(&pt[4]) - frame_ms(&pt[3])) / 15;
+	double slopes = slope1 > 0 ? slope2 / slope1 : 0;
+	check(checks, "subframes: ms per subframe 10->25 / 5->10", slopes, "", "1 within 10%",
+	      fabs(slopes - 1) <= 0.10);
+	printf("  %-44s %10.1f ms   (fixed %.1f ms a frame)\n", "  (cost of one subframe at 256x256)",
+	       slope2, frame_ms(&pt[1]) - 5 * slope2);
+	double speedup = frame_ms(&pt[5]) / frame_ms(&pt[6]);
+	check(checks, "threads: -j 1 time / -j 2 time", speedup, "x", ">= 1.85", speedup >= 1.85);
+	double startup = 1e3 * number(pt[2].report, "startup_s", NULL);
+	check(checks, "start-up, scene file to frame 0 (512x512)", startup, "ms", "< 100", startup < 100);
+	printf("  %-44s %10.1f ms   (compile %.1f, assets %.1f; loading before main %.0f)\n", "",
+	       startup, 1e3 * number(pt[2].report, "compile_s", NULL),
+	       1e3 * number(pt[2].report, "assets_s", NULL),
+	       1e3 * number(pt[2].report, "process_start_s", NULL));
+	double memory = number(pt[7].report, "peak_rss_mib", NULL) / number(pt[0].report, "peak_rss_mib", NULL);
+	check(checks, "peak memory, -n 10A / -n A", memory, "", "1 within 5%", fabs(memory - 1) <= 0.05);
+	const json_t *e = pt[8].report;
+	double wait = number(e, "wall_s", NULL) > 0
+			      ? 100 * number(e, "ms_per_frame", "slot_wait") * number(e, "frames", NULL) /
+					1e3 / number(e, "wall_s", NULL)
+			      : 0;
+	check(checks, "encoding-bound (1 subframe, PNG): slot wait", wait, "%", "< 10% of wall", wait < 10);
+}
+
+static int scaling(const struct bench_options *o)
+{
+	struct point pt[] = {
+		{"pixels1", 128, 5, -1, 1, false, NULL}, /* also the memory check's -n A */
+		{"pixels2", 256, 5, -1, 1, false, NULL}, /* also subframes 5 */
+		{"pixels3", 512, 5, -1, 1, false, NULL},
+		{"subframes2", 256, 10, -1, 1, false, NULL},
+		{"subframes3", 256, 25, -1, 1, false, NULL},
+		{"threads1", 256, 10, 1, 1, false, NULL},
+		{"threads2", 256, 10, 2, 1, false, NULL},
+		{"memory10", 128, 5, -1, 10, false, NULL},
+		{"encoding", 512, 1, -1, 10, true, NULL},
+	};
+	size_t count = sizeof pt / sizeof pt[0];
+	char scratch[1024];
+	if (!make_scratch(scratch, sizeof scratch))
+		return 1;
+	printf("scaling report: %s, -n %" PRId64 " a point (x10 for memory10 and encoding)\n", o->scene,
+	       o->frames);
+	bool ok = true;
+	for (size_t i = 0; i < count && ok; i++) {
+		ok = run_point(o, scratch, &pt[i]);
+		if (ok)
+			print_point(&pt[i]);
+		fflush(stdout);
+	}
+	json_t *checks = json_array(), *points = json_object();
+	if (ok) {
+		printf("\n");
+		scaling_checks(pt, checks);
+	}
+	for (size_t i = 0; i < count; i++)
+		if (pt[i].report)
+			json_object_set_new(points, pt[i].name, pt[i].report);
+	json_t *report = json_pack("{s:i, s:s, s:o, s:o, s:o}", "sdgc_bench_scaling", 1, "version",
+				   SDGC_VERSION, "machine", machine_json(), "points", points, "checks", checks);
+	if (ok && o->json_path)
+		ok = write_json(o->json_path, report);
+	json_decref(report);
+	if (ok)
+		remove_scratch(scratch);
+	return ok ? 0 : 1;
+}
+
+/* ---- The command line --------------------------------------------------- */
+
+static int usage_error(const char *fmt, const char *arg)
+{
+	fprintf(stderr, "sdgc-bench: ");
+	fprintf(stderr, fmt, arg);
+	fprintf(stderr, "\nTry 'sdgc-bench --help' for more information.\n");
+	return 2;
+}
+
+static bool parse_count(const char *text, long long min, long long max, long long *out)
+{
+	char *end;
+	errno = 0;
+	long long v = strtoll(text, &end, 10);
+	if (errno || end == text || *end || v < min || v > max)
+		return false;
+	*out = v;
+	return true;
+}
+
+/* The plain benchmark: one full run, and a trace-only one if asked. */
+static int bench(const struct bench_options *o, double process_start_s)
+{
+	char scratch[1024];
+	struct run_stats full = {0}, trace = {0};
+	if (!make_scratch(scratch, sizeof scratch))
+		return 1;
+	bool ok = measure(o, scratch, false, &full) && (!o->trace_only || measure(o, scratch, true, &trace));
+	remove_scratch(scratch);
+	if (!ok)
+		return 1;
+	json_t *report = report_json(o, &full, o->trace_only ? &trace : NULL, process_start_s);
+	bool json_to_stdout = o->json_path && strcmp(o->json_path, "-") == 0;
+	print_table(json_to_stdout ? stderr : stdout, o, report);
+	if (o->json_path)
+		ok = write_json(o->json_path, report);
+	json_decref(report);
+	return ok && fflush(stdout) == 0 ? 0 : 1;
+}
+
+int main(int argc, char **argv)
+{
+	double process_start_s = process_age_s();
+	enum { OPT_WRITERS = 256, OPT_SEED, OPT_SET, OPT_JSON, OPT_TRACE_ONLY, OPT_SCALING, OPT_COMPARE };
+	static const struct option long_options[] = {
+		{"frames", required_argument, NULL, 'n'},
+		{"threads", required_argument, NULL, 'j'},
+		{"writers", required_argument, NULL, OPT_WRITERS},
+		{"seed", required_argument, NULL, OPT_SEED},
+		{"set", required_argument, NULL, OPT_SET},
+		{"json", required_argument, NULL, OPT_JSON},
+		{"trace-only", no_argument, NULL, OPT_TRACE_ONLY},
+		{"scaling", no_argument, NULL, OPT_SCALING},
+		{"compare", no_argument, NULL, OPT_COMPARE},
+		{"help", no_argument, NULL, 'h'},
+		{0},
+	};
+	struct bench_options o = {.scene = SDGC_BENCH_SCENE, .frames = 5};
+	bool comparing = false;
+	long long v;
+	int c;
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":n:j:h", long_options, NULL)) != -1) {
+		switch (c) {
+		case 'n':
+			if (!parse_count(optarg, 1, 1000000, &v))
+				return usage_error("-n expects a positive number of frames, not '%s'", optarg);
+			o.frames = v;
+			o.frames_given = true;
+			break;
+		case 'j':
+			if (!parse_count(optarg, 0, 4096, &v))
+				return usage_error("-j expects a number of threads, not '%s'", optarg);
+			o.threads = (int)v;
+			break;
+		case OPT_WRITERS:
+			if (!parse_count(optarg, 1, 64, &v))
+				return usage_error("--writers expects 1 to 64, not '%s'", optarg);
+			o.writers = (int)v;
+			break;
+		case OPT_SEED:
+			if (!parse_count(optarg, 0, INT64_MAX, &v))
+				return usage_error("--seed expects a number >= 0, not '%s'", optarg);
+			o.seed = (uint64_t)v;
+			break;
+		case OPT_SET:
+			if (o.set_count == MAX_SETS)
+				return usage_error("at most 64 --set, not more ('%s')", optarg);
+			o.sets[o.set_count++] = optarg;
+			break;
+		case OPT_JSON: o.json_path = optarg; break;
+		case OPT_TRACE_ONLY: o.trace_only = true; break;
+		case OPT_SCALING: o.scaling = true; break;
+		case OPT_COMPARE: comparing = true; break;
+		case 'h': fputs(usage_text, stdout); return 0;
+		case ':': return usage_error("%s needs a value", argv[optind - 1]);
+		default: return usage_error("unknown option '%s'", argv[optind - 1]);
+		}
+	}
+	if (comparing) {
+		if (argc - optind != 2)
+			return usage_error("%s", "--compare needs two JSON reports");
+		return compare(argv[optind], argv[optind + 1]);
+	}
+	if (argc - optind > 1)
+		return usage_error("one scene at most, not also '%s'", argv[optind + 1]);
+	if (argc - optind == 1)
+		o.scene = argv[optind];
+	if (o.scaling) {
+		if (!o.frames_given)
+			o.frames = 4;
+		return scaling(&o);
+	}
+	return bench(&o, process_start_s);
+}
