@@ -49,6 +49,7 @@ static const char usage_text[] =
 	"                     output, and report trace-only time / full time\n"
 	"      --scaling      the scaling report: pixels, subframes, threads,\n"
 	"                     start-up, memory, encoding-bound, each with its target\n"
+	"      --repeat R     --scaling: run each point R times, keep the fastest (3)\n"
 	"      --compare A B  print two JSON reports side by side with B/A\n"
 	"  -h, --help         print this help and exit\n"
 	"\n"
@@ -66,6 +67,7 @@ struct bench_options {
 	int set_count;
 	const char *json_path;
 	bool trace_only, scaling;
+	int repeat; /* --scaling: runs of each point, the fastest kept */
 };
 
 /* The stages of a frame, in the order they happen, with the run_stats
@@ -406,7 +408,7 @@ struct point {
 	json_t *report;
 };
 
-static bool run_point(const struct bench_options *o, const char *scratch, struct point *p)
+static bool run_point_once(const struct bench_options *o, const char *scratch, struct point *p)
 {
 	char self[1024], json_path[1100], log_path[1100], n[32], j[32], res[64], sub[64];
 	ssize_t len = readlink("/proc/self/exe", self, sizeof self - 1);
@@ -480,6 +482,27 @@ static void print_point(const struct point *p)
 	       number(p->report, "frames", NULL), frame_ms(p), number(p->report, "peak_rss_mib", NULL));
 }
 
+/* Run a point --repeat times and keep the fastest run: on a shared
+ * machine the other jobs only ever add time. */
+static bool run_point(const struct bench_options *o, const char *scratch, struct point *p)
+{
+	json_t *best = NULL;
+	for (int i = 0; i < o->repeat; i++) {
+		if (!run_point_once(o, scratch, p)) {
+			json_decref(best);
+			return false;
+		}
+		if (!best || frame_ms(p) < number(best, "ms_per_frame", "total")) {
+			json_decref(best);
+			best = p->report;
+		} else {
+			json_decref(p->report);
+		}
+	}
+	p->report = best;
+	return true;
+}
+
 /* The targets, each against its measurement. */
 static void scaling_checks(struct point *pt, json_t *checks)
 {
@@ -502,8 +525,8 @@ static void scaling_checks(struct point *pt, json_t *checks)
 	check(checks, "threads: -j 1 time / -j 2 time", speedup, "x", ">= 1.85", speedup >= 1.85);
 	double startup = 1e3 * number(pt[2].report, "startup_s", NULL);
 	check(checks, "start-up, scene file to frame 0 (512x512)", startup, "ms", "< 100", startup < 100);
-	printf("  %-44s %10.1f ms   (compile %.1f, assets %.1f; loading before main %.0f)\n", "",
-	       startup, 1e3 * number(pt[2].report, "compile_s", NULL),
+	printf("  %-44s compile %.1f ms, assets %.1f ms; before main, loading the program: %.0f ms\n",
+	       "  (of which)", 1e3 * number(pt[2].report, "compile_s", NULL),
 	       1e3 * number(pt[2].report, "assets_s", NULL),
 	       1e3 * number(pt[2].report, "process_start_s", NULL));
 	double memory = number(pt[7].report, "peak_rss_mib", NULL) / number(pt[0].report, "peak_rss_mib", NULL);
@@ -533,8 +556,11 @@ static int scaling(const struct bench_options *o)
 	char scratch[1024];
 	if (!make_scratch(scratch, sizeof scratch))
 		return 1;
-	printf("scaling report: %s, -n %" PRId64 " a point (x10 for memory10 and encoding)\n", o->scene,
-	       o->frames);
+	double load[3] = {0, 0, 0};
+	getloadavg(load, 3);
+	printf("scaling report: %s, -n %" PRId64 " a point (x10 for memory10 and encoding), the fastest\n"
+	       "of %d runs each; load average %.2f on %ld cores at the start\n", o->scene, o->frames,
+	       o->repeat, load[0], sysconf(_SC_NPROCESSORS_ONLN));
 	bool ok = true;
 	for (size_t i = 0; i < count && ok; i++) {
 		ok = run_point(o, scratch, &pt[i]);
@@ -604,7 +630,8 @@ static int bench(const struct bench_options *o, double process_start_s)
 int main(int argc, char **argv)
 {
 	double process_start_s = process_age_s();
-	enum { OPT_WRITERS = 256, OPT_SEED, OPT_SET, OPT_JSON, OPT_TRACE_ONLY, OPT_SCALING, OPT_COMPARE };
+	enum { OPT_WRITERS = 256, OPT_SEED, OPT_SET, OPT_JSON, OPT_TRACE_ONLY, OPT_SCALING, OPT_REPEAT,
+	       OPT_COMPARE };
 	static const struct option long_options[] = {
 		{"frames", required_argument, NULL, 'n'},
 		{"threads", required_argument, NULL, 'j'},
@@ -614,11 +641,12 @@ int main(int argc, char **argv)
 		{"json", required_argument, NULL, OPT_JSON},
 		{"trace-only", no_argument, NULL, OPT_TRACE_ONLY},
 		{"scaling", no_argument, NULL, OPT_SCALING},
+		{"repeat", required_argument, NULL, OPT_REPEAT},
 		{"compare", no_argument, NULL, OPT_COMPARE},
 		{"help", no_argument, NULL, 'h'},
 		{0},
 	};
-	struct bench_options o = {.scene = SDGC_BENCH_SCENE, .frames = 5};
+	struct bench_options o = {.scene = SDGC_BENCH_SCENE, .frames = 5, .repeat = 3};
 	bool comparing = false;
 	long long v;
 	int c;
@@ -654,6 +682,11 @@ int main(int argc, char **argv)
 		case OPT_JSON: o.json_path = optarg; break;
 		case OPT_TRACE_ONLY: o.trace_only = true; break;
 		case OPT_SCALING: o.scaling = true; break;
+		case OPT_REPEAT:
+			if (!parse_count(optarg, 1, 100, &v))
+				return usage_error("--repeat expects 1 to 100, not '%s'", optarg);
+			o.repeat = (int)v;
+			break;
 		case OPT_COMPARE: comparing = true; break;
 		case 'h': fputs(usage_text, stdout); return 0;
 		case ':': return usage_error("%s needs a value", argv[optind - 1]);
@@ -669,6 +702,8 @@ int main(int argc, char **argv)
 		return usage_error("one scene at most, not also '%s'", argv[optind + 1]);
 	if (argc - optind == 1)
 		o.scene = argv[optind];
+	else if (access("examples/office/scene.yaml", R_OK) == 0)
+		o.scene = "examples/office/scene.yaml"; /* run from a source tree: say it short */
 	if (o.scaling) {
 		if (!o.frames_given)
 			o.frames = 4;
