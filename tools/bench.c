@@ -408,30 +408,52 @@ struct point {
 	json_t *report;
 };
 
+/* The command line of a point's child: this program, with the user's
+ * options and the point's own --set after them (the last one wins). */
+struct point_command {
+	char n[32], j[32], w[32], res[64], sub[64];
+	const char *argv[2 * MAX_SETS + 24];
+};
+
+static void point_command(const struct bench_options *o, const struct point *p, const char *self,
+			  const char *json_path, struct point_command *c)
+{
+	snprintf(c->n, sizeof c->n, "%" PRId64, o->frames * p->frames_times);
+	snprintf(c->j, sizeof c->j, "%d", p->threads >= 0 ? p->threads : o->threads);
+	snprintf(c->w, sizeof c->w, "%d", o->writers);
+	snprintf(c->res, sizeof c->res, "render.resolution=[%d,%d]", p->size, p->size);
+	snprintf(c->sub, sizeof c->sub, "render.subframes=%d", p->subframes);
+	int argc = 0;
+	const char **argv = c->argv;
+	argv[argc++] = self;
+	argv[argc++] = "-n", argv[argc++] = c->n;
+	argv[argc++] = "-j", argv[argc++] = c->j;
+	if (o->writers > 0)
+		argv[argc++] = "--writers", argv[argc++] = c->w;
+	argv[argc++] = "--json", argv[argc++] = json_path;
+	for (int i = 0; i < o->set_count; i++)
+		argv[argc++] = "--set", argv[argc++] = o->sets[i];
+	argv[argc++] = "--set", argv[argc++] = c->res;
+	argv[argc++] = "--set", argv[argc++] = c->sub;
+	if (p->png)
+		argv[argc++] = "--set", argv[argc++] = "output.rgb=png";
+	argv[argc++] = o->scene;
+	argv[argc] = NULL;
+}
+
+/* Run the point once as a child, its standard error in a log beside its
+ * report, and read the report back. */
 static bool run_point_once(const struct bench_options *o, const char *scratch, struct point *p)
 {
-	char self[1024], json_path[1100], log_path[1100], n[32], j[32], res[64], sub[64];
+	char self[1024], json_path[1100], log_path[1100];
 	ssize_t len = readlink("/proc/self/exe", self, sizeof self - 1);
 	if (len < 0)
 		return false;
 	self[len] = '\0';
 	snprintf(json_path, sizeof json_path, "%s/%s.json", scratch, p->name);
 	snprintf(log_path, sizeof log_path, "%s/%s.log", scratch, p->name);
-	snprintf(n, sizeof n, "%" PRId64, o->frames * p->frames_times);
-	snprintf(j, sizeof j, "%d", p->threads >= 0 ? p->threads : o->threads);
-	snprintf(res, sizeof res, "render.resolution=[%d,%d]", p->size, p->size);
-	snprintf(sub, sizeof sub, "render.subframes=%d", p->subframes);
-	const char *argv[2 * MAX_SETS + 24] = {self, "-n", n, "-j", j, "--json", json_path};
-	int argc = 7;
-	for (int i = 0; i < o->set_count; i++) {
-		argv[argc++] = "--set";
-		argv[argc++] = o->sets[i];
-	}
-	const char *extra[] = {"--set", res, "--set", sub, "--set", "output.rgb=png"};
-	for (size_t i = 0; i < (p->png ? 6u : 4u); i++)
-		argv[argc++] = extra[i];
-	argv[argc++] = o->scene;
-	argv[argc] = NULL;
+	struct point_command c;
+	point_command(o, p, self, json_path, &c);
 
 	fflush(NULL);
 	pid_t pid = fork();
@@ -440,7 +462,7 @@ static bool run_point_once(const struct bench_options *o, const char *scratch, s
 		int null = open("/dev/null", O_WRONLY);
 		dup2(null, STDOUT_FILENO);
 		dup2(log, STDERR_FILENO);
-		execv(self, (char *const *)argv);
+		execv(self, (char *const *)c.argv);
 		_exit(127);
 	}
 	int wstatus;
