@@ -207,12 +207,17 @@ static double process_age_s(void)
 	return age > 0 ? age : 0;
 }
 
-static json_t *machine_json(void)
+/* The machine, with its load average: `load` as it was before the runs
+ * (NULL: now). A run's own threads raise the load it ends with. */
+static json_t *machine_json(const double *load_before)
 {
 	char model[256], date[32];
 	cpu_model(model, sizeof model);
 	double load[3] = {0, 0, 0};
-	getloadavg(load, 3);
+	if (load_before)
+		memcpy(load, load_before, sizeof load);
+	else
+		getloadavg(load, 3);
 	time_t t = time(NULL);
 	strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&t));
 	return json_pack("{s:s, s:I, s:[f,f,f], s:s}", "cpu", model, "cores",
@@ -269,7 +274,7 @@ static double efficiency(const struct run_stats *full, const struct run_stats *t
 }
 
 static json_t *report_json(const struct bench_options *o, const struct run_stats *s,
-			   const struct run_stats *trace, double process_start_s)
+			   const struct run_stats *trace, double process_start_s, const double *load)
 {
 	json_t *sets = json_array();
 	for (int i = 0; i < o->set_count; i++)
@@ -279,7 +284,7 @@ static json_t *report_json(const struct bench_options *o, const struct run_stats
 	json_t *r = json_pack(
 		"{s:i, s:s, s:o, s:s, s:o, s:i, s:i, s:[i,i], s:i, s:I, s:f, s:f, s:f, s:f, s:f, s:f, "
 		"s:f, s:f, s:o, s:o, s:o, s:f, s:f}",
-		"sdgc_bench", 1, "version", SDGC_VERSION, "machine", machine_json(), "scene", o->scene,
+		"sdgc_bench", 1, "version", SDGC_VERSION, "machine", machine_json(load), "scene", o->scene,
 		"sets", sets, "threads", o->threads > 0 ? o->threads : (int)sysconf(_SC_NPROCESSORS_ONLN),
 		"writers", s->writers, "resolution", s->width,
 		s->height, "subframes", s->subframes, "frames", (json_int_t)s->frames, "wall_s",
@@ -324,7 +329,7 @@ static void print_table(FILE *out, const struct bench_options *o, const json_t *
 		json_integer_value(json_array_get(json_object_get(r, "resolution"), 1)),
 		json_integer_value(json_object_get(r, "subframes")),
 		json_integer_value(json_object_get(r, "frames")), (int)json_integer_value(json_object_get(r, "threads")));
-	fprintf(out, "%s, %" JSON_INTEGER_FORMAT " cores, load average %.2f\n\n",
+	fprintf(out, "%s, %" JSON_INTEGER_FORMAT " cores, load average %.2f before the run\n\n",
 		json_string_value(json_object_get(m, "cpu")), json_integer_value(json_object_get(m, "cores")),
 		json_real_value(json_array_get(load, 0)));
 	fprintf(out, "%-28s %10.3f\n", "frames/s", json_real_value(json_object_get(r, "frames_per_s")));
@@ -599,7 +604,7 @@ static int scaling(const struct bench_options *o)
 		if (pt[i].report)
 			json_object_set_new(points, pt[i].name, pt[i].report);
 	json_t *report = json_pack("{s:i, s:s, s:o, s:o, s:o}", "sdgc_bench_scaling", 1, "version",
-				   SDGC_VERSION, "machine", machine_json(), "points", points, "checks", checks);
+				   SDGC_VERSION, "machine", machine_json(load), "points", points, "checks", checks);
 	if (ok && o->json_path)
 		ok = write_json(o->json_path, report);
 	json_decref(report);
@@ -634,13 +639,15 @@ static int bench(const struct bench_options *o, double process_start_s)
 {
 	char scratch[1024];
 	struct run_stats full = {0}, trace = {0};
+	double load[3] = {0, 0, 0};
+	getloadavg(load, 3);
 	if (!make_scratch(scratch, sizeof scratch))
 		return 1;
 	bool ok = measure(o, scratch, false, &full) && (!o->trace_only || measure(o, scratch, true, &trace));
 	remove_scratch(scratch);
 	if (!ok)
 		return 1;
-	json_t *report = report_json(o, &full, o->trace_only ? &trace : NULL, process_start_s);
+	json_t *report = report_json(o, &full, o->trace_only ? &trace : NULL, process_start_s, load);
 	bool json_to_stdout = o->json_path && strcmp(o->json_path, "-") == 0;
 	print_table(json_to_stdout ? stderr : stdout, o, report);
 	if (o->json_path)
