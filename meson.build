@@ -27,14 +27,15 @@ threads_dep = dependency('threads')
 openmp_dep = dependency('openmp')
 embree_dep = dependency('embree', method: 'cmake', version: '>=3.13')
 oiio_dep = dependency('OpenImageIO')
+png_dep = dependency('libpng') # already OpenImageIO's: png_check.c reads PNGs silently
 yaml_dep = dependency('yaml-0.1')
 jansson_dep = dependency('jansson')
 archive_dep = dependency('libarchive')
 assimp_dep = dependency('assimp')
 cmocka_dep = dependency('cmocka', required: get_option('tests'))
 
-sdgc_deps = [m_dep, threads_dep, openmp_dep, embree_dep, oiio_dep, yaml_dep, jansson_dep, archive_dep,
-  assimp_dep]
+sdgc_deps = [m_dep, threads_dep, openmp_dep, embree_dep, oiio_dep, png_dep, yaml_dep, jansson_dep,
+  archive_dep, assimp_dep]
 sdgc_inc = include_directories('src', 'dsl')
 sdgc_sources = []
 

@@ -21,11 +21,13 @@
  * temporary names (".00000012.png.tmp") need not end in a known extension,
  * and the encoder writes into memory through OIIO's IOVecOutput proxy. */
 #include "image_io.h"
+#include "png_check.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -42,8 +44,12 @@ extern "C" const struct image_settings image_default_settings = {1, 95, false};
 
 namespace {
 
-void set_error(char *err, size_t err_size, const std::string &message)
+/* OpenImageIO may give several lines (one per error it met): they become
+ * one, so a message is one line of sdgc's output. */
+void set_error(char *err, size_t err_size, std::string message)
 {
+	for (size_t at; (at = message.find('\n')) != std::string::npos;)
+		message.replace(at, 1, at + 1 < message.size() ? "; " : "");
 	if (err && err_size > 0)
 		std::snprintf(err, err_size, "%s", message.c_str());
 }
@@ -139,9 +145,22 @@ bool encode(image_format format, const image_settings &settings, int width, int 
 	return ok;
 }
 
+/* A PNG that libpng refuses is refused here, before OpenImageIO's reader
+ * would let libpng print its own line on stderr (png_check.c). */
+bool png_accepted(const char *path, int64_t max_pixels, std::string &error)
+{
+	char reason[256];
+	if (!png_check_signature(path) || png_check(path, max_pixels, reason, sizeof reason))
+		return true;
+	error = std::string("not a readable PNG file: ") + reason;
+	return false;
+}
+
 bool read(const char *path, int *width, int *height, int *channels, image_type type,
 	  void **pixels, std::string &error)
 {
+	if (!png_accepted(path, INT64_MAX, error))
+		return false;
 	auto in = OIIO::ImageInput::open(path);
 	if (!in) {
 		error = OIIO::geterror();
@@ -179,6 +198,8 @@ float srgb_to_linear(float s)
 bool read_texture(const char *path, int64_t max_pixels, int *width, int *height, float **rgb,
 		  std::string &error)
 {
+	if (!png_accepted(path, max_pixels, error))
+		return false;
 	auto in = OIIO::ImageInput::open(path);
 	if (!in) {
 		error = OIIO::geterror();

@@ -1,0 +1,5 @@
+# A PNG cut short after its header: refused with our message, and libpng prints nothing.
+classes: {background: 0, unlabeled: 255}
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}
+materials:
+  painted: {diffuse: [0.5, 0.5, 0.5], texture: textures/truncated.png}
