@@ -62,6 +62,7 @@ struct dsl_ctx {
 	int asset_cap;          /* plan->assets has room for this many */
 	int *asset_span;        /* per asset: 1, or a set's member count (meshes.c) */
 	struct dsl_mesh_cache *mesh_cache; /* mesh files already imported */
+	struct dsl_texture_cache *texture_cache; /* images already loaded (geometry.c) */
 };
 
 struct diag_loc dsl_at(const struct dsl_ctx *ctx, const struct node *node);
@@ -160,6 +161,10 @@ bool dsl_lower_materials(struct dsl_ctx *ctx, const struct node *node);
 /* An image file named by `node` (relative to the scene), loaded once. */
 const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct node *node,
 					    const char *path);
+/* The same for a resolved path (a mesh file's texture); errors say
+ * "cannot read <what>" at `at`. */
+const struct plan_texture *dsl_load_image(struct dsl_ctx *ctx, const struct node *at,
+					  const char *file, const char *what);
 bool dsl_lower_assets(struct dsl_ctx *ctx, const struct node *node);
 /* Room for `more` assets after plan->asset_count (moves plan->assets). */
 bool dsl_reserve_assets(struct dsl_ctx *ctx, int more);

@@ -30,36 +30,59 @@ static const char *scene_relative(struct dsl_ctx *ctx, const char *name)
 	return path;
 }
 
-/* Load an image once, into the plan's arena, for a material's texture or
- * a dome's environment. The error names the scene's line. */
+/* The images already loaded, by canonical path: a file that two
+ * materials, a dome and a mesh file name is read once. */
+struct dsl_texture_cache {
+	struct dsl_texture_cache *next;
+	const char *key;
+	const struct plan_texture *texture;
+};
+
+/* Load the image `file` (a path already resolved) once, into the plan's
+ * arena, for a material's texture, a dome's environment or the texture a
+ * mesh file names. A file that cannot be read, or holds more texels than
+ * --limit texture_pixels, is an error at `at`: "cannot read <what>: ...".
+ * So every image a run needs is read, and checked, by the compiler, and
+ * `sdgc --check` finds the bad one. */
+const struct plan_texture *dsl_load_image(struct dsl_ctx *ctx, const struct node *at,
+					  const char *file, const char *what)
+{
+	char err[512], real[4096];
+	float *rgb = NULL;
+	int w, h;
+	const char *key = realpath(file, real) ? real : file;
+	for (struct dsl_texture_cache *c = ctx->texture_cache; c; c = c->next)
+		if (strcmp(c->key, key) == 0)
+			return c->texture;
+	if (!image_read_texture(file, plan_limits.texture_pixels, &w, &h, &rgb, err, sizeof err)) {
+		diag_error(ctx->diag, dsl_at(ctx, at), "cannot read %s: %s", what, err);
+		return NULL;
+	}
+	struct dsl_texture_cache *c = arena_alloc(ctx->scratch, sizeof(*c));
+	struct plan_texture *t = arena_alloc(&ctx->plan->arena, sizeof(*t));
+	float *texels = arena_alloc(&ctx->plan->arena, (size_t)w * (size_t)h * 3 * sizeof(float));
+	const char *path = arena_strdup(&ctx->plan->arena, file);
+	bool ok = c && t && texels && path && (c->key = arena_strdup(ctx->scratch, key));
+	if (ok) {
+		memcpy(texels, rgb, (size_t)w * (size_t)h * 3 * sizeof(float));
+		*t = (struct plan_texture){.path = path, .width = w, .height = h, .rgb = texels};
+		*c = (struct dsl_texture_cache){.next = ctx->texture_cache, .key = c->key, .texture = t};
+		ctx->texture_cache = c;
+	}
+	free(rgb);
+	return ok ? t : NULL;
+}
+
+/* An image named in the scene by `node`, relative to the scene file. */
 const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct node *node,
 					    const char *path)
 {
 	const char *name;
-	char err[512];
-	float *rgb = NULL;
-	int w, h;
+	char what[DSL_PATH_MAX + 16];
 	if (!dsl_string(ctx, node, path, &name))
 		return NULL;
-	const char *file = scene_relative(ctx, name);
-	/* Materials that name the same file share one copy. */
-	for (int m = 0; m < ctx->plan->material_count; m++) {
-		const struct plan_texture *t = ctx->plan->materials[m].texture;
-		if (t && strcmp(t->path, file) == 0)
-			return t;
-	}
-	if (!image_read_texture(file, plan_limits.texture_pixels, &w, &h, &rgb, err, sizeof err)) {
-		diag_error(ctx->diag, dsl_at(ctx, node), "cannot read the image for %s: %s", path, err);
-		return NULL;
-	}
-	struct plan_texture *t = arena_alloc(&ctx->plan->arena, sizeof(*t));
-	float *texels = arena_alloc(&ctx->plan->arena, (size_t)w * (size_t)h * 3 * sizeof(float));
-	if (t && texels) {
-		memcpy(texels, rgb, (size_t)w * (size_t)h * 3 * sizeof(float));
-		*t = (struct plan_texture){.path = file, .width = w, .height = h, .rgb = texels};
-	}
-	free(rgb);
-	return t && texels ? t : NULL;
+	snprintf(what, sizeof what, "the image for %s", path);
+	return dsl_load_image(ctx, node, scene_relative(ctx, name), what);
 }
 
 /* material -> { diffuse: dist3, roughness?: dist, metallic?: dist,

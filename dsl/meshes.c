@@ -9,7 +9,8 @@
  *
  * Each file is imported once per run (per scale and up axis), however many
  * assets or sets name it: the cache below maps the resolved path to the
- * plan_mesh already made. The import itself runs in a child process
+ * plan_mesh already made, and the texture a file names is loaded with
+ * the materials' textures, once (geometry.c). The import itself runs in a child process
  * (src/assets.c), so a malformed file is an error at its line, never a
  * crash of the compiler. */
 #include "check.h"
@@ -31,6 +32,7 @@ struct dsl_mesh_cache {
 	const char *key; /* path, scale and up axis */
 	struct plan_mesh *mesh;
 	struct plan_mesh_look look;
+	const struct plan_texture *texture; /* look.texture's texels, or NULL */
 };
 
 /* A path as written in the scene, resolved against the scene's folder. */
@@ -176,6 +178,15 @@ static bool load_mesh(struct dsl_ctx *ctx, const struct node *at, const char *fi
 		diag_error(ctx->diag, dsl_at(ctx, at), "%s", err);
 		return false;
 	}
+	/* The file's own texture is read now, like a material's: a missing or
+	 * broken one is the scene's error, at the mesh's line. */
+	c->texture = NULL;
+	if (c->look.texture) {
+		char what[4200];
+		snprintf(what, sizeof what, "the texture that mesh file '%s' names", file);
+		if (!(c->texture = dsl_load_image(ctx, at, c->look.texture, what)))
+			return false;
+	}
 	c->mesh = mesh;
 	c->next = ctx->mesh_cache;
 	ctx->mesh_cache = c;
@@ -193,7 +204,7 @@ static bool mesh_asset(struct dsl_ctx *ctx, const struct node *at, const char *f
 		return false;
 	*part = (struct plan_part){.shape = PLAN_SHAPE_MESH, .size = v3(1, 1, 1), .mesh = c->mesh,
 				   .has_color = c->look.has_color, .color = c->look.color,
-				   .texture = c->look.texture};
+				   .texture = c->texture};
 	asset->parts = part;
 	asset->part_count = 1;
 	dsl_asset_bounds(asset);

@@ -129,10 +129,11 @@ struct plan_part {
 	const struct plan_mesh *mesh; /* PLAN_SHAPE_MESH only; shared by every
 	                                 part that uses the same file */
 	/* A mesh file's own look, kept unless the scene's material overrides
-	 * it: a base colour and/or a texture path (resolved, or NULL). */
+	 * it: a base colour and/or the texture the file names (loaded by dsl/
+	 * with the materials' textures, or NULL). */
 	bool has_color;
 	vec3 color;
-	const char *texture;
+	const struct plan_texture *texture;
 };
 
 /* An asset is a rigid shape made of parts; it becomes one bottom-level

@@ -4,7 +4,9 @@
 # of the error.
 #
 #   tests/dsl/bad/NAME.yaml       a scene; NAME.expect is its first line
-#                                 (sdgc exits 65)
+#                                 (sdgc exits 65); NAME.args, if there,
+#                                 holds more options for sdgc (a lowered
+#                                 --limit)
 #   tests/bad/manifests/NAME.jsonl   a manifest, read by a companion tool
 #                                 (sdgc-split); NAME.expect holds the exit
 #                                 status, then the first line
@@ -26,7 +28,9 @@ check() { # check NAME WANT_STATUS GOT_STATUS WANT_LINE GOT_LINE
 # Scenes, through sdgc, with paths as the .expect files give them.
 cd "$root"
 for scene in tests/dsl/bad/*.yaml; do
-	"$sdgc" "$scene" -n 1 -o "$work/out" > /dev/null 2> "$work/err"
+	args=()
+	[ -f "${scene%.yaml}.args" ] && read -r -a args < "${scene%.yaml}.args"
+	"$sdgc" "$scene" -n 1 -o "$work/out" "${args[@]}" > /dev/null 2> "$work/err"
 	got=$?
 	check "$scene" 65 "$got" "$(cat "${scene%.yaml}.expect")" "$(head -n 1 "$work/err")"
 done
@@ -66,9 +70,8 @@ limit_case 65 "above the limit of 100 (raise it with --limit triangles=N)" \
 	examples/office/scene.yaml --check --limit triangles=100
 limit_case 65 "(raise it with --limit mesh_vertices=N)" \
 	examples/office-meshes/scene.yaml --check --limit mesh_vertices=3
-limit_case 1 "texels is above the limit of 4 (raise it with --limit texture_pixels=N)" \
-	examples/office-meshes/scene.yaml --set 'render.resolution=[16, 16]' --set render.subframes=1 \
-	-n 1 --limit texture_pixels=4 -o "$work/texture"
+limit_case 65 "texels is above the limit of 4 (raise it with --limit texture_pixels=N)" \
+	examples/office-meshes/scene.yaml --check --limit texture_pixels=4
 limit_case 65 "(raise it with --limit subframes=N)" tests/dsl/bad/subframes_range.yaml --check
 limit_case 0 "" tests/dsl/bad/subframes_range.yaml --check --limit subframes=200000
 limit_case 2 "--limit: no limit named 'pixels'" examples/office/scene.yaml --limit pixels=1

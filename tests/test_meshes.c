@@ -138,7 +138,7 @@ static void test_obj_texture(void **state)
 	probe_scene(text, sizeof text, &formats[0]);
 	struct plan *plan = compile(text, &capture);
 	assert_non_null(plan);
-	assert_string_equal(plan->assets[0].parts[0].texture, DIR "mug_glaze.png");
+	assert_string_equal(plan->assets[0].parts[0].texture->path, DIR "mug_glaze.png");
 	assert_non_null(plan->assets[0].parts[0].mesh->uvs);
 	assert_non_null(plan->assets[0].parts[0].mesh->normals);
 	plan_destroy(plan);

@@ -58,10 +58,6 @@ struct render_scene {
 	bool measure_trace_only;
 	struct render_timing timing; /* of the last frame */
 	struct render_thread *thread_state; /* one per render thread */
-	/* Textures named by mesh files, loaded once: part p of asset a has
-	 * part_textures[part_first[a] + p] (width 0 when it has none). */
-	int *part_first;
-	struct plan_texture *part_textures;
 	struct render_dome_map dome; /* width 0 when the dome is constant */
 };
 

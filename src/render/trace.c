@@ -37,8 +37,6 @@
 #include <time.h>
 
 #include "bsdf.h"
-#include "image_io.h"
-#include "plan_limits.h"
 #include "render_internal.h"
 #include "rng.h"
 #include "sobol.h"
@@ -64,46 +62,6 @@ enum {
 /* The pixel stream of a frame: stream numbers below 2^16 are reserved for
  * the renderer; scene streams are 64-bit hashes of names. */
 enum { STREAM_PIXELS = 1 };
-
-/* The textures mesh files name (plan_part.texture), each read once. A
- * file that cannot be read fails the run, as a missing mesh would. */
-static bool load_part_textures(struct render_scene *scene, const struct plan *plan, char *err,
-			       size_t err_size)
-{
-	int parts = 0;
-	scene->part_first = calloc((size_t)plan->asset_count + 1, sizeof(int));
-	if (!scene->part_first)
-		return false;
-	for (int a = 0; a < plan->asset_count; a++) {
-		scene->part_first[a] = parts;
-		parts += plan->assets[a].part_count;
-	}
-	scene->part_first[plan->asset_count] = parts; /* the end, for free_part_textures */
-	scene->part_textures = calloc((size_t)parts + 1, sizeof(struct plan_texture));
-	if (!scene->part_textures)
-		return false;
-	for (int a = 0; a < plan->asset_count; a++)
-		for (int p = 0; p < plan->assets[a].part_count; p++) {
-			const struct plan_part *part = &plan->assets[a].parts[p];
-			struct plan_texture *t = &scene->part_textures[scene->part_first[a] + p];
-			if (!part->texture)
-				continue;
-			t->path = part->texture;
-			if (!image_read_texture(part->texture, plan_limits.texture_pixels, &t->width,
-						&t->height, &t->rgb, err, err_size))
-				return false;
-		}
-	return true;
-}
-
-static void free_part_textures(struct render_scene *scene, const struct plan *plan)
-{
-	if (scene->part_textures && scene->part_first)
-		for (int i = 0; i < scene->part_first[plan->asset_count]; i++)
-			free(scene->part_textures[i].rgb);
-	free(scene->part_textures);
-	free(scene->part_first);
-}
 
 struct render_scene *render_scene_create(const struct plan *plan, int threads, char *err,
 					 size_t err_size)
@@ -133,12 +91,6 @@ struct render_scene *render_scene_create(const struct plan *plan, int threads, c
 		return NULL;
 	}
 	scene->plan = plan;
-	if (!load_part_textures(scene, plan, err, err_size)) {
-		if (!err[0])
-			snprintf(err, err_size, "out of memory for the meshes' textures");
-		render_scene_destroy(scene);
-		return NULL;
-	}
 	scene->embree = embree_scene_create(plan, plan_max_instances(plan), scene->threads, err,
 					    err_size);
 	if (!scene->embree) {
@@ -154,7 +106,6 @@ void render_scene_destroy(struct render_scene *scene)
 		return;
 	embree_scene_destroy(scene->embree);
 	render_dome_map_finish(&scene->dome);
-	free_part_textures(scene, scene->plan);
 	render_threads_free(scene->thread_state, scene->threads);
 	free(scene);
 }
@@ -265,9 +216,7 @@ static struct render_bsdf surface_bsdf(const struct render_ctx *ctx, const struc
 	 * has it, Kd times map_Kd) multiplies either. */
 	const struct plan_texture *t = m ? m->texture : NULL;
 	if (!t) {
-		const struct render_scene *scene = ctx->scene;
-		const struct plan_texture *own = &scene->part_textures[scene->part_first[fi->asset] + hit->part];
-		t = own->width > 0 ? own : NULL;
+		t = part->texture;
 		if (t && own_look && !part->has_color)
 			base = v3(1, 1, 1);
 	}

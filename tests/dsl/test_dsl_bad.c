@@ -3,7 +3,10 @@
  * Each tests/dsl/bad/NAME.yaml is a scene with one mistake and
  * NAME.expect the first line of the diagnostic it must give, exactly as
  * `file:line:col: error: message`. One cmocka test per file, so a failure
- * names the scene. Adding a case is adding two files. Runs from the project
+ * names the scene. Adding a case is adding two files. A third, NAME.args,
+ * holds options sdgc gets with the scene (test_bad_inputs.sh passes them
+ * all); here only `--limit NAME=N` has a meaning, and is applied for that
+ * scene alone. Runs from the project
  * root (meson's workdir), where the paths in the .expect files start. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -18,6 +21,7 @@
 
 #include "capture.h"
 #include "dsl.h"
+#include "plan_limits.h"
 
 #define BAD_DIR "tests/dsl/bad"
 
@@ -37,6 +41,24 @@ static char *read_line(const char *path)
 	return got;
 }
 
+/* The limits as sdgc starts with them; each scene starts from these. */
+static struct plan_limits default_limits;
+
+/* The scene's NAME.args, if it has one: each `--limit NAME=N` applied. */
+static void apply_args(const char *scene)
+{
+	char path[512], err[256];
+	snprintf(path, sizeof path, "%.*s.args", (int)(strlen(scene) - 5), scene);
+	char *line = read_line(path);
+	for (char *word = line ? strtok(line, " ") : NULL; word; word = strtok(NULL, " ")) {
+		char *value = strtok(NULL, " ");
+		if (strcmp(word, "--limit") != 0 || !value)
+			fail_msg("%s: only '--limit NAME=N' is understood, not '%s'", path, word);
+		if (!plan_limits_set(value, err, sizeof err))
+			fail_msg("%s: %s", path, err);
+	}
+}
+
 static void test_bad_scene(void **state)
 {
 	const char *scene = *state;
@@ -45,11 +67,17 @@ static void test_bad_scene(void **state)
 	const char *expected = read_line(expect_path);
 	if (!expected)
 		fail_msg("%s has no readable %s", scene, expect_path);
+	char expected_copy[1024];
+	snprintf(expected_copy, sizeof expected_copy, "%s", expected);
+	expected = expected_copy; /* read_line's buffer is read_line's again below */
 
+	plan_limits = default_limits;
+	apply_args(scene);
 	struct capture capture;
 	struct diag diag;
 	capture_init(&capture, &diag);
 	struct plan *plan = dsl_compile_file(scene, &diag);
+	plan_limits = default_limits;
 	if (plan)
 		fail_msg("%s compiled, but it should not", scene);
 	assert_true(diag.error_count > 0);
@@ -90,6 +118,7 @@ static int list_scenes(char ***out)
 int main(void)
 {
 	char **scenes;
+	default_limits = plan_limits;
 	int n = list_scenes(&scenes);
 	if (n < MIN_CASES) {
 		fprintf(stderr, "found %d bad scenes under %s (run from the project root)\n", n, BAD_DIR);
