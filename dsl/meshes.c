@@ -26,6 +26,7 @@
 #include <unistd.h>
 
 #include "assets.h"
+#include "input_file.h"
 
 struct dsl_mesh_cache {
 	struct dsl_mesh_cache *next;
@@ -172,6 +173,13 @@ static bool load_mesh(struct dsl_ctx *ctx, const struct node *at, const char *fi
 		return false;
 	if (access(file, R_OK) != 0) {
 		diag_error(ctx->diag, dsl_at(ctx, at), "cannot open mesh file '%s': %s", file, strerror(errno));
+		return false;
+	}
+	/* A FIFO would hold the importer until its time limit. */
+	const char *kind = input_file_not_regular(file);
+	if (kind) {
+		diag_error(ctx->diag, dsl_at(ctx, at), "cannot open mesh file '%s': it is %s, not a file",
+			   file, kind);
 		return false;
 	}
 	if (!plan_mesh_import(file, o, &ctx->plan->arena, mesh, &c->look, err, sizeof err)) {

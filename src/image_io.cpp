@@ -21,6 +21,7 @@
  * temporary names (".00000012.png.tmp") need not end in a known extension,
  * and the encoder writes into memory through OIIO's IOVecOutput proxy. */
 #include "image_io.h"
+#include "input_file.h"
 #include "png_check.h"
 
 #include <OpenImageIO/filesystem.h>
@@ -145,10 +146,16 @@ bool encode(image_format format, const image_settings &settings, int width, int 
 	return ok;
 }
 
-/* A PNG that libpng refuses is refused here, before OpenImageIO's reader
- * would let libpng print its own line on stderr (png_check.c). */
-bool png_accepted(const char *path, int64_t max_pixels, std::string &error)
+/* What every read checks before OpenImageIO opens the file: that it is a
+ * regular file (a FIFO would block the read for ever, input_file.h), and
+ * that a PNG is one libpng accepts, so OpenImageIO's reader never lets
+ * libpng print its own line on stderr (png_check.c). */
+bool readable(const char *path, int64_t max_pixels, std::string &error)
 {
+	if (const char *kind = input_file_not_regular(path)) {
+		error = std::string("it is ") + kind + ", not a file";
+		return false;
+	}
 	char reason[256];
 	if (!png_check_signature(path) || png_check(path, max_pixels, reason, sizeof reason))
 		return true;
@@ -159,7 +166,7 @@ bool png_accepted(const char *path, int64_t max_pixels, std::string &error)
 bool read(const char *path, int *width, int *height, int *channels, image_type type,
 	  void **pixels, std::string &error)
 {
-	if (!png_accepted(path, INT64_MAX, error))
+	if (!readable(path, INT64_MAX, error))
 		return false;
 	auto in = OIIO::ImageInput::open(path);
 	if (!in) {
@@ -198,7 +205,7 @@ float srgb_to_linear(float s)
 bool read_texture(const char *path, int64_t max_pixels, int *width, int *height, float **rgb,
 		  std::string &error)
 {
-	if (!png_accepted(path, max_pixels, error))
+	if (!readable(path, max_pixels, error))
 		return false;
 	auto in = OIIO::ImageInput::open(path);
 	if (!in) {

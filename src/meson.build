@@ -5,6 +5,7 @@ sdgc_sources += files(
   'diag.c',
   'plan_limits.c',
   'plan.c',
+  'input_file.c',
   'assets.c',
   'frame.c',
   'sample.c',

@@ -47,6 +47,37 @@ for manifest in "$root"/tests/bad/manifests/*.jsonl; do
 	check "${manifest#"$root"/}" "$(sed -n 1p "$expect")" "$got" "$(sed -n 2p "$expect")" "$(head -n 1 "$work/err")"
 done
 
+# Names that are not regular files, made here (git keeps no FIFOs): the
+# readers refuse them at once and never wait on one. Each runs under a
+# timeout, so a reader that waits fails the case instead of the suite.
+odd=$work/odd
+mkdir -p "$odd/folder.png" "$odd/folder.yaml"
+mkfifo "$odd/fifo.png" "$odd/fifo.obj" "$odd/fifo.yaml"
+printf 'newmtl paint\nmap_Kd fifo.png\n' > "$odd/fifo_texture.mtl"
+printf 'mtllib fifo_texture.mtl\nusemtl paint\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n' \
+	> "$odd/fifo_texture.obj"
+odd_case() { # odd_case NAME SECTION FIRST_LINE: a scene of SECTION, checked
+	printf 'classes: {background: 0, unlabeled: 255}\ncamera: {position: [0, 1, 3], look_at: [0, 0, 0]}\n%s\n' \
+		"$2" > "$odd/$1.yaml"
+	timeout -s KILL 30 "$sdgc" "$odd/$1.yaml" --check > /dev/null 2> "$work/err"
+	local got=$?
+	check "$1 (made by test_bad_inputs.sh)" 65 "$got" "$3" "$(head -n 1 "$work/err")"
+}
+odd_case texture_folder 'materials: {m: {diffuse: [1, 1, 1], texture: folder.png}}' \
+	"$odd/texture_folder.yaml:3:46: error: cannot read the image for materials.m.texture: $odd/folder.png: it is a folder, not a file"
+odd_case texture_fifo 'materials: {m: {diffuse: [1, 1, 1], texture: fifo.png}}' \
+	"$odd/texture_fifo.yaml:3:46: error: cannot read the image for materials.m.texture: $odd/fifo.png: it is a FIFO, not a file"
+odd_case dome_device 'lights: [{dome: {radiance: 1, image: /dev/zero}}]' \
+	"$odd/dome_device.yaml:3:38: error: cannot read the image for lights[0].image: /dev/zero: it is a device, not a file"
+odd_case mesh_fifo 'assets: {a: {mesh: fifo.obj}}' \
+	"$odd/mesh_fifo.yaml:3:20: error: cannot open mesh file '$odd/fifo.obj': it is a FIFO, not a file"
+odd_case mesh_texture_fifo 'assets: {a: {mesh: fifo_texture.obj}}' \
+	"$odd/mesh_texture_fifo.yaml:3:20: error: cannot read the texture that mesh file '$odd/fifo_texture.obj' names: $odd/fifo.png: it is a FIFO, not a file"
+# The scene itself: a folder is refused.
+"$sdgc" "$odd/folder.yaml" --check > /dev/null 2> "$work/err"
+check "scene that is a folder" 65 $? "$odd/folder.yaml: error: cannot read the scene: Is a directory" \
+	"$(head -n 1 "$work/err")"
+
 # Limits: a run that would need more memory than --max-memory allows is
 # refused before anything is built or written.
 cd "$root"

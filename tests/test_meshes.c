@@ -9,8 +9,8 @@
  * triangle counts and base colours the files declare must come through;
  * a file used twice is imported once; and broken files -- missing,
  * garbage, a PLY header claiming 10^12 vertices (DESIGN.md, decision 7),
- * a read that never ends -- are errors at their line, not crashes or
- * hangs. */
+ * a read that never ends, a FIFO -- are errors at their line, not crashes
+ * or hangs. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -23,6 +23,7 @@
 #include <time.h>
 #include <cmocka.h>
 
+#include "assets.h"
 #include "dsl.h"
 #include "dsl/capture.h"
 #include "render/render.h"
@@ -246,20 +247,44 @@ static void test_vertex_bomb_is_refused(void **state)
 
 /* An import that never ends -- here a FIFO nobody writes to, on which the
  * child's read blocks -- is killed at the time limit (1 s here) and
- * reported as such. */
+ * reported as such. The importer is called directly: a scene that names a
+ * FIFO never gets this far (the next test). */
 static void test_hanging_import_is_stopped(void **state)
 {
 	(void)state;
-	char path[128], line[512], want[512];
+	char path[128], err[512], want[512];
 	snprintf(path, sizeof path, "%s/hang.obj", tmp);
 	assert_int_equal(mkfifo(path, 0600), 0);
+	struct arena arena;
+	arena_init(&arena);
+	struct plan_mesh mesh;
+	struct plan_mesh_look look;
+	struct plan_mesh_options options = {.scale = 1.0f};
 	setenv("SDGC_IMPORT_SECONDS", "1", 1);
 	time_t start = time(NULL);
-	first_error(path, line, sizeof line);
+	bool imported = plan_mesh_import(path, &options, &arena, &mesh, &look, err, sizeof err);
 	unsetenv("SDGC_IMPORT_SECONDS");
+	assert_false(imported);
 	assert_true(time(NULL) - start <= 5);
-	snprintf(want, sizeof want, DIR "probe.yaml:4:15: error: importing %s took more than 1 s: "
-		 "the file is too large or malformed", path);
+	arena_finish(&arena);
+	snprintf(want, sizeof want, "importing %s took more than 1 s: the file is too large or malformed",
+		 path);
+	assert_string_equal(err, want);
+}
+
+/* A scene that names a FIFO (or a folder, or a device) as its mesh file is
+ * refused before any importer starts, at once. */
+static void test_fifo_is_refused(void **state)
+{
+	(void)state;
+	char path[128], line[512], want[512];
+	snprintf(path, sizeof path, "%s/pipe.obj", tmp);
+	assert_int_equal(mkfifo(path, 0600), 0);
+	time_t start = time(NULL);
+	first_error(path, line, sizeof line);
+	assert_true(time(NULL) - start <= 1);
+	snprintf(want, sizeof want, DIR "probe.yaml:4:15: error: cannot open mesh file '%s': it is a "
+		 "FIFO, not a file", path);
 	assert_string_equal(line, want);
 }
 
@@ -293,6 +318,7 @@ int main(void)
 		cmocka_unit_test(test_broken_files),
 		cmocka_unit_test(test_vertex_bomb_is_refused),
 		cmocka_unit_test(test_hanging_import_is_stopped),
+		cmocka_unit_test(test_fifo_is_refused),
 	};
 	return cmocka_run_group_tests(tests, make_tmp, remove_tmp);
 }
