@@ -209,5 +209,9 @@ int main(int argc, char **argv)
 	opt.echo_lines = !tar && !isatty(STDOUT_FILENO);
 
 	handle_signals();
-	return run(&opt, &interrupted);
+	int status = run(&opt, &interrupted);
+	/* run() polls the signal between frames; one that came earlier (while
+	 * the scene compiled, or while opening it waited on a FIFO and was
+	 * cut short) and made it fail still ends as an interruption. */
+	return interrupted && status != RUN_OK ? 128 + interrupted : status;
 }

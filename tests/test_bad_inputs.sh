@@ -73,9 +73,18 @@ odd_case mesh_fifo 'assets: {a: {mesh: fifo.obj}}' \
 	"$odd/mesh_fifo.yaml:3:20: error: cannot open mesh file '$odd/fifo.obj': it is a FIFO, not a file"
 odd_case mesh_texture_fifo 'assets: {a: {mesh: fifo_texture.obj}}' \
 	"$odd/mesh_texture_fifo.yaml:3:20: error: cannot read the texture that mesh file '$odd/fifo_texture.obj' names: $odd/fifo.png: it is a FIFO, not a file"
-# The scene itself: a folder is refused.
+# The scene itself: a folder is refused; a FIFO may be a real scene
+# (sdgc <(make-scene)), so opening one waits for a writer, as cat would,
+# and SIGTERM ends the wait with 143.
 "$sdgc" "$odd/folder.yaml" --check > /dev/null 2> "$work/err"
 check "scene that is a folder" 65 $? "$odd/folder.yaml: error: cannot read the scene: Is a directory" \
+	"$(head -n 1 "$work/err")"
+timeout -s KILL 30 "$sdgc" "$odd/fifo.yaml" --check > /dev/null 2> "$work/err" &
+waiting=$!
+sleep 1
+kill -TERM "$waiting"
+wait "$waiting"
+check "SIGTERM while the scene FIFO waits for a writer" 143 $? "$odd/fifo.yaml: error: cannot open the scene: Interrupted system call" \
 	"$(head -n 1 "$work/err")"
 
 # Limits: a run that would need more memory than --max-memory allows is
