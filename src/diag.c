@@ -27,7 +27,23 @@ static const char *level_word(enum diag_level level)
 	return "error";
 }
 
-/* Append line `line` of `source` and a caret under column `col`. */
+/* The length of the UTF-8 sequence at p (at most `left` bytes), or 0 when
+ * it is not one: a stray continuation byte, a bad lead, a cut sequence. */
+static size_t utf8_length(const unsigned char *p, size_t left)
+{
+	size_t n = *p >= 0xf0 && *p <= 0xf4 ? 4 : *p >= 0xe0 ? 3 : *p >= 0xc2 && *p < 0xe0 ? 2 : 0;
+	if (n == 0 || n > left)
+		return 0;
+	for (size_t i = 1; i < n; i++)
+		if ((p[i] & 0xc0) != 0x80)
+			return 0;
+	return n;
+}
+
+/* Append line `line` of `source` and a caret under column `col`. The line
+ * is the user's file, so what a terminal should not be sent (control
+ * characters, bytes that are not UTF-8) is shown as '?', one column each,
+ * which keeps the caret under its place. */
 static size_t quote_source(char *buf, size_t cap, const char *source, int line, int col)
 {
 	const char *p = source;
@@ -36,12 +52,24 @@ static size_t quote_source(char *buf, size_t cap, const char *source, int line, 
 		if (p)
 			p++;
 	}
-	if (!p || !*p)
+	if (!p || !*p || cap < 8)
 		return 0;
-	size_t len = strcspn(p, "\n");
+	size_t len = strcspn(p, "\n"), n = 0;
+	const unsigned char *u = (const unsigned char *)p;
+	n += (size_t)snprintf(buf, cap, "    ");
+	for (size_t i = 0; i < len && n + 5 < cap;) {
+		size_t k = u[i] < 0x80 ? (u[i] >= 0x20 && u[i] != 0x7f) || u[i] == '\t' : utf8_length(u + i, len - i);
+		if (k == 0) {
+			buf[n++] = '?';
+			i++;
+			continue;
+		}
+		memcpy(buf + n, u + i, k);
+		n += k, i += k;
+	}
 	int caret = col > 0 ? col - 1 : 0;
-	int written = snprintf(buf, cap, "    %.*s\n    %*s^\n", (int)len, p, caret, "");
-	return written > 0 ? (size_t)written : 0;
+	int written = n < cap ? snprintf(buf + n, cap - n, "\n    %*s^\n", caret, "") : 0;
+	return n + (written > 0 ? (size_t)written : 0);
 }
 
 void diag_vreport(struct diag *diag, enum diag_level level, struct diag_loc loc,

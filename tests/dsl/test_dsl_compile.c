@@ -440,6 +440,21 @@ static void test_source_quote(void **state)
 			    "                        ^\n");
 }
 
+/* The quoted line is the user's bytes: what is not UTF-8, or is a control
+ * character, is shown as one '?' each (here an escape sequence and a
+ * Latin-1 byte), so the terminal gets only text and the caret keeps its
+ * column; valid UTF-8 ("café") is shown as it is. */
+static void test_source_quote_sanitised(void **state)
+{
+	(void)state;
+	struct capture capture;
+	assert_null(compile_text(BASE "render: {subframes: 2} # \x1b[31m caf\xe9 caf\xc3\xa9\n", &capture));
+	assert_string_equal(capture.text,
+			    "test.yaml:3:26: error: control characters are not allowed\n"
+			    "    render: {subframes: 2} # ?[31m caf? caf\xc3\xa9\n"
+			    "                             ^\n");
+}
+
 static void test_error_cap(void **state)
 {
 	(void)state;
@@ -698,6 +713,7 @@ int main(void)
 		cmocka_unit_test(test_output_subset),
 		cmocka_unit_test(test_many_errors),
 		cmocka_unit_test(test_source_quote),
+		cmocka_unit_test(test_source_quote_sanitised),
 		cmocka_unit_test(test_error_cap),
 		cmocka_unit_test(test_too_large),
 		cmocka_unit_test(test_missing_file),
