@@ -189,19 +189,6 @@ static int assert_consistent(const char *folder)
 
 /* ---- Set-up ------------------------------------------------------------- */
 
-static char *replace_once(char *text, const char *from, const char *to)
-{
-	char *at = strstr(text, from);
-	assert_non_null(at); /* the example changed: update this test */
-	size_t head = (size_t)(at - text), from_len = strlen(from), to_len = strlen(to);
-	char *out = malloc(strlen(text) - from_len + to_len + 1);
-	memcpy(out, text, head);
-	memcpy(out + head, to, to_len);
-	strcpy(out + head + to_len, at + from_len);
-	free(text);
-	return out;
-}
-
 static int setup(void **state)
 {
 	(void)state;
@@ -211,19 +198,8 @@ static int setup(void **state)
 	strcpy(tmp, "/tmp/sdgc-durability-XXXXXX");
 	if (!mkdtemp(tmp))
 		return -1;
-	char example[512];
-	const char *root = getenv("SDGC_SOURCE_ROOT");
-	snprintf(example, sizeof example, "%s/examples/office/scene.yaml", root ? root : ".");
-	char *text = test_read_file(example, NULL);
-	if (!text)
+	if (!test_small_office(tmp, "[32, 32]", "1", scene, sizeof scene))
 		return -1;
-	text = replace_once(text, "resolution: [512, 512]", "resolution: [32, 32]");
-	text = replace_once(text, "subframes: 25", "subframes: 1");
-	snprintf(scene, sizeof scene, "%s/office.yaml", tmp);
-	FILE *f = fopen(scene, "w");
-	fputs(text, f);
-	fclose(f);
-	free(text);
 	snprintf(reference, sizeof reference, "%s/reference", tmp);
 	const char *args[] = {scene, "-n", "120", "-o", reference, NULL};
 	return run_sdgc(NULL, args) == 0 ? 0 : -1;
@@ -448,7 +424,7 @@ static void peak_memory_is_the_same_for_100_and_10000_frames(void **state)
 	skip();
 #endif
 	char *text = test_read_file(scene, NULL);
-	text = replace_once(text, "resolution: [32, 32]", "resolution: [16, 16]");
+	text = test_replace_once(text, "resolution: [32, 32]", "resolution: [16, 16]");
 	char tiny[300], out[300];
 	snprintf(tiny, sizeof tiny, "%s/tiny.yaml", tmp);
 	FILE *f = fopen(tiny, "w");

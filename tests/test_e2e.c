@@ -45,24 +45,7 @@ static char scene[300];
 
 static void write_text(const char *path, const char *text)
 {
-	FILE *f = fopen(path, "wb");
-	assert_non_null(f);
-	fputs(text, f);
-	fclose(f);
-}
-
-/* Replace the one occurrence of `from` in `text` (which must exist). */
-static char *replace_once(char *text, const char *from, const char *to)
-{
-	char *at = strstr(text, from);
-	assert_non_null(at); /* the example changed: update this test */
-	size_t head = (size_t)(at - text), from_len = strlen(from), to_len = strlen(to);
-	char *out = malloc(strlen(text) - from_len + to_len + 1);
-	memcpy(out, text, head);
-	memcpy(out + head, to, to_len);
-	strcpy(out + head + to_len, at + from_len);
-	free(text);
-	return out;
+	assert_true(test_write_file(path, text));
 }
 
 /* Run $SDGC with args; stderr goes to `stderr_path` if given. Returns the
@@ -159,18 +142,7 @@ static int make_small_office(void **state)
 	strcpy(tmp, "/tmp/sdgc-e2e-XXXXXX");
 	if (!mkdtemp(tmp))
 		return -1;
-	char example[512];
-	const char *root = getenv("SDGC_SOURCE_ROOT");
-	snprintf(example, sizeof example, "%s/examples/office/scene.yaml", root ? root : ".");
-	char *text = test_read_file(example, NULL);
-	if (!text)
-		return -1;
-	text = replace_once(text, "resolution: [512, 512]", "resolution: [64, 64]");
-	text = replace_once(text, "subframes: 25", "subframes: 4");
-	snprintf(scene, sizeof scene, "%s/office.yaml", tmp);
-	write_text(scene, text);
-	free(text);
-	return 0;
+	return test_small_office(tmp, "[64, 64]", "4", scene, sizeof scene) ? 0 : -1;
 }
 
 static int remove_tmp(void **state)
@@ -363,7 +335,7 @@ static float srgb(float linear)
 static void render_with_output(const char *name, const char *output_line)
 {
 	char *text = test_read_file(scene, NULL);
-	text = replace_once(text, "output:   {folder: out/office, write: [rgb, semantic, instance, depth]}",
+	text = test_replace_once(text, "output:   {folder: out/office, write: [rgb, semantic, instance, depth]}",
 			    output_line);
 	char variant[400], out[300];
 	snprintf(variant, sizeof variant, "%s/%s.yaml", tmp, name);
@@ -420,7 +392,7 @@ static void output_formats_hold_the_same_frame(void **state)
 	 * masks, with the same ids. */
 	{
 		char *many = test_read_file(scene, NULL);
-		many = replace_once(many, "count: {uniform_int: [3, 12]}", "count: {uniform_int: [3, 300]}");
+		many = test_replace_once(many, "count: {uniform_int: [3, 12]}", "count: {uniform_int: [3, 300]}");
 		char many_scene[400], many_out[300];
 		snprintf(many_scene, sizeof many_scene, "%s/many.yaml", tmp);
 		snprintf(many_out, sizeof many_out, "%s/many", tmp);
@@ -459,7 +431,7 @@ static void output_formats_hold_the_same_frame(void **state)
 	free(normal8);
 
 	char *text = test_read_file(scene, NULL);
-	text = replace_once(text, "props: 2,", "props: 300,");
+	text = test_replace_once(text, "props: 2,", "props: 300,");
 	char wide[400];
 	snprintf(wide, sizeof wide, "%s/wide.yaml", tmp);
 	write_text(wide, text);

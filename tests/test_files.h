@@ -1,10 +1,13 @@
 /* test_files.h: reading and writing whole files, for the tests that check
- * what the programs wrote. */
+ * what the programs wrote, and the small office scene that the tests
+ * which run sdgc end to end render. */
 #ifndef SDGC_TESTS_TEST_FILES_H
 #define SDGC_TESTS_TEST_FILES_H
 
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 /* The whole file, NUL-terminated, malloc'd; NULL if it cannot be read.
  * *length (if not NULL) gets its size in bytes. */
@@ -29,6 +32,59 @@ static inline char *test_read_file(const char *path, size_t *length)
 	if (length && text)
 		*length = (size_t)n;
 	return text;
+}
+
+/* Write `text` to `path`, created or truncated; false if it cannot. */
+static inline bool test_write_file(const char *path, const char *text)
+{
+	FILE *f = fopen(path, "wb");
+	if (!f)
+		return false;
+	bool ok = fputs(text, f) >= 0;
+	return fclose(f) == 0 && ok;
+}
+
+/* `text` (malloc'd, consumed) with its one occurrence of `from` replaced
+ * by `to`. A scene the test edits that no longer holds `from` has changed
+ * under the test: that stops the test at once, saying so. */
+static inline char *test_replace_once(char *text, const char *from, const char *to)
+{
+	char *at = strstr(text, from);
+	if (!at) {
+		fprintf(stderr, "'%s' is not in the scene any more: update this test\n", from);
+		abort();
+	}
+	size_t head = (size_t)(at - text), from_len = strlen(from), to_len = strlen(to);
+	char *out = malloc(strlen(text) - from_len + to_len + 1);
+	if (!out)
+		abort();
+	memcpy(out, text, head);
+	memcpy(out + head, to, to_len);
+	strcpy(out + head + to_len, at + from_len);
+	free(text);
+	return out;
+}
+
+/* examples/office (under $SDGC_SOURCE_ROOT) made small enough to render in
+ * a moment -- `resolution` ("[32, 32]") and `subframes` ("1") replace the
+ * example's -- written as DIR/office.yaml, whose path goes to `scene`. */
+static inline bool test_small_office(const char *dir, const char *resolution, const char *subframes,
+				     char *scene, size_t scene_size)
+{
+	char example[512], to[64];
+	const char *root = getenv("SDGC_SOURCE_ROOT");
+	snprintf(example, sizeof example, "%s/examples/office/scene.yaml", root ? root : ".");
+	char *text = test_read_file(example, NULL);
+	if (!text)
+		return false;
+	snprintf(to, sizeof to, "resolution: %s", resolution);
+	text = test_replace_once(text, "resolution: [512, 512]", to);
+	snprintf(to, sizeof to, "subframes: %s", subframes);
+	text = test_replace_once(text, "subframes: 25", to);
+	snprintf(scene, scene_size, "%s/office.yaml", dir);
+	bool ok = test_write_file(scene, text);
+	free(text);
+	return ok;
 }
 
 #endif

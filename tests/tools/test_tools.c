@@ -45,19 +45,6 @@ static const char *const all_tools[] = {"sdgc-eval", "sdgc-coco", "sdgc-yolo", "
 
 /* ---- Set-up: render the dataset ------------------------------------------- */
 
-static char *replace_once(char *text, const char *from, const char *to)
-{
-	char *at = strstr(text, from);
-	assert_non_null(at); /* the example changed: update this test */
-	size_t head = (size_t)(at - text), from_len = strlen(from), to_len = strlen(to);
-	char *out = malloc(strlen(text) - from_len + to_len + 1);
-	memcpy(out, text, head);
-	memcpy(out + head, to, to_len);
-	strcpy(out + head + to_len, at + from_len);
-	free(text);
-	return out;
-}
-
 static json_t *load_manifest(const char *dir)
 {
 	char path[800];
@@ -80,17 +67,9 @@ static int setup(void **state)
 	(void)state;
 	make_scratch(root, sizeof root, "tools");
 	snprintf(ds, sizeof ds, "%s/ds", root);
-	char example[512], scene[400];
-	const char *source = getenv("SDGC_SOURCE_ROOT");
-	snprintf(example, sizeof example, "%s/examples/office/scene.yaml", source ? source : ".");
-	char *text = test_read_file(example, NULL);
-	if (!text)
+	char scene[400];
+	if (!test_small_office(root, "[32, 32]", "1", scene, sizeof scene))
 		return -1;
-	text = replace_once(text, "resolution: [512, 512]", "resolution: [32, 32]");
-	text = replace_once(text, "subframes: 25", "subframes: 1");
-	snprintf(scene, sizeof scene, "%s/office.yaml", root);
-	spit(scene, text, strlen(text));
-	free(text);
 	struct run_result r = run_program(root, "sdgc", scene, "-n", "6", "-o", ds, "-j", "2", NULL);
 	if (r.status != 0) {
 		fprintf(stderr, "sdgc failed: %s\n", r.err);
