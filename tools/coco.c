@@ -215,7 +215,7 @@ static int parse_options(int argc, char **argv, struct options *o)
 		case 'v': if (!tool_splitter_option(&o->splitter, TOOL_VAL, optarg)) return TOOL_USAGE; break;
 		case 'e': if (!tool_splitter_option(&o->splitter, TOOL_TEST, optarg)) return TOOL_USAGE; break;
 		case 'b': o->background = true; break;
-		case 'h': fputs(usage, stdout); return -1;
+		case 'h': fputs(usage, stdout); return TOOL_HELP_SHOWN;
 		default: return tool_usage_error("unknown option");
 		}
 	}
@@ -247,11 +247,9 @@ int main(int argc, char **argv)
 	tool_init("sdgc-coco");
 	struct options o = {0};
 	int status = parse_options(argc, argv, &o);
-	if (status != TOOL_OK)
-		return status < 0 ? TOOL_OK : status;
 	struct tool_dataset ds;
-	if (!tool_dataset_load(&ds, o.dataset))
-		return tool_status;
+	if (!tool_begin(&status, o.dataset, &ds))
+		return status;
 	json_t *root = build(&ds, &o);
 	if (root)
 		write_json(root, o.output);

@@ -439,7 +439,7 @@ static int parse_options(int argc, char **argv, struct options *o)
 				return tool_usage_error("--ignore: '%s' is not an id in 0..65535", optarg);
 			break;
 		case 'j': o->json = true; break;
-		case 'h': fputs(usage, stdout); return -1;
+		case 'h': fputs(usage, stdout); return TOOL_HELP_SHOWN;
 		default: return tool_usage_error("unknown option");
 		}
 	}
@@ -456,7 +456,7 @@ int main(int argc, char **argv)
 	struct options o = {0};
 	int status = parse_options(argc, argv, &o);
 	if (status != TOOL_OK)
-		return status < 0 ? TOOL_OK : status;
+		return status == TOOL_HELP_SHOWN ? TOOL_OK : status;
 	struct tool_classes classes;
 	if (!find_classes(&o, &classes))
 		return tool_status;

@@ -294,7 +294,7 @@ static int parse_options(int argc, char **argv, struct options *o)
 		case 'n': if (!parse_long("--frames", optarg, 1, &o->frames)) return TOOL_USAGE; break;
 		case 'f': if (!parse_long("--first", optarg, 0, &o->first)) return TOOL_USAGE; break;
 		case 't': if (!parse_long("--tile", optarg, 8, &o->tile)) return TOOL_USAGE; break;
-		case 'h': fputs(usage, stdout); return -1;
+		case 'h': fputs(usage, stdout); return TOOL_HELP_SHOWN;
 		default: return tool_usage_error("unknown option");
 		}
 	}
@@ -378,11 +378,9 @@ int main(int argc, char **argv)
 	tool_init("sdgc-preview");
 	struct options o;
 	int status = parse_options(argc, argv, &o);
-	if (status != TOOL_OK)
-		return status < 0 ? TOOL_OK : status;
 	struct tool_dataset ds;
-	if (!tool_dataset_load(&ds, o.dataset))
-		return tool_status;
+	if (!tool_begin(&status, o.dataset, &ds))
+		return status;
 	draw_sheet(&ds, &o);
 	tool_dataset_finish(&ds);
 	return tool_status;

@@ -405,7 +405,7 @@ static int parse_options(int argc, char **argv, struct options *o)
 			if (end == optarg || *end || o->samples < 0 || o->samples > 1000)
 				return tool_usage_error("--samples: '%s' is not a number in 0..1000", optarg);
 			break;
-		case 'h': fputs(usage, stdout); return -1;
+		case 'h': fputs(usage, stdout); return TOOL_HELP_SHOWN;
 		default: return tool_usage_error("unknown option");
 		}
 	}
@@ -422,11 +422,9 @@ int main(int argc, char **argv)
 	tool_init("sdgc-report");
 	struct options o;
 	int status = parse_options(argc, argv, &o);
-	if (status != TOOL_OK)
-		return status < 0 ? TOOL_OK : status;
 	struct tool_dataset ds;
-	if (!tool_dataset_load(&ds, o.dataset))
-		return tool_status;
+	if (!tool_begin(&status, o.dataset, &ds))
+		return status;
 	struct stats s;
 	struct tool_text t = {0};
 	bool ok = gather(&s, &ds) && page(&t, &ds, &s, o.samples);

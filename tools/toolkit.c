@@ -343,6 +343,19 @@ bool tool_dataset_load(struct tool_dataset *ds, const char *dir)
 	return ok;
 }
 
+bool tool_begin(int *status, const char *dir, struct tool_dataset *ds)
+{
+	if (*status != TOOL_OK) {
+		*status = *status == TOOL_HELP_SHOWN ? TOOL_OK : *status;
+		return false;
+	}
+	if (!tool_dataset_load(ds, dir)) {
+		*status = tool_status;
+		return false;
+	}
+	return true;
+}
+
 void tool_dataset_finish(struct tool_dataset *ds)
 {
 	free(ds->text);

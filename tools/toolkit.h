@@ -95,6 +95,17 @@ struct tool_dataset {
  * line number instead of crashing a tool later. */
 bool tool_dataset_load(struct tool_dataset *ds, const char *dir);
 void tool_dataset_finish(struct tool_dataset *ds);
+
+/* What a tool's parse_options returns once it has printed --help: stop,
+ * successfully. (Otherwise TOOL_OK, or TOOL_USAGE after its message.) */
+enum { TOOL_HELP_SHOWN = -1 };
+
+/* How every tool that reads a dataset begins, after parse_options: with
+ * *status what that returned, load the dataset in `dir` into *ds. False
+ * when the tool should stop, with *status what main returns: TOOL_OK
+ * after --help, the usage error, or the dataset's loading error. */
+bool tool_begin(int *status, const char *dir, struct tool_dataset *ds);
+
 /* Frame i (0 .. count-1, manifest order) parsed anew: a new reference the
  * caller json_decref's; NULL (error printed) only when out of memory. */
 json_t *tool_dataset_frame(const struct tool_dataset *ds, size_t i);

@@ -297,7 +297,7 @@ static int parse_options(int argc, char **argv, struct options *o)
 		case 'v': if (!tool_splitter_option(&o->splitter, TOOL_VAL, optarg)) return TOOL_USAGE; break;
 		case 'e': if (!tool_splitter_option(&o->splitter, TOOL_TEST, optarg)) return TOOL_USAGE; break;
 		case 's': o->segment = true; break;
-		case 'h': fputs(usage, stdout); return -1;
+		case 'h': fputs(usage, stdout); return TOOL_HELP_SHOWN;
 		default: return tool_usage_error("unknown option");
 		}
 	}
@@ -328,11 +328,9 @@ int main(int argc, char **argv)
 	tool_init("sdgc-yolo");
 	struct options o = {0};
 	int status = parse_options(argc, argv, &o);
-	if (status != TOOL_OK)
-		return status < 0 ? TOOL_OK : status;
 	struct tool_dataset ds;
-	if (!tool_dataset_load(&ds, o.dataset))
-		return tool_status;
+	if (!tool_begin(&status, o.dataset, &ds))
+		return status;
 	struct class_map *map = malloc(sizeof *map);
 	bool ok = map != NULL || tool_error(TOOL_INTERNAL, NULL, "out of memory");
 	if (ok)
