@@ -10,9 +10,9 @@
  * Each file is imported once per run (per scale and up axis), however many
  * assets or sets name it: the cache below maps the resolved path to the
  * plan_mesh already made, and the texture a file names is loaded with
- * the materials' textures, once (geometry.c). The import itself runs in a child process
- * (src/assets.c), so a malformed file is an error at its line, never a
- * crash of the compiler. */
+ * the materials' textures, once (geometry.c). The import itself runs in
+ * a child process (src/assets.c), so a malformed file is an error at its
+ * line, never a crash of the compiler. */
 #include "check.h"
 
 #include <dirent.h>
