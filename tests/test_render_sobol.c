@@ -61,6 +61,13 @@ static void matrices_follow_the_recurrence(void **state)
 	}
 }
 
+static float sample_of(uint64_t key, uint32_t index, int dim)
+{
+	struct render_sobol_seeds seeds;
+	render_sobol_seeds(key, &seeds);
+	return render_sobol_sample(&seeds, index, dim);
+}
+
 /* For 2^k points: every split of k into 2^a columns by 2^(k-a) rows has
  * one point per cell. */
 static void assert_net(uint64_t key, uint32_t first, int k)
@@ -70,8 +77,8 @@ static void assert_net(uint64_t key, uint32_t first, int k)
 		uint32_t cols = 1u << a, rows = 1u << (k - a);
 		unsigned char seen[1 << 10] = {0};
 		for (uint32_t i = first; i < first + n; i++) {
-			uint32_t cx = (uint32_t)(render_sobol_sample(key, i, 0) * (float)cols);
-			uint32_t cy = (uint32_t)(render_sobol_sample(key, i, 1) * (float)rows);
+			uint32_t cx = (uint32_t)(sample_of(key, i, 0) * (float)cols);
+			uint32_t cy = (uint32_t)(sample_of(key, i, 1) * (float)rows);
 			uint32_t cell = cy * cols + cx;
 			if (seen[cell])
 				fail_msg("key %016llx, points %u..%u: two in cell (%u, %u) of %ux%u",
@@ -101,7 +108,7 @@ static void each_dimension_is_uniform(void **state)
 		int bins[BINS] = {0};
 		/* One sample per key, many keys: the spread across pixels. */
 		for (uint32_t i = 0; i < N; i++) {
-			float x = render_sobol_sample(rng_mix64(i + 12345u), i % 25u, d);
+			float x = sample_of(rng_mix64(i + 12345u), i % 25u, d);
 			assert_true(x >= 0.0f && x < 1.0f);
 			bins[(int)(x * BINS)]++;
 		}

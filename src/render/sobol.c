@@ -139,31 +139,36 @@ static uint32_t mix32(uint32_t x)
 	return x;
 }
 
+void render_sobol_seeds(uint64_t group_key, struct render_sobol_seeds *out)
+{
+	call_once(&sobol_tables_made, make_sobol_tables);
+	out->shuffle = (uint32_t)group_key;
+	for (int d = 0; d < RENDER_SOBOL_DIMENSIONS; d++)
+		out->scramble[d] = mix32((uint32_t)(group_key >> 32) ^ (0x9e3779b9u * (uint32_t)(d + 1)));
+}
+
 /* Coordinate dim of the point whose shuffled index, bit-reversed, is r:
  * the scramble is laine_karras on the reversed point, reversed back. */
-static float coordinate(uint64_t group_key, uint32_t r, int dim)
+static float coordinate(const struct render_sobol_seeds *seeds, uint32_t r, int dim)
 {
-	uint32_t seed = mix32((uint32_t)(group_key >> 32) ^ (0x9e3779b9u * (uint32_t)(dim + 1)));
-	uint32_t x = reverse_bits(laine_karras(sobol_reversed(r, dim), seed));
+	uint32_t x = reverse_bits(laine_karras(sobol_reversed(r, dim), seeds->scramble[dim]));
 	return (float)(x >> 8) * 0x1p-24f;
 }
 
 /* The index shuffle, left in reversed order for sobol_reversed. */
-static uint32_t shuffled_reversed(uint64_t group_key, uint32_t index)
+static uint32_t shuffled_reversed(const struct render_sobol_seeds *seeds, uint32_t index)
 {
-	return laine_karras(reverse_bits(index), (uint32_t)group_key);
+	return laine_karras(reverse_bits(index), seeds->shuffle);
 }
 
-float render_sobol_sample(uint64_t group_key, uint32_t index, int dim)
+float render_sobol_sample(const struct render_sobol_seeds *seeds, uint32_t index, int dim)
 {
-	call_once(&sobol_tables_made, make_sobol_tables);
-	return coordinate(group_key, shuffled_reversed(group_key, index), dim);
+	return coordinate(seeds, shuffled_reversed(seeds, index), dim);
 }
 
-void render_sobol_pair(uint64_t group_key, uint32_t index, float *u0, float *u1)
+void render_sobol_pair(const struct render_sobol_seeds *seeds, uint32_t index, float *u0, float *u1)
 {
-	call_once(&sobol_tables_made, make_sobol_tables);
-	uint32_t r = shuffled_reversed(group_key, index);
-	*u0 = coordinate(group_key, r, 0);
-	*u1 = coordinate(group_key, r, 1);
+	uint32_t r = shuffled_reversed(seeds, index);
+	*u0 = coordinate(seeds, r, 0);
+	*u1 = coordinate(seeds, r, 1);
 }

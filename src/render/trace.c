@@ -279,6 +279,7 @@ struct path {
 	uint64_t pixel_key;    /* the pixel's stream...                  */
 	uint32_t subframe;     /* ...and which of its samples this is    */
 	uint64_t key;          /* both together: the path's own stream   */
+	const struct render_sobol_seeds *sobol; /* the pixel's, per group */
 	vec3 throughput;       /* what the camera gets of light here     */
 	vec3 radiance;         /* what it has gathered so far            */
 	vec3 origin, dir;      /* the segment last traced                */
@@ -293,10 +294,13 @@ struct vertex {
 };
 
 /* The group of Sobol dimensions (sobol.c) a path's random number
- * `counter` belongs to, and its dimension there: the pixel jitter is group
- * 0; each depth has a group for its bounce -- its two direction numbers
- * first, the best stratified pair, then the lobe choice and Russian
- * roulette -- and one per light sample. */
+ * `counter` (< SOBOL_COUNTERS) belongs to, and its dimension there: the
+ * pixel jitter is group 0, the first bounce group 1 -- its two direction
+ * numbers first, the best stratified pair, then the lobe choice and
+ * Russian roulette -- and each light's sample at the first vertex the
+ * groups after. */
+enum { SOBOL_GROUPS = 2 + RNG_MAX_LIGHTS };
+
 static uint32_t sobol_group(uint32_t counter, int *dim)
 {
 	if (counter < 2) {
@@ -304,19 +308,21 @@ static uint32_t sobol_group(uint32_t counter, int *dim)
 		return 0;
 	}
 	static const int bounce_dims[4] = {2, 0, 1, 3}; /* lobe, direction u, v, roulette */
-	uint32_t depth = (counter - 2) / RNG_PER_BOUNCE, within = (counter - 2) % RNG_PER_BOUNCE;
-	uint32_t first = 1 + depth * (1 + RNG_MAX_LIGHTS);
+	uint32_t within = counter - 2;
 	if (within < 4) {
 		*dim = bounce_dims[within];
-		return first;
+		return 1;
 	}
 	*dim = (int)((within - 4) & 1u);
-	return first + 1 + (within - 4) / 2;
+	return 2 + (within - 4) / 2;
 }
 
-static uint64_t sobol_group_key(const struct path *path, uint32_t group)
+/* The seeds of a pixel's groups (only those its lights use). */
+static void sobol_seeds(const struct render_ctx *ctx, uint64_t pixel_key,
+			struct render_sobol_seeds seeds[SOBOL_GROUPS])
 {
-	return rng_mix64(path->pixel_key ^ (0x9e3779b97f4a7c15ull * (group + 1)));
+	for (uint32_t g = 0; g < 2u + (uint32_t)ctx->light_count; g++)
+		render_sobol_seeds(rng_mix64(pixel_key ^ (0x9e3779b97f4a7c15ull * (g + 1))), &seeds[g]);
 }
 
 /* Random number `counter` of a path (the numbers are listed at RNG_*):
@@ -327,7 +333,7 @@ static float path_random(const struct render_ctx *ctx, const struct path *path, 
 		return rng_float(path->key, counter);
 	int dim;
 	uint32_t group = sobol_group(counter, &dim);
-	return render_sobol_sample(sobol_group_key(path, group), path->subframe, dim);
+	return render_sobol_sample(&path->sobol[group], path->subframe, dim);
 }
 
 /* Random numbers `counter` and `counter + 1`, which are always dimensions
@@ -342,7 +348,7 @@ static void path_random2(const struct render_ctx *ctx, const struct path *path, 
 	}
 	int dim;
 	uint32_t group = sobol_group(counter, &dim);
-	render_sobol_pair(sobol_group_key(path, group), path->subframe, u0, u1);
+	render_sobol_pair(&path->sobol[group], path->subframe, u0, u1);
 }
 
 /* Iterate over the set bits of a 16-lane mask. */
@@ -528,10 +534,13 @@ static void colour_block(const struct render_ctx *ctx, const struct block *b)
 	int subframes = ctx->plan->render.subframes;
 	uint32_t lanes = block_lanes(b);
 	uint64_t pixel_keys[16];
+	struct render_sobol_seeds seeds[16][SOBOL_GROUPS];
 	vec3 sums[16];
 	for (int y = b->y0, k = 0; y < b->y1; y++)
 		for (int x = b->x0; x < b->x1; x++, k++) {
 			pixel_keys[k] = rng_subkey(ctx->pixel_key, (size_t)y * (size_t)cam->width + (size_t)x);
+			if (ctx->sobol)
+				sobol_seeds(ctx, pixel_keys[k], seeds[k]);
 			sums[k] = v3(0, 0, 0);
 		}
 	for (int s = 0; s < subframes; s++) {
@@ -541,6 +550,7 @@ static void colour_block(const struct render_ctx *ctx, const struct block *b)
 			for (int x = b->x0; x < b->x1; x++, k++) {
 				struct path *path = &paths[k];
 				*path = (struct path){.pixel_key = pixel_keys[k], .subframe = (uint32_t)s,
+						      .sobol = seeds[k],
 						      .key = rng_subkey(pixel_keys[k], (uint64_t)s),
 						      .throughput = v3(1, 1, 1), .origin = cam->position};
 				float jx, jy;
