@@ -25,6 +25,7 @@
 #include <cmocka.h>
 
 #include "dsl.h"
+#include "office_fixture.h"
 #include "render/render.h"
 #include "sample.h"
 #include "slot.h"
@@ -199,14 +200,7 @@ static bool interior(const struct raster *r, int x, int y)
 static void masks_match_rasterized_office(void **state)
 {
 	(void)state;
-	char path[512];
-	const char *root = getenv("SDGC_SOURCE_ROOT");
-	snprintf(path, sizeof path, "%s/examples/office/scene.yaml", root ? root : ".");
-	struct diag diag;
-	diag_init_stderr(&diag);
-	struct plan *plan = dsl_compile_file(path, &diag);
-	assert_non_null(plan);
-	plan->render.width = W, plan->render.height = H;
+	struct plan *plan = office_plan(W, H, 0);
 	plan->output.enabled[PLAN_OUT_RGB] = false;
 	char err[256];
 	struct render_scene *scene = render_scene_create(plan, 2, err, sizeof err);
@@ -248,14 +242,7 @@ static void masks_match_rasterized_office(void **state)
 static void packets_match_single_rays(void **state)
 {
 	(void)state;
-	char path[512];
-	const char *root = getenv("SDGC_SOURCE_ROOT");
-	snprintf(path, sizeof path, "%s/examples/office/scene.yaml", root ? root : ".");
-	struct diag diag;
-	diag_init_stderr(&diag);
-	struct plan *plan = dsl_compile_file(path, &diag);
-	assert_non_null(plan);
-	plan->render.width = 64, plan->render.height = 48, plan->render.subframes = 2;
+	struct plan *plan = office_plan(64, 48, 2);
 	char err[256];
 	struct render_scene *scene = render_scene_create(plan, 2, err, sizeof err);
 	assert_non_null(scene);
@@ -294,14 +281,7 @@ static void packets_match_single_rays(void **state)
 static void trace_only_changes_nothing(void **state)
 {
 	(void)state;
-	char path[512];
-	const char *root = getenv("SDGC_SOURCE_ROOT");
-	snprintf(path, sizeof path, "%s/examples/office/scene.yaml", root ? root : ".");
-	struct diag diag;
-	diag_init_stderr(&diag);
-	struct plan *plan = dsl_compile_file(path, &diag);
-	assert_non_null(plan);
-	plan->render.width = 48, plan->render.height = 32, plan->render.subframes = 3;
+	struct plan *plan = office_plan(48, 32, 3);
 	char err[256];
 	struct render_scene *scene = render_scene_create(plan, 2, err, sizeof err);
 	assert_non_null(scene);

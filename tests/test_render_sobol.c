@@ -29,6 +29,7 @@
 
 #include "diag.h"
 #include "dsl.h"
+#include "office_fixture.h"
 #include "render/render.h"
 #include "render/sobol.h"
 #include "rng.h"
@@ -152,14 +153,7 @@ static double rmse(const float *a, const float *b, size_t n)
 static void sobol_lowers_the_noise(void **state)
 {
 	(void)state;
-	char path[512];
-	const char *root = getenv("SDGC_SOURCE_ROOT");
-	snprintf(path, sizeof path, "%s/examples/office/scene.yaml", root ? root : ".");
-	struct diag diag;
-	diag_init_stderr(&diag);
-	struct plan *plan = dsl_compile_file(path, &diag);
-	assert_non_null(plan);
-	plan->render.width = plan->render.height = 32;
+	struct plan *plan = office_plan(32, 32, 0);
 	char err[256];
 	struct render_scene *scene = render_scene_create(plan, 2, err, sizeof err);
 	assert_non_null(scene);
