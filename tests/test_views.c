@@ -89,6 +89,10 @@ static const char top_camera[] =
 static void write_scene(const char *name, const char *cameras, char *path, size_t size)
 {
 	char *text = malloc(sizeof scene_text + strlen(cameras));
+	if (!text) {
+		fail_msg("out of memory");
+		return; /* for GCC's -Wformat-overflow: fail_msg never returns */
+	}
 	sprintf(text, scene_text, cameras);
 	snprintf(path, size, "%s/%s.yaml", root, name);
 	spit(path, text, strlen(text));

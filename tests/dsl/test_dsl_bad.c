@@ -63,10 +63,18 @@ static void test_bad_scene(void **state)
 {
 	const char *scene = *state;
 	char expect_path[512], first[1024];
+	/* The returns after fail_msg are for GCC's -Wformat-truncation, which
+	 * (in the sanitizer builds) does not know that fail_msg never returns. */
+	if (!scene) {
+		fail_msg("no scene");
+		return;
+	}
 	snprintf(expect_path, sizeof expect_path, "%.*s.expect", (int)(strlen(scene) - 5), scene);
 	const char *expected = read_line(expect_path);
-	if (!expected)
+	if (!expected) {
 		fail_msg("%s has no readable %s", scene, expect_path);
+		return;
+	}
 	char expected_copy[1024];
 	snprintf(expected_copy, sizeof expected_copy, "%s", expected);
 	expected = expected_copy; /* read_line's buffer is read_line's again below */
