@@ -151,6 +151,13 @@ bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, 
 	}
 	if (li.z <= 0.0f)
 		return false;
+	if (!b->glossy) {
+		/* Lambertian, cosine-sampled: f cos / pdf is the albedo itself. */
+		*pdf = li.z / PI;
+		*weight = b->base;
+		*wi = to_world(&frame, li);
+		return true;
+	}
 	vec3 f = eval_local(b, lo, li, pdf);
 	if (!(*pdf > 0.0f))
 		return false;
