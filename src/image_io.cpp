@@ -163,16 +163,24 @@ bool readable(const char *path, int64_t max_pixels, std::string &error)
 	return false;
 }
 
+/* A file that passes readable(), opened by OpenImageIO; null, with the
+ * reason in `error`, if it is not. */
+OIIO::ImageInput::unique_ptr open_image(const char *path, int64_t max_pixels, std::string &error)
+{
+	if (!readable(path, max_pixels, error))
+		return nullptr;
+	auto in = OIIO::ImageInput::open(path);
+	if (!in)
+		error = OIIO::geterror();
+	return in;
+}
+
 bool read(const char *path, int *width, int *height, int *channels, image_type type,
 	  void **pixels, std::string &error)
 {
-	if (!readable(path, INT64_MAX, error))
+	auto in = open_image(path, INT64_MAX, error);
+	if (!in)
 		return false;
-	auto in = OIIO::ImageInput::open(path);
-	if (!in) {
-		error = OIIO::geterror();
-		return false;
-	}
 	const OIIO::ImageSpec &spec = in->spec();
 	size_t bytes = spec.image_pixels() * (size_t)spec.nchannels * type_desc(type).size();
 	void *data = std::malloc(bytes > 0 ? bytes : 1);
@@ -205,13 +213,9 @@ float srgb_to_linear(float s)
 bool read_texture(const char *path, int64_t max_pixels, int *width, int *height, float **rgb,
 		  std::string &error)
 {
-	if (!readable(path, max_pixels, error))
+	auto in = open_image(path, max_pixels, error);
+	if (!in)
 		return false;
-	auto in = OIIO::ImageInput::open(path);
-	if (!in) {
-		error = OIIO::geterror();
-		return false;
-	}
 	const OIIO::ImageSpec &spec = in->spec();
 	int channels = spec.nchannels;
 	size_t pixels = spec.image_pixels();

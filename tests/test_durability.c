@@ -60,13 +60,8 @@ struct child_io {
 
 static pid_t spawn(const struct child_io *io, const char *const *args)
 {
-	const char *sdgc = getenv("SDGC");
-	assert_non_null(sdgc);
-	char *argv[40] = {(char *)sdgc};
-	int argc = 1;
-	for (; args[argc - 1]; argc++)
-		argv[argc] = (char *)args[argc - 1];
-	argv[argc] = NULL;
+	char *argv[40];
+	assert_true(test_sdgc_argv(args, argv, 40));
 	pid_t pid = fork();
 	assert_true(pid >= 0);
 	if (pid == 0) {
@@ -79,7 +74,7 @@ static pid_t spawn(const struct child_io *io, const char *const *args)
 			struct rlimit limit = {io->file_limit, io->file_limit};
 			setrlimit(RLIMIT_FSIZE, &limit);
 		}
-		execv(sdgc, argv);
+		execv(argv[0], argv);
 		_exit(127);
 	}
 	return pid;

@@ -52,13 +52,8 @@ static void write_text(const char *path, const char *text)
  * exit status; *max_rss_kb gets the child's peak resident memory. */
 static int run_sdgc(const char *stderr_path, long *max_rss_kb, const char *const *args)
 {
-	const char *sdgc = getenv("SDGC");
-	assert_non_null(sdgc);
-	char *argv[32] = {(char *)sdgc};
-	int argc = 1;
-	for (; args[argc - 1]; argc++)
-		argv[argc] = (char *)args[argc - 1];
-	argv[argc] = NULL;
+	char *argv[32];
+	assert_true(test_sdgc_argv(args, argv, 32));
 	pid_t pid = fork();
 	assert_true(pid >= 0);
 	if (pid == 0) {
@@ -68,7 +63,7 @@ static int run_sdgc(const char *stderr_path, long *max_rss_kb, const char *const
 			int fd = open(stderr_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
 			dup2(fd, STDERR_FILENO);
 		}
-		execv(sdgc, argv);
+		execv(argv[0], argv);
 		_exit(127);
 	}
 	int status;

@@ -87,4 +87,22 @@ static inline bool test_small_office(const char *dir, const char *resolution, co
 	return ok;
 }
 
+/* argv for running $SDGC (from meson's environment) with the
+ * NULL-terminated `args`: false if SDGC is unset or they do not fit. */
+static inline bool test_sdgc_argv(const char *const *args, char **argv, int capacity)
+{
+	const char *sdgc = getenv("SDGC");
+	if (!sdgc)
+		return false;
+	argv[0] = (char *)sdgc;
+	int argc = 1;
+	for (; args[argc - 1]; argc++) {
+		if (argc + 1 >= capacity)
+			return false;
+		argv[argc] = (char *)args[argc - 1];
+	}
+	argv[argc] = NULL;
+	return true;
+}
+
 #endif
