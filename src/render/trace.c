@@ -27,7 +27,9 @@
  * Camera rays see the lamps (lights.c) in colour, never in the masks.
  *
  * Random numbers are keyed by (seed, frame, pixel, subframe) and a
- * counter that names each use (RNG_* below), never by thread. */
+ * counter that names each use (RNG_* below), never by thread; those of
+ * the jitter and the first vertex come from scrambled Sobol points
+ * (sobol.c), the rest are independent (rng.h). */
 #include "render.h"
 
 #include <math.h>
