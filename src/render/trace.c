@@ -36,7 +36,6 @@
 #include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <time.h>
 
 #include "bsdf.h"
 #include "render_internal.h"
