@@ -283,56 +283,51 @@ void warm_up(image_encoder &encoder)
 	}
 }
 
+/* Where C calls in: `body` does the work and says why it failed in its
+ * argument; a failure, returned or thrown, becomes "PATH: reason" in err,
+ * and no exception gets past this function. */
+template <typename Body>
+bool at_the_boundary(const char *path, char *err, size_t err_size, Body body)
+{
+	try {
+		std::string error;
+		if (body(error))
+			return true;
+		set_error(err, err_size, std::string(path) + ": " + error);
+	} catch (const std::exception &e) {
+		set_error(err, err_size, std::string(path) + ": " + e.what());
+	} catch (...) {
+		set_error(err, err_size, std::string(path) + ": unknown error in OpenImageIO");
+	}
+	return false;
+}
+
 } // namespace
 
 extern "C" bool image_write(const char *path, image_format format, int width, int height,
 			    int channels, image_type type, const void *pixels, char *err,
 			    size_t err_size)
 {
-	try {
-		std::string error;
-		if (encode(format, image_default_settings, width, height, channels, type, pixels, path,
-			   nullptr, error))
-			return true;
-		set_error(err, err_size, std::string(path) + ": " + error);
-	} catch (const std::exception &e) {
-		set_error(err, err_size, std::string(path) + ": " + e.what());
-	} catch (...) {
-		set_error(err, err_size, std::string(path) + ": unknown error in OpenImageIO");
-	}
-	return false;
+	return at_the_boundary(path, err, err_size, [&](std::string &error) {
+		return encode(format, image_default_settings, width, height, channels, type, pixels,
+			      path, nullptr, error);
+	});
 }
 
 extern "C" bool image_read(const char *path, int *width, int *height, int *channels,
 			   image_type type, void **pixels, char *err, size_t err_size)
 {
-	try {
-		std::string error;
-		if (read(path, width, height, channels, type, pixels, error))
-			return true;
-		set_error(err, err_size, std::string(path) + ": " + error);
-	} catch (const std::exception &e) {
-		set_error(err, err_size, std::string(path) + ": " + e.what());
-	} catch (...) {
-		set_error(err, err_size, std::string(path) + ": unknown error in OpenImageIO");
-	}
-	return false;
+	return at_the_boundary(path, err, err_size, [&](std::string &error) {
+		return read(path, width, height, channels, type, pixels, error);
+	});
 }
 
 extern "C" bool image_read_texture(const char *path, int64_t max_pixels, int *width, int *height,
 				   float **rgb, char *err, size_t err_size)
 {
-	try {
-		std::string error;
-		if (read_texture(path, max_pixels, width, height, rgb, error))
-			return true;
-		set_error(err, err_size, std::string(path) + ": " + error);
-	} catch (const std::exception &e) {
-		set_error(err, err_size, std::string(path) + ": " + e.what());
-	} catch (...) {
-		set_error(err, err_size, std::string(path) + ": unknown error in OpenImageIO");
-	}
-	return false;
+	return at_the_boundary(path, err, err_size, [&](std::string &error) {
+		return read_texture(path, max_pixels, width, height, rgb, error);
+	});
 }
 
 extern "C" struct image_encoder *image_encoder_create(void)
