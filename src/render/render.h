@@ -8,10 +8,11 @@
  *     box, projected 3D box and visible fraction (truth.c);
  *   - colour from `subframes` jittered paths per pixel, averaged, scaled by
  *     the exposure, kept linear and encoded as 8-bit sRGB (trace.c).
- * Pixels are shaded in parallel tiles with OpenMP, camera rays 16 at a
- * time in Embree packets. Each pixel's random
- * numbers are keyed by (seed, frame, pixel, subframe), never by thread, so
- * the image is bit-identical for any -j. */
+ * Pixels are shaded in parallel tiles with OpenMP, the rays of 4x4
+ * pixels 16 at a time in Embree packets (camera, ground truth, bounce and
+ * shadow rays alike). Each pixel's random numbers are keyed by (seed,
+ * frame, pixel, subframe), never by thread, so the image is bit-identical
+ * for any -j. */
 #ifndef SDGC_RENDER_H
 #define SDGC_RENDER_H
 
