@@ -73,6 +73,21 @@ odd_case mesh_fifo 'assets: {a: {mesh: fifo.obj}}' \
 	"$odd/mesh_fifo.yaml:3:20: error: cannot open mesh file '$odd/fifo.obj': it is a FIFO, not a file"
 odd_case mesh_texture_fifo 'assets: {a: {mesh: fifo_texture.obj}}' \
 	"$odd/mesh_texture_fifo.yaml:3:20: error: cannot read the texture that mesh file '$odd/fifo_texture.obj' names: $odd/fifo.png: it is a FIFO, not a file"
+# blocked_in_fifo_open PID: wait (up to 30 s) until PID's child is blocked
+# opening a FIFO. A fixed sleep is not enough: on a loaded machine the
+# dynamic loader alone can outlast it, and a SIGTERM that comes before
+# sdgc's handlers are installed kills it silently (143, no message).
+blocked_in_fifo_open() {
+	local tries=0 child
+	while [ "$tries" -lt 300 ]; do
+		read -r child _ < "/proc/$1/task/$1/children" 2> /dev/null
+		case "$(cat "/proc/$child/wchan" 2> /dev/null)" in
+		wait_for_partner | fifo_open) return 0 ;;
+		esac
+		sleep 0.1
+		tries=$((tries + 1))
+	done
+}
 # The scene itself: a folder is refused; a FIFO may be a real scene
 # (sdgc <(make-scene)), so opening one waits for a writer, as cat would,
 # and SIGTERM ends the wait with 143.
@@ -81,7 +96,7 @@ check "scene that is a folder" 65 $? "$odd/folder.yaml: error: cannot read the s
 	"$(head -n 1 "$work/err")"
 timeout -s KILL 30 "$sdgc" "$odd/fifo.yaml" --check > /dev/null 2> "$work/err" &
 waiting=$!
-sleep 1
+blocked_in_fifo_open "$waiting"
 kill -TERM "$waiting"
 wait "$waiting"
 check "SIGTERM while the scene FIFO waits for a writer" 143 $? "$odd/fifo.yaml: error: cannot open the scene: Interrupted system call" \
