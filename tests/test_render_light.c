@@ -508,6 +508,31 @@ static void ggx_white_furnace_energy_at_most_one(void **state)
 	assert_within(integrated, 1.0, 1e-3);
 }
 
+/* ---- Azimuths ------------------------------------------------------------ */
+
+/* render_sincos_turns against libm's double sin and cos at every float
+ * u = k / 2^24 of [0, 1]: within 1e-7 everywhere, which includes the
+ * quarter turns where a reduction would slip first. */
+static void sincos_turns_matches_libm(void **state)
+{
+	(void)state;
+	double worst = 0;
+	float worst_u = 0;
+	for (uint32_t k = 0; k <= 1u << 24; k++) {
+		float u = (float)k * 0x1p-24f, s, c;
+		render_sincos_turns(u, &s, &c);
+		double e = fmax(fabs(s - sin(2 * M_PI * u)), fabs(c - cos(2 * M_PI * u)));
+		if (e > worst)
+			worst = e, worst_u = u;
+	}
+	print_message("worst error %.3g at u = %.8f\n", worst, worst_u);
+	assert_true(worst < 1e-7);
+	/* Not vacuous: the quarter turns land exactly. */
+	float s, c;
+	render_sincos_turns(0.25f, &s, &c);
+	assert_true(s == 1.0f && c == 0.0f);
+}
+
 /* ---- Colour temperature ------------------------------------------------- */
 
 /* The CIE 1931 Planckian locus by the cubic splines of Kim et al.,
@@ -624,6 +649,7 @@ int main(void)
 		cmocka_unit_test(rect_light_irradiance),
 		cmocka_unit_test(distant_light_irradiance),
 		cmocka_unit_test(ggx_white_furnace_energy_at_most_one),
+		cmocka_unit_test(sincos_turns_matches_libm),
 		cmocka_unit_test(temperature_matches_the_planckian_locus),
 		cmocka_unit_test(visible_fraction_full_and_half),
 	};

@@ -7,6 +7,34 @@
 
 static const float PI = (float)M_PI;
 
+/* sin and cos of x in [-pi/4, pi/4]: their Taylor series to x^9 and x^8,
+ * whose first dropped terms are below 2e-9 and 3e-8 there. */
+static float sin_small(float x)
+{
+	float x2 = x * x;
+	return x * (1.0f + x2 * (-1.0f / 6 + x2 * (1.0f / 120 + x2 * (-1.0f / 5040 + x2 / 362880))));
+}
+
+static float cos_small(float x)
+{
+	float x2 = x * x;
+	return 1.0f + x2 * (-0.5f + x2 * (1.0f / 24 + x2 * (-1.0f / 720 + x2 / 40320)));
+}
+
+void render_sincos_turns(float u, float *s, float *c)
+{
+	/* u = (q + f) / 4 with q the nearest quarter turn, |f| <= 1/2; 4u - q
+	 * is exact in float, so no precision is lost in the reduction. */
+	float q = floorf(4.0f * u + 0.5f), x = (4.0f * u - q) * (0.5f * PI);
+	float sx = sin_small(x), cx = cos_small(x);
+	switch ((int)q & 3) {
+	case 0: *s = sx, *c = cx; break;
+	case 1: *s = cx, *c = -sx; break;
+	case 2: *s = -sx, *c = -cx; break;
+	default: *s = -cx, *c = sx; break;
+	}
+}
+
 void render_basis(vec3 n, vec3 *t, vec3 *b)
 {
 	float sign = copysignf(1.0f, n.z);
@@ -72,8 +100,9 @@ static vec3 ggx_sample_visible(float alpha, vec3 wo, float u1, float u2)
 	float lensq = vh.x * vh.x + vh.y * vh.y;
 	vec3 t1 = lensq > 0.0f ? v3_scale(v3(-vh.y, vh.x, 0), 1.0f / sqrtf(lensq)) : v3(1, 0, 0);
 	vec3 t2 = v3_cross(vh, t1);
-	float r = sqrtf(u1), phi = 2.0f * PI * u2;
-	float p1 = r * cosf(phi), p2 = r * sinf(phi);
+	float r = sqrtf(u1), sin_phi, cos_phi;
+	render_sincos_turns(u2, &sin_phi, &cos_phi);
+	float p1 = r * cos_phi, p2 = r * sin_phi;
 	float s = 0.5f * (1.0f + vh.z);
 	p2 = (1.0f - s) * sqrtf(fmaxf(0.0f, 1.0f - p1 * p1)) + s * p2;
 	vec3 nh = v3_add(v3_add(v3_scale(t1, p1), v3_scale(t2, p2)),
@@ -130,6 +159,15 @@ static vec3 eval_local(const struct render_bsdf *b, vec3 wo, vec3 wi, float *pdf
 
 vec3 render_bsdf_eval(const struct render_bsdf *b, vec3 n, vec3 wo, vec3 wi, float *pdf)
 {
+	if (!b->glossy) {
+		/* Lambertian: only the cosines matter, so no basis is built. */
+		float cos_i = v3_dot(wi, n);
+		*pdf = 0.0f;
+		if (v3_dot(wo, n) <= 1e-6f || cos_i <= 0.0f)
+			return v3(0, 0, 0);
+		*pdf = cos_i / PI;
+		return v3_scale(b->base, cos_i / PI);
+	}
 	struct frame3 f = frame_of(n);
 	return eval_local(b, to_local(&f, wo), to_local(&f, wi), pdf);
 }
@@ -146,8 +184,9 @@ bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, 
 		vec3 h = ggx_sample_visible(b->alpha, lo, u1, u2);
 		li = v3_sub(v3_scale(h, 2.0f * v3_dot(lo, h)), lo);
 	} else {
-		float r = sqrtf(u1), phi = 2.0f * PI * u2;
-		li = v3(r * cosf(phi), r * sinf(phi), sqrtf(fmaxf(0.0f, 1.0f - u1)));
+		float r = sqrtf(u1), sin_phi, cos_phi;
+		render_sincos_turns(u2, &sin_phi, &cos_phi);
+		li = v3(r * cos_phi, r * sin_phi, sqrtf(fmaxf(0.0f, 1.0f - u1)));
 	}
 	if (li.z <= 0.0f)
 		return false;

@@ -47,6 +47,13 @@ vec3 render_bsdf_eval(const struct render_bsdf *b, vec3 n, vec3 wo, vec3 wi, flo
 bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, float u1, float u2,
 			vec3 *wi, vec3 *weight, float *pdf);
 
+/* sin and cos of 2 pi u, for the azimuths of sampled directions: a
+ * quarter-turn reduction and two short polynomials, within 1e-7 of the
+ * exact values (test_render_light) and cheaper than libm's sincosf. They are our own code,
+ * so the numbers are the same on every machine whichever libm variant it
+ * picks (a shard on another CPU must give the same bytes). */
+void render_sincos_turns(float u, float *s, float *c);
+
 /* An orthonormal basis (t, b) around unit n, branch-free (Duff et al.,
  * "Building an Orthonormal Basis, Revisited", JCGT 6(1), 2017). */
 void render_basis(vec3 n, vec3 *t, vec3 *b);

@@ -41,8 +41,9 @@ static vec3 sample_cone(vec3 w, float one_minus_cos, float u1, float u2)
 {
 	float cos_t = 1.0f - u1 * one_minus_cos;
 	float sin_t = sqrtf(fmaxf(0.0f, u1 * one_minus_cos * (2.0f - u1 * one_minus_cos)));
-	float phi = 2.0f * PI * u2;
-	return from_local(w, sin_t * cosf(phi), sin_t * sinf(phi), cos_t);
+	float sin_phi, cos_phi;
+	render_sincos_turns(u2, &sin_phi, &cos_phi);
+	return from_local(w, sin_t * cos_phi, sin_t * sin_phi, cos_t);
 }
 
 /* ---- Sphere ------------------------------------------------------------- */
@@ -187,8 +188,9 @@ static bool dome_sample(const struct render_ctx *ctx, vec3 n, float u1, float u2
 	const struct frame *f = ctx->frame;
 	out->dist = INFINITY;
 	if (ctx->dome->width == 0) {
-		float r = sqrtf(u1), phi = 2.0f * PI * u2, z = sqrtf(fmaxf(0.0f, 1.0f - u1));
-		out->dir = from_local(n, r * cosf(phi), r * sinf(phi), z);
+		float r = sqrtf(u1), z = sqrtf(fmaxf(0.0f, 1.0f - u1)), sin_phi, cos_phi;
+		render_sincos_turns(u2, &sin_phi, &cos_phi);
+		out->dir = from_local(n, r * cos_phi, r * sin_phi, z);
 		out->radiance = f->dome_radiance;
 		out->pdf = z / PI;
 		return out->pdf > 0.0f;

@@ -394,8 +394,9 @@ static bool light_sample(const struct render_ctx *ctx, int l, const struct path 
 	vec3 f = render_bsdf_eval(&v->bsdf, v->ns, v->wo, s.dir, &pdf_b);
 	if (f.x + f.y + f.z <= 0.0f)
 		return false;
-	float w = last ? 1.0f : mis(s.pdf, pdf_b);
-	*contribution = v3_scale(v3_mul(f, s.radiance), w / s.pdf);
+	/* The MIS weight over the pdf: a^2 / (a^2 + b^2) / a in one division. */
+	float weight = last ? 1.0f / s.pdf : s.pdf / (s.pdf * s.pdf + pdf_b * pdf_b);
+	*contribution = v3_scale(v3_mul(f, s.radiance), weight);
 	*origin = v3_add(v->p, v3_scale(v->n, RENDER_RAY_EPSILON));
 	*dir = s.dir;
 	*t_max = isfinite(s.dist) ? s.dist * 0.9999f : INFINITY;
