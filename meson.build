@@ -26,6 +26,11 @@ project('sdgc', ['c', 'cpp'],
 # POSIX and GNU interfaces (clock_gettime, M_PI, strdup) on top of strict C17.
 add_project_arguments('-D_GNU_SOURCE', language: ['c', 'cpp'])
 add_project_arguments('-DSDGC_VERSION="@0@"'.format(meson.project_version()), language: ['c', 'cpp'])
+# Floating point stays IEEE (no fast-math: the same bytes on every machine),
+# but math functions need not set errno and operations are not assumed to
+# trap, which is what lets GCC turn the renderer's loops over 16 lanes
+# (lights.c) into vector instructions. Neither changes a computed value.
+add_project_arguments('-fno-math-errno', '-fno-trapping-math', language: ['c', 'cpp'])
 
 cc = meson.get_compiler('c')
 m_dep = cc.find_library('m')

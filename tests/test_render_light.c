@@ -39,6 +39,7 @@
 #include "image_io.h"
 #include "render/bsdf.h"
 #include "render/render.h"
+#include "render/render_internal.h"
 #include "rng.h"
 #include "sample.h"
 #include "slot.h"
@@ -533,6 +534,62 @@ static void sincos_turns_matches_libm(void **state)
 	assert_true(s == 1.0f && c == 0.0f);
 }
 
+/* ---- A lamp's samples, sixteen at a time --------------------------------- */
+
+/* The packet form of a sphere light's samples (lights.c sphere_sample16,
+ * vectorised) gives the very bits of the single form, lane by lane, at
+ * random points around, near and inside the lamp. */
+static void sphere_samples_in_packets_equal_single_ones(void **state)
+{
+	(void)state;
+	struct frame frame = {.sphere_light_count = 1};
+	frame.sphere_lights[0] = (struct frame_sphere_light){
+		.position = v3(0.3f, 2.5f, -0.7f), .radius = 0.15f, .radiance = v3(7, 6, 5)};
+	struct render_ctx ctx = {.frame = &frame, .light_count = 1};
+	int sampled = 0, refused = 0;
+	for (uint32_t packet = 0; packet < 4096; packet++) {
+		vec3 p[16], n[16];
+		float u1[16], u2[16];
+		for (uint32_t k = 0; k < 16; k++) {
+			uint64_t key = rng_key(99, packet, k);
+			/* Distances from the centre from 0 (inside) to about 4 m,
+			 * some just outside the surface. */
+			float r = 4.0f * rng_float(key, 0) * rng_float(key, 0);
+			if (k == 15)
+				r = 0.15f * (1.0f + 1e-4f * rng_float(key, 1));
+			vec3 d = v3_norm(v3(rng_float(key, 2) - 0.5f, rng_float(key, 3) - 0.5f,
+					    rng_float(key, 4) - 0.5f));
+			p[k] = v3_add(frame.sphere_lights[0].position, v3_scale(d, r));
+			n[k] = v3(0, 1, 0);
+			u1[k] = rng_float(key, 5), u2[k] = rng_float(key, 6);
+		}
+		u1[14] = 1.0f - 0x1p-24f, u2[14] = 0.25f; /* the rim, a quarter turn */
+		uint32_t lanes = (uint32_t)rng_u32(packet, 7) | 0x8001u;
+		struct render_light_sample many[16];
+		uint32_t got = render_light_sample16(&ctx, 0, lanes, p, n, u1, u2, many);
+		for (uint32_t k = 0; k < 16; k++) {
+			if (!(lanes >> k & 1u)) {
+				assert_false(got >> k & 1u);
+				continue;
+			}
+			struct render_light_sample one;
+			bool single = render_light_sample(&ctx, 0, p[k], n[k], u1[k], u2[k], &one);
+			assert_int_equal(single, got >> k & 1u);
+			if (!single) {
+				refused++;
+				continue;
+			}
+			sampled++;
+			assert_memory_equal(&one.dir, &many[k].dir, sizeof one.dir);
+			assert_memory_equal(&one.dist, &many[k].dist, sizeof one.dist);
+			assert_memory_equal(&one.pdf, &many[k].pdf, sizeof one.pdf);
+			assert_memory_equal(&one.radiance, &many[k].radiance, sizeof one.radiance);
+		}
+	}
+	print_message("%d samples equal, %d refused by both (inside the lamp)\n", sampled, refused);
+	assert_true(sampled > 10000 && refused > 100);
+}
+
 /* ---- Colour temperature ------------------------------------------------- */
 
 /* The CIE 1931 Planckian locus by the cubic splines of Kim et al.,
@@ -650,6 +707,7 @@ int main(void)
 		cmocka_unit_test(distant_light_irradiance),
 		cmocka_unit_test(ggx_white_furnace_energy_at_most_one),
 		cmocka_unit_test(sincos_turns_matches_libm),
+		cmocka_unit_test(sphere_samples_in_packets_equal_single_ones),
 		cmocka_unit_test(temperature_matches_the_planckian_locus),
 		cmocka_unit_test(visible_fraction_full_and_half),
 	};

@@ -7,34 +7,6 @@
 
 static const float PI = (float)M_PI;
 
-/* sin and cos of x in [-pi/4, pi/4]: their Taylor series to x^9 and x^8,
- * whose first dropped terms are below 2e-9 and 3e-8 there. */
-static float sin_small(float x)
-{
-	float x2 = x * x;
-	return x * (1.0f + x2 * (-1.0f / 6 + x2 * (1.0f / 120 + x2 * (-1.0f / 5040 + x2 / 362880))));
-}
-
-static float cos_small(float x)
-{
-	float x2 = x * x;
-	return 1.0f + x2 * (-0.5f + x2 * (1.0f / 24 + x2 * (-1.0f / 720 + x2 / 40320)));
-}
-
-void render_sincos_turns(float u, float *s, float *c)
-{
-	/* u = (q + f) / 4 with q the nearest quarter turn, |f| <= 1/2; 4u - q
-	 * is exact in float, so no precision is lost in the reduction. */
-	float q = floorf(4.0f * u + 0.5f), x = (4.0f * u - q) * (0.5f * PI);
-	float sx = sin_small(x), cx = cos_small(x);
-	switch ((int)q & 3) {
-	case 0: *s = sx, *c = cx; break;
-	case 1: *s = cx, *c = -sx; break;
-	case 2: *s = -sx, *c = -cx; break;
-	default: *s = -cx, *c = sx; break;
-	}
-}
-
 void render_basis(vec3 n, vec3 *t, vec3 *b)
 {
 	float sign = copysignf(1.0f, n.z);

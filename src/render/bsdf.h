@@ -52,7 +52,22 @@ bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, 
  * exact values (test_render_light) and cheaper than libm's sincosf. They are our own code,
  * so the numbers are the same on every machine whichever libm variant it
  * picks (a shard on another CPU must give the same bytes). */
-void render_sincos_turns(float u, float *s, float *c);
+static inline void render_sincos_turns(float u, float *s, float *c)
+{
+	/* u = (q + f) / 4 with q the nearest quarter turn (u >= 0, so the
+	 * conversion rounds down) and |f| <= 1/2; 4u - q is exact in float. */
+	const float pi = 3.14159265358979323846f;
+	int q = (int)(4.0f * u + 0.5f);
+	float x = (4.0f * u - (float)q) * (0.5f * pi), x2 = x * x;
+	/* sin and cos of x in [-pi/4, pi/4]: their Taylor series to x^9 and
+	 * x^8, whose first dropped terms are below 2e-9 and 3e-8 there. */
+	float sx = x * (1.0f + x2 * (-1.0f / 6 + x2 * (1.0f / 120 + x2 * (-1.0f / 5040 + x2 / 362880))));
+	float cx = 1.0f + x2 * (-0.5f + x2 * (1.0f / 24 + x2 * (-1.0f / 720 + x2 / 40320)));
+	/* Turn by q quarter turns; no branches, so loops over lanes vectorise. */
+	float s1 = q & 1 ? cx : sx, c1 = q & 1 ? -sx : cx;
+	*s = q & 2 ? -s1 : s1;
+	*c = q & 2 ? -c1 : c1;
+}
 
 /* An orthonormal basis (t, b) around unit n, branch-free (Duff et al.,
  * "Building an Orthonormal Basis, Revisited", JCGT 6(1), 2017). */

@@ -10,6 +10,9 @@
  *   - distant: directions uniform in the cone of the disc;
  *   - dome:    by the image's luminance (dome.c); a constant dome by
  *              cosine about the normal, used at a path's last vertex only.
+ * trace.c asks for a packet's samples at once (render_light_sample16):
+ * sphere lamps, sampled at every vertex of every path, compute them in
+ * vectorised loops over the 16 lanes; the other kinds lane by lane.
  * Lights are not Embree geometry: they are never in the masks, and they do
  * not shadow each other -- only geometry stops a shadow ray -- which both
  * strategies agree on. */
@@ -103,6 +106,58 @@ static bool sphere_hit(const struct frame_sphere_light *l, vec3 p, vec3 dir, flo
 	*radiance = l->radiance;
 	*pdf = 1.0f / (2.0f * PI * omc);
 	return true;
+}
+
+/* sphere_sample for a packet's 16 lanes at once, with the same formulas
+ * written as straight-line loops over the lanes (structure of arrays, no
+ * branches: a lane's test picks a value, never a path), so the compiler
+ * turns each loop into vector instructions and the lanes' long chains of
+ * square roots and divisions overlap. This one light kind is worth it: a
+ * lamp sampled at every vertex was an eighth of office's frame time.
+ * Every lane is computed; those not in `lanes`, or with no sample, are
+ * left out of the returned mask. */
+static uint32_t sphere_sample16(const struct frame_sphere_light *l, uint32_t lanes,
+				const vec3 p[16], const float u1[16], const float u2[16],
+				struct render_light_sample out[16])
+{
+	float cx[16], cy[16], cz[16]; /* from p to the centre */
+	for (int k = 0; k < 16; k++)
+		cx[k] = l->position.x - p[k].x, cy[k] = l->position.y - p[k].y, cz[k] = l->position.z - p[k].z;
+	const float r2 = l->radius * l->radius;
+	float dx[16], dy[16], dz[16], dist[16], pdf[16];
+	int ok[16];
+	for (int k = 0; k < 16; k++) {
+		/* sphere_cone: the cone's axis w and its 1 - cos. */
+		float dist2 = cx[k] * cx[k] + cy[k] * cy[k] + cz[k] * cz[k];
+		float safe2 = dist2 > r2 ? dist2 : 2.0f * r2 + 1.0f; /* inside: any value, left out */
+		float d = sqrtf(safe2), inv = 1.0f / d;
+		float wx = cx[k] * inv, wy = cy[k] * inv, wz = cz[k] * inv;
+		float sin2_max = r2 / safe2, omc = sin2_max / (1.0f + sqrtf(1.0f - sin2_max));
+		/* sample_cone, with the basis of render_basis inline. */
+		float a = u1[k] * omc, cos_t = 1.0f - a;
+		float sin2_t = a * (2.0f - a), sin_t = sqrtf(sin2_t > 0.0f ? sin2_t : 0.0f), sin_phi, cos_phi;
+		render_sincos_turns(u2[k], &sin_phi, &cos_phi);
+		float sign = copysignf(1.0f, wz), b0 = -1.0f / (sign + wz), b1 = wx * wy * b0;
+		float x = sin_t * cos_phi, y = sin_t * sin_phi;
+		dx[k] = (1.0f + sign * wx * wx * b0) * x + b1 * y + wx * cos_t;
+		dy[k] = sign * b1 * x + (sign + wy * wy * b0) * y + wy * cos_t;
+		dz[k] = -sign * wx * x - wy * y + wz * cos_t;
+		/* sphere_t along the sampled direction, from oc = -c. */
+		float b = -(cx[k] * dx[k] + cy[k] * dy[k] + cz[k] * dz[k]);
+		float qx = -cx[k] - dx[k] * b, qy = -cy[k] - dy[k] * b, qz = -cz[k] - dz[k] * b;
+		float h = r2 - (qx * qx + qy * qy + qz * qz);
+		float t = -b - sqrtf(h > 0.0f ? h : 0.0f);
+		dist[k] = (h >= 0.0f) & (t > 0.0f) ? t : d; /* grazing the rim: the centre's distance */
+		pdf[k] = 1.0f / (2.0f * PI * omc);
+		ok[k] = (dist2 > r2) & (omc > 0.0f);
+	}
+	uint32_t sampled = 0;
+	for (int k = 0; k < 16; k++)
+		if ((lanes >> k & 1u) && ok[k]) {
+			out[k] = (struct render_light_sample){v3(dx[k], dy[k], dz[k]), dist[k], l->radiance, pdf[k]};
+			sampled |= 1u << k;
+		}
+	return sampled;
 }
 
 /* ---- Rectangle ---------------------------------------------------------- */
@@ -233,6 +288,20 @@ bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, vec3 n
 	if (light < f->distant_light_count)
 		return distant_sample(&f->distant_lights[light], u1, u2, out);
 	return dome_sample(ctx, n, u1, u2, out);
+}
+
+uint32_t render_light_sample16(const struct render_ctx *ctx, int light, uint32_t lanes,
+			       const vec3 p[16], const vec3 n[16], const float u1[16],
+			       const float u2[16], struct render_light_sample out[16])
+{
+	const struct frame *f = ctx->frame;
+	if (light < f->sphere_light_count)
+		return sphere_sample16(&f->sphere_lights[light], lanes, p, u1, u2, out);
+	uint32_t sampled = 0;
+	for (int k = 0; k < 16; k++)
+		if ((lanes >> k & 1u) && render_light_sample(ctx, light, p[k], n[k], u1[k], u2[k], &out[k]))
+			sampled |= 1u << k;
+	return sampled;
 }
 
 bool render_light_hit(const struct render_ctx *ctx, int light, vec3 p, vec3 dir, float t_max,

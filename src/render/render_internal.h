@@ -111,6 +111,15 @@ struct render_light_sample {
 bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, vec3 n, float u1,
 			 float u2, struct render_light_sample *out);
 
+/* render_light_sample for the lanes of a 16-ray packet: lane k samples
+ * from p[k] with normal n[k] and numbers u1[k], u2[k]. Returns the lanes
+ * with a sample: the same bits as the single form, which trace.c no longer
+ * calls for sphere lights but test_render_light checks the packet form
+ * against, lane by lane. */
+uint32_t render_light_sample16(const struct render_ctx *ctx, int light, uint32_t lanes,
+			       const vec3 p[16], const vec3 n[16], const float u1[16],
+			       const float u2[16], struct render_light_sample out[16]);
+
 /* What a ray from p along unit dir sees of `light` before distance t_max
  * (INFINITY when the ray escapes the geometry): the radiance, and the pdf
  * render_light_sample would have drawn dir with. False: it misses. */

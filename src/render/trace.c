@@ -376,31 +376,40 @@ static void reach_vertex(const struct render_ctx *ctx, struct path *path, struct
 	v->ns = shading_normal(ctx, hit, v->n);
 }
 
-/* Light l's contribution to a vertex if nothing is in the way, and the
- * shadow ray that decides it. False: the sample brings nothing. */
-static bool light_sample(const struct render_ctx *ctx, int l, const struct path *path,
-			 const struct vertex *v, uint32_t c, bool last, vec3 *contribution,
-			 vec3 *origin, vec3 *dir, float *t_max)
+/* What light sample s brings to vertex v if nothing is in the way, and
+ * the shadow ray that decides it. False: it brings nothing. */
+static bool light_contribution(const struct vertex *v, const struct render_light_sample *s,
+			       bool last, vec3 *contribution, vec3 *origin, vec3 *dir, float *t_max)
 {
-	struct render_light_sample s;
-	uint32_t cl = c + 4 + 2 * (uint32_t)l;
-	float u0, u1;
-	path_random2(ctx, path, cl, &u0, &u1);
-	if (!render_light_sample(ctx, l, v->p, v->ns, u0, u1, &s))
-		return false;
-	if (v3_dot(s.dir, v->n) <= 0.0f)
+	if (v3_dot(s->dir, v->n) <= 0.0f)
 		return false; /* below the geometric surface */
 	float pdf_b;
-	vec3 f = render_bsdf_eval(&v->bsdf, v->ns, v->wo, s.dir, &pdf_b);
+	vec3 f = render_bsdf_eval(&v->bsdf, v->ns, v->wo, s->dir, &pdf_b);
 	if (f.x + f.y + f.z <= 0.0f)
 		return false;
 	/* The MIS weight over the pdf: a^2 / (a^2 + b^2) / a in one division. */
-	float weight = last ? 1.0f / s.pdf : s.pdf / (s.pdf * s.pdf + pdf_b * pdf_b);
-	*contribution = v3_scale(v3_mul(f, s.radiance), weight);
+	float weight = last ? 1.0f / s->pdf : s->pdf / (s->pdf * s->pdf + pdf_b * pdf_b);
+	*contribution = v3_scale(v3_mul(f, s->radiance), weight);
 	*origin = v3_add(v->p, v3_scale(v->n, RENDER_RAY_EPSILON));
-	*dir = s.dir;
-	*t_max = isfinite(s.dist) ? s.dist * 0.9999f : INFINITY;
+	*dir = s->dir;
+	*t_max = isfinite(s->dist) ? s->dist * 0.9999f : INFINITY;
 	return true;
+}
+
+/* One sample of light l at each live vertex, drawn for all of them in
+ * one call (render_light_sample16); lanes not live sample from the
+ * origin with zeros, and are left out. Returns the lanes with a sample. */
+static uint32_t sample_light(const struct render_ctx *ctx, int l, const struct path paths[16],
+			     const struct vertex v[16], uint32_t live, uint32_t c,
+			     struct render_light_sample samples[16])
+{
+	vec3 p[16] = {{0}}, ns[16] = {{0}};
+	float u0[16] = {0}, u1[16] = {0};
+	FOR_LANES(k, live) {
+		p[k] = v[k].p, ns[k] = v[k].ns;
+		path_random2(ctx, &paths[k], c + 4 + 2 * (uint32_t)l, &u0[k], &u1[k]);
+	}
+	return render_light_sample16(ctx, l, live, p, ns, u0, u1, samples);
 }
 
 /* Next-event estimation at every live vertex: one sample of each light,
@@ -414,12 +423,14 @@ static void direct_light(const struct render_ctx *ctx, struct path paths[16],
 	for (int l = 0; l < ctx->light_count; l++) {
 		if (!last && l == ctx->constant_dome)
 			continue; /* found by the bounce alone: see lights_along */
+		struct render_light_sample samples[16];
+		uint32_t sampled = sample_light(ctx, l, paths, v, live, c, samples);
 		struct embree_packet shadow; /* lanes are read only where active */
 		shadow.active = 0, shadow.coherent = false;
 		vec3 contribution[16];
-		FOR_LANES(k, live)
-			if (light_sample(ctx, l, &paths[k], &v[k], c, last, &contribution[k],
-					 &shadow.origin[k], &shadow.dir[k], &shadow.t_max[k]))
+		FOR_LANES(k, sampled)
+			if (light_contribution(&v[k], &samples[k], last, &contribution[k],
+					       &shadow.origin[k], &shadow.dir[k], &shadow.t_max[k]))
 				shadow.active |= lane_bit(k);
 		if (!shadow.active)
 			continue;
