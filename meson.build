@@ -26,7 +26,7 @@ project('sdgc', ['c', 'cpp'],
 # POSIX and GNU interfaces (clock_gettime, M_PI, strdup) on top of strict C17.
 add_project_arguments('-D_GNU_SOURCE', language: ['c', 'cpp'])
 add_project_arguments('-DSDGC_VERSION="@0@"'.format(meson.project_version()), language: ['c', 'cpp'])
-# Floating point stays IEEE (no fast-math: the same bytes on every machine),
+# Floating point stays IEEE (no fast-math, so no value depends on the compiler),
 # but math functions need not set errno and operations are not assumed to
 # trap, which is what lets GCC turn the renderer's loops over 16 lanes
 # (lights.c) into vector instructions. Neither changes a computed value.

@@ -271,9 +271,12 @@ static float max3(vec3 v)
  * light are traced as one packet, then its bounce rays as another. Rays
  * from neighbouring pixels start near each other and, towards one lamp,
  * point the same way, so Embree traverses them faster as a packet than
- * one by one (issue 8 measured shadow rays at 2-3x). Each path's
- * arithmetic is the same as if it were traced alone, in the same order;
- * only which rays share a packet changes, never the numbers drawn. */
+ * one by one (issue 8 measured shadow rays at 2-3x). Shading goes by
+ * packet where that pays: a light's samples for the 16 lanes are drawn
+ * in one call (render_light_sample16), which sphere lamps compute in
+ * vector loops. Each path's arithmetic is the same as if it were traced
+ * alone, in the same order; only which rays share a packet changes, never
+ * the numbers drawn. */
 
 /* One path of a packet. */
 struct path {
