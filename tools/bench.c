@@ -530,35 +530,67 @@ static bool run_point(const struct bench_options *o, const char *scratch, struct
 	return true;
 }
 
+/* The points of the scaling report, in the order they run. */
+enum {
+	PIXELS1, PIXELS2, PIXELS3,     /* 128, 256, 512 pixels square, 5 subframes */
+	SUBFRAMES2, SUBFRAMES3, SUBFRAMES4, /* 256 square, 10, 25, 50 subframes */
+	THREADS1, THREADS2,            /* 256 square, 10 subframes, -j 1 and -j 2 */
+	MEMORY10, ENCODING,
+	POINT_COUNT
+};
+
+/* Subframes: the ground truth and the encoding are once a frame, so time
+ * is a fixed cost plus one per subframe, t = a + b s. The least-squares
+ * line through the points at 5, 10, 25 and 50 subframes, and how far the
+ * worst point is from it, as a share of its time. (A line through all
+ * four is what "linear" asks; the slopes between neighbouring points are
+ * differences of noisy times, which on a shared machine moved by more
+ * than the 10% they were held to, either way, from run to run.) */
+static double subframes_fit(const struct point *pt, double *a, double *b)
+{
+	const struct point *at[] = {&pt[PIXELS2], &pt[SUBFRAMES2], &pt[SUBFRAMES3], &pt[SUBFRAMES4]};
+	enum { N = sizeof at / sizeof at[0] };
+	double ms = 0, mt = 0;
+	for (int i = 0; i < N; i++)
+		ms += at[i]->subframes / (double)N, mt += frame_ms(at[i]) / N;
+	double cov = 0, var = 0;
+	for (int i = 0; i < N; i++) {
+		cov += (at[i]->subframes - ms) * (frame_ms(at[i]) - mt);
+		var += (at[i]->subframes - ms) * (at[i]->subframes - ms);
+	}
+	*b = cov / var, *a = mt - *b * ms;
+	double worst = 0;
+	for (int i = 0; i < N; i++) {
+		double t = frame_ms(at[i]);
+		worst = fmax(worst, fabs(t - (*a + *b * at[i]->subframes)) / t);
+	}
+	return worst;
+}
+
 /* The targets, each against its measurement. */
 static void scaling_checks(struct point *pt, json_t *checks)
 {
 	/* Pixels: every other cost is per pixel too, so time is proportional. */
-	check(checks, "pixels x4 (128->256): time x", frame_ms(&pt[1]) / frame_ms(&pt[0]), "",
-	      "4 within 10%", fabs(frame_ms(&pt[1]) / frame_ms(&pt[0]) / 4 - 1) <= 0.10);
-	check(checks, "pixels x4 (256->512): time x", frame_ms(&pt[2]) / frame_ms(&pt[1]), "",
-	      "4 within 10%", fabs(frame_ms(&pt[2]) / frame_ms(&pt[1]) / 4 - 1) <= 0.10);
-	/* Subframes: the ground truth and the encoding are once a frame, so
-	 * time is a fixed cost plus one per subframe, and linear means each
-	 * added subframe costs the same: the slope 10->25 over that of 5->10. */
-	double slope1 = (frame_ms(&pt[3]) - frame_ms(&pt[1])) / 5;
-	double slope2 = (frame_ms(&pt[4]) - frame_ms(&pt[3])) / 15;
-	double slopes = slope1 > 0 ? slope2 / slope1 : 0;
-	check(checks, "subframes: ms per subframe 10->25 / 5->10", slopes, "", "1 within 10%",
-	      fabs(slopes - 1) <= 0.10);
+	double x1 = frame_ms(&pt[PIXELS2]) / frame_ms(&pt[PIXELS1]);
+	double x2 = frame_ms(&pt[PIXELS3]) / frame_ms(&pt[PIXELS2]);
+	check(checks, "pixels x4 (128->256): time x", x1, "", "4 within 10%", fabs(x1 / 4 - 1) <= 0.10);
+	check(checks, "pixels x4 (256->512): time x", x2, "", "4 within 10%", fabs(x2 / 4 - 1) <= 0.10);
+	double a, b, worst = subframes_fit(pt, &a, &b);
+	check(checks, "subframes 5-50: worst point off a line", 100 * worst, "%", "< 10%", worst < 0.10);
 	printf("  %-44s %10.1f ms   (fixed %.1f ms a frame)\n", "  (cost of one subframe at 256x256)",
-	       slope2, frame_ms(&pt[1]) - 5 * slope2);
-	double speedup = frame_ms(&pt[5]) / frame_ms(&pt[6]);
+	       b, a);
+	double speedup = frame_ms(&pt[THREADS1]) / frame_ms(&pt[THREADS2]);
 	check(checks, "threads: -j 1 time / -j 2 time", speedup, "x", ">= 1.85", speedup >= 1.85);
-	double startup = 1e3 * number(pt[2].report, "startup_s", NULL);
+	double startup = 1e3 * number(pt[PIXELS3].report, "startup_s", NULL);
 	check(checks, "start-up, scene file to frame 0 (512x512)", startup, "ms", "< 100", startup < 100);
 	printf("  %-44s compile %.1f ms, assets %.1f ms; before main, loading the program: %.0f ms\n",
-	       "  (of which)", 1e3 * number(pt[2].report, "compile_s", NULL),
-	       1e3 * number(pt[2].report, "assets_s", NULL),
-	       1e3 * number(pt[2].report, "process_start_s", NULL));
-	double memory = number(pt[7].report, "peak_rss_mib", NULL) / number(pt[0].report, "peak_rss_mib", NULL);
+	       "  (of which)", 1e3 * number(pt[PIXELS3].report, "compile_s", NULL),
+	       1e3 * number(pt[PIXELS3].report, "assets_s", NULL),
+	       1e3 * number(pt[PIXELS3].report, "process_start_s", NULL));
+	double memory = number(pt[MEMORY10].report, "peak_rss_mib", NULL) /
+			number(pt[PIXELS1].report, "peak_rss_mib", NULL);
 	check(checks, "peak memory, -n 10A / -n A", memory, "", "1 within 5%", fabs(memory - 1) <= 0.05);
-	const json_t *e = pt[8].report;
+	const json_t *e = pt[ENCODING].report;
 	double wait = number(e, "wall_s", NULL) > 0
 			      ? 100 * number(e, "ms_per_frame", "slot_wait") * number(e, "frames", NULL) /
 					1e3 / number(e, "wall_s", NULL)
@@ -568,18 +600,19 @@ static void scaling_checks(struct point *pt, json_t *checks)
 
 static int scaling(const struct bench_options *o)
 {
-	struct point pt[] = {
-		{"pixels1", 128, 5, -1, 1, false, NULL}, /* also the memory check's -n A */
-		{"pixels2", 256, 5, -1, 1, false, NULL}, /* also subframes 5 */
-		{"pixels3", 512, 5, -1, 1, false, NULL},
-		{"subframes2", 256, 10, -1, 1, false, NULL},
-		{"subframes3", 256, 25, -1, 1, false, NULL},
-		{"threads1", 256, 10, 1, 1, false, NULL},
-		{"threads2", 256, 10, 2, 1, false, NULL},
-		{"memory10", 128, 5, -1, 10, false, NULL},
-		{"encoding", 512, 1, -1, 10, true, NULL},
+	struct point pt[POINT_COUNT] = {
+		[PIXELS1] = {"pixels1", 128, 5, -1, 1, false, NULL}, /* also the memory check's -n A */
+		[PIXELS2] = {"pixels2", 256, 5, -1, 1, false, NULL}, /* also subframes 5 */
+		[PIXELS3] = {"pixels3", 512, 5, -1, 1, false, NULL},
+		[SUBFRAMES2] = {"subframes2", 256, 10, -1, 1, false, NULL},
+		[SUBFRAMES3] = {"subframes3", 256, 25, -1, 1, false, NULL},
+		[SUBFRAMES4] = {"subframes4", 256, 50, -1, 1, false, NULL},
+		[THREADS1] = {"threads1", 256, 10, 1, 1, false, NULL},
+		[THREADS2] = {"threads2", 256, 10, 2, 1, false, NULL},
+		[MEMORY10] = {"memory10", 128, 5, -1, 10, false, NULL},
+		[ENCODING] = {"encoding", 512, 1, -1, 10, true, NULL},
 	};
-	size_t count = sizeof pt / sizeof pt[0];
+	size_t count = POINT_COUNT;
 	char scratch[1024];
 	if (!make_scratch(scratch, sizeof scratch))
 		return 1;

@@ -64,9 +64,9 @@ static inline void render_sincos_turns(float u, float *s, float *c)
 	float sx = x * (1.0f + x2 * (-1.0f / 6 + x2 * (1.0f / 120 + x2 * (-1.0f / 5040 + x2 / 362880))));
 	float cx = 1.0f + x2 * (-0.5f + x2 * (1.0f / 24 + x2 * (-1.0f / 720 + x2 / 40320)));
 	/* Turn by q quarter turns; no branches, so loops over lanes vectorise. */
-	float s1 = q & 1 ? cx : sx, c1 = q & 1 ? -sx : cx;
-	*s = q & 2 ? -s1 : s1;
-	*c = q & 2 ? -c1 : c1;
+	float s1 = (q & 1) ? cx : sx, c1 = (q & 1) ? -sx : cx;
+	*s = (q & 2) ? -s1 : s1;
+	*c = (q & 2) ? -c1 : c1;
 }
 
 /* An orthonormal basis (t, b) around unit n, branch-free (Duff et al.,

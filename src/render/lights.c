@@ -147,7 +147,7 @@ static uint32_t sphere_sample16(const struct frame_sphere_light *l, uint32_t lan
 		float qx = -cx[k] - dx[k] * b, qy = -cy[k] - dy[k] * b, qz = -cz[k] - dz[k] * b;
 		float h = r2 - (qx * qx + qy * qy + qz * qz);
 		float t = -b - sqrtf(h > 0.0f ? h : 0.0f);
-		dist[k] = (h >= 0.0f) & (t > 0.0f) ? t : d; /* grazing the rim: the centre's distance */
+		dist[k] = ((h >= 0.0f) & (t > 0.0f)) ? t : d; /* grazing the rim: the centre's distance */
 		pdf[k] = 1.0f / (2.0f * PI * omc);
 		ok[k] = (dist2 > r2) & (omc > 0.0f);
 	}
