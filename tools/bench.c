@@ -509,24 +509,22 @@ static void print_point(const struct point *p)
 	       number(p->report, "frames", NULL), frame_ms(p), number(p->report, "peak_rss_mib", NULL));
 }
 
-/* Run a point --repeat times and keep the fastest run: on a shared
- * machine the other jobs only ever add time. */
-static bool run_point(const struct bench_options *o, const char *scratch, struct point *p)
+/* Run a point once more and keep the faster of this run and the best so
+ * far: on a shared machine the other jobs only ever add time. */
+static bool run_point_again(const struct bench_options *o, const char *scratch, struct point *p)
 {
-	json_t *best = NULL;
-	for (int i = 0; i < o->repeat; i++) {
-		if (!run_point_once(o, scratch, p)) {
-			json_decref(best);
-			return false;
-		}
-		if (!best || frame_ms(p) < number(best, "ms_per_frame", "total")) {
-			json_decref(best);
-			best = p->report;
-		} else {
-			json_decref(p->report);
-		}
+	json_t *best = p->report;
+	p->report = NULL;
+	if (!run_point_once(o, scratch, p)) {
+		json_decref(best);
+		return false;
 	}
-	p->report = best;
+	if (best && number(best, "ms_per_frame", "total") <= frame_ms(p)) {
+		json_decref(p->report);
+		p->report = best;
+	} else {
+		json_decref(best);
+	}
 	return true;
 }
 
@@ -535,7 +533,8 @@ enum {
 	PIXELS1, PIXELS2, PIXELS3,     /* 128, 256, 512 pixels square, 5 subframes */
 	SUBFRAMES2, SUBFRAMES3, SUBFRAMES4, /* 256 square, 10, 25, 50 subframes */
 	THREADS1, THREADS2,            /* 256 square, 10 subframes, -j 1 and -j 2 */
-	MEMORY10, ENCODING,
+	MEMORY1, MEMORY10,             /* 128 square, -n A and -n 10A */
+	ENCODING,
 	POINT_COUNT
 };
 
@@ -588,7 +587,7 @@ static void scaling_checks(struct point *pt, json_t *checks)
 	       1e3 * number(pt[PIXELS3].report, "assets_s", NULL),
 	       1e3 * number(pt[PIXELS3].report, "process_start_s", NULL));
 	double memory = number(pt[MEMORY10].report, "peak_rss_mib", NULL) /
-			number(pt[PIXELS1].report, "peak_rss_mib", NULL);
+			number(pt[MEMORY1].report, "peak_rss_mib", NULL);
 	check(checks, "peak memory, -n 10A / -n A", memory, "", "1 within 5%", fabs(memory - 1) <= 0.05);
 	const json_t *e = pt[ENCODING].report;
 	double wait = number(e, "wall_s", NULL) > 0
@@ -601,14 +600,17 @@ static void scaling_checks(struct point *pt, json_t *checks)
 static int scaling(const struct bench_options *o)
 {
 	struct point pt[POINT_COUNT] = {
-		[PIXELS1] = {"pixels1", 128, 5, -1, 1, false, NULL}, /* also the memory check's -n A */
-		[PIXELS2] = {"pixels2", 256, 5, -1, 1, false, NULL}, /* also subframes 5 */
+		/* The three sizes render the same number of pixels, so the
+		 * small one's time is as long, and as steady, as the others'. */
+		[PIXELS1] = {"pixels1", 128, 5, -1, 16, false, NULL},
+		[PIXELS2] = {"pixels2", 256, 5, -1, 4, false, NULL}, /* also subframes 5 */
 		[PIXELS3] = {"pixels3", 512, 5, -1, 1, false, NULL},
 		[SUBFRAMES2] = {"subframes2", 256, 10, -1, 1, false, NULL},
 		[SUBFRAMES3] = {"subframes3", 256, 25, -1, 1, false, NULL},
 		[SUBFRAMES4] = {"subframes4", 256, 50, -1, 1, false, NULL},
 		[THREADS1] = {"threads1", 256, 10, 1, 1, false, NULL},
 		[THREADS2] = {"threads2", 256, 10, 2, 1, false, NULL},
+		[MEMORY1] = {"memory1", 128, 5, -1, 1, false, NULL},
 		[MEMORY10] = {"memory10", 128, 5, -1, 10, false, NULL},
 		[ENCODING] = {"encoding", 512, 1, -1, 10, true, NULL},
 	};
@@ -618,16 +620,19 @@ static int scaling(const struct bench_options *o)
 		return 1;
 	double load[3] = {0, 0, 0};
 	getloadavg(load, 3);
-	printf("scaling report: %s, -n %" PRId64 " a point (x10 for memory10 and encoding), the fastest\n"
-	       "of %d runs each; load average %.2f on %ld cores at the start\n", o->scene, o->frames,
+	printf("scaling report: %s, -n %" PRId64 " a point (x16 for pixels1, x4 for pixels2, x10 for\n"
+	       "memory10 and encoding), the fastest\n"
+	       "of %d rounds over the points; load average %.2f on %ld cores at the start\n", o->scene, o->frames,
 	       o->repeat, load[0], sysconf(_SC_NPROCESSORS_ONLN));
+	/* --repeat rounds over all the points, rather than all of one point's
+	 * runs in a row: a point and the one it is compared with (-j 1 and -j
+	 * 2, 5 and 10 subframes) then meet the same spells of load. */
 	bool ok = true;
-	for (size_t i = 0; i < count && ok; i++) {
-		ok = run_point(o, scratch, &pt[i]);
-		if (ok)
-			print_point(&pt[i]);
-		fflush(stdout);
-	}
+	for (int round = 0; round < o->repeat && ok; round++)
+		for (size_t i = 0; i < count && ok; i++)
+			ok = run_point_again(o, scratch, &pt[i]);
+	for (size_t i = 0; i < count && ok; i++)
+		print_point(&pt[i]);
 	json_t *checks = json_array(), *points = json_object();
 	if (ok) {
 		printf("\n");
