@@ -620,9 +620,9 @@ static int scaling(const struct bench_options *o)
 		return 1;
 	double load[3] = {0, 0, 0};
 	getloadavg(load, 3);
-	printf("scaling report: %s, -n %" PRId64 " a point (x16 for pixels1, x4 for pixels2, x10 for\n"
-	       "memory10 and encoding), the fastest\n"
-	       "of %d rounds over the points; load average %.2f on %ld cores at the start\n", o->scene, o->frames,
+	printf("scaling report: %s, -n %" PRId64 " a point (x16 pixels1, x4 pixels2, x10 memory10\n"
+	       "and encoding), the fastest of %d rounds over the points; load average %.2f on %ld\n"
+	       "cores at the start\n", o->scene, o->frames,
 	       o->repeat, load[0], sysconf(_SC_NPROCESSORS_ONLN));
 	/* --repeat rounds over all the points, rather than all of one point's
 	 * runs in a row: a point and the one it is compared with (-j 1 and -j
