@@ -9,6 +9,7 @@
 #include "check.h"
 
 #include <ctype.h>
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -250,6 +251,12 @@ bool dsl_int(struct dsl_ctx *ctx, const struct node *node, const char *path,
 		return dsl_type_error(ctx, node, "an integer", path);
 	if (!check_range(ctx, node, path, range, v))
 		return false;
+	/* The ranges are doubles; beyond int the conversion is undefined. */
+	if (v < INT_MIN || v > INT_MAX) {
+		diag_error(ctx->diag, dsl_at(ctx, node), "%s %.0f is beyond what an integer holds "
+			   "(%d to %d)", path, v, INT_MIN, INT_MAX);
+		return false;
+	}
 	*out = (int)v;
 	return true;
 }
