@@ -41,15 +41,29 @@ static inline uint64_t rng_subkey(uint64_t key, uint64_t sub)
 	return rng_mix64(key ^ rng_mix64(sub));
 }
 
+/* rng_u32 with the counter's half of the work done beforehand:
+ * rng_u32(key, c) == rng_u32_mixed(key, rng_mix64(c)). The path tracer
+ * draws the same few counters for every pixel, so it hashes each once
+ * per packet of 16 paths rather than once per number. */
+static inline uint32_t rng_u32_mixed(uint64_t key, uint64_t mixed_counter)
+{
+	return (uint32_t)(rng_mix64(key + mixed_counter) >> 32);
+}
+
 static inline uint32_t rng_u32(uint64_t key, uint32_t counter)
 {
-	return (uint32_t)(rng_mix64(key + rng_mix64(counter)) >> 32);
+	return rng_u32_mixed(key, rng_mix64(counter));
 }
 
 /* Uniform in [0, 1): the top 24 bits, so every value is exactly a float. */
+static inline float rng_float_mixed(uint64_t key, uint64_t mixed_counter)
+{
+	return (float)(rng_u32_mixed(key, mixed_counter) >> 8) * 0x1p-24f;
+}
+
 static inline float rng_float(uint64_t key, uint32_t counter)
 {
-	return (float)(rng_u32(key, counter) >> 8) * 0x1p-24f;
+	return rng_float_mixed(key, rng_mix64(counter));
 }
 
 /* FNV-1a of a string: how a scene path such as "camera.position" becomes a

@@ -329,25 +329,47 @@ static void sobol_seeds(const struct render_ctx *ctx, uint64_t pixel_key,
 		render_sobol_seeds(rng_mix64(pixel_key ^ (0x9e3779b97f4a7c15ull * (g + 1))), &seeds[g]);
 }
 
-/* Random number `counter` of a path (the numbers are listed at RNG_*):
- * from the pixel's scrambled Sobol points (the default) or independent. */
-static float path_random(const struct render_ctx *ctx, const struct path *path, uint32_t counter)
+/* The counters of one block of a path's numbers (a path vertex's, or
+ * the jitter's; RNG_* above), each hashed once for all 16 paths of a
+ * packet rather than once per number (rng_float_mixed): the hashes were
+ * a tenth of office's frame time. Only the counters in use are hashed:
+ * the bounce's four and two per light. */
+struct counters {
+	uint32_t first;
+	uint64_t mixed[RNG_PER_BOUNCE]; /* rng_mix64(first + i) */
+};
+
+static void make_counters(const struct render_ctx *ctx, uint32_t first, struct counters *out)
 {
+	out->first = first;
+	int used = 4 + 2 * ctx->light_count;
+	for (int i = 0; i < used; i++)
+		out->mixed[i] = rng_mix64(first + (uint32_t)i);
+}
+
+/* Random number `first + i` of a path (the numbers are listed at RNG_*):
+ * from the pixel's scrambled Sobol points (the default) or independent. */
+static float path_random(const struct render_ctx *ctx, const struct path *path,
+			 const struct counters *cs, int i)
+{
+	uint32_t counter = cs->first + (uint32_t)i;
 	if (!ctx->sobol || counter >= SOBOL_COUNTERS)
-		return rng_float(path->key, counter);
+		return rng_float_mixed(path->key, cs->mixed[i]);
 	int dim;
 	uint32_t group = sobol_group(counter, &dim);
 	return render_sobol_sample(&path->sobol[group], path->subframe, dim);
 }
 
-/* Random numbers `counter` and `counter + 1`, which are always dimensions
- * 0 and 1 of one group: a pixel's jitter, a bounce's direction, a light
- * sample. */
-static void path_random2(const struct render_ctx *ctx, const struct path *path, uint32_t counter,
-			 float *u0, float *u1)
+/* Random numbers `first + i` and the one after, which are always
+ * dimensions 0 and 1 of one group: a pixel's jitter, a bounce's
+ * direction, a light sample. */
+static void path_random2(const struct render_ctx *ctx, const struct path *path,
+			 const struct counters *cs, int i, float *u0, float *u1)
 {
+	uint32_t counter = cs->first + (uint32_t)i;
 	if (!ctx->sobol || counter >= SOBOL_COUNTERS) {
-		*u0 = rng_float(path->key, counter), *u1 = rng_float(path->key, counter + 1);
+		*u0 = rng_float_mixed(path->key, cs->mixed[i]);
+		*u1 = rng_float_mixed(path->key, cs->mixed[i + 1]);
 		return;
 	}
 	int dim;
@@ -403,14 +425,14 @@ static bool light_contribution(const struct vertex *v, const struct render_light
  * one call (render_light_sample16); lanes not live sample from the
  * origin with zeros, and are left out. Returns the lanes with a sample. */
 static uint32_t sample_light(const struct render_ctx *ctx, int l, const struct path paths[16],
-			     const struct vertex v[16], uint32_t live, uint32_t c,
+			     const struct vertex v[16], uint32_t live, const struct counters *cs,
 			     struct render_light_sample samples[16])
 {
 	vec3 p[16] = {{0}}, ns[16] = {{0}};
 	float u0[16] = {0}, u1[16] = {0};
 	FOR_LANES(k, live) {
 		p[k] = v[k].p, ns[k] = v[k].ns;
-		path_random2(ctx, &paths[k], c + 4 + 2 * (uint32_t)l, &u0[k], &u1[k]);
+		path_random2(ctx, &paths[k], cs, 4 + 2 * l, &u0[k], &u1[k]);
 	}
 	return render_light_sample16(ctx, l, live, p, ns, u0, u1, samples);
 }
@@ -418,7 +440,7 @@ static uint32_t sample_light(const struct render_ctx *ctx, int l, const struct p
 /* Next-event estimation at every live vertex: one sample of each light,
  * the block's shadow rays towards it traced as one packet. */
 static void direct_light(const struct render_ctx *ctx, struct path paths[16],
-			 const struct vertex v[16], uint32_t live, uint32_t c, bool last)
+			 const struct vertex v[16], uint32_t live, const struct counters *cs, bool last)
 {
 	vec3 direct[16];
 	FOR_LANES(k, live)
@@ -427,7 +449,7 @@ static void direct_light(const struct render_ctx *ctx, struct path paths[16],
 		if (!last && l == ctx->constant_dome)
 			continue; /* found by the bounce alone: see lights_along */
 		struct render_light_sample samples[16];
-		uint32_t sampled = sample_light(ctx, l, paths, v, live, c, samples);
+		uint32_t sampled = sample_light(ctx, l, paths, v, live, cs, samples);
 		struct embree_packet shadow; /* lanes are read only where active */
 		shadow.active = 0, shadow.coherent = false;
 		vec3 contribution[16];
@@ -448,12 +470,12 @@ static void direct_light(const struct render_ctx *ctx, struct path paths[16],
 /* Draw a path's next direction from its BSDF, and play Russian roulette.
  * False: the path ends here. */
 static bool choose_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
-			  int bounce, uint32_t c)
+			  int bounce, const struct counters *cs)
 {
 	vec3 weight;
 	/* The lobe choice only matters where there are two lobes. */
-	float lobe = v->bsdf.glossy ? path_random(ctx, path, c) : 0.5f, u1, u2;
-	path_random2(ctx, path, c + 1, &u1, &u2);
+	float lobe = v->bsdf.glossy ? path_random(ctx, path, cs, 0) : 0.5f, u1, u2;
+	path_random2(ctx, path, cs, 1, &u1, &u2);
 	if (!render_bsdf_sample(&v->bsdf, v->ns, v->wo, lobe, u1, u2, &path->dir, &weight,
 				&path->pdf_b) ||
 	    v3_dot(path->dir, v->n) <= 0.0f)
@@ -462,7 +484,7 @@ static bool choose_bounce(const struct render_ctx *ctx, struct path *path, const
 	/* Russian roulette: end some paths, weigh up the others. */
 	if (bounce >= ROULETTE_AFTER) {
 		float q = fminf(0.95f, max3(path->throughput));
-		if (!(path_random(ctx, path, c + 3) < q))
+		if (!(path_random(ctx, path, cs, 3) < q))
 			return false;
 		path->throughput = v3_scale(path->throughput, 1.0f / q);
 	}
@@ -473,12 +495,12 @@ static bool choose_bounce(const struct render_ctx *ctx, struct path *path, const
 /* The live paths' next segments, as one packet, and any light each runs
  * into on the way. Returns the paths that reached a surface. */
 static uint32_t bounce(const struct render_ctx *ctx, struct path paths[16], const struct vertex v[16],
-		       uint32_t live, int depth, uint32_t c)
+		       uint32_t live, int depth, const struct counters *cs)
 {
 	struct embree_packet rays; /* lanes are read only where active */
 	rays.active = 0, rays.coherent = false;
 	FOR_LANES(k, live)
-		if (choose_bounce(ctx, &paths[k], &v[k], depth, c)) {
+		if (choose_bounce(ctx, &paths[k], &v[k], depth, cs)) {
 			rays.active |= lane_bit(k);
 			rays.origin[k] = paths[k].origin, rays.dir[k] = paths[k].dir;
 			rays.t_max[k] = INFINITY;
@@ -507,12 +529,13 @@ static void trace_paths(const struct render_ctx *ctx, struct path paths[16], uin
 		struct vertex v[16];
 		FOR_LANES(k, live)
 			reach_vertex(ctx, &paths[k], &v[k]);
-		uint32_t c = 2u + (uint32_t)depth * RNG_PER_BOUNCE;
+		struct counters cs;
+		make_counters(ctx, 2u + (uint32_t)depth * RNG_PER_BOUNCE, &cs);
 		bool last = depth >= ctx->plan->render.max_bounces;
-		direct_light(ctx, paths, v, live, c, last);
+		direct_light(ctx, paths, v, live, &cs, last);
 		if (last)
 			return;
-		live = bounce(ctx, paths, v, live, depth, c);
+		live = bounce(ctx, paths, v, live, depth, &cs);
 	}
 }
 
@@ -559,6 +582,8 @@ static void colour_block(const struct render_ctx *ctx, const struct block *b)
 				sobol_seeds(ctx, pixel_keys[k], seeds[k]);
 			sums[k] = v3(0, 0, 0);
 		}
+	struct counters jitter;
+	make_counters(ctx, 0, &jitter);
 	for (int s = 0; s < subframes; s++) {
 		struct path paths[16];
 		struct embree_packet rays = {.active = lanes, .coherent = true};
@@ -570,7 +595,7 @@ static void colour_block(const struct render_ctx *ctx, const struct block *b)
 						      .key = rng_subkey(pixel_keys[k], (uint64_t)s),
 						      .throughput = v3(1, 1, 1), .origin = cam->position};
 				float jx, jy;
-				path_random2(ctx, path, 0, &jx, &jy);
+				path_random2(ctx, path, &jitter, 0, &jx, &jy);
 				path->dir = render_camera_ray(cam, (float)x + jx, (float)y + jy);
 				rays.origin[k] = cam->position, rays.dir[k] = path->dir;
 				rays.t_max[k] = INFINITY;
