@@ -120,7 +120,9 @@ void render_replay(const struct render_ctx *ctx, struct render_thread *thread)
 
 void render_threads_free(struct render_thread *threads, int count)
 {
-	for (int i = 0; threads && i < count; i++)
+	for (int i = 0; threads && i < count; i++) {
 		free(threads[i].log);
+		free(threads[i].wave);
+	}
 	free(threads);
 }

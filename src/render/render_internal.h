@@ -47,7 +47,11 @@ struct render_thread {
 	struct render_logged_packet *log;
 	size_t log_length, log_capacity;
 	uint32_t replay_sink;
+	struct render_wave *wave; /* the paths in flight (trace.c)       */
 };
+
+/* A thread's paths in flight, made once per run; free() releases it. */
+struct render_wave *render_wave_create(void);
 
 struct render_scene {
 	const struct plan *plan;

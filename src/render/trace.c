@@ -83,8 +83,17 @@ struct render_scene *render_scene_create(const struct plan *plan, int threads, c
 		free(scene);
 		return NULL;
 	}
-	for (int t = 0; t < scene->threads; t++)
-		scene->thread_state[t] = (struct render_thread){0};
+	bool made = true;
+	for (int t = 0; t < scene->threads; t++) {
+		scene->thread_state[t] = (struct render_thread){.wave = render_wave_create()};
+		made = made && scene->thread_state[t].wave;
+	}
+	if (!made) {
+		snprintf(err, err_size, "out of memory for the render threads' paths");
+		render_threads_free(scene->thread_state, scene->threads);
+		free(scene);
+		return NULL;
+	}
 	if (!render_dome_map_init(&scene->dome, plan->has_dome ? plan->dome.image : NULL)) {
 		snprintf(err, err_size, "out of memory for the dome's sampling tables");
 		render_threads_free(scene->thread_state, scene->threads);
@@ -266,17 +275,14 @@ static float max3(vec3 v)
 
 /* ---- Paths, sixteen at a time --------------------------------------------
  *
- * A block's 16 paths of one subframe go on together: at each depth, every
- * live path shades its vertex, then the block's shadow rays towards each
- * light are traced as one packet, then its bounce rays as another. Rays
- * from neighbouring pixels start near each other and, towards one lamp,
- * point the same way, so Embree traverses them faster as a packet than
- * one by one (issue 8 measured shadow rays at 2-3x). Shading goes by
- * packet where that pays: a light's samples for the 16 lanes are drawn
- * in one call (render_light_sample16), which sphere lamps compute in
- * vector loops. Each path's arithmetic is the same as if it were traced
- * alone, in the same order; only which rays share a packet changes, never
- * the numbers drawn. */
+ * Paths are shaded sixteen at a time, a 4x4 block's paths of one
+ * subframe, the width of an Embree packet: its camera rays are one
+ * packet, and a light's samples for the 16 lanes are drawn in one call
+ * (render_light_sample16), which sphere lamps compute in vector loops.
+ * Rays from neighbouring pixels start near each other and, towards one
+ * lamp, point the same way, so Embree traverses them faster as a packet
+ * than one by one (issue 8 measured shadow rays at 2-3x). Shadow and
+ * bounce rays go to Embree by waves of such packets (see "Waves"). */
 
 /* One path of a packet. */
 struct path {
@@ -437,36 +443,6 @@ static uint32_t sample_light(const struct render_ctx *ctx, int l, const struct p
 	return render_light_sample16(ctx, l, live, p, ns, u0, u1, samples);
 }
 
-/* Next-event estimation at every live vertex: one sample of each light,
- * the block's shadow rays towards it traced as one packet. */
-static void direct_light(const struct render_ctx *ctx, struct path paths[16],
-			 const struct vertex v[16], uint32_t live, const struct counters *cs, bool last)
-{
-	vec3 direct[16];
-	FOR_LANES(k, live)
-		direct[k] = v3(0, 0, 0);
-	for (int l = 0; l < ctx->light_count; l++) {
-		if (!last && l == ctx->constant_dome)
-			continue; /* found by the bounce alone: see lights_along */
-		struct render_light_sample samples[16];
-		uint32_t sampled = sample_light(ctx, l, paths, v, live, cs, samples);
-		struct embree_packet shadow; /* lanes are read only where active */
-		shadow.active = 0, shadow.coherent = false;
-		vec3 contribution[16];
-		FOR_LANES(k, sampled)
-			if (light_contribution(&v[k], &samples[k], last, &contribution[k],
-					       &shadow.origin[k], &shadow.dir[k], &shadow.t_max[k]))
-				shadow.active |= lane_bit(k);
-		if (!shadow.active)
-			continue;
-		uint32_t lit = shadow.active & ~render_occlude(ctx, RENDER_RAYS_SHADOW, &shadow);
-		FOR_LANES(k, lit)
-			direct[k] = v3_add(direct[k], contribution[k]);
-	}
-	FOR_LANES(k, live)
-		paths[k].radiance = v3_add(paths[k].radiance, v3_mul(paths[k].throughput, direct[k]));
-}
-
 /* Draw a path's next direction from its BSDF, and play Russian roulette.
  * False: the path ends here. */
 static bool choose_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
@@ -492,50 +468,225 @@ static bool choose_bounce(const struct render_ctx *ctx, struct path *path, const
 	return true;
 }
 
-/* The live paths' next segments, as one packet, and any light each runs
- * into on the way. Returns the paths that reached a surface. */
-static uint32_t bounce(const struct render_ctx *ctx, struct path paths[16], const struct vertex v[16],
-		       uint32_t live, int depth, const struct counters *cs)
+/* ---- Waves: a tile's paths, a thousand at a time ----------------------------
+ *
+ * Paths go on in waves: the paths of a tile's sixteen blocks for
+ * WAVE_SUBFRAMES subframes, up to 1024 of them, advance one vertex at a
+ * time together. At each depth every live path shades its vertex; then
+ * the wave's shadow rays towards each light, and then its bounce rays,
+ * are sorted by the octant of their direction and handed to Embree 16 at
+ * a time. Rays that go the same way traverse the BVH alike, and the
+ * packets stay full while paths die, so Embree traces the same rays in a
+ * fifth less time than in the blocks' own packets (measured on office's
+ * logged rays: the sort pays from about a thousand paths on, and a
+ * quarter of that buys half as much). A path's own arithmetic is the same
+ * as if it were traced alone, in the same order; only which rays share a
+ * packet changes, never the numbers drawn. */
+
+struct block {
+	int x0, y0, x1, y1; /* pixels [x0, x1) x [y0, y1), at most 4x4, lanes in row order */
+};
+
+enum {
+	WAVE_SUBFRAMES = 4,
+	WAVE_BLOCKS = (TILE / 4) * (TILE / 4),
+	WAVE_PACKETS = WAVE_BLOCKS * WAVE_SUBFRAMES,
+	WAVE_PATHS = 16 * WAVE_PACKETS,
+};
+
+/* Rays of a wave waiting for Embree, each with its path (packet * 16 + lane). */
+struct wave_rays {
+	int count;
+	vec3 origin[WAVE_PATHS], dir[WAVE_PATHS];
+	float t_max[WAVE_PATHS];
+	uint16_t path[WAVE_PATHS];
+};
+
+/* A render thread's wave, allocated once per run (render_scene_create):
+ * 384 KiB, well within a core's L2 cache (2 MiB on the benchmark's Xeon). */
+struct render_wave {
+	int packets;                           /* in use: blocks x subframes      */
+	struct path paths[WAVE_PACKETS][16];
+	struct vertex vertices[WAVE_PACKETS][16];
+	uint32_t live[WAVE_PACKETS];           /* lanes whose path goes on        */
+	vec3 direct[WAVE_PACKETS][16];         /* this vertex's light samples     */
+	struct wave_rays rays;
+	vec3 contribution[WAVE_PATHS];         /* per shadow ray, if unblocked    */
+	uint16_t order[WAVE_PATHS];            /* rays.path sorted by octant      */
+	/* Per pixel of the tile, by block and lane: */
+	uint64_t pixel_keys[WAVE_BLOCKS][16];
+	struct render_sobol_seeds seeds[WAVE_BLOCKS][16][SOBOL_GROUPS];
+	vec3 sums[WAVE_BLOCKS][16];
+};
+
+struct render_wave *render_wave_create(void)
 {
-	struct embree_packet rays; /* lanes are read only where active */
-	rays.active = 0, rays.coherent = false;
-	FOR_LANES(k, live)
-		if (choose_bounce(ctx, &paths[k], &v[k], depth, cs)) {
-			rays.active |= lane_bit(k);
-			rays.origin[k] = paths[k].origin, rays.dir[k] = paths[k].dir;
-			rays.t_max[k] = INFINITY;
-		}
-	if (!rays.active)
-		return 0;
-	struct embree_hit hits[16];
-	render_trace(ctx, RENDER_RAYS_BOUNCE, &rays, hits);
-	uint32_t reached = 0;
-	FOR_LANES(k, rays.active) {
-		struct path *path = &paths[k];
-		path->hit = hits[k];
-		vec3 seen = lights_along(ctx, path->origin, path->dir, hits[k].hit ? hits[k].t : INFINITY,
-					 path->pdf_b);
-		path->radiance = v3_add(path->radiance, v3_mul(path->throughput, seen));
-		if (hits[k].hit)
-			reached |= lane_bit(k);
-	}
-	return reached;
+	return aligned_alloc(64, (sizeof(struct render_wave) + 63) / 64 * 64);
 }
 
-/* Follow the paths whose camera rays hit something (`live`) to the end. */
-static void trace_paths(const struct render_ctx *ctx, struct path paths[16], uint32_t live)
+static void add_ray(struct wave_rays *rays, int packet, uint32_t lane, vec3 origin, vec3 dir,
+		    float t_max)
 {
-	for (int depth = 0; live; depth++) {
-		struct vertex v[16];
-		FOR_LANES(k, live)
-			reach_vertex(ctx, &paths[k], &v[k]);
+	int i = rays->count++;
+	rays->origin[i] = origin, rays->dir[i] = dir, rays->t_max[i] = t_max;
+	rays->path[i] = (uint16_t)(16 * packet + (int)lane);
+}
+
+static int octant(vec3 d)
+{
+	return (d.x < 0.0f) | (d.y < 0.0f) << 1 | (d.z < 0.0f) << 2;
+}
+
+/* The wave's rays in order of their direction's octant, by a stable
+ * counting sort (so rays of neighbouring pixels stay neighbours within
+ * an octant); starts[o] is where octant o begins, starts[8] the end. */
+static void sort_by_octant(const struct wave_rays *rays, uint16_t order[], int starts[9])
+{
+	int count[8] = {0};
+	for (int i = 0; i < rays->count; i++)
+		count[octant(rays->dir[i])]++;
+	starts[0] = 0;
+	for (int o = 0; o < 8; o++)
+		starts[o + 1] = starts[o] + count[o];
+	int next[8];
+	for (int o = 0; o < 8; o++)
+		next[o] = starts[o];
+	for (int i = 0; i < rays->count; i++)
+		order[next[octant(rays->dir[i])]++] = (uint16_t)i;
+}
+
+/* Hand the wave's rays to Embree in packets of one octant each, at most
+ * 16 rays: `on_packet` gets each packet and which rays (indices into
+ * rays) its lanes are. */
+typedef void on_packet_fn(const struct render_ctx *ctx, struct render_wave *w,
+			  const struct embree_packet *packet, const uint16_t *which, int n);
+
+static void trace_sorted(const struct render_ctx *ctx, struct render_wave *w, on_packet_fn *on_packet)
+{
+	int starts[9];
+	sort_by_octant(&w->rays, w->order, starts);
+	for (int o = 0; o < 8; o++)
+		for (int i = starts[o]; i < starts[o + 1]; i += 16) {
+			int n = starts[o + 1] - i < 16 ? starts[o + 1] - i : 16;
+			struct embree_packet packet = {.active = n == 16 ? 0xffffu : lane_bit((uint32_t)n) - 1u};
+			for (int j = 0; j < n; j++) {
+				int r = w->order[i + j];
+				packet.origin[j] = w->rays.origin[r], packet.dir[j] = w->rays.dir[r];
+				packet.t_max[j] = w->rays.t_max[r];
+			}
+			on_packet(ctx, w, &packet, &w->order[i], n);
+		}
+}
+
+static struct path *path_of(struct render_wave *w, uint16_t path)
+{
+	return &w->paths[path / 16][path % 16];
+}
+
+/* A packet of shadow rays: the unblocked ones bring their contribution. */
+static void on_shadow_packet(const struct render_ctx *ctx, struct render_wave *w,
+			     const struct embree_packet *packet, const uint16_t *which, int n)
+{
+	uint32_t blocked = render_occlude(ctx, RENDER_RAYS_SHADOW, packet);
+	for (int j = 0; j < n; j++)
+		if (!(blocked & lane_bit((uint32_t)j))) {
+			uint16_t p = w->rays.path[which[j]];
+			vec3 *direct = &w->direct[p / 16][p % 16];
+			*direct = v3_add(*direct, w->contribution[which[j]]);
+		}
+}
+
+/* A packet of bounce rays: each path gets its next hit. */
+static void on_bounce_packet(const struct render_ctx *ctx, struct render_wave *w,
+			     const struct embree_packet *packet, const uint16_t *which, int n)
+{
+	struct embree_hit hits[16];
+	render_trace(ctx, RENDER_RAYS_BOUNCE, packet, hits);
+	for (int j = 0; j < n; j++)
+		path_of(w, w->rays.path[which[j]])->hit = hits[j];
+}
+
+/* Next-event estimation at every live vertex of the wave: one sample of
+ * each light, the wave's shadow rays towards it traced sorted. */
+static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
+			 const struct counters *cs, bool last)
+{
+	for (int p = 0; p < w->packets; p++)
+		FOR_LANES(k, w->live[p])
+			w->direct[p][k] = v3(0, 0, 0);
+	for (int l = 0; l < ctx->light_count; l++) {
+		if (!last && l == ctx->constant_dome)
+			continue; /* found by the bounce alone: see lights_along */
+		w->rays.count = 0;
+		for (int p = 0; p < w->packets; p++) {
+			struct render_light_sample samples[16];
+			uint32_t sampled = sample_light(ctx, l, w->paths[p], w->vertices[p], w->live[p], cs,
+							samples);
+			FOR_LANES(k, sampled) {
+				vec3 origin, dir;
+				float t_max;
+				int r = w->rays.count;
+				if (light_contribution(&w->vertices[p][k], &samples[k], last,
+						       &w->contribution[r], &origin, &dir, &t_max))
+					add_ray(&w->rays, p, k, origin, dir, t_max);
+			}
+		}
+		trace_sorted(ctx, w, on_shadow_packet);
+	}
+	for (int p = 0; p < w->packets; p++)
+		FOR_LANES(k, w->live[p]) {
+			struct path *path = &w->paths[p][k];
+			path->radiance = v3_add(path->radiance, v3_mul(path->throughput, w->direct[p][k]));
+		}
+}
+
+/* The live paths' next segments, traced sorted, and any light each runs
+ * into on the way; the paths that reached a surface stay live. */
+static void bounce(const struct render_ctx *ctx, struct render_wave *w, int depth,
+		   const struct counters *cs)
+{
+	w->rays.count = 0;
+	for (int p = 0; p < w->packets; p++) {
+		FOR_LANES(k, w->live[p]) {
+			struct path *path = &w->paths[p][k];
+			if (choose_bounce(ctx, path, &w->vertices[p][k], depth, cs))
+				add_ray(&w->rays, p, k, path->origin, path->dir, INFINITY);
+		}
+		w->live[p] = 0;
+	}
+	trace_sorted(ctx, w, on_bounce_packet);
+	/* In the order the rays were added, so each path's sums are too. */
+	for (int r = 0; r < w->rays.count; r++) {
+		uint16_t p = w->rays.path[r];
+		struct path *path = path_of(w, p);
+		const struct embree_hit *hit = &path->hit;
+		vec3 seen = lights_along(ctx, path->origin, path->dir, hit->hit ? hit->t : INFINITY,
+					 path->pdf_b);
+		path->radiance = v3_add(path->radiance, v3_mul(path->throughput, seen));
+		if (hit->hit)
+			w->live[p / 16] |= lane_bit(p % 16u);
+	}
+}
+
+/* Follow the wave's paths whose camera rays hit something to the end. */
+static void trace_wave(const struct render_ctx *ctx, struct render_wave *w)
+{
+	for (int depth = 0;; depth++) {
+		uint32_t any = 0;
+		for (int p = 0; p < w->packets; p++) {
+			any |= w->live[p];
+			FOR_LANES(k, w->live[p])
+				reach_vertex(ctx, &w->paths[p][k], &w->vertices[p][k]);
+		}
+		if (!any)
+			return;
 		struct counters cs;
 		make_counters(ctx, 2u + (uint32_t)depth * RNG_PER_BOUNCE, &cs);
 		bool last = depth >= ctx->plan->render.max_bounces;
-		direct_light(ctx, paths, v, live, &cs, last);
+		direct_light(ctx, w, &cs, last);
 		if (last)
 			return;
-		live = bounce(ctx, paths, v, live, depth, &cs);
+		bounce(ctx, w, depth, &cs);
 	}
 }
 
@@ -551,76 +702,93 @@ static uint8_t encode_srgb(float linear)
 	return (uint8_t)(s * 255.0f + 0.5f);
 }
 
-/* A block of pixels [x0, x1) x [y0, y1), at most 4x4: its lanes in row
- * order. */
-struct block {
-	int x0, y0, x1, y1;
-};
-
 static uint32_t block_lanes(const struct block *b)
 {
 	int n = (b->x1 - b->x0) * (b->y1 - b->y0);
 	return n >= 16 ? 0xffffu : lane_bit((uint32_t)n) - 1u;
 }
 
-/* The linear colour of a block: for each subframe, its jittered camera
- * rays as one coherent packet, then their paths together. Per pixel, the
- * subframes are summed in order; the mean times 2^exposure goes to
- * slot->rgb_linear. */
-static void colour_block(const struct render_ctx *ctx, const struct block *b)
+/* Start packet p of the wave: block b's paths of subframe s, their
+ * jittered camera rays traced as one coherent packet, and what the
+ * camera sees of the lights directly, counted whole. */
+static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int p, int b,
+			const struct block *block, int s, const struct counters *jitter)
 {
 	const struct frame_camera *cam = &ctx->frame->camera;
-	int subframes = ctx->plan->render.subframes;
-	uint32_t lanes = block_lanes(b);
-	uint64_t pixel_keys[16];
-	struct render_sobol_seeds seeds[16][SOBOL_GROUPS];
-	vec3 sums[16];
-	for (int y = b->y0, k = 0; y < b->y1; y++)
-		for (int x = b->x0; x < b->x1; x++, k++) {
-			pixel_keys[k] = rng_subkey(ctx->pixel_key, (size_t)y * (size_t)cam->width + (size_t)x);
-			if (ctx->sobol)
-				sobol_seeds(ctx, pixel_keys[k], seeds[k]);
-			sums[k] = v3(0, 0, 0);
+	struct path *paths = w->paths[p];
+	uint32_t lanes = block_lanes(block);
+	struct embree_packet rays = {.active = lanes, .coherent = true};
+	for (int y = block->y0, k = 0; y < block->y1; y++)
+		for (int x = block->x0; x < block->x1; x++, k++) {
+			struct path *path = &paths[k];
+			uint64_t pixel_key = w->pixel_keys[b][k];
+			*path = (struct path){.pixel_key = pixel_key, .subframe = (uint32_t)s,
+					      .sobol = w->seeds[b][k],
+					      .key = rng_subkey(pixel_key, (uint64_t)s),
+					      .throughput = v3(1, 1, 1), .origin = cam->position};
+			float jx, jy;
+			path_random2(ctx, path, jitter, 0, &jx, &jy);
+			path->dir = render_camera_ray(cam, (float)x + jx, (float)y + jy);
+			rays.origin[k] = cam->position, rays.dir[k] = path->dir;
+			rays.t_max[k] = INFINITY;
 		}
+	struct embree_hit hits[16];
+	render_trace(ctx, RENDER_RAYS_CAMERA, &rays, hits);
+	w->live[p] = 0;
+	FOR_LANES(k, lanes) {
+		paths[k].hit = hits[k];
+		paths[k].radiance = lights_along(ctx, cam->position, paths[k].dir,
+						 hits[k].hit ? hits[k].t : INFINITY, -1.0f);
+		if (hits[k].hit)
+			w->live[p] |= lane_bit(k);
+	}
+}
+
+/* The pixels' keys and Sobol seeds, and their sums set to zero. */
+static void start_tile(const struct render_ctx *ctx, struct render_wave *w,
+		       const struct block blocks[], int n)
+{
+	int width = ctx->frame->camera.width;
+	for (int b = 0; b < n; b++)
+		for (int y = blocks[b].y0, k = 0; y < blocks[b].y1; y++)
+			for (int x = blocks[b].x0; x < blocks[b].x1; x++, k++) {
+				uint64_t key = rng_subkey(ctx->pixel_key, (size_t)y * (size_t)width + (size_t)x);
+				w->pixel_keys[b][k] = key;
+				if (ctx->sobol)
+					sobol_seeds(ctx, key, w->seeds[b][k]);
+				w->sums[b][k] = v3(0, 0, 0);
+			}
+}
+
+/* The linear colour of a tile's n blocks, WAVE_SUBFRAMES subframes per
+ * wave. Per pixel the subframes are summed in order; the mean times
+ * 2^exposure goes to slot->rgb_linear. */
+static void colour_tile(const struct render_ctx *ctx, struct render_wave *w,
+			const struct block blocks[], int n)
+{
+	int subframes = ctx->plan->render.subframes, width = ctx->frame->camera.width;
+	start_tile(ctx, w, blocks, n);
 	struct counters jitter;
 	make_counters(ctx, 0, &jitter);
-	for (int s = 0; s < subframes; s++) {
-		struct path paths[16];
-		struct embree_packet rays = {.active = lanes, .coherent = true};
-		for (int y = b->y0, k = 0; y < b->y1; y++)
-			for (int x = b->x0; x < b->x1; x++, k++) {
-				struct path *path = &paths[k];
-				*path = (struct path){.pixel_key = pixel_keys[k], .subframe = (uint32_t)s,
-						      .sobol = seeds[k],
-						      .key = rng_subkey(pixel_keys[k], (uint64_t)s),
-						      .throughput = v3(1, 1, 1), .origin = cam->position};
-				float jx, jy;
-				path_random2(ctx, path, &jitter, 0, &jx, &jy);
-				path->dir = render_camera_ray(cam, (float)x + jx, (float)y + jy);
-				rays.origin[k] = cam->position, rays.dir[k] = path->dir;
-				rays.t_max[k] = INFINITY;
-			}
-		struct embree_hit hits[16];
-		render_trace(ctx, RENDER_RAYS_CAMERA, &rays, hits);
-		uint32_t live = 0;
-		FOR_LANES(k, lanes) {
-			/* What the camera sees of the lights directly, counted whole. */
-			paths[k].hit = hits[k];
-			paths[k].radiance = lights_along(ctx, cam->position, paths[k].dir,
-							 hits[k].hit ? hits[k].t : INFINITY, -1.0f);
-			if (hits[k].hit)
-				live |= lane_bit(k);
-		}
-		trace_paths(ctx, paths, live);
-		FOR_LANES(k, lanes)
-			sums[k] = v3_add(sums[k], paths[k].radiance);
+	for (int s0 = 0; s0 < subframes; s0 += WAVE_SUBFRAMES) {
+		int group = subframes - s0 < WAVE_SUBFRAMES ? subframes - s0 : WAVE_SUBFRAMES;
+		w->packets = group * n;
+		for (int i = 0; i < group; i++)
+			for (int b = 0; b < n; b++)
+				start_paths(ctx, w, i * n + b, b, &blocks[b], s0 + i, &jitter);
+		trace_wave(ctx, w);
+		for (int i = 0; i < group; i++)
+			for (int b = 0; b < n; b++)
+				FOR_LANES(k, block_lanes(&blocks[b]))
+					w->sums[b][k] = v3_add(w->sums[b][k], w->paths[i * n + b][k].radiance);
 	}
-	for (int y = b->y0, k = 0; y < b->y1; y++)
-		for (int x = b->x0; x < b->x1; x++, k++) {
-			vec3 c = v3_scale(sums[k], ctx->exposure_scale / (float)subframes);
-			float *linear = ctx->slot->rgb_linear + 3 * ((size_t)y * (size_t)cam->width + (size_t)x);
-			linear[0] = c.x, linear[1] = c.y, linear[2] = c.z;
-		}
+	for (int b = 0; b < n; b++)
+		for (int y = blocks[b].y0, k = 0; y < blocks[b].y1; y++)
+			for (int x = blocks[b].x0; x < blocks[b].x1; x++, k++) {
+				vec3 c = v3_scale(w->sums[b][k], ctx->exposure_scale / (float)subframes);
+				float *linear = ctx->slot->rgb_linear + 3 * ((size_t)y * (size_t)width + (size_t)x);
+				linear[0] = c.x, linear[1] = c.y, linear[2] = c.z;
+			}
 }
 
 /* Clip to [0, 1] and encode as 8-bit sRGB. */
@@ -663,8 +831,8 @@ static void render_tile(const struct render_ctx *ctx, int tile, int tiles_x)
 	for (int i = 0; i < n; i++)
 		render_truth_block(ctx, blocks[i].x0, blocks[i].y0, blocks[i].x1, blocks[i].y1);
 	double t1 = render_seconds();
-	for (int i = 0; colour && i < n; i++)
-		colour_block(ctx, &blocks[i]);
+	if (colour)
+		colour_tile(ctx, thread->wave, blocks, n);
 	double t2 = render_seconds();
 	for (int i = 0; colour && i < n; i++)
 		resolve_block(ctx, &blocks[i]);
