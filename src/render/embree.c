@@ -399,18 +399,22 @@ struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin
 		      rh.hit.v, v3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
 }
 
-/* Embree's 16-wide ray layout from ours; lanes not in use get a harmless
- * ray and a 0 in the valid mask. (Occlusion queries of instanced scenes
- * are never marked coherent: rtcOccluded1M with that flag did not return
- * here, issue 8, so we keep away from the combination.) */
+/* Embree's 16-wide ray layout from ours, lane for lane: no branches, so
+ * it compiles to vector copies. Lanes not in use get a harmless ray and a
+ * 0 in the valid mask. (Occlusion queries of instanced scenes are never
+ * marked coherent: rtcOccluded1M with that flag did not return here,
+ * issue 8, so we keep away from the combination.) */
 static void fill_ray16(const struct embree_packet *packet, struct RTCRay16 *ray, int valid[16])
 {
 	for (int i = 0; i < 16; i++) {
 		bool on = packet->active >> i & 1u;
-		vec3 o = on ? packet->origin[i] : v3(0, 0, 0), d = on ? packet->dir[i] : v3(0, 0, 1);
 		valid[i] = on ? -1 : 0;
-		ray->org_x[i] = o.x, ray->org_y[i] = o.y, ray->org_z[i] = o.z;
-		ray->dir_x[i] = d.x, ray->dir_y[i] = d.y, ray->dir_z[i] = d.z;
+		ray->org_x[i] = on ? packet->org_x[i] : 0.0f;
+		ray->org_y[i] = on ? packet->org_y[i] : 0.0f;
+		ray->org_z[i] = on ? packet->org_z[i] : 0.0f;
+		ray->dir_x[i] = on ? packet->dir_x[i] : 0.0f;
+		ray->dir_y[i] = on ? packet->dir_y[i] : 0.0f;
+		ray->dir_z[i] = on ? packet->dir_z[i] : 1.0f;
 		ray->tnear[i] = 0.0f, ray->tfar[i] = on ? packet->t_max[i] : 0.0f, ray->time[i] = 0.0f;
 		ray->mask[i] = 0xffffffffu, ray->id[i] = (unsigned)i, ray->flags[i] = 0;
 	}
@@ -477,7 +481,7 @@ int embree_occluded16_solo(const struct embree_scene *scene, int instance, vec3 
 		return 0; /* left out of the frame: see degenerate() */
 	struct embree_packet packet = {.active = count >= 16 ? 0xffffu : (1u << count) - 1u};
 	for (int i = 0; i < count; i++)
-		packet.origin[i] = origin, packet.dir[i] = dirs[i], packet.t_max[i] = INFINITY;
+		embree_packet_set(&packet, i, origin, dirs[i], INFINITY);
 	struct RTCIntersectContext context;
 	rtcInitIntersectContext(&context);
 	struct RTCRay16 ray;

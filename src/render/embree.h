@@ -54,13 +54,34 @@ struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin
 /* Up to 16 rays traced together as one Embree packet, its widest: lane i
  * is in use when bit i of `active` is set. `coherent` tells Embree the
  * rays are neighbours (camera rays), which lets it traverse them as a
- * group; paths' bounces and shadow rays are not. */
+ * group; paths' bounces and shadow rays are not. The lanes are kept as
+ * Embree keeps them, a structure of arrays, so handing a packet over is
+ * a straight copy; embree_packet_set fills one. */
 struct embree_packet {
 	uint32_t active;
 	bool coherent;
-	vec3 origin[16], dir[16];
+	float org_x[16], org_y[16], org_z[16];
+	float dir_x[16], dir_y[16], dir_z[16];
 	float t_max[16];
 };
+
+static inline void embree_packet_set(struct embree_packet *packet, int lane, vec3 origin, vec3 dir,
+				     float t_max)
+{
+	packet->org_x[lane] = origin.x, packet->org_y[lane] = origin.y, packet->org_z[lane] = origin.z;
+	packet->dir_x[lane] = dir.x, packet->dir_y[lane] = dir.y, packet->dir_z[lane] = dir.z;
+	packet->t_max[lane] = t_max;
+}
+
+static inline vec3 embree_packet_origin(const struct embree_packet *packet, int lane)
+{
+	return v3(packet->org_x[lane], packet->org_y[lane], packet->org_z[lane]);
+}
+
+static inline vec3 embree_packet_dir(const struct embree_packet *packet, int lane)
+{
+	return v3(packet->dir_x[lane], packet->dir_y[lane], packet->dir_z[lane]);
+}
 
 /* Closest hits of a packet's active lanes (the others' hits are left
  * alone). */

@@ -61,8 +61,8 @@ static void intersect(const struct render_ctx *ctx, const struct embree_packet *
 	}
 	for (int i = 0; i < 16; i++)
 		if (packet->active >> i & 1u)
-			hits[i] = embree_intersect(ctx->embree, packet->origin[i], packet->dir[i],
-						   packet->t_max[i]);
+			hits[i] = embree_intersect(ctx->embree, embree_packet_origin(packet, i),
+						   embree_packet_dir(packet, i), packet->t_max[i]);
 }
 
 static uint32_t occlude(const struct render_ctx *ctx, const struct embree_packet *packet)
@@ -72,7 +72,8 @@ static uint32_t occlude(const struct render_ctx *ctx, const struct embree_packet
 	uint32_t blocked = 0;
 	for (int i = 0; i < 16; i++)
 		if ((packet->active >> i & 1u) &&
-		    embree_occluded(ctx->embree, packet->origin[i], packet->dir[i], packet->t_max[i]))
+		    embree_occluded(ctx->embree, embree_packet_origin(packet, i),
+				    embree_packet_dir(packet, i), packet->t_max[i]))
 			blocked |= 1u << i;
 	return blocked;
 }

@@ -18,8 +18,9 @@
  *      After 3 bounces a path survives with probability q (its throughput,
  *      at most 0.95) and is divided by q if it does: Russian roulette,
  *      unbiased. Emitting surfaces are found by paths only, at full weight.
- *      The block's 16 paths go on together, so their shadow and bounce
- *      rays reach Embree as packets too (see "Paths, sixteen at a time").
+ *      The paths go on in waves, the tile's blocks for 4 subframes at
+ *      once, and the wave's shadow and bounce rays reach Embree sorted
+ *      by direction, in full packets (see "Waves").
  *   3. Resolve: the mean of the subframes, times 2^exposure, kept linear in
  *      slot->rgb_linear, then clipped to [0, 1] and sRGB-encoded.
  * Every ray goes through rays.c, which counts it and, for the benchmark's
@@ -500,6 +501,7 @@ struct wave_rays {
 	vec3 origin[WAVE_PATHS], dir[WAVE_PATHS];
 	float t_max[WAVE_PATHS];
 	uint16_t path[WAVE_PATHS];
+	uint8_t octant[WAVE_PATHS]; /* of dir: its signs' bits */
 };
 
 /* A render thread's wave, allocated once per run (render_scene_create):
@@ -530,11 +532,7 @@ static void add_ray(struct wave_rays *rays, int packet, uint32_t lane, vec3 orig
 	int i = rays->count++;
 	rays->origin[i] = origin, rays->dir[i] = dir, rays->t_max[i] = t_max;
 	rays->path[i] = (uint16_t)(16 * packet + (int)lane);
-}
-
-static int octant(vec3 d)
-{
-	return (d.x < 0.0f) | (d.y < 0.0f) << 1 | (d.z < 0.0f) << 2;
+	rays->octant[i] = (uint8_t)((dir.x < 0.0f) | (dir.y < 0.0f) << 1 | (dir.z < 0.0f) << 2);
 }
 
 /* The wave's rays in order of their direction's octant, by a stable
@@ -544,7 +542,7 @@ static void sort_by_octant(const struct wave_rays *rays, uint16_t order[], int s
 {
 	int count[8] = {0};
 	for (int i = 0; i < rays->count; i++)
-		count[octant(rays->dir[i])]++;
+		count[rays->octant[i]]++;
 	starts[0] = 0;
 	for (int o = 0; o < 8; o++)
 		starts[o + 1] = starts[o] + count[o];
@@ -552,7 +550,7 @@ static void sort_by_octant(const struct wave_rays *rays, uint16_t order[], int s
 	for (int o = 0; o < 8; o++)
 		next[o] = starts[o];
 	for (int i = 0; i < rays->count; i++)
-		order[next[octant(rays->dir[i])]++] = (uint16_t)i;
+		order[next[rays->octant[i]]++] = (uint16_t)i;
 }
 
 /* Hand the wave's rays to Embree in packets of one octant each, at most
@@ -571,8 +569,7 @@ static void trace_sorted(const struct render_ctx *ctx, struct render_wave *w, on
 			struct embree_packet packet = {.active = n == 16 ? 0xffffu : lane_bit((uint32_t)n) - 1u};
 			for (int j = 0; j < n; j++) {
 				int r = w->order[i + j];
-				packet.origin[j] = w->rays.origin[r], packet.dir[j] = w->rays.dir[r];
-				packet.t_max[j] = w->rays.t_max[r];
+				embree_packet_set(&packet, j, w->rays.origin[r], w->rays.dir[r], w->rays.t_max[r]);
 			}
 			on_packet(ctx, w, &packet, &w->order[i], n);
 		}
@@ -729,8 +726,7 @@ static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int
 			float jx, jy;
 			path_random2(ctx, path, jitter, 0, &jx, &jy);
 			path->dir = render_camera_ray(cam, (float)x + jx, (float)y + jy);
-			rays.origin[k] = cam->position, rays.dir[k] = path->dir;
-			rays.t_max[k] = INFINITY;
+			embree_packet_set(&rays, (int)k, cam->position, path->dir, INFINITY);
 		}
 	struct embree_hit hits[16];
 	render_trace(ctx, RENDER_RAYS_CAMERA, &rays, hits);

@@ -53,7 +53,7 @@ void render_truth_block(const struct render_ctx *ctx, int x0, int y0, int x1, in
 	for (int y = y0; y < y1; y++)
 		for (int x = x0; x < x1; x++, n++) {
 			dirs[n] = render_camera_ray(cam, (float)x + 0.5f, (float)y + 0.5f);
-			rays.origin[n] = cam->position, rays.dir[n] = dirs[n], rays.t_max[n] = INFINITY;
+			embree_packet_set(&rays, n, cam->position, dirs[n], INFINITY);
 			rays.active |= 1u << n;
 		}
 	struct embree_hit hits[16];
