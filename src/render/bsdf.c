@@ -6,6 +6,10 @@
 #include <math.h>
 
 static const float PI = (float)M_PI;
+/* Multiplied by, not divided by: a division by a constant is not turned
+ * into a multiplication (it would round differently), and costs several
+ * times as much. */
+static const float INV_PI = (float)(1.0 / M_PI);
 
 void render_basis(vec3 n, vec3 *t, vec3 *b)
 {
@@ -114,8 +118,8 @@ static vec3 eval_local(const struct render_bsdf *b, vec3 wo, vec3 wi, float *pdf
 		return v3(0, 0, 0);
 	vec3 colour;
 	float s = glossy_share(b, wo.z, &colour);
-	vec3 f = v3_scale(b->base, (1.0f - s) * wi.z / PI);
-	*pdf = (1.0f - s) * wi.z / PI;
+	vec3 f = v3_scale(b->base, (1.0f - s) * wi.z * INV_PI);
+	*pdf = (1.0f - s) * wi.z * INV_PI;
 	if (s > 0.0f) {
 		vec3 h = v3_norm(v3_add(wo, wi));
 		float d = ggx_d(b->alpha, h.z);
@@ -137,8 +141,8 @@ vec3 render_bsdf_eval(const struct render_bsdf *b, vec3 n, vec3 wo, vec3 wi, flo
 		*pdf = 0.0f;
 		if (v3_dot(wo, n) <= 1e-6f || cos_i <= 0.0f)
 			return v3(0, 0, 0);
-		*pdf = cos_i / PI;
-		return v3_scale(b->base, cos_i / PI);
+		*pdf = cos_i * INV_PI;
+		return v3_scale(b->base, cos_i * INV_PI);
 	}
 	struct frame3 f = frame_of(n);
 	return eval_local(b, to_local(&f, wo), to_local(&f, wi), pdf);
@@ -164,7 +168,7 @@ bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, 
 		return false;
 	if (!b->glossy) {
 		/* Lambertian, cosine-sampled: f cos / pdf is the albedo itself. */
-		*pdf = li.z / PI;
+		*pdf = li.z * INV_PI;
 		*weight = b->base;
 		*wi = to_world(&frame, li);
 		return true;

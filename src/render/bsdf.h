@@ -60,9 +60,12 @@ static inline void render_sincos_turns(float u, float *s, float *c)
 	int q = (int)(4.0f * u + 0.5f);
 	float x = (4.0f * u - (float)q) * (0.5f * pi), x2 = x * x;
 	/* sin and cos of x in [-pi/4, pi/4]: their Taylor series to x^9 and
-	 * x^8, whose first dropped terms are below 2e-9 and 3e-8 there. */
-	float sx = x * (1.0f + x2 * (-1.0f / 6 + x2 * (1.0f / 120 + x2 * (-1.0f / 5040 + x2 / 362880))));
-	float cx = 1.0f + x2 * (-0.5f + x2 * (1.0f / 24 + x2 * (-1.0f / 720 + x2 / 40320)));
+	 * x^8, whose first dropped terms are below 2e-9 and 3e-8 there. Every
+	 * coefficient is a constant to multiply by: written as x2 / 362880, a
+	 * division by a constant stays a division (it rounds differently), and
+	 * two of them at the head of the chain were most of its cost. */
+	float sx = x * (1.0f + x2 * (-1.0f / 6 + x2 * (1.0f / 120 + x2 * (-1.0f / 5040 + x2 * (1.0f / 362880)))));
+	float cx = 1.0f + x2 * (-0.5f + x2 * (1.0f / 24 + x2 * (-1.0f / 720 + x2 * (1.0f / 40320))));
 	/* Turn by q quarter turns; no branches, so loops over lanes vectorise. */
 	float s1 = (q & 1) ? cx : sx, c1 = (q & 1) ? -sx : cx;
 	*s = (q & 2) ? -s1 : s1;
