@@ -428,22 +428,6 @@ static bool light_contribution(const struct vertex *v, const struct render_light
 	return true;
 }
 
-/* One sample of light l at each live vertex, drawn for all of them in
- * one call (render_light_sample16); lanes not live sample from the
- * origin with zeros, and are left out. Returns the lanes with a sample. */
-static uint32_t sample_light(const struct render_ctx *ctx, int l, const struct path paths[16],
-			     const struct vertex v[16], uint32_t live, const struct counters *cs,
-			     struct render_light_sample samples[16])
-{
-	vec3 p[16] = {{0}}, ns[16] = {{0}};
-	float u0[16] = {0}, u1[16] = {0};
-	FOR_LANES(k, live) {
-		p[k] = v[k].p, ns[k] = v[k].ns;
-		path_random2(ctx, &paths[k], cs, 4 + 2 * l, &u0[k], &u1[k]);
-	}
-	return render_light_sample16(ctx, l, live, p, ns, u0, u1, samples);
-}
-
 /* Draw a path's next direction from its BSDF, and play Russian roulette.
  * False: the path ends here. */
 static bool choose_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
@@ -511,6 +495,8 @@ struct render_wave {
 	struct path paths[WAVE_PACKETS][16];
 	struct vertex vertices[WAVE_PACKETS][16];
 	uint32_t live[WAVE_PACKETS];           /* lanes whose path goes on        */
+	int live_count;                        /* and the same paths as a list    */
+	uint16_t live_paths[WAVE_PATHS];
 	vec3 direct[WAVE_PACKETS][16];         /* this vertex's light samples     */
 	struct wave_rays rays;
 	vec3 contribution[WAVE_PATHS];         /* per shadow ray, if unblocked    */
@@ -526,12 +512,11 @@ struct render_wave *render_wave_create(void)
 	return aligned_alloc(64, (sizeof(struct render_wave) + 63) / 64 * 64);
 }
 
-static void add_ray(struct wave_rays *rays, int packet, uint32_t lane, vec3 origin, vec3 dir,
-		    float t_max)
+static void add_ray(struct wave_rays *rays, uint16_t path, vec3 origin, vec3 dir, float t_max)
 {
 	int i = rays->count++;
 	rays->origin[i] = origin, rays->dir[i] = dir, rays->t_max[i] = t_max;
-	rays->path[i] = (uint16_t)(16 * packet + (int)lane);
+	rays->path[i] = path;
 	rays->octant[i] = (uint8_t)((dir.x < 0.0f) | (dir.y < 0.0f) << 1 | (dir.z < 0.0f) << 2);
 }
 
@@ -580,6 +565,35 @@ static struct path *path_of(struct render_wave *w, uint16_t path)
 	return &w->paths[path / 16][path % 16];
 }
 
+static struct vertex *vertex_of(struct render_wave *w, uint16_t path)
+{
+	return &w->vertices[path / 16][path % 16];
+}
+
+/* One sample of light l at the vertices of the live paths ids[0..n),
+ * n <= 16, drawn for all of them in one call (render_light_sample16):
+ * taken from the wave's list of live paths, the lanes are full but for
+ * the last call of a depth. Lanes past n sample from the origin with
+ * zeros and are left out. Returns the lanes with a sample. */
+static uint32_t sample_light(const struct render_ctx *ctx, struct render_wave *w, int l,
+			     const uint16_t *ids, int n, const struct counters *cs,
+			     struct render_light_sample samples[16])
+{
+	vec3 p[16], ns[16];
+	float u0[16], u1[16];
+	for (int j = 0; j < 16; j++) {
+		if (j < n) {
+			const struct vertex *v = vertex_of(w, ids[j]);
+			p[j] = v->p, ns[j] = v->ns;
+			path_random2(ctx, path_of(w, ids[j]), cs, 4 + 2 * l, &u0[j], &u1[j]);
+		} else {
+			p[j] = ns[j] = v3(0, 0, 0), u0[j] = u1[j] = 0.0f;
+		}
+	}
+	uint32_t lanes = n == 16 ? 0xffffu : lane_bit((uint32_t)n) - 1u;
+	return render_light_sample16(ctx, l, lanes, p, ns, u0, u1, samples);
+}
+
 /* A packet of shadow rays: the unblocked ones bring their contribution. */
 static void on_shadow_packet(const struct render_ctx *ctx, struct render_wave *w,
 			     const struct embree_packet *packet, const uint16_t *which, int n)
@@ -608,33 +622,35 @@ static void on_bounce_packet(const struct render_ctx *ctx, struct render_wave *w
 static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 			 const struct counters *cs, bool last)
 {
-	for (int p = 0; p < w->packets; p++)
-		FOR_LANES(k, w->live[p])
-			w->direct[p][k] = v3(0, 0, 0);
+	for (int i = 0; i < w->live_count; i++) {
+		uint16_t id = w->live_paths[i];
+		w->direct[id / 16][id % 16] = v3(0, 0, 0);
+	}
 	for (int l = 0; l < ctx->light_count; l++) {
 		if (!last && l == ctx->constant_dome)
 			continue; /* found by the bounce alone: see lights_along */
 		w->rays.count = 0;
-		for (int p = 0; p < w->packets; p++) {
+		for (int i = 0; i < w->live_count; i += 16) {
+			const uint16_t *ids = &w->live_paths[i];
 			struct render_light_sample samples[16];
-			uint32_t sampled = sample_light(ctx, l, w->paths[p], w->vertices[p], w->live[p], cs,
-							samples);
-			FOR_LANES(k, sampled) {
+			int n = w->live_count - i < 16 ? w->live_count - i : 16;
+			uint32_t sampled = sample_light(ctx, w, l, ids, n, cs, samples);
+			FOR_LANES(j, sampled) {
 				vec3 origin, dir;
 				float t_max;
 				int r = w->rays.count;
-				if (light_contribution(&w->vertices[p][k], &samples[k], last,
+				if (light_contribution(vertex_of(w, ids[j]), &samples[j], last,
 						       &w->contribution[r], &origin, &dir, &t_max))
-					add_ray(&w->rays, p, k, origin, dir, t_max);
+					add_ray(&w->rays, ids[j], origin, dir, t_max);
 			}
 		}
 		trace_sorted(ctx, w, on_shadow_packet);
 	}
-	for (int p = 0; p < w->packets; p++)
-		FOR_LANES(k, w->live[p]) {
-			struct path *path = &w->paths[p][k];
-			path->radiance = v3_add(path->radiance, v3_mul(path->throughput, w->direct[p][k]));
-		}
+	for (int i = 0; i < w->live_count; i++) {
+		uint16_t id = w->live_paths[i];
+		struct path *path = path_of(w, id);
+		path->radiance = v3_add(path->radiance, v3_mul(path->throughput, w->direct[id / 16][id % 16]));
+	}
 }
 
 /* The live paths' next segments, traced sorted, and any light each runs
@@ -647,7 +663,7 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 		FOR_LANES(k, w->live[p]) {
 			struct path *path = &w->paths[p][k];
 			if (choose_bounce(ctx, path, &w->vertices[p][k], depth, cs))
-				add_ray(&w->rays, p, k, path->origin, path->dir, INFINITY);
+				add_ray(&w->rays, (uint16_t)(16 * p + (int)k), path->origin, path->dir, INFINITY);
 		}
 		w->live[p] = 0;
 	}
@@ -669,13 +685,13 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 static void trace_wave(const struct render_ctx *ctx, struct render_wave *w)
 {
 	for (int depth = 0;; depth++) {
-		uint32_t any = 0;
-		for (int p = 0; p < w->packets; p++) {
-			any |= w->live[p];
-			FOR_LANES(k, w->live[p])
+		w->live_count = 0;
+		for (int p = 0; p < w->packets; p++)
+			FOR_LANES(k, w->live[p]) {
 				reach_vertex(ctx, &w->paths[p][k], &w->vertices[p][k]);
-		}
-		if (!any)
+				w->live_paths[w->live_count++] = (uint16_t)(16 * p + (int)k);
+			}
+		if (!w->live_count)
 			return;
 		struct counters cs;
 		make_counters(ctx, 2u + (uint32_t)depth * RNG_PER_BOUNCE, &cs);
