@@ -399,24 +399,31 @@ struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin
 		      rh.hit.v, v3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
 }
 
-/* Embree's 16-wide ray layout from ours, lane for lane: no branches, so
- * it compiles to vector copies. Lanes not in use get a harmless ray and a
+/* Embree's 16-wide ray layout from ours: the lanes are copied whole
+ * (vector copies), then the few lanes not in use get a harmless ray and a
  * 0 in the valid mask. (Occlusion queries of instanced scenes are never
  * marked coherent: rtcOccluded1M with that flag did not return here,
  * issue 8, so we keep away from the combination.) */
 static void fill_ray16(const struct embree_packet *packet, struct RTCRay16 *ray, int valid[16])
 {
+	memcpy(ray->org_x, packet->org_x, sizeof ray->org_x);
+	memcpy(ray->org_y, packet->org_y, sizeof ray->org_y);
+	memcpy(ray->org_z, packet->org_z, sizeof ray->org_z);
+	memcpy(ray->dir_x, packet->dir_x, sizeof ray->dir_x);
+	memcpy(ray->dir_y, packet->dir_y, sizeof ray->dir_y);
+	memcpy(ray->dir_z, packet->dir_z, sizeof ray->dir_z);
+	memcpy(ray->tfar, packet->t_max, sizeof ray->tfar);
 	for (int i = 0; i < 16; i++) {
-		bool on = packet->active >> i & 1u;
-		valid[i] = on ? -1 : 0;
-		ray->org_x[i] = on ? packet->org_x[i] : 0.0f;
-		ray->org_y[i] = on ? packet->org_y[i] : 0.0f;
-		ray->org_z[i] = on ? packet->org_z[i] : 0.0f;
-		ray->dir_x[i] = on ? packet->dir_x[i] : 0.0f;
-		ray->dir_y[i] = on ? packet->dir_y[i] : 0.0f;
-		ray->dir_z[i] = on ? packet->dir_z[i] : 1.0f;
-		ray->tnear[i] = 0.0f, ray->tfar[i] = on ? packet->t_max[i] : 0.0f, ray->time[i] = 0.0f;
+		valid[i] = -1;
+		ray->tnear[i] = 0.0f, ray->time[i] = 0.0f;
 		ray->mask[i] = 0xffffffffu, ray->id[i] = (unsigned)i, ray->flags[i] = 0;
+	}
+	for (uint32_t off = ~packet->active & 0xffffu; off; off &= off - 1) {
+		int i = __builtin_ctz(off);
+		valid[i] = 0;
+		ray->org_x[i] = ray->org_y[i] = ray->org_z[i] = 0.0f;
+		ray->dir_x[i] = ray->dir_y[i] = 0.0f, ray->dir_z[i] = 1.0f;
+		ray->tfar[i] = 0.0f;
 	}
 }
 
