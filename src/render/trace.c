@@ -276,14 +276,13 @@ static float max3(vec3 v)
 
 /* ---- Paths, sixteen at a time --------------------------------------------
  *
- * Paths are shaded sixteen at a time, a 4x4 block's paths of one
- * subframe, the width of an Embree packet: its camera rays are one
- * packet, and a light's samples for the 16 lanes are drawn in one call
- * (render_light_sample16), which sphere lamps compute in vector loops.
- * Rays from neighbouring pixels start near each other and, towards one
- * lamp, point the same way, so Embree traverses them faster as a packet
- * than one by one (issue 8 measured shadow rays at 2-3x). Shadow and
- * bounce rays go to Embree by waves of such packets (see "Waves"). */
+ * Paths are kept in packets of 16, a 4x4 block's paths of one subframe,
+ * the width of an Embree packet: the block's camera rays are one packet,
+ * coherent, since they leave one point in neighbouring directions. From
+ * the first vertex on, paths go by waves of such packets (see "Waves"),
+ * and a light's samples are drawn for sixteen live paths of the wave in
+ * one call (render_light_sample16), which sphere lamps compute in vector
+ * loops. */
 
 /* One path of a packet. */
 struct path {
