@@ -667,7 +667,7 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 		w->live[p] = 0;
 	}
 	trace_sorted(ctx, w, on_bounce_packet);
-	/* In the order the rays were added, so each path's sums are too. */
+	/* Each bounce ray's hit is known now: the lights along it count. */
 	for (int r = 0; r < w->rays.count; r++) {
 		uint16_t p = w->rays.path[r];
 		struct path *path = path_of(w, p);
