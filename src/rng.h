@@ -44,7 +44,7 @@ static inline uint64_t rng_subkey(uint64_t key, uint64_t sub)
 /* rng_u32 with the counter's half of the work done beforehand:
  * rng_u32(key, c) == rng_u32_mixed(key, rng_mix64(c)). The path tracer
  * draws the same few counters for every pixel, so it hashes each once
- * per packet of 16 paths rather than once per number. */
+ * per wave of paths rather than once per number. */
 static inline uint32_t rng_u32_mixed(uint64_t key, uint64_t mixed_counter)
 {
 	return (uint32_t)(rng_mix64(key + mixed_counter) >> 32);

@@ -336,10 +336,11 @@ static void sobol_seeds(const struct render_ctx *ctx, uint64_t pixel_key,
 }
 
 /* The counters of one block of a path's numbers (a path vertex's, or
- * the jitter's; RNG_* above), each hashed once for all 16 paths of a
- * packet rather than once per number (rng_float_mixed): the hashes were
- * a tenth of office's frame time. Only the counters in use are hashed:
- * the bounce's four and two per light. */
+ * the jitter's; RNG_* above), each hashed once for a whole wave of paths
+ * rather than once per number (rng_float_mixed). Random numbers were
+ * about a tenth of office's time (measured by swapping in a trivial
+ * hash), and this took off 4%. Only the counters in use are hashed: the
+ * bounce's four and two per light. */
 struct counters {
 	uint32_t first;
 	uint64_t mixed[RNG_PER_BOUNCE]; /* rng_mix64(first + i) */
