@@ -394,6 +394,12 @@ static uint32_t lane_bit(uint32_t k)
 	return 1u << k;
 }
 
+/* The mask of lanes 0 .. n-1, n <= 16. */
+static uint32_t first_lanes(int n)
+{
+	return n >= 16 ? 0xffffu : lane_bit((uint32_t)n) - 1u;
+}
+
 /* Where a path's last segment ended, as a surface to shade; the emission
  * there counts at once. */
 static void reach_vertex(const struct render_ctx *ctx, struct path *path, struct vertex *v)
@@ -479,7 +485,14 @@ enum {
 	WAVE_PATHS = 16 * WAVE_PACKETS,
 };
 
-/* Rays of a wave waiting for Embree, each with its path (packet * 16 + lane). */
+/* A path of a wave is named by packet * 16 + lane (path_id), which also
+ * indexes the wave's per-path arrays. */
+static uint16_t path_id(int packet, uint32_t lane)
+{
+	return (uint16_t)(16 * packet + (int)lane);
+}
+
+/* Rays of a wave waiting for Embree, each with its path's id. */
 struct wave_rays {
 	int count;
 	vec3 origin[WAVE_PATHS], dir[WAVE_PATHS];
@@ -497,7 +510,7 @@ struct render_wave {
 	uint32_t live[WAVE_PACKETS];           /* lanes whose path goes on        */
 	int live_count;                        /* and the same paths as a list    */
 	uint16_t live_paths[WAVE_PATHS];
-	vec3 direct[WAVE_PACKETS][16];         /* this vertex's light samples     */
+	vec3 direct[WAVE_PATHS];               /* this vertex's light samples     */
 	struct wave_rays rays;
 	vec3 contribution[WAVE_PATHS];         /* per shadow ray, if unblocked    */
 	uint16_t order[WAVE_PATHS];            /* rays.path sorted by octant      */
@@ -551,7 +564,7 @@ static void trace_sorted(const struct render_ctx *ctx, struct render_wave *w, on
 	for (int o = 0; o < 8; o++)
 		for (int i = starts[o]; i < starts[o + 1]; i += 16) {
 			int n = starts[o + 1] - i < 16 ? starts[o + 1] - i : 16;
-			struct embree_packet packet = {.active = n == 16 ? 0xffffu : lane_bit((uint32_t)n) - 1u};
+			struct embree_packet packet = {.active = first_lanes(n)};
 			for (int j = 0; j < n; j++) {
 				int r = w->order[i + j];
 				embree_packet_set(&packet, j, w->rays.origin[r], w->rays.dir[r], w->rays.t_max[r]);
@@ -590,8 +603,7 @@ static uint32_t sample_light(const struct render_ctx *ctx, struct render_wave *w
 			p[j] = ns[j] = v3(0, 0, 0), u0[j] = u1[j] = 0.0f;
 		}
 	}
-	uint32_t lanes = n == 16 ? 0xffffu : lane_bit((uint32_t)n) - 1u;
-	return render_light_sample16(ctx, l, lanes, p, ns, u0, u1, samples);
+	return render_light_sample16(ctx, l, first_lanes(n), p, ns, u0, u1, samples);
 }
 
 /* A packet of shadow rays: the unblocked ones bring their contribution. */
@@ -601,8 +613,7 @@ static void on_shadow_packet(const struct render_ctx *ctx, struct render_wave *w
 	uint32_t blocked = render_occlude(ctx, RENDER_RAYS_SHADOW, packet);
 	for (int j = 0; j < n; j++)
 		if (!(blocked & lane_bit((uint32_t)j))) {
-			uint16_t p = w->rays.path[which[j]];
-			vec3 *direct = &w->direct[p / 16][p % 16];
+			vec3 *direct = &w->direct[w->rays.path[which[j]]];
 			*direct = v3_add(*direct, w->contribution[which[j]]);
 		}
 }
@@ -622,10 +633,8 @@ static void on_bounce_packet(const struct render_ctx *ctx, struct render_wave *w
 static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 			 const struct counters *cs, bool last)
 {
-	for (int i = 0; i < w->live_count; i++) {
-		uint16_t id = w->live_paths[i];
-		w->direct[id / 16][id % 16] = v3(0, 0, 0);
-	}
+	for (int i = 0; i < w->live_count; i++)
+		w->direct[w->live_paths[i]] = v3(0, 0, 0);
 	for (int l = 0; l < ctx->light_count; l++) {
 		if (!last && l == ctx->constant_dome)
 			continue; /* found by the bounce alone: see lights_along */
@@ -649,7 +658,7 @@ static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 	for (int i = 0; i < w->live_count; i++) {
 		uint16_t id = w->live_paths[i];
 		struct path *path = path_of(w, id);
-		path->radiance = v3_add(path->radiance, v3_mul(path->throughput, w->direct[id / 16][id % 16]));
+		path->radiance = v3_add(path->radiance, v3_mul(path->throughput, w->direct[id]));
 	}
 }
 
@@ -659,14 +668,14 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 		   const struct counters *cs)
 {
 	w->rays.count = 0;
-	for (int p = 0; p < w->packets; p++) {
-		FOR_LANES(k, w->live[p]) {
-			struct path *path = &w->paths[p][k];
-			if (choose_bounce(ctx, path, &w->vertices[p][k], depth, cs))
-				add_ray(&w->rays, (uint16_t)(16 * p + (int)k), path->origin, path->dir, INFINITY);
-		}
-		w->live[p] = 0;
+	for (int i = 0; i < w->live_count; i++) {
+		uint16_t id = w->live_paths[i];
+		struct path *path = path_of(w, id);
+		if (choose_bounce(ctx, path, vertex_of(w, id), depth, cs))
+			add_ray(&w->rays, id, path->origin, path->dir, INFINITY);
 	}
+	for (int p = 0; p < w->packets; p++)
+		w->live[p] = 0;
 	trace_sorted(ctx, w, on_bounce_packet);
 	/* Each bounce ray's hit is known now: the lights along it count. */
 	for (int r = 0; r < w->rays.count; r++) {
@@ -689,7 +698,7 @@ static void trace_wave(const struct render_ctx *ctx, struct render_wave *w)
 		for (int p = 0; p < w->packets; p++)
 			FOR_LANES(k, w->live[p]) {
 				reach_vertex(ctx, &w->paths[p][k], &w->vertices[p][k]);
-				w->live_paths[w->live_count++] = (uint16_t)(16 * p + (int)k);
+				w->live_paths[w->live_count++] = path_id(p, k);
 			}
 		if (!w->live_count)
 			return;
@@ -717,8 +726,7 @@ static uint8_t encode_srgb(float linear)
 
 static uint32_t block_lanes(const struct block *b)
 {
-	int n = (b->x1 - b->x0) * (b->y1 - b->y0);
-	return n >= 16 ? 0xffffu : lane_bit((uint32_t)n) - 1u;
+	return first_lanes((b->x1 - b->x0) * (b->y1 - b->y0));
 }
 
 /* Start packet p of the wave: block b's paths of subframe s, their
