@@ -16,6 +16,7 @@
 #include <jansson.h>
 #include <stdlib.h>
 
+#include "render/render.h"
 #include "sample.h"
 
 /* Triangles of one part, as the renderer builds it (embree.c: a cylinder
@@ -116,18 +117,23 @@ static void print_assets(FILE *out, const struct plan *plan)
 	}
 }
 
-double plan_estimate_bytes(const struct plan *plan, int slots, double *meshes, double *frames)
+struct memory_estimate plan_estimate_memory(const struct plan *plan, int slots, int threads)
 {
 	/* A slot holds, a pixel: rgb (3 bytes), linear rgb (12), semantic (2),
-	 * instance (2), depth (4) and normal (12); Embree's BVHs take about as
-	 * much again as the triangles they index. */
+	 * instance (2), depth (4) and normal (12). Each of Embree's two trees
+	 * (embree.h: exact and fast) takes about as much again as the
+	 * triangles it indexes; they share the vertices. */
 	double pixels = (double)plan->render.width * plan->render.height;
-	*frames = pixels * 35.0 * slots;
-	*meshes = 2.0 * mesh_bytes(plan);
-	return *meshes + *frames;
+	struct memory_estimate m = {
+		.meshes = 3.0 * mesh_bytes(plan),
+		.frames = pixels * 35.0 * slots,
+		.threads = (double)render_threads_bytes(threads),
+	};
+	m.total = m.meshes + m.frames + m.threads;
+	return m;
 }
 
-void plan_print_summary(FILE *out, const struct plan *plan, int slots)
+void plan_print_summary(FILE *out, const struct plan *plan, int slots, int threads)
 {
 	const struct plan_render *r = &plan->render;
 	fprintf(out, "%s: ok\n", plan->scene_path);
@@ -139,10 +145,10 @@ void plan_print_summary(FILE *out, const struct plan *plan, int slots)
 	print_cameras(out, plan);
 	fprintf(out, "render: %d x %d, %d subframes, %d bounces\n", r->width, r->height, r->subframes,
 		r->max_bounces);
-	double meshes, frames;
-	double total = plan_estimate_bytes(plan, slots, &meshes, &frames);
-	fprintf(out, "estimated memory: %.1f MiB (meshes %.1f MiB, %d frame slots %.1f MiB)\n",
-		total / 1048576.0, meshes / 1048576.0, slots, frames / 1048576.0);
+	struct memory_estimate m = plan_estimate_memory(plan, slots, threads);
+	fprintf(out, "estimated memory: %.1f MiB (meshes %.1f MiB, %d frame slots %.1f MiB, "
+		"render threads %.1f MiB)\n", m.total / 1048576.0, m.meshes / 1048576.0, slots,
+		m.frames / 1048576.0, m.threads / 1048576.0);
 	fprintf(out, "outputs: %s/ ->", plan->output.folder);
 	for (int k = 0; k < PLAN_OUT_COUNT; k++)
 		if (plan->output.enabled[k])

@@ -10,13 +10,17 @@
 #include "plan.h"
 
 /* Classes, assets with triangle counts, estimated memory for a run with
- * `slots` frame slots, and outputs. */
-void plan_print_summary(FILE *out, const struct plan *plan, int slots);
+ * `slots` frame slots and `threads` render threads (-j), and outputs. */
+void plan_print_summary(FILE *out, const struct plan *plan, int slots, int threads);
 
-/* What a run with `slots` frame slots needs, in bytes: the meshes with
- * their acceleration structures, and the slots' buffers. --max-memory is
- * checked against it before anything is built. */
-double plan_estimate_bytes(const struct plan *plan, int slots, double *meshes, double *frames);
+/* What a run with `slots` frame slots and `threads` render threads (-j;
+ * 0: one per core) needs, in bytes: the meshes with their acceleration
+ * structures, the slots' buffers, and the threads' paths in flight.
+ * --max-memory is checked against it before anything is built. */
+struct memory_estimate {
+	double meshes, frames, threads, total;
+};
+struct memory_estimate plan_estimate_memory(const struct plan *plan, int slots, int threads);
 
 /* One JSON line: the frame's camera, lights and objects. */
 bool sample_print_frame(FILE *out, const struct plan *plan, const struct frame *frame);

@@ -265,13 +265,14 @@ static bool fits_in_memory(const struct run_options *opt, const struct plan *pla
 		long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
 		limit = pages > 0 && page > 0 ? 0.75 * (double)pages * (double)page : 0;
 	}
-	double meshes, frames, need = plan_estimate_bytes(plan, slots, &meshes, &frames);
-	if (limit <= 0 || need <= limit)
+	struct memory_estimate need = plan_estimate_memory(plan, slots, opt->threads);
+	if (limit <= 0 || need.total <= limit)
 		return true;
-	fprintf(stderr, "sdgc: %s: the run needs about %.0f MiB (meshes %.0f MiB, %d frame slots %.0f MiB; "
-		"see --check), more than the %.0f MiB of --max-memory: lower render.resolution, or raise "
-		"--max-memory\n", opt->scene_path, need / 1048576.0, meshes / 1048576.0, slots,
-		frames / 1048576.0, limit / 1048576.0);
+	fprintf(stderr, "sdgc: %s: the run needs about %.0f MiB (meshes %.0f MiB, %d frame slots %.0f MiB, "
+		"render threads %.0f MiB; see --check), more than the %.0f MiB of --max-memory: lower "
+		"render.resolution, or raise --max-memory\n", opt->scene_path, need.total / 1048576.0,
+		need.meshes / 1048576.0, slots, need.frames / 1048576.0, need.threads / 1048576.0,
+		limit / 1048576.0);
 	return false;
 }
 
@@ -281,7 +282,7 @@ static int inspect(const struct run_options *opt, const struct plan *plan)
 	if (opt->print_plan)
 		return print_frames(opt, plan);
 	int writers = opt->writers > 0 ? opt->writers : default_writers();
-	plan_print_summary(stdout, plan, writers + 2);
+	plan_print_summary(stdout, plan, writers + 2, opt->threads);
 	return fflush(stdout) == 0 ? RUN_OK : RUN_IO_ERROR;
 }
 

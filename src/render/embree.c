@@ -21,15 +21,22 @@
 
 enum { CYLINDER_SEGMENTS = 48 };
 
+/* One of the two trees (embree.h): every asset's bottom-level scene,
+ * and the frame's instances of them. */
+struct embree_tree_scenes {
+	RTCScene *assets;        /* bottom level, one per plan asset         */
+	RTCScene top;            /* instances of this frame                  */
+	RTCGeometry *instances;  /* pool; geometry id i = frame instance i   */
+};
+
 struct embree_scene {
 	RTCDevice device;
 	int asset_count;
-	RTCScene *assets;        /* bottom level, one per plan asset         */
-	RTCScene top;            /* instances of this frame                  */
+	struct embree_tree_scenes trees[EMBREE_TREES];
 	int instance_capacity;
-	RTCGeometry *instances;  /* pool; geometry id i = frame instance i   */
-	/* A second pool for the visible-fraction pass: instance i alone in a
-	 * top-level scene of its own (a geometry belongs to one scene). */
+	/* A further pool for the visible-fraction pass: instance i of the
+	 * exact tree alone in a top-level scene of its own (a geometry
+	 * belongs to one scene). */
 	RTCScene *solo;
 	RTCGeometry *solo_instances;
 	bool *enabled;
@@ -58,8 +65,10 @@ static bool check_device(struct embree_scene *scene, const char *what, char *err
 
 /* ---- Primitive meshes --------------------------------------------------- */
 
-static void add_triangle_mesh(struct embree_scene *scene, RTCScene target, const float *vertices,
-			      int vertex_count, const unsigned *indices, int triangle_count)
+/* Each part becomes one committed geometry, which build_asset attaches
+ * to both trees' bottom-level scenes: the trees share the vertices. */
+static RTCGeometry triangle_geometry(struct embree_scene *scene, const float *vertices,
+				     int vertex_count, const unsigned *indices, int triangle_count)
 {
 	RTCGeometry geom = rtcNewGeometry(scene->device, RTC_GEOMETRY_TYPE_TRIANGLE);
 	float *vb = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
@@ -71,14 +80,13 @@ static void add_triangle_mesh(struct embree_scene *scene, RTCScene target, const
 		memcpy(ib, indices, sizeof(unsigned) * 3 * (size_t)triangle_count);
 	}
 	rtcCommitGeometry(geom);
-	rtcAttachGeometry(target, geom);
-	rtcReleaseGeometry(geom);
 	scene->triangles += (size_t)triangle_count;
+	return geom;
 }
 
 /* A box of full extents `size` centred at `c`: 8 corners, 2 triangles per
  * face, wound counter-clockwise seen from outside. */
-static void add_box(struct embree_scene *scene, RTCScene target, vec3 size, vec3 c)
+static RTCGeometry box_geometry(struct embree_scene *scene, vec3 size, vec3 c)
 {
 	float v[8 * 3];
 	for (int i = 0; i < 8; i++) {
@@ -91,13 +99,12 @@ static void add_box(struct embree_scene *scene, RTCScene target, vec3 size, vec3
 		0, 1, 5, 0, 5, 4, /* -y */ 2, 6, 7, 2, 7, 3, /* +y */
 		0, 2, 3, 0, 3, 1, /* -z */ 4, 5, 7, 4, 7, 6, /* +z */
 	};
-	add_triangle_mesh(scene, target, v, 8, faces, 12);
+	return triangle_geometry(scene, v, 8, faces, 12);
 }
 
 /* A cylinder about the Y axis: a ring of vertices at the bottom and one at
  * the top, plus the two cap centres. */
-static void add_cylinder(struct embree_scene *scene, RTCScene target, float radius, float height,
-			 vec3 c)
+static RTCGeometry cylinder_geometry(struct embree_scene *scene, float radius, float height, vec3 c)
 {
 	enum { N = CYLINDER_SEGMENTS };
 	float v[(2 * N + 2) * 3];
@@ -121,10 +128,10 @@ static void add_cylinder(struct embree_scene *scene, RTCScene target, float radi
 		memcpy(t, side, sizeof side);
 		t += 12;
 	}
-	add_triangle_mesh(scene, target, v, 2 * N + 2, idx, 4 * N);
+	return triangle_geometry(scene, v, 2 * N + 2, idx, 4 * N);
 }
 
-static void add_sphere(struct embree_scene *scene, RTCScene target, float radius, vec3 c)
+static RTCGeometry sphere_geometry(const struct embree_scene *scene, float radius, vec3 c)
 {
 	RTCGeometry geom = rtcNewGeometry(scene->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
 	float *vb = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
@@ -132,13 +139,12 @@ static void add_sphere(struct embree_scene *scene, RTCScene target, float radius
 	if (vb)
 		vb[0] = c.x, vb[1] = c.y, vb[2] = c.z, vb[3] = radius;
 	rtcCommitGeometry(geom);
-	rtcAttachGeometry(target, geom);
-	rtcReleaseGeometry(geom);
+	return geom;
 }
 
 /* A mesh file's triangles, moved by the part's offset. */
-static void add_mesh(struct embree_scene *scene, RTCScene target, const struct plan_mesh *mesh,
-		     vec3 offset)
+static RTCGeometry mesh_geometry(struct embree_scene *scene, const struct plan_mesh *mesh,
+				 vec3 offset)
 {
 	RTCGeometry geom = rtcNewGeometry(scene->device, RTC_GEOMETRY_TYPE_TRIANGLE);
 	float *vb = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
@@ -154,61 +160,89 @@ static void add_mesh(struct embree_scene *scene, RTCScene target, const struct p
 		memcpy(ib, mesh->indices, sizeof(unsigned) * 3 * (size_t)mesh->triangle_count);
 	}
 	rtcCommitGeometry(geom);
-	rtcAttachGeometry(target, geom);
-	rtcReleaseGeometry(geom);
 	scene->triangles += (size_t)mesh->triangle_count;
+	return geom;
 }
 
-/* One asset -> one committed bottom-level scene. */
-static RTCScene build_asset(struct embree_scene *scene, const struct plan_asset *asset)
+static RTCGeometry part_geometry(struct embree_scene *scene, const struct plan_part *part)
 {
-	RTCScene blas = rtcNewScene(scene->device);
-	/* ROBUST makes triangle edges watertight, so no ray slips between the
-	 * two triangles of a box face and labels have no pinholes. */
-	rtcSetSceneFlags(blas, RTC_SCENE_FLAG_ROBUST);
-	rtcSetSceneBuildQuality(blas, RTC_BUILD_QUALITY_HIGH);
-	for (int p = 0; p < asset->part_count; p++) {
-		const struct plan_part *part = &asset->parts[p];
-		switch (part->shape) {
-		case PLAN_SHAPE_BOX: add_box(scene, blas, part->size, part->offset); break;
-		case PLAN_SHAPE_CYLINDER:
-			add_cylinder(scene, blas, part->size.x, part->size.y, part->offset);
-			break;
-		case PLAN_SHAPE_SPHERE: add_sphere(scene, blas, part->size.x, part->offset); break;
-		case PLAN_SHAPE_MESH: add_mesh(scene, blas, part->mesh, part->offset); break;
-		}
+	switch (part->shape) {
+	case PLAN_SHAPE_BOX: return box_geometry(scene, part->size, part->offset);
+	case PLAN_SHAPE_CYLINDER: return cylinder_geometry(scene, part->size.x, part->size.y, part->offset);
+	case PLAN_SHAPE_SPHERE: return sphere_geometry(scene, part->size.x, part->offset);
+	case PLAN_SHAPE_MESH: return mesh_geometry(scene, part->mesh, part->offset);
 	}
-	rtcCommitScene(blas);
-	return blas;
+	return NULL;
+}
+
+/* Asset a -> its committed bottom-level scene in each tree, the part's
+ * index its geometry id in both. */
+static void build_asset(struct embree_scene *scene, const struct plan_asset *asset, int a)
+{
+	for (int tree = 0; tree < EMBREE_TREES; tree++) {
+		RTCScene blas = rtcNewScene(scene->device);
+		/* ROBUST makes triangle edges watertight, so no ray slips between
+		 * the two triangles of a box face and labels have no pinholes. */
+		rtcSetSceneFlags(blas, tree == EMBREE_EXACT ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+		rtcSetSceneBuildQuality(blas, RTC_BUILD_QUALITY_HIGH);
+		scene->trees[tree].assets[a] = blas;
+	}
+	for (int p = 0; p < asset->part_count; p++) {
+		RTCGeometry geom = part_geometry(scene, &asset->parts[p]);
+		for (int tree = 0; tree < EMBREE_TREES; tree++)
+			rtcAttachGeometryByID(scene->trees[tree].assets[a], geom, (unsigned)p);
+		rtcReleaseGeometry(geom);
+	}
+	for (int tree = 0; tree < EMBREE_TREES; tree++)
+		rtcCommitScene(scene->trees[tree].assets[a]);
 }
 
 /* ---- Scene lifecycle ---------------------------------------------------- */
 
+/* A tree's top-level scene, with a pool of instances, all disabled. */
+static bool build_top(struct embree_scene *scene, enum embree_tree tree, char *err, size_t err_size)
+{
+	struct embree_tree_scenes *t = &scene->trees[tree];
+	int n = scene->instance_capacity;
+	t->instances = calloc((size_t)(n > 0 ? n : 1), sizeof(RTCGeometry));
+	if (!t->instances) {
+		snprintf(err, err_size, "out of memory for %d instances", n);
+		return false;
+	}
+	t->top = rtcNewScene(scene->device);
+	rtcSetSceneFlags(t->top, RTC_SCENE_FLAG_DYNAMIC);
+	rtcSetSceneBuildQuality(t->top, RTC_BUILD_QUALITY_LOW);
+	for (int i = 0; i < n; i++) {
+		RTCGeometry inst = rtcNewGeometry(scene->device, RTC_GEOMETRY_TYPE_INSTANCE);
+		rtcSetGeometryInstancedScene(inst, t->assets[0]);
+		rtcDisableGeometry(inst);
+		rtcCommitGeometry(inst);
+		rtcAttachGeometryByID(t->top, inst, (unsigned)i);
+		t->instances[i] = inst;
+	}
+	return true;
+}
+
+/* The per-instance state, and each instance's twin for the visible
+ * fraction. */
 static bool create_instance_pool(struct embree_scene *scene, char *err, size_t err_size)
 {
 	int n = scene->instance_capacity;
-	scene->instances = calloc((size_t)(n > 0 ? n : 1), sizeof(RTCGeometry));
 	scene->enabled = calloc((size_t)(n > 0 ? n : 1), sizeof(bool));
 	scene->normal_matrix = calloc((size_t)(n > 0 ? n : 1), sizeof(*scene->normal_matrix));
 	scene->to_world = calloc((size_t)(n > 0 ? n : 1), sizeof(*scene->to_world));
 	scene->solo = calloc((size_t)(n > 0 ? n : 1), sizeof(RTCScene));
 	scene->solo_instances = calloc((size_t)(n > 0 ? n : 1), sizeof(RTCGeometry));
-	if (!scene->instances || !scene->enabled || !scene->normal_matrix || !scene->to_world ||
-	    !scene->solo || !scene->solo_instances) {
+	if (!scene->enabled || !scene->normal_matrix || !scene->to_world || !scene->solo ||
+	    !scene->solo_instances) {
 		snprintf(err, err_size, "out of memory for %d instances", n);
 		return false;
 	}
 	for (int i = 0; i < n; i++) {
-		RTCGeometry inst = rtcNewGeometry(scene->device, RTC_GEOMETRY_TYPE_INSTANCE);
-		rtcSetGeometryInstancedScene(inst, scene->assets[0]);
-		rtcDisableGeometry(inst);
-		rtcCommitGeometry(inst);
-		rtcAttachGeometryByID(scene->top, inst, (unsigned)i);
-		scene->instances[i] = inst;
-		/* Its twin, alone in a scene: committed only when the instance is
-		 * in the frame, so it costs nothing otherwise. */
+		/* Alone in a scene: committed only when the instance is in the
+		 * frame, so it costs nothing otherwise. */
 		RTCGeometry twin = rtcNewGeometry(scene->device, RTC_GEOMETRY_TYPE_INSTANCE);
-		rtcSetGeometryInstancedScene(twin, scene->assets[0]);
+		rtcSetGeometryInstancedScene(twin, scene->trees[EMBREE_EXACT].assets[0]);
 		rtcCommitGeometry(twin);
 		scene->solo[i] = rtcNewScene(scene->device);
 		rtcAttachGeometryByID(scene->solo[i], twin, (unsigned)i);
@@ -237,20 +271,25 @@ struct embree_scene *embree_scene_create(const struct plan *plan, int instance_c
 	rtcSetDeviceErrorFunction(scene->device, on_embree_error, scene);
 
 	scene->asset_count = plan->asset_count;
-	scene->assets = calloc((size_t)(plan->asset_count > 0 ? plan->asset_count : 1), sizeof(RTCScene));
-	if (!scene->assets || plan->asset_count == 0) {
-		snprintf(err, err_size, plan->asset_count ? "out of memory" : "the scene has no assets");
+	scene->instance_capacity = instance_capacity;
+	if (plan->asset_count == 0) {
+		snprintf(err, err_size, "the scene has no assets");
 		goto fail;
 	}
+	for (int tree = 0; tree < EMBREE_TREES; tree++) {
+		scene->trees[tree].assets = calloc((size_t)plan->asset_count, sizeof(RTCScene));
+		if (!scene->trees[tree].assets) {
+			snprintf(err, err_size, "out of memory");
+			goto fail;
+		}
+	}
 	for (int a = 0; a < plan->asset_count; a++)
-		scene->assets[a] = build_asset(scene, &plan->assets[a]);
+		build_asset(scene, &plan->assets[a], a);
 	if (!check_device(scene, "building the assets", err, err_size))
 		goto fail;
-
-	scene->top = rtcNewScene(scene->device);
-	rtcSetSceneFlags(scene->top, RTC_SCENE_FLAG_DYNAMIC);
-	rtcSetSceneBuildQuality(scene->top, RTC_BUILD_QUALITY_LOW);
-	scene->instance_capacity = instance_capacity;
+	for (int tree = 0; tree < EMBREE_TREES; tree++)
+		if (!build_top(scene, (enum embree_tree)tree, err, err_size))
+			goto fail;
 	if (!create_instance_pool(scene, err, err_size))
 		goto fail;
 	if (!check_device(scene, "creating the instances", err, err_size))
@@ -261,33 +300,39 @@ fail:
 	return NULL;
 }
 
+static void release_tree(const struct embree_scene *scene, struct embree_tree_scenes *t)
+{
+	for (int i = 0; i < scene->instance_capacity && t->instances; i++)
+		if (t->instances[i])
+			rtcReleaseGeometry(t->instances[i]);
+	if (t->top)
+		rtcReleaseScene(t->top);
+	for (int a = 0; a < scene->asset_count && t->assets; a++)
+		if (t->assets[a])
+			rtcReleaseScene(t->assets[a]);
+	free(t->instances);
+	free(t->assets);
+}
+
 void embree_scene_destroy(struct embree_scene *scene)
 {
 	if (!scene)
 		return;
-	for (int i = 0; i < scene->instance_capacity && scene->instances; i++)
-		if (scene->instances[i])
-			rtcReleaseGeometry(scene->instances[i]);
+	for (int tree = 0; tree < EMBREE_TREES; tree++)
+		release_tree(scene, &scene->trees[tree]);
 	for (int i = 0; i < scene->instance_capacity && scene->solo; i++) {
 		if (scene->solo_instances && scene->solo_instances[i])
 			rtcReleaseGeometry(scene->solo_instances[i]);
 		if (scene->solo[i])
 			rtcReleaseScene(scene->solo[i]);
 	}
-	if (scene->top)
-		rtcReleaseScene(scene->top);
-	for (int a = 0; a < scene->asset_count && scene->assets; a++)
-		if (scene->assets[a])
-			rtcReleaseScene(scene->assets[a]);
 	if (scene->device)
 		rtcReleaseDevice(scene->device);
-	free(scene->instances);
 	free(scene->enabled);
 	free(scene->normal_matrix);
 	free(scene->to_world);
 	free(scene->solo);
 	free(scene->solo_instances);
-	free(scene->assets);
 	free(scene);
 }
 
@@ -324,33 +369,41 @@ static bool degenerate(const xform *t)
 	return !(fabsf(det) > 1e-24f);
 }
 
+/* Point an instance at its asset with this frame's transform. */
+static void place_instance(RTCGeometry inst, RTCScene asset, const xform *to_world, bool enable)
+{
+	rtcSetGeometryInstancedScene(inst, asset);
+	rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, &to_world->m[0][0]);
+	if (enable)
+		rtcEnableGeometry(inst);
+	rtcCommitGeometry(inst);
+}
+
 bool embree_scene_update(struct embree_scene *scene, const struct frame *frame, char *err,
 			 size_t err_size)
 {
 	for (int i = 0; i < scene->instance_capacity; i++) {
-		RTCGeometry inst = scene->instances[i];
-		if (i < frame->instance_count && !degenerate(&frame->instances[i].to_world)) {
+		bool in_frame = i < frame->instance_count && !degenerate(&frame->instances[i].to_world);
+		if (in_frame) {
 			const struct frame_instance *fi = &frame->instances[i];
-			rtcSetGeometryInstancedScene(inst, scene->assets[fi->asset]);
-			rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, &fi->to_world.m[0][0]);
+			for (int tree = 0; tree < EMBREE_TREES; tree++)
+				place_instance(scene->trees[tree].instances[i], scene->trees[tree].assets[fi->asset],
+					       &fi->to_world, !scene->enabled[i]);
 			inverse_transpose(&fi->to_world, scene->normal_matrix[i]);
 			scene->to_world[i] = fi->to_world;
-			RTCGeometry twin = scene->solo_instances[i];
-			rtcSetGeometryInstancedScene(twin, scene->assets[fi->asset]);
-			rtcSetGeometryTransform(twin, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, &fi->to_world.m[0][0]);
-			rtcCommitGeometry(twin);
+			place_instance(scene->solo_instances[i], scene->trees[EMBREE_EXACT].assets[fi->asset],
+				       &fi->to_world, false);
 			rtcCommitScene(scene->solo[i]);
-			if (!scene->enabled[i])
-				rtcEnableGeometry(inst);
-			scene->enabled[i] = true;
-			rtcCommitGeometry(inst);
 		} else if (scene->enabled[i]) {
-			rtcDisableGeometry(inst);
-			rtcCommitGeometry(inst);
-			scene->enabled[i] = false;
+			for (int tree = 0; tree < EMBREE_TREES; tree++) {
+				rtcDisableGeometry(scene->trees[tree].instances[i]);
+				rtcCommitGeometry(scene->trees[tree].instances[i]);
+			}
 		}
+		scene->enabled[i] = in_frame;
 	}
-	rtcCommitScene(scene->top);
+	for (int tree = 0; tree < EMBREE_TREES; tree++)
+		rtcCommitScene(scene->trees[tree].top);
 	return check_device(scene, "committing the frame's instances", err, err_size);
 }
 
@@ -383,8 +436,8 @@ vec3 embree_normal_to_world(const struct embree_scene *scene, int instance, vec3
 			  m[2][0] * n.x + m[2][1] * n.y + m[2][2] * n.z));
 }
 
-struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin, vec3 dir,
-				   float t_max)
+struct embree_hit embree_intersect(const struct embree_scene *scene, enum embree_tree tree,
+				   vec3 origin, vec3 dir, float t_max)
 {
 	struct RTCIntersectContext context;
 	rtcInitIntersectContext(&context);
@@ -394,7 +447,7 @@ struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin
 			.mask = 0xffffffffu},
 		.hit = {.geomID = RTC_INVALID_GEOMETRY_ID, .instID = {RTC_INVALID_GEOMETRY_ID}},
 	};
-	rtcIntersect1(scene->top, &context, &rh);
+	rtcIntersect1(scene->trees[tree].top, &context, &rh);
 	return to_hit(scene, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.ray.tfar, rh.hit.u,
 		      rh.hit.v, v3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
 }
@@ -427,8 +480,8 @@ static void fill_ray16(const struct embree_packet *packet, struct RTCRay16 *ray,
 	}
 }
 
-void embree_intersect_packet(const struct embree_scene *scene, const struct embree_packet *packet,
-			     struct embree_hit hits[16])
+void embree_intersect_packet(const struct embree_scene *scene, enum embree_tree tree,
+			     const struct embree_packet *packet, struct embree_hit hits[16])
 {
 	struct RTCIntersectContext context;
 	rtcInitIntersectContext(&context);
@@ -441,7 +494,7 @@ void embree_intersect_packet(const struct embree_scene *scene, const struct embr
 		rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
 		rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
 	}
-	rtcIntersect16(valid, scene->top, &context, &rh);
+	rtcIntersect16(valid, scene->trees[tree].top, &context, &rh);
 	for (int i = 0; i < 16; i++)
 		if (packet->active >> i & 1u)
 			hits[i] = to_hit(scene, rh.hit.geomID[i], rh.hit.instID[0][i], rh.hit.primID[i],
@@ -449,7 +502,8 @@ void embree_intersect_packet(const struct embree_scene *scene, const struct embr
 					 v3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]));
 }
 
-uint32_t embree_occluded_packet(const struct embree_scene *scene, const struct embree_packet *packet)
+uint32_t embree_occluded_packet(const struct embree_scene *scene, enum embree_tree tree,
+				const struct embree_packet *packet)
 {
 	struct RTCIntersectContext context;
 	rtcInitIntersectContext(&context);
@@ -457,7 +511,7 @@ uint32_t embree_occluded_packet(const struct embree_scene *scene, const struct e
 	struct RTCRay16 ray;
 	_Alignas(64) int valid[16];
 	fill_ray16(packet, &ray, valid);
-	rtcOccluded16(valid, scene->top, &context, &ray);
+	rtcOccluded16(valid, scene->trees[tree].top, &context, &ray);
 	uint32_t blocked = 0;
 	for (int i = 0; i < 16; i++)
 		if ((packet->active >> i & 1u) && ray.tfar[i] < 0.0f) /* Embree's mark: tfar = -inf */
@@ -465,14 +519,15 @@ uint32_t embree_occluded_packet(const struct embree_scene *scene, const struct e
 	return blocked;
 }
 
-bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, float t_max)
+bool embree_occluded(const struct embree_scene *scene, enum embree_tree tree, vec3 origin, vec3 dir,
+		     float t_max)
 {
 	struct RTCIntersectContext context;
 	rtcInitIntersectContext(&context);
 	struct RTCRay ray = {.org_x = origin.x, .org_y = origin.y, .org_z = origin.z, .tnear = 0.0f,
 			     .dir_x = dir.x, .dir_y = dir.y, .dir_z = dir.z, .tfar = t_max,
 			     .mask = 0xffffffffu};
-	rtcOccluded1(scene->top, &context, &ray);
+	rtcOccluded1(scene->trees[tree].top, &context, &ray);
 	/* Embree marks an occluded ray by setting tfar to -inf. */
 	return ray.tfar < 0.0f;
 }

@@ -6,6 +6,8 @@
  *   - one top-level scene of instances, re-committed per frame with the new
  *     transforms (RTC_SCENE_FLAG_DYNAMIC, RTC_BUILD_QUALITY_LOW: a few dozen
  *     instances rebuild in tens of microseconds).
+ * Both levels exist twice, as two trees over the same geometry (enum
+ * embree_tree): an exact one for the labels, a fast one for the light.
  * Every Embree call of the project is in embree.c, so the 3-to-4 API
  * differences (RTCIntersectContext vs RTCIntersectArguments) stay there. */
 #ifndef SDGC_RENDER_EMBREE_H
@@ -20,6 +22,19 @@
 #include "vecmath.h"
 
 struct embree_scene;
+
+/* Which of the two trees a query runs in.
+ *   - EMBREE_EXACT is watertight (RTC_SCENE_FLAG_ROBUST): no ray slips
+ *     through the edge two triangles share. The ground truth and the
+ *     visible fractions use it, so masks have no pinholes.
+ *   - EMBREE_FAST uses Embree's faster traversal and triangle tests. The
+ *     colour's rays (camera, bounce, shadow) use it: office's closest-hit
+ *     queries take a third less time there. Its rare slip through an edge
+ *     was one mask pixel in 1.5 million (office, 6 frames at 512x512),
+ *     which in a colour path is one sample of 25, deep in the noise.
+ * The trees share their geometry's vertex buffers; only the BVHs are
+ * built twice. */
+enum embree_tree { EMBREE_EXACT, EMBREE_FAST, EMBREE_TREES };
 
 /* The result of a closest-hit query. `instance` is the frame's instance
  * index (its id minus one); `normal` is the unit geometric normal in world
@@ -48,8 +63,8 @@ bool embree_scene_update(struct embree_scene *scene, const struct frame *frame,
 			 char *err, size_t err_size);
 
 /* Closest hit along origin + t*dir, t in [0, t_max]. */
-struct embree_hit embree_intersect(const struct embree_scene *scene, vec3 origin, vec3 dir,
-				   float t_max);
+struct embree_hit embree_intersect(const struct embree_scene *scene, enum embree_tree tree,
+				   vec3 origin, vec3 dir, float t_max);
 
 /* Up to 16 rays traced together as one Embree packet, its widest: lane i
  * is in use when bit i of `active` is set. `coherent` tells Embree the
@@ -85,17 +100,19 @@ static inline vec3 embree_packet_dir(const struct embree_packet *packet, int lan
 
 /* Closest hits of a packet's active lanes (the others' hits are left
  * alone). */
-void embree_intersect_packet(const struct embree_scene *scene, const struct embree_packet *packet,
-			     struct embree_hit hits[16]);
+void embree_intersect_packet(const struct embree_scene *scene, enum embree_tree tree,
+			     const struct embree_packet *packet, struct embree_hit hits[16]);
 
 /* The active lanes with something in the way, as a mask. */
-uint32_t embree_occluded_packet(const struct embree_scene *scene, const struct embree_packet *packet);
+uint32_t embree_occluded_packet(const struct embree_scene *scene, enum embree_tree tree,
+				const struct embree_packet *packet);
 
 /* Is anything in the way of origin + t*dir for t in [0, t_max]? */
-bool embree_occluded(const struct embree_scene *scene, vec3 origin, vec3 dir, float t_max);
+bool embree_occluded(const struct embree_scene *scene, enum embree_tree tree, vec3 origin, vec3 dir,
+		     float t_max);
 
 /* How many of count <= 16 rays from one origin instance `instance` alone
- * blocks, traced as one packet: the visible-fraction pass asks this of
+ * blocks (in the exact tree), traced as one packet: the visible-fraction pass asks this of
  * every pixel-centre ray its projected box covers. */
 int embree_occluded16_solo(const struct embree_scene *scene, int instance, vec3 origin,
 			   const vec3 *dirs, int count);

@@ -7,6 +7,8 @@
  *     Embree whole (rtcIntersect16/rtcOccluded16), or ray by ray, which
  *     tests compare;
  *   - every ray is counted by kind, for the benchmark's rays/s;
+ *   - the kind picks the tree (embree.h): exact for the ground truth,
+ *     fast for the colour;
  *   - with render_scene_measure_trace_only, every packet is also written
  *     to its thread's log, and after each tile trace.c replays the log:
  *     the same rays in the same packets, with no shading, sampling or
@@ -40,7 +42,8 @@ static int lanes(uint32_t active)
 
 /* Keep a copy of the packet for the replay; a log that cannot grow just
  * stops recording, which the replay's count of rays would show. */
-static void record(struct render_thread *thread, bool occlude, const struct embree_packet *packet)
+static void record(struct render_thread *thread, bool occlude, enum embree_tree tree,
+		   const struct embree_packet *packet)
 {
 	if (thread->log_length == thread->log_capacity) {
 		size_t capacity = thread->log_capacity ? 2 * thread->log_capacity : 1024;
@@ -49,30 +52,37 @@ static void record(struct render_thread *thread, bool occlude, const struct embr
 			return;
 		thread->log = log, thread->log_capacity = capacity;
 	}
-	thread->log[thread->log_length++] = (struct render_logged_packet){occlude, *packet};
+	thread->log[thread->log_length++] = (struct render_logged_packet){occlude, tree, *packet};
 }
 
-static void intersect(const struct render_ctx *ctx, const struct embree_packet *packet,
-		      struct embree_hit hits[16])
+/* Labels need the exact tree; light is better served by the fast one. */
+static enum embree_tree tree_for(enum render_ray_kind kind)
+{
+	return kind == RENDER_RAYS_TRUTH || kind == RENDER_RAYS_VISIBLE ? EMBREE_EXACT : EMBREE_FAST;
+}
+
+static void intersect(const struct render_ctx *ctx, enum embree_tree tree,
+		      const struct embree_packet *packet, struct embree_hit hits[16])
 {
 	if (ctx->packets) {
-		embree_intersect_packet(ctx->embree, packet, hits);
+		embree_intersect_packet(ctx->embree, tree, packet, hits);
 		return;
 	}
 	for (int i = 0; i < 16; i++)
 		if (packet->active >> i & 1u)
-			hits[i] = embree_intersect(ctx->embree, embree_packet_origin(packet, i),
+			hits[i] = embree_intersect(ctx->embree, tree, embree_packet_origin(packet, i),
 						   embree_packet_dir(packet, i), packet->t_max[i]);
 }
 
-static uint32_t occlude(const struct render_ctx *ctx, const struct embree_packet *packet)
+static uint32_t occlude(const struct render_ctx *ctx, enum embree_tree tree,
+			const struct embree_packet *packet)
 {
 	if (ctx->packets)
-		return embree_occluded_packet(ctx->embree, packet);
+		return embree_occluded_packet(ctx->embree, tree, packet);
 	uint32_t blocked = 0;
 	for (int i = 0; i < 16; i++)
 		if ((packet->active >> i & 1u) &&
-		    embree_occluded(ctx->embree, embree_packet_origin(packet, i),
+		    embree_occluded(ctx->embree, tree, embree_packet_origin(packet, i),
 				    embree_packet_dir(packet, i), packet->t_max[i]))
 			blocked |= 1u << i;
 	return blocked;
@@ -84,8 +94,8 @@ void render_trace(const struct render_ctx *ctx, enum render_ray_kind kind,
 	struct render_thread *thread = render_this_thread(ctx);
 	thread->rays[kind] += (uint64_t)lanes(packet->active);
 	if (ctx->record)
-		record(thread, false, packet);
-	intersect(ctx, packet, hits);
+		record(thread, false, tree_for(kind), packet);
+	intersect(ctx, tree_for(kind), packet, hits);
 }
 
 uint32_t render_occlude(const struct render_ctx *ctx, enum render_ray_kind kind,
@@ -94,8 +104,8 @@ uint32_t render_occlude(const struct render_ctx *ctx, enum render_ray_kind kind,
 	struct render_thread *thread = render_this_thread(ctx);
 	thread->rays[kind] += (uint64_t)lanes(packet->active);
 	if (ctx->record)
-		record(thread, true, packet);
-	return occlude(ctx, packet);
+		record(thread, true, tree_for(kind), packet);
+	return occlude(ctx, tree_for(kind), packet);
 }
 
 /* The results go nowhere but into `sink`, so the compiler cannot drop
@@ -108,9 +118,9 @@ void render_replay(const struct render_ctx *ctx, struct render_thread *thread)
 	for (size_t i = 0; i < thread->log_length; i++) {
 		const struct render_logged_packet *logged = &thread->log[i];
 		if (logged->occlude) {
-			sink ^= occlude(ctx, &logged->packet);
+			sink ^= occlude(ctx, logged->tree, &logged->packet);
 		} else {
-			intersect(ctx, &logged->packet, hits);
+			intersect(ctx, logged->tree, &logged->packet, hits);
 			sink ^= (uint32_t)hits[0].hit;
 		}
 	}

@@ -39,6 +39,10 @@ void render_scene_use_packets(struct render_scene *scene, bool packets);
  * default: less noise for the same subframes) or independently. */
 void render_scene_use_sobol(struct render_scene *scene, bool sobol);
 
+/* The memory `threads` render threads hold for their paths (-j;
+ * 0 or less: one per core), for the estimate of --check. */
+size_t render_threads_bytes(int threads);
+
 /* Where the last frame's render time went, for the benchmark (tools/bench)
  * and the run's summary: wall-clock seconds per stage, and the rays traced
  * per kind. The stages run inside each tile, in parallel, so a stage's

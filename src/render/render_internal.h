@@ -35,6 +35,7 @@ struct render_dome_map {
 /* One packet as rays.c logged it, for the trace-only replay. */
 struct render_logged_packet {
 	bool occlude; /* an occlusion query, else a closest hit */
+	enum embree_tree tree;
 	struct embree_packet packet;
 };
 

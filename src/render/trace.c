@@ -525,6 +525,11 @@ struct render_wave *render_wave_create(void)
 	return aligned_alloc(64, (sizeof(struct render_wave) + 63) / 64 * 64);
 }
 
+size_t render_threads_bytes(int threads)
+{
+	return (size_t)(threads > 0 ? threads : omp_get_num_procs()) * sizeof(struct render_wave);
+}
+
 static void add_ray(struct wave_rays *rays, uint16_t path, vec3 origin, vec3 dir, float t_max)
 {
 	int i = rays->count++;
