@@ -80,6 +80,17 @@ struct embree_packet {
 	float t_max[16];
 };
 
+/* A packet to fill, lanes `active` (embree_packet_set each of them).
+ * The lanes not in use are left as they are, not zeroed: Embree never
+ * sees them (embree.c gives them a harmless ray of its own), and zeroing
+ * a packet's 456 bytes for every one of a wave's packets was 2% of
+ * office's time. */
+static inline void embree_packet_start(struct embree_packet *packet, uint32_t active, bool coherent)
+{
+	packet->active = active;
+	packet->coherent = coherent;
+}
+
 static inline void embree_packet_set(struct embree_packet *packet, int lane, vec3 origin, vec3 dir,
 				     float t_max)
 {

@@ -569,7 +569,8 @@ static void trace_sorted(const struct render_ctx *ctx, struct render_wave *w, on
 	for (int o = 0; o < 8; o++)
 		for (int i = starts[o]; i < starts[o + 1]; i += 16) {
 			int n = starts[o + 1] - i < 16 ? starts[o + 1] - i : 16;
-			struct embree_packet packet = {.active = first_lanes(n)};
+			struct embree_packet packet;
+			embree_packet_start(&packet, first_lanes(n), false);
 			for (int j = 0; j < n; j++) {
 				int r = w->order[i + j];
 				embree_packet_set(&packet, j, w->rays.origin[r], w->rays.dir[r], w->rays.t_max[r]);
@@ -743,15 +744,19 @@ static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int
 	const struct frame_camera *cam = &ctx->frame->camera;
 	struct path *paths = w->paths[p];
 	uint32_t lanes = block_lanes(block);
-	struct embree_packet rays = {.active = lanes, .coherent = true};
+	struct embree_packet rays;
+	embree_packet_start(&rays, lanes, true);
 	for (int y = block->y0, k = 0; y < block->y1; y++)
 		for (int x = block->x0; x < block->x1; x++, k++) {
 			struct path *path = &paths[k];
 			uint64_t pixel_key = w->pixel_keys[b][k];
-			*path = (struct path){.pixel_key = pixel_key, .subframe = (uint32_t)s,
-					      .sobol = w->seeds[b][k],
-					      .key = rng_subkey(pixel_key, (uint64_t)s),
-					      .throughput = v3(1, 1, 1), .origin = cam->position};
+			/* Field by field: a compound literal would zero the whole
+			 * struct first (its hit record too, written below). */
+			path->pixel_key = pixel_key, path->subframe = (uint32_t)s;
+			path->sobol = w->seeds[b][k];
+			path->key = rng_subkey(pixel_key, (uint64_t)s);
+			path->throughput = v3(1, 1, 1), path->origin = cam->position;
+			path->pdf_b = -1.0f; /* a camera ray: no BSDF chose it */
 			float jx, jy;
 			path_random2(ctx, path, jitter, 0, &jx, &jy);
 			path->dir = render_camera_ray(cam, (float)x + jx, (float)y + jy);
