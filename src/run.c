@@ -73,6 +73,8 @@ static void add_render_timing(struct run_stats *stats, const struct render_timin
 	sum->commit_s += t->commit_s;
 	sum->truth_s += t->truth_s;
 	sum->paths_s += t->paths_s;
+	for (int i = 0; i < RENDER_PATH_STAGES; i++)
+		sum->path_stage_s[i] += t->path_stage_s[i];
 	sum->resolve_s += t->resolve_s;
 	sum->instances_s += t->instances_s;
 	sum->trace_only_s += t->trace_only_s;

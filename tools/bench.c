@@ -103,6 +103,17 @@ static const struct stage stages[] = {
 };
 #define STAGE_COUNT (sizeof stages / sizeof stages[0])
 
+/* The parts of path tracing, in enum render_path_stage's order: the two
+ * ray stages hold Embree's time, the others are shading and sampling. */
+static const struct {
+	const char *key, *label;
+} path_stages[RENDER_PATH_STAGES] = {
+	{"start", "start paths, camera rays"}, {"reach", "reach the vertices"},
+	{"lights", "light samples"},           {"shadow", "shadow rays, traced"},
+	{"scatter", "bounce directions"},      {"bounce", "bounce rays, traced"},
+	{"emitters", "lights along bounces"},
+};
+
 /* Keys of the ray kinds, in enum render_ray_kind's order. */
 static const char *const ray_keys[RENDER_RAY_KINDS] = {"truth", "camera", "bounce", "shadow",
 						       "visible"};
@@ -244,6 +255,11 @@ static json_t *stages_json(const struct run_stats *s)
 		json_object_set_new(ms, stages[i].key, json_real(1e3 * per(seconds, s->frames)));
 		renderer += stages[i].writers ? 0 : seconds;
 	}
+	json_t *split = json_object();
+	for (int i = 0; i < RENDER_PATH_STAGES; i++)
+		json_object_set_new(split, path_stages[i].key,
+				    json_real(1e3 * per(s->render.path_stage_s[i], s->frames)));
+	json_object_set_new(ms, "paths_split", split);
 	double other = s->loop_s - renderer;
 	json_object_set_new(ms, "other", json_real(1e3 * per(other > 0 ? other : 0, s->frames)));
 	json_object_set_new(ms, "total", json_real(1e3 * per(s->loop_s, s->frames)));
@@ -346,6 +362,10 @@ static void print_table(FILE *out, const struct bench_options *o, const json_t *
 				json_integer_value(json_object_get(r, "writers")));
 		fprintf(out, "  %-26s %10.1f ms\n", stages[i].label,
 			json_real_value(json_object_get(ms, stages[i].key)));
+		const json_t *split = json_object_get(ms, "paths_split");
+		for (int k = 0; strcmp(stages[i].key, "paths") == 0 && split && k < RENDER_PATH_STAGES; k++)
+			fprintf(out, "    %-24s %10.1f ms\n", path_stages[k].label,
+				json_real_value(json_object_get(split, path_stages[k].key)));
 	}
 	fprintf(out, "rays/s\n");
 	for (int k = 0; k < RENDER_RAY_KINDS; k++)

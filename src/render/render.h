@@ -55,10 +55,25 @@ enum render_ray_kind {
 	RENDER_RAYS_VISIBLE, /* the visible-fraction pass, per instance     */
 	RENDER_RAY_KINDS
 };
+/* The parts of path tracing, the stages of a wave of paths (trace.c,
+ * "Waves"), in the order each depth runs them. The two ray stages hold
+ * Embree's time; the others are shading and sampling. */
+enum render_path_stage {
+	RENDER_PATHS_START,    /* pixel keys, jitter, camera rays, what they see */
+	RENDER_PATHS_REACH,    /* hit points, materials, shading normals        */
+	RENDER_PATHS_LIGHTS,   /* light samples and what each would bring       */
+	RENDER_PATHS_SHADOW,   /* shadow rays sorted, packed and traced         */
+	RENDER_PATHS_SCATTER,  /* bounce directions, Russian roulette           */
+	RENDER_PATHS_BOUNCE,   /* bounce rays sorted, packed and traced         */
+	RENDER_PATHS_EMITTERS, /* the lights each bounce ray runs into          */
+	RENDER_PATH_STAGES
+};
+
 struct render_timing {
 	double commit_s;     /* the top-level scene's update                */
 	double truth_s;      /* centre rays: masks, depth, normals          */
 	double paths_s;      /* colour: tracing and shading the paths       */
+	double path_stage_s[RENDER_PATH_STAGES]; /* within paths_s          */
 	double resolve_s;    /* mean of the subframes, exposure, sRGB       */
 	double instances_s;  /* per-instance boxes and visible fractions    */
 	/* With render_scene_measure_trace_only: the very same rays traced

@@ -518,6 +518,7 @@ struct render_wave {
 	uint64_t pixel_keys[WAVE_BLOCKS][16];
 	struct render_sobol_seeds seeds[WAVE_BLOCKS][16][SOBOL_GROUPS];
 	vec3 sums[WAVE_BLOCKS][16];
+	double stage_s[RENDER_PATH_STAGES];    /* this frame's, for the benchmark */
 };
 
 struct render_wave *render_wave_create(void)
@@ -528,6 +529,16 @@ struct render_wave *render_wave_create(void)
 size_t render_threads_bytes(int threads)
 {
 	return (size_t)(threads > 0 ? threads : omp_get_num_procs()) * sizeof(struct render_wave);
+}
+
+/* The time since *mark goes to the wave's stage, and the mark moves on,
+ * so each stage of a wave costs one clock read: about 280 000 a frame of
+ * office, at 46 ns each here under 0.5% of it. */
+static void stage_done(struct render_wave *w, enum render_path_stage stage, double *mark)
+{
+	double now = render_seconds();
+	w->stage_s[stage] += now - *mark;
+	*mark = now;
 }
 
 static void add_ray(struct wave_rays *rays, uint16_t path, vec3 origin, vec3 dir, float t_max)
@@ -635,9 +646,10 @@ static void on_bounce_packet(const struct render_ctx *ctx, struct render_wave *w
 }
 
 /* Next-event estimation at every live vertex of the wave: one sample of
- * each light, the wave's shadow rays towards it traced sorted. */
+ * each light, the wave's shadow rays towards it traced sorted. (*mark:
+ * see stage_done.) */
 static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
-			 const struct counters *cs, bool last)
+			 const struct counters *cs, bool last, double *mark)
 {
 	for (int i = 0; i < w->live_count; i++)
 		w->direct[w->live_paths[i]] = v3(0, 0, 0);
@@ -659,19 +671,22 @@ static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 					add_ray(&w->rays, ids[j], origin, dir, t_max);
 			}
 		}
+		stage_done(w, RENDER_PATHS_LIGHTS, mark);
 		trace_sorted(ctx, w, on_shadow_packet);
+		stage_done(w, RENDER_PATHS_SHADOW, mark);
 	}
 	for (int i = 0; i < w->live_count; i++) {
 		uint16_t id = w->live_paths[i];
 		struct path *path = path_of(w, id);
 		path->radiance = v3_add(path->radiance, v3_mul(path->throughput, w->direct[id]));
 	}
+	stage_done(w, RENDER_PATHS_LIGHTS, mark);
 }
 
 /* The live paths' next segments, traced sorted, and any light each runs
  * into on the way; the paths that reached a surface stay live. */
 static void bounce(const struct render_ctx *ctx, struct render_wave *w, int depth,
-		   const struct counters *cs)
+		   const struct counters *cs, double *mark)
 {
 	w->rays.count = 0;
 	for (int i = 0; i < w->live_count; i++) {
@@ -682,7 +697,9 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 	}
 	for (int p = 0; p < w->packets; p++)
 		w->live[p] = 0;
+	stage_done(w, RENDER_PATHS_SCATTER, mark);
 	trace_sorted(ctx, w, on_bounce_packet);
+	stage_done(w, RENDER_PATHS_BOUNCE, mark);
 	/* Each bounce ray's hit is known now: the lights along it count. */
 	for (int r = 0; r < w->rays.count; r++) {
 		uint16_t p = w->rays.path[r];
@@ -694,10 +711,11 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 		if (hit->hit)
 			w->live[p / 16] |= lane_bit(p % 16u);
 	}
+	stage_done(w, RENDER_PATHS_EMITTERS, mark);
 }
 
 /* Follow the wave's paths whose camera rays hit something to the end. */
-static void trace_wave(const struct render_ctx *ctx, struct render_wave *w)
+static void trace_wave(const struct render_ctx *ctx, struct render_wave *w, double *mark)
 {
 	for (int depth = 0;; depth++) {
 		w->live_count = 0;
@@ -706,15 +724,16 @@ static void trace_wave(const struct render_ctx *ctx, struct render_wave *w)
 				reach_vertex(ctx, &w->paths[p][k], &w->vertices[p][k]);
 				w->live_paths[w->live_count++] = path_id(p, k);
 			}
+		stage_done(w, RENDER_PATHS_REACH, mark);
 		if (!w->live_count)
 			return;
 		struct counters cs;
 		make_counters(ctx, 2u + (uint32_t)depth * RNG_PER_BOUNCE, &cs);
 		bool last = depth >= ctx->plan->render.max_bounces;
-		direct_light(ctx, w, &cs, last);
+		direct_light(ctx, w, &cs, last, mark);
 		if (last)
 			return;
-		bounce(ctx, w, depth, &cs);
+		bounce(ctx, w, depth, &cs, mark);
 	}
 }
 
@@ -803,10 +822,12 @@ static void colour_tile(const struct render_ctx *ctx, struct render_wave *w,
 	for (int s0 = 0; s0 < subframes; s0 += WAVE_SUBFRAMES) {
 		int group = subframes - s0 < WAVE_SUBFRAMES ? subframes - s0 : WAVE_SUBFRAMES;
 		w->packets = group * n;
+		double mark = render_seconds();
 		for (int i = 0; i < group; i++)
 			for (int b = 0; b < n; b++)
 				start_paths(ctx, w, i * n + b, b, &blocks[b], s0 + i, &jitter);
-		trace_wave(ctx, w);
+		stage_done(w, RENDER_PATHS_START, &mark);
+		trace_wave(ctx, w, &mark);
 		for (int i = 0; i < group; i++)
 			for (int b = 0; b < n; b++)
 				FOR_LANES(k, block_lanes(&blocks[b]))
@@ -905,6 +926,8 @@ static void sum_timing(struct render_scene *scene, double instances_s)
 			timing->rays[k] += thread->rays[k];
 		timing->truth_s += thread->truth_s * per_thread;
 		timing->paths_s += thread->paths_s * per_thread;
+		for (int i = 0; i < RENDER_PATH_STAGES; i++)
+			timing->path_stage_s[i] += thread->wave->stage_s[i] * per_thread;
 		timing->resolve_s += thread->resolve_s * per_thread;
 		timing->trace_only_s += thread->trace_only_s * per_thread;
 	}
@@ -921,6 +944,8 @@ static void reset_threads(struct render_scene *scene)
 		for (int k = 0; k < RENDER_RAY_KINDS; k++)
 			thread->rays[k] = 0;
 		thread->truth_s = thread->paths_s = thread->resolve_s = thread->trace_only_s = 0.0;
+		for (int i = 0; i < RENDER_PATH_STAGES; i++)
+			thread->wave->stage_s[i] = 0.0;
 	}
 }
 

@@ -53,6 +53,28 @@ static void assert_numbers(const json_t *report, const char *key, const char *co
 	}
 }
 
+/* Path tracing's parts: each one timed (office runs every stage of a
+ * wave), and together no more than the whole they are parts of -- a
+ * stage's clock that missed a reset, or counted twice, would break it. */
+static void assert_paths_split(const json_t *ms)
+{
+	static const char *const parts[] = {"start",   "reach",  "lights",  "shadow",
+					    "scatter", "bounce", "emitters"};
+	const json_t *split = json_object_get(ms, "paths_split");
+	assert_true(json_is_object(split));
+	assert_int_equal(json_object_size(split), sizeof parts / sizeof *parts);
+	double sum = 0;
+	for (size_t i = 0; i < sizeof parts / sizeof *parts; i++) {
+		double v = json_number_value(json_object_get(split, parts[i]));
+		if (!(v > 0))
+			fail_msg("ms_per_frame.paths_split.%s is %g", parts[i], v);
+		sum += v;
+	}
+	double paths = json_number_value(json_object_get(ms, "paths"));
+	if (!(sum <= paths * 1.000001))
+		fail_msg("the parts of path tracing add up to %g ms, more than its %g", sum, paths);
+}
+
 static int count_entries(const char *dir)
 {
 	DIR *d = opendir(dir);
@@ -89,6 +111,7 @@ static void test_report(void **state)
 	assert_int_equal(json_integer_value(json_object_get(report, "frames")), 2);
 	assert_int_equal(json_integer_value(json_object_get(report, "subframes")), 2);
 	assert_numbers(report, "ms_per_frame", stage_keys, sizeof stage_keys / sizeof *stage_keys);
+	assert_paths_split(json_object_get(report, "ms_per_frame"));
 	assert_numbers(report, "rays_per_frame", ray_keys, sizeof ray_keys / sizeof *ray_keys);
 	assert_numbers(report, "rays_per_s", ray_keys, sizeof ray_keys / sizeof *ray_keys);
 	static const char *const top[] = {"frames_per_s", "startup_s", "compile_s", "assets_s",
