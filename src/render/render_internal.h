@@ -10,6 +10,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "bsdf.h"
 #include "embree.h"
 #include "frame.h"
 #include "plan.h"
@@ -54,6 +55,13 @@ struct render_thread {
 /* A thread's paths in flight, made once per run; free() releases it. */
 struct render_wave *render_wave_create(void);
 
+/* How an instance's surfaces look this frame (trace.c), made once a
+ * frame so that a path vertex need not look it up part by part. */
+struct render_look {
+	struct render_bsdf bsdf; /* the instance's material, untextured       */
+	bool plain;              /* no texture, no smooth normals: bsdf is all */
+};
+
 struct render_scene {
 	const struct plan *plan;
 	struct embree_scene *embree;
@@ -64,6 +72,7 @@ struct render_scene {
 	struct render_timing timing; /* of the last frame */
 	struct render_thread *thread_state; /* one per render thread */
 	struct render_dome_map dome; /* width 0 when the dome is constant */
+	struct render_look *looks;   /* per instance of the frame */
 };
 
 /* What every pixel of one frame needs to know. */
@@ -73,6 +82,7 @@ struct render_ctx {
 	const struct plan *plan;
 	const struct render_dome_map *dome;
 	const struct render_scene *scene;
+	const struct render_look *looks; /* per instance (trace.c)          */
 	struct slot *slot;
 	uint64_t pixel_key;
 	float exposure_scale;

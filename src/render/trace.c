@@ -102,6 +102,12 @@ struct render_scene *render_scene_create(const struct plan *plan, int threads, c
 		return NULL;
 	}
 	scene->plan = plan;
+	scene->looks = calloc((size_t)plan_max_instances(plan) + 1, sizeof(*scene->looks));
+	if (!scene->looks) {
+		snprintf(err, err_size, "out of memory");
+		render_scene_destroy(scene);
+		return NULL;
+	}
 	scene->embree = embree_scene_create(plan, plan_max_instances(plan), scene->threads, err,
 					    err_size);
 	if (!scene->embree) {
@@ -118,6 +124,7 @@ void render_scene_destroy(struct render_scene *scene)
 	embree_scene_destroy(scene->embree);
 	render_dome_map_finish(&scene->dome);
 	render_threads_free(scene->thread_state, scene->threads);
+	free(scene->looks);
 	free(scene);
 }
 
@@ -237,6 +244,23 @@ static struct render_bsdf surface_bsdf(const struct render_ctx *ctx, const struc
 		base = v3_mul(base, texture_at(t, u, v));
 	}
 	return render_bsdf_make(base, fi->roughness, fi->metallic, m && m->glossy);
+}
+
+/* Instance i's look this frame: its material's BSDF, and whether that is
+ * all there is to know -- no part textured (by the material or the mesh
+ * file) and none with vertex normals -- so that reach_vertex can skip
+ * the lookups of surface_bsdf and shading_normal. */
+static struct render_look instance_look(const struct plan *plan, const struct frame_instance *fi)
+{
+	const struct plan_material *m = fi->material == PLAN_OWN_LOOK ? NULL : &plan->materials[fi->material];
+	const struct plan_asset *asset = &plan->assets[fi->asset];
+	bool plain = !(m && m->texture);
+	for (int p = 0; p < asset->part_count; p++) {
+		const struct plan_part *part = &asset->parts[p];
+		plain = plain && !part->texture && !(part->shape == PLAN_SHAPE_MESH && part->mesh->normals);
+	}
+	return (struct render_look){render_bsdf_make(fi->albedo, fi->roughness, fi->metallic, m && m->glossy),
+				    plain};
 }
 
 /* ---- Light ---------------------------------------------------------------- */
@@ -410,6 +434,12 @@ static void reach_vertex(const struct render_ctx *ctx, struct path *path, struct
 	v->wo = v3_scale(path->dir, -1.0f);
 	vec3 emission = ctx->frame->instances[hit->instance].emission;
 	path->radiance = v3_add(path->radiance, v3_mul(path->throughput, emission));
+	const struct render_look *look = &ctx->looks[hit->instance];
+	if (look->plain) {
+		v->bsdf = look->bsdf;
+		v->ns = v->n;
+		return;
+	}
 	v->bsdf = surface_bsdf(ctx, hit, v->p);
 	v->ns = shading_normal(ctx, hit, v->n);
 }
@@ -959,12 +989,15 @@ bool render_frame(struct render_scene *scene, const struct plan *plan, struct sl
 	if (!embree_scene_update(scene->embree, frame, err, err_size))
 		return false;
 	scene->timing.commit_s = render_seconds() - t0;
+	for (int i = 0; i < frame->instance_count; i++)
+		scene->looks[i] = instance_look(plan, &frame->instances[i]);
 	struct render_ctx ctx = {
 		.embree = scene->embree,
 		.frame = frame,
 		.plan = plan,
 		.dome = &scene->dome,
 		.scene = scene,
+		.looks = scene->looks,
 		.slot = slot,
 		.pixel_key = rng_key(frame->seed, (uint64_t)frame->index, STREAM_PIXELS),
 		.exposure_scale = exp2f(plan->render.exposure),
