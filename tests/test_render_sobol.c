@@ -142,6 +142,34 @@ static float *render_linear(struct plan *plan, struct render_scene *scene, int s
 	return out;
 }
 
+/* Sixteen pairs at once are the very pairs one at a time, bit for bit:
+ * many pixels' seeds (each lane its own), the subframes of a long run. */
+static void sixteen_at_once_are_the_same_bits(void **state)
+{
+	(void)state;
+	enum { SEEDS = 64 };
+	struct render_sobol_seeds seeds[SEEDS];
+	for (int i = 0; i < SEEDS; i++)
+		render_sobol_seeds(0x9e3779b97f4a7c15ull * (uint64_t)(i + 1) ^ 0xd1b54a32d192ed03ull, &seeds[i]);
+	for (uint32_t first = 0; first < 4096; first += 7) {
+		const struct render_sobol_seeds *lanes[16];
+		uint32_t index[16];
+		for (int k = 0; k < 16; k++) {
+			lanes[k] = &seeds[(first + 5 * (uint32_t)k) % SEEDS];
+			index[k] = first * 13 + (uint32_t)k * 1009u;
+		}
+		float u0[16], u1[16];
+		render_sobol_pair16(lanes, index, u0, u1);
+		for (int k = 0; k < 16; k++) {
+			float v0, v1;
+			render_sobol_pair(lanes[k], index[k], &v0, &v1);
+			if (memcmp(&u0[k], &v0, sizeof v0) != 0 || memcmp(&u1[k], &v1, sizeof v1) != 0)
+				fail_msg("index %u, lane %d: (%.9g, %.9g) at once, (%.9g, %.9g) alone", index[k], k,
+					 (double)u0[k], (double)u1[k], (double)v0, (double)v1);
+		}
+	}
+}
+
 static double rmse(const float *a, const float *b, size_t n)
 {
 	double sum = 0.0;
@@ -188,6 +216,7 @@ int main(void)
 		cmocka_unit_test(matrices_follow_the_recurrence),
 		cmocka_unit_test(scrambled_points_stay_nets),
 		cmocka_unit_test(each_dimension_is_uniform),
+		cmocka_unit_test(sixteen_at_once_are_the_same_bits),
 		cmocka_unit_test(sobol_lowers_the_noise),
 	};
 	return cmocka_run_group_tests_name("render_sobol", tests, NULL, NULL);

@@ -25,7 +25,8 @@
  *     dimension: random, but still one point per dyadic box.
  * Everything is a pure function of (seed, index, dimension), like the
  * rest of sdgc's randomness (rng.h): no tables per pixel, nothing shared
- * between threads. */
+ * between threads. The renderer asks for its pairs sixteen at a time
+ * (render_sobol_pair16, at the end). */
 #include "sobol.h"
 
 #include <threads.h>
@@ -171,4 +172,62 @@ void render_sobol_pair(const struct render_sobol_seeds *seeds, uint32_t index, f
 	uint32_t r = shuffled_reversed(seeds, index);
 	*u0 = coordinate(seeds, r, 0);
 	*u1 = coordinate(seeds, r, 1);
+}
+
+/* ---- Sixteen at once -------------------------------------------------------
+ *
+ * A pair is a chain of dependent multiplies and table lookups, some 30 ns
+ * on its own, and a path needs three at its first vertex (jitter, bounce,
+ * lamp). Sixteen chains side by side in loops over the lanes overlap, and
+ * with AVX2 the lanes' multiplies, byte swaps and table lookups (gathers)
+ * are vector instructions, eight lanes each. Only integer operations and
+ * one exact conversion are involved, so every instruction set gives the
+ * same bits (test_render_sobol checks them against render_sobol_pair).
+ * The baseline x86-64 build has no 32-bit vector multiply and no gather,
+ * so the AVX2 version is compiled beside it and chosen at run time. */
+static inline __attribute__((always_inline)) void pairs16(const struct render_sobol_seeds *const seeds[16],
+							   const uint32_t index[16], float u0[16],
+							   float u1[16])
+{
+	uint32_t shuffle[16], scramble0[16], scramble1[16], r[16];
+	for (int k = 0; k < 16; k++) {
+		shuffle[k] = seeds[k]->shuffle;
+		scramble0[k] = seeds[k]->scramble[0], scramble1[k] = seeds[k]->scramble[1];
+	}
+	for (int k = 0; k < 16; k++)
+		r[k] = laine_karras(reverse_bits(index[k]), shuffle[k]);
+	for (int k = 0; k < 16; k++) {
+		uint32_t x0 = reverse_bits(laine_karras(sobol_reversed(r[k], 0), scramble0[k]));
+		uint32_t x1 = reverse_bits(laine_karras(sobol_reversed(r[k], 1), scramble1[k]));
+		u0[k] = (float)(x0 >> 8) * 0x1p-24f;
+		u1[k] = (float)(x1 >> 8) * 0x1p-24f;
+	}
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+__attribute__((target("avx2"))) static void pairs16_avx2(const struct render_sobol_seeds *const seeds[16],
+							  const uint32_t index[16], float u0[16],
+							  float u1[16])
+{
+	pairs16(seeds, index, u0, u1);
+}
+#define HAVE_AVX2_VERSION 1
+#endif
+
+static void pairs16_baseline(const struct render_sobol_seeds *const seeds[16], const uint32_t index[16],
+			     float u0[16], float u1[16])
+{
+	pairs16(seeds, index, u0, u1);
+}
+
+void render_sobol_pair16(const struct render_sobol_seeds *const seeds[16], const uint32_t index[16],
+			 float u0[16], float u1[16])
+{
+#ifdef HAVE_AVX2_VERSION
+	if (__builtin_cpu_supports("avx2")) {
+		pairs16_avx2(seeds, index, u0, u1);
+		return;
+	}
+#endif
+	pairs16_baseline(seeds, index, u0, u1);
 }

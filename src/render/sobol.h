@@ -27,4 +27,11 @@ float render_sobol_sample(const struct render_sobol_seeds *seeds, uint32_t index
  * less than the cost of two calls. */
 void render_sobol_pair(const struct render_sobol_seeds *seeds, uint32_t index, float *u0, float *u1);
 
+/* render_sobol_pair for sixteen samples at once, each of its own group
+ * (seeds[k]) and index: the very same numbers as sixteen calls, in
+ * loops over the lanes that the compiler turns into vector instructions
+ * (AVX2 where the CPU has it: see sobol.c). */
+void render_sobol_pair16(const struct render_sobol_seeds *const seeds[16], const uint32_t index[16],
+			 float u0[16], float u1[16]);
+
 #endif

@@ -408,6 +408,29 @@ static void path_random2(const struct render_ctx *ctx, const struct path *path,
 	render_sobol_pair(&path->sobol[group], path->subframe, u0, u1);
 }
 
+/* path_random2 for n <= 16 paths at once: the same numbers, the Sobol
+ * points sixteen at a time (render_sobol_pair16). Lanes past n repeat
+ * path 0's numbers. */
+static void paths_random2(const struct render_ctx *ctx, const struct path *const paths[16], int n,
+			  const struct counters *cs, int i, float u0[16], float u1[16])
+{
+	uint32_t counter = cs->first + (uint32_t)i;
+	if (!ctx->sobol || counter >= SOBOL_COUNTERS) {
+		for (int k = 0; k < n; k++)
+			path_random2(ctx, paths[k], cs, i, &u0[k], &u1[k]);
+		return;
+	}
+	int dim;
+	uint32_t group = sobol_group(counter, &dim);
+	const struct render_sobol_seeds *seeds[16];
+	uint32_t index[16];
+	for (int k = 0; k < 16; k++) {
+		const struct path *path = paths[k < n ? k : 0];
+		seeds[k] = &path->sobol[group], index[k] = path->subframe;
+	}
+	render_sobol_pair16(seeds, index, u0, u1);
+}
+
 /* Iterate over the set bits of a 16-lane mask. */
 #define FOR_LANES(k, mask) \
 	for (uint32_t rest_ = (mask), k; rest_ && (k = (uint32_t)__builtin_ctz(rest_), 1); \
@@ -464,15 +487,15 @@ static bool light_contribution(const struct vertex *v, const struct render_light
 	return true;
 }
 
-/* Draw a path's next direction from its BSDF, and play Russian roulette.
- * False: the path ends here. */
+/* Draw a path's next direction from its BSDF, with (u1, u2) its numbers
+ * for the direction, and play Russian roulette. False: the path ends
+ * here. */
 static bool choose_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
-			  int bounce, const struct counters *cs)
+			  int bounce, const struct counters *cs, float u1, float u2)
 {
 	vec3 weight;
 	/* The lobe choice only matters where there are two lobes. */
-	float lobe = v->bsdf.glossy ? path_random(ctx, path, cs, 0) : 0.5f, u1, u2;
-	path_random2(ctx, path, cs, 1, &u1, &u2);
+	float lobe = v->bsdf.glossy ? path_random(ctx, path, cs, 0) : 0.5f;
 	if (!render_bsdf_sample(&v->bsdf, v->ns, v->wo, lobe, u1, u2, &path->dir, &weight,
 				&path->pdf_b) ||
 	    v3_dot(path->dir, v->n) <= 0.0f)
@@ -641,11 +664,14 @@ static uint32_t sample_light(const struct render_ctx *ctx, struct render_wave *w
 {
 	vec3 p[16], ns[16];
 	float u0[16], u1[16];
+	const struct path *paths[16];
+	for (int j = 0; j < n; j++)
+		paths[j] = path_of(w, ids[j]);
+	paths_random2(ctx, paths, n, cs, 4 + 2 * l, u0, u1);
 	for (int j = 0; j < 16; j++) {
 		if (j < n) {
 			const struct vertex *v = vertex_of(w, ids[j]);
 			p[j] = v->p, ns[j] = v->ns;
-			path_random2(ctx, path_of(w, ids[j]), cs, 4 + 2 * l, &u0[j], &u1[j]);
 		} else {
 			p[j] = ns[j] = v3(0, 0, 0), u0[j] = u1[j] = 0.0f;
 		}
@@ -719,11 +745,19 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 		   const struct counters *cs, double *mark)
 {
 	w->rays.count = 0;
-	for (int i = 0; i < w->live_count; i++) {
-		uint16_t id = w->live_paths[i];
-		struct path *path = path_of(w, id);
-		if (choose_bounce(ctx, path, vertex_of(w, id), depth, cs))
-			add_ray(&w->rays, id, path->origin, path->dir, INFINITY);
+	for (int i = 0; i < w->live_count; i += 16) {
+		int n = w->live_count - i < 16 ? w->live_count - i : 16;
+		const struct path *paths[16];
+		for (int j = 0; j < n; j++)
+			paths[j] = path_of(w, w->live_paths[i + j]);
+		float u1[16], u2[16];
+		paths_random2(ctx, paths, n, cs, 1, u1, u2);
+		for (int j = 0; j < n; j++) {
+			uint16_t id = w->live_paths[i + j];
+			struct path *path = path_of(w, id);
+			if (choose_bounce(ctx, path, vertex_of(w, id), depth, cs, u1[j], u2[j]))
+				add_ray(&w->rays, id, path->origin, path->dir, INFINITY);
+		}
 	}
 	for (int p = 0; p < w->packets; p++)
 		w->live[p] = 0;
@@ -795,20 +829,26 @@ static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int
 	uint32_t lanes = block_lanes(block);
 	struct embree_packet rays;
 	embree_packet_start(&rays, lanes, true);
+	const struct path *started[16];
+	int count = __builtin_popcount(lanes);
+	for (int k = 0; k < count; k++) {
+		struct path *path = &paths[k];
+		uint64_t pixel_key = w->pixel_keys[b][k];
+		/* Field by field: a compound literal would zero the whole
+		 * struct first (its hit record too, written below). */
+		path->pixel_key = pixel_key, path->subframe = (uint32_t)s;
+		path->sobol = w->seeds[b][k];
+		path->key = rng_subkey(pixel_key, (uint64_t)s);
+		path->throughput = v3(1, 1, 1), path->origin = cam->position;
+		path->pdf_b = -1.0f; /* a camera ray: no BSDF chose it */
+		started[k] = path;
+	}
+	float jx[16], jy[16];
+	paths_random2(ctx, started, count, jitter, 0, jx, jy);
 	for (int y = block->y0, k = 0; y < block->y1; y++)
 		for (int x = block->x0; x < block->x1; x++, k++) {
 			struct path *path = &paths[k];
-			uint64_t pixel_key = w->pixel_keys[b][k];
-			/* Field by field: a compound literal would zero the whole
-			 * struct first (its hit record too, written below). */
-			path->pixel_key = pixel_key, path->subframe = (uint32_t)s;
-			path->sobol = w->seeds[b][k];
-			path->key = rng_subkey(pixel_key, (uint64_t)s);
-			path->throughput = v3(1, 1, 1), path->origin = cam->position;
-			path->pdf_b = -1.0f; /* a camera ray: no BSDF chose it */
-			float jx, jy;
-			path_random2(ctx, path, jitter, 0, &jx, &jy);
-			path->dir = render_camera_ray(cam, (float)x + jx, (float)y + jy);
+			path->dir = render_camera_ray(cam, (float)x + jx[k], (float)y + jy[k]);
 			embree_packet_set(&rays, (int)k, cam->position, path->dir, INFINITY);
 		}
 	struct embree_hit hits[16];
