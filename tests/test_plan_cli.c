@@ -203,6 +203,37 @@ static void test_check(void **state)
 	assert_int_equal(status, 65);
 }
 
+/* The estimate's render threads: each holds the same wave of paths, so
+ * -j 40 needs ten times what -j 4 does (to the printed 0.1 MiB), and the
+ * total grows by the difference. */
+static double estimate_field(const char *out, const char *field)
+{
+	const char *at = strstr(out, field);
+	if (!at)
+		fail_msg("no '%s' in: %s", field, out);
+	return strtod(at + strlen(field), NULL);
+}
+
+static void test_check_counts_render_threads(void **state)
+{
+	(void)state;
+	int status;
+	char *four = run_sdgc("examples/office/scene.yaml --check -j 4", &status);
+	assert_int_equal(status, 0);
+	char *forty = run_sdgc("examples/office/scene.yaml --check -j 40", &status);
+	assert_int_equal(status, 0);
+	double threads4 = estimate_field(four, "render threads ");
+	double threads40 = estimate_field(forty, "render threads ");
+	assert_true(threads4 > 0.5); /* MiB: a wave is a few hundred KiB */
+	if (!(fabs(threads40 - 10 * threads4) <= 0.5))
+		fail_msg("-j 4: %g MiB, -j 40: %g MiB", threads4, threads40);
+	double total4 = estimate_field(four, "estimated memory: ");
+	double total40 = estimate_field(forty, "estimated memory: ");
+	assert_true(fabs((total40 - total4) - (threads40 - threads4)) <= 0.2);
+	free(four);
+	free(forty);
+}
+
 /* Every example runs as it is: --check passes, and one small frame renders
  * (--set makes it 64x64 with one subframe, so the suite stays fast). */
 static void test_examples_run(void **state)
@@ -269,6 +300,7 @@ int main(void)
 		cmocka_unit_test(test_plan_frame_alone),
 		cmocka_unit_test(test_set),
 		cmocka_unit_test(test_check),
+		cmocka_unit_test(test_check_counts_render_threads),
 		cmocka_unit_test(test_examples_run),
 		cmocka_unit_test(test_office_meshes_masks),
 	};
