@@ -34,9 +34,9 @@ struct embree_scene {
 	int asset_count;
 	struct embree_tree_scenes trees[EMBREE_TREES];
 	int instance_capacity;
-	/* A further pool for the visible-fraction pass: instance i of the
-	 * exact tree alone in a top-level scene of its own (a geometry
-	 * belongs to one scene). */
+	/* A further pool for the visible-fraction pass: a twin of instance i
+	 * of the exact tree, alone in a top-level scene of its own, committed
+	 * only when the instance is in the frame. */
 	RTCScene *solo;
 	RTCGeometry *solo_instances;
 	bool *enabled;

@@ -221,12 +221,19 @@ static vec3 shading_normal(const struct render_ctx *ctx, const struct embree_hit
 	return v3_dot(ns, ng) < 0.0f ? v3_scale(ns, -1.0f) : ns;
 }
 
+/* An instance's material, or NULL for an asset's own look. */
+static const struct plan_material *material_of(const struct plan *plan,
+					       const struct frame_instance *fi)
+{
+	return fi->material == PLAN_OWN_LOOK ? NULL : &plan->materials[fi->material];
+}
+
 static struct render_bsdf surface_bsdf(const struct render_ctx *ctx, const struct embree_hit *hit,
 				       vec3 p)
 {
 	const struct frame_instance *fi = &ctx->frame->instances[hit->instance];
 	bool own_look = fi->material == PLAN_OWN_LOOK;
-	const struct plan_material *m = own_look ? NULL : &ctx->plan->materials[fi->material];
+	const struct plan_material *m = material_of(ctx->plan, fi);
 	const struct plan_part *part = &ctx->plan->assets[fi->asset].parts[hit->part];
 	vec3 base = fi->albedo;
 	/* The material's texture, else the one the mesh file names; the
@@ -252,7 +259,7 @@ static struct render_bsdf surface_bsdf(const struct render_ctx *ctx, const struc
  * the lookups of surface_bsdf and shading_normal. */
 static struct render_look instance_look(const struct plan *plan, const struct frame_instance *fi)
 {
-	const struct plan_material *m = fi->material == PLAN_OWN_LOOK ? NULL : &plan->materials[fi->material];
+	const struct plan_material *m = material_of(plan, fi);
 	const struct plan_asset *asset = &plan->assets[fi->asset];
 	bool plain = !(m && m->texture);
 	for (int p = 0; p < asset->part_count; p++) {
