@@ -108,10 +108,9 @@ static const struct stage stages[] = {
 static const struct {
 	const char *key, *label;
 } path_stages[RENDER_PATH_STAGES] = {
-	{"start", "start paths, camera rays"}, {"reach", "reach the vertices"},
-	{"lights", "light samples"},           {"shadow", "shadow rays, traced"},
-	{"scatter", "bounce directions"},      {"bounce", "bounce rays, traced"},
-	{"emitters", "lights along bounces"},
+	{"start", "start paths, camera rays"}, {"lights", "light samples"},
+	{"shadow", "shadow rays, traced"},     {"scatter", "bounce directions"},
+	{"bounce", "bounce rays, traced"},
 };
 
 /* Keys of the ray kinds, in enum render_ray_kind's order. */

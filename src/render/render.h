@@ -59,13 +59,11 @@ enum render_ray_kind {
  * "Waves"), in the order each depth runs them. The two ray stages hold
  * Embree's time; the others are shading and sampling. */
 enum render_path_stage {
-	RENDER_PATHS_START,    /* pixel keys, jitter, camera rays, what they see */
-	RENDER_PATHS_REACH,    /* hit points, materials, shading normals        */
-	RENDER_PATHS_LIGHTS,   /* light samples and what each would bring       */
-	RENDER_PATHS_SHADOW,   /* shadow rays sorted, packed and traced         */
-	RENDER_PATHS_SCATTER,  /* bounce directions, Russian roulette           */
-	RENDER_PATHS_BOUNCE,   /* bounce rays sorted, packed and traced         */
-	RENDER_PATHS_EMITTERS, /* the lights each bounce ray runs into          */
+	RENDER_PATHS_START,   /* pixel keys, jitter, camera rays, first vertices */
+	RENDER_PATHS_LIGHTS,  /* light samples and what each would bring         */
+	RENDER_PATHS_SHADOW,  /* shadow rays sorted, packed and traced           */
+	RENDER_PATHS_SCATTER, /* bounce directions, Russian roulette             */
+	RENDER_PATHS_BOUNCE,  /* bounce rays sorted, packed, traced, arrived at  */
 	RENDER_PATH_STAGES
 };
 

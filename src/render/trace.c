@@ -325,7 +325,6 @@ struct path {
 	vec3 radiance;         /* what it has gathered so far            */
 	vec3 origin, dir;      /* the segment last traced                */
 	float pdf_b;           /* the pdf the BSDF chose `dir` with      */
-	struct embree_hit hit; /* where that segment ended               */
 };
 
 /* A path vertex: the surface a path has reached, ready to shade. */
@@ -454,11 +453,11 @@ static uint32_t first_lanes(int n)
 	return n >= 16 ? 0xffffu : lane_bit((uint32_t)n) - 1u;
 }
 
-/* Where a path's last segment ended, as a surface to shade; the emission
- * there counts at once. */
-static void reach_vertex(const struct render_ctx *ctx, struct path *path, struct vertex *v)
+/* Where a path's last segment ended, `hit`, as a surface to shade; the
+ * emission there counts at once. */
+static void reach_vertex(const struct render_ctx *ctx, struct path *path,
+			 const struct embree_hit *hit, struct vertex *v)
 {
-	const struct embree_hit *hit = &path->hit;
 	v->p = v3_add(path->origin, v3_scale(path->dir, hit->t));
 	v->n = v3_dot(hit->normal, path->dir) < 0.0f ? hit->normal : v3_scale(hit->normal, -1.0f);
 	v->wo = v3_scale(path->dir, -1.0f);
@@ -472,6 +471,22 @@ static void reach_vertex(const struct render_ctx *ctx, struct path *path, struct
 	}
 	v->bsdf = surface_bsdf(ctx, hit, v->p);
 	v->ns = shading_normal(ctx, hit, v->n);
+}
+
+/* A path's segment has just been traced, ending at `hit`: the lights it
+ * ran into on the way count, and where it met a surface, that is its
+ * next vertex (v). Done as each packet's hits arrive, so a path's data
+ * is fetched once per segment rather than once for each of these steps:
+ * that took 5-7% off office's frame. Returns whether the path goes on. */
+static bool arrive(const struct render_ctx *ctx, struct path *path, const struct embree_hit *hit,
+		   struct vertex *v)
+{
+	vec3 seen = lights_along(ctx, path->origin, path->dir, hit->hit ? hit->t : INFINITY, path->pdf_b);
+	path->radiance = v3_add(path->radiance, v3_mul(path->throughput, seen));
+	if (!hit->hit)
+		return false;
+	reach_vertex(ctx, path, hit, v);
+	return true;
 }
 
 /* What light sample s brings to vertex v if nothing is in the way, and
@@ -698,14 +713,18 @@ static void on_shadow_packet(const struct render_ctx *ctx, struct render_wave *w
 		}
 }
 
-/* A packet of bounce rays: each path gets its next hit. */
+/* A packet of bounce rays: each path arrives at its next hit, and those
+ * that reached a surface are live again. */
 static void on_bounce_packet(const struct render_ctx *ctx, struct render_wave *w,
 			     const struct embree_packet *packet, const uint16_t *which, int n)
 {
 	struct embree_hit hits[16];
 	render_trace(ctx, RENDER_RAYS_BOUNCE, packet, hits);
-	for (int j = 0; j < n; j++)
-		path_of(w, w->rays.path[which[j]])->hit = hits[j];
+	for (int j = 0; j < n; j++) {
+		uint16_t id = w->rays.path[which[j]];
+		if (arrive(ctx, path_of(w, id), &hits[j], vertex_of(w, id)))
+			w->live[id / 16] |= lane_bit(id % 16u);
+	}
 }
 
 /* Next-event estimation at every live vertex of the wave: one sample of
@@ -746,8 +765,8 @@ static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 	stage_done(w, RENDER_PATHS_LIGHTS, mark);
 }
 
-/* The live paths' next segments, traced sorted, and any light each runs
- * into on the way; the paths that reached a surface stay live. */
+/* The live paths' next segments, traced sorted; each path arrives at its
+ * hit as its packet comes back (on_bounce_packet). */
 static void bounce(const struct render_ctx *ctx, struct render_wave *w, int depth,
 		   const struct counters *cs, double *mark)
 {
@@ -771,18 +790,6 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 	stage_done(w, RENDER_PATHS_SCATTER, mark);
 	trace_sorted(ctx, w, on_bounce_packet);
 	stage_done(w, RENDER_PATHS_BOUNCE, mark);
-	/* Each bounce ray's hit is known now: the lights along it count. */
-	for (int r = 0; r < w->rays.count; r++) {
-		uint16_t p = w->rays.path[r];
-		struct path *path = path_of(w, p);
-		const struct embree_hit *hit = &path->hit;
-		vec3 seen = lights_along(ctx, path->origin, path->dir, hit->hit ? hit->t : INFINITY,
-					 path->pdf_b);
-		path->radiance = v3_add(path->radiance, v3_mul(path->throughput, seen));
-		if (hit->hit)
-			w->live[p / 16] |= lane_bit(p % 16u);
-	}
-	stage_done(w, RENDER_PATHS_EMITTERS, mark);
 }
 
 /* Follow the wave's paths whose camera rays hit something to the end. */
@@ -791,11 +798,8 @@ static void trace_wave(const struct render_ctx *ctx, struct render_wave *w, doub
 	for (int depth = 0;; depth++) {
 		w->live_count = 0;
 		for (int p = 0; p < w->packets; p++)
-			FOR_LANES(k, w->live[p]) {
-				reach_vertex(ctx, &w->paths[p][k], &w->vertices[p][k]);
+			FOR_LANES(k, w->live[p])
 				w->live_paths[w->live_count++] = path_id(p, k);
-			}
-		stage_done(w, RENDER_PATHS_REACH, mark);
 		if (!w->live_count)
 			return;
 		struct counters cs;
@@ -826,8 +830,9 @@ static uint32_t block_lanes(const struct block *b)
 }
 
 /* Start packet p of the wave: block b's paths of subframe s, their
- * jittered camera rays traced as one coherent packet, and what the
- * camera sees of the lights directly, counted whole. */
+ * jittered camera rays traced as one coherent packet, what the camera
+ * sees of the lights directly (counted whole: no BSDF chose the ray),
+ * and the first vertices. */
 static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int p, int b,
 			const struct block *block, int s, const struct counters *jitter)
 {
@@ -842,11 +847,12 @@ static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int
 		struct path *path = &paths[k];
 		uint64_t pixel_key = w->pixel_keys[b][k];
 		/* Field by field: a compound literal would zero the whole
-		 * struct first (its hit record too, written below). */
+		 * struct first, its direction too, which is written below. */
 		path->pixel_key = pixel_key, path->subframe = (uint32_t)s;
 		path->sobol = w->seeds[b][k];
 		path->key = rng_subkey(pixel_key, (uint64_t)s);
-		path->throughput = v3(1, 1, 1), path->origin = cam->position;
+		path->throughput = v3(1, 1, 1), path->radiance = v3(0, 0, 0);
+		path->origin = cam->position;
 		path->pdf_b = -1.0f; /* a camera ray: no BSDF chose it */
 		started[k] = path;
 	}
@@ -861,13 +867,9 @@ static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int
 	struct embree_hit hits[16];
 	render_trace(ctx, RENDER_RAYS_CAMERA, &rays, hits);
 	w->live[p] = 0;
-	FOR_LANES(k, lanes) {
-		paths[k].hit = hits[k];
-		paths[k].radiance = lights_along(ctx, cam->position, paths[k].dir,
-						 hits[k].hit ? hits[k].t : INFINITY, -1.0f);
-		if (hits[k].hit)
+	FOR_LANES(k, lanes)
+		if (arrive(ctx, &paths[k], &hits[k], &w->vertices[p][k]))
 			w->live[p] |= lane_bit(k);
-	}
 }
 
 /* The pixels' keys and Sobol seeds, and their sums set to zero. */

@@ -58,8 +58,7 @@ static void assert_numbers(const json_t *report, const char *key, const char *co
  * stage's clock that missed a reset, or counted twice, would break it. */
 static void assert_paths_split(const json_t *ms)
 {
-	static const char *const parts[] = {"start",   "reach",  "lights",  "shadow",
-					    "scatter", "bounce", "emitters"};
+	static const char *const parts[] = {"start", "lights", "shadow", "scatter", "bounce"};
 	const json_t *split = json_object_get(ms, "paths_split");
 	assert_true(json_is_object(split));
 	assert_int_equal(json_object_size(split), sizeof parts / sizeof *parts);
