@@ -727,9 +727,18 @@ static void on_bounce_packet(const struct render_ctx *ctx, struct render_wave *w
 	}
 }
 
+/* What the light samples brought to a path's vertex (w->direct) goes
+ * to its radiance. */
+static void add_direct(struct path *path, vec3 direct)
+{
+	path->radiance = v3_add(path->radiance, v3_mul(path->throughput, direct));
+}
+
 /* Next-event estimation at every live vertex of the wave: one sample of
- * each light, the wave's shadow rays towards it traced sorted. (*mark:
- * see stage_done.) */
+ * each light, the wave's shadow rays towards it traced sorted, summed
+ * in w->direct. At the last vertex it goes to the paths' radiance here;
+ * before that, bounce() adds it as it passes each path anyway, before the
+ * bounce changes the throughput. (*mark: see stage_done.) */
 static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 			 const struct counters *cs, bool last, double *mark)
 {
@@ -757,16 +766,14 @@ static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 		trace_sorted(ctx, w, on_shadow_packet);
 		stage_done(w, RENDER_PATHS_SHADOW, mark);
 	}
-	for (int i = 0; i < w->live_count; i++) {
-		uint16_t id = w->live_paths[i];
-		struct path *path = path_of(w, id);
-		path->radiance = v3_add(path->radiance, v3_mul(path->throughput, w->direct[id]));
-	}
+	for (int i = 0; last && i < w->live_count; i++)
+		add_direct(path_of(w, w->live_paths[i]), w->direct[w->live_paths[i]]);
 	stage_done(w, RENDER_PATHS_LIGHTS, mark);
 }
 
 /* The live paths' next segments, traced sorted; each path arrives at its
- * hit as its packet comes back (on_bounce_packet). */
+ * hit as its packet comes back (on_bounce_packet). Each path's light
+ * samples (w->direct) are added on the way. */
 static void bounce(const struct render_ctx *ctx, struct render_wave *w, int depth,
 		   const struct counters *cs, double *mark)
 {
@@ -781,6 +788,7 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 		for (int j = 0; j < n; j++) {
 			uint16_t id = w->live_paths[i + j];
 			struct path *path = path_of(w, id);
+			add_direct(path, w->direct[id]);
 			if (choose_bounce(ctx, path, vertex_of(w, id), depth, cs, u1[j], u2[j]))
 				add_ray(&w->rays, id, path->origin, path->dir, INFINITY);
 		}
