@@ -103,8 +103,8 @@ static const struct stage stages[] = {
 };
 #define STAGE_COUNT (sizeof stages / sizeof stages[0])
 
-/* The parts of path tracing, in enum render_path_stage's order: the two
- * ray stages hold Embree's time, the others are shading and sampling. */
+/* The parts of path tracing, in enum render_path_stage's order (see it
+ * for which hold Embree's time). */
 static const struct {
 	const char *key, *label;
 } path_stages[RENDER_PATH_STAGES] = {
