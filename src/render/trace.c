@@ -317,14 +317,13 @@ static float max3(vec3 v)
 
 /* One path of a packet. */
 struct path {
-	uint64_t pixel_key;    /* the pixel's stream...                  */
-	uint32_t subframe;     /* ...and which of its samples this is    */
-	uint64_t key;          /* both together: the path's own stream   */
-	const struct render_sobol_seeds *sobol; /* the pixel's, per group */
-	vec3 throughput;       /* what the camera gets of light here     */
-	vec3 radiance;         /* what it has gathered so far            */
-	vec3 origin, dir;      /* the segment last traced                */
-	float pdf_b;           /* the pdf the BSDF chose `dir` with      */
+	uint64_t key;          /* its own stream: its pixel's, subframe's */
+	const struct render_sobol_seeds *sobol; /* its pixel's, per group */
+	vec3 throughput;       /* what the camera gets of light here      */
+	vec3 radiance;         /* what it has gathered so far             */
+	vec3 origin, dir;      /* the segment last traced                 */
+	float pdf_b;           /* the pdf the BSDF chose `dir` with       */
+	uint32_t subframe;     /* which of its pixel's samples it is      */
 };
 
 /* A path vertex: the surface a path has reached, ready to shade. */
@@ -577,7 +576,7 @@ struct wave_rays {
 };
 
 /* A render thread's wave, allocated once per run (render_scene_create):
- * 384 KiB, well within a core's L2 cache (2 MiB on the benchmark's Xeon). */
+ * 323 KiB, well within a core's L2 cache (2 MiB on the benchmark's Xeon). */
 struct render_wave {
 	int packets;                           /* in use: blocks x subframes      */
 	struct path paths[WAVE_PACKETS][16];
@@ -856,7 +855,7 @@ static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int
 		uint64_t pixel_key = w->pixel_keys[b][k];
 		/* Field by field: a compound literal would zero the whole
 		 * struct first, its direction too, which is written below. */
-		path->pixel_key = pixel_key, path->subframe = (uint32_t)s;
+		path->subframe = (uint32_t)s;
 		path->sobol = w->seeds[b][k];
 		path->key = rng_subkey(pixel_key, (uint64_t)s);
 		path->throughput = v3(1, 1, 1), path->radiance = v3(0, 0, 0);
