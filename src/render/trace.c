@@ -474,9 +474,11 @@ static void reach_vertex(const struct render_ctx *ctx, struct path *path,
 
 /* A path's segment has just been traced, ending at `hit`: the lights it
  * ran into on the way count, and where it met a surface, that is its
- * next vertex (v). Done as each packet's hits arrive, so a path's data
- * is fetched once per segment rather than once for each of these steps:
- * that took 5-7% off office's frame. Returns whether the path goes on. */
+ * next vertex (v). Done as each packet's hits come back, so a path's
+ * data is fetched once per segment, not once more for each of these
+ * steps, and no hit is stored: path tracing took 0.88 of its time
+ * before (office, 256x256, one thread). Returns whether the path goes
+ * on. */
 static bool arrive(const struct render_ctx *ctx, struct path *path, const struct embree_hit *hit,
 		   struct vertex *v)
 {
