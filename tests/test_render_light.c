@@ -590,6 +590,59 @@ static void sphere_samples_in_packets_equal_single_ones(void **state)
 	assert_true(sampled > 10000 && refused > 100);
 }
 
+/* ---- Lambertian bounces, sixteen at a time ------------------------------- */
+
+/* The sixteen-lane Lambertian sample (bsdf.c render_lambert_sample16,
+ * vectorised, AVX2 where the CPU has it) gives the very bits of
+ * render_bsdf_sample's, lane by lane: random normals of either sign of
+ * z (the basis's two branches), eyes on either side of the surface and
+ * grazing it, and numbers up to the edges of [0, 1). */
+static void lambert_samples_in_lanes_equal_single_ones(void **state)
+{
+	(void)state;
+	struct render_bsdf b = render_bsdf_make(v3(0.6f, 0.5f, 0.4f), 1.0f, 0.0f, false);
+	int drawn = 0, refused = 0;
+	for (uint32_t packet = 0; packet < 4096; packet++) {
+		struct render_lambert16 lanes;
+		vec3 n[16], wo[16];
+		for (uint32_t k = 0; k < 16; k++) {
+			uint64_t key = rng_key(7, packet, k);
+			n[k] = v3_norm(v3(rng_float(key, 0) - 0.5f, rng_float(key, 1) - 0.5f,
+					  rng_float(key, 2) - 0.5f));
+			wo[k] = v3_norm(v3(rng_float(key, 3) - 0.5f, rng_float(key, 4) - 0.5f,
+					   rng_float(key, 5) - 0.5f));
+			lanes.u1[k] = rng_float(key, 6), lanes.u2[k] = rng_float(key, 7);
+		}
+		n[13] = v3(0, 0, -1), n[14] = v3(0, 0, 1);      /* the basis's edge cases */
+		wo[12] = v3_norm(v3(n[12].y, -n[12].x, 0));     /* grazing: cos 0 */
+		lanes.u1[15] = 1.0f - 0x1p-24f, lanes.u2[15] = 1.0f - 0x1p-24f;
+		lanes.u1[11] = 0.0f, lanes.u2[11] = 0.0f;
+		for (int k = 0; k < 16; k++) {
+			lanes.nx[k] = n[k].x, lanes.ny[k] = n[k].y, lanes.nz[k] = n[k].z;
+			lanes.wox[k] = wo[k].x, lanes.woy[k] = wo[k].y, lanes.woz[k] = wo[k].z;
+		}
+		uint32_t got = render_lambert_sample16(&lanes);
+		for (int k = 0; k < 16; k++) {
+			vec3 wi, weight;
+			float pdf;
+			bool single = render_bsdf_sample(&b, n[k], wo[k], 0.5f, lanes.u1[k], lanes.u2[k], &wi,
+							  &weight, &pdf);
+			assert_int_equal(single, got >> k & 1u);
+			if (!single) {
+				refused++;
+				continue;
+			}
+			drawn++;
+			vec3 many = v3(lanes.wix[k], lanes.wiy[k], lanes.wiz[k]);
+			assert_memory_equal(&wi, &many, sizeof wi);
+			assert_memory_equal(&pdf, &lanes.pdf[k], sizeof pdf);
+		}
+	}
+	print_message("%d directions equal, %d refused by both (the eye below the surface)\n", drawn,
+		      refused);
+	assert_true(drawn > 20000 && refused > 20000);
+}
+
 /* ---- Colour temperature ------------------------------------------------- */
 
 /* The CIE 1931 Planckian locus by the cubic splines of Kim et al.,
@@ -708,6 +761,7 @@ int main(void)
 		cmocka_unit_test(ggx_white_furnace_energy_at_most_one),
 		cmocka_unit_test(sincos_turns_matches_libm),
 		cmocka_unit_test(sphere_samples_in_packets_equal_single_ones),
+		cmocka_unit_test(lambert_samples_in_lanes_equal_single_ones),
 		cmocka_unit_test(temperature_matches_the_planckian_locus),
 		cmocka_unit_test(visible_fraction_full_and_half),
 	};

@@ -180,3 +180,54 @@ bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, 
 	*wi = to_world(&frame, li);
 	return true;
 }
+
+/* ---- Sixteen Lambertian samples at once --------------------------------- */
+
+/* The loop over the lanes, inlined into each of the two builds below.
+ * Written without branches (a lane's test picks a value or a bit, never
+ * a path) so that it vectorises; each formula is the one
+ * render_bsdf_sample's Lambertian lobe computes, operand for operand:
+ * render_basis, to_local's z, the cosine-weighted direction and
+ * to_world. */
+static inline __attribute__((always_inline)) uint32_t lambert16(struct render_lambert16 *l)
+{
+	uint32_t drawn = 0;
+	for (int k = 0; k < 16; k++) {
+		float nx = l->nx[k], ny = l->ny[k], nz = l->nz[k];
+		float sign = copysignf(1.0f, nz), a = -1.0f / (sign + nz), c = nx * ny * a;
+		float tx = 1.0f + sign * nx * nx * a, ty = sign * c, tz = -sign * nx;
+		float bx = c, by = sign + ny * ny * a, bz = -ny;
+		float cos_o = l->wox[k] * nx + l->woy[k] * ny + l->woz[k] * nz;
+		float r = sqrtf(l->u1[k]), sin_phi, cos_phi, rest = 1.0f - l->u1[k];
+		render_sincos_turns(l->u2[k], &sin_phi, &cos_phi);
+		float x = r * cos_phi, y = r * sin_phi, z = sqrtf(rest > 0.0f ? rest : 0.0f);
+		l->wix[k] = tx * x + bx * y + nx * z;
+		l->wiy[k] = ty * x + by * y + ny * z;
+		l->wiz[k] = tz * x + bz * y + nz * z;
+		l->pdf[k] = z * INV_PI;
+		drawn |= (uint32_t)(!(cos_o <= 1e-6f) & !(z <= 0.0f)) << k;
+	}
+	return drawn;
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+__attribute__((target("avx2"))) static uint32_t lambert16_avx2(struct render_lambert16 *l)
+{
+	return lambert16(l);
+}
+#define HAVE_AVX2_VERSION 1
+#endif
+
+static uint32_t lambert16_baseline(struct render_lambert16 *l)
+{
+	return lambert16(l);
+}
+
+uint32_t render_lambert_sample16(struct render_lambert16 *lanes)
+{
+#ifdef HAVE_AVX2_VERSION
+	if (__builtin_cpu_supports("avx2"))
+		return lambert16_avx2(lanes);
+#endif
+	return lambert16_baseline(lanes);
+}

@@ -25,6 +25,7 @@
 #define SDGC_RENDER_BSDF_H
 
 #include <stdbool.h>
+#include <stdint.h>
 
 #include "vecmath.h"
 
@@ -46,6 +47,26 @@ vec3 render_bsdf_eval(const struct render_bsdf *b, vec3 n, vec3 wo, vec3 wi, flo
  * the sample carries no light (it fell below the surface). */
 bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, float u1, float u2,
 			vec3 *wi, vec3 *weight, float *pdf);
+
+/* render_bsdf_sample's Lambertian lobe for sixteen lanes at once, each
+ * input and output an array over the lanes. A wave's bounces are mostly
+ * diffuse, and a bounce's direction is one long chain of dependent
+ * arithmetic (basis, azimuth, square roots); sixteen chains side by side
+ * overlap, in loops the compiler turns into vector instructions (AVX2
+ * where the CPU has it). Each lane does the very arithmetic of
+ * render_bsdf_sample in the same order, so it gives the same bits
+ * (test_render_light checks). */
+struct render_lambert16 {
+	float nx[16], ny[16], nz[16];    /* in: unit normals, facing wo      */
+	float wox[16], woy[16], woz[16]; /* in: unit, towards the eye        */
+	float u1[16], u2[16];            /* in: the direction's two numbers  */
+	float wix[16], wiy[16], wiz[16]; /* out: the directions drawn        */
+	float pdf[16];                   /* out: their pdfs                  */
+};
+
+/* The lanes (a bit each) that drew a direction; the others fell below
+ * the surface, where render_bsdf_sample returns false. */
+uint32_t render_lambert_sample16(struct render_lambert16 *lanes);
 
 /* sin and cos of 2 pi u, for the azimuths of sampled directions: a
  * quarter-turn reduction and two short polynomials, within 1e-7 of the

@@ -510,18 +510,13 @@ static bool light_contribution(const struct vertex *v, const struct render_light
 	return true;
 }
 
-/* Draw a path's next direction from its BSDF, with (u1, u2) its numbers
- * for the direction, and play Russian roulette. False: the path ends
- * here. */
-static bool choose_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
-			  int bounce, const struct counters *cs, float u1, float u2)
+/* A path whose BSDF has drawn its next direction (path->dir, with
+ * path->pdf_b) and weight f cos / pdf: it goes on, unless the direction
+ * is below the geometric surface or Russian roulette ends it. */
+static bool go_on(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
+		  int bounce, const struct counters *cs, vec3 weight)
 {
-	vec3 weight;
-	/* The lobe choice only matters where there are two lobes. */
-	float lobe = v->bsdf.glossy ? path_random(ctx, path, cs, 0) : 0.5f;
-	if (!render_bsdf_sample(&v->bsdf, v->ns, v->wo, lobe, u1, u2, &path->dir, &weight,
-				&path->pdf_b) ||
-	    v3_dot(path->dir, v->n) <= 0.0f)
+	if (v3_dot(path->dir, v->n) <= 0.0f)
 		return false;
 	path->throughput = v3_mul(path->throughput, weight);
 	/* Russian roulette: end some paths, weigh up the others. */
@@ -533,6 +528,21 @@ static bool choose_bounce(const struct render_ctx *ctx, struct path *path, const
 	}
 	path->origin = v3_add(v->p, v3_scale(v->n, RENDER_RAY_EPSILON));
 	return true;
+}
+
+/* Draw a path's next direction from its BSDF, with (u1, u2) its numbers
+ * for the direction, and play Russian roulette. False: the path ends
+ * here. */
+static bool choose_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
+			  int bounce, const struct counters *cs, float u1, float u2)
+{
+	vec3 weight;
+	/* The lobe choice only matters where there are two lobes. */
+	float lobe = v->bsdf.glossy ? path_random(ctx, path, cs, 0) : 0.5f;
+	if (!render_bsdf_sample(&v->bsdf, v->ns, v->wo, lobe, u1, u2, &path->dir, &weight,
+				&path->pdf_b))
+		return false;
+	return go_on(ctx, path, v, bounce, cs, weight);
 }
 
 /* ---- Waves: a tile's paths, a thousand at a time ----------------------------
@@ -772,6 +782,42 @@ static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 	stage_done(w, RENDER_PATHS_LIGHTS, mark);
 }
 
+/* The bounce directions of the live paths ids[0..n), n <= 16, drawn
+ * sixteen at a time (render_lambert_sample16) when every one of their
+ * vertices is Lambertian, as most are: true, with the lanes drawn in
+ * *drawn. False: some vertex is glossy, and each path draws its own
+ * (choose_bounce). lanes->u1 and u2 hold the paths' numbers; lanes past
+ * n repeat path 0. */
+static bool lambert_bounces(struct render_wave *w, const uint16_t *ids, int n,
+			    struct render_lambert16 *lanes, uint32_t *drawn)
+{
+	for (int j = 0; j < n; j++)
+		if (vertex_of(w, ids[j])->bsdf.glossy)
+			return false;
+	for (int j = 0; j < 16; j++) {
+		const struct vertex *v = vertex_of(w, ids[j < n ? j : 0]);
+		lanes->nx[j] = v->ns.x, lanes->ny[j] = v->ns.y, lanes->nz[j] = v->ns.z;
+		lanes->wox[j] = v->wo.x, lanes->woy[j] = v->wo.y, lanes->woz[j] = v->wo.z;
+		if (j >= n)
+			lanes->u1[j] = lanes->u1[0], lanes->u2[j] = lanes->u2[0];
+	}
+	*drawn = render_lambert_sample16(lanes) & first_lanes(n);
+	return true;
+}
+
+/* choose_bounce for lane j of lambert_bounces: the direction drawn
+ * there, a Lambertian lobe's weight (its albedo), and Russian roulette. */
+static bool lambert_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
+			   int bounce, const struct counters *cs, const struct render_lambert16 *lanes,
+			   int j, uint32_t drawn)
+{
+	if (!(drawn & lane_bit((uint32_t)j)))
+		return false;
+	path->dir = v3(lanes->wix[j], lanes->wiy[j], lanes->wiz[j]);
+	path->pdf_b = lanes->pdf[j];
+	return go_on(ctx, path, v, bounce, cs, v->bsdf.base);
+}
+
 /* The live paths' next segments, traced sorted; each path arrives at its
  * hit as its packet comes back (on_bounce_packet). Each path's light
  * samples (w->direct) are added on the way. */
@@ -780,18 +826,23 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 {
 	w->rays.count = 0;
 	for (int i = 0; i < w->live_count; i += 16) {
+		const uint16_t *ids = &w->live_paths[i];
 		int n = w->live_count - i < 16 ? w->live_count - i : 16;
 		const struct path *paths[16];
 		for (int j = 0; j < n; j++)
-			paths[j] = path_of(w, w->live_paths[i + j]);
-		float u1[16], u2[16];
-		paths_random2(ctx, paths, n, cs, 1, u1, u2);
+			paths[j] = path_of(w, ids[j]);
+		struct render_lambert16 lanes;
+		paths_random2(ctx, paths, n, cs, 1, lanes.u1, lanes.u2);
+		uint32_t drawn;
+		bool diffuse = lambert_bounces(w, ids, n, &lanes, &drawn);
 		for (int j = 0; j < n; j++) {
-			uint16_t id = w->live_paths[i + j];
-			struct path *path = path_of(w, id);
-			add_direct(path, w->direct[id]);
-			if (choose_bounce(ctx, path, vertex_of(w, id), depth, cs, u1[j], u2[j]))
-				add_ray(&w->rays, id, path->origin, path->dir, INFINITY);
+			struct path *path = path_of(w, ids[j]);
+			const struct vertex *v = vertex_of(w, ids[j]);
+			add_direct(path, w->direct[ids[j]]);
+			bool goes_on = diffuse ? lambert_bounce(ctx, path, v, depth, cs, &lanes, j, drawn)
+					       : choose_bounce(ctx, path, v, depth, cs, lanes.u1[j], lanes.u2[j]);
+			if (goes_on)
+				add_ray(&w->rays, ids[j], path->origin, path->dir, INFINITY);
 		}
 	}
 	for (int p = 0; p < w->packets; p++)
