@@ -115,10 +115,13 @@ static bool sphere_hit(const struct frame_sphere_light *l, vec3 p, vec3 dir, flo
  * square roots and divisions overlap. This one light kind is worth it: a
  * lamp sampled at every vertex was an eighth of office's frame time.
  * Every lane is computed; those not in `lanes`, or with no sample, are
- * left out of the returned mask. */
-static uint32_t sphere_sample16(const struct frame_sphere_light *l, uint32_t lanes,
-				const vec3 p[16], const float u1[16], const float u2[16],
-				struct render_light_sample out[16])
+ * left out of the returned mask. Inlined into two builds below, the
+ * baseline one and one for AVX2 (eight lanes an instruction instead of
+ * four), chosen at run time; no fused multiply-adds either way, so
+ * both give the bits of sphere_sample. */
+static inline __attribute__((always_inline)) uint32_t
+sphere_lanes(const struct frame_sphere_light *l, uint32_t lanes, const vec3 p[16], const float u1[16],
+	     const float u2[16], struct render_light_sample out[16])
 {
 	float cx[16], cy[16], cz[16]; /* from p to the centre */
 	for (int k = 0; k < 16; k++)
@@ -158,6 +161,26 @@ static uint32_t sphere_sample16(const struct frame_sphere_light *l, uint32_t lan
 			sampled |= 1u << k;
 		}
 	return sampled;
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+__attribute__((target("avx2"))) static uint32_t
+sphere_sample16_avx2(const struct frame_sphere_light *l, uint32_t lanes, const vec3 p[16],
+		     const float u1[16], const float u2[16], struct render_light_sample out[16])
+{
+	return sphere_lanes(l, lanes, p, u1, u2, out);
+}
+#define HAVE_AVX2_VERSION 1
+#endif
+
+static uint32_t sphere_sample16(const struct frame_sphere_light *l, uint32_t lanes, const vec3 p[16],
+				const float u1[16], const float u2[16], struct render_light_sample out[16])
+{
+#ifdef HAVE_AVX2_VERSION
+	if (__builtin_cpu_supports("avx2"))
+		return sphere_sample16_avx2(l, lanes, p, u1, u2, out);
+#endif
+	return sphere_lanes(l, lanes, p, u1, u2, out);
 }
 
 /* ---- Rectangle ---------------------------------------------------------- */
