@@ -396,33 +396,53 @@ static float path_random(const struct render_ctx *ctx, const struct path *path,
 	return render_sobol_sample(&path->sobol[group], path->subframe, dim);
 }
 
-/* Random numbers `first + i` and the one after, which are always
- * dimensions 0 and 1 of one group: a pixel's jitter, a bounce's
- * direction, a light sample. */
-static void path_random2(const struct render_ctx *ctx, const struct path *path,
-			 const struct counters *cs, int i, float *u0, float *u1)
+/* Sixteen paths' independent pairs of numbers, rng_float_mixed of each
+ * key with the two counters' hashes: loops over the lanes, compiled a
+ * second time for AVX-512, whose 64-bit vector multiply (vpmullq) the
+ * hash is made of, and chosen at run time. Integer arithmetic and one
+ * exact conversion: the same bits everywhere. */
+static inline __attribute__((always_inline)) void hashed_lanes(const uint64_t keys[16], uint64_t m0,
+							       uint64_t m1, float u0[16], float u1[16])
 {
-	uint32_t counter = cs->first + (uint32_t)i;
-	if (!ctx->sobol || counter >= SOBOL_COUNTERS) {
-		*u0 = rng_float_mixed(path->key, cs->mixed[i]);
-		*u1 = rng_float_mixed(path->key, cs->mixed[i + 1]);
-		return;
-	}
-	int dim;
-	uint32_t group = sobol_group(counter, &dim);
-	render_sobol_pair(&path->sobol[group], path->subframe, u0, u1);
+	for (int k = 0; k < 16; k++)
+		u0[k] = rng_float_mixed(keys[k], m0), u1[k] = rng_float_mixed(keys[k], m1);
 }
 
-/* path_random2 for n <= 16 paths at once: the same numbers, the Sobol
- * points sixteen at a time (render_sobol_pair16). Lanes past n repeat
- * path 0's numbers. */
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+__attribute__((target("avx512f,avx512dq"))) static void
+hashed_pairs16_avx512(const uint64_t keys[16], uint64_t m0, uint64_t m1, float u0[16], float u1[16])
+{
+	hashed_lanes(keys, m0, m1, u0, u1);
+}
+#define HAVE_AVX512_VERSION 1
+#endif
+
+static void hashed_pairs16(const uint64_t keys[16], uint64_t m0, uint64_t m1, float u0[16],
+			   float u1[16])
+{
+#ifdef HAVE_AVX512_VERSION
+	if (__builtin_cpu_supports("avx512dq")) {
+		hashed_pairs16_avx512(keys, m0, m1, u0, u1);
+		return;
+	}
+#endif
+	hashed_lanes(keys, m0, m1, u0, u1);
+}
+
+/* Random numbers `first + i` and the one after, which are always
+ * dimensions 0 and 1 of one group (a pixel's jitter, a bounce's
+ * direction, a light sample), for n <= 16 paths at once: the Sobol
+ * points sixteen at a time (render_sobol_pair16), or the independent
+ * ones (hashed_pairs16). Lanes past n repeat path 0's numbers. */
 static void paths_random2(const struct render_ctx *ctx, const struct path *const paths[16], int n,
 			  const struct counters *cs, int i, float u0[16], float u1[16])
 {
 	uint32_t counter = cs->first + (uint32_t)i;
 	if (!ctx->sobol || counter >= SOBOL_COUNTERS) {
-		for (int k = 0; k < n; k++)
-			path_random2(ctx, paths[k], cs, i, &u0[k], &u1[k]);
+		uint64_t keys[16];
+		for (int k = 0; k < 16; k++)
+			keys[k] = paths[k < n ? k : 0]->key;
+		hashed_pairs16(keys, cs->mixed[i], cs->mixed[i + 1], u0, u1);
 		return;
 	}
 	int dim;
