@@ -400,7 +400,10 @@ static float path_random(const struct render_ctx *ctx, const struct path *path,
  * key with the two counters' hashes: loops over the lanes, compiled a
  * second time for AVX-512, whose 64-bit vector multiply (vpmullq) the
  * hash is made of, and chosen at run time. Integer arithmetic and one
- * exact conversion: the same bits everywhere. */
+ * exact conversion: the same bits everywhere. (AVX-512 also brings
+ * fused multiply-adds, which GCC would use for float a * b + c and so
+ * change its rounding; there is none here, but a float loop given this
+ * target would need -ffp-contract=off.) */
 static inline __attribute__((always_inline)) void hashed_lanes(const uint64_t keys[16], uint64_t m0,
 							       uint64_t m1, float u0[16], float u1[16])
 {
