@@ -311,9 +311,12 @@ static float max3(vec3 v)
  * the width of an Embree packet: the block's camera rays are one packet,
  * coherent, since they leave one point in neighbouring directions. From
  * the first vertex on, paths go by waves of such packets (see "Waves"),
- * and a light's samples are drawn for sixteen live paths of the wave in
- * one call (render_light_sample16), which sphere lamps compute in vector
- * loops. */
+ * and sixteen live paths of the wave at a time get, each in one call
+ * computed in vector loops over the lanes: their random numbers (Sobol
+ * points or hashes), a sphere lamp's samples (render_light_sample16) and
+ * their Lambertian bounces (render_lambert_sample16). Each loop is
+ * compiled again for the wider vector instructions and chosen at run
+ * time; every lane gives the bits of the one-path code. */
 
 /* One path of a packet. */
 struct path {
