@@ -183,7 +183,8 @@ bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, 
 
 /* ---- Sixteen Lambertian samples at once --------------------------------- */
 
-/* The loop over the lanes, inlined into each of the two builds below.
+/* The loop over the lanes, inlined into both builds below: the AVX2 one
+ * and render_lambert_sample16's own, the baseline.
  * Written without branches (a lane's test picks a value or a bit, never
  * a path) so that it vectorises; each formula is the one
  * render_bsdf_sample's Lambertian lobe computes, operand for operand:
@@ -218,16 +219,11 @@ __attribute__((target("avx2"))) static uint32_t lambert16_avx2(struct render_lam
 #define HAVE_AVX2_VERSION 1
 #endif
 
-static uint32_t lambert16_baseline(struct render_lambert16 *l)
-{
-	return lambert16(l);
-}
-
 uint32_t render_lambert_sample16(struct render_lambert16 *lanes)
 {
 #ifdef HAVE_AVX2_VERSION
 	if (__builtin_cpu_supports("avx2"))
 		return lambert16_avx2(lanes);
 #endif
-	return lambert16_baseline(lanes);
+	return lambert16(lanes);
 }

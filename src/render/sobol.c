@@ -214,12 +214,6 @@ __attribute__((target("avx2"))) static void pairs16_avx2(const struct render_sob
 #define HAVE_AVX2_VERSION 1
 #endif
 
-static void pairs16_baseline(const struct render_sobol_seeds *const seeds[16], const uint32_t index[16],
-			     float u0[16], float u1[16])
-{
-	pairs16(seeds, index, u0, u1);
-}
-
 void render_sobol_pair16(const struct render_sobol_seeds *const seeds[16], const uint32_t index[16],
 			 float u0[16], float u1[16])
 {
@@ -229,5 +223,5 @@ void render_sobol_pair16(const struct render_sobol_seeds *const seeds[16], const
 		return;
 	}
 #endif
-	pairs16_baseline(seeds, index, u0, u1);
+	pairs16(seeds, index, u0, u1);
 }

@@ -478,6 +478,13 @@ static uint32_t first_lanes(int n)
 	return n >= 16 ? 0xffffu : lane_bit((uint32_t)n) - 1u;
 }
 
+/* Light `light` reaching the path's current end goes to the camera as
+ * far as the path's throughput lets it. */
+static void gather(struct path *path, vec3 light)
+{
+	path->radiance = v3_add(path->radiance, v3_mul(path->throughput, light));
+}
+
 /* Where a path's last segment ended, `hit`, as a surface to shade; the
  * emission there counts at once. */
 static void reach_vertex(const struct render_ctx *ctx, struct path *path,
@@ -487,7 +494,7 @@ static void reach_vertex(const struct render_ctx *ctx, struct path *path,
 	v->n = v3_dot(hit->normal, path->dir) < 0.0f ? hit->normal : v3_scale(hit->normal, -1.0f);
 	v->wo = v3_scale(path->dir, -1.0f);
 	vec3 emission = ctx->frame->instances[hit->instance].emission;
-	path->radiance = v3_add(path->radiance, v3_mul(path->throughput, emission));
+	gather(path, emission);
 	const struct render_look *look = &ctx->looks[hit->instance];
 	if (look->plain) {
 		v->bsdf = look->bsdf;
@@ -509,7 +516,7 @@ static bool arrive(const struct render_ctx *ctx, struct path *path, const struct
 		   struct vertex *v)
 {
 	vec3 seen = lights_along(ctx, path->origin, path->dir, hit->hit ? hit->t : INFINITY, path->pdf_b);
-	path->radiance = v3_add(path->radiance, v3_mul(path->throughput, seen));
+	gather(path, seen);
 	if (!hit->hit)
 		return false;
 	reach_vertex(ctx, path, hit, v);
@@ -712,6 +719,16 @@ static struct vertex *vertex_of(struct render_wave *w, uint16_t path)
 	return &w->vertices[path / 16][path % 16];
 }
 
+/* paths_random2 for the wave's live paths ids[0..n), n <= 16. */
+static void live_random2(const struct render_ctx *ctx, struct render_wave *w, const uint16_t *ids,
+			 int n, const struct counters *cs, int i, float u0[16], float u1[16])
+{
+	const struct path *paths[16];
+	for (int j = 0; j < n; j++)
+		paths[j] = path_of(w, ids[j]);
+	paths_random2(ctx, paths, n, cs, i, u0, u1);
+}
+
 /* One sample of light l at the vertices of the live paths ids[0..n),
  * n <= 16, drawn for all of them in one call (render_light_sample16):
  * taken from the wave's list of live paths, the lanes are full but for
@@ -723,10 +740,7 @@ static uint32_t sample_light(const struct render_ctx *ctx, struct render_wave *w
 {
 	vec3 p[16], ns[16];
 	float u0[16], u1[16];
-	const struct path *paths[16];
-	for (int j = 0; j < n; j++)
-		paths[j] = path_of(w, ids[j]);
-	paths_random2(ctx, paths, n, cs, 4 + 2 * l, u0, u1);
+	live_random2(ctx, w, ids, n, cs, 4 + 2 * l, u0, u1);
 	for (int j = 0; j < 16; j++) {
 		if (j < n) {
 			const struct vertex *v = vertex_of(w, ids[j]);
@@ -764,13 +778,6 @@ static void on_bounce_packet(const struct render_ctx *ctx, struct render_wave *w
 	}
 }
 
-/* What the light samples brought to a path's vertex (w->direct) goes
- * to its radiance. */
-static void add_direct(struct path *path, vec3 direct)
-{
-	path->radiance = v3_add(path->radiance, v3_mul(path->throughput, direct));
-}
-
 /* Next-event estimation at every live vertex of the wave: one sample of
  * each light, the wave's shadow rays towards it traced sorted, summed
  * in w->direct. At the last vertex it goes to the paths' radiance here;
@@ -804,7 +811,7 @@ static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 		stage_done(w, RENDER_PATHS_SHADOW, mark);
 	}
 	for (int i = 0; last && i < w->live_count; i++)
-		add_direct(path_of(w, w->live_paths[i]), w->direct[w->live_paths[i]]);
+		gather(path_of(w, w->live_paths[i]), w->direct[w->live_paths[i]]);
 	stage_done(w, RENDER_PATHS_LIGHTS, mark);
 }
 
@@ -854,17 +861,14 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 	for (int i = 0; i < w->live_count; i += 16) {
 		const uint16_t *ids = &w->live_paths[i];
 		int n = w->live_count - i < 16 ? w->live_count - i : 16;
-		const struct path *paths[16];
-		for (int j = 0; j < n; j++)
-			paths[j] = path_of(w, ids[j]);
 		struct render_lambert16 lanes;
-		paths_random2(ctx, paths, n, cs, 1, lanes.u1, lanes.u2);
+		live_random2(ctx, w, ids, n, cs, 1, lanes.u1, lanes.u2);
 		uint32_t drawn;
 		bool diffuse = lambert_bounces(w, ids, n, &lanes, &drawn);
 		for (int j = 0; j < n; j++) {
 			struct path *path = path_of(w, ids[j]);
 			const struct vertex *v = vertex_of(w, ids[j]);
-			add_direct(path, w->direct[ids[j]]);
+			gather(path, w->direct[ids[j]]);
 			bool goes_on = diffuse ? lambert_bounce(ctx, path, v, depth, cs, &lanes, j, drawn)
 					       : choose_bounce(ctx, path, v, depth, cs, lanes.u1[j], lanes.u2[j]);
 			if (goes_on)
