@@ -1,9 +1,9 @@
 # sdgc: a scene-specific synthetic data generator.
 #
 # The root only finds dependencies and calls subdir() in pipeline order;
-# each folder's meson.build appends its files to `sdgc_sources`. All of it
-# becomes one library, libsdgc, which the `sdgc` program, the companion
-# tools and the tests link.
+# each stage's folder builds a library of its own that can see only the
+# stages below it (src/meson.build). The `sdgc` program, the companion
+# tools and the tests link them.
 project('sdgc', ['c', 'cpp'],
   version: '0.1.0',
   license: 'MIT',
@@ -19,7 +19,7 @@ project('sdgc', ['c', 'cpp'],
     # files (bsdf.c, lights.c, sobol.c, embree.c) inline into trace.c's
     # loop: 9% less path-tracing time on the office scene, the same
     # bytes (no fast-math; floating-point contraction stays off in C17).
-    # The sanitizer and fuzz builds turn it off (tools/sanitize, tools/fuzz).
+    # The sanitizer and fuzz builds turn it off (scripts/sanitize, scripts/fuzz).
     'b_lto=true',
   ])
 
@@ -45,28 +45,21 @@ archive_dep = dependency('libarchive')
 assimp_dep = dependency('assimp')
 cmocka_dep = dependency('cmocka', required: get_option('tests'))
 
-sdgc_deps = [m_dep, threads_dep, openmp_dep, embree_dep, oiio_dep, png_dep, yaml_dep, jansson_dep,
-  archive_dep, assimp_dep]
-sdgc_inc = include_directories('src', 'dsl')
-sdgc_sources = []
-
+# The stages in pipeline order, each a library of its own that sees only
+# the stages before it (src/meson.build says which); libsdgc_dep is all of
+# them, for the programs and the tests.
+subdir('src/base')
+subdir('src/image')
+subdir('src/plan')
 subdir('dsl')
+subdir('src/sample')
+subdir('src/ring')
+subdir('src/render')
+subdir('src/write')
 subdir('src')
-
-libsdgc = static_library('sdgc', sdgc_sources,
-  include_directories: sdgc_inc,
-  dependencies: sdgc_deps)
-libsdgc_dep = declare_dependency(link_with: libsdgc,
-  include_directories: sdgc_inc,
-  dependencies: sdgc_deps)
 
 sdgc_exe = executable('sdgc', 'src/main.c',
   dependencies: libsdgc_dep,
-  install: true)
-
-# Joins the shards of a dataset rendered by many processes (see shard.h).
-sdgc_merge_exe = executable('sdgc-merge', 'src/merge.c',
-  dependencies: jansson_dep,
   install: true)
 
 subdir('tools')

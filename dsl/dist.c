@@ -7,7 +7,7 @@
  * which values a distribution draws depends on where it is written, never
  * on how many other distributions the scene has. The laws themselves are
  * drawn in sample.c; here they are only checked and stored. */
-#include "check.h"
+#include "lower.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -3,7 +3,7 @@
  * The compiler runs in three steps: parse.c turns libyaml's events into a
  * small tree that remembers every line and column (expanding anchors and
  * aliases, within a bound), and override.c applies --set to that tree;
- * check.c and dist.c read it with typed accessors that report wrong keys,
+ * access.c and dist.c read it with typed accessors that report wrong keys,
  * types and ranges; lower.c, geometry.c, meshes.c and placement.c fill the
  * plan section by section. The language is described in sdgc-scene(5).
  *

@@ -3,87 +3,18 @@
  * Both are mappings from a name to a definition; the name is entered in a
  * table that objects and scatter groups resolve against (placement.c). An
  * asset is a rigid shape of one or more primitive parts, and its bounds
- * (the box around all parts, in its own frame) are worked out here once, so
- * the sampler can rest a prop on a table without looking at its parts. */
-#include "check.h"
+ * (the box around all parts, in its own frame) are worked out once
+ * (asset_store.c), so the sampler can rest a prop on a table without
+ * looking at its parts. */
+#include "lower.h"
 #include "plan_limits.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "assets.h"
-#include "image_io.h"
+#include "import.h"
 
-/* A file named in the scene, relative to the scene file's folder. */
-static const char *scene_relative(struct dsl_ctx *ctx, const char *name)
-{
-	const char *slash = strrchr(ctx->file, '/');
-	if (name[0] == '/' || !slash)
-		return name;
-	size_t dir = (size_t)(slash - ctx->file) + 1, len = strlen(name);
-	char *path = arena_alloc(&ctx->plan->arena, dir + len + 1);
-	if (!path)
-		return name;
-	memcpy(path, ctx->file, dir);
-	memcpy(path + dir, name, len + 1);
-	return path;
-}
-
-/* The images already loaded, by canonical path: a file that two
- * materials, a dome and a mesh file name is read once. */
-struct dsl_texture_cache {
-	struct dsl_texture_cache *next;
-	const char *key;
-	const struct plan_texture *texture;
-};
-
-/* Load the image `file` (a path already resolved) once, into the plan's
- * arena, for a material's texture, a dome's environment or the texture a
- * mesh file names. A file that cannot be read, or holds more texels than
- * --limit texture_pixels, is an error at `at`: "cannot read <what>: ...".
- * So every image a run needs is read, and checked, by the compiler, and
- * `sdgc --check` finds the bad one. */
-const struct plan_texture *dsl_load_image(struct dsl_ctx *ctx, const struct node *at,
-					  const char *file, const char *what)
-{
-	char err[512], real[4096];
-	float *rgb = NULL;
-	int w, h;
-	const char *key = realpath(file, real) ? real : file;
-	for (struct dsl_texture_cache *c = ctx->texture_cache; c; c = c->next)
-		if (strcmp(c->key, key) == 0)
-			return c->texture;
-	if (!image_read_texture(file, plan_limits.texture_pixels, &w, &h, &rgb, err, sizeof err)) {
-		diag_error(ctx->diag, dsl_at(ctx, at), "cannot read %s: %s", what, err);
-		return NULL;
-	}
-	struct dsl_texture_cache *c = arena_alloc(ctx->scratch, sizeof(*c));
-	struct plan_texture *t = arena_alloc(&ctx->plan->arena, sizeof(*t));
-	float *texels = arena_alloc(&ctx->plan->arena, (size_t)w * (size_t)h * 3 * sizeof(float));
-	const char *path = arena_strdup(&ctx->plan->arena, file);
-	bool ok = c && t && texels && path && (c->key = arena_strdup(ctx->scratch, key));
-	if (ok) {
-		memcpy(texels, rgb, (size_t)w * (size_t)h * 3 * sizeof(float));
-		*t = (struct plan_texture){.path = path, .width = w, .height = h, .rgb = texels};
-		*c = (struct dsl_texture_cache){.next = ctx->texture_cache, .key = c->key, .texture = t};
-		ctx->texture_cache = c;
-	}
-	free(rgb);
-	return ok ? t : NULL;
-}
-
-/* An image named in the scene by `node`, relative to the scene file. */
-const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct node *node,
-					    const char *path)
-{
-	const char *name;
-	char what[DSL_PATH_MAX + 16];
-	if (!dsl_string(ctx, node, path, &name))
-		return NULL;
-	snprintf(what, sizeof what, "the image for %s", path);
-	return dsl_load_image(ctx, node, scene_relative(ctx, name), what);
-}
 
 /* material -> { diffuse: dist3, roughness?: dist, metallic?: dist,
  *               emission?: dist3, texture?: string }
@@ -214,7 +145,7 @@ static bool lower_plane(struct dsl_ctx *ctx, const struct node *node, const char
 	part->shape = PLAN_SHAPE_MESH;
 	part->size = v3(size[0], 0, size[1]);
 	part->mesh = mesh;
-	return plan_mesh_plane(&ctx->plan->arena, size[0], size[1], mesh);
+	return dsl_mesh_plane(&ctx->plan->arena, size[0], size[1], mesh);
 }
 
 /* part -> { box: vec3, offset?: vec3 }
@@ -246,46 +177,6 @@ static bool lower_part(struct dsl_ctx *ctx, const struct node *node, const char 
 	}
 	part->shape = PLAN_SHAPE_SPHERE;
 	return lower_sphere(ctx, v, path, &part->size) && ok;
-}
-
-/* A part's box in the asset's frame: primitives are centred on their
- * offset; a mesh's box is that of its vertices, moved by the offset. */
-static void part_bounds(const struct plan_part *part, vec3 *lo, vec3 *hi)
-{
-	vec3 h = v3(part->size.x, part->size.x, part->size.x);
-	switch (part->shape) {
-	case PLAN_SHAPE_BOX: h = v3_scale(part->size, 0.5f); break;
-	case PLAN_SHAPE_CYLINDER: h = v3(part->size.x, 0.5f * part->size.y, part->size.x); break;
-	case PLAN_SHAPE_SPHERE: break;
-	case PLAN_SHAPE_MESH: {
-		const float *p = part->mesh->positions;
-		*lo = *hi = v3(p[0], p[1], p[2]);
-		for (int v = 1; v < part->mesh->vertex_count; v++, p += 3) {
-			*lo = v3(fminf(lo->x, p[3]), fminf(lo->y, p[4]), fminf(lo->z, p[5]));
-			*hi = v3(fmaxf(hi->x, p[3]), fmaxf(hi->y, p[4]), fmaxf(hi->z, p[5]));
-		}
-		*lo = v3_add(*lo, part->offset), *hi = v3_add(*hi, part->offset);
-		return;
-	}
-	}
-	*lo = v3_sub(part->offset, h), *hi = v3_add(part->offset, h);
-}
-
-void dsl_asset_bounds(struct plan_asset *asset)
-{
-	for (int i = 0; i < asset->part_count; i++) {
-		const struct plan_part *part = &asset->parts[i];
-		vec3 lo, hi;
-		part_bounds(part, &lo, &hi);
-		if (i == 0) {
-			asset->bounds_min = lo, asset->bounds_max = hi;
-			continue;
-		}
-		asset->bounds_min = v3(fminf(asset->bounds_min.x, lo.x), fminf(asset->bounds_min.y, lo.y),
-				       fminf(asset->bounds_min.z, lo.z));
-		asset->bounds_max = v3(fmaxf(asset->bounds_max.x, hi.x), fmaxf(asset->bounds_max.y, hi.y),
-				       fmaxf(asset->bounds_max.z, hi.z));
-	}
 }
 
 /* parts -> [part, ...]   (at least one) */
@@ -354,26 +245,6 @@ static bool lower_asset_class(struct dsl_ctx *ctx, const struct node *node, int 
 		ctx->plan->assets[i].has_class = true;
 		ctx->plan->assets[i].class_id = ctx->plan->classes[c].id;
 	}
-	return true;
-}
-
-bool dsl_reserve_assets(struct dsl_ctx *ctx, int more)
-{
-	struct plan *plan = ctx->plan;
-	if (plan->asset_count + more <= ctx->asset_cap)
-		return true;
-	int cap = 2 * (plan->asset_count + more);
-	struct plan_asset *assets = arena_alloc(&plan->arena, (size_t)cap * sizeof(*assets));
-	int *span = arena_alloc(ctx->scratch, (size_t)cap * sizeof(*span));
-	if (!assets || !span)
-		return false;
-	for (int i = 0; i < cap; i++)
-		span[i] = i < plan->asset_count ? ctx->asset_span[i] : 1;
-	if (plan->asset_count)
-		memcpy(assets, plan->assets, (size_t)plan->asset_count * sizeof(*assets));
-	plan->assets = assets;
-	ctx->asset_span = span;
-	ctx->asset_cap = cap;
 	return true;
 }
 

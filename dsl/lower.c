@@ -7,7 +7,7 @@
  * reference always finds its table filled. A definition that is wrong is
  * still entered in its table: one mistake gives one error, not one more for
  * every use of it. */
-#include "check.h"
+#include "lower.h"
 
 #include <string.h>
 

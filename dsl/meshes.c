@@ -11,9 +11,9 @@
  * assets or sets name it: the cache below maps the resolved path to the
  * plan_mesh already made, and the texture a file names is loaded with
  * the materials' textures, once (geometry.c). The import itself runs in
- * a child process (src/assets.c), so a malformed file is an error at its
+ * a child process (dsl/import.c), so a malformed file is an error at its
  * line, never a crash of the compiler. */
-#include "check.h"
+#include "lower.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -25,14 +25,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "assets.h"
+#include "import.h"
 #include "input_file.h"
 
 struct dsl_mesh_cache {
 	struct dsl_mesh_cache *next;
 	const char *key; /* path, scale and up axis */
 	struct plan_mesh *mesh;
-	struct plan_mesh_look look;
+	struct dsl_mesh_look look;
 	const struct plan_texture *texture; /* look.texture's texels, or NULL */
 };
 
@@ -158,7 +158,7 @@ static bool lower_up_axis(struct dsl_ctx *ctx, const struct node *node, const ch
 
 /* The mesh of `file`, imported now or found in the cache. */
 static bool load_mesh(struct dsl_ctx *ctx, const struct node *at, const char *file,
-		      const struct plan_mesh_options *o, struct dsl_mesh_cache **out)
+		      const struct dsl_import_options *o, struct dsl_mesh_cache **out)
 {
 	char key[4200], err[1024], real[4096];
 	/* The canonical path, so "m/./a.obj" and "m/a.obj" are one file. */
@@ -182,7 +182,7 @@ static bool load_mesh(struct dsl_ctx *ctx, const struct node *at, const char *fi
 			   file, kind);
 		return false;
 	}
-	if (!plan_mesh_import(file, o, &ctx->plan->arena, mesh, &c->look, err, sizeof err)) {
+	if (!dsl_import_mesh(file, o, &ctx->plan->arena, mesh, &c->look, err, sizeof err)) {
 		diag_error(ctx->diag, dsl_at(ctx, at), "%s", err);
 		return false;
 	}
@@ -204,7 +204,7 @@ static bool load_mesh(struct dsl_ctx *ctx, const struct node *at, const char *fi
 
 /* Fill `asset` with one part: the mesh of `file`. */
 static bool mesh_asset(struct dsl_ctx *ctx, const struct node *at, const char *file,
-		       const struct plan_mesh_options *o, struct plan_asset *asset)
+		       const struct dsl_import_options *o, struct plan_asset *asset)
 {
 	struct dsl_mesh_cache *c;
 	struct plan_part *part = arena_alloc(&ctx->plan->arena, sizeof(*part));
@@ -237,7 +237,7 @@ bool dsl_lower_mesh(struct dsl_ctx *ctx, const struct node *node, const char *wh
 	static const char *const keys[] = {"mesh", "scale?", "unit?", "up?", "class?", NULL};
 	char path[DSL_PATH_MAX];
 	const struct node *v, *mesh = dsl_lookup(node, "mesh");
-	struct plan_mesh_options o = {.scale = 1.0f};
+	struct dsl_import_options o = {.scale = 1.0f};
 	float scale = 1.0f, unit = 1.0f;
 	const char *written;
 	bool ok = dsl_check_keys(ctx, node, where, keys);

@@ -1,15 +1,22 @@
 # The scene compiler, in the order a scene goes through it: read and parse
 # (libyaml events -> node tree), typed access and names, then lowering each
-# section into the plan.
-sdgc_sources += files(
+# section into the plan. It includes the plan and image stages only (and
+# imports mesh files with assimp in a child process, import.c).
+dsl_inc = include_directories('.')
+dsl_lib = static_library('sdgc-dsl',
   'compile.c',
   'parse.c',
   'override.c',
-  'check.c',
+  'access.c',
   'dist.c',
   'names.c',
   'lower.c',
+  'asset_store.c',
   'geometry.c',
   'meshes.c',
+  'import.c',
   'placement.c',
-)
+  include_directories: dsl_inc,
+  dependencies: [plan_dep, image_dep, yaml_dep, assimp_dep])
+dsl_dep = declare_dependency(link_with: dsl_lib, include_directories: dsl_inc,
+  dependencies: [plan_dep, image_dep, yaml_dep, assimp_dep])

@@ -6,7 +6,7 @@
  * compared with the known ones by edit distance (Damerau's optimal string
  * alignment: a swap of two neighbours counts as one edit), and the closest
  * within two edits is offered, as pbrt and rustc do. */
-#include "check.h"
+#include "lower.h"
 
 #include <string.h>
 

@@ -5,7 +5,7 @@
  * stack (each open collection points at its parent), so no input, however
  * deeply nested, can overflow the C stack. Only what YAML itself gets wrong
  * is reported here: syntax errors, duplicate keys, aliases and tags. What
- * the scene means is check.c's business.
+ * the scene means is access.c's business.
  *
  * Nesting is capped at MAX_DEPTH: libyaml's time grows with the square of
  * the depth of flow collections ("[[[[..."), and no scene needs more than

@@ -8,7 +8,7 @@
  * one thing in the manifest. The 16-bit instance mask bounds how many
  * instances one frame may hold; that bound is checked here, where the
  * counts are known. */
-#include "check.h"
+#include "lower.h"
 
 #include <string.h>
 

@@ -1,11 +1,11 @@
 /* inspect.c: look at a compiled scene without rendering it.
  *
  * Two views, for `sdgc --check` and `sdgc --plan`:
- *   - plan_print_summary: what the compiler made of the scene -- classes
+ *   - inspect_print_summary: what the compiler made of the scene -- classes
  *     and their ids, assets with their triangle counts, how many instances
  *     a frame can hold, the cameras, an estimate of the memory a run needs,
  *     and the outputs it writes;
- *   - sample_print_frame: one sampled frame as one JSON line (camera, or
+ *   - inspect_print_frame: one sampled frame as one JSON line (camera, or
  *     each named view's camera, lights, objects with their transforms,
  *     classes and colours), the
  *     same values the renderer would receive, so distributions can be
@@ -16,7 +16,7 @@
 #include <jansson.h>
 #include <stdlib.h>
 
-#include "render/render.h"
+#include "render.h"
 #include "sample.h"
 
 /* Triangles of one part, as the renderer builds it (embree.c: a cylinder
@@ -117,7 +117,7 @@ static void print_assets(FILE *out, const struct plan *plan)
 	}
 }
 
-struct memory_estimate plan_estimate_memory(const struct plan *plan, int slots, int threads)
+struct memory_estimate inspect_estimate_memory(const struct plan *plan, int slots, int threads)
 {
 	/* A slot holds, a pixel: rgb (3 bytes), linear rgb (12), semantic (2),
 	 * instance (2), depth (4) and normal (12). Each of Embree's two trees
@@ -133,7 +133,7 @@ struct memory_estimate plan_estimate_memory(const struct plan *plan, int slots, 
 	return m;
 }
 
-void plan_print_summary(FILE *out, const struct plan *plan, int slots, int threads)
+void inspect_print_summary(FILE *out, const struct plan *plan, int slots, int threads)
 {
 	const struct plan_render *r = &plan->render;
 	fprintf(out, "%s: ok\n", plan->scene_path);
@@ -145,7 +145,7 @@ void plan_print_summary(FILE *out, const struct plan *plan, int slots, int threa
 	print_cameras(out, plan);
 	fprintf(out, "render: %d x %d, %d subframes, %d bounces\n", r->width, r->height, r->subframes,
 		r->max_bounces);
-	struct memory_estimate m = plan_estimate_memory(plan, slots, threads);
+	struct memory_estimate m = inspect_estimate_memory(plan, slots, threads);
 	fprintf(out, "estimated memory: %.1f MiB (meshes %.1f MiB, %d frame slots %.1f MiB, "
 		"render threads %.1f MiB)\n", m.total / 1048576.0, m.meshes / 1048576.0, slots,
 		m.frames / 1048576.0, m.threads / 1048576.0);
@@ -220,7 +220,7 @@ static json_t *views_json(const struct plan *plan, const struct frame *frame)
 	return views;
 }
 
-bool sample_print_frame(FILE *out, const struct plan *plan, const struct frame *frame)
+bool inspect_print_frame(FILE *out, const struct plan *plan, const struct frame *frame)
 {
 	json_t *objects = json_array();
 	for (int i = 0; i < frame->instance_count; i++)

@@ -11,7 +11,7 @@
 
 /* Classes, assets with triangle counts, estimated memory for a run with
  * `slots` frame slots and `threads` render threads (-j), and outputs. */
-void plan_print_summary(FILE *out, const struct plan *plan, int slots, int threads);
+void inspect_print_summary(FILE *out, const struct plan *plan, int slots, int threads);
 
 /* What a run with `slots` frame slots and `threads` render threads (-j;
  * 0: one per core) needs, in bytes: the meshes with their acceleration
@@ -20,9 +20,9 @@ void plan_print_summary(FILE *out, const struct plan *plan, int slots, int threa
 struct memory_estimate {
 	double meshes, frames, threads, total;
 };
-struct memory_estimate plan_estimate_memory(const struct plan *plan, int slots, int threads);
+struct memory_estimate inspect_estimate_memory(const struct plan *plan, int slots, int threads);
 
 /* One JSON line: the frame's camera, lights and objects. */
-bool sample_print_frame(FILE *out, const struct plan *plan, const struct frame *frame);
+bool inspect_print_frame(FILE *out, const struct plan *plan, const struct frame *frame);
 
 #endif

@@ -8,7 +8,7 @@
  *     for each camera (view):
  *       take a free slot       ring_acquire       waits if writers lag
  *       see it from the camera frame_copy, sample_view
- *       render it              render_frame       ground truth + colour
+ *       render it              render_slot       ground truth + colour
  *       hand it to the writers ring_submit
  *   drain and report           write_finish, then one summary line
  *
@@ -29,20 +29,16 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "clock.h"
 #include "diag.h"
 #include "dsl.h"
 #include "inspect.h"
-#include "render/render.h"
+#include "render.h"
+#include "render_knobs.h"
 #include "ring.h"
 #include "sample.h"
-#include "write/write.h"
+#include "write.h"
 
-static double now_seconds(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* Writers: on the office example at 512x512, a frame's four files take a
  * writer about 0.15 s of one core (PNG colour at zlib level 1 is 92 ms of
@@ -86,9 +82,9 @@ static void add_render_timing(struct run_stats *stats, const struct render_timin
 static void sample_timed(const struct run_options *opt, const struct plan *plan, int64_t index,
 			 struct frame *sampled, struct run_stats *stats)
 {
-	double t0 = now_seconds();
+	double t0 = clock_seconds();
 	sample_frame(plan, opt->seed, index, sampled);
-	stats->sample_s += now_seconds() - t0;
+	stats->sample_s += clock_seconds() - t0;
 }
 
 /* A frame is done once all its views are: count it, and note when the
@@ -96,7 +92,7 @@ static void sample_timed(const struct run_options *opt, const struct plan *plan,
 static void frame_done(struct run_stats *stats, double start)
 {
 	if (++stats->frames == 1)
-		stats->first_frame_s = now_seconds() - start;
+		stats->first_frame_s = clock_seconds() - start;
 }
 
 /* Give the slot the frame seen from camera `view` and render it, timed.
@@ -106,17 +102,17 @@ static bool render_into(const struct run_options *opt, const struct plan *plan,
 			int view, struct run_stats *stats)
 {
 	char err[512];
-	double t0 = now_seconds();
+	double t0 = clock_seconds();
 	frame_copy(&slot->frame, sampled);
 	sample_view(plan, view, &slot->frame);
-	stats->sample_s += now_seconds() - t0;
-	if (!render_frame(scene, plan, slot, err, sizeof err)) {
+	stats->sample_s += clock_seconds() - t0;
+	if (!render_slot(scene, plan, slot, err, sizeof err)) {
 		fprintf(stderr, "sdgc: frame %" PRId64 ": %s\n"
 			"sdgc: to render just this frame: sdgc %s --seed %" PRIu64 " --first %" PRId64 " -n 1\n",
 			sampled->index, err, opt->scene_path, opt->seed, sampled->index);
 		return false;
 	}
-	slot->render_seconds = now_seconds() - t0;
+	slot->render_seconds = clock_seconds() - t0;
 	add_render_timing(stats, render_last_timing(scene));
 	return true;
 }
@@ -170,7 +166,7 @@ static int render_frames(const struct run_options *opt, int64_t first, int64_t f
 		if (status == RUN_OK)
 			frame_done(stats, start);
 		if (status == RUN_OK && opt->progress)
-			print_progress(i + 1, frames, now_seconds() - start);
+			print_progress(i + 1, frames, clock_seconds() - start);
 	}
 	frame_finish(&sampled);
 	return status;
@@ -249,7 +245,7 @@ static int print_frames(const struct run_options *opt, const struct plan *plan)
 	int status = RUN_OK;
 	for (int64_t i = 0; i < opt->frames && status == RUN_OK; i++) {
 		sample_frame(plan, opt->seed, opt->first_frame + i, &frame);
-		if (!sample_print_frame(stdout, plan, &frame))
+		if (!inspect_print_frame(stdout, plan, &frame))
 			status = RUN_IO_ERROR;
 	}
 	if (fflush(stdout) != 0)
@@ -267,7 +263,7 @@ static bool fits_in_memory(const struct run_options *opt, const struct plan *pla
 		long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
 		limit = pages > 0 && page > 0 ? 0.75 * (double)pages * (double)page : 0;
 	}
-	struct memory_estimate need = plan_estimate_memory(plan, slots, opt->threads);
+	struct memory_estimate need = inspect_estimate_memory(plan, slots, opt->threads);
 	if (limit <= 0 || need.total <= limit)
 		return true;
 	fprintf(stderr, "sdgc: %s: the run needs about %.0f MiB (meshes %.0f MiB, %d frame slots %.0f MiB, "
@@ -284,7 +280,7 @@ static int inspect(const struct run_options *opt, const struct plan *plan)
 	if (opt->print_plan)
 		return print_frames(opt, plan);
 	int writers = opt->writers > 0 ? opt->writers : default_writers();
-	plan_print_summary(stdout, plan, writers + 2, opt->threads);
+	inspect_print_summary(stdout, plan, writers + 2, opt->threads);
 	return fflush(stdout) == 0 ? RUN_OK : RUN_IO_ERROR;
 }
 
@@ -301,7 +297,7 @@ static int64_t peak_rss_bytes(void)
 static void finish_stats(struct run_stats *out, const struct run_stats *stats,
 			 const struct plan *plan, double start, double loop_start)
 {
-	double end = now_seconds();
+	double end = clock_seconds();
 	*out = *stats;
 	out->width = plan->render.width;
 	out->height = plan->render.height;
@@ -316,7 +312,7 @@ static void finish_stats(struct run_stats *out, const struct run_stats *stats,
 
 int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 {
-	double start = now_seconds(), loop_start = 0;
+	double start = clock_seconds(), loop_start = 0;
 	struct run_stats stats = {0};
 	int status = RUN_FAILED;
 	char err[512];
@@ -330,7 +326,7 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 	struct plan *plan = dsl_compile_file_set(opt->scene_path, opt->sets, opt->set_count, &diag);
 	if (!plan)
 		return RUN_BAD_SCENE;
-	stats.compile_s = now_seconds() - start;
+	stats.compile_s = clock_seconds() - start;
 	if (opt->check || opt->print_plan) {
 		status = inspect(opt, plan);
 		plan_destroy(plan);
@@ -345,13 +341,13 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 	}
 
 	/* Build the assets, once. */
-	double assets_start = now_seconds();
+	double assets_start = clock_seconds();
 	scene = render_scene_create(plan, opt->threads, err, sizeof err);
 	if (!scene) {
 		fprintf(stderr, "sdgc: %s\n", err);
 		goto done;
 	}
-	stats.assets_s = now_seconds() - assets_start;
+	stats.assets_s = clock_seconds() - assets_start;
 
 	/* This process's share of the frames. */
 	int64_t first, frames;
@@ -359,7 +355,7 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 
 	/* The benchmark's trace-only pass: render every frame, write nothing. */
 	if (opt->trace_only) {
-		loop_start = now_seconds();
+		loop_start = clock_seconds();
 		status = trace_frames(opt, first, frames, plan, scene, stop, start, &stats);
 		goto done;
 	}
@@ -405,7 +401,7 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 	print_resume(wo.folder, first, frames, write_resume_index(writer));
 
 	/* Render every frame. */
-	loop_start = now_seconds();
+	loop_start = clock_seconds();
 	status = render_frames(opt, first, frames, plan, scene, ring, writer, stop, start, &stats);
 
 	/* Drain the writers and report. */
@@ -424,7 +420,7 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 	}
 	struct ring_stats rs;
 	ring_get_stats(ring, &rs);
-	print_summary(&ws, &rs, now_seconds() - start);
+	print_summary(&ws, &rs, clock_seconds() - start);
 	stats.slot_wait_s = rs.producer_wait_s;
 	stats.writer_wait_s = rs.consumer_wait_s;
 	stats.encode_s = ws.encode_s;

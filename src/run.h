@@ -11,7 +11,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-#include "render/render.h"
+#include "render_timing.h"
 #include "shard.h"
 
 /* Exit statuses, as sysexits(3) names them and sdgc(1) documents them. */

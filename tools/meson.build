@@ -1,9 +1,10 @@
 # The companion tools: small programs that read what sdgc writes (through
 # frames.jsonl and classes.json) and turn it into metrics, other formats
 # and pictures. They share toolkit.c (and toolkit_image.c, for those that
-# read images) and link libsdgc for image_io.h.
-tool_lib = static_library('sdgc_toolkit', 'toolkit.c', 'toolkit_image.c', dependencies: libsdgc_dep)
-tool_dep = declare_dependency(link_with: tool_lib, dependencies: libsdgc_dep,
+# read images) and link the image stage for image_io.h.
+tool_lib = static_library('sdgc_toolkit', 'toolkit.c', 'toolkit_image.c',
+  dependencies: [image_dep, jansson_dep, m_dep])
+tool_dep = declare_dependency(link_with: tool_lib, dependencies: [image_dep, jansson_dep],
   include_directories: include_directories('.'))
 
 sdgc_tools = {}
@@ -15,6 +16,12 @@ foreach name : ['eval', 'coco', 'yolo', 'preview', 'report', 'split']
   sdgc_tools += {name: exe}
   sdgc_tool_exes += exe
 endforeach
+
+# Joins the shards of a dataset rendered by many processes (sdgc-merge(1)).
+# It reads manifests only, so it links jansson and nothing of the generator.
+sdgc_merge_exe = executable('sdgc-merge', 'merge.c',
+  dependencies: jansson_dep,
+  install: true)
 
 # The benchmark (sdgc-bench(1)): runs the pipeline itself, through run(),
 # so it links libsdgc only; with no scene given it renders the office

@@ -24,11 +24,6 @@ void tool_init(const char *program)
 	program_name = program;
 }
 
-const char *tool_program(void)
-{
-	return program_name;
-}
-
 /* ---- Errors ------------------------------------------------------------ */
 
 bool tool_error(int status, const char *path, const char *fmt, ...)

@@ -37,7 +37,6 @@ enum tool_exit {
 extern int tool_status;
 
 void tool_init(const char *program);
-const char *tool_program(void);
 
 /* Print `program: path: message` (path may be NULL) and raise tool_status
  * to `status` if it is worse. Always returns false, so an error can be

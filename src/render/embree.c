@@ -42,7 +42,6 @@ struct embree_scene {
 	bool *enabled;
 	xform *to_world;         /* per instance, for hit points in its frame */
 	float (*normal_matrix)[3][3]; /* inverse transpose per instance      */
-	size_t triangles;
 	char error[256];         /* last message from the error callback     */
 };
 
@@ -80,7 +79,6 @@ static RTCGeometry triangle_geometry(struct embree_scene *scene, const float *ve
 		memcpy(ib, indices, sizeof(unsigned) * 3 * (size_t)triangle_count);
 	}
 	rtcCommitGeometry(geom);
-	scene->triangles += (size_t)triangle_count;
 	return geom;
 }
 
@@ -160,7 +158,6 @@ static RTCGeometry mesh_geometry(struct embree_scene *scene, const struct plan_m
 		memcpy(ib, mesh->indices, sizeof(unsigned) * 3 * (size_t)mesh->triangle_count);
 	}
 	rtcCommitGeometry(geom);
-	scene->triangles += (size_t)mesh->triangle_count;
 	return geom;
 }
 
@@ -566,9 +563,4 @@ vec3 embree_to_local(const struct embree_scene *scene, int instance, vec3 p)
 	return v3(n[0][0] * d.x + n[1][0] * d.y + n[2][0] * d.z,
 		  n[0][1] * d.x + n[1][1] * d.y + n[2][1] * d.z,
 		  n[0][2] * d.x + n[1][2] * d.y + n[2][2] * d.z);
-}
-
-size_t embree_scene_triangles(const struct embree_scene *scene)
-{
-	return scene->triangles;
 }

@@ -134,7 +134,4 @@ vec3 embree_normal_to_world(const struct embree_scene *scene, int instance, vec3
 /* World point p in the frame of the asset of instance `instance`. */
 vec3 embree_to_local(const struct embree_scene *scene, int instance, vec3 p);
 
-/* Triangle count of all bottom-level scenes (for --check and the report). */
-size_t embree_scene_triangles(const struct embree_scene *scene);
-
 #endif

@@ -1,13 +1,16 @@
 # The renderer: Embree scenes, the path tracer and its BSDF and lights,
-# the ground truth, colour temperature.
-sdgc_sources += files(
+# the ground truth.
+render_inc = include_directories('.')
+render_lib = static_library('sdgc-render',
   'embree.c',
   'bsdf.c',
   'lights.c',
   'dome.c',
   'truth.c',
-  'color.c',
   'rays.c',
   'sobol.c',
   'trace.c',
-)
+  include_directories: render_inc,
+  dependencies: [ring_dep, embree_dep, openmp_dep])
+render_dep = declare_dependency(link_with: render_lib, include_directories: render_inc,
+  dependencies: [ring_dep, embree_dep, openmp_dep])

@@ -23,12 +23,6 @@
 #include <stdlib.h>
 #include <time.h>
 
-double render_seconds(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 struct render_thread *render_this_thread(const struct render_ctx *ctx)
 {
@@ -112,7 +106,7 @@ uint32_t render_occlude(const struct render_ctx *ctx, enum render_ray_kind kind,
  * the queries. */
 void render_replay(const struct render_ctx *ctx, struct render_thread *thread)
 {
-	double start = render_seconds();
+	double start = clock_seconds();
 	struct embree_hit hits[16];
 	uint32_t sink = 0;
 	for (size_t i = 0; i < thread->log_length; i++) {
@@ -126,7 +120,7 @@ void render_replay(const struct render_ctx *ctx, struct render_thread *thread)
 	}
 	thread->replay_sink ^= sink;
 	thread->log_length = 0;
-	thread->trace_only_s += render_seconds() - start;
+	thread->trace_only_s += clock_seconds() - start;
 }
 
 void render_threads_free(struct render_thread *threads, int count)

@@ -11,6 +11,7 @@
 #include <stdint.h>
 
 #include "bsdf.h"
+#include "clock.h"
 #include "embree.h"
 #include "frame.h"
 #include "plan.h"
@@ -106,8 +107,6 @@ uint32_t render_occlude(const struct render_ctx *ctx, enum render_ray_kind kind,
 void render_replay(const struct render_ctx *ctx, struct render_thread *thread);
 struct render_thread *render_this_thread(const struct render_ctx *ctx);
 void render_threads_free(struct render_thread *threads, int count);
-/* A monotonic clock, in seconds. */
-double render_seconds(void);
 
 /* ---- Lights (lights.c) -------------------------------------------------- */
 

@@ -32,6 +32,7 @@
  * the jitter and the first vertex come from scrambled Sobol points
  * (sobol.c), the rest are independent (rng.h). */
 #include "render.h"
+#include "render_knobs.h"
 
 #include <math.h>
 #include <omp.h>
@@ -655,7 +656,7 @@ size_t render_threads_bytes(int threads)
  * office, at 46 ns each here under 0.5% of it. */
 static void stage_done(struct render_wave *w, enum render_path_stage stage, double *mark)
 {
-	double now = render_seconds();
+	double now = clock_seconds();
 	w->stage_s[stage] += now - *mark;
 	*mark = now;
 }
@@ -991,7 +992,7 @@ static void colour_tile(const struct render_ctx *ctx, struct render_wave *w,
 	for (int s0 = 0; s0 < subframes; s0 += WAVE_SUBFRAMES) {
 		int group = subframes - s0 < WAVE_SUBFRAMES ? subframes - s0 : WAVE_SUBFRAMES;
 		w->packets = group * n;
-		double mark = render_seconds();
+		double mark = clock_seconds();
 		for (int i = 0; i < group; i++)
 			for (int b = 0; b < n; b++)
 				start_paths(ctx, w, i * n + b, b, &blocks[b], s0 + i, &jitter);
@@ -1047,16 +1048,16 @@ static void render_tile(const struct render_ctx *ctx, int tile, int tiles_x)
 	int n = tile_blocks(ctx, tile, tiles_x, blocks);
 	struct render_thread *thread = render_this_thread(ctx);
 	bool colour = ctx->plan->output.enabled[PLAN_OUT_RGB];
-	double t0 = render_seconds();
+	double t0 = clock_seconds();
 	for (int i = 0; i < n; i++)
 		render_truth_block(ctx, blocks[i].x0, blocks[i].y0, blocks[i].x1, blocks[i].y1);
-	double t1 = render_seconds();
+	double t1 = clock_seconds();
 	if (colour)
 		colour_tile(ctx, thread->wave, blocks, n);
-	double t2 = render_seconds();
+	double t2 = clock_seconds();
 	for (int i = 0; colour && i < n; i++)
 		resolve_block(ctx, &blocks[i]);
-	double t3 = render_seconds();
+	double t3 = clock_seconds();
 	thread->truth_s += t1 - t0, thread->paths_s += t2 - t1, thread->resolve_s += t3 - t2;
 	if (ctx->record)
 		render_replay(ctx, thread);
@@ -1118,16 +1119,16 @@ static void reset_threads(struct render_scene *scene)
 	}
 }
 
-bool render_frame(struct render_scene *scene, const struct plan *plan, struct slot *slot,
-		  char *err, size_t err_size)
+bool render_slot(struct render_scene *scene, const struct plan *plan, struct slot *slot,
+		 char *err, size_t err_size)
 {
 	const struct frame *frame = &slot->frame;
 	scene->timing = (struct render_timing){0};
 	reset_threads(scene);
-	double t0 = render_seconds();
+	double t0 = clock_seconds();
 	if (!embree_scene_update(scene->embree, frame, err, err_size))
 		return false;
-	scene->timing.commit_s = render_seconds() - t0;
+	scene->timing.commit_s = clock_seconds() - t0;
 	for (int i = 0; i < frame->instance_count; i++)
 		scene->looks[i] = instance_look(plan, &frame->instances[i]);
 	struct render_ctx ctx = {
@@ -1155,8 +1156,8 @@ bool render_frame(struct render_scene *scene, const struct plan *plan, struct sl
 #pragma omp parallel for schedule(dynamic, 1) num_threads(scene->threads)
 	for (int tile = 0; tile < tiles; tile++)
 		render_tile(&ctx, tile, tiles_x);
-	double t1 = render_seconds();
+	double t1 = clock_seconds();
 	render_truth_instances(&ctx, scene->threads);
-	sum_timing(scene, render_seconds() - t1);
+	sum_timing(scene, clock_seconds() - t1);
 	return true;
 }

@@ -1,10 +1,7 @@
-# The writer: encoders behind image_io.h (the project's one C++ file, with
-# png_check.c, which reads PNGs through libpng before it does), the
-# slot ring it drains, atomic files, the manifest and the threads.
-sdgc_sources += files(
-  '../ring.c',
-  '../image_io.cpp',
-  '../png_check.c',
+# The writer: the slots it drains from the ring, encoders through
+# image_io.h, atomic files, the tar stream, the manifest and the threads.
+write_inc = include_directories('.')
+write_lib = static_library('sdgc-write',
   'formats.c',
   'fs.c',
   'manifest.c',
@@ -12,4 +9,7 @@ sdgc_sources += files(
   'resume.c',
   'tar.c',
   'write.c',
-)
+  include_directories: write_inc,
+  dependencies: [ring_dep, image_dep, jansson_dep, archive_dep])
+write_dep = declare_dependency(link_with: write_lib, include_directories: write_inc,
+  dependencies: [ring_dep, image_dep, jansson_dep, archive_dep])

@@ -24,6 +24,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "clock.h"
 #include "image_io.h"
 #include "write_internal.h"
 
@@ -74,12 +75,6 @@ struct writer {
 	bool lock_ready;
 };
 
-static double now_s(void)
-{
-	struct timespec t;
-	clock_gettime(CLOCK_MONOTONIC, &t);
-	return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
-}
 
 static void format_error(char *buf, size_t size, int error, const char *what)
 {
@@ -162,14 +157,14 @@ static bool write_output(struct writer_thread *t, struct slot *slot, enum plan_o
 	const void *data;
 	size_t size;
 	char why[190];
-	double start = now_s();
+	double start = clock_seconds();
 	const void *pixels = write_pixels(w->plan, slot, kind, &t->scratch);
 	bool encoded = pixels && image_encode_with(t->encoder, f.format, &settings, slot->width,
 						   slot->height, f.channels, f.type, pixels, &data,
 						   &size, why, sizeof(why));
 	if (!pixels)
 		snprintf(why, sizeof(why), "out of memory");
-	double encoded_at = now_s();
+	double encoded_at = clock_seconds();
 	t->encode_s += encoded_at - start;
 	if (!encoded) {
 		snprintf(message, sizeof(message), "%s: %s", what, why);
@@ -178,7 +173,7 @@ static bool write_output(struct writer_thread *t, struct slot *slot, enum plan_o
 	}
 	int error = bundle ? keep_for_tar(bundle, kind, name, data, size)
 			   : write_file_at(w->output_fd[kind], name, data, size);
-	t->write_s += now_s() - encoded_at;
+	t->write_s += clock_seconds() - encoded_at;
 	if (error) {
 		format_error(message, sizeof(message), error, what);
 		fail_slot(slot, error, message);

@@ -14,7 +14,7 @@
 #include <unistd.h>
 
 #include "toolkit.h"
-#include "write/write_internal.h"
+#include "write_internal.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

@@ -1,7 +1,7 @@
 /* fuzz_mesh.c: libFuzzer target for the mesh import path.
  *
  * The first byte picks a format (OBJ, PLY, STL, glTF, GLB, DAE, FBX), the
- * rest is the file. plan_mesh_import() runs assimp in a forked child and
+ * rest is the file. dsl_import_mesh() runs assimp in a forked child and
  * reads its reply through our pipe format, converts units and axes and
  * resolves the texture path. What is under test is our side: the parent's
  * reader and conversion, and our code in the child that walks assimp's
@@ -13,7 +13,7 @@
 #include <unistd.h>
 
 #include "arena.h"
-#include "assets.h"
+#include "import.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -33,10 +33,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	struct arena arena;
 	arena_init(&arena);
 	struct plan_mesh mesh;
-	struct plan_mesh_look look;
+	struct dsl_mesh_look look;
 	char err[512];
-	struct plan_mesh_options options = {.scale = 0.01f, .z_up = (data[0] & 0x80) != 0, .seconds = 2};
-	if (plan_mesh_import(path, &options, &arena, &mesh, &look, err, sizeof err)) {
+	struct dsl_import_options options = {.scale = 0.01f, .z_up = (data[0] & 0x80) != 0, .seconds = 2};
+	if (dsl_import_mesh(path, &options, &arena, &mesh, &look, err, sizeof err)) {
 		/* Everything the renderer will index must be in range. */
 		for (int t = 0; t < 3 * mesh.triangle_count; t++)
 			if (mesh.indices[t] >= (uint32_t)mesh.vertex_count)

@@ -1,4 +1,4 @@
-# Fuzz targets, built only with -Dfuzz=true by clang (see tools/fuzz, which
+# Fuzz targets, built only with -Dfuzz=true by clang (see scripts/fuzz, which
 # configures the whole build with -fsanitize=fuzzer-no-link and ASan+UBSan,
 # so libsdgc itself is instrumented for coverage).
 fuzz_deps = {
@@ -9,6 +9,5 @@ fuzz_deps = {
 foreach name, deps : fuzz_deps
   executable('fuzz_' + name, 'fuzz_' + name + '.c',
     dependencies: deps,
-    include_directories: include_directories('../../src'),
     link_args: ['-fsanitize=fuzzer'])
 endforeach

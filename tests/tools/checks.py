@@ -117,8 +117,8 @@ def check_coco(root):
     subprocess.run([os.path.join(tools, "sdgc-coco"), "-o", out, dataset], check=True)
     coco = COCO(out)
     table = json.load(open(os.path.join(dataset, "classes.json")))
-    skip = {table["background"], table["unlabeled"]}
-    expected = {c["id"]: c["name"] for c in table["classes"] if c["id"] not in skip}
+    not_categories = {table["background"], table["unlabeled"]}
+    expected = {c["id"]: c["name"] for c in table["classes"] if c["id"] not in not_categories}
     got = {c["id"]: c["name"] for c in coco.loadCats(coco.getCatIds())}
     assert got == expected, (got, expected)
 
@@ -127,7 +127,7 @@ def check_coco(root):
         frame = json.loads(line)
         frames[frame["index"]] = frame
     objects = sum(1 for f in frames.values() for i in f["instances"]
-                  if i["pixels"] > 0 and i["class_id"] not in skip)
+                  if i["pixels"] > 0 and i["class_id"] not in not_categories)
     checked = 0
     for image_id in coco.getImgIds():
         frame = frames[image_id]

@@ -11,14 +11,20 @@ tool_exes = [sdgc_exe] + sdgc_tool_exes
 
 foreach name : ['eval', 'tools']
   exe = executable('test_' + name, 'test_' + name + '.c',
-    dependencies: [libsdgc_dep, cmocka_dep, jansson_dep])
+    include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep, jansson_dep])
   test('tools_' + name, exe, env: tools_env, depends: tool_exes, timeout: 120)
 endforeach
 
 # The benchmark, by behaviour only: the report's keys and values on a tiny
 # run, --compare, --json -, and run()'s trace-only pass writing nothing.
-test_bench = executable('test_bench', 'test_bench.c', dependencies: [libsdgc_dep, cmocka_dep, jansson_dep])
+test_bench = executable('test_bench', 'test_bench.c', include_directories: test_inc,
+  dependencies: [libsdgc_dep, cmocka_dep, jansson_dep])
 test('tools_bench', test_bench, env: tools_env, depends: sdgc_bench_exe, timeout: 120)
+
+# sdgc-merge joins shards into the single run's manifest, and refuses what
+# does not join.
+test('merge', find_program('test_merge.sh'), env: test_env,
+  depends: [sdgc_exe, sdgc_merge_exe], timeout: 300)
 
 python3 = find_program('python3', required: false)
 if python3.found()

@@ -13,7 +13,7 @@
 
 #include "plan.h"
 #include "slot.h"
-#include "write/write.h"
+#include "write.h"
 
 struct plan *fixture_plan(void);
 

@@ -26,8 +26,8 @@
 #include "image_io.h"
 #include "ring.h"
 #include "rng.h"
-#include "write/write.h"
-#include "write/write_internal.h"
+#include "write.h"
+#include "write_internal.h"
 
 struct fx {
 	struct plan *plan;

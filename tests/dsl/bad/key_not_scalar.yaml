@@ -1,4 +1,4 @@
-# Found by tools/fuzz: a flow mapping whose key is a list (once a crash in '<<' merging).
+# Found by scripts/fuzz: a flow mapping whose key is a list (once a crash in '<<' merging).
 classes: {background: 0, prop: 1, unlabeled: 255}
 camera: {position: [0, 1, 3], look_at: [0, 0, 0]}
 materials: {grey: {diffuse: [0.5, 0.5,[0, 1, 2]ssets: {cube: {box: [1, 1, 1]}}

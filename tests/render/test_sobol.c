@@ -30,8 +30,9 @@
 #include "diag.h"
 #include "dsl.h"
 #include "office_fixture.h"
-#include "render/render.h"
-#include "render/sobol.h"
+#include "render.h"
+#include "render_knobs.h"
+#include "sobol.h"
 #include "rng.h"
 #include "sample.h"
 #include "slot.h"
@@ -133,7 +134,7 @@ static float *render_linear(struct plan *plan, struct render_scene *scene, int s
 	sample_frame(plan, 1, frame, &slot.frame);
 	render_scene_use_sobol(scene, sobol);
 	char err[256];
-	assert_true(render_frame(scene, plan, &slot, err, sizeof err));
+	assert_true(render_slot(scene, plan, &slot, err, sizeof err));
 	size_t n = 3 * (size_t)plan->render.width * (size_t)plan->render.height;
 	float *out = malloc(n * sizeof(float));
 	assert_non_null(out);

@@ -2,7 +2,7 @@
 # test_slurm.sh: one dataset rendered by a real Slurm job array is byte for
 # byte the dataset of one process.
 #
-# Starts a single-node Slurm on the loopback (tools/slurm-local: Debian's
+# Starts a single-node Slurm on the loopback (scripts/slurm-local: Debian's
 # slurmctld, slurmd and munged, configured in a temporary folder), submits
 # `sbatch --array=0-3` whose tasks each render their shard (--shard auto)
 # of a 40-frame dataset into one shared folder, merges the shards with
@@ -16,7 +16,7 @@ set -euo pipefail
 root=${SDGC_SOURCE_ROOT:?}
 sdgc=${SDGC:?}
 merge=${SDGC_MERGE:?}
-slurm_local=$root/tools/slurm-local
+slurm_local=$root/scripts/slurm-local
 
 if ! "$slurm_local" install >/dev/null 2>&1; then
 	echo "SKIP: the Slurm packages (slurmctld slurmd slurm-client munge) cannot be installed here"

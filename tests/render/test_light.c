@@ -37,9 +37,10 @@
 #include "dsl.h"
 #include "plan_fixture.h"
 #include "image_io.h"
-#include "render/bsdf.h"
-#include "render/render.h"
-#include "render/render_internal.h"
+#include "bsdf.h"
+#include "color.h"
+#include "render.h"
+#include "render_internal.h"
 #include "rng.h"
 #include "sample.h"
 #include "slot.h"
@@ -63,7 +64,7 @@ static void render(struct plan *plan, struct slot *slot)
 	assert_non_null(scene);
 	assert_true(slot_init(slot, plan));
 	sample_frame(plan, 0, 0, &slot->frame);
-	assert_true(render_frame(scene, plan, slot, err, sizeof err));
+	assert_true(render_slot(scene, plan, slot, err, sizeof err));
 	render_scene_destroy(scene);
 }
 
@@ -668,7 +669,7 @@ static void temperature_matches_the_planckian_locus(void **state)
 	(void)state;
 	const float kelvin[] = {2700, 3000, 4000, 5000, 6500, 10000};
 	for (int k = 0; k < 6; k++) {
-		vec3 c = render_blackbody_rgb(kelvin[k]);
+		vec3 c = color_blackbody_rgb(kelvin[k]);
 		/* Linear sRGB back to XYZ (IEC 61966-2-1). */
 		double X = 0.4124564 * c.x + 0.3575761 * c.y + 0.1804375 * c.z;
 		double Y = 0.2126729 * c.x + 0.7151522 * c.y + 0.0721750 * c.z;
@@ -681,10 +682,10 @@ static void temperature_matches_the_planckian_locus(void **state)
 		assert_within(Y, 1.0, 1e-3); /* unit luminance */
 	}
 	/* 6500 K is near white (D65 is 6504 K, a little off the locus)... */
-	vec3 d65 = render_blackbody_rgb(6500);
+	vec3 d65 = color_blackbody_rgb(6500);
 	assert_true(fabsf(d65.x - 1) < 0.1f && fabsf(d65.y - 1) < 0.1f && fabsf(d65.z - 1) < 0.1f);
 	/* ...and 2700 K, an incandescent bulb, is warm: red over green over blue. */
-	vec3 warm = render_blackbody_rgb(2700);
+	vec3 warm = color_blackbody_rgb(2700);
 	assert_true(warm.x > warm.y && warm.y > warm.z && warm.z < 0.5f * warm.x);
 }
 

@@ -23,10 +23,10 @@
 #include <time.h>
 #include <cmocka.h>
 
-#include "assets.h"
+#include "import.h"
 #include "dsl.h"
 #include "dsl/capture.h"
-#include "render/render.h"
+#include "render.h"
 #include "sample.h"
 #include "slot.h"
 
@@ -111,7 +111,7 @@ static void check_format(const struct format *f)
 	struct slot slot;
 	assert_true(slot_init(&slot, plan));
 	sample_frame(plan, 0, 0, &slot.frame);
-	assert_true(render_frame(scene, plan, &slot, err, sizeof err));
+	assert_true(render_slot(scene, plan, &slot, err, sizeof err));
 	int pixels = count_class(&slot, PROP);
 	if (pixels < SIZE * SIZE / 25)
 		fail_msg("%s: class %d covers %d pixels of %d", f->file, PROP, pixels, SIZE * SIZE);
@@ -258,11 +258,11 @@ static void test_hanging_import_is_stopped(void **state)
 	struct arena arena;
 	arena_init(&arena);
 	struct plan_mesh mesh;
-	struct plan_mesh_look look;
-	struct plan_mesh_options options = {.scale = 1.0f};
+	struct dsl_mesh_look look;
+	struct dsl_import_options options = {.scale = 1.0f};
 	setenv("SDGC_IMPORT_SECONDS", "1", 1);
 	time_t start = time(NULL);
-	bool imported = plan_mesh_import(path, &options, &arena, &mesh, &look, err, sizeof err);
+	bool imported = dsl_import_mesh(path, &options, &arena, &mesh, &look, err, sizeof err);
 	unsetenv("SDGC_IMPORT_SECONDS");
 	assert_false(imported);
 	assert_true(time(NULL) - start <= 5);

@@ -15,7 +15,7 @@
 
 #include "frame.h"
 #include "plan_fixture.h"
-#include "render/render.h"
+#include "render.h"
 #include "sample.h"
 #include "slot.h"
 
@@ -30,7 +30,7 @@ static void render_ground_truth(struct plan *plan, struct slot *slot)
 	assert_non_null(scene);
 	assert_true(slot_init(slot, plan));
 	sample_frame(plan, 0, 0, &slot->frame);
-	assert_true(render_frame(scene, plan, slot, err, sizeof err));
+	assert_true(render_slot(scene, plan, slot, err, sizeof err));
 	render_scene_destroy(scene);
 }
 

@@ -26,7 +26,8 @@
 
 #include "dsl.h"
 #include "office_fixture.h"
-#include "render/render.h"
+#include "render.h"
+#include "render_knobs.h"
 #include "sample.h"
 #include "slot.h"
 
@@ -211,7 +212,7 @@ static void masks_match_rasterized_office(void **state)
 	long compared = 0;
 	for (int f = 0; f < FRAMES; f++) {
 		sample_frame(plan, 42, f, &slot.frame);
-		assert_true(render_frame(scene, plan, &slot, err, sizeof err));
+		assert_true(render_slot(scene, plan, &slot, err, sizeof err));
 		rasterize(plan, &slot.frame, &ref);
 		for (int y = 0; y < H; y++)
 			for (int x = 0; x < W; x++) {
@@ -252,9 +253,9 @@ static void packets_match_single_rays(void **state)
 		sample_frame(plan, 7, f, &a.frame);
 		sample_frame(plan, 7, f, &b.frame);
 		render_scene_use_packets(scene, true);
-		assert_true(render_frame(scene, plan, &a, err, sizeof err));
+		assert_true(render_slot(scene, plan, &a, err, sizeof err));
 		render_scene_use_packets(scene, false);
-		assert_true(render_frame(scene, plan, &b, err, sizeof err));
+		assert_true(render_slot(scene, plan, &b, err, sizeof err));
 		size_t n = (size_t)a.width * (size_t)a.height;
 		assert_memory_equal(a.instance, b.instance, n * sizeof(uint16_t));
 		assert_memory_equal(a.semantic, b.semantic, n);
@@ -289,10 +290,10 @@ static void trace_only_changes_nothing(void **state)
 	assert_true(slot_init(&a, plan) && slot_init(&b, plan));
 	sample_frame(plan, 3, 5, &a.frame);
 	sample_frame(plan, 3, 5, &b.frame);
-	assert_true(render_frame(scene, plan, &a, err, sizeof err));
+	assert_true(render_slot(scene, plan, &a, err, sizeof err));
 	struct render_timing plain = *render_last_timing(scene);
 	render_scene_measure_trace_only(scene, true);
-	assert_true(render_frame(scene, plan, &b, err, sizeof err));
+	assert_true(render_slot(scene, plan, &b, err, sizeof err));
 	struct render_timing measured = *render_last_timing(scene);
 	size_t n = (size_t)a.width * (size_t)a.height;
 	assert_memory_equal(a.rgb, b.rgb, 3 * n);

@@ -1,4 +1,4 @@
-/* check.c: typed access to the node tree, every error at its node.
+/* access.c: typed access to the node tree, every error at its node.
  *
  * YAML gives us strings; the scene wants numbers in ranges, vectors, names
  * and distributions. Each accessor here reads one of those from one node,
@@ -6,7 +6,7 @@
  * camera.position, got a mapping") at that node's line and column. Only
  * plain (unquoted) scalars are numbers or booleans: "60" in quotes is a
  * string, as YAML means it. */
-#include "check.h"
+#include "lower.h"
 
 #include <ctype.h>
 #include <limits.h>

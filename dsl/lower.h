@@ -1,4 +1,4 @@
-/* check.h: what the lowering files share -- the compile context, typed
+/* lower.h: what the lowering files share -- the compile context, typed
  * access to the node tree, name tables, and the section lowerers.
  *
  * Every accessor takes the node it reads and a dotted `path` naming it in
@@ -6,8 +6,8 @@
  * message and, for a distribution, its random stream (rng_stream_of), so
  * the two can never disagree. Accessors report their own errors and return
  * false; callers go on with the next key, so one run reports many errors. */
-#ifndef SDGC_DSL_CHECK_H
-#define SDGC_DSL_CHECK_H
+#ifndef SDGC_DSL_LOWER_H
+#define SDGC_DSL_LOWER_H
 
 #include <float.h>
 #include <stdbool.h>
@@ -158,18 +158,7 @@ bool dsl_ref(struct dsl_ctx *ctx, const struct node *node, const char *path,
 
 bool dsl_lower(struct dsl_ctx *ctx, const struct node *root);
 bool dsl_lower_materials(struct dsl_ctx *ctx, const struct node *node);
-/* An image file named by `node` (relative to the scene), loaded once. */
-const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct node *node,
-					    const char *path);
-/* The same for a resolved path (a mesh file's texture); errors say
- * "cannot read <what>" at `at`. */
-const struct plan_texture *dsl_load_image(struct dsl_ctx *ctx, const struct node *at,
-					  const char *file, const char *what);
 bool dsl_lower_assets(struct dsl_ctx *ctx, const struct node *node);
-/* Room for `more` assets after plan->asset_count (moves plan->assets). */
-bool dsl_reserve_assets(struct dsl_ctx *ctx, int more);
-/* An asset's bounds, from its parts. */
-void dsl_asset_bounds(struct plan_asset *asset);
 /* A mesh asset (or set) at plan->assets[index] (meshes.c). */
 bool dsl_lower_mesh(struct dsl_ctx *ctx, const struct node *node, const char *where, int index);
 /* A reference to an asset or a set: its first index and member count. */
@@ -177,5 +166,19 @@ bool dsl_ref_assets(struct dsl_ctx *ctx, const struct node *node, const char *pa
 		    int *count);
 bool dsl_lower_objects(struct dsl_ctx *ctx, const struct node *node);
 bool dsl_lower_scatter(struct dsl_ctx *ctx, const struct node *node);
+
+/* ---- What the asset lowerers store (asset_store.c) ---------------------- */
+
+/* An image file named by `node` (relative to the scene), loaded once. */
+const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct node *node,
+					    const char *path);
+/* The same for a resolved path (a mesh file's texture); errors say
+ * "cannot read <what>" at `at`. */
+const struct plan_texture *dsl_load_image(struct dsl_ctx *ctx, const struct node *at,
+					  const char *file, const char *what);
+/* Room for `more` assets after plan->asset_count (moves plan->assets). */
+bool dsl_reserve_assets(struct dsl_ctx *ctx, int more);
+/* An asset's bounds, from its parts. */
+void dsl_asset_bounds(struct plan_asset *asset);
 
 #endif

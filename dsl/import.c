@@ -1,4 +1,4 @@
-/* assets.c: import a mesh file in a child process (see assets.h).
+/* import.c: import a mesh file in a child process (see import.h).
  *
  *   parent                              child
  *   pipe, fork  ------------------->   alarm(seconds), setrlimit(address space)
@@ -18,7 +18,7 @@
  *          u32 indices[3T], texture bytes
  * The parent checks every count and index before it trusts them: the
  * child is running a parser on an untrusted file. */
-#include "assets.h"
+#include "import.h"
 
 #include <errno.h>
 #include <math.h>
@@ -37,6 +37,8 @@
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+
+#include "clock.h"
 
 enum { FLAG_NORMALS = 1, FLAG_UVS = 2, FLAG_COLOR = 4, FLAG_TEXTURE = 8 };
 
@@ -193,7 +195,7 @@ static void child_import(int fd, const char *path, unsigned seconds)
 		signal(fatal[i], SIG_DFL);
 	alarm(seconds);
 #ifndef SDGC_UNDER_ASAN /* AddressSanitizer reserves terabytes of shadow address space */
-	struct rlimit as = {PLAN_IMPORT_BYTES, PLAN_IMPORT_BYTES};
+	struct rlimit as = {DSL_IMPORT_BYTES, DSL_IMPORT_BYTES};
 	setrlimit(RLIMIT_AS, &as);
 #endif
 	const struct aiScene *scene = aiImportFile(path, aiProcess_Triangulate | aiProcess_PreTransformVertices |
@@ -226,12 +228,6 @@ struct reader {
 	bool timed_out;
 };
 
-static double now(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* Read exactly n bytes, or fail at end of file or at the deadline. */
 static bool read_all(struct reader *r, void *data, size_t n)
@@ -239,7 +235,7 @@ static bool read_all(struct reader *r, void *data, size_t n)
 	char *p = data;
 	while (n > 0) {
 		struct pollfd pfd = {r->fd, POLLIN, 0};
-		double left = r->deadline - now();
+		double left = r->deadline - clock_seconds();
 		if (left <= 0 || poll(&pfd, 1, (int)(left * 1000) + 1) == 0) {
 			r->timed_out = true;
 			return false;
@@ -283,8 +279,8 @@ static const char *resolve_texture(struct arena *arena, const char *mesh_path, c
 	return out;
 }
 
-static bool read_mesh(struct reader *r, const char *path, const struct plan_mesh_options *o,
-		      struct arena *arena, struct plan_mesh *mesh, struct plan_mesh_look *look,
+static bool read_mesh(struct reader *r, const char *path, const struct dsl_import_options *o,
+		      struct arena *arena, struct plan_mesh *mesh, struct dsl_mesh_look *look,
 		      char *err, size_t err_size)
 {
 	struct mesh_header h;
@@ -327,7 +323,7 @@ static bool read_mesh(struct reader *r, const char *path, const struct plan_mesh
 	convert(mesh->positions, mesh->vertex_count, o->scale, o->z_up);
 	if (mesh->normals)
 		convert(mesh->normals, mesh->vertex_count, 1.0f, o->z_up);
-	*look = (struct plan_mesh_look){.has_color = h.flags & FLAG_COLOR,
+	*look = (struct dsl_mesh_look){.has_color = h.flags & FLAG_COLOR,
 					.color = v3(h.color[0], h.color[1], h.color[2])};
 	if (h.flags & FLAG_TEXTURE) {
 		char name[4097];
@@ -340,8 +336,8 @@ static bool read_mesh(struct reader *r, const char *path, const struct plan_mesh
 }
 
 /* The child's reply: a mesh, or the importer's own message. */
-static bool read_reply(struct reader *r, const char *path, const struct plan_mesh_options *o,
-		       struct arena *arena, struct plan_mesh *mesh, struct plan_mesh_look *look,
+static bool read_reply(struct reader *r, const char *path, const struct dsl_import_options *o,
+		       struct arena *arena, struct plan_mesh *mesh, struct dsl_mesh_look *look,
 		       char *err, size_t err_size)
 {
 	struct reply_header h;
@@ -379,17 +375,17 @@ static void explain_exit(int status, bool timed_out, const char *path, unsigned 
 		snprintf(err, err_size, "cannot import %s: the importer stopped without a reply", path);
 }
 
-static unsigned import_seconds(const struct plan_mesh_options *o)
+static unsigned import_seconds(const struct dsl_import_options *o)
 {
 	const char *env = getenv("SDGC_IMPORT_SECONDS");
 	long s = env ? strtol(env, NULL, 10) : 0;
 	if (s > 0 && s < 3600)
 		return (unsigned)s;
-	return o->seconds ? o->seconds : PLAN_IMPORT_SECONDS;
+	return o->seconds ? o->seconds : DSL_IMPORT_SECONDS;
 }
 
-bool plan_mesh_import(const char *path, const struct plan_mesh_options *options,
-		      struct arena *arena, struct plan_mesh *mesh, struct plan_mesh_look *look,
+bool dsl_import_mesh(const char *path, const struct dsl_import_options *options,
+		      struct arena *arena, struct plan_mesh *mesh, struct dsl_mesh_look *look,
 		      char *err, size_t err_size)
 {
 	unsigned seconds = import_seconds(options);
@@ -411,7 +407,7 @@ bool plan_mesh_import(const char *path, const struct plan_mesh_options *options,
 		_exit(0);
 	}
 	close(fds[1]);
-	struct reader r = {fds[0], now() + seconds + 2, false};
+	struct reader r = {fds[0], clock_seconds() + seconds + 2, false};
 	bool ok = read_reply(&r, path, options, arena, mesh, look, err, err_size);
 	close(fds[0]);
 	if (r.timed_out)
@@ -424,7 +420,7 @@ bool plan_mesh_import(const char *path, const struct plan_mesh_options *options,
 	return ok;
 }
 
-bool plan_mesh_plane(struct arena *arena, float size_x, float size_z, struct plan_mesh *mesh)
+bool dsl_mesh_plane(struct arena *arena, float size_x, float size_z, struct plan_mesh *mesh)
 {
 	static const float corners[4][2] = {{-0.5f, -0.5f}, {0.5f, -0.5f}, {0.5f, 0.5f}, {-0.5f, 0.5f}};
 	static const uint32_t triangles[6] = {0, 2, 1, 0, 3, 2}; /* counter-clockwise seen from +Y */

@@ -13,7 +13,7 @@
 
 #include <math.h>
 
-#include "render/render.h"
+#include "color.h"
 #include "rng.h"
 
 int sample_pick(const float *cumulative, int count, float u)
@@ -162,7 +162,7 @@ static void sample_camera(const struct plan *plan, const struct plan_camera *pc,
 static vec3 light_rgb(const struct plan_dist *temperature, uint64_t seed, int64_t index, float *kelvin)
 {
 	*kelvin = sample_dist(temperature, seed, index, 0).x;
-	return render_blackbody_rgb(*kelvin);
+	return color_blackbody_rgb(*kelvin);
 }
 
 static void sample_sphere_light(const struct plan_sphere_light *pl, uint64_t seed, int64_t index,

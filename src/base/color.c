@@ -11,7 +11,7 @@
  * and Shirley, "Simple Analytic Approximations to the CIE XYZ Color
  * Matching Functions", JCGT 2(2), 2013, which is within the accuracy of the
  * tabulated data for this purpose. */
-#include "render.h"
+#include "color.h"
 
 #include <math.h>
 
@@ -37,7 +37,7 @@ static double planck(double nm, double kelvin)
 	return 1.0 / (m * m * m * m * m * (exp(c2 / (m * kelvin)) - 1.0));
 }
 
-vec3 render_blackbody_rgb(float kelvin)
+vec3 color_blackbody_rgb(float kelvin)
 {
 	double X = 0, Y = 0, Z = 0;
 	for (int nm = 360; nm <= 830; nm++) {

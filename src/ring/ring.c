@@ -38,6 +38,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "clock.h"
+
 /* ---- Waiting ------------------------------------------------------------ */
 
 enum {
@@ -79,12 +81,6 @@ static void backoff_wait(struct backoff *b)
 	b->step++;
 }
 
-static double now_s(void)
-{
-	struct timespec t;
-	clock_gettime(CLOCK_MONOTONIC, &t);
-	return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
-}
 
 /* ---- The queue ---------------------------------------------------------- */
 
@@ -183,13 +179,13 @@ void ring_queue_push(struct ring_queue *queue, uint32_t value, double *waited_s)
 		*waited_s = 0.0;
 	if (ring_queue_try_push(queue, value))
 		return;
-	double start = now_s();
+	double start = clock_seconds();
 	struct backoff b = {0, 0};
 	do
 		backoff_wait(&b);
 	while (!ring_queue_try_push(queue, value));
 	if (waited_s)
-		*waited_s = now_s() - start;
+		*waited_s = clock_seconds() - start;
 }
 
 bool ring_queue_pop(struct ring_queue *queue, uint32_t *value, const atomic_bool *closed,
@@ -199,7 +195,7 @@ bool ring_queue_pop(struct ring_queue *queue, uint32_t *value, const atomic_bool
 		*waited_s = 0.0;
 	if (ring_queue_try_pop(queue, value))
 		return true;
-	double start = now_s();
+	double start = clock_seconds();
 	struct backoff b = {0, 0};
 	bool got;
 	for (;;) {
@@ -217,7 +213,7 @@ bool ring_queue_pop(struct ring_queue *queue, uint32_t *value, const atomic_bool
 		}
 	}
 	if (waited_s)
-		*waited_s = now_s() - start;
+		*waited_s = clock_seconds() - start;
 	return got;
 }
 

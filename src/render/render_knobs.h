@@ -1,0 +1,27 @@
+/* render_knobs.h: switches of the renderer for the tests and the benchmark.
+ *
+ * None of them is needed to render a dataset: two trace or sample the same
+ * images another way, so tests can compare the two; the third measures
+ * what the frame would cost if shading were free. A run uses the defaults
+ * (packets, Sobol points, no trace-only pass) unless the benchmark asks. */
+#ifndef SDGC_RENDER_KNOBS_H
+#define SDGC_RENDER_KNOBS_H
+
+#include <stdbool.h>
+
+struct render_scene;
+
+/* Trace rays in 16-wide packets (true, the default) or one by one; the
+ * images agree, and tests compare the two. */
+void render_scene_use_packets(struct render_scene *scene, bool packets);
+
+/* Draw the paths' random numbers from scrambled Sobol points (true, the
+ * default: less noise for the same subframes) or independently. */
+void render_scene_use_sobol(struct render_scene *scene, bool sobol);
+
+/* Also time the frame's rays traced alone (render_timing.trace_only_s):
+ * what the frame would cost if shading, sampling and output were free.
+ * The images are the same either way; the frame takes longer. */
+void render_scene_measure_trace_only(struct render_scene *scene, bool on);
+
+#endif

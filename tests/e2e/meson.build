@@ -1,0 +1,50 @@
+# The whole program, end to end: every test here runs the real `sdgc`
+# (and sdgc-merge, the tools, a real Slurm) and judges what it wrote.
+e2e = executable('test_e2e', 'test_e2e.c',
+  include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep])
+test('e2e', e2e, env: test_env, depends: sdgc_exe, timeout: 900, is_parallel: false)
+
+# `sdgc --plan`, `--check` and `--set`.
+plan_cli = executable('test_plan_cli', 'test_plan_cli.c',
+  include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep])
+test('plan_cli', plan_cli, env: test_env, workdir: meson.project_source_root(), depends: sdgc_exe,
+  timeout: 120)
+
+# Scale-out against a real Slurm, started and stopped by the test itself;
+# its tasks run the command of the Kubernetes example, read back by
+# k8s_command.
+k8s_command = executable('k8s_command', 'k8s_command.c', dependencies: libsdgc_dep)
+slurm_env = environment()
+slurm_env.set('SDGC', sdgc_exe.full_path())
+slurm_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
+slurm_env.set('SDGC_MERGE', sdgc_merge_exe.full_path())
+slurm_env.set('SDGC_K8S_COMMAND', k8s_command.full_path())
+test('slurm', find_program('test_slurm.sh'), env: slurm_env,
+  depends: [sdgc_exe, sdgc_merge_exe, k8s_command], timeout: 600, is_parallel: false)
+
+# The writer's promises through the real program: SIGKILL and --resume,
+# SIGINT/SIGTERM, a closed pipe, a file-size limit, a folder in use.
+durability = executable('test_durability', 'test_durability.c',
+  include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep])
+test('durability', durability, env: test_env, depends: sdgc_exe, timeout: 300, is_parallel: false)
+
+# Several cameras: views of one sampled scene, through the real programs.
+views_env = environment()
+views_env.set('SDGC', sdgc_exe.full_path())
+views_env.set('SDGC_MERGE', sdgc_merge_exe.full_path())
+views_env.set('SDGC_TOOLS', meson.project_build_root() / 'tools')
+views = executable('test_views', 'test_views.c',
+  include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep, jansson_dep])
+test('views', views, env: views_env, depends: [sdgc_exe, sdgc_merge_exe] + sdgc_tool_exes,
+  timeout: 300, is_parallel: false)
+
+# Bad input of every kind, through the real programs: exit status and the
+# first line of the error.
+bad_env = environment()
+bad_env.set('SDGC', sdgc_exe.full_path())
+bad_env.set('SDGC_SPLIT', sdgc_tools['split'].full_path())
+bad_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
+test('bad_inputs', find_program('test_bad_inputs.sh'), env: bad_env,
+  depends: [sdgc_exe, sdgc_tools['split']], timeout: 300)
+test('readonly', find_program('test_readonly.sh'), env: test_env, depends: sdgc_exe, timeout: 120)
+test('symlinks', find_program('test_symlinks.sh'), env: test_env, depends: sdgc_exe, timeout: 120)

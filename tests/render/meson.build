@@ -1,0 +1,11 @@
+# The renderer: exact ground truth, light with known answers, the truth
+# against an independent rasterization, the Sobol samples, and no NaN from
+# degenerate geometry.
+foreach name : ['truth', 'light', 'raster', 'sobol']
+  exe = executable('test_render_' + name, 'test_' + name + '.c',
+    include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep])
+  test('render_' + name, exe, env: test_env, timeout: 120)
+endforeach
+test('nan', executable('test_nan', 'test_nan.c',
+    include_directories: test_inc, dependencies: libsdgc_dep),
+  env: test_env, depends: sdgc_exe, timeout: 120)
