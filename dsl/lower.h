@@ -154,9 +154,23 @@ bool dsl_define(struct dsl_ctx *ctx, struct names *names, const struct node *nod
 bool dsl_ref(struct dsl_ctx *ctx, const struct node *node, const char *path,
 	     const struct names *names, const char *what, int *index);
 
-/* ---- Sections (lower.c, geometry.c, meshes.c, placement.c) --------------- */
+/* ---- Sections, one file each (lower.c calls them in order) -------------- */
 
 bool dsl_lower(struct dsl_ctx *ctx, const struct node *root);
+/* settings.c */
+bool dsl_lower_render(struct dsl_ctx *ctx, const struct node *node);
+bool dsl_lower_output(struct dsl_ctx *ctx, const struct node *node);
+/* classes.c; dsl_apply_annotate runs once every section is lowered. */
+bool dsl_lower_classes(struct dsl_ctx *ctx, const struct node *node);
+bool dsl_lower_annotate(struct dsl_ctx *ctx, const struct node *node);
+void dsl_apply_annotate(struct plan *plan);
+/* lights.c */
+bool dsl_lower_lights(struct dsl_ctx *ctx, const struct node *node);
+/* cameras.c: `camera` or `cameras`, and that the scene has exactly one. */
+bool dsl_lower_camera(struct dsl_ctx *ctx, const struct node *node);
+bool dsl_lower_cameras(struct dsl_ctx *ctx, const struct node *node);
+bool dsl_check_cameras(struct dsl_ctx *ctx, const struct node *root);
+/* geometry.c, meshes.c, placement.c */
 bool dsl_lower_materials(struct dsl_ctx *ctx, const struct node *node);
 bool dsl_lower_assets(struct dsl_ctx *ctx, const struct node *node);
 /* A mesh asset (or set) at plan->assets[index] (meshes.c). */

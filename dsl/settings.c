@@ -1,0 +1,244 @@
+/* settings.c: the two sections that are settings of the whole run --
+ * render (image size, subframes, bounces, exposure, seed) and output (the
+ * folder and which images are written, in which format).
+ *
+ * Neither is random: they are read once into the plan's render and output
+ * parts, and every frame of the dataset shares them. */
+#include "lower.h"
+
+#include <string.h>
+
+#include "plan_limits.h"
+
+/* An integer of at least 1 and at most a limit of plan_limits.h, whose message
+ * says how to raise it. */
+static bool int_within_limit(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			     int64_t limit, const char *limit_name, int *out)
+{
+	if (!dsl_int(ctx, node, path, RANGE_AT_LEAST(1), out))
+		return false;
+	if (*out <= limit)
+		return true;
+	diag_error(ctx->diag, dsl_at(ctx, node), "%s %d is above the limit of %lld (raise it with "
+		   "--limit %s=N)", path, *out, (long long)limit, limit_name);
+	return false;
+}
+
+/* resolution -> [width, height]   (each 1..plan_limits.resolution, 16384) */
+static bool lower_resolution(struct dsl_ctx *ctx, const struct node *node, struct plan_render *r)
+{
+	if (node->kind != NODE_SEQ || node->count != 2)
+		return dsl_type_error(ctx, node, "a list [width, height]", "render.resolution");
+	int64_t limit = plan_limits.resolution;
+	bool ok = int_within_limit(ctx, node->first, "render.resolution", limit, "resolution", &r->width);
+	return int_within_limit(ctx, node->last, "render.resolution", limit, "resolution", &r->height) && ok;
+}
+
+/* render -> { resolution?: [width, height], subframes?: integer, max_bounces?: integer,
+ *             exposure?: number }   (exposure in stops, -20..20) */
+bool dsl_lower_render(struct dsl_ctx *ctx, const struct node *node)
+{
+	static const char *const keys[] = {"resolution?", "subframes?", "max_bounces?", "exposure?",
+					   NULL};
+	struct plan_render *r = &ctx->plan->render;
+	const struct node *v;
+	if (!dsl_want_map(ctx, node, "render"))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, "render", keys);
+	if ((v = dsl_lookup(node, "resolution")))
+		ok = lower_resolution(ctx, v, r) && ok;
+	if ((v = dsl_lookup(node, "subframes")))
+		ok = int_within_limit(ctx, v, "render.subframes", plan_limits.subframes, "subframes",
+				      &r->subframes) && ok;
+	if ((v = dsl_lookup(node, "max_bounces")))
+		ok = dsl_int(ctx, v, "render.max_bounces", RANGE_CLOSED(0, 64), &r->max_bounces) && ok;
+	if ((v = dsl_lookup(node, "exposure")))
+		ok = dsl_float(ctx, v, "render.exposure", RANGE_CLOSED(-20, 20), &r->exposure) && ok;
+	return ok;
+}
+
+/* One entry of output.write: the output it names, or -1. */
+static int output_kind(struct dsl_ctx *ctx, const struct node *node)
+{
+	static const char *const names[] = {"rgb", "semantic", "instance", "depth", "normal", NULL};
+	const char *name;
+	if (!dsl_name(ctx, node, "output.write", "output", &name))
+		return -1;
+	for (int k = 0; k < PLAN_OUT_COUNT; k++)
+		if (strcmp(name, plan_output_name((enum plan_output_kind)k)) == 0)
+			return k;
+	const char *hint = dsl_reporting(ctx) ? dsl_suggest(names, name) : NULL;
+	if (hint)
+		diag_error(ctx->diag, dsl_at(ctx, node), "unknown output '%s' (did you mean '%s'?)",
+			   name, hint);
+	else
+		diag_error(ctx->diag, dsl_at(ctx, node),
+			   "unknown output '%s': outputs are rgb, semantic, instance, depth and normal", name);
+	return -1;
+}
+
+/* write -> [rgb | semantic | instance | depth | normal, ...]   (each at most once) */
+static bool lower_write(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out)
+{
+	bool seen[PLAN_OUT_COUNT] = {false}, ok = true;
+	if (!dsl_want_seq(ctx, node, "output.write"))
+		return false;
+	if (node->count == 0) {
+		diag_error(ctx->diag, dsl_at(ctx, node),
+			   "output.write is empty: name at least one of rgb, semantic, instance, depth, normal");
+		return false;
+	}
+	node_each(item, node) {
+		int k = output_kind(ctx, item);
+		if (k >= 0 && seen[k]) {
+			diag_error(ctx->diag, dsl_at(ctx, item), "output '%s' is listed twice", item->text);
+			k = -1;
+		}
+		if (k < 0)
+			ok = false;
+		else
+			seen[k] = true;
+	}
+	memcpy(out->enabled, seen, sizeof seen);
+	return ok;
+}
+
+/* One word of `choices`, with "did you mean"; its index, or -1. */
+static int lower_choice(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			const char *const *choices, const char *listed)
+{
+	const char *word, *hint;
+	if (!dsl_string(ctx, node, path, &word))
+		return -1;
+	for (int i = 0; choices[i]; i++)
+		if (strcmp(word, choices[i]) == 0)
+			return i;
+	if ((hint = dsl_reporting(ctx) ? dsl_suggest(choices, word) : NULL))
+		diag_error(ctx->diag, dsl_at(ctx, node), "unknown %s '%s' (did you mean '%s'?)", path,
+			   word, hint);
+	else
+		diag_error(ctx->diag, dsl_at(ctx, node), "unknown %s '%s': %s", path, word, listed);
+	return -1;
+}
+
+/* A setting given for a format it does not apply to. */
+static bool only_for(struct dsl_ctx *ctx, const struct node *map, const char *key,
+		     bool applies, const char *format)
+{
+	const struct node *v = dsl_lookup(map, key);
+	if (!v || applies)
+		return true;
+	diag_error(ctx->diag, dsl_at(ctx, v->key), "output.rgb.%s applies only to format %s", key,
+		   format);
+	return false;
+}
+
+/* rgb -> png | jpeg | exr
+ *      | { format: png, compression?: 0..9 }          (zlib level, default 1)
+ *      | { format: jpeg, quality?: 1..100 }           (default 95)
+ *      | { format: exr, precision?: half | float }    (linear, default float) */
+static bool lower_rgb_file(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out)
+{
+	static const char *const keys[] = {"format", "compression?", "quality?", "precision?", NULL};
+	static const char *const formats[] = {"png", "jpeg", "exr", NULL};
+	static const char *const precisions[] = {"half", "float", NULL};
+	static const enum plan_file_format files[] = {PLAN_FILE_PNG, PLAN_FILE_JPEG, PLAN_FILE_EXR};
+	const char *listed = "rgb is written as png, jpeg or exr";
+	const struct node *v;
+	if (node->kind == NODE_SCALAR) {
+		int f = lower_choice(ctx, node, "output.rgb format", formats, listed);
+		if (f >= 0)
+			out->format[PLAN_OUT_RGB] = files[f];
+		return f >= 0;
+	}
+	if (!dsl_want_map(ctx, node, "output.rgb"))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, "output.rgb", keys);
+	if (!(v = dsl_lookup(node, "format")))
+		return false; /* dsl_check_keys said it is missing */
+	int f = lower_choice(ctx, v, "output.rgb format", formats, listed);
+	if (f < 0)
+		return false;
+	out->format[PLAN_OUT_RGB] = files[f];
+	ok = only_for(ctx, node, "compression", f == 0, "png") && ok;
+	ok = only_for(ctx, node, "quality", f == 1, "jpeg") && ok;
+	ok = only_for(ctx, node, "precision", f == 2, "exr") && ok;
+	if (f == 0 && (v = dsl_lookup(node, "compression")))
+		ok = dsl_int(ctx, v, "output.rgb.compression", RANGE_CLOSED(0, 9), &out->png_compression) && ok;
+	if (f == 1 && (v = dsl_lookup(node, "quality")))
+		ok = dsl_int(ctx, v, "output.rgb.quality", RANGE_CLOSED(1, 100), &out->jpeg_quality) && ok;
+	int p;
+	if (f == 2 && (v = dsl_lookup(node, "precision"))) {
+		p = lower_choice(ctx, v, "output.rgb.precision", precisions, "it is half or float");
+		out->exr_half = p == 0;
+		ok = p >= 0 && ok;
+	}
+	return ok;
+}
+
+/* depth -> exr | png | { format: exr | png }
+ *          (exr: float32 metres; png: 16-bit millimetres, 0 where rays escaped)
+ * normal -> exr | png | { format: exr | png }
+ *          (exr: float camera-space vectors; png: 8-bit (n + 1) / 2, 0 where rays escaped) */
+static bool lower_exr_or_png(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out,
+			     enum plan_output_kind kind, const char *path, const char *listed)
+{
+	static const char *const keys[] = {"format", NULL};
+	static const char *const formats[] = {"exr", "png", NULL};
+	char what[64];
+	snprintf(what, sizeof what, "%s format", path);
+	bool ok = true;
+	if (node->kind != NODE_SCALAR) {
+		if (!dsl_want_map(ctx, node, path))
+			return false;
+		ok = dsl_check_keys(ctx, node, path, keys);
+		if (!(node = dsl_lookup(node, "format")))
+			return false;
+	}
+	int f = lower_choice(ctx, node, what, formats, listed);
+	if (f >= 0)
+		out->format[kind] = f == 0 ? PLAN_FILE_EXR : PLAN_FILE_PNG;
+	return f >= 0 && ok;
+}
+
+/* A scene may come from anywhere, so the folder it names must stay below
+ * the working directory: relative, with no '..' part. Writing elsewhere is
+ * the user's choice, made with -o on the command line. */
+static bool folder_stays_below(struct dsl_ctx *ctx, const struct node *v, const char *folder)
+{
+	bool up = false;
+	for (const char *p = folder; *p; p += strcspn(p, "/"), p += *p == '/') {
+		size_t n = strcspn(p, "/");
+		up |= n == 2 && p[0] == '.' && p[1] == '.';
+	}
+	if (folder[0] != '/' && !up)
+		return true;
+	diag_error(ctx->diag, dsl_at(ctx, v),
+		   "output.folder '%s' leaves the working directory: a scene may only name a relative "
+		   "folder without '..' (give -o DIR to write elsewhere)", folder);
+	return false;
+}
+
+/* output -> { folder?: string, write?: write, rgb?: rgb, depth?: depth } */
+bool dsl_lower_output(struct dsl_ctx *ctx, const struct node *node)
+{
+	static const char *const keys[] = {"folder?", "write?", "rgb?", "depth?", "normal?", NULL};
+	struct plan_output *out = &ctx->plan->output;
+	const struct node *v;
+	if (!dsl_want_map(ctx, node, "output"))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, "output", keys);
+	if ((v = dsl_lookup(node, "folder")))
+		ok = dsl_string(ctx, v, "output.folder", &out->folder) && folder_stays_below(ctx, v, out->folder) && ok;
+	if ((v = dsl_lookup(node, "write")))
+		ok = lower_write(ctx, v, out) && ok;
+	if ((v = dsl_lookup(node, "rgb")))
+		ok = lower_rgb_file(ctx, v, out) && ok;
+	if ((v = dsl_lookup(node, "depth")))
+		ok = lower_exr_or_png(ctx, v, out, PLAN_OUT_DEPTH, "output.depth",
+				      "depth is written as exr (metres) or png (16-bit millimetres)") && ok;
+	if ((v = dsl_lookup(node, "normal")))
+		ok = lower_exr_or_png(ctx, v, out, PLAN_OUT_NORMAL, "output.normal",
+				      "normals are written as exr (float) or png (8-bit, (n + 1) / 2)") && ok;
+	return ok;
+}
