@@ -59,7 +59,7 @@ static void apply_args(const char *scene)
 	}
 }
 
-static void test_bad_scene(void **state)
+static void scene_fails_with_its_expected_first_line(void **state)
 {
 	const char *scene = *state;
 	char expect_path[512], first[1024];
@@ -135,7 +135,7 @@ int main(void)
 	struct CMUnitTest *tests = calloc((size_t)n, sizeof(*tests));
 	for (int i = 0; i < n; i++) {
 		tests[i].name = scenes[i] + sizeof BAD_DIR;
-		tests[i].test_func = test_bad_scene;
+		tests[i].test_func = scene_fails_with_its_expected_first_line;
 		tests[i].initial_state = scenes[i];
 	}
 	int failed = _cmocka_run_group_tests("dsl_bad_scenes", tests, (size_t)n, NULL, NULL);

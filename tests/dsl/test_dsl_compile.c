@@ -90,7 +90,7 @@ static char *read_file(const char *path, size_t *length)
 
 /* ---- The office: the reference numbers ---------------------------------- */
 
-static void test_office_settings(void **state)
+static void office_has_its_render_output_and_class_settings(void **state)
 {
 	(void)state;
 	struct plan *plan = must_compile_file(OFFICE);
@@ -113,7 +113,7 @@ static void test_office_settings(void **state)
 	plan_destroy(plan);
 }
 
-static void test_office_geometry(void **state)
+static void office_objects_have_their_shapes_and_places(void **state)
 {
 	(void)state;
 	struct plan *plan = must_compile_file(OFFICE);
@@ -143,7 +143,7 @@ static void test_office_geometry(void **state)
 	plan_destroy(plan);
 }
 
-static void test_office_scatter(void **state)
+static void office_scatters_have_their_assets_and_laws(void **state)
 {
 	(void)state;
 	static const char *const props[] = {"book", "mug", "ball", "monitor", "keyboard"};
@@ -180,7 +180,7 @@ static void test_office_scatter(void **state)
 	plan_destroy(plan);
 }
 
-static void test_office_camera_and_lights(void **state)
+static void office_camera_and_lights_have_their_ranges(void **state)
 {
 	(void)state;
 	struct plan *plan = must_compile_file(OFFICE);
@@ -212,7 +212,7 @@ static void test_office_camera_and_lights(void **state)
 }
 
 /* The scene hash is FNV-1a of the file's bytes, whichever way it is read. */
-static void test_office_hash(void **state)
+static void scene_hash_is_fnv1a_of_the_file_bytes(void **state)
 {
 	(void)state;
 	size_t length;
@@ -235,7 +235,7 @@ static void test_office_hash(void **state)
 
 /* ---- Examples and the manual -------------------------------------------- */
 
-static void test_minimal_example(void **state)
+static void minimal_example_compiles(void **state)
 {
 	(void)state;
 	struct plan *plan = must_compile_file(MINIMAL);
@@ -271,7 +271,7 @@ static bool scene_section(const char *line)
 /* Every .EX block of sdgc-scene(5), but for those sections, is a scene
  * that compiles, read as if it were a file in examples/ (so its mesh paths
  * name the example meshes). */
-static void test_manual_examples(void **state)
+static void every_manual_example_compiles(void **state)
 {
 	(void)state;
 	FILE *file = fopen(MANUAL, "r");
@@ -306,7 +306,7 @@ static void test_manual_examples(void **state)
 
 /* ---- Streams ------------------------------------------------------------ */
 
-static void test_streams_are_paths(void **state)
+static void streams_are_keyed_by_path(void **state)
 {
 	(void)state;
 	struct plan *plan = must_compile_file(OFFICE);
@@ -326,7 +326,7 @@ static void test_streams_are_paths(void **state)
 }
 
 /* Inserting an object before another leaves the other's streams alone. */
-static void test_streams_stable_under_insertion(void **state)
+static void inserting_an_object_keeps_the_others_streams(void **state)
 {
 	(void)state;
 	static const char *const before = BASE
@@ -357,7 +357,7 @@ static void test_streams_stable_under_insertion(void **state)
 
 /* ---- Defaults ----------------------------------------------------------- */
 
-static void test_defaults(void **state)
+static void omitted_settings_take_their_defaults(void **state)
 {
 	(void)state;
 	static const char *const text =
@@ -394,7 +394,7 @@ static void test_defaults(void **state)
 	plan_destroy(plan);
 }
 
-static void test_output_subset(void **state)
+static void write_list_enables_only_its_outputs(void **state)
 {
 	(void)state;
 	struct capture capture;
@@ -410,7 +410,7 @@ static void test_output_subset(void **state)
 /* ---- Errors ------------------------------------------------------------- */
 
 /* A run reports every mistake, not just the first. */
-static void test_many_errors(void **state)
+static void every_mistake_is_reported_not_just_the_first(void **state)
 {
 	(void)state;
 	static const char *const text =
@@ -429,7 +429,7 @@ static void test_many_errors(void **state)
 }
 
 /* The diag quotes the line and puts a caret under the column. */
-static void test_source_quote(void **state)
+static void error_quotes_the_line_with_a_caret(void **state)
 {
 	(void)state;
 	struct capture capture;
@@ -444,7 +444,7 @@ static void test_source_quote(void **state)
  * character, is shown as one '?' each (here an escape sequence and a
  * Latin-1 byte), so the terminal gets only text and the caret keeps its
  * column; valid UTF-8 ("café") is shown as it is. */
-static void test_source_quote_sanitised(void **state)
+static void quoted_line_shows_bad_bytes_as_question_marks(void **state)
 {
 	(void)state;
 	struct capture capture;
@@ -455,7 +455,7 @@ static void test_source_quote_sanitised(void **state)
 			    "                             ^\n");
 }
 
-static void test_error_cap(void **state)
+static void errors_printed_stop_at_the_cap_but_all_count(void **state)
 {
 	(void)state;
 	struct capture capture;
@@ -468,7 +468,7 @@ static void test_error_cap(void **state)
 	assert_int_equal(diag.error_count, 5);
 }
 
-static void test_too_large(void **state)
+static void scene_over_the_size_limit_is_refused(void **state)
 {
 	(void)state;
 	size_t length = DSL_MAX_SCENE_BYTES + 1;
@@ -483,7 +483,7 @@ static void test_too_large(void **state)
 	free(text);
 }
 
-static void test_missing_file(void **state)
+static void missing_scene_file_is_an_error(void **state)
 {
 	(void)state;
 	struct capture capture;
@@ -495,7 +495,7 @@ static void test_missing_file(void **state)
 }
 
 /* Text need not end in NUL, and the caller's diag is left as it was. */
-static void test_text_not_terminated(void **state)
+static void unterminated_text_compiles_and_diag_is_kept(void **state)
 {
 	(void)state;
 	static const char text[] = BASE "render: {subframes: 8}\nGARBAGE";
@@ -513,7 +513,7 @@ static void test_text_not_terminated(void **state)
 
 /* Aliases are expanded, but their expansion is bounded: a document that
  * would grow exponentially stops with one error. */
-static void test_alias_bomb(void **state)
+static void alias_bomb_stops_with_one_error(void **state)
 {
 	(void)state;
 	static const char *const text =
@@ -534,7 +534,7 @@ static void test_alias_bomb(void **state)
 }
 
 /* An alias is a copy of its anchor; '<<' merges, the mapping's own keys winning. */
-static void test_anchors_and_merge(void **state)
+static void alias_copies_and_merge_keeps_own_keys(void **state)
 {
 	(void)state;
 	static const char *const text = BASE
@@ -556,7 +556,7 @@ static void test_anchors_and_merge(void **state)
 
 /* Classes: ids up to 65535, a preview colour, a class on an asset, and the
  * annotate filter that folds unlisted classes into background. */
-static void test_classes(void **state)
+static void classes_carry_ids_colours_and_annotate_folds_the_rest(void **state)
 {
 	(void)state;
 	static const char *const scene =
@@ -602,7 +602,7 @@ static struct plan *compile_set(const char *text, const char *const *sets, int n
 /* cameras: views in the order listed, each with streams keyed by its
  * name (so listing or adding another changes none of its draws), a
  * follower pointing at its leader, and --set reaching a view by name. */
-static void test_cameras(void **state)
+static void cameras_are_views_in_order_with_streams_by_name(void **state)
 {
 	(void)state;
 	static const char *const text =
@@ -644,7 +644,7 @@ static void test_cameras(void **state)
 	plan_destroy(plan);
 }
 
-static void test_overrides(void **state)
+static void set_overrides_values_and_reports_bad_paths(void **state)
 {
 	(void)state;
 	static const char *const text = BASE
@@ -681,7 +681,7 @@ static void test_overrides(void **state)
 }
 
 /* Deep nesting is refused early: libyaml's time grows with its square. */
-static void test_deep_nesting(void **state)
+static void deep_nesting_is_refused_early(void **state)
 {
 	(void)state;
 	enum { DEPTH = 200000 };
@@ -700,30 +700,30 @@ static void test_deep_nesting(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_office_settings),
-		cmocka_unit_test(test_office_geometry),
-		cmocka_unit_test(test_office_scatter),
-		cmocka_unit_test(test_office_camera_and_lights),
-		cmocka_unit_test(test_office_hash),
-		cmocka_unit_test(test_minimal_example),
-		cmocka_unit_test(test_manual_examples),
-		cmocka_unit_test(test_streams_are_paths),
-		cmocka_unit_test(test_streams_stable_under_insertion),
-		cmocka_unit_test(test_defaults),
-		cmocka_unit_test(test_output_subset),
-		cmocka_unit_test(test_many_errors),
-		cmocka_unit_test(test_source_quote),
-		cmocka_unit_test(test_source_quote_sanitised),
-		cmocka_unit_test(test_error_cap),
-		cmocka_unit_test(test_too_large),
-		cmocka_unit_test(test_missing_file),
-		cmocka_unit_test(test_text_not_terminated),
-		cmocka_unit_test(test_alias_bomb),
-		cmocka_unit_test(test_anchors_and_merge),
-		cmocka_unit_test(test_classes),
-		cmocka_unit_test(test_cameras),
-		cmocka_unit_test(test_overrides),
-		cmocka_unit_test(test_deep_nesting),
+		cmocka_unit_test(office_has_its_render_output_and_class_settings),
+		cmocka_unit_test(office_objects_have_their_shapes_and_places),
+		cmocka_unit_test(office_scatters_have_their_assets_and_laws),
+		cmocka_unit_test(office_camera_and_lights_have_their_ranges),
+		cmocka_unit_test(scene_hash_is_fnv1a_of_the_file_bytes),
+		cmocka_unit_test(minimal_example_compiles),
+		cmocka_unit_test(every_manual_example_compiles),
+		cmocka_unit_test(streams_are_keyed_by_path),
+		cmocka_unit_test(inserting_an_object_keeps_the_others_streams),
+		cmocka_unit_test(omitted_settings_take_their_defaults),
+		cmocka_unit_test(write_list_enables_only_its_outputs),
+		cmocka_unit_test(every_mistake_is_reported_not_just_the_first),
+		cmocka_unit_test(error_quotes_the_line_with_a_caret),
+		cmocka_unit_test(quoted_line_shows_bad_bytes_as_question_marks),
+		cmocka_unit_test(errors_printed_stop_at_the_cap_but_all_count),
+		cmocka_unit_test(scene_over_the_size_limit_is_refused),
+		cmocka_unit_test(missing_scene_file_is_an_error),
+		cmocka_unit_test(unterminated_text_compiles_and_diag_is_kept),
+		cmocka_unit_test(alias_bomb_stops_with_one_error),
+		cmocka_unit_test(alias_copies_and_merge_keeps_own_keys),
+		cmocka_unit_test(classes_carry_ids_colours_and_annotate_folds_the_rest),
+		cmocka_unit_test(cameras_are_views_in_order_with_streams_by_name),
+		cmocka_unit_test(set_overrides_values_and_reports_bad_paths),
+		cmocka_unit_test(deep_nesting_is_refused_early),
 	};
 	return cmocka_run_group_tests_name("dsl_compile", tests, NULL, NULL);
 }

@@ -118,7 +118,7 @@ static void schema_keys(json_t *node, struct keys *k)
 	}
 }
 
-static void test_same_keys(void **state)
+static void schema_and_compiler_know_the_same_keys(void **state)
 {
 	(void)state;
 	static struct keys compiler, schema;
@@ -148,7 +148,7 @@ static void test_same_keys(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_same_keys),
+		cmocka_unit_test(schema_and_compiler_know_the_same_keys),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -122,16 +122,16 @@ static void check_format(const struct format *f)
 	plan_destroy(plan);
 }
 
-static void test_obj(void **state) { (void)state; check_format(&formats[0]); }
-static void test_ply(void **state) { (void)state; check_format(&formats[1]); }
-static void test_stl_mm_z_up(void **state) { (void)state; check_format(&formats[2]); }
-static void test_gltf(void **state) { (void)state; check_format(&formats[3]); }
-static void test_dae(void **state) { (void)state; check_format(&formats[4]); }
-static void test_fbx(void **state) { (void)state; check_format(&formats[5]); }
-static void test_glb(void **state) { (void)state; check_format(&formats[6]); }
+static void obj_keeps_size_and_colour_and_shows_in_the_mask(void **state) { (void)state; check_format(&formats[0]); }
+static void ply_keeps_size_and_colour_and_shows_in_the_mask(void **state) { (void)state; check_format(&formats[1]); }
+static void stl_in_mm_z_up_keeps_size_and_shows_in_the_mask(void **state) { (void)state; check_format(&formats[2]); }
+static void gltf_keeps_size_and_colour_and_shows_in_the_mask(void **state) { (void)state; check_format(&formats[3]); }
+static void collada_keeps_size_and_colour_and_shows_in_the_mask(void **state) { (void)state; check_format(&formats[4]); }
+static void fbx_keeps_size_and_colour_and_shows_in_the_mask(void **state) { (void)state; check_format(&formats[5]); }
+static void glb_keeps_size_and_colour_and_shows_in_the_mask(void **state) { (void)state; check_format(&formats[6]); }
 
 /* The MTL's map_Kd comes through as a path beside the OBJ, with the UVs. */
-static void test_obj_texture(void **state)
+static void obj_brings_its_texture_uvs_and_own_colour(void **state)
 {
 	(void)state;
 	char text[2048];
@@ -163,7 +163,7 @@ static void test_obj_texture(void **state)
 
 /* A folder is a set of one asset per file, sorted; a file named by two
  * assets (with the same scale) is imported once and shared. */
-static void test_folder_set_and_sharing(void **state)
+static void folder_is_a_sorted_set_and_a_shared_file_loads_once(void **state)
 {
 	(void)state;
 	static const char *const text =
@@ -212,7 +212,7 @@ static const char *write_temp(const char *name, const char *bytes)
 	return path;
 }
 
-static void test_broken_files(void **state)
+static void missing_unmatched_and_garbage_files_are_errors(void **state)
 {
 	(void)state;
 	char line[512], want[512];
@@ -231,7 +231,7 @@ static void test_broken_files(void **state)
  * vertices. Under the child's memory limit assimp's allocation fails at
  * once (std::bad_alloc) instead of spinning; either way it is an error at
  * the asset's line, and the parent is still here to say so. */
-static void test_vertex_bomb_is_refused(void **state)
+static void vertex_bomb_is_refused_within_seconds(void **state)
 {
 	(void)state;
 	char line[512], want[512];
@@ -249,7 +249,7 @@ static void test_vertex_bomb_is_refused(void **state)
  * child's read blocks -- is killed at the time limit (1 s here) and
  * reported as such. The importer is called directly: a scene that names a
  * FIFO never gets this far (the next test). */
-static void test_hanging_import_is_stopped(void **state)
+static void hanging_import_is_stopped_at_the_time_limit(void **state)
 {
 	(void)state;
 	char path[128], err[512], want[512];
@@ -274,7 +274,7 @@ static void test_hanging_import_is_stopped(void **state)
 
 /* A scene that names a FIFO (or a folder, or a device) as its mesh file is
  * refused before any importer starts, at once. */
-static void test_fifo_is_refused(void **state)
+static void fifo_is_refused_before_any_import(void **state)
 {
 	(void)state;
 	char path[128], line[512], want[512];
@@ -306,19 +306,19 @@ static int remove_tmp(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_obj),
-		cmocka_unit_test(test_ply),
-		cmocka_unit_test(test_stl_mm_z_up),
-		cmocka_unit_test(test_gltf),
-		cmocka_unit_test(test_dae),
-		cmocka_unit_test(test_fbx),
-		cmocka_unit_test(test_glb),
-		cmocka_unit_test(test_obj_texture),
-		cmocka_unit_test(test_folder_set_and_sharing),
-		cmocka_unit_test(test_broken_files),
-		cmocka_unit_test(test_vertex_bomb_is_refused),
-		cmocka_unit_test(test_hanging_import_is_stopped),
-		cmocka_unit_test(test_fifo_is_refused),
+		cmocka_unit_test(obj_keeps_size_and_colour_and_shows_in_the_mask),
+		cmocka_unit_test(ply_keeps_size_and_colour_and_shows_in_the_mask),
+		cmocka_unit_test(stl_in_mm_z_up_keeps_size_and_shows_in_the_mask),
+		cmocka_unit_test(gltf_keeps_size_and_colour_and_shows_in_the_mask),
+		cmocka_unit_test(collada_keeps_size_and_colour_and_shows_in_the_mask),
+		cmocka_unit_test(fbx_keeps_size_and_colour_and_shows_in_the_mask),
+		cmocka_unit_test(glb_keeps_size_and_colour_and_shows_in_the_mask),
+		cmocka_unit_test(obj_brings_its_texture_uvs_and_own_colour),
+		cmocka_unit_test(folder_is_a_sorted_set_and_a_shared_file_loads_once),
+		cmocka_unit_test(missing_unmatched_and_garbage_files_are_errors),
+		cmocka_unit_test(vertex_bomb_is_refused_within_seconds),
+		cmocka_unit_test(hanging_import_is_stopped_at_the_time_limit),
+		cmocka_unit_test(fifo_is_refused_before_any_import),
 	};
 	return cmocka_run_group_tests(tests, make_tmp, remove_tmp);
 }
