@@ -115,7 +115,7 @@ static struct stats draw_power(const char *power, double *values)
 
 /* ---- Continuous laws ---------------------------------------------------- */
 
-static void test_uniform(void **state)
+static void uniform_has_its_mean_spread_and_bounds(void **state)
 {
 	(void)state;
 	struct stats s = draw_power("{uniform: [2, 5]}", NULL);
@@ -124,7 +124,7 @@ static void test_uniform(void **state)
 	assert_true(s.min < 2.001 && s.max > 4.999);
 }
 
-static void test_uniform_vector(void **state)
+static void uniform_vector_has_independent_uniform_components(void **state)
 {
 	(void)state;
 	struct plan *plan = compile(BASE "objects:\n  - {name: probe, asset: cube, material: grey,\n"
@@ -150,7 +150,7 @@ static void test_uniform_vector(void **state)
 	plan_destroy(plan);
 }
 
-static void test_normal(void **state)
+static void normal_has_its_moments_and_sigma_shares(void **state)
 {
 	(void)state;
 	double *values = malloc(N * sizeof(double));
@@ -164,7 +164,7 @@ static void test_normal(void **state)
 	free(values);
 }
 
-static void test_normal_clamped(void **state)
+static void clamped_normal_piles_its_tails_on_the_bounds(void **state)
 {
 	(void)state;
 	double *values = malloc(N * sizeof(double));
@@ -179,14 +179,14 @@ static void test_normal_clamped(void **state)
 }
 
 /* Without a clamp a normal stays in the key's own range (power >= 0). */
-static void test_normal_kept_in_range(void **state)
+static void unclamped_normal_stays_in_the_keys_range(void **state)
 {
 	(void)state;
 	struct stats s = draw_power("{normal: {mean: 1, std: 2}}", NULL);
 	assert_true(s.min == 0);
 }
 
-static void test_log_uniform(void **state)
+static void log_uniform_is_uniform_in_the_logarithm(void **state)
 {
 	(void)state;
 	double *values = malloc(N * sizeof(double));
@@ -205,7 +205,7 @@ static void test_log_uniform(void **state)
 
 /* ---- Discrete laws ------------------------------------------------------ */
 
-static void test_choice_weights(void **state)
+static void weighted_choice_follows_its_weights(void **state)
 {
 	(void)state;
 	double *values = malloc(N * sizeof(double));
@@ -222,7 +222,7 @@ static void test_choice_weights(void **state)
 	free(values);
 }
 
-static void test_choice_equal(void **state)
+static void unweighted_choice_is_equal(void **state)
 {
 	(void)state;
 	double *values = malloc(N * sizeof(double));
@@ -235,7 +235,7 @@ static void test_choice_equal(void **state)
 	free(values);
 }
 
-static void test_uniform_int(void **state)
+static void uniform_int_draws_each_count_equally(void **state)
 {
 	(void)state;
 	struct plan *plan = compile(BASE "scatter:\n  - {name: props, assets: [cube], material: grey,\n"
@@ -257,7 +257,7 @@ static void test_uniform_int(void **state)
 	plan_destroy(plan);
 }
 
-static void test_asset_choice(void **state)
+static void asset_choice_follows_its_weights(void **state)
 {
 	(void)state;
 	struct plan *plan = compile(BASE "scatter:\n  - {name: props, material: grey, count: 1,\n"
@@ -284,7 +284,7 @@ static void test_asset_choice(void **state)
 
 /* A material chosen per instance; a class from the asset when the object
  * or group gives none. */
-static void test_material_choice_and_asset_class(void **state)
+static void material_is_drawn_per_instance_and_class_from_asset(void **state)
 {
 	(void)state;
 	struct plan *plan = compile("classes: {background: 0, prop: 1, mug: 2, unlabeled: 255}\n"
@@ -315,7 +315,7 @@ static void test_material_choice_and_asset_class(void **state)
 	plan_destroy(plan);
 }
 
-static void test_probability(void **state)
+static void presence_follows_probability_independently(void **state)
 {
 	(void)state;
 	struct plan *plan = compile(BASE "objects:\n  - {name: router, asset: cube, material: grey, probability: 0.3}\n"
@@ -350,7 +350,7 @@ static struct plan *camera_scene(const char *camera)
 
 /* An orbit: every position at a drawn distance and elevation from the
  * target, looking at it; azimuths cover the whole circle evenly. */
-static void test_orbit(void **state)
+static void orbit_keeps_distance_elevation_and_aim(void **state)
 {
 	(void)state;
 	struct plan *plan = camera_scene("{fov_y: 50, orbit: {target: [1, 0.5, -1], azimuth: {uniform: [0, 360]}, "
@@ -380,7 +380,7 @@ static void test_orbit(void **state)
 
 /* A 50 mm lens on a 24 mm sensor sees 2 atan(12 / 50) = 26.99 degrees;
  * a roll of 90 degrees turns the image's right into its old up. */
-static void test_lens_and_roll(void **state)
+static void focal_length_sets_the_fov_and_roll_turns_the_image(void **state)
 {
 	(void)state;
 	struct plan *level = camera_scene("{focal_length: 50, position: [0, 1, 3], look_at: [0, 1, 0]}");
@@ -413,7 +413,7 @@ static char *read_text(const char *path)
 	return text;
 }
 
-static void test_new_light_leaves_the_rest(void **state)
+static void new_light_leaves_the_rest(void **state)
 {
 	(void)state;
 	char *office = read_text("examples/office/scene.yaml");
@@ -453,21 +453,21 @@ static void test_new_light_leaves_the_rest(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_uniform),
-		cmocka_unit_test(test_uniform_vector),
-		cmocka_unit_test(test_normal),
-		cmocka_unit_test(test_normal_clamped),
-		cmocka_unit_test(test_normal_kept_in_range),
-		cmocka_unit_test(test_log_uniform),
-		cmocka_unit_test(test_choice_weights),
-		cmocka_unit_test(test_choice_equal),
-		cmocka_unit_test(test_uniform_int),
-		cmocka_unit_test(test_asset_choice),
-		cmocka_unit_test(test_material_choice_and_asset_class),
-		cmocka_unit_test(test_probability),
-		cmocka_unit_test(test_orbit),
-		cmocka_unit_test(test_lens_and_roll),
-		cmocka_unit_test(test_new_light_leaves_the_rest),
+		cmocka_unit_test(uniform_has_its_mean_spread_and_bounds),
+		cmocka_unit_test(uniform_vector_has_independent_uniform_components),
+		cmocka_unit_test(normal_has_its_moments_and_sigma_shares),
+		cmocka_unit_test(clamped_normal_piles_its_tails_on_the_bounds),
+		cmocka_unit_test(unclamped_normal_stays_in_the_keys_range),
+		cmocka_unit_test(log_uniform_is_uniform_in_the_logarithm),
+		cmocka_unit_test(weighted_choice_follows_its_weights),
+		cmocka_unit_test(unweighted_choice_is_equal),
+		cmocka_unit_test(uniform_int_draws_each_count_equally),
+		cmocka_unit_test(asset_choice_follows_its_weights),
+		cmocka_unit_test(material_is_drawn_per_instance_and_class_from_asset),
+		cmocka_unit_test(presence_follows_probability_independently),
+		cmocka_unit_test(orbit_keeps_distance_elevation_and_aim),
+		cmocka_unit_test(focal_length_sets_the_fov_and_roll_turns_the_image),
+		cmocka_unit_test(new_light_leaves_the_rest),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -57,7 +57,7 @@ static void box_of(const struct plan *plan, const struct frame_instance *fi, vec
 	}
 }
 
-static void test_on_object(void **state)
+static void on_object_rests_props_on_its_top_face(void **state)
 {
 	(void)state;
 	struct plan *plan = compile(BASE
@@ -87,7 +87,7 @@ static void test_on_object(void **state)
 	plan_destroy(plan);
 }
 
-static void test_in_box_random_rotation_and_scale(void **state)
+static void in_box_keeps_centres_inside_with_uniform_turn_and_scale(void **state)
 {
 	(void)state;
 	struct plan *plan = compile(BASE
@@ -119,7 +119,7 @@ static void test_in_box_random_rotation_and_scale(void **state)
 	plan_destroy(plan);
 }
 
-static void test_avoid(void **state)
+static void avoid_keeps_props_off_the_footprint(void **state)
 {
 	(void)state;
 	struct plan *plan = compile(BASE
@@ -151,9 +151,9 @@ static void test_avoid(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_on_object),
-		cmocka_unit_test(test_in_box_random_rotation_and_scale),
-		cmocka_unit_test(test_avoid),
+		cmocka_unit_test(on_object_rests_props_on_its_top_face),
+		cmocka_unit_test(in_box_keeps_centres_inside_with_uniform_turn_and_scale),
+		cmocka_unit_test(avoid_keeps_props_off_the_footprint),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
