@@ -26,7 +26,7 @@ sdgc_merge_exe = executable('sdgc-merge', 'merge.c',
 # The benchmark (sdgc-bench(1)): runs the pipeline itself, through run(),
 # so it links libsdgc only; with no scene given it renders the office
 # example of this source tree.
-sdgc_bench_exe = executable('sdgc-bench', 'bench.c',
+sdgc_bench_exe = executable('sdgc-bench', 'bench.c', 'bench_scaling.c',
   dependencies: [libsdgc_dep, m_dep],
   c_args: '-DSDGC_BENCH_SCENE="@0@"'.format(meson.project_source_root() / 'examples/office/scene.yaml'),
   install: true)
