@@ -10,6 +10,7 @@ test_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
 test_env.set('SDGC_MERGE', sdgc_merge_exe.full_path())
 
 subdir('dsl')
+subdir('docs')
 subdir('plan')
 subdir('sample')
 subdir('ring')
