@@ -3,7 +3,7 @@
  * dsl_import_mesh() reads one mesh file (OBJ with MTL, PLY, STL, glTF 2.0
  * and GLB, FBX, DAE: whatever assimp reads) into triangles in metres, Y up,
  * together with the file's own base colour and texture. It never runs
- * assimp in this process (DESIGN.md, decision 7): a forked child imports
+ * assimp in this process (docs/design.md, decision 7): a forked child imports
  * the file under a time limit (alarm) and a memory limit (setrlimit) and
  * hands the result back through a pipe in the small format described in
  * import.c; a child that crashes, spins or runs out of memory becomes an

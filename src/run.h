@@ -1,9 +1,10 @@
 /* run.h: one run of the pipeline, from scene file to finished dataset.
  *
- * run() is the whole of DESIGN.md's diagram in one function: compile the
- * scene, build the assets, then for each frame sample -> render -> hand to
- * the writers, and finally wait for the writers and print the summary. The
- * command line (main.c) only fills a struct run_options. */
+ * run() is the whole pipeline (docs/design.md, "The pipeline") in one
+ * function: compile the scene, build the assets, then for each frame
+ * sample -> render -> hand to the writers, and finally wait for the
+ * writers and print the summary. The command line (main.c) only fills a
+ * struct run_options. */
 #ifndef SDGC_RUN_H
 #define SDGC_RUN_H
 

@@ -1,9 +1,10 @@
 /* vecmath.h: the few vector and matrix operations the pipeline needs.
  *
- * Everything is float, right-handed, Y up, metres (see DESIGN.md). A rigid
- * transform is a 3x4 row-major matrix: rows are x, y, z of the image of a
- * point, the last column is the translation. All functions are inline and
- * pure, so the sampler and renderer can use them without allocation. */
+ * Everything is float, right-handed, Y up, metres (docs/design.md,
+ * "Conventions"). A rigid transform is a 3x4 row-major matrix: rows are
+ * x, y, z of the image of a point, the last column is the translation.
+ * All functions are inline and pure, so the sampler and renderer can use
+ * them without allocation. */
 #ifndef SDGC_VECMATH_H
 #define SDGC_VECMATH_H
 

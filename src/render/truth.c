@@ -1,5 +1,5 @@
 /* truth.c: the ground truth, from one unjittered ray per pixel centre
- * (DESIGN.md, decision 4).
+ * (docs/design.md, decision 4).
  *
  * Per pixel: the closest hit's instance id and class id, its depth along
  * the optical axis, and its geometric normal in camera space (OpenGL

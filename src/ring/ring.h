@@ -4,8 +4,8 @@
  * lock-free queues of slot indices: `free` (slots nobody is using) and
  * `ready` (rendered slots waiting for a writer). Memory therefore does not
  * grow with the number of frames, and when the writers fall behind the
- * renderer simply waits for a free slot (DESIGN.md, decision 5). Both waits
- * are measured, so a run can say which side was the bottleneck.
+ * renderer simply waits for a free slot (docs/design.md, decision 5).
+ * Both waits are measured, so a run can say which side held it back.
  *
  * Threads: exactly one producer (the render loop) calls ring_acquire,
  * ring_submit and ring_close; any number of consumers (the writer threads)

@@ -3,7 +3,7 @@
  * A slot is allocated once, at the start of a run, for the plan's image
  * size; the ring (ring.h) cycles a fixed number of them between the render
  * loop and the writer threads, so memory does not grow with the number of
- * frames (DESIGN.md, decision 5).
+ * frames (docs/design.md, decision 5).
  *
  * Lifecycle of a slot (one producer, several consumers):
  *   1. free      -- in the ring's free queue; nobody touches its buffers.

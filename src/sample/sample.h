@@ -4,7 +4,7 @@
  * based generator of rng.h, keyed by (seed, index, the value's stream). It
  * reads nothing but its arguments and writes nothing but `frame`, so the
  * same (plan, seed, index) always gives the same frame, on any machine, in
- * any order (DESIGN.md, decision 1). */
+ * any order (docs/design.md, decision 1). */
 #ifndef SDGC_SAMPLE_H
 #define SDGC_SAMPLE_H
 

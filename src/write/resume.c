@@ -1,12 +1,12 @@
 /* resume.c: how much of an interrupted run is already done.
  *
- * --resume trusts frames.jsonl and nothing else (DESIGN.md, decision 6): a
- * line is appended only after all of its frame's files were renamed into
- * place, so every whole line names a complete frame. The writer appends
- * lines in index order, so an interrupted run leaves the lines of frames
- * first, first + 1, ..., k - 1, perhaps followed by a torn last line (a
- * kill in the middle of a write) or, after a failed frame, a few lines
- * past a gap. Only the unbroken run of lines from `first` is kept;
+ * --resume trusts frames.jsonl and nothing else (docs/design.md,
+ * decision 6): a line is appended only once all of its frame's files are
+ * renamed into place, so every whole line names a complete frame. The
+ * writer appends lines in index order, so an interrupted run leaves the
+ * lines of frames first, first + 1, ..., k - 1, perhaps followed by a torn
+ * last line (a kill in the middle of a write) or, after a failed frame, a
+ * few lines past a gap. Only the unbroken run of lines from `first` is kept;
  * whatever follows is cut off and its frames are rendered again. A frame
  * is a pure function of its index, so rendering one twice gives the same
  * bytes, and the resumed dataset is the uninterrupted one, byte for byte.

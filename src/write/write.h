@@ -7,7 +7,7 @@
  *
  * until the ring is closed and drained; write_finish joins them.
  *
- * Two promises, from DESIGN.md decision 6:
+ * Two promises (docs/design.md, decision 6):
  *   - Nothing half-written is ever claimed. Each file is written under a
  *     temporary name in its folder (".00000012.png.tmp") and renamed into
  *     place; a frame's line is appended to frames.jsonl only after all its

@@ -8,7 +8,7 @@
  * and the semantic mask must show class 7 where the mesh is. The sizes,
  * triangle counts and base colours the files declare must come through;
  * a file used twice is imported once; and broken files -- missing,
- * garbage, a PLY header claiming 10^12 vertices (DESIGN.md, decision 7),
+ * garbage, a PLY header claiming 10^12 vertices (docs/design.md, decision 7),
  * a read that never ends, a FIFO -- are errors at their line, not crashes
  * or hangs. */
 #include <math.h>
@@ -227,7 +227,7 @@ static void missing_unmatched_and_garbage_files_are_errors(void **state)
 		fail_msg("got: %s", line);
 }
 
-/* The case of DESIGN.md, decision 7: a PLY header claiming 10^12
+/* The case of docs/design.md, decision 7: a PLY header claiming 10^12
  * vertices. Under the child's memory limit assimp's allocation fails at
  * once (std::bad_alloc) instead of spinning; either way it is an error at
  * the asset's line, and the parent is still here to say so. */

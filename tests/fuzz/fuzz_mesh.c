@@ -6,7 +6,8 @@
  * resolves the texture path. What is under test is our side: the parent's
  * reader and conversion, and our code in the child that walks assimp's
  * scene; a crash inside assimp itself kills only the child, by its signal,
- * which the parent reports as an ordinary error (DESIGN.md, decision 7). */
+ * which the parent reports as an ordinary error (docs/design.md,
+ * decision 7). */
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
