@@ -19,6 +19,8 @@ project('sdgc', ['c', 'cpp'],
     # files (bsdf.c, lights.c, sobol.c, embree.c) inline into trace.c's
     # loop: 9% less path-tracing time on the office scene, the same
     # bytes (no fast-math; floating-point contraction stays off in C17).
+    # To measure it again, compare sdgc-bench in a build configured with
+    # -Db_lto=false.
     # The sanitizer and fuzz builds turn it off (scripts/sanitize, scripts/fuzz).
     'b_lto=true',
   ])

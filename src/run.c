@@ -1,4 +1,5 @@
-/* run.c: the pipeline, top to bottom (see run.h and DESIGN.md).
+/* run.c: the pipeline, top to bottom (see run.h, and docs/design.md,
+ * "The pipeline").
  *
  *   compile the scene          dsl_compile_file   scene.yaml -> plan
  *   build the assets           render_scene_create  one Embree scene each
@@ -46,7 +47,8 @@
  * at the usual 16 to 25 subframes ten times more. So even the most
  * encoding-bound scene needs about one writer per five render cores: one
  * per four, at least one and at most eight, keeps the renderer from ever
- * waiting, and the summary says when it does. */
+ * waiting, and the summary says when it does. (sdgc-bench measures both
+ * sides: its encoding and writing lines against its time per frame.) */
 static int default_writers(void)
 {
 	long cores = sysconf(_SC_NPROCESSORS_ONLN);

@@ -17,6 +17,10 @@
  *     is lossless, and the one compression every EXR reader (OpenCV,
  *     imageio, Blender, Nuke) supports; PIZ is a little smaller but less
  *     widely implemented.
+ * To measure either again: sdgc-bench's line for the writers' encoding,
+ * with --set 'output.rgb={format: png, compression: 6}' for the PNG level,
+ * and for EXR the size of a run's depth/ folder with the compression set
+ * here changed.
  * ImageOutput is created by format name ("png", "openexr"), so the writer's
  * temporary names (".00000012.png.tmp") need not end in a known extension,
  * and the encoder writes into memory through OIIO's IOVecOutput proxy. */

@@ -64,7 +64,7 @@ struct plan_choice {
 
 /* ---- Classes ------------------------------------------------------------ */
 
-/* Semantic classes are declared in the scene with fixed ids (DESIGN.md,
+/* Semantic classes are declared in the scene with fixed ids (docs/design.md,
  * decision 3). Geometry without a class is `background`; rays that escape
  * are `unlabeled`. */
 struct plan_class {
@@ -89,8 +89,9 @@ struct plan_texture {
 /* Lambertian diffuse, optionally with a GGX glossy lobe, and emission.
  * Every distribution is drawn per object instance, so ten props sharing
  * one material get ten colours. A material that names neither roughness
- * nor metallic is purely diffuse (`glossy` false), as materials were
- * before the glossy lobe existed. */
+ * nor metallic is purely diffuse (`glossy` false): a matte surface, with
+ * no lobe to choose between, so the renderer draws the bounces of such
+ * surfaces sixteen at a time. */
 struct plan_material {
 	const char *name;
 	struct plan_dist diffuse;   /* dim 3, linear RGB base colour in [0, 1] */
@@ -338,7 +339,8 @@ struct plan {
 	 * several named ones (`cameras:`) that all see the same sampled
 	 * scene, each drawing its own values from streams keyed by its name
 	 * ("cameras.left.position"). camera_count >= 1; with one unnamed
-	 * camera a dataset is written exactly as before views existed. */
+	 * camera, file names and manifest lines carry no view's name
+	 * (plan_has_views). */
 	int camera_count;
 	struct plan_camera cameras[PLAN_MAX_CAMERAS];
 

@@ -72,7 +72,8 @@ uint32_t render_lambert_sample16(struct render_lambert16 *lanes);
  * quarter-turn reduction and two short polynomials, within 1e-7 of the
  * exact values (test_render_light) and cheaper than libm's sincosf. They are our own code,
  * so the numbers are the same on every machine whichever libm variant it
- * picks (a shard on another CPU must give the same bytes). */
+ * picks (a shard on another CPU must give the same bytes: docs/design.md,
+ * decision 10). */
 static inline void render_sincos_turns(float u, float *s, float *c)
 {
 	/* u = (q + f) / 4 with q the nearest quarter turn (u >= 0, so the
@@ -84,7 +85,7 @@ static inline void render_sincos_turns(float u, float *s, float *c)
 	 * x^8, whose first dropped terms are below 2e-9 and 3e-8 there. Every
 	 * coefficient is a constant to multiply by: written as x2 / 362880, a
 	 * division by a constant stays a division (it rounds differently), and
-	 * two of them at the head of the chain were most of its cost. */
+	 * two of them at the head of the chain would be most of its cost. */
 	float sx = x * (1.0f + x2 * (-1.0f / 6 + x2 * (1.0f / 120 + x2 * (-1.0f / 5040 + x2 * (1.0f / 362880)))));
 	float cx = 1.0f + x2 * (-0.5f + x2 * (1.0f / 24 + x2 * (-1.0f / 720 + x2 * (1.0f / 40320))));
 	/* Turn by q quarter turns; no branches, so loops over lanes vectorise. */

@@ -452,8 +452,9 @@ struct embree_hit embree_intersect(const struct embree_scene *scene, enum embree
 /* Embree's 16-wide ray layout from ours: the lanes are copied whole
  * (vector copies), then the few lanes not in use get a harmless ray and a
  * 0 in the valid mask. (Occlusion queries of instanced scenes are never
- * marked coherent: rtcOccluded1M with that flag did not return here,
- * issue 8, so we keep away from the combination.) */
+ * marked coherent: with Embree 3.13.5, rtcOccluded1M with the coherent
+ * flag does not return on an instanced scene, so we keep away from the
+ * combination.) */
 static void fill_ray16(const struct embree_packet *packet, struct RTCRay16 *ray, int valid[16])
 {
 	memcpy(ray->org_x, packet->org_x, sizeof ray->org_x);

@@ -1,13 +1,14 @@
 /* embree.h: the renderer's view of Embree -- the only interface through
  * which sdgc builds acceleration structures and traces rays.
  *
- * Two levels (DESIGN.md, decision 2):
+ * Two levels (docs/design.md, decision 2):
  *   - one bottom-level scene per asset, built and committed once per run;
  *   - one top-level scene of instances, re-committed per frame with the new
  *     transforms (RTC_SCENE_FLAG_DYNAMIC, RTC_BUILD_QUALITY_LOW: a few dozen
  *     instances rebuild in tens of microseconds).
  * Both levels exist twice, as two trees over the same geometry (enum
- * embree_tree): an exact one for the labels, a fast one for the light.
+ * embree_tree): an exact one for the labels, a fast one for the light
+ * (docs/design.md, decision 8).
  * Every Embree call of the project is in embree.c, so the 3-to-4 API
  * differences (RTCIntersectContext vs RTCIntersectArguments) stay there. */
 #ifndef SDGC_RENDER_EMBREE_H
@@ -29,9 +30,11 @@ struct embree_scene;
  *     visible fractions use it, so masks have no pinholes.
  *   - EMBREE_FAST uses Embree's faster traversal and triangle tests. The
  *     colour's rays (camera, bounce, shadow) use it: office's closest-hit
- *     queries take a third less time there. Its rare slip through an edge
- *     was one mask pixel in 1.5 million (office, 6 frames at 512x512),
- *     which in a colour path is one sample of 25, deep in the noise.
+ *     queries take a third less time there. Its slips through an edge are
+ *     rare: office's masks rendered in it (6 frames at 512x512) differ in
+ *     one pixel in 1.5 million, and in a colour path such a slip is one
+ *     sample of 25, deep in the noise. (To measure either again, make
+ *     tree_for in rays.c return one tree for every kind of ray.)
  * The trees share their geometry's vertex buffers; only the BVHs are
  * built twice. */
 enum embree_tree { EMBREE_EXACT, EMBREE_FAST, EMBREE_TREES };
@@ -83,8 +86,8 @@ struct embree_packet {
 /* A packet to fill, lanes `active` (embree_packet_set each of them).
  * The lanes not in use are left as they are, not zeroed: Embree never
  * sees them (embree.c gives them a harmless ray of its own), and zeroing
- * a packet's 456 bytes for every one of a wave's packets was 2% of
- * office's time. */
+ * a packet's 456 bytes for every one of a wave's packets would add about
+ * 2% to office's time (sdgc-bench, with a memset added here). */
 static inline void embree_packet_start(struct embree_packet *packet, uint32_t active, bool coherent)
 {
 	packet->active = active;

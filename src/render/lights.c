@@ -112,8 +112,10 @@ static bool sphere_hit(const struct frame_sphere_light *l, vec3 p, vec3 dir, flo
  * written as straight-line loops over the lanes (structure of arrays, no
  * branches: a lane's test picks a value, never a path), so the compiler
  * turns each loop into vector instructions and the lanes' long chains of
- * square roots and divisions overlap. This one light kind is worth it: a
- * lamp sampled at every vertex was an eighth of office's frame time.
+ * square roots and divisions overlap. This one light kind is worth it:
+ * sampled lane by lane, office's lamp at every vertex costs about an
+ * eighth of its frame time (sdgc-bench's light-samples stage, with this
+ * loop replaced by one over sphere_sample, shows it).
  * Every lane is computed; those not in `lanes`, or with no sample, are
  * left out of the returned mask. Inlined into two builds below, the
  * baseline one and one for AVX2 (eight lanes an instruction instead of

@@ -2,18 +2,19 @@
  *
  * trace.c and truth.c never call Embree's queries themselves: they fill
  * a packet of up to 16 rays (embree.h) and hand it to render_trace or
- * render_occlude. Keeping that door single buys three things:
+ * render_occlude. Keeping that door single buys four things:
  *   - the fast and the plain path differ in one place: a packet goes to
  *     Embree whole (rtcIntersect16/rtcOccluded16), or ray by ray, which
  *     tests compare;
  *   - every ray is counted by kind, for the benchmark's rays/s;
  *   - the kind picks the tree (embree.h): exact for the ground truth,
- *     fast for the colour;
+ *     fast for the colour (docs/design.md, decision 8);
  *   - with render_scene_measure_trace_only, every packet is also written
  *     to its thread's log, and after each tile trace.c replays the log:
  *     the same rays in the same packets, with no shading, sampling or
  *     output around them. The replay's time over the frame's is the
- *     efficiency issue 8 asks the renderer to report.
+ *     efficiency sdgc-bench --trace-only reports: how close the renderer
+ *     comes to what Embree alone can trace.
  * Each thread owns one struct render_thread (found by omp_get_thread_num),
  * so nothing here is shared or locked; the counts are summed per frame. */
 #include "render_internal.h"

@@ -4,16 +4,17 @@
  * the sampler), moves the instances of the top-level scene to it, and
  * fills the slot's buffers:
  *   - ground truth (semantic id, instance id, depth, camera-space normal)
- *     from one unjittered ray through each pixel centre (DESIGN.md,
+ *     from one unjittered ray through each pixel centre (docs/design.md,
  *     decision 4), so labels are crisp; then per instance its pixel count,
  *     box, projected 3D box and visible fraction (truth.c);
  *   - colour from `subframes` jittered paths per pixel, averaged, scaled by
  *     the exposure, kept linear and encoded as 8-bit sRGB (trace.c).
- * Pixels are shaded in parallel tiles with OpenMP, the rays of 4x4
- * pixels 16 at a time in Embree packets (camera, ground truth, bounce and
- * shadow rays alike). Each pixel's random numbers are keyed by (seed,
- * frame, pixel, subframe), never by thread, so the image is bit-identical
- * for any -j. */
+ * Pixels are shaded in parallel tiles with OpenMP. Rays reach Embree 16
+ * at a time, in packets: the ground-truth and camera rays of a 4x4 block
+ * of pixels, and the shadow and bounce rays of a wave of paths sorted by
+ * direction (docs/design.md, decision 9). Each pixel's random numbers are
+ * keyed by (seed, frame, pixel, subframe), never by thread, so the image
+ * is bit-identical for any -j (docs/design.md, decision 1). */
 #ifndef SDGC_RENDER_H
 #define SDGC_RENDER_H
 

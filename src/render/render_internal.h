@@ -127,9 +127,9 @@ bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, vec3 n
 
 /* render_light_sample for the lanes of a 16-ray packet: lane k samples
  * from p[k] with normal n[k] and numbers u1[k], u2[k]. Returns the lanes
- * with a sample: the same bits as the single form, which trace.c no longer
- * calls for sphere lights but test_render_light checks the packet form
- * against, lane by lane. */
+ * with a sample. Each lane has the bits the single form gives it
+ * (test_render_light compares them lane by lane); trace.c calls only
+ * this form, and the single one is what the tests hold it to. */
 uint32_t render_light_sample16(const struct render_ctx *ctx, int light, uint32_t lanes,
 			       const vec3 p[16], const vec3 n[16], const float u1[16],
 			       const float u2[16], struct render_light_sample out[16]);

@@ -8,7 +8,7 @@
 
 #include <stdint.h>
 
-/* Where the last frame's render time went, for the benchmark (tools/bench)
+/* Where the last frame's render time went, for the benchmark (sdgc-bench)
  * and the run's summary: wall-clock seconds per stage, and the rays traced
  * per kind. The stages run inside each tile, in parallel, so a stage's
  * time is its threads' time divided by the thread count. */

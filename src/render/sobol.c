@@ -7,7 +7,7 @@
  * places its first 2^k points so that every dyadic box of area 2^-k
  * holds exactly one, so the subframes of a pixel cover the pixel, the
  * lamp and the hemisphere evenly, and the same noise needs fewer of them
- * (issue 8; test_render_sobol measures it).
+ * (docs/design.md, decision 11; test_render_sobol measures how many).
  *
  * How (Burley, "Practical Hash-based Owen Scrambling", JCGT 9(4), 2020):
  *   - the random numbers a path uses are grouped in at most 4 dimensions

@@ -280,7 +280,8 @@ static vec3 albedo_of(const struct plan *plan, int material, int asset, uint64_t
 	return v3(0.5f, 0.5f, 0.5f);
 }
 
-/* An object's or group's class, else its asset's (DESIGN.md, decision 3). */
+/* An object's or group's class, else its asset's (docs/design.md,
+ * decision 3). */
 static uint16_t class_of(const struct plan *plan, bool class_set, uint16_t class_id, int asset)
 {
 	if (class_set || !plan->assets[asset].has_class)
@@ -511,7 +512,11 @@ static bool draw_placement(const struct plan_scatter *g, const struct plan *plan
 	world_box(a, t, &lo, &hi);
 	vec3 anchor = v3(0.5f * (lo.x + hi.x), g->surface == PLAN_IN_BOX ? 0.5f * (lo.y + hi.y) : lo.y,
 			 0.5f * (lo.z + hi.z));
-	if (upright(t) && g->surface != PLAN_IN_BOX) /* exactly as before for the common case */
+	/* Upright on a surface, the common case: the asset's own bottom
+	 * centre, turned with it. That is the world box's anchor above, up to
+	 * rounding, and its bits are those of every upright placement, which
+	 * datasets already rendered depend on. */
+	if (upright(t) && g->surface != PLAN_IN_BOX)
 		anchor = xform_vector(t, v3(0.5f * (a->bounds_min.x + a->bounds_max.x), a->bounds_min.y,
 					    0.5f * (a->bounds_min.z + a->bounds_max.z)));
 	t->m[0][3] = p.x - anchor.x, t->m[1][3] = p.y - anchor.y, t->m[2][3] = p.z - anchor.z;
