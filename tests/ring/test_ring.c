@@ -40,7 +40,7 @@ static void random_pause(uint64_t key, uint32_t counter, long max_ns)
 
 /* ---- The queue alone ---------------------------------------------------- */
 
-static void queue_fifo_full_empty(void **state)
+static void queue_is_fifo_and_refuses_when_full_or_empty(void **state)
 {
 	(void)state;
 	struct ring_queue q;
@@ -62,7 +62,7 @@ static void queue_fifo_full_empty(void **state)
 	ring_queue_finish(&q);
 }
 
-static void queue_pop_after_close(void **state)
+static void queue_pop_drains_after_close_then_stops(void **state)
 {
 	(void)state;
 	struct ring_queue q;
@@ -114,7 +114,7 @@ static void *stress_consumer(void *arg)
 	return NULL;
 }
 
-static void queue_stress(void **state)
+static void queue_passes_every_item_once_under_contention(void **state)
 {
 	(void)state;
 	struct stress *s = calloc(1, sizeof(*s));
@@ -339,9 +339,9 @@ static void ring_create_rejects_no_slots(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(queue_fifo_full_empty),
-		cmocka_unit_test(queue_pop_after_close),
-		cmocka_unit_test(queue_stress),
+		cmocka_unit_test(queue_is_fifo_and_refuses_when_full_or_empty),
+		cmocka_unit_test(queue_pop_drains_after_close_then_stops),
+		cmocka_unit_test(queue_passes_every_item_once_under_contention),
 		cmocka_unit_test(ring_slots_never_shared),
 		cmocka_unit_test(ring_waits_are_measured),
 		cmocka_unit_test(ring_create_rejects_no_slots),
