@@ -1,4 +1,4 @@
-/* test_render_light.c: the light is right -- known answers in closed form.
+/* test_light.c: the light is right -- known answers in closed form.
  *
  * Each test compiles a small scene with the real compiler, renders it with
  * the real renderer, and compares the linear radiance (slot->rgb_linear)
@@ -107,7 +107,7 @@ static void furnace_closed_box(double a, int bounces, double want)
 	plan_destroy(plan);
 }
 
-static void furnace_unlimited_bounces(void **state)
+static void closed_furnace_with_many_bounces_gives_l_over_1_minus_a(void **state)
 {
 	(void)state;
 	/* L + a L/(1-a) = L/(1-a); 64 bounces leave 0.5^64 of it out. */
@@ -115,7 +115,7 @@ static void furnace_unlimited_bounces(void **state)
 	furnace_closed_box(0.8, 64, 1.0 + 0.8 / (1 - 0.8));
 }
 
-static void furnace_one_bounce(void **state)
+static void closed_furnace_with_one_bounce_gives_l_plus_a_l(void **state)
 {
 	(void)state;
 	furnace_closed_box(0.5, 1, 1.0 + 0.5);
@@ -145,7 +145,7 @@ static double mean_on_object(const struct slot *slot, int c)
 	return sum / n;
 }
 
-static void furnace_sphere_in_dome(void **state)
+static void diffuse_sphere_in_dome_shows_albedo_times_radiance(void **state)
 {
 	(void)state;
 	for (int bounces = 0; bounces <= 4; bounces += 4) {
@@ -320,7 +320,7 @@ static double lit_square(float tilt_deg)
 	return got;
 }
 
-static void mesh_vertex_normals_shade(void **state)
+static void mesh_is_shaded_by_its_vertex_normals(void **state)
 {
 	(void)state;
 	assert_within(lit_square(0), 0.5 / M_PI * 100, 0.01);
@@ -383,7 +383,7 @@ static void sphere_light_over_plane_matches_closed_form(void **state)
  * irradiance Le * (solid-angle integral), compared with the closed form
  * for a point under the centre of a rectangle (the view factor of a
  * rectangle parallel to a point's plane). */
-static void rect_light_irradiance(void **state)
+static void rect_light_gives_its_closed_form_irradiance(void **state)
 {
 	(void)state;
 	const double w = 1.0, l = 0.5, h = 2.0, power = 50.0, a = 0.5;
@@ -409,7 +409,7 @@ static void rect_light_irradiance(void **state)
 	plan_destroy(plan);
 }
 
-static void distant_light_irradiance(void **state)
+static void distant_light_gives_its_stated_irradiance(void **state)
 {
 	(void)state;
 	/* Sun 60 degrees from the zenith, 1000 W m^-2: a plane of albedo a
@@ -472,7 +472,7 @@ static void bsdf_energy(const struct render_bsdf *b, vec3 wo, double *sampled, d
 	*integrated = g / (N * N);
 }
 
-static void ggx_white_furnace_energy_at_most_one(void **state)
+static void ggx_white_furnace_energy_is_at_most_one(void **state)
 {
 	(void)state;
 	const float roughness[] = {0.05f, 0.1f, 0.2f, 0.35f, 0.5f, 0.7f, 1.0f};
@@ -691,7 +691,7 @@ static void temperature_matches_the_planckian_locus(void **state)
 
 /* ---- Visible fraction --------------------------------------------------- */
 
-static void visible_fraction_full_and_half(void **state)
+static void visible_fraction_normals_and_box_corners_match_by_hand(void **state)
 {
 	(void)state;
 	/* A cube seen head-on, and a wall in front whose top edge is on the
@@ -749,22 +749,22 @@ static void visible_fraction_full_and_half(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(furnace_unlimited_bounces),
-		cmocka_unit_test(furnace_one_bounce),
-		cmocka_unit_test(furnace_sphere_in_dome),
+		cmocka_unit_test(closed_furnace_with_many_bounces_gives_l_over_1_minus_a),
+		cmocka_unit_test(closed_furnace_with_one_bounce_gives_l_plus_a_l),
+		cmocka_unit_test(diffuse_sphere_in_dome_shows_albedo_times_radiance),
 		cmocka_unit_test(glossy_sphere_in_dome_never_gains_energy),
 		cmocka_unit_test(image_dome_is_importance_sampled_without_bias),
 		cmocka_unit_test(textured_box_shows_its_texture),
-		cmocka_unit_test(mesh_vertex_normals_shade),
+		cmocka_unit_test(mesh_is_shaded_by_its_vertex_normals),
 		cmocka_unit_test(sphere_light_over_plane_matches_closed_form),
-		cmocka_unit_test(rect_light_irradiance),
-		cmocka_unit_test(distant_light_irradiance),
-		cmocka_unit_test(ggx_white_furnace_energy_at_most_one),
+		cmocka_unit_test(rect_light_gives_its_closed_form_irradiance),
+		cmocka_unit_test(distant_light_gives_its_stated_irradiance),
+		cmocka_unit_test(ggx_white_furnace_energy_is_at_most_one),
 		cmocka_unit_test(sincos_turns_matches_libm),
 		cmocka_unit_test(sphere_samples_in_packets_equal_single_ones),
 		cmocka_unit_test(lambert_samples_in_lanes_equal_single_ones),
 		cmocka_unit_test(temperature_matches_the_planckian_locus),
-		cmocka_unit_test(visible_fraction_full_and_half),
+		cmocka_unit_test(visible_fraction_normals_and_box_corners_match_by_hand),
 	};
 	return cmocka_run_group_tests_name("render_light", tests, NULL, NULL);
 }

@@ -1,4 +1,4 @@
-/* test_render_raster.c: the ground truth agrees with an independent
+/* test_raster.c: the ground truth agrees with an independent
  * rasterization of the scene's triangles.
  *
  * For random camera poses over the office example, the test builds every

@@ -1,4 +1,4 @@
-/* test_render_sobol.c: the path tracer's low-discrepancy samples
+/* test_sobol.c: the path tracer's low-discrepancy samples
  * (src/render/sobol.c), and what they are for.
  *
  *   - The generator matrices are Sobol's: recomputed here from the

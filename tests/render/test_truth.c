@@ -1,4 +1,4 @@
-/* test_render_truth.c: the ground truth is exact.
+/* test_truth.c: the ground truth is exact.
  *
  * Known-answer tests of the renderer's ground-truth pass against geometry
  * computed by hand: a box seen head-on covers exactly the pixels whose
