@@ -129,25 +129,25 @@ static void round_trip(enum image_format format, enum image_type type, int chann
 	free(im.pixels);
 }
 
-static void png_u8_rgb(void **state)
+static void png_u8_rgb_reads_back_bit_for_bit(void **state)
 {
 	(void)state;
 	round_trip(IMAGE_PNG, IMAGE_U8, 3);
 }
 
-static void png_u8_gray(void **state)
+static void png_u8_gray_reads_back_bit_for_bit(void **state)
 {
 	(void)state;
 	round_trip(IMAGE_PNG, IMAGE_U8, 1);
 }
 
-static void png_u16_gray(void **state)
+static void png_u16_gray_reads_back_bit_for_bit(void **state)
 {
 	(void)state;
 	round_trip(IMAGE_PNG, IMAGE_U16, 1);
 }
 
-static void exr_f32_gray(void **state)
+static void exr_f32_gray_reads_back_bit_for_bit(void **state)
 {
 	(void)state;
 	round_trip(IMAGE_EXR, IMAGE_F32, 1);
@@ -218,10 +218,10 @@ static void errors_are_messages(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(png_u8_rgb),
-		cmocka_unit_test(png_u8_gray),
-		cmocka_unit_test(png_u16_gray),
-		cmocka_unit_test(exr_f32_gray),
+		cmocka_unit_test(png_u8_rgb_reads_back_bit_for_bit),
+		cmocka_unit_test(png_u8_gray_reads_back_bit_for_bit),
+		cmocka_unit_test(png_u16_gray_reads_back_bit_for_bit),
+		cmocka_unit_test(exr_f32_gray_reads_back_bit_for_bit),
 		cmocka_unit_test(encoding_is_deterministic),
 		cmocka_unit_test(errors_are_messages),
 	};

@@ -222,7 +222,7 @@ static char *read_in(const char *folder, const char *name, size_t *size)
 	return text;
 }
 
-static void manifest_and_classes_text(void **state)
+static void manifest_and_classes_match_their_golden_text(void **state)
 {
 	struct fx *fx = *state;
 	struct write_summary summary;
@@ -393,7 +393,7 @@ static void classes_json_has_declared_colours(void **state)
 	crate->has_color = false;
 }
 
-static void only_enabled_outputs(void **state)
+static void only_enabled_outputs_are_written(void **state)
 {
 	struct fx *fx = *state;
 	fx->plan->output.enabled[PLAN_OUT_SEMANTIC] = false;
@@ -492,13 +492,13 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test_setup_teardown(writes_every_frame, setup, teardown),
-		cmocka_unit_test_setup_teardown(manifest_and_classes_text, setup, teardown),
+		cmocka_unit_test_setup_teardown(manifest_and_classes_match_their_golden_text, setup, teardown),
 		cmocka_unit_test_setup_teardown(same_bytes_any_thread_count, setup, teardown),
 		cmocka_unit_test_setup_teardown(tar_stream_holds_the_folder, setup, teardown),
 		cmocka_unit_test_setup_teardown(resume_keeps_the_unbroken_start, setup, teardown),
 		cmocka_unit_test_setup_teardown(resume_keeps_whole_frames_of_views, setup, teardown),
 		cmocka_unit_test_setup_teardown(classes_json_has_declared_colours, setup, teardown),
-		cmocka_unit_test_setup_teardown(only_enabled_outputs, setup, teardown),
+		cmocka_unit_test_setup_teardown(only_enabled_outputs_are_written, setup, teardown),
 		cmocka_unit_test_setup_teardown(stale_temporary_is_replaced, setup, teardown),
 		cmocka_unit_test_setup_teardown(start_errors_are_messages, setup, teardown),
 		cmocka_unit_test_setup_teardown(frame_outside_run_fails, setup, teardown),

@@ -118,7 +118,7 @@ static int manifest_indices(const char *folder, int64_t *indices, int most)
 
 /* ---- Tests -------------------------------------------------------------- */
 
-static void full_disk_on_an_image(void **state)
+static void full_disk_on_an_image_takes_back_the_whole_frame(void **state)
 {
 	struct fx *fx = *state;
 	inject("semantic/.00000012.png.tmp", 1, false);
@@ -144,7 +144,7 @@ static void full_disk_on_an_image(void **state)
 	assert_int_equal(fixture_count_temporaries(fx->folder), 0);
 }
 
-static void full_disk_on_the_manifest(void **state)
+static void full_disk_on_the_manifest_keeps_whole_lines(void **state)
 {
 	struct fx *fx = *state;
 	/* The third line is half written, then the disk is full. */
@@ -161,7 +161,7 @@ static void full_disk_on_the_manifest(void **state)
 	assert_int_equal(fixture_count_temporaries(fx->folder), 0);
 }
 
-static void full_disk_on_classes(void **state)
+static void full_disk_on_classes_leaves_no_classes_file(void **state)
 {
 	struct fx *fx = *state;
 	inject(".classes.json.", 1, false); /* its temporary, .classes.json.PID.tmp */
@@ -175,9 +175,9 @@ static void full_disk_on_classes(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test_setup_teardown(full_disk_on_an_image, setup, teardown),
-		cmocka_unit_test_setup_teardown(full_disk_on_the_manifest, setup, teardown),
-		cmocka_unit_test_setup_teardown(full_disk_on_classes, setup, teardown),
+		cmocka_unit_test_setup_teardown(full_disk_on_an_image_takes_back_the_whole_frame, setup, teardown),
+		cmocka_unit_test_setup_teardown(full_disk_on_the_manifest_keeps_whole_lines, setup, teardown),
+		cmocka_unit_test_setup_teardown(full_disk_on_classes_leaves_no_classes_file, setup, teardown),
 	};
 	return cmocka_run_group_tests_name("write_faults", tests, NULL, NULL);
 }
