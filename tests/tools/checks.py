@@ -104,7 +104,7 @@ def render(root):
     return dataset
 
 
-def check_coco(root):
+def pycocotools_sees_the_instance_masks(root):
     try:
         import numpy as np
         from pycocotools import mask as mask_utils
@@ -155,7 +155,7 @@ def colour_pixels(path, colour):
                if row[x * channels:x * channels + 3] == target)
 
 
-def check_chromium(root):
+def chromium_shows_the_report_without_errors(root):
     browser = shutil.which("chromium") or shutil.which("chromium-browser")
     if not browser:
         skip("chromium is not installed; `apt-get install chromium` to run this check")
@@ -181,7 +181,8 @@ def check_chromium(root):
 
 
 def main():
-    checks = {"coco": check_coco, "chromium": check_chromium}
+    checks = {"coco": pycocotools_sees_the_instance_masks,
+              "chromium": chromium_shows_the_report_without_errors}
     if len(sys.argv) != 2 or sys.argv[1] not in checks:
         print(f"usage: checks.py {'|'.join(checks)}", file=sys.stderr)
         sys.exit(2)

@@ -85,7 +85,7 @@ static int count_entries(const char *dir)
 	return n;
 }
 
-static void test_report(void **state)
+static void report_holds_every_stage_and_self_compare_is_one(void **state)
 {
 	(void)state;
 	char scene[1024], json_path[300], tmp[300];
@@ -138,7 +138,7 @@ static void test_report(void **state)
 	run_result_finish(&r);
 }
 
-static void test_json_stdout(void **state)
+static void json_dash_puts_the_report_alone_on_stdout(void **state)
 {
 	(void)state;
 	char scene[1024];
@@ -157,7 +157,7 @@ static void test_json_stdout(void **state)
 	run_result_finish(&r);
 }
 
-static void test_usage(void **state)
+static void help_is_0_usage_errors_2_unparsable_report_1(void **state)
 {
 	(void)state;
 	struct run_result r = run_program(scratch, "sdgc-bench", "--help", NULL);
@@ -182,7 +182,7 @@ static void test_usage(void **state)
 }
 
 /* run() itself: trace-only renders every frame and writes nothing. */
-static void test_trace_only_writes_nothing(void **state)
+static void trace_only_renders_every_frame_and_writes_nothing(void **state)
 {
 	(void)state;
 	char scene[1024], output[300];
@@ -232,10 +232,10 @@ static int teardown(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_report),
-		cmocka_unit_test(test_json_stdout),
-		cmocka_unit_test(test_usage),
-		cmocka_unit_test(test_trace_only_writes_nothing),
+		cmocka_unit_test(report_holds_every_stage_and_self_compare_is_one),
+		cmocka_unit_test(json_dash_puts_the_report_alone_on_stdout),
+		cmocka_unit_test(help_is_0_usage_errors_2_unparsable_report_1),
+		cmocka_unit_test(trace_only_renders_every_frame_and_writes_nothing),
 	};
 	return cmocka_run_group_tests_name("bench", tests, setup, teardown);
 }

@@ -115,7 +115,7 @@ static json_t *run_json(const char *pred, const char *truth)
 	return result;
 }
 
-static void known_confusion(void **state)
+static void known_confusion_gives_the_hand_counted_ious(void **state)
 {
 	(void)state;
 	json_t *result = run_json(pred_dir, truth_dir);
@@ -146,7 +146,7 @@ static void known_confusion(void **state)
 	json_decref(result);
 }
 
-static void table_output(void **state)
+static void table_shows_the_same_ious(void **state)
 {
 	(void)state;
 	struct run_result r = run_program(root, "sdgc-eval", pred_dir, truth_dir, NULL);
@@ -158,7 +158,7 @@ static void table_output(void **state)
 	run_result_finish(&r);
 }
 
-static void identical_masks(void **state)
+static void identical_masks_score_one(void **state)
 {
 	(void)state;
 	json_t *result = run_json(truth_dir, truth_dir);
@@ -171,7 +171,7 @@ static void identical_masks(void **state)
 	json_decref(result);
 }
 
-static void size_mismatch(void **state)
+static void size_mismatch_exits_65_naming_the_file(void **state)
 {
 	(void)state;
 	char dir[400];
@@ -186,7 +186,7 @@ static void size_mismatch(void **state)
 	run_result_finish(&r);
 }
 
-static void missing_prediction(void **state)
+static void missing_prediction_exits_66_naming_the_file(void **state)
 {
 	(void)state;
 	char dir[400];
@@ -199,7 +199,7 @@ static void missing_prediction(void **state)
 	run_result_finish(&r);
 }
 
-static void usage_and_help(void **state)
+static void help_exits_0_and_usage_errors_2(void **state)
 {
 	(void)state;
 	struct run_result r = run_program(root, "sdgc-eval", "--help", NULL);
@@ -218,9 +218,12 @@ static void usage_and_help(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(known_confusion),  cmocka_unit_test(table_output),
-		cmocka_unit_test(identical_masks),  cmocka_unit_test(size_mismatch),
-		cmocka_unit_test(missing_prediction), cmocka_unit_test(usage_and_help),
+		cmocka_unit_test(known_confusion_gives_the_hand_counted_ious),
+		cmocka_unit_test(table_shows_the_same_ious),
+		cmocka_unit_test(identical_masks_score_one),
+		cmocka_unit_test(size_mismatch_exits_65_naming_the_file),
+		cmocka_unit_test(missing_prediction_exits_66_naming_the_file),
+		cmocka_unit_test(help_exits_0_and_usage_errors_2),
 	};
 	return cmocka_run_group_tests_name("sdgc-eval", tests, setup, teardown);
 }

@@ -341,7 +341,7 @@ static void coco_split_matches_sdgc_split(void **state)
 
 /* The dataset as the truth: its manifest names the masks; predictions that
  * are the masks themselves score 1 on every class present. */
-static void eval_dataset_as_truth(void **state)
+static void eval_of_a_dataset_against_itself_scores_one(void **state)
 {
 	(void)state;
 	char semantic[400];
@@ -570,7 +570,7 @@ static void fake_dataset(const char *dir, size_t count)
 	json_decref(frame);
 }
 
-static void split_stable_as_dataset_grows(void **state)
+static void split_is_stable_as_the_dataset_grows(void **state)
 {
 	(void)state;
 	char small[400], large[400];
@@ -635,7 +635,7 @@ static int find_tile(const uint8_t *sheet, int w, int h, const uint8_t *tile, in
 	return -1;
 }
 
-static void preview_one_row_per_frame(void **state)
+static void preview_has_one_row_per_frame(void **state)
 {
 	(void)state;
 	char out[400], err[256];
@@ -693,7 +693,7 @@ static size_t base64_decode(const char *s, uint8_t *out)
 	return n;
 }
 
-static void report_self_contained(void **state)
+static void report_is_self_contained(void **state)
 {
 	(void)state;
 	char out[400], png[400], err[256];
@@ -744,7 +744,7 @@ static struct started start_on(const char *tool, const char *dataset)
 	return start_program(scratch, tool, tool, args);
 }
 
-static void truncated_manifest_line(void **state)
+static void truncated_manifest_line_exits_65_naming_the_line(void **state)
 {
 	(void)state;
 	char bad[400], path[500], command[1200];
@@ -774,7 +774,7 @@ static void truncated_manifest_line(void **state)
 	}
 }
 
-static void missing_file(void **state)
+static void missing_file_exits_66_naming_it(void **state)
 {
 	(void)state;
 	char bad[400], path[500], command[1200];
@@ -818,7 +818,7 @@ static void missing_file(void **state)
 /* --help for every tool. Usage errors go through one function
  * (tool_usage_error), so two tools show them: each run of a tool that
  * reads images costs a quarter second of OpenImageIO start-up. */
-static void help_and_usage(void **state)
+static void help_exits_0_and_usage_errors_2(void **state)
 {
 	(void)state;
 	enum { TOOLS = sizeof all_tools / sizeof *all_tools };
@@ -858,15 +858,15 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(coco_matches_masks),
 		cmocka_unit_test(coco_split_matches_sdgc_split),
-		cmocka_unit_test(eval_dataset_as_truth),
+		cmocka_unit_test(eval_of_a_dataset_against_itself_scores_one),
 		cmocka_unit_test(yolo_boxes_round_trip),
 		cmocka_unit_test(yolo_polygons_cover_masks),
-		cmocka_unit_test(split_stable_as_dataset_grows),
-		cmocka_unit_test(preview_one_row_per_frame),
-		cmocka_unit_test(report_self_contained),
-		cmocka_unit_test(truncated_manifest_line),
-		cmocka_unit_test(missing_file),
-		cmocka_unit_test(help_and_usage),
+		cmocka_unit_test(split_is_stable_as_the_dataset_grows),
+		cmocka_unit_test(preview_has_one_row_per_frame),
+		cmocka_unit_test(report_is_self_contained),
+		cmocka_unit_test(truncated_manifest_line_exits_65_naming_the_line),
+		cmocka_unit_test(missing_file_exits_66_naming_it),
+		cmocka_unit_test(help_exits_0_and_usage_errors_2),
 	};
 	return cmocka_run_group_tests_name("sdgc tools on a rendered dataset", tests, setup, teardown);
 }
