@@ -113,7 +113,7 @@ static bool check_objects(json_t *objects, int *props)
 	return router;
 }
 
-static void test_plan_of_office(void **state)
+static void office_plan_stays_in_the_declared_ranges(void **state)
 {
 	(void)state;
 	int status, routers = 0;
@@ -143,7 +143,7 @@ static void test_plan_of_office(void **state)
 }
 
 /* The same frame alone and in a run: --plan is a pure function too. */
-static void test_plan_frame_alone(void **state)
+static void frame_planned_alone_matches_it_in_a_run(void **state)
 {
 	(void)state;
 	int status;
@@ -159,7 +159,7 @@ static void test_plan_frame_alone(void **state)
 	free(one);
 }
 
-static void test_set(void **state)
+static void set_changes_only_the_named_value_and_bad_ones_fail(void **state)
 {
 	(void)state;
 	int status;
@@ -186,7 +186,7 @@ static void test_set(void **state)
 	assert_int_equal(status, 2);
 }
 
-static void test_check(void **state)
+static void check_lists_the_classes_and_assets(void **state)
 {
 	(void)state;
 	int status;
@@ -214,7 +214,7 @@ static double estimate_field(const char *out, const char *field)
 	return strtod(at + strlen(field), NULL);
 }
 
-static void test_check_counts_render_threads(void **state)
+static void check_estimate_grows_with_render_threads(void **state)
 {
 	(void)state;
 	int status;
@@ -236,7 +236,7 @@ static void test_check_counts_render_threads(void **state)
 
 /* Every example runs as it is: --check passes, and one small frame renders
  * (--set makes it 64x64 with one subframe, so the suite stays fast). */
-static void test_examples_run(void **state)
+static void every_example_checks_and_renders(void **state)
 {
 	(void)state;
 	static const char *const examples[] = {"minimal", "office", "office-meshes", "warehouse", "stereo"};
@@ -261,7 +261,7 @@ static void test_examples_run(void **state)
 /* office-meshes through the real program: its props, read from mesh files,
  * reach the written semantic masks with their class (props = 2), and the
  * table with its class (1), in nearly every frame. */
-static void test_office_meshes_masks(void **state)
+static void office_meshes_props_reach_the_masks(void **state)
 {
 	(void)state;
 	enum { FRAMES_OM = 12 };
@@ -296,13 +296,13 @@ static void test_office_meshes_masks(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_plan_of_office),
-		cmocka_unit_test(test_plan_frame_alone),
-		cmocka_unit_test(test_set),
-		cmocka_unit_test(test_check),
-		cmocka_unit_test(test_check_counts_render_threads),
-		cmocka_unit_test(test_examples_run),
-		cmocka_unit_test(test_office_meshes_masks),
+		cmocka_unit_test(office_plan_stays_in_the_declared_ranges),
+		cmocka_unit_test(frame_planned_alone_matches_it_in_a_run),
+		cmocka_unit_test(set_changes_only_the_named_value_and_bad_ones_fail),
+		cmocka_unit_test(check_lists_the_classes_and_assets),
+		cmocka_unit_test(check_estimate_grows_with_render_threads),
+		cmocka_unit_test(every_example_checks_and_renders),
+		cmocka_unit_test(office_meshes_props_reach_the_masks),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
