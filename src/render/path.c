@@ -1,0 +1,279 @@
+/* path.c: the steps of one path, from the camera ray's hit to its end.
+ *
+ * Each function here is one step of the textbook path tracer, for one
+ * path: reach a vertex and count its emission (path_arrive), weigh a
+ * light sample against the BSDF (path_light_contribution), draw the next
+ * direction and play Russian roulette (path_choose_bounce, path_go_on),
+ * and add light to what the camera gets (path_gather). The reference
+ * integrator (reference.c) calls them one path at a time; the waves
+ * (wave.c) call the very same functions for a thousand paths at a time,
+ * so the two compute each path alike, operand for operand.
+ *
+ * The path's random numbers (path_random, path_random2) are keyed by
+ * (seed, frame, pixel, subframe) and a counter that names each use
+ * (RNG_* in paths.h), never by thread; those of the jitter and the first
+ * vertex come from scrambled Sobol points (sobol.c), the rest are
+ * independent (rng.h). */
+#include "paths.h"
+
+#include <math.h>
+
+#include "rng.h"
+
+/* ---- Light ---------------------------------------------------------------- */
+
+/* The power heuristic's weight of a strategy of pdf a against one of b. */
+static float mis(float a, float b)
+{
+	return a * a / (a * a + b * b);
+}
+
+/* The lights a ray from p runs into before t_max, each weighed against
+ * its own light sample by MIS (pdf_b < 0: a camera ray, counted whole). */
+static vec3 lights_along(const struct render_ctx *ctx, vec3 p, vec3 dir, float t_max, float pdf_b)
+{
+	vec3 sum = v3(0, 0, 0);
+	for (int l = 0; l < ctx->light_count; l++) {
+		vec3 radiance;
+		float pdf_l;
+		if (!render_light_hit(ctx, l, p, dir, t_max, &radiance, &pdf_l))
+			continue;
+		/* A constant dome is left to the BSDF's own samples, which are
+		 * the better strategy for it (for a diffuse surface, exactly
+		 * proportional to what it contributes): weight 1 here and 0 for
+		 * its light sample, except at the last vertex, where no bounce is
+		 * traced and the light sample counts whole. */
+		bool bsdf_only = l == ctx->constant_dome;
+		float w = pdf_b < 0.0f || bsdf_only ? 1.0f : mis(pdf_b, pdf_l);
+		sum = v3_add(sum, v3_scale(radiance, w));
+	}
+	return sum;
+}
+
+static float max3(vec3 v)
+{
+	return fmaxf(v.x, fmaxf(v.y, v.z));
+}
+
+/* ---- Paths ----------------------------------------------------------------
+ *
+ * Paths are kept in packets of 16, a 4x4 block's paths of one subframe,
+ * the width of an Embree packet: the block's camera rays are one packet,
+ * coherent, since they leave one point in neighbouring directions. From
+ * the first vertex on, paths go by waves of such packets (see "Waves"),
+ * and sixteen live paths of the wave at a time get, each in one call
+ * computed in vector loops over the lanes: their random numbers (Sobol
+ * points or hashes), a sphere lamp's samples (render_light_sample16) and
+ * their Lambertian bounces (render_lambert_sample16). Each loop is
+ * compiled again for the wider vector instructions and chosen at run
+ * time; every lane gives the bits of the one-path code. */
+
+/* The group of Sobol dimensions (sobol.c) of random number `counter`
+ * (< SOBOL_COUNTERS) and its dimension there: see SOBOL_GROUPS. */
+
+static uint32_t sobol_group(uint32_t counter, int *dim)
+{
+	if (counter < 2) {
+		*dim = (int)counter;
+		return 0;
+	}
+	static const int bounce_dims[4] = {2, 0, 1, 3}; /* lobe, direction u, v, roulette */
+	uint32_t within = counter - 2;
+	if (within < 4) {
+		*dim = bounce_dims[within];
+		return 1;
+	}
+	*dim = (int)((within - 4) & 1u);
+	return 2 + (within - 4) / 2;
+}
+
+/* The seeds of a pixel's groups (only those its lights use). */
+void path_sobol_seeds(const struct render_ctx *ctx, uint64_t pixel_key,
+		      struct render_sobol_seeds seeds[SOBOL_GROUPS])
+{
+	for (uint32_t g = 0; g < 2u + (uint32_t)ctx->light_count; g++)
+		render_sobol_seeds(rng_mix64(pixel_key ^ (0x9e3779b97f4a7c15ull * (g + 1))), &seeds[g]);
+}
+
+void path_make_counters(const struct render_ctx *ctx, uint32_t first, struct counters *out)
+{
+	out->first = first;
+	int used = 4 + 2 * ctx->light_count;
+	for (int i = 0; i < used; i++)
+		out->mixed[i] = rng_mix64(first + (uint32_t)i);
+}
+
+/* Random number `first + i` of a path (the numbers are listed at RNG_*):
+ * from the pixel's scrambled Sobol points (the default) or independent. */
+float path_random(const struct render_ctx *ctx, const struct path *path,
+		  const struct counters *cs, int i)
+{
+	uint32_t counter = cs->first + (uint32_t)i;
+	if (!ctx->sobol || counter >= SOBOL_COUNTERS)
+		return rng_float_mixed(path->key, cs->mixed[i]);
+	int dim;
+	uint32_t group = sobol_group(counter, &dim);
+	return render_sobol_sample(&path->sobol[group], path->subframe, dim);
+}
+
+/* Sixteen paths' independent pairs of numbers, rng_float_mixed of each
+ * key with the two counters' hashes: loops over the lanes, compiled a
+ * second time for AVX-512, whose 64-bit vector multiply (vpmullq) the
+ * hash is made of, and chosen at run time. Integer arithmetic and one
+ * exact conversion: the same bits everywhere (docs/design.md,
+ * decision 10). */
+static inline __attribute__((always_inline)) void hashed_lanes(const uint64_t keys[16], uint64_t m0,
+							       uint64_t m1, float u0[16], float u1[16])
+{
+	for (int k = 0; k < 16; k++)
+		u0[k] = rng_float_mixed(keys[k], m0), u1[k] = rng_float_mixed(keys[k], m1);
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+__attribute__((target("avx512f,avx512dq"))) static void
+hashed_pairs16_avx512(const uint64_t keys[16], uint64_t m0, uint64_t m1, float u0[16], float u1[16])
+{
+	hashed_lanes(keys, m0, m1, u0, u1);
+}
+#define HAVE_AVX512_VERSION 1
+#endif
+
+static void hashed_pairs16(const uint64_t keys[16], uint64_t m0, uint64_t m1, float u0[16],
+			   float u1[16])
+{
+#ifdef HAVE_AVX512_VERSION
+	if (__builtin_cpu_supports("avx512dq")) {
+		hashed_pairs16_avx512(keys, m0, m1, u0, u1);
+		return;
+	}
+#endif
+	hashed_lanes(keys, m0, m1, u0, u1);
+}
+
+/* Random numbers `first + i` and the one after, which are always
+ * dimensions 0 and 1 of one group (a pixel's jitter, a bounce's
+ * direction, a light sample), for n <= 16 paths at once: the Sobol
+ * points sixteen at a time (render_sobol_pair16), or the independent
+ * ones (hashed_pairs16). Lanes past n repeat path 0's numbers. */
+void path_random2(const struct render_ctx *ctx, const struct path *const paths[16], int n,
+		  const struct counters *cs, int i, float u0[16], float u1[16])
+{
+	uint32_t counter = cs->first + (uint32_t)i;
+	if (!ctx->sobol || counter >= SOBOL_COUNTERS) {
+		uint64_t keys[16];
+		for (int k = 0; k < 16; k++)
+			keys[k] = paths[k < n ? k : 0]->key;
+		hashed_pairs16(keys, cs->mixed[i], cs->mixed[i + 1], u0, u1);
+		return;
+	}
+	int dim;
+	uint32_t group = sobol_group(counter, &dim);
+	const struct render_sobol_seeds *seeds[16];
+	uint32_t index[16];
+	for (int k = 0; k < 16; k++) {
+		const struct path *path = paths[k < n ? k : 0];
+		seeds[k] = &path->sobol[group], index[k] = path->subframe;
+	}
+	render_sobol_pair16(seeds, index, u0, u1);
+}
+
+
+/* Light `light` reaching the path's current end goes to the camera as
+ * far as the path's throughput lets it. */
+void path_gather(struct path *path, vec3 light)
+{
+	path->radiance = v3_add(path->radiance, v3_mul(path->throughput, light));
+}
+
+/* Where a path's last segment ended, `hit`, as a surface to shade; the
+ * emission there counts at once. */
+static void reach_vertex(const struct render_ctx *ctx, struct path *path,
+			 const struct embree_hit *hit, struct vertex *v)
+{
+	v->p = v3_add(path->origin, v3_scale(path->dir, hit->t));
+	v->n = v3_dot(hit->normal, path->dir) < 0.0f ? hit->normal : v3_scale(hit->normal, -1.0f);
+	v->wo = v3_scale(path->dir, -1.0f);
+	vec3 emission = ctx->frame->instances[hit->instance].emission;
+	path_gather(path, emission);
+	const struct render_look *look = &ctx->looks[hit->instance];
+	if (look->plain) {
+		v->bsdf = look->bsdf;
+		v->ns = v->n;
+		return;
+	}
+	v->bsdf = surface_bsdf(ctx, hit, v->p);
+	v->ns = surface_shading_normal(ctx, hit, v->n);
+}
+
+/* A path's segment has just been traced, ending at `hit`: the lights it
+ * ran into on the way count, and where it met a surface, that is its
+ * next vertex (v). Done as each packet's hits come back, so a path's
+ * data is fetched once per segment, not once more for each of these
+ * steps, and no hit is stored (storing the hits for later passes costs
+ * path tracing about an eighth more on office at 256x256, -j 1, in
+ * sdgc-bench's path-tracing line). Returns whether the path goes on. */
+bool path_arrive(const struct render_ctx *ctx, struct path *path, const struct embree_hit *hit,
+		 struct vertex *v)
+{
+	vec3 seen = lights_along(ctx, path->origin, path->dir, hit->hit ? hit->t : INFINITY, path->pdf_b);
+	path_gather(path, seen);
+	if (!hit->hit)
+		return false;
+	reach_vertex(ctx, path, hit, v);
+	return true;
+}
+
+/* What light sample s brings to vertex v if nothing is in the way, and
+ * the shadow ray that decides it. False: it brings nothing. */
+bool path_light_contribution(const struct vertex *v, const struct render_light_sample *s,
+			     bool last, vec3 *contribution, vec3 *origin, vec3 *dir, float *t_max)
+{
+	if (v3_dot(s->dir, v->n) <= 0.0f)
+		return false; /* below the geometric surface */
+	float pdf_b;
+	vec3 f = render_bsdf_eval(&v->bsdf, v->ns, v->wo, s->dir, &pdf_b);
+	if (f.x + f.y + f.z <= 0.0f)
+		return false;
+	/* The MIS weight over the pdf: a^2 / (a^2 + b^2) / a in one division. */
+	float weight = last ? 1.0f / s->pdf : s->pdf / (s->pdf * s->pdf + pdf_b * pdf_b);
+	*contribution = v3_scale(v3_mul(f, s->radiance), weight);
+	*origin = v3_add(v->p, v3_scale(v->n, RENDER_RAY_EPSILON));
+	*dir = s->dir;
+	*t_max = isfinite(s->dist) ? s->dist * 0.9999f : INFINITY;
+	return true;
+}
+
+/* A path whose BSDF has drawn its next direction (path->dir, with
+ * path->pdf_b) and weight f cos / pdf: it goes on, unless the direction
+ * is below the geometric surface or Russian roulette ends it. */
+bool path_go_on(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
+		int bounce, const struct counters *cs, vec3 weight)
+{
+	if (v3_dot(path->dir, v->n) <= 0.0f)
+		return false;
+	path->throughput = v3_mul(path->throughput, weight);
+	/* Russian roulette: end some paths, weigh up the others. */
+	if (bounce >= ROULETTE_AFTER) {
+		float q = fminf(0.95f, max3(path->throughput));
+		if (!(path_random(ctx, path, cs, 3) < q))
+			return false;
+		path->throughput = v3_scale(path->throughput, 1.0f / q);
+	}
+	path->origin = v3_add(v->p, v3_scale(v->n, RENDER_RAY_EPSILON));
+	return true;
+}
+
+/* Draw a path's next direction from its BSDF, with (u1, u2) its numbers
+ * for the direction, and play Russian roulette. False: the path ends
+ * here. */
+bool path_choose_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
+			int bounce, const struct counters *cs, float u1, float u2)
+{
+	vec3 weight;
+	/* The lobe choice only matters where there are two lobes. */
+	float lobe = v->bsdf.glossy ? path_random(ctx, path, cs, 0) : 0.5f;
+	if (!render_bsdf_sample(&v->bsdf, v->ns, v->wo, lobe, u1, u2, &path->dir, &weight,
+				&path->pdf_b))
+		return false;
+	return path_go_on(ctx, path, v, bounce, cs, weight);
+}

@@ -1,0 +1,149 @@
+/* paths.h: what the path tracer's files share -- a path, the vertex it
+ * has reached, its random numbers, and the 4x4 blocks of a tile.
+ *
+ * The path tracer is four files, in the order a pixel meets them:
+ *   trace.c      the frame: tiles over the threads, resolve, timing;
+ *   wave.c       a tile's paths, a thousand at a time, in sorted packets;
+ *   path.c       the steps of one path (arrive, light sample, bounce);
+ *   surface.c    what a path finds at a surface (BSDF, texture, normal);
+ * and reference.c, the same steps one path at a time, which the tests
+ * hold the waves to. */
+#ifndef SDGC_RENDER_PATHS_H
+#define SDGC_RENDER_PATHS_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "bsdf.h"
+#include "render_internal.h"
+#include "sobol.h"
+
+enum { TILE = 16 };
+
+/* Counters within one sample's stream: two for the pixel jitter, then a
+ * block per path vertex: lobe choice, two for the bounce direction, one
+ * for Russian roulette, two per light. */
+enum {
+	RNG_MAX_LIGHTS = PLAN_MAX_SPHERE_LIGHTS + PLAN_MAX_RECT_LIGHTS + PLAN_MAX_DISTANT_LIGHTS + 1,
+	RNG_PER_BOUNCE = 4 + 2 * RNG_MAX_LIGHTS,
+	ROULETTE_AFTER = 3,
+	/* Sobol points for the pixel jitter and the first vertex's numbers
+	 * (its light samples and the first bounce), independent ones after:
+	 * beyond the first bounce the integral has too many dimensions for
+	 * 25 points to beat chance, so Sobol points there would cost more and
+	 * gain nothing. test_render_sobol prints what they gain: 27% lower
+	 * RMSE on its frames (docs/design.md, decision 11). */
+	SOBOL_COUNTERS = 2 + RNG_PER_BOUNCE,
+};
+
+/* The group of Sobol dimensions (sobol.c) a path's random number
+ * `counter` (< SOBOL_COUNTERS) belongs to, and its dimension there: the
+ * pixel jitter is group 0, the first bounce group 1 -- its two direction
+ * numbers first, the best stratified pair, then the lobe choice and
+ * Russian roulette -- and each light's sample at the first vertex the
+ * groups after. */
+enum { SOBOL_GROUPS = 2 + RNG_MAX_LIGHTS };
+
+/* One path of a packet. */
+struct path {
+	uint64_t key;          /* its own stream: its pixel's, subframe's */
+	const struct render_sobol_seeds *sobol; /* its pixel's, per group */
+	vec3 throughput;       /* what the camera gets of light here      */
+	vec3 radiance;         /* what it has gathered so far             */
+	vec3 origin, dir;      /* the segment last traced                 */
+	float pdf_b;           /* the pdf the BSDF chose `dir` with       */
+	uint32_t subframe;     /* which of its pixel's samples it is      */
+};
+
+/* A path vertex: the surface a path has reached, ready to shade. */
+struct vertex {
+	vec3 p, n, ns, wo;     /* point, geometric and shading normals, to the eye */
+	struct render_bsdf bsdf;
+};
+
+/* The counters of one block of a path's numbers (a path vertex's, or
+ * the jitter's; RNG_* above), each hashed once for a whole wave of paths
+ * rather than once per number (rng_float_mixed): random numbers are
+ * about a tenth of office's time (swap rng_mix64 for a trivial hash and
+ * compare sdgc-bench's path tracing to see it), and hashing each counter
+ * once per wave saves about 4% of it. Only the counters in use are
+ * hashed: the bounce's four and two per light. */
+struct counters {
+	uint32_t first;
+	uint64_t mixed[RNG_PER_BOUNCE]; /* rng_mix64(first + i) */
+};
+
+/* A block of a tile: the pixels [x0, x1) x [y0, y1), at most 4x4, whose
+ * paths of one subframe make one 16-ray packet, lanes in row order. */
+struct block {
+	int x0, y0, x1, y1;
+};
+
+/* Iterate over the set bits of a 16-lane mask. */
+#define FOR_LANES(k, mask) \
+	for (uint32_t rest_ = (mask), k; rest_ && (k = (uint32_t)__builtin_ctz(rest_), 1); \
+	     rest_ &= rest_ - 1)
+
+static inline uint32_t lane_bit(uint32_t k)
+{
+	return 1u << k;
+}
+
+/* The mask of lanes 0 .. n-1, n <= 16. */
+static inline uint32_t first_lanes(int n)
+{
+	return n >= 16 ? 0xffffu : lane_bit((uint32_t)n) - 1u;
+}
+
+/* ---- Surfaces (surface.c) ----------------------------------------------- */
+
+/* The BSDF at a hit p: the instance's material, textured. */
+struct render_bsdf surface_bsdf(const struct render_ctx *ctx, const struct embree_hit *hit, vec3 p);
+/* The normal light is shaded with, on the geometric normal ng's side. */
+vec3 surface_shading_normal(const struct render_ctx *ctx, const struct embree_hit *hit, vec3 ng);
+/* Instance fi's look this frame (struct render_look). */
+struct render_look surface_instance_look(const struct plan *plan, const struct frame_instance *fi);
+
+/* ---- One path's steps (path.c) ------------------------------------------ */
+
+/* A pixel's Sobol seeds, one per group its lights use. */
+void path_sobol_seeds(const struct render_ctx *ctx, uint64_t pixel_key,
+		      struct render_sobol_seeds seeds[SOBOL_GROUPS]);
+/* The hashed counters first .. first + RNG_PER_BOUNCE - 1. */
+void path_make_counters(const struct render_ctx *ctx, uint32_t first, struct counters *out);
+/* Random number `cs->first + i` of a path. */
+float path_random(const struct render_ctx *ctx, const struct path *path, const struct counters *cs,
+		  int i);
+/* Numbers `cs->first + i` and the one after for n <= 16 paths at once;
+ * lanes past n repeat path 0's. */
+void path_random2(const struct render_ctx *ctx, const struct path *const paths[16], int n,
+		  const struct counters *cs, int i, float u0[16], float u1[16]);
+/* Light reaching the path's end goes to the camera, times its throughput. */
+void path_gather(struct path *path, vec3 light);
+/* The path's last segment has been traced to `hit`: the lights it ran
+ * into count, and a surface it met becomes vertex v. False: it escaped. */
+bool path_arrive(const struct render_ctx *ctx, struct path *path, const struct embree_hit *hit,
+		 struct vertex *v);
+/* What light sample s brings to v if unblocked, and its shadow ray;
+ * `last`: no bounce follows, so the sample counts whole. */
+bool path_light_contribution(const struct vertex *v, const struct render_light_sample *s, bool last,
+			     vec3 *contribution, vec3 *origin, vec3 *dir, float *t_max);
+/* After the BSDF drew path->dir with weight f cos / pdf: below the
+ * surface or ended by Russian roulette gives false. */
+bool path_go_on(const struct render_ctx *ctx, struct path *path, const struct vertex *v, int bounce,
+		const struct counters *cs, vec3 weight);
+/* Draw the next direction from v's BSDF with numbers (u1, u2), then
+ * path_go_on. */
+bool path_choose_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
+			int bounce, const struct counters *cs, float u1, float u2);
+
+/* ---- Waves (wave.c) ------------------------------------------------------ */
+
+/* Add the time w's stages took since the last call, times `scale`, to
+ * sum[] (for the benchmark's split of path tracing), and start again. */
+void render_wave_take_stage_s(struct render_wave *w, double sum[RENDER_PATH_STAGES], double scale);
+/* The linear colour of a tile's n blocks into slot->rgb_linear. */
+void render_colour_tile(const struct render_ctx *ctx, struct render_wave *w,
+			const struct block blocks[], int n);
+
+#endif

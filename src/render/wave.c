@@ -1,0 +1,444 @@
+/* wave.c: a tile's paths, a thousand at a time.
+ *
+ * The paths of a tile go on together, one vertex at a time, so that the
+ * rays they trace can be handed to Embree sorted by direction, in full
+ * packets. What happens to each path is path.c's: the functions here only
+ * gather the wave's paths into packets and lanes and call the one-path
+ * steps for each, in the order reference.c calls them for one path. */
+#include "paths.h"
+
+#include <math.h>
+#include <omp.h>
+#include <stdlib.h>
+
+#include "rng.h"
+
+/* Paths go on in waves: the paths of a tile's sixteen blocks for
+ * WAVE_SUBFRAMES subframes, up to 1024 of them, advance one vertex at a
+ * time together. At each depth every live path shades its vertex; then
+ * the wave's shadow rays towards each light, and then its bounce rays,
+ * are sorted by the octant of their direction and handed to Embree 16 at
+ * a time. Rays that go the same way traverse the BVH alike, and the
+ * packets stay full while paths die, so Embree traces the same rays in a
+ * fifth less time than in the blocks' own packets (sdgc-bench's
+ * shadow-ray and bounce-ray lines measure it again; WAVE_SUBFRAMES 1, a
+ * wave a quarter the size, buys about half as much: docs/design.md,
+ * decision 9). A path's own arithmetic is the same
+ * as if it were traced alone, in the same order; only which rays share a
+ * packet changes, never the numbers drawn. */
+
+enum {
+	WAVE_SUBFRAMES = 4,
+	WAVE_BLOCKS = (TILE / 4) * (TILE / 4),
+	WAVE_PACKETS = WAVE_BLOCKS * WAVE_SUBFRAMES,
+	WAVE_PATHS = 16 * WAVE_PACKETS,
+};
+
+/* A path of a wave is named by packet * 16 + lane (path_id), which also
+ * indexes the wave's per-path arrays. */
+static uint16_t path_id(int packet, uint32_t lane)
+{
+	return (uint16_t)(16 * packet + (int)lane);
+}
+
+/* Rays of a wave waiting for Embree, each with its path's id. */
+struct wave_rays {
+	int count;
+	vec3 origin[WAVE_PATHS], dir[WAVE_PATHS];
+	float t_max[WAVE_PATHS];
+	uint16_t path[WAVE_PATHS];
+	uint8_t octant[WAVE_PATHS]; /* of dir: its signs' bits */
+};
+
+/* A render thread's wave, allocated once per run (render_scene_create):
+ * sizeof is 331 064 bytes (323 KiB) on x86-64 -- the 1 024 paths and
+ * vertices, 72 bytes each, and the pixels' Sobol seeds are most of it --
+ * so it stays in a core's L2 cache (1 to 2 MiB on current server cores);
+ * --check counts it per thread (render_threads_bytes). */
+struct render_wave {
+	int packets;                           /* in use: blocks x subframes      */
+	struct path paths[WAVE_PACKETS][16];
+	struct vertex vertices[WAVE_PACKETS][16];
+	uint32_t live[WAVE_PACKETS];           /* lanes whose path goes on        */
+	int live_count;                        /* and the same paths as a list    */
+	uint16_t live_paths[WAVE_PATHS];
+	vec3 direct[WAVE_PATHS];               /* this vertex's light samples     */
+	struct wave_rays rays;
+	vec3 contribution[WAVE_PATHS];         /* per shadow ray, if unblocked    */
+	uint16_t order[WAVE_PATHS];            /* rays.path sorted by octant      */
+	/* Per pixel of the tile, by block and lane: */
+	uint64_t pixel_keys[WAVE_BLOCKS][16];
+	struct render_sobol_seeds seeds[WAVE_BLOCKS][16][SOBOL_GROUPS];
+	vec3 sums[WAVE_BLOCKS][16];
+	double stage_s[RENDER_PATH_STAGES];    /* this frame's, for the benchmark */
+};
+
+struct render_wave *render_wave_create(void)
+{
+	return aligned_alloc(64, (sizeof(struct render_wave) + 63) / 64 * 64);
+}
+
+size_t render_threads_bytes(int threads)
+{
+	return (size_t)(threads > 0 ? threads : omp_get_num_procs()) * sizeof(struct render_wave);
+}
+
+void render_wave_take_stage_s(struct render_wave *w, double sum[RENDER_PATH_STAGES], double scale)
+{
+	for (int i = 0; i < RENDER_PATH_STAGES; i++) {
+		sum[i] += w->stage_s[i] * scale;
+		w->stage_s[i] = 0.0;
+	}
+}
+
+/* The time since *mark goes to the wave's stage, and the mark moves on,
+ * so each stage of a wave costs one clock read: about 280 000 reads a
+ * frame of office, which at some 46 ns a read is under 0.5% of the frame
+ * (as sdgc-bench(1) says). */
+static void stage_done(struct render_wave *w, enum render_path_stage stage, double *mark)
+{
+	double now = clock_seconds();
+	w->stage_s[stage] += now - *mark;
+	*mark = now;
+}
+
+static void add_ray(struct wave_rays *rays, uint16_t path, vec3 origin, vec3 dir, float t_max)
+{
+	int i = rays->count++;
+	rays->origin[i] = origin, rays->dir[i] = dir, rays->t_max[i] = t_max;
+	rays->path[i] = path;
+	rays->octant[i] = (uint8_t)((dir.x < 0.0f) | (dir.y < 0.0f) << 1 | (dir.z < 0.0f) << 2);
+}
+
+/* The wave's rays in order of their direction's octant, by a stable
+ * counting sort (so rays of neighbouring pixels stay neighbours within
+ * an octant); starts[o] is where octant o begins, starts[8] the end. */
+static void sort_by_octant(const struct wave_rays *rays, uint16_t order[], int starts[9])
+{
+	int count[8] = {0};
+	for (int i = 0; i < rays->count; i++)
+		count[rays->octant[i]]++;
+	starts[0] = 0;
+	for (int o = 0; o < 8; o++)
+		starts[o + 1] = starts[o] + count[o];
+	int next[8];
+	for (int o = 0; o < 8; o++)
+		next[o] = starts[o];
+	for (int i = 0; i < rays->count; i++)
+		order[next[rays->octant[i]]++] = (uint16_t)i;
+}
+
+/* Hand the wave's rays to Embree in packets of one octant each, at most
+ * 16 rays: `on_packet` gets each packet and which rays (indices into
+ * rays) its lanes are. */
+typedef void on_packet_fn(const struct render_ctx *ctx, struct render_wave *w,
+			  const struct embree_packet *packet, const uint16_t *which, int n);
+
+static void trace_sorted(const struct render_ctx *ctx, struct render_wave *w, on_packet_fn *on_packet)
+{
+	int starts[9];
+	sort_by_octant(&w->rays, w->order, starts);
+	for (int o = 0; o < 8; o++)
+		for (int i = starts[o]; i < starts[o + 1]; i += 16) {
+			int n = starts[o + 1] - i < 16 ? starts[o + 1] - i : 16;
+			struct embree_packet packet;
+			embree_packet_start(&packet, first_lanes(n), false);
+			for (int j = 0; j < n; j++) {
+				int r = w->order[i + j];
+				embree_packet_set(&packet, j, w->rays.origin[r], w->rays.dir[r], w->rays.t_max[r]);
+			}
+			on_packet(ctx, w, &packet, &w->order[i], n);
+		}
+}
+
+static struct path *path_of(struct render_wave *w, uint16_t path)
+{
+	return &w->paths[path / 16][path % 16];
+}
+
+static struct vertex *vertex_of(struct render_wave *w, uint16_t path)
+{
+	return &w->vertices[path / 16][path % 16];
+}
+
+/* path_random2 for the wave's live paths ids[0..n), n <= 16. */
+static void live_random2(const struct render_ctx *ctx, struct render_wave *w, const uint16_t *ids,
+			 int n, const struct counters *cs, int i, float u0[16], float u1[16])
+{
+	const struct path *paths[16];
+	for (int j = 0; j < n; j++)
+		paths[j] = path_of(w, ids[j]);
+	path_random2(ctx, paths, n, cs, i, u0, u1);
+}
+
+/* One sample of light l at the vertices of the live paths ids[0..n),
+ * n <= 16, drawn for all of them in one call (render_light_sample16):
+ * taken from the wave's list of live paths, the lanes are full but for
+ * the last call of a depth. Lanes past n sample from the origin with
+ * zeros and are left out. Returns the lanes with a sample. */
+static uint32_t sample_light(const struct render_ctx *ctx, struct render_wave *w, int l,
+			     const uint16_t *ids, int n, const struct counters *cs,
+			     struct render_light_sample samples[16])
+{
+	vec3 p[16], ns[16];
+	float u0[16], u1[16];
+	live_random2(ctx, w, ids, n, cs, 4 + 2 * l, u0, u1);
+	for (int j = 0; j < 16; j++) {
+		if (j < n) {
+			const struct vertex *v = vertex_of(w, ids[j]);
+			p[j] = v->p, ns[j] = v->ns;
+		} else {
+			p[j] = ns[j] = v3(0, 0, 0), u0[j] = u1[j] = 0.0f;
+		}
+	}
+	return render_light_sample16(ctx, l, first_lanes(n), p, ns, u0, u1, samples);
+}
+
+/* A packet of shadow rays: the unblocked ones bring their contribution. */
+static void on_shadow_packet(const struct render_ctx *ctx, struct render_wave *w,
+			     const struct embree_packet *packet, const uint16_t *which, int n)
+{
+	uint32_t blocked = render_occlude(ctx, RENDER_RAYS_SHADOW, packet);
+	for (int j = 0; j < n; j++)
+		if (!(blocked & lane_bit((uint32_t)j))) {
+			vec3 *direct = &w->direct[w->rays.path[which[j]]];
+			*direct = v3_add(*direct, w->contribution[which[j]]);
+		}
+}
+
+/* A packet of bounce rays: each path arrives at its next hit, and those
+ * that reached a surface are live again. */
+static void on_bounce_packet(const struct render_ctx *ctx, struct render_wave *w,
+			     const struct embree_packet *packet, const uint16_t *which, int n)
+{
+	struct embree_hit hits[16];
+	render_trace(ctx, RENDER_RAYS_BOUNCE, packet, hits);
+	for (int j = 0; j < n; j++) {
+		uint16_t id = w->rays.path[which[j]];
+		if (path_arrive(ctx, path_of(w, id), &hits[j], vertex_of(w, id)))
+			w->live[id / 16] |= lane_bit(id % 16u);
+	}
+}
+
+/* Next-event estimation at every live vertex of the wave: one sample of
+ * each light, the wave's shadow rays towards it traced sorted, summed
+ * in w->direct. At the last vertex it goes to the paths' radiance here;
+ * before that, bounce() adds it as it passes each path anyway, before the
+ * bounce changes the throughput. (*mark: see stage_done.) */
+static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
+			 const struct counters *cs, bool last, double *mark)
+{
+	for (int i = 0; i < w->live_count; i++)
+		w->direct[w->live_paths[i]] = v3(0, 0, 0);
+	for (int l = 0; l < ctx->light_count; l++) {
+		if (!last && l == ctx->constant_dome)
+			continue; /* found by the bounce alone: see lights_along */
+		w->rays.count = 0;
+		for (int i = 0; i < w->live_count; i += 16) {
+			const uint16_t *ids = &w->live_paths[i];
+			struct render_light_sample samples[16];
+			int n = w->live_count - i < 16 ? w->live_count - i : 16;
+			uint32_t sampled = sample_light(ctx, w, l, ids, n, cs, samples);
+			FOR_LANES(j, sampled) {
+				vec3 origin, dir;
+				float t_max;
+				int r = w->rays.count;
+				if (path_light_contribution(vertex_of(w, ids[j]), &samples[j], last,
+						       &w->contribution[r], &origin, &dir, &t_max))
+					add_ray(&w->rays, ids[j], origin, dir, t_max);
+			}
+		}
+		stage_done(w, RENDER_PATHS_LIGHTS, mark);
+		trace_sorted(ctx, w, on_shadow_packet);
+		stage_done(w, RENDER_PATHS_SHADOW, mark);
+	}
+	for (int i = 0; last && i < w->live_count; i++)
+		path_gather(path_of(w, w->live_paths[i]), w->direct[w->live_paths[i]]);
+	stage_done(w, RENDER_PATHS_LIGHTS, mark);
+}
+
+/* The bounce directions of the live paths ids[0..n), n <= 16, drawn
+ * sixteen at a time (render_lambert_sample16) when every one of their
+ * vertices is Lambertian, as most are: true, with the lanes drawn in
+ * *drawn. False: some vertex is glossy, and each path draws its own
+ * (path_choose_bounce). lanes->u1 and u2 hold the paths' numbers; lanes past
+ * n repeat path 0. */
+static bool lambert_bounces(struct render_wave *w, const uint16_t *ids, int n,
+			    struct render_lambert16 *lanes, uint32_t *drawn)
+{
+	for (int j = 0; j < n; j++)
+		if (vertex_of(w, ids[j])->bsdf.glossy)
+			return false;
+	for (int j = 0; j < 16; j++) {
+		const struct vertex *v = vertex_of(w, ids[j < n ? j : 0]);
+		lanes->nx[j] = v->ns.x, lanes->ny[j] = v->ns.y, lanes->nz[j] = v->ns.z;
+		lanes->wox[j] = v->wo.x, lanes->woy[j] = v->wo.y, lanes->woz[j] = v->wo.z;
+		if (j >= n)
+			lanes->u1[j] = lanes->u1[0], lanes->u2[j] = lanes->u2[0];
+	}
+	*drawn = render_lambert_sample16(lanes) & first_lanes(n);
+	return true;
+}
+
+/* path_choose_bounce for lane j of lambert_bounces: the direction drawn
+ * there, a Lambertian lobe's weight (its albedo), and Russian roulette. */
+static bool lambert_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
+			   int bounce, const struct counters *cs, const struct render_lambert16 *lanes,
+			   int j, uint32_t drawn)
+{
+	if (!(drawn & lane_bit((uint32_t)j)))
+		return false;
+	path->dir = v3(lanes->wix[j], lanes->wiy[j], lanes->wiz[j]);
+	path->pdf_b = lanes->pdf[j];
+	return path_go_on(ctx, path, v, bounce, cs, v->bsdf.base);
+}
+
+/* The live paths' next segments, traced sorted; each path arrives at its
+ * hit as its packet comes back (on_bounce_packet). Each path's light
+ * samples (w->direct) are added on the way. */
+static void bounce(const struct render_ctx *ctx, struct render_wave *w, int depth,
+		   const struct counters *cs, double *mark)
+{
+	w->rays.count = 0;
+	for (int i = 0; i < w->live_count; i += 16) {
+		const uint16_t *ids = &w->live_paths[i];
+		int n = w->live_count - i < 16 ? w->live_count - i : 16;
+		struct render_lambert16 lanes;
+		live_random2(ctx, w, ids, n, cs, 1, lanes.u1, lanes.u2);
+		uint32_t drawn;
+		bool diffuse = lambert_bounces(w, ids, n, &lanes, &drawn);
+		for (int j = 0; j < n; j++) {
+			struct path *path = path_of(w, ids[j]);
+			const struct vertex *v = vertex_of(w, ids[j]);
+			path_gather(path, w->direct[ids[j]]);
+			bool goes_on = diffuse ? lambert_bounce(ctx, path, v, depth, cs, &lanes, j, drawn)
+					       : path_choose_bounce(ctx, path, v, depth, cs, lanes.u1[j], lanes.u2[j]);
+			if (goes_on)
+				add_ray(&w->rays, ids[j], path->origin, path->dir, INFINITY);
+		}
+	}
+	for (int p = 0; p < w->packets; p++)
+		w->live[p] = 0;
+	stage_done(w, RENDER_PATHS_SCATTER, mark);
+	trace_sorted(ctx, w, on_bounce_packet);
+	stage_done(w, RENDER_PATHS_BOUNCE, mark);
+}
+
+/* Follow the wave's paths whose camera rays hit something to the end. */
+static void trace_wave(const struct render_ctx *ctx, struct render_wave *w, double *mark)
+{
+	for (int depth = 0;; depth++) {
+		w->live_count = 0;
+		for (int p = 0; p < w->packets; p++)
+			FOR_LANES(k, w->live[p])
+				w->live_paths[w->live_count++] = path_id(p, k);
+		if (!w->live_count)
+			return;
+		struct counters cs;
+		path_make_counters(ctx, 2u + (uint32_t)depth * RNG_PER_BOUNCE, &cs);
+		bool last = depth >= ctx->plan->render.max_bounces;
+		direct_light(ctx, w, &cs, last, mark);
+		if (last)
+			return;
+		bounce(ctx, w, depth, &cs, mark);
+	}
+}
+
+/* ---- Starting and ending a tile's paths --------------------------------- */
+
+static uint32_t block_lanes(const struct block *b)
+{
+	return first_lanes((b->x1 - b->x0) * (b->y1 - b->y0));
+}
+
+/* Start packet p of the wave: block b's paths of subframe s, their
+ * jittered camera rays traced as one coherent packet, what the camera
+ * sees of the lights directly (counted whole: no BSDF chose the ray),
+ * and the first vertices. */
+static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int p, int b,
+			const struct block *block, int s, const struct counters *jitter)
+{
+	const struct frame_camera *cam = &ctx->frame->camera;
+	struct path *paths = w->paths[p];
+	uint32_t lanes = block_lanes(block);
+	struct embree_packet rays;
+	embree_packet_start(&rays, lanes, true);
+	const struct path *started[16];
+	int count = __builtin_popcount(lanes);
+	for (int k = 0; k < count; k++) {
+		struct path *path = &paths[k];
+		uint64_t pixel_key = w->pixel_keys[b][k];
+		/* Field by field: a compound literal would zero the whole
+		 * struct first, its direction too, which is written below. */
+		path->subframe = (uint32_t)s;
+		path->sobol = w->seeds[b][k];
+		path->key = rng_subkey(pixel_key, (uint64_t)s);
+		path->throughput = v3(1, 1, 1), path->radiance = v3(0, 0, 0);
+		path->origin = cam->position;
+		path->pdf_b = -1.0f; /* a camera ray: no BSDF chose it */
+		started[k] = path;
+	}
+	float jx[16], jy[16];
+	path_random2(ctx, started, count, jitter, 0, jx, jy);
+	for (int y = block->y0, k = 0; y < block->y1; y++)
+		for (int x = block->x0; x < block->x1; x++, k++) {
+			struct path *path = &paths[k];
+			path->dir = render_camera_ray(cam, (float)x + jx[k], (float)y + jy[k]);
+			embree_packet_set(&rays, (int)k, cam->position, path->dir, INFINITY);
+		}
+	struct embree_hit hits[16];
+	render_trace(ctx, RENDER_RAYS_CAMERA, &rays, hits);
+	w->live[p] = 0;
+	FOR_LANES(k, lanes)
+		if (path_arrive(ctx, &paths[k], &hits[k], &w->vertices[p][k]))
+			w->live[p] |= lane_bit(k);
+}
+
+/* The pixels' keys and Sobol seeds, and their sums set to zero. */
+static void start_tile(const struct render_ctx *ctx, struct render_wave *w,
+		       const struct block blocks[], int n)
+{
+	int width = ctx->frame->camera.width;
+	for (int b = 0; b < n; b++)
+		for (int y = blocks[b].y0, k = 0; y < blocks[b].y1; y++)
+			for (int x = blocks[b].x0; x < blocks[b].x1; x++, k++) {
+				uint64_t key = rng_subkey(ctx->pixel_key, (size_t)y * (size_t)width + (size_t)x);
+				w->pixel_keys[b][k] = key;
+				if (ctx->sobol)
+					path_sobol_seeds(ctx, key, w->seeds[b][k]);
+				w->sums[b][k] = v3(0, 0, 0);
+			}
+}
+
+/* The linear colour of a tile's n blocks, WAVE_SUBFRAMES subframes per
+ * wave. Per pixel the subframes are summed in order; the mean times
+ * 2^exposure goes to slot->rgb_linear. */
+void render_colour_tile(const struct render_ctx *ctx, struct render_wave *w,
+			const struct block blocks[], int n)
+{
+	int subframes = ctx->plan->render.subframes, width = ctx->frame->camera.width;
+	start_tile(ctx, w, blocks, n);
+	struct counters jitter;
+	path_make_counters(ctx, 0, &jitter);
+	for (int s0 = 0; s0 < subframes; s0 += WAVE_SUBFRAMES) {
+		int group = subframes - s0 < WAVE_SUBFRAMES ? subframes - s0 : WAVE_SUBFRAMES;
+		w->packets = group * n;
+		double mark = clock_seconds();
+		for (int i = 0; i < group; i++)
+			for (int b = 0; b < n; b++)
+				start_paths(ctx, w, i * n + b, b, &blocks[b], s0 + i, &jitter);
+		stage_done(w, RENDER_PATHS_START, &mark);
+		trace_wave(ctx, w, &mark);
+		for (int i = 0; i < group; i++)
+			for (int b = 0; b < n; b++)
+				FOR_LANES(k, block_lanes(&blocks[b]))
+					w->sums[b][k] = v3_add(w->sums[b][k], w->paths[i * n + b][k].radiance);
+	}
+	for (int b = 0; b < n; b++)
+		for (int y = blocks[b].y0, k = 0; y < blocks[b].y1; y++)
+			for (int x = blocks[b].x0; x < blocks[b].x1; x++, k++) {
+				vec3 c = v3_scale(w->sums[b][k], ctx->exposure_scale / (float)subframes);
+				float *linear = ctx->slot->rgb_linear + 3 * ((size_t)y * (size_t)width + (size_t)x);
+				linear[0] = c.x, linear[1] = c.y, linear[2] = c.z;
+			}
+}
