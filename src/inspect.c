@@ -15,7 +15,9 @@
 #include <inttypes.h>
 #include <jansson.h>
 #include <stdlib.h>
+#include <unistd.h>
 
+#include "embree.h"
 #include "render.h"
 #include "sample.h"
 
@@ -40,8 +42,10 @@ static long asset_triangles(const struct plan_asset *a)
 	return n;
 }
 
-/* Bytes the meshes take: our copy in the plan, Embree's vertex and index
- * buffers, and its BVH (about 64 bytes a triangle at the quality we build). */
+/* Bytes Embree adds for the meshes: its vertex and index buffers, which
+ * the two trees share, and each tree's BVH (about 64 bytes a triangle at
+ * the quality we build). Our own copy is in the plan, which
+ * resident_bytes counts. */
 static double mesh_bytes(const struct plan *plan)
 {
 	double bytes = 0;
@@ -54,10 +58,61 @@ static double mesh_bytes(const struct plan *plan)
 				continue; /* a set's members share nothing, a file's users share one */
 			seen = part->mesh;
 			long v = part->mesh ? part->mesh->vertex_count : t * 3 / 2;
-			bytes += (double)v * (8 * 4 + 12) + (double)t * (12 + 12 + 64);
+			bytes += (double)v * 12 + (double)t * (12 + EMBREE_TREES * 64);
 		}
 	}
 	return bytes;
+}
+
+/* The process as it stands when the estimate is made: the libraries,
+ * loaded (OpenImageIO's format plugins bring OpenVDB, GDAL and more:
+ * about 125 MiB on Debian 12), and the compiled plan with its meshes and
+ * textures. Linux's /proc/self/statm gives it in pages; elsewhere it
+ * counts as 0. It varies by a few hundred KiB from run to run, as pages
+ * are faulted in. */
+static double resident_bytes(void)
+{
+	FILE *f = fopen("/proc/self/statm", "r");
+	long size = 0, resident = 0, page = sysconf(_SC_PAGE_SIZE);
+	if (f) {
+		if (fscanf(f, "%ld %ld", &size, &resident) != 2)
+			resident = 0;
+		fclose(f);
+	}
+	return (double)resident * (double)(page > 0 ? page : 4096);
+}
+
+/* What one possible instance of a frame costs, whether a frame uses it
+ * or not: the pool is sized for the plan's largest frame. Embree's
+ * figures were measured with Embree 3.13.5 (rtcNewGeometry and
+ * rtcAttachGeometryByID in a loop, then rtcCommitScene, reading
+ * /proc/self/statm before and after); jansson's is a manifest line of
+ * 10 000 instances (sdgc under /usr/bin/time -v, one writer, one frame
+ * against none). */
+enum {
+	EMBREE_INSTANCE_BYTES = 640, /* an instance in a top-level scene, with its share of the tree */
+	EMBREE_SOLO_BYTES = 4200,    /* a twin alone in a committed scene (embree.c) */
+	EMBREE_STATE_BYTES = 100,    /* embree.c's transform, normal matrix and flag  */
+	MANIFEST_TREE_BYTES = 4000,  /* jansson's objects while a writer builds a line */
+	MANIFEST_TEXT_BYTES = 600,   /* the line's text, until the reorder buffer writes it */
+};
+
+/* What the libraries and threads add once the run starts, whatever the
+ * scene: OpenImageIO's first encode (4 MiB), Embree's device, the
+ * threads' stacks and malloc arenas. Measured as the peak of a run of 10
+ * objects less the resident size at the estimate (tests/e2e/test_memory
+ * prints both). */
+static const double run_start_bytes = 16 << 20;
+
+static double instance_bytes(const struct plan *plan, int slots)
+{
+	int writers = slots > 2 ? slots - 2 : 1; /* run.c: a slot per writer, and two more */
+	double per_slot = sizeof(struct frame_instance) + sizeof(struct slot_instance_stats) +
+			  MANIFEST_TEXT_BYTES;
+	double one = EMBREE_TREES * EMBREE_INSTANCE_BYTES + EMBREE_SOLO_BYTES + EMBREE_STATE_BYTES +
+		     sizeof(struct frame_instance) + (double)writers * MANIFEST_TREE_BYTES +
+		     (double)slots * per_slot;
+	return one * (double)plan_max_instances(plan);
 }
 
 static void print_classes(FILE *out, const struct plan *plan)
@@ -120,16 +175,16 @@ static void print_assets(FILE *out, const struct plan *plan)
 struct memory_estimate inspect_estimate_memory(const struct plan *plan, int slots, int threads)
 {
 	/* A slot holds, a pixel: rgb (3 bytes), linear rgb (12), semantic (2),
-	 * instance (2), depth (4) and normal (12). Each of Embree's two trees
-	 * (embree.h: exact and fast) takes about as much again as the
-	 * triangles it indexes; they share the vertices. */
+	 * instance (2), depth (4) and normal (12). */
 	double pixels = (double)plan->render.width * plan->render.height;
 	struct memory_estimate m = {
-		.meshes = 3.0 * mesh_bytes(plan),
+		.program = resident_bytes() + run_start_bytes,
+		.meshes = mesh_bytes(plan),
+		.instances = instance_bytes(plan, slots),
 		.frames = pixels * 35.0 * slots,
 		.threads = (double)render_threads_bytes(threads),
 	};
-	m.total = m.meshes + m.frames + m.threads;
+	m.total = m.program + m.meshes + m.instances + m.frames + m.threads;
 	return m;
 }
 
@@ -146,8 +201,9 @@ void inspect_print_summary(FILE *out, const struct plan *plan, int slots, int th
 	fprintf(out, "render: %d x %d, %d subframes, %d bounces\n", r->width, r->height, r->subframes,
 		r->max_bounces);
 	struct memory_estimate m = inspect_estimate_memory(plan, slots, threads);
-	fprintf(out, "estimated memory: %.1f MiB (meshes %.1f MiB, %d frame slots %.1f MiB, "
-		"render threads %.1f MiB)\n", m.total / 1048576.0, m.meshes / 1048576.0, slots,
+	fprintf(out, "estimated memory: %.1f MiB (program %.1f MiB, meshes %.1f MiB, instances %.1f "
+		"MiB, %d frame slots %.1f MiB, render threads %.1f MiB)\n", m.total / 1048576.0,
+		m.program / 1048576.0, m.meshes / 1048576.0, m.instances / 1048576.0, slots,
 		m.frames / 1048576.0, m.threads / 1048576.0);
 	fprintf(out, "outputs: %s/ ->", plan->output.folder);
 	for (int k = 0; k < PLAN_OUT_COUNT; k++)

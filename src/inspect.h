@@ -14,11 +14,15 @@
 void inspect_print_summary(FILE *out, const struct plan *plan, int slots, int threads);
 
 /* What a run with `slots` frame slots and `threads` render threads (-j;
- * 0: one per core) needs, in bytes: the meshes with their acceleration
- * structures, the slots' buffers, and the threads' paths in flight.
- * --max-memory is checked against it before anything is built. */
+ * 0: one per core) needs, in bytes: the process as it stands (the
+ * libraries and the compiled plan), Embree's copies of the meshes with
+ * their acceleration structures, the instance pool sized for the largest
+ * frame (Embree's instances, the slots' per-instance records, the
+ * manifest lines being built), the slots' image buffers, and the
+ * threads' paths in flight. --max-memory is checked against it after the
+ * scene is compiled and before anything else is built. */
 struct memory_estimate {
-	double meshes, frames, threads, total;
+	double program, meshes, instances, frames, threads, total;
 };
 struct memory_estimate inspect_estimate_memory(const struct plan *plan, int slots, int threads);
 

@@ -237,12 +237,16 @@ static bool create_instance_pool(struct embree_scene *scene, char *err, size_t e
 	}
 	for (int i = 0; i < n; i++) {
 		/* Alone in a scene: committed only when the instance is in the
-		 * frame, so it costs nothing otherwise. */
+		 * frame, so it costs nothing otherwise. It is geometry 0 of its
+		 * scene: Embree sizes a scene's geometry table by the largest id
+		 * attached, so id i would make the pool's memory grow with the
+		 * square of its size. The pass reads only whether a ray is
+		 * blocked, never the id. */
 		RTCGeometry twin = rtcNewGeometry(scene->device, RTC_GEOMETRY_TYPE_INSTANCE);
 		rtcSetGeometryInstancedScene(twin, scene->trees[EMBREE_EXACT].assets[0]);
 		rtcCommitGeometry(twin);
 		scene->solo[i] = rtcNewScene(scene->device);
-		rtcAttachGeometryByID(scene->solo[i], twin, (unsigned)i);
+		rtcAttachGeometryByID(scene->solo[i], twin, 0);
 		scene->solo_instances[i] = twin;
 	}
 	return true;

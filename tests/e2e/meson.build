@@ -10,6 +10,12 @@ plan_cli = executable('test_plan_cli', 'test_plan_cli.c',
 test('plan_cli', plan_cli, env: test_env, workdir: meson.project_source_root(), depends: sdgc_exe,
   timeout: 120)
 
+# The memory estimate of --check against the measured peak, for 10 to
+# 10 000 objects, and --max-memory refusing a run above it.
+memory = executable('test_memory', 'test_memory.c',
+  include_directories: test_inc, dependencies: [cmocka_dep])
+test('memory', memory, env: test_env, depends: sdgc_exe, timeout: 120, is_parallel: false)
+
 # Scale-out against a real Slurm, started and stopped by the test itself;
 # its tasks run the command of the Kubernetes example, read back by
 # k8s_command.

@@ -205,7 +205,8 @@ static void check_lists_the_classes_and_assets(void **state)
 
 /* The estimate's render threads: each holds the same wave of paths, so
  * -j 40 needs ten times what -j 4 does (to the printed 0.1 MiB), and the
- * total grows by the difference. */
+ * total less the program (the process's resident size, which varies by a
+ * few hundred KiB from run to run) grows by the difference. */
 static double estimate_field(const char *out, const char *field)
 {
 	const char *at = strstr(out, field);
@@ -227,9 +228,9 @@ static void check_estimate_grows_with_render_threads(void **state)
 	assert_true(threads4 > 0.5); /* MiB: a wave is a few hundred KiB */
 	if (!(fabs(threads40 - 10 * threads4) <= 0.5))
 		fail_msg("-j 4: %g MiB, -j 40: %g MiB", threads4, threads40);
-	double total4 = estimate_field(four, "estimated memory: ");
-	double total40 = estimate_field(forty, "estimated memory: ");
-	assert_true(fabs((total40 - total4) - (threads40 - threads4)) <= 0.2);
+	double total4 = estimate_field(four, "estimated memory: ") - estimate_field(four, "program ");
+	double total40 = estimate_field(forty, "estimated memory: ") - estimate_field(forty, "program ");
+	assert_true(fabs((total40 - total4) - (threads40 - threads4)) <= 0.3);
 	free(four);
 	free(forty);
 }
