@@ -6,7 +6,12 @@
  * parts, and every frame of the dataset shares them. */
 #include "lower.h"
 
+#include <errno.h>
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "plan_limits.h"
 
@@ -201,9 +206,39 @@ static bool lower_exr_or_png(struct dsl_ctx *ctx, const struct node *node, struc
 	return f >= 0 && ok;
 }
 
+/* Is `real`, a resolved path, the folder `top` or below it? */
+static bool is_below(const char *real, const char *top)
+{
+	size_t n = strlen(top);
+	return strncmp(real, top, n) == 0 && (real[n] == '\0' || real[n] == '/' || n == 1);
+}
+
+/* The part of the relative `folder` that exists, with every symbolic link
+ * in it followed, must lie in the working directory as well: a link
+ * named `escape` there may point anywhere. A link that points nowhere
+ * fails too, since creating the folder would follow it. On failure the
+ * part that leads out is left in `prefix`. The working directory itself
+ * cannot be resolved: nothing to compare, true. */
+static bool resolves_below(const char *folder, char prefix[PATH_MAX])
+{
+	char cwd[PATH_MAX], real[PATH_MAX];
+	if (!realpath(".", cwd) || snprintf(prefix, PATH_MAX, "%s", folder) >= PATH_MAX)
+		return true;
+	for (;;) {
+		struct stat st;
+		if (lstat(prefix, &st) == 0)
+			return realpath(prefix, real) && is_below(real, cwd);
+		char *slash = strrchr(prefix, '/');
+		if (errno != ENOENT || !slash)
+			return errno == ENOENT; /* none of it exists yet: made below */
+		*slash = '\0';
+	}
+}
+
 /* A scene may come from anywhere, so the folder it names must stay below
- * the working directory: relative, with no '..' part. Writing elsewhere is
- * the user's choice, made with -o on the command line. */
+ * the working directory: relative, with no '..' part, and not through a
+ * symbolic link that leads out. Writing elsewhere is the user's choice,
+ * made with -o on the command line. */
 static bool folder_stays_below(struct dsl_ctx *ctx, const struct node *v, const char *folder)
 {
 	bool up = false;
@@ -211,11 +246,17 @@ static bool folder_stays_below(struct dsl_ctx *ctx, const struct node *v, const 
 		size_t n = strcspn(p, "/");
 		up |= n == 2 && p[0] == '.' && p[1] == '.';
 	}
-	if (folder[0] != '/' && !up)
+	char link[PATH_MAX];
+	if (folder[0] == '/' || up)
+		diag_error(ctx->diag, dsl_at(ctx, v),
+			   "output.folder '%s' leaves the working directory: a scene may only name a "
+			   "relative folder without '..' (give -o DIR to write elsewhere)", folder);
+	else if (!resolves_below(folder, link))
+		diag_error(ctx->diag, dsl_at(ctx, v),
+			   "output.folder '%s' leaves the working directory through '%s', a symbolic "
+			   "link to outside it or to nothing (give -o DIR to write elsewhere)", folder, link);
+	else
 		return true;
-	diag_error(ctx->diag, dsl_at(ctx, v),
-		   "output.folder '%s' leaves the working directory: a scene may only name a relative "
-		   "folder without '..' (give -o DIR to write elsewhere)", folder);
 	return false;
 }
 

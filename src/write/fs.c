@@ -7,7 +7,11 @@
  *
  * Everything is opened relative to a folder descriptor (openat, renameat),
  * and names never contain a slash: whatever the frame index or the folder's
- * later fate, nothing is written outside the output folder.
+ * later fate, nothing is written outside the output folder. A symbolic
+ * link planted in the folder is never followed: folders and files are
+ * opened with O_NOFOLLOW (a link there is ELOOP, reported as an I/O
+ * error), and a new file is created with O_EXCL and renamed over its
+ * name, which replaces a link rather than writing through it.
  *
  * There is no fsync: it would cost a disk flush per image, and the promise
  * is about crashes of sdgc, not of the machine. After a power cut the
@@ -53,8 +57,15 @@ int write_open_folder(int dir_fd, const char *name)
 {
 	if (mkdirat(dir_fd, name, 0777) != 0 && errno != EEXIST)
 		return -1;
-	/* O_DIRECTORY turns "exists but is a file" into ENOTDIR. */
-	return openat(dir_fd, name, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+	/* O_DIRECTORY turns "exists but is a file" into ENOTDIR, and with
+	 * O_NOFOLLOW so is "is a link" (to anywhere): that one is told apart
+	 * as ELOOP, the error of a link met by O_NOFOLLOW. */
+	int fd = openat(dir_fd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+	struct stat st;
+	if (fd < 0 && errno == ENOTDIR && fstatat(dir_fd, name, &st, AT_SYMLINK_NOFOLLOW) == 0 &&
+	    S_ISLNK(st.st_mode))
+		errno = ELOOP;
+	return fd;
 }
 
 int write_all(int fd, const void *data, size_t size)

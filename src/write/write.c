@@ -76,10 +76,12 @@ struct writer {
 };
 
 
+/* ELOOP comes only from O_NOFOLLOW here (fs.c): the name is a link. */
 static void format_error(char *buf, size_t size, int error, const char *what)
 {
 	char why[128];
-	snprintf(buf, size, "%s: %s", what, strerror_r(error, why, sizeof(why)));
+	snprintf(buf, size, "%s: %s", what, error == ELOOP ? "is a symbolic link, and sdgc writes "
+		 "through none" : strerror_r(error, why, sizeof(why)));
 }
 
 /* ---- Errors ------------------------------------------------------------- */
@@ -281,7 +283,7 @@ static void *writer_main(void *arg)
  * cannot be read (errno ENOENT when it is not there). */
 static char *read_at(int dir_fd, const char *name)
 {
-	int fd = openat(dir_fd, name, O_RDONLY | O_CLOEXEC);
+	int fd = openat(dir_fd, name, O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
 	if (fd < 0)
 		return NULL;
 	size_t used = 0, capacity = 4096;
@@ -431,7 +433,7 @@ static bool prepare_folder(struct writer *w, char *err, size_t err_size)
 		return false;
 	if (!check_manifest(w, err, err_size))
 		return false;
-	int flags = O_RDWR | O_CREAT | O_CLOEXEC | (w->resuming ? 0 : O_TRUNC);
+	int flags = O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC | (w->resuming ? 0 : O_TRUNC);
 	w->manifest_fd = openat(w->folder_fd, w->manifest_name, flags, 0666);
 	if (w->manifest_fd < 0) {
 		snprintf(what, sizeof(what), "%s/%s", w->folder, w->manifest_name);
@@ -441,13 +443,20 @@ static bool prepare_folder(struct writer *w, char *err, size_t err_size)
 	return !w->resuming || resume_manifest(w, err, err_size);
 }
 
-/* An unnamed file in $TMPDIR for the tar stream's manifest lines: it
- * vanishes with the process, whatever way that ends. */
-static int open_scratch(void)
+/* The folder of the tar stream's scratch file. */
+static const char *scratch_folder(void)
 {
 	const char *dir = getenv("TMPDIR");
-	if (!dir || !dir[0])
-		dir = "/tmp";
+	return dir && dir[0] ? dir : "/tmp";
+}
+
+/* An unnamed file in $TMPDIR for the tar stream's manifest lines: it
+ * vanishes with the process, whatever way that ends. It is made new
+ * (O_TMPFILE, or O_EXCL under a random name), never opened through a
+ * link someone left there. */
+static int open_scratch(void)
+{
+	const char *dir = scratch_folder();
 	int fd = open(dir, O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
 	if (fd >= 0 || (errno != EOPNOTSUPP && errno != EISDIR))
 		return fd;
@@ -480,7 +489,10 @@ static bool prepare_tar(struct writer *w, char *err, size_t err_size)
 		return false;
 	}
 	if ((w->manifest_fd = open_scratch()) < 0) {
-		format_error(err, err_size, errno, "a temporary file for the tar stream's frames.jsonl");
+		char what[300];
+		snprintf(what, sizeof what, "%s: a temporary file for the tar stream's frames.jsonl",
+			 scratch_folder());
+		format_error(err, err_size, errno, what);
 		return false;
 	}
 	return true;
