@@ -30,6 +30,8 @@ static const char usage_text[] =
 	"      --seed S       seed of the run (default 0)\n"
 	"  -j, --threads N    render threads (default: one per core)\n"
 	"      --writers N    writer threads (default: one per four cores)\n"
+	"      --reference    colour by the reference path tracer: the same bytes,\n"
+	"                     several times slower (to check a surprising picture)\n"
 	"      --max-memory SIZE  refuse a run whose estimate (see --check) is larger;\n"
 	"                     SIZE in bytes, or with K, M or G (default: 3/4 of RAM)\n"
 	"      --limit NAME=N raise (or lower) one of the limits below\n"
@@ -103,7 +105,7 @@ static bool parse_size(const char *text, int64_t *out)
 int main(int argc, char **argv)
 {
 	enum { OPT_SEED = 256, OPT_WRITERS, OPT_VERSION, OPT_FIRST, OPT_SHARD, OPT_SHARDS, OPT_RESUME,
-	       OPT_FORCE, OPT_SET, OPT_CHECK, OPT_PLAN, OPT_MAX_MEMORY, OPT_LIMIT };
+	       OPT_FORCE, OPT_SET, OPT_CHECK, OPT_PLAN, OPT_MAX_MEMORY, OPT_LIMIT, OPT_REFERENCE };
 	static const struct option long_options[] = {
 		{"frames", required_argument, NULL, 'n'},
 		{"first", required_argument, NULL, OPT_FIRST},
@@ -113,6 +115,7 @@ int main(int argc, char **argv)
 		{"seed", required_argument, NULL, OPT_SEED},
 		{"threads", required_argument, NULL, 'j'},
 		{"writers", required_argument, NULL, OPT_WRITERS},
+		{"reference", no_argument, NULL, OPT_REFERENCE},
 		{"max-memory", required_argument, NULL, OPT_MAX_MEMORY},
 		{"limit", required_argument, NULL, OPT_LIMIT},
 		{"resume", no_argument, NULL, OPT_RESUME},
@@ -176,6 +179,7 @@ int main(int argc, char **argv)
 			break;
 		case OPT_RESUME: opt.resume = true; break;
 		case OPT_FORCE: opt.force = true; break;
+		case OPT_REFERENCE: opt.reference = true; break;
 		case OPT_SET:
 			if (!strchr(optarg, '=') || optarg[0] == '=')
 				return usage_error("--set expects PATH=VALUE, not '%s'", optarg);

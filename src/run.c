@@ -351,6 +351,7 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 		goto done;
 	}
 	stats.assets_s = clock_seconds() - assets_start;
+	render_scene_use_reference(scene, opt->reference);
 
 	/* This process's share of the frames. */
 	int64_t first, frames;

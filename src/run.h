@@ -63,6 +63,7 @@ struct run_options {
 	uint64_t seed;
 	int threads;          /* render threads; 0 = one per core           */
 	int writers;          /* writer threads; 0 = chosen from the cores  */
+	bool reference;       /* colour by the reference integrator (the same bytes) */
 	int64_t max_memory;   /* bytes a run may need; 0 = 3/4 of the machine */
 	bool progress;        /* print a progress line on stderr            */
 	bool resume;          /* continue the dataset in the folder          */

@@ -12,6 +12,7 @@ render_lib = static_library('sdgc-render',
   'surface.c',
   'path.c',
   'wave.c',
+  'reference.c',
   'trace.c',
   include_directories: render_inc,
   dependencies: [ring_dep, embree_dep, openmp_dep])

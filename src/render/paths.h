@@ -137,6 +137,11 @@ bool path_go_on(const struct render_ctx *ctx, struct path *path, const struct ve
 bool path_choose_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
 			int bounce, const struct counters *cs, float u1, float u2);
 
+/* ---- The reference (reference.c) ---------------------------------------- */
+
+/* The linear colour of a tile's n blocks, one path at a time. */
+void render_reference_tile(const struct render_ctx *ctx, const struct block blocks[], int n);
+
 /* ---- Waves (wave.c) ------------------------------------------------------ */
 
 /* Add the time w's stages took since the last call, times `scale`, to

@@ -69,6 +69,7 @@ struct render_scene {
 	int threads;
 	bool packets; /* rays in 16-wide packets (the default)          */
 	bool sobol;   /* scrambled Sobol samples (the default)           */
+	bool reference; /* colour one path at a time (reference.c)      */
 	bool measure_trace_only;
 	struct render_timing timing; /* of the last frame */
 	struct render_thread *thread_state; /* one per render thread */
@@ -91,6 +92,7 @@ struct render_ctx {
 	int constant_dome; /* the dome's light number if it is constant, else -1 */
 	bool packets;      /* rays to Embree in packets, else one by one      */
 	bool sobol;        /* Sobol samples, else independent ones (sobol.c)  */
+	bool reference;    /* colour by reference.c, else by waves (wave.c)   */
 	bool record;       /* log every packet for the trace-only replay      */
 	struct render_thread *threads; /* indexed by omp_get_thread_num()     */
 };

@@ -1,9 +1,11 @@
 /* render_knobs.h: switches of the renderer for the tests and the benchmark.
  *
- * None of them is needed to render a dataset: two trace or sample the same
- * images another way, so tests can compare the two; the third measures
- * what the frame would cost if shading were free. A run uses the defaults
- * (packets, Sobol points, no trace-only pass) unless the benchmark asks. */
+ * None of them is needed to render a dataset. Packets and the reference
+ * integrator give the same images another way, so tests can compare the
+ * two; Sobol points off gives noisier ones, for the tests that measure
+ * what they gain; the trace-only pass measures what the frame would cost
+ * if shading were free. A run uses the defaults (packets, Sobol points,
+ * waves, no trace-only pass) unless asked. */
 #ifndef SDGC_RENDER_KNOBS_H
 #define SDGC_RENDER_KNOBS_H
 
@@ -18,6 +20,11 @@ void render_scene_use_packets(struct render_scene *scene, bool packets);
 /* Draw the paths' random numbers from scrambled Sobol points (true, the
  * default: less noise for the same subframes) or independently. */
 void render_scene_use_sobol(struct render_scene *scene, bool sobol);
+
+/* Colour each path alone, by the reference integrator (reference.c),
+ * rather than in waves (false, the default): the same bytes, several
+ * times slower. The tests hold the waves to it. */
+void render_scene_use_reference(struct render_scene *scene, bool reference);
 
 /* Also time the frame's rays traced alone (render_timing.trace_only_s):
  * what the frame would cost if shading, sampling and output were free.

@@ -145,7 +145,9 @@ static void render_tile(const struct render_ctx *ctx, int tile, int tiles_x)
 	for (int i = 0; i < n; i++)
 		render_truth_block(ctx, blocks[i].x0, blocks[i].y0, blocks[i].x1, blocks[i].y1);
 	double t1 = clock_seconds();
-	if (colour)
+	if (colour && ctx->reference)
+		render_reference_tile(ctx, blocks, n);
+	else if (colour)
 		render_colour_tile(ctx, thread->wave, blocks, n);
 	double t2 = clock_seconds();
 	for (int i = 0; colour && i < n; i++)
@@ -164,6 +166,11 @@ void render_scene_use_packets(struct render_scene *scene, bool packets)
 void render_scene_use_sobol(struct render_scene *scene, bool sobol)
 {
 	scene->sobol = sobol;
+}
+
+void render_scene_use_reference(struct render_scene *scene, bool reference)
+{
+	scene->reference = reference;
 }
 
 void render_scene_measure_trace_only(struct render_scene *scene, bool on)
@@ -237,6 +244,7 @@ bool render_slot(struct render_scene *scene, const struct plan *plan, struct slo
 		.constant_dome = frame->has_dome && scene->dome.width == 0 ? render_light_count(frame) - 1 : -1,
 		.packets = scene->packets,
 		.sobol = scene->sobol,
+		.reference = scene->reference,
 		.record = scene->measure_trace_only,
 		.threads = scene->thread_state,
 	};

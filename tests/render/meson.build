@@ -1,11 +1,15 @@
 # The renderer: exact ground truth, light with known answers, the truth
-# against an independent rasterization, the Sobol samples, and no NaN from
-# degenerate geometry.
+# against an independent rasterization, the Sobol samples, the waves
+# against the reference integrator, and no NaN from degenerate geometry.
 foreach name : ['truth', 'light', 'raster', 'sobol']
   exe = executable('test_render_' + name, 'test_' + name + '.c',
     include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep])
   test('render_' + name, exe, env: test_env, timeout: 120)
 endforeach
+# The waves give the reference integrator's bytes, on every example.
+test('render_reference', executable('test_render_reference', 'test_reference.c',
+    include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep]),
+  workdir: meson.project_source_root(), timeout: 300)
 test('nan', executable('test_nan', 'test_nan.c',
     include_directories: test_inc, dependencies: libsdgc_dep),
   env: test_env, depends: sdgc_exe, timeout: 120)

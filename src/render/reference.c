@@ -1,0 +1,148 @@
+/* reference.c: the path tracer, one path at a time, as a textbook has it.
+ *
+ * This file is the renderer's colour written plainly. For each subframe
+ * of a pixel a path leaves the camera through a jittered point of the
+ * pixel and is followed from surface to surface:
+ *
+ *   1. Camera ray. What it hits is the path's first vertex; a lamp it
+ *      runs into on the way is seen directly, counted whole.
+ *   2. At every vertex, the light that arrives there:
+ *      - its emission, if the surface glows;
+ *      - next-event estimation: each light is sampled once and a shadow
+ *        ray decides whether the sample is seen;
+ *      - the lamps that the bounce ray (step 3) runs into.
+ *      The last two estimate the same light twice, so each is weighed by
+ *      multiple importance sampling with the power heuristic (Veach and
+ *      Guibas, SIGGRAPH 1995): small bright lamps are found by their
+ *      samples, glossy reflections of big ones by the BSDF's. A constant
+ *      dome is left to the BSDF's samples alone, the better strategy for
+ *      it, but at the last vertex.
+ *   3. Bounce: a direction drawn from the surface's BSDF (bsdf.h); the
+ *      throughput is multiplied by f cos / pdf. After ROULETTE_AFTER
+ *      bounces the path survives with probability q (its throughput, at
+ *      most 0.95) and is divided by q if it does: Russian roulette,
+ *      unbiased. At vertex max_bounces there is no bounce, and the light
+ *      samples count whole.
+ *   4. The pixel's colour is the mean of its subframes.
+ *
+ * The steps themselves are path.c's, the same functions the fast
+ * renderer (wave.c) calls for a thousand paths at a time, with the same
+ * random numbers in the same order. So this file is also the fast one's
+ * oracle: the tests render with both and compare the bytes
+ * (render_scene_use_reference). It traces every ray alone, so it is
+ * several times slower; sdgc --reference renders a dataset with it. */
+#include "paths.h"
+
+#include <math.h>
+
+#include "rng.h"
+
+/* The closest hit of one ray, traced alone. */
+static struct embree_hit trace_one(const struct render_ctx *ctx, enum render_ray_kind kind,
+				   vec3 origin, vec3 dir)
+{
+	struct embree_packet ray;
+	embree_packet_start(&ray, 1u, kind == RENDER_RAYS_CAMERA);
+	embree_packet_set(&ray, 0, origin, dir, INFINITY);
+	struct embree_hit hits[16];
+	render_trace(ctx, kind, &ray, hits);
+	return hits[0];
+}
+
+/* Whether anything blocks the shadow ray from origin along dir. */
+static bool blocked(const struct render_ctx *ctx, vec3 origin, vec3 dir, float t_max)
+{
+	struct embree_packet ray;
+	embree_packet_start(&ray, 1u, false);
+	embree_packet_set(&ray, 0, origin, dir, t_max);
+	return render_occlude(ctx, RENDER_RAYS_SHADOW, &ray) & 1u;
+}
+
+/* Step 2's next-event estimation at vertex v: one sample of each light,
+ * those that no surface blocks summed. */
+static vec3 sample_lights(const struct render_ctx *ctx, const struct path *path,
+			  const struct vertex *v, const struct counters *cs, bool last)
+{
+	vec3 direct = v3(0, 0, 0);
+	for (int l = 0; l < ctx->light_count; l++) {
+		if (!last && l == ctx->constant_dome)
+			continue; /* found by the bounce alone */
+		struct render_light_sample sample;
+		float u1 = path_random(ctx, path, cs, 4 + 2 * l), u2 = path_random(ctx, path, cs, 5 + 2 * l);
+		if (!render_light_sample(ctx, l, v->p, v->ns, u1, u2, &sample))
+			continue;
+		vec3 contribution, origin, dir;
+		float t_max;
+		if (path_light_contribution(v, &sample, last, &contribution, &origin, &dir, &t_max) &&
+		    !blocked(ctx, origin, dir, t_max))
+			direct = v3_add(direct, contribution);
+	}
+	return direct;
+}
+
+/* One path of pixel (x, y), subframe s: the light it brings the camera. */
+static vec3 trace_path(const struct render_ctx *ctx, uint64_t pixel_key,
+		       const struct render_sobol_seeds *seeds, int x, int y, uint32_t s)
+{
+	const struct frame_camera *cam = &ctx->frame->camera;
+	struct path path = {
+		.key = rng_subkey(pixel_key, (uint64_t)s),
+		.sobol = seeds,
+		.throughput = v3(1, 1, 1),
+		.radiance = v3(0, 0, 0),
+		.origin = cam->position,
+		.pdf_b = -1.0f, /* a camera ray: no BSDF chose it */
+		.subframe = s,
+	};
+	/* 1. The camera ray, through a jittered point of the pixel. */
+	struct counters jitter;
+	path_make_counters(ctx, 0, &jitter);
+	float jx = path_random(ctx, &path, &jitter, 0), jy = path_random(ctx, &path, &jitter, 1);
+	path.dir = render_camera_ray(cam, (float)x + jx, (float)y + jy);
+	struct embree_hit hit = trace_one(ctx, RENDER_RAYS_CAMERA, path.origin, path.dir);
+	struct vertex v;
+	if (!path_arrive(ctx, &path, &hit, &v))
+		return path.radiance;
+	for (int depth = 0;; depth++) {
+		struct counters cs;
+		path_make_counters(ctx, 2u + (uint32_t)depth * RNG_PER_BOUNCE, &cs);
+		bool last = depth >= ctx->plan->render.max_bounces;
+		/* 2. The lights, sampled. */
+		path_gather(&path, sample_lights(ctx, &path, &v, &cs, last));
+		if (last)
+			return path.radiance;
+		/* 3. The bounce, and what it arrives at. */
+		float u1 = path_random(ctx, &path, &cs, 1), u2 = path_random(ctx, &path, &cs, 2);
+		if (!path_choose_bounce(ctx, &path, &v, depth, &cs, u1, u2))
+			return path.radiance;
+		hit = trace_one(ctx, RENDER_RAYS_BOUNCE, path.origin, path.dir);
+		if (!path_arrive(ctx, &path, &hit, &v))
+			return path.radiance;
+	}
+}
+
+/* 4. Pixel (x, y): the mean of its subframes, times 2^exposure. */
+static vec3 pixel_colour(const struct render_ctx *ctx, int x, int y)
+{
+	uint64_t pixel_key = rng_subkey(ctx->pixel_key, (size_t)y * (size_t)ctx->frame->camera.width + (size_t)x);
+	struct render_sobol_seeds seeds[SOBOL_GROUPS];
+	if (ctx->sobol)
+		path_sobol_seeds(ctx, pixel_key, seeds);
+	int subframes = ctx->plan->render.subframes;
+	vec3 sum = v3(0, 0, 0);
+	for (int s = 0; s < subframes; s++)
+		sum = v3_add(sum, trace_path(ctx, pixel_key, seeds, x, y, (uint32_t)s));
+	return v3_scale(sum, ctx->exposure_scale / (float)subframes);
+}
+
+void render_reference_tile(const struct render_ctx *ctx, const struct block blocks[], int n)
+{
+	int width = ctx->frame->camera.width;
+	for (int b = 0; b < n; b++)
+		for (int y = blocks[b].y0; y < blocks[b].y1; y++)
+			for (int x = blocks[b].x0; x < blocks[b].x1; x++) {
+				vec3 c = pixel_colour(ctx, x, y);
+				float *linear = ctx->slot->rgb_linear + 3 * ((size_t)y * (size_t)width + (size_t)x);
+				linear[0] = c.x, linear[1] = c.y, linear[2] = c.z;
+			}
+}
