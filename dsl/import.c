@@ -8,6 +8,11 @@
  *   waitpid: a signal or a bad reply
  *   is an error, never a crash
  *
+ * The child's standard error goes to a small sealed memory file, not to
+ * the terminal: assimp prints its own diagnostics (an ai_assert, say),
+ * and those would come before, and apart from, the located error. When
+ * the import fails, their first line is folded into the message.
+ *
  * The reply, in the machine's byte order (parent and child are one
  * program):
  *   "SDGM" u32 status            status 0: a mesh, 1: an error message
@@ -21,6 +26,7 @@
 #include "import.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <poll.h>
 #include <signal.h>
@@ -28,6 +34,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -359,6 +366,38 @@ static bool read_reply(struct reader *r, const char *path, const struct dsl_impo
 	return false;
 }
 
+/* ---- The importer's own output ----------------------------------------- */
+
+enum { NOISE_BYTES = 4096 };
+
+/* A memory file for the child's standard error that cannot grow past
+ * NOISE_BYTES (writes beyond fail), so an importer that prints without
+ * end costs nothing; /dev/null where memory files are missing. */
+static int open_noise(void)
+{
+	int fd = memfd_create("sdgc-import-stderr", MFD_CLOEXEC | MFD_ALLOW_SEALING);
+	if (fd >= 0 && (ftruncate(fd, NOISE_BYTES) != 0 ||
+			fcntl(fd, F_ADD_SEALS, F_SEAL_GROW | F_SEAL_SHRINK) != 0)) {
+		close(fd);
+		fd = -1;
+	}
+	return fd >= 0 ? fd : open("/dev/null", O_WRONLY | O_CLOEXEC);
+}
+
+/* The first line the child printed, appended to the message. */
+static void fold_noise(int noise, char *err, size_t err_size)
+{
+	char said[256];
+	ssize_t n = pread(noise, said, sizeof said - 1, 0);
+	if (n <= 0)
+		return;
+	said[n] = '\0';
+	said[strcspn(said, "\n")] = '\0';
+	size_t used = strlen(err);
+	if (said[0] && used < err_size)
+		snprintf(err + used, err_size - used, " (the importer said: %s)", said);
+}
+
 /* Turn how the child ended into the message, if none was given yet. */
 static void explain_exit(int status, bool timed_out, const char *path, unsigned seconds,
 			 char *err, size_t err_size)
@@ -394,15 +433,20 @@ bool dsl_import_mesh(const char *path, const struct dsl_import_options *options,
 		snprintf(err, err_size, "cannot import %s: pipe: %s", path, strerror(errno));
 		return false;
 	}
+	int noise = open_noise();
 	fflush(NULL); /* the child must not flush our buffered output again */
 	pid_t child = fork();
 	if (child < 0) {
 		snprintf(err, err_size, "cannot import %s: fork: %s", path, strerror(errno));
 		close(fds[0]), close(fds[1]);
+		if (noise >= 0)
+			close(noise);
 		return false;
 	}
 	if (child == 0) {
 		close(fds[0]);
+		if (noise >= 0)
+			dup2(noise, STDERR_FILENO);
 		child_import(fds[1], path, seconds);
 		_exit(0);
 	}
@@ -417,6 +461,10 @@ bool dsl_import_mesh(const char *path, const struct dsl_import_options *options,
 		;
 	if (!ok)
 		explain_exit(status, r.timed_out, path, seconds, err, err_size);
+	if (!ok && noise >= 0)
+		fold_noise(noise, err, err_size);
+	if (noise >= 0)
+		close(noise);
 	return ok;
 }
 

@@ -17,6 +17,17 @@ test('meshes', executable('test_meshes', 'test_meshes.c',
     include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep]),
   env: test_env, workdir: meson.project_source_root(), timeout: 120)
 
+# The mesh importer's own output: folded into the located error, never
+# printed apart (import_noise.so makes aiImportFile print first).
+import_noise = shared_module('import_noise', 'import_noise.c', name_prefix: '',
+  dependencies: cc.find_library('dl', required: false))
+noise_env = environment()
+noise_env.set('SDGC', sdgc_exe.full_path())
+noise_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
+noise_env.set('IMPORT_NOISE', import_noise.full_path())
+test('import_noise', find_program('test_import_noise.sh'), env: noise_env,
+  depends: [sdgc_exe, import_noise], suite: 'dsl')
+
 # The examples against the schema, with check-jsonschema where installed
 # (the test skips, saying why, where it is not).
 test('dsl_schema_examples', find_program('sh'), args: [files('schema_examples.sh')],
