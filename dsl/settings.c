@@ -236,8 +236,8 @@ static bool resolves_below(const char *folder, char prefix[PATH_MAX])
 }
 
 /* A scene may come from anywhere, so the folder it names must stay below
- * the working directory: relative, with no '..' part, and not through a
- * symbolic link that leads out. Writing elsewhere is the user's choice,
+ * the working directory: named, relative, with no '..' part, and not
+ * through a symbolic link that leads out. Writing elsewhere is the user's choice,
  * made with -o on the command line. */
 static bool folder_stays_below(struct dsl_ctx *ctx, const struct node *v, const char *folder)
 {
@@ -247,7 +247,10 @@ static bool folder_stays_below(struct dsl_ctx *ctx, const struct node *v, const 
 		up |= n == 2 && p[0] == '.' && p[1] == '.';
 	}
 	char link[PATH_MAX];
-	if (folder[0] == '/' || up)
+	if (!folder[0])
+		diag_error(ctx->diag, dsl_at(ctx, v), "output.folder is empty: name a folder below the "
+			   "working directory, or '-' for a tar stream on standard output");
+	else if (folder[0] == '/' || up)
 		diag_error(ctx->diag, dsl_at(ctx, v),
 			   "output.folder '%s' leaves the working directory: a scene may only name a "
 			   "relative folder without '..' (give -o DIR to write elsewhere)", folder);

@@ -153,7 +153,11 @@ int main(int argc, char **argv)
 			if (!parse_int(optarg, 1, INT32_MAX, &shards))
 				return usage_error("--shards expects a positive count, not '%s'", optarg);
 			break;
-		case 'o': opt.output = optarg; break;
+		case 'o':
+			if (!optarg[0]) /* the scene's folder would not be what was meant */
+				return usage_error("%s", "-o expects a folder, or '-' for a tar stream: the name is empty");
+			opt.output = optarg;
+			break;
 		case OPT_SEED:
 			if (!parse_int(optarg, 0, INT64_MAX, &value))
 				return usage_error("--seed expects a number >= 0, not '%s'", optarg);

@@ -130,6 +130,8 @@ limit_case 65 "texels is above the limit of 4 (raise it with --limit texture_pix
 limit_case 65 "(raise it with --limit subframes=N)" tests/dsl/bad/subframes_range.yaml --check
 limit_case 0 "" tests/dsl/bad/subframes_range.yaml --check --limit subframes=200000
 limit_case 2 "--limit: no limit named 'pixels'" examples/office/scene.yaml --limit pixels=1
+limit_case 2 "-o expects a folder, or '-' for a tar stream: the name is empty" \
+	examples/minimal/scene.yaml -n 1 -o ""
 
 echo "$((cases - failures)) of $cases bad inputs answered as expected"
 [ "$failures" -eq 0 ] && [ "$cases" -ge 60 ]

@@ -1,0 +1,4 @@
+classes: {background: 0, unlabeled: 255}
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}
+# An empty folder name is no folder at all.
+output: {folder: ""}
