@@ -45,6 +45,8 @@ yaml_dep = dependency('yaml-0.1')
 jansson_dep = dependency('jansson')
 archive_dep = dependency('libarchive')
 assimp_dep = dependency('assimp')
+# The hash of a dataset's inputs (src/base/content_hash.h).
+xxhash_dep = dependency('libxxhash')
 cmocka_dep = dependency('cmocka', required: get_option('tests'))
 
 # The stages in pipeline order, each a library of its own that sees only

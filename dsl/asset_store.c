@@ -59,6 +59,10 @@ const struct plan_texture *dsl_load_image(struct dsl_ctx *ctx, const struct node
 		diag_error(ctx->diag, dsl_at(ctx, at), "cannot read %s: %s", what, err);
 		return NULL;
 	}
+	if (!dsl_note_input(ctx, at, file)) {
+		free(rgb);
+		return NULL;
+	}
 	struct dsl_texture_cache *c = arena_alloc(ctx->scratch, sizeof(*c));
 	struct plan_texture *t = arena_alloc(&ctx->plan->arena, sizeof(*t));
 	float *texels = arena_alloc(&ctx->plan->arena, (size_t)w * (size_t)h * 3 * sizeof(float));

@@ -11,18 +11,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "content_hash.h"
 #include "lower.h"
 #include "node.h"
 #include "override.h"
-
-/* FNV-1a, 64-bit, over the file's bytes: the scene's identity in manifests. */
-static uint64_t fnv1a(const char *bytes, size_t length)
-{
-	uint64_t h = 0xcbf29ce484222325ull;
-	for (size_t i = 0; i < length; i++)
-		h = (h ^ (unsigned char)bytes[i]) * 0x100000001b3ull;
-	return h;
-}
 
 /* A message about the whole file: no line, no column. */
 static struct diag_loc file_loc(const char *file)
@@ -67,8 +59,18 @@ static bool compile(struct dsl_ctx *ctx, const char *text, size_t length,
 	if (empty)
 		file_error(ctx->diag, ctx->file, "the scene is empty: expected a mapping with at least "
 			   "'classes' and 'camera'");
-	for (int i = 0; root && i < set_count; i++)
-		ok = dsl_apply_set(ctx->scratch, ctx->diag, root, sets[i]) && ok;
+	struct plan *plan = ctx->plan;
+	if (root && set_count > 0 &&
+	    !(plan->overrides = arena_alloc(&plan->arena, (size_t)set_count * sizeof(*plan->overrides)))) {
+		file_error(ctx->diag, ctx->file, "out of memory");
+		return false;
+	}
+	for (int i = 0; root && i < set_count; i++) {
+		struct plan_override *o = &plan->overrides[plan->override_count];
+		bool applied = dsl_apply_set(ctx->scratch, ctx->diag, root, sets[i], &plan->arena, o);
+		plan->override_count += applied;
+		ok = applied && ok;
+	}
 	return root && ok && dsl_lower(ctx, root) && triangles_within_limit(ctx);
 }
 
@@ -100,7 +102,7 @@ struct plan *dsl_compile_string_set(const char *name, const char *text, size_t l
 		goto fail;
 	}
 	memcpy(copy, text, length);
-	plan->scene_hash = fnv1a(text, length);
+	plan->scene_hash = content_hash(text, length);
 	diag->source = copy;
 	struct dsl_ctx ctx = {.diag = diag, .file = name, .plan = plan, .scratch = &scratch};
 	if (!compile(&ctx, copy, length, sets, set_count) || diag->error_count != errors)

@@ -195,4 +195,11 @@ bool dsl_reserve_assets(struct dsl_ctx *ctx, int more);
 /* An asset's bounds, from its parts. */
 void dsl_asset_bounds(struct plan_asset *asset);
 
+/* ---- The files a scene reads (inputs.c) --------------------------------- */
+
+/* Hash `file` (a resolved path) into plan->inputs, once, for the dataset's
+ * identity; a file that cannot be read is an error at `at`. An OBJ's
+ * material files (`mtllib`) are noted with it. */
+bool dsl_note_input(struct dsl_ctx *ctx, const struct node *at, const char *file);
+
 #endif

@@ -182,6 +182,8 @@ static bool load_mesh(struct dsl_ctx *ctx, const struct node *at, const char *fi
 			   file, kind);
 		return false;
 	}
+	if (!dsl_note_input(ctx, at, file))
+		return false;
 	if (!dsl_import_mesh(file, o, &ctx->plan->arena, mesh, &c->look, err, sizeof err)) {
 		diag_error(ctx->diag, dsl_at(ctx, at), "%s", err);
 		return false;

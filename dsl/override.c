@@ -11,7 +11,12 @@
  *   path -> segment { '.' segment }      segment -> key { '[' index ']' }
  *
  * The value's nodes have line 0, so their messages name "--set" instead
- * of quoting a line of the scene that is not theirs. */
+ * of quoting a line of the scene that is not theirs.
+ *
+ * Each override is also recorded for the dataset's identity: the value as
+ * compact YAML (so "[64,64]" and "[64, 64]" are one override) and what the
+ * scene had at its place, so a refusal can say "0.5 here, 1 in the
+ * folder". */
 #include "override.h"
 
 #include <stdio.h>
@@ -22,6 +27,7 @@ struct cursor {
 	struct arena *arena;
 	struct diag *diag;
 	const char *set; /* the whole argument, for messages */
+	const struct node *old; /* what the value replaced, or NULL */
 };
 
 static bool fail(const struct cursor *c, const char *why, const char *what)
@@ -118,6 +124,8 @@ static bool step_key(struct cursor *c, struct node **node, const char *key, stru
 	struct node *fresh = value ? value : new_node(c->arena, NODE_MAP, NULL);
 	if (!k || !fresh)
 		return fail(c, "out of memory at", key);
+	if (value)
+		c->old = child;
 	put(parent, child, fresh, k);
 	*node = fresh;
 	return true;
@@ -130,8 +138,10 @@ static bool step_index(struct cursor *c, struct node **node, long index, struct 
 	snprintf(number, sizeof number, "[%ld]", index);
 	if (!child)
 		return fail(c, "there is no list item", number);
-	if (value)
+	if (value) {
+		c->old = child;
 		put(*node, child, value, NULL);
+	}
 	*node = value ? value : child;
 	return true;
 }
@@ -167,9 +177,72 @@ static bool walk(struct cursor *c, struct node *root, char *path, struct node *v
 	return true;
 }
 
-bool dsl_apply_set(struct arena *scratch, struct diag *diag, struct node *root, const char *set)
+/* A scalar as YAML: as written when it was plain, else double-quoted. */
+static void scalar_text(FILE *out, const struct node *node)
 {
-	struct cursor c = {scratch, diag, set};
+	if (node->plain) {
+		fputs(node->text, out);
+		return;
+	}
+	fputc('"', out);
+	for (const char *p = node->text; *p; p++) {
+		if (*p == '"' || *p == '\\')
+			fputc('\\', out);
+		if (*p == '\n')
+			fputs("\\n", out);
+		else
+			fputc(*p, out);
+	}
+	fputc('"', out);
+}
+
+/* A value as compact flow YAML: "[1, 2]", "{uniform: [0, 1]}". */
+static void node_text(FILE *out, const struct node *node)
+{
+	if (node->kind == NODE_SCALAR) {
+		scalar_text(out, node);
+		return;
+	}
+	fputc(node->kind == NODE_SEQ ? '[' : '{', out);
+	for (const struct node *child = node->first; child; child = child->next) {
+		if (child != node->first)
+			fputs(", ", out);
+		if (node->kind == NODE_MAP) {
+			scalar_text(out, child->key);
+			fputs(": ", out);
+		}
+		node_text(out, child);
+	}
+	fputc(node->kind == NODE_SEQ ? ']' : '}', out);
+}
+
+/* node_text into `keep`; NULL for no node (and when out of memory). */
+static const char *node_string(struct arena *keep, const struct node *node)
+{
+	char *text = NULL;
+	size_t size = 0;
+	FILE *out = node ? open_memstream(&text, &size) : NULL;
+	if (!out)
+		return NULL;
+	node_text(out, node);
+	const char *kept = fclose(out) == 0 ? arena_strdup(keep, text) : NULL;
+	free(text);
+	return kept;
+}
+
+/* What the identity records of an applied override. */
+static bool record(struct arena *keep, const char *set, const char *path, const struct node *value,
+		   const struct node *old, struct plan_override *out)
+{
+	*out = (struct plan_override){.given = arena_strdup(keep, set), .path = arena_strdup(keep, path),
+				      .value = node_string(keep, value), .scene_value = node_string(keep, old)};
+	return out->given && out->path && out->value && (!old || out->scene_value);
+}
+
+bool dsl_apply_set(struct arena *scratch, struct diag *diag, struct node *root, const char *set,
+		   struct arena *keep, struct plan_override *out)
+{
+	struct cursor c = {scratch, diag, set, NULL};
 	const char *eq = strchr(set, '=');
 	char *path = arena_strdup(scratch, set);
 	if (!eq || eq == set || !path)
@@ -186,5 +259,10 @@ bool dsl_apply_set(struct arena *scratch, struct diag *diag, struct node *root, 
 	if (!value)
 		return false;
 	forget_lines(value);
-	return walk(&c, root, path, value);
+	const char *whole = arena_strdup(scratch, path); /* walk() cuts `path` up */
+	if (!whole || !walk(&c, root, path, value))
+		return false;
+	if (!record(keep, set, whole, value, c.old, out))
+		return fail(&c, "out of memory recording", set);
+	return true;
 }

@@ -25,6 +25,7 @@
 #include <errno.h>
 #include <inttypes.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
 #include <time.h>
@@ -33,6 +34,7 @@
 #include "clock.h"
 #include "diag.h"
 #include "dsl.h"
+#include "identity.h"
 #include "inspect.h"
 #include "render.h"
 #include "render_knobs.h"
@@ -97,6 +99,22 @@ static void frame_done(struct run_stats *stats, double start)
 		stats->first_frame_s = clock_seconds() - start;
 }
 
+/* The command that renders just frame `index` of this dataset: the
+ * scene, the seed and every override, so the frame is the same one. */
+static void print_frame_command(const struct run_options *opt, int64_t index)
+{
+	char *scene = identity_shell_word(opt->scene_path);
+	fprintf(stderr, "sdgc: to render just this frame: sdgc %s --seed %" PRIu64,
+		scene ? scene : opt->scene_path, opt->seed);
+	free(scene);
+	for (int i = 0; i < opt->set_count; i++) {
+		char *word = identity_shell_word(opt->sets[i]);
+		fprintf(stderr, " --set %s", word ? word : opt->sets[i]);
+		free(word);
+	}
+	fprintf(stderr, " --first %" PRId64 " -n 1\n", index);
+}
+
 /* Give the slot the frame seen from camera `view` and render it, timed.
  * A frame that fails prints the command that renders just that frame. */
 static bool render_into(const struct run_options *opt, const struct plan *plan,
@@ -109,9 +127,8 @@ static bool render_into(const struct run_options *opt, const struct plan *plan,
 	sample_view(plan, view, &slot->frame);
 	stats->sample_s += clock_seconds() - t0;
 	if (!render_slot(scene, plan, slot, err, sizeof err)) {
-		fprintf(stderr, "sdgc: frame %" PRId64 ": %s\n"
-			"sdgc: to render just this frame: sdgc %s --seed %" PRIu64 " --first %" PRId64 " -n 1\n",
-			sampled->index, err, opt->scene_path, opt->seed, sampled->index);
+		fprintf(stderr, "sdgc: frame %" PRId64 ": %s\n", sampled->index, err);
+		print_frame_command(opt, sampled->index);
 		return false;
 	}
 	slot->render_seconds = clock_seconds() - t0;

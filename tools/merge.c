@@ -16,9 +16,14 @@
  * view, the views of a frame in the cameras' order: lines are merged by
  * (index, view), and a frame counts as there only when all its views are.
  *
+ * Every piece records the identity it was made with beside its manifest
+ * (frames.shard-I-of-N.dataset.json, src/write/identity.h); a piece whose
+ * identity is not the folder's dataset.json (other overrides, an edited
+ * texture) is refused before anything is written, naming what differs.
+ *
  * When frames are missing nothing is written; the missing ranges are
  * listed with the commands that render them (a shard's own command, with
- * --resume, so what it finished is kept). */
+ * --resume, so what it finished is kept), overrides included. */
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
@@ -32,7 +37,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "identity.h"
+
 enum { MAX_MANIFESTS = 4096 };
+
+/* Exit statuses, as sdgc-merge(1) documents them (73 as sdgc's). */
+enum { MERGE_OK = 0, MERGE_FAILED = 1, MERGE_USAGE = 2, MERGE_OTHER_DATASET = 73 };
 
 static const char usage_text[] =
 	"usage: sdgc-merge -n N [--scene FILE] DIR\n"
@@ -70,6 +80,9 @@ struct merge {
 	int views;               /* lines per frame: dataset.json's "views", or 1 */
 	char *view_names[64];    /* NULL-free when views > 1 */
 	int64_t missing_ranges;
+	char *dataset;           /* DIR/dataset.json's text */
+	char *overrides;         /* " --set WORD" for each of its overrides */
+	bool other_dataset;      /* a piece of another identity: exit 73 */
 };
 
 /* ---- Reading manifests -------------------------------------------------- */
@@ -171,6 +184,49 @@ static bool advance(struct merge *m, struct stream *s)
 	return ok;
 }
 
+/* A whole small file of DIR, NUL-terminated; NULL when it cannot be read. */
+static char *read_small(const struct merge *m, const char *name)
+{
+	int fd = openat(m->dir_fd, name, O_RDONLY | O_CLOEXEC);
+	FILE *file = fd >= 0 ? fdopen(fd, "r") : NULL;
+	if (!file) {
+		if (fd >= 0)
+			close(fd);
+		return NULL;
+	}
+	char *text = NULL;
+	size_t capacity = 0;
+	ssize_t n = getdelim(&text, &capacity, '\0', file);
+	fclose(file);
+	if (n < 0) {
+		free(text);
+		return NULL;
+	}
+	return text;
+}
+
+/* A piece's recorded identity (frames.X.dataset.json beside frames.X.jsonl)
+ * against the folder's; a piece without one (frames.jsonl, or a piece of
+ * an older sdgc) is the folder's. */
+static bool same_identity_as_folder(struct merge *m, const char *manifest)
+{
+	char name[300], where[320], why[1024];
+	size_t n = strlen(manifest);
+	if (strcmp(manifest, "frames.jsonl") == 0 || n + 8 > sizeof name)
+		return true;
+	snprintf(name, sizeof name, "%.*s.dataset.json", (int)(n - 6), manifest);
+	char *piece = read_small(m, name);
+	snprintf(where, sizeof where, "in %s", name);
+	bool same = !piece || identity_same(piece, where, m->dataset, "in dataset.json", why, sizeof why);
+	free(piece);
+	if (!same) {
+		fprintf(stderr, "sdgc-merge: %s/%s was made as another dataset: %s; nothing is written\n",
+			m->dir, manifest, why);
+		m->other_dataset = true;
+	}
+	return same;
+}
+
 static bool open_manifests(struct merge *m)
 {
 	DIR *dir = fdopendir(dup(m->dir_fd));
@@ -199,6 +255,10 @@ static bool open_manifests(struct merge *m)
 		}
 		if (shards > 0)
 			m->shards = shards;
+		if (!same_identity_as_folder(m, entry->d_name)) {
+			ok = false;
+			break;
+		}
 		struct stream *s = &m->streams[m->stream_count++];
 		*s = (struct stream){.index = -1, .key = -1, .shard = shard, .shards = shards};
 		snprintf(s->name, sizeof s->name, "%s", entry->d_name);
@@ -225,8 +285,12 @@ static void report_missing(struct merge *m, int64_t from, int64_t to)
 	if (m->missing_ranges++ == 0)
 		fprintf(stderr, "sdgc-merge: %s is incomplete; missing frames:\n", m->dir);
 	fprintf(stderr, "  %" PRId64 "-%" PRId64 "  render them with:\n", from, to - 1);
-	fprintf(stderr, "    sdgc %s --seed %" PRId64 " --first %" PRId64 " -n %" PRId64 " -o %s --resume\n",
-		m->scene ? m->scene : "SCENE", m->seed, from, to - from, m->dir);
+	char *scene = identity_shell_word(m->scene ? m->scene : "SCENE"), *dir = identity_shell_word(m->dir);
+	fprintf(stderr, "    sdgc %s --seed %" PRId64 "%s --first %" PRId64 " -n %" PRId64 " -o %s --resume\n",
+		scene ? scene : "SCENE", m->seed, m->overrides ? m->overrides : "", from, to - from,
+		dir ? dir : m->dir);
+	free(scene);
+	free(dir);
 }
 
 /* Take line `key` (frame index * views + view) from every stream at it;
@@ -292,18 +356,36 @@ static bool merge_all(struct merge *m, FILE *out)
 
 /* ---- The program -------------------------------------------------------- */
 
-/* The scene, for the commands that render missing frames, from
- * dataset.json (which every shard writes alike). The frame count is not
- * there -- shards of any size share one dataset.json -- so -n is needed. */
-static void scene_from_dataset_json(struct merge *m)
+/* DIR/dataset.json, which every piece of one dataset shares: without it
+ * what made the pieces cannot be known, and nothing is merged. It names
+ * the scene and the overrides for the commands that render missing
+ * frames. The frame count is not there -- shards of any size share one
+ * dataset.json -- so -n is needed. */
+static bool read_dataset_json(struct merge *m)
 {
-	char path[4096];
-	snprintf(path, sizeof path, "%s/dataset.json", m->dir);
-	json_t *dataset = json_load_file(path, 0, NULL);
-	json_t *scene = json_object_get(dataset, "scene");
+	if (!(m->dataset = read_small(m, "dataset.json"))) {
+		fprintf(stderr, "sdgc-merge: %s/dataset.json: %s: what made the pieces cannot be known; "
+			"nothing is written\n", m->dir, strerror(errno));
+		m->other_dataset = true;
+		return false;
+	}
+	json_t *dataset = json_loads(m->dataset, 0, NULL);
+	json_t *scene = json_object_get(dataset, "scene"), *overrides = json_object_get(dataset, "overrides");
 	if (!m->scene && json_is_string(scene))
 		m->scene = strdup(json_string_value(scene));
+	size_t i;
+	json_t *o;
+	json_array_foreach(overrides, i, o) {
+		const char *given = json_string_value(json_object_get(o, "given"));
+		char *word = given ? identity_shell_word(given) : NULL, *longer = NULL;
+		if (word && asprintf(&longer, "%s --set %s", m->overrides ? m->overrides : "", word) >= 0) {
+			free(m->overrides);
+			m->overrides = longer;
+		}
+		free(word);
+	}
 	json_decref(dataset);
+	return true;
 }
 
 /* The views of every frame, in line order, from dataset.json; a dataset
@@ -341,7 +423,9 @@ static int finish(struct merge *m, bool ok)
 	}
 	for (size_t v = 0; v < sizeof m->view_names / sizeof m->view_names[0]; v++)
 		free(m->view_names[v]);
-	return ok ? 0 : 1;
+	free(m->dataset);
+	free(m->overrides);
+	return ok ? MERGE_OK : m->other_dataset ? MERGE_OTHER_DATASET : MERGE_FAILED;
 }
 
 int main(int argc, char **argv)
@@ -383,8 +467,7 @@ int main(int argc, char **argv)
 		fprintf(stderr, "sdgc-merge: how many frames has the dataset? give -n N\n");
 		return 2;
 	}
-	scene_from_dataset_json(&m);
-	if (!views_from_dataset_json(&m))
+	if (!read_dataset_json(&m) || !views_from_dataset_json(&m))
 		return finish(&m, false);
 	if (!open_manifests(&m))
 		return finish(&m, false);

@@ -18,8 +18,11 @@ foreach name : ['eval', 'coco', 'yolo', 'preview', 'report', 'split']
 endforeach
 
 # Joins the shards of a dataset rendered by many processes (sdgc-merge(1)).
-# It reads manifests only, so it links jansson and nothing of the generator.
+# It reads manifests only, so it links jansson and, of the generator, only
+# the writer's comparison of two datasets' identities.
 sdgc_merge_exe = executable('sdgc-merge', 'merge.c',
+  meson.project_source_root() / 'src/write/identity.c',
+  include_directories: write_inc,
   dependencies: jansson_dep,
   install: true)
 

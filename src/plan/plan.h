@@ -328,10 +328,36 @@ struct plan_output {
 #define PLAN_MAX_DISTANT_LIGHTS 4
 #define PLAN_MAX_CAMERAS 16
 
+/* ---- What made the plan ------------------------------------------------- */
+
+/* A dataset is a function of its scene text, its overrides, the files the
+ * scene reads, the seed and the program's version; dataset.json records
+ * them all (write/manifest.c) and a run refuses a folder made from others
+ * (write/identity.c). */
+
+/* One `--set PATH=VALUE`, as given and as it was applied. */
+struct plan_override {
+	const char *given;       /* the argument: "render.exposure=0.5" */
+	const char *path;        /* the place it was put: "render.exposure" */
+	const char *value;       /* the value as compact YAML: "0.5", "[64, 64]" */
+	const char *scene_value; /* what was there before, the same way; NULL: nothing */
+};
+
+/* A file the scene reads (a mesh, a material file, an image), by the hash
+ * of its contents (content_hash.h). */
+struct plan_input {
+	const char *path;        /* relative to the scene's folder when inside it */
+	uint64_t hash;
+};
+
 struct plan {
 	struct arena arena;
 	const char *scene_path;
-	uint64_t scene_hash; /* FNV-1a of the scene file's bytes */
+	uint64_t scene_hash; /* content_hash of the scene file's bytes */
+	int override_count;
+	struct plan_override *overrides; /* in the order given */
+	int input_count;
+	struct plan_input *inputs;       /* in the order first read */
 
 	struct plan_render render;
 	struct plan_output output;

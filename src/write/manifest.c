@@ -21,6 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "identity.h"
 #include "rng.h"
 
 /* ---- Building blocks ---------------------------------------------------- */
@@ -385,49 +386,89 @@ char *write_frame_line(const struct plan *plan, const struct slot *slot,
 
 /* ---- dataset.json ------------------------------------------------------- */
 
-/* `text` as one shell word: as it is when it is plain, else in single
- * quotes (with ' written as '\''). */
-static char *shell_word(const char *text)
+/* The command that makes the dataset again: the scene, the seed and every
+ * override, in order, each one shell word. */
+static char *dataset_command(const struct plan *plan, const char *scene, uint64_t seed)
 {
-	static const char plain[] = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-				    "0123456789@%+=:,./-_";
-	if (text[0] && strspn(text, plain) == strlen(text))
-		return strdup(text);
-	char *out = malloc(4 * strlen(text) + 3), *o = out;
-	if (!out)
-		return NULL;
-	*o++ = '\'';
-	for (const char *p = text; *p; p++) {
-		if (*p == '\'') {
-			memcpy(o, "'\\''", 4);
-			o += 4;
-		} else {
-			*o++ = *p;
-		}
-	}
-	*o++ = '\'';
-	*o = '\0';
-	return out;
-}
-
-/* {"sdgc_version":..,"scene":..,"scene_hash":..,"seed":..,"command":..}
- * Everything a frame depends on and nothing a run's shape does (how many
- * frames, which range, threads, writers), so every shard of a dataset
- * writes the same bytes and resume can compare them. */
-char *write_dataset_json(const struct plan *plan, uint64_t seed)
-{
-	const char *scene = plan->scene_path ? plan->scene_path : "";
-	char hash[17], *word = shell_word(scene), *command = NULL;
-	snprintf(hash, sizeof(hash), "%016" PRIx64, plan->scene_hash);
+	char *command = NULL, *word = identity_shell_word(scene);
 	if (!word || asprintf(&command, "sdgc %s --seed %" PRIu64, word, seed) < 0)
 		command = NULL;
 	free(word);
+	for (int i = 0; command && i < plan->override_count; i++) {
+		char *longer = NULL;
+		word = identity_shell_word(plan->overrides[i].given);
+		if (!word || asprintf(&longer, "%s --set %s", command, word) < 0)
+			longer = NULL;
+		free(word);
+		free(command);
+		command = longer;
+	}
+	return command;
+}
+
+/* [{"given":..,"resolved":"PATH=VALUE","scene_value":..}, ...] */
+static json_t *overrides_json(const struct plan *plan)
+{
+	json_t *list = json_array();
+	bool ok = list != NULL;
+	for (int i = 0; ok && i < plan->override_count; i++) {
+		const struct plan_override *o = &plan->overrides[i];
+		char *resolved = NULL;
+		json_t *item = json_object();
+		ok = item && asprintf(&resolved, "%s=%s", o->path, o->value) >= 0;
+		if (ok) {
+			put(item, "given", json_string(o->given), &ok);
+			put(item, "resolved", json_string(resolved), &ok);
+			put(item, "scene_value", string_or_null(o->scene_value), &ok);
+			free(resolved);
+		}
+		append(list, item, &ok);
+	}
+	if (!ok) {
+		json_decref(list);
+		return NULL;
+	}
+	return list;
+}
+
+/* [{"path":..,"hash":..}, ...]: every file the scene reads. */
+static json_t *inputs_json(const struct plan *plan)
+{
+	json_t *list = json_array();
+	bool ok = list != NULL;
+	for (int i = 0; ok && i < plan->input_count; i++) {
+		char hash[17];
+		snprintf(hash, sizeof(hash), "%016" PRIx64, plan->inputs[i].hash);
+		json_t *item = json_object();
+		put(item, "path", json_string(plan->inputs[i].path), &ok);
+		put(item, "hash", json_string(hash), &ok);
+		append(list, item, &ok);
+	}
+	if (!ok) {
+		json_decref(list);
+		return NULL;
+	}
+	return list;
+}
+
+/* {"sdgc_version":..,"scene":..,"scene_hash":..,"overrides":[..],
+ *  "inputs":[..],"seed":..,"command":..,"views":[..]}
+ * Everything a frame depends on and nothing a run's shape does (how many
+ * frames, which range, threads, writers), so every shard of a dataset
+ * writes the same bytes and resume can compare them (identity.h). */
+char *write_dataset_json(const struct plan *plan, uint64_t seed)
+{
+	const char *scene = plan->scene_path ? plan->scene_path : "";
+	char hash[17], *command = dataset_command(plan, scene, seed);
+	snprintf(hash, sizeof(hash), "%016" PRIx64, plan->scene_hash);
 	json_t *root = json_object();
 	bool ok = root && command;
 	if (ok) {
 		put(root, "sdgc_version", json_string(SDGC_VERSION), &ok);
 		put(root, "scene", json_string(scene), &ok);
 		put(root, "scene_hash", json_string(hash), &ok);
+		put(root, "overrides", overrides_json(plan), &ok);
+		put(root, "inputs", inputs_json(plan), &ok);
 		put(root, "seed", json_integer((json_int_t)seed), &ok);
 		put(root, "command", json_string(command), &ok);
 	}

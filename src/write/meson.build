@@ -4,6 +4,7 @@ write_inc = include_directories('.')
 write_lib = static_library('sdgc-write',
   'formats.c',
   'fs.c',
+  'identity.c',
   'manifest.c',
   'order.c',
   'resume.c',

@@ -13,6 +13,7 @@
  * polls write_failed(), can stop and the run can end cleanly through main. */
 #include "write.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <inttypes.h>
@@ -25,6 +26,7 @@
 #include <unistd.h>
 
 #include "clock.h"
+#include "identity.h"
 #include "image_io.h"
 #include "write_internal.h"
 
@@ -317,17 +319,105 @@ static bool refuse(struct writer *w, char *err, size_t err_size, const char *why
 	return false;
 }
 
-/* A dataset.json of another dataset: never mix two (unless --force). */
-static bool check_dataset(struct writer *w, const char *dataset, char *err, size_t err_size)
+/* Does the folder hold a manifest (frames*.jsonl, any piece's)? Its name
+ * goes in `name`. */
+static bool holds_manifest(struct writer *w, char *name, size_t size)
 {
-	char *old = read_at(w->folder_fd, "dataset.json");
-	bool other = old && strcmp(old, dataset) != 0;
+	int fd = openat(w->folder_fd, ".", O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+	DIR *dir = fd >= 0 ? fdopendir(fd) : NULL;
+	if (!dir) {
+		if (fd >= 0)
+			close(fd);
+		return false;
+	}
+	bool found = false;
+	for (struct dirent *e; !found && (e = readdir(dir));) {
+		size_t n = strlen(e->d_name);
+		found = strncmp(e->d_name, "frames", 6) == 0 && n > 6 && strcmp(e->d_name + n - 6, ".jsonl") == 0;
+		if (found)
+			snprintf(name, size, "%s", e->d_name);
+	}
+	closedir(dir);
+	return found;
+}
+
+/* The identity file `name` in the folder against this run's: true when it
+ * is absent (*present false) or the same; else a refusal naming the part
+ * that differs. */
+static bool same_identity(struct writer *w, const char *name, const char *dataset, bool *present,
+			  char *err, size_t err_size)
+{
+	char *old = read_at(w->folder_fd, name), why[1024];
+	*present = old != NULL;
+	bool same = !old || identity_same(dataset, "here", old, "in the folder", why, sizeof why);
 	free(old);
-	if (!other || w->mode == WRITE_FORCE)
+	if (same)
 		return true;
-	return refuse(w, err, err_size,
-		      "holds a dataset of another scene, seed or sdgc version (its dataset.json "
-		      "differs): choose another folder, or --force writes over it");
+	char what[1400];
+	snprintf(what, sizeof what, "holds another dataset (%s): %s; choose another folder, or --force "
+		 "writes over it", name, why);
+	return refuse(w, err, err_size, what);
+}
+
+/* This piece's own record of its identity, beside its manifest
+ * (frames.shard-00001-of-00004.dataset.json), so sdgc-merge can tell a
+ * piece made with other settings even after --force replaced the
+ * folder's dataset.json. NULL for a whole run: its identity is the
+ * folder's. */
+static const char *piece_identity_name(const struct writer *w, char *buf, size_t size)
+{
+	size_t n = strlen(w->manifest_name);
+	if (strcmp(w->manifest_name, "frames.jsonl") == 0 || n < 6 || n + 8 > size)
+		return NULL;
+	snprintf(buf, size, "%.*s.dataset.json", (int)(n - 6), w->manifest_name);
+	return buf;
+}
+
+/* The folder's dataset is this run's, or the run may not write into it
+ * (unless --force): its dataset.json and this piece's record must hold
+ * this run's identity, and manifests without a dataset.json are of an
+ * unknown one. *present says dataset.json is there already. */
+static bool check_dataset(struct writer *w, const char *dataset, bool *present, char *err,
+			  size_t err_size)
+{
+	char piece[300], manifest[256];
+	const char *own = piece_identity_name(w, piece, sizeof piece);
+	bool own_present;
+	*present = false;
+	if (w->mode == WRITE_FORCE)
+		return true;
+	if (!same_identity(w, "dataset.json", dataset, present, err, err_size) ||
+	    (own && !same_identity(w, own, dataset, &own_present, err, err_size)))
+		return false;
+	if (*present || !holds_manifest(w, manifest, sizeof manifest))
+		return true;
+	char why[400];
+	snprintf(why, sizeof why, "holds frames (%s) but no dataset.json, so what made them cannot be "
+		 "known: choose another folder, or --force writes over it", manifest);
+	return refuse(w, err, err_size, why);
+}
+
+/* dataset.json, when the folder has none yet (or with --force), and this
+ * piece's own record. Two pieces starting at once may race to create
+ * dataset.json: the loser compares its identity with the winner's. */
+static bool put_dataset(struct writer *w, const char *dataset, bool present, char *err,
+			size_t err_size)
+{
+	char piece[300], what[300];
+	const char *own = piece_identity_name(w, piece, sizeof piece), *name = "dataset.json";
+	size_t n = strlen(dataset);
+	int error = present ? 0 : w->mode == WRITE_FORCE ? write_file_at(w->folder_fd, name, dataset, n)
+							: write_shared_file_at(w->folder_fd, name, dataset, n);
+	bool raced;
+	if (error == EEXIST)
+		return same_identity(w, name, dataset, &raced, err, err_size);
+	if (!error && own)
+		error = write_file_at(w->folder_fd, name = own, dataset, n);
+	if (error) {
+		snprintf(what, sizeof(what), "%s/%s", w->folder, name);
+		format_error(err, err_size, error, what);
+	}
+	return !error;
 }
 
 /* This run's own manifest already there: the run was made before, and
@@ -374,9 +464,8 @@ static bool resume_manifest(struct writer *w, char *err, size_t err_size)
 	return true;
 }
 
-/* A file every shard writes the same (classes.json, dataset.json),
- * consumed: created atomically when absent, else it must be identical;
- * --force replaces it. */
+/* A file every shard writes the same (classes.json), consumed: created
+ * atomically when absent, else it must be identical; --force replaces it. */
 static bool put_shared(struct writer *w, const char *name, char *text, char *err,
 		       size_t err_size)
 {
@@ -408,9 +497,10 @@ static bool prepare_folder(struct writer *w, char *err, size_t err_size)
 		return false;
 	}
 	char *dataset = write_dataset_json(w->plan, w->seed);
+	bool present;
 	if (!dataset)
 		format_error(err, err_size, ENOMEM, "dataset.json");
-	bool ok = dataset && check_dataset(w, dataset, err, err_size);
+	bool ok = dataset && check_dataset(w, dataset, &present, err, err_size);
 	for (int k = 0; ok && k < PLAN_OUT_COUNT; k++) {
 		if (!w->enabled[k])
 			continue;
@@ -429,7 +519,9 @@ static bool prepare_folder(struct writer *w, char *err, size_t err_size)
 		free(dataset);
 		return false;
 	}
-	if (!put_shared(w, "dataset.json", dataset, err, err_size))
+	ok = put_dataset(w, dataset, present, err, err_size);
+	free(dataset);
+	if (!ok)
 		return false;
 	if (!check_manifest(w, err, err_size))
 		return false;

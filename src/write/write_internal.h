@@ -86,8 +86,8 @@ int write_all(int fd, const void *data, size_t size);
 /* classes.json, pretty-printed, ending in a newline; malloc'd. */
 char *write_classes_json(const struct plan *plan);
 
-/* dataset.json, pretty-printed: the sdgc version, the scene's path and
- * hash, the seed and the command that renders any frame of it again. */
+/* dataset.json, pretty-printed: the dataset's identity (identity.h), the
+ * scene's path, and the command that renders any frame of it again. */
 char *write_dataset_json(const struct plan *plan, uint64_t seed);
 
 /* The manifest line of the frame in `slot`, ending in a newline, naming the
@@ -156,6 +156,7 @@ struct write_order {
 	atomic_bool stdout_closed; /* the echo met EPIPE: the reader went away */
 	struct write_tar *tar;     /* NULL, or where each frame's files go first */
 	int error;           /* errno of the first failed append; then no more */
+	bool error_in_line;  /* it came from writing a line to `fd`, not the tar stream */
 	int64_t next, end;   /* next frame to append; one past the last */
 	int64_t appended;
 	int capacity;

@@ -18,6 +18,7 @@
 #include "capture.h"
 #include "dsl.h"
 #include "rng.h"
+#include "xxhash.h"
 
 #define OFFICE "examples/office/scene.yaml"
 #define MINIMAL "examples/minimal/scene.yaml"
@@ -211,15 +212,13 @@ static void office_camera_and_lights_have_their_ranges(void **state)
 	plan_destroy(plan);
 }
 
-/* The scene hash is FNV-1a of the file's bytes, whichever way it is read. */
-static void scene_hash_is_fnv1a_of_the_file_bytes(void **state)
+/* The scene hash is XXH3-64 of the file's bytes, whichever way it is read. */
+static void scene_hash_is_xxh3_of_the_file_bytes(void **state)
 {
 	(void)state;
 	size_t length;
 	char *text = read_file(OFFICE, &length);
-	uint64_t h = 0xcbf29ce484222325ull;
-	for (size_t i = 0; i < length; i++)
-		h = (h ^ (unsigned char)text[i]) * 0x100000001b3ull;
+	uint64_t h = XXH3_64bits(text, length);
 	struct plan *from_file = must_compile_file(OFFICE);
 	struct capture capture;
 	struct diag diag;
@@ -599,6 +598,61 @@ static struct plan *compile_set(const char *text, const char *const *sets, int n
 	return dsl_compile_string_set("test.yaml", text, strlen(text), sets, n, &diag);
 }
 
+/* Each override is recorded for the dataset's identity: as given, as the
+ * path and compact YAML value it was applied as, and with what the scene
+ * had there (NULL where it had nothing). */
+static void overrides_are_recorded_as_given_and_as_applied(void **state)
+{
+	(void)state;
+	static const char *const sets[] = {"render.resolution=[64,64]", "render.exposure=0.5",
+					   "objects.crate.position={uniform: [[0,0,0], [1,1,1]]}"};
+	size_t length;
+	char *text = read_file(MINIMAL, &length);
+	struct capture capture;
+	struct diag diag;
+	capture_init(&capture, &diag);
+	struct plan *plan = dsl_compile_string_set(MINIMAL, text, length, sets, 3, &diag);
+	if (!plan)
+		fail_msg("%s", capture.text);
+	assert_int_equal(plan->override_count, 3);
+	assert_string_equal(plan->overrides[0].given, "render.resolution=[64,64]");
+	assert_string_equal(plan->overrides[0].path, "render.resolution");
+	assert_string_equal(plan->overrides[0].value, "[64, 64]");
+	assert_string_equal(plan->overrides[0].scene_value, "[256, 256]");
+	assert_string_equal(plan->overrides[1].value, "0.5");
+	assert_null(plan->overrides[1].scene_value);
+	assert_string_equal(plan->overrides[2].value, "{uniform: [[0, 0, 0], [1, 1, 1]]}");
+	assert_string_equal(plan->overrides[2].scene_value, "[0, 0.25, 0]");
+	plan_destroy(plan);
+	free(text);
+}
+
+/* Every file the scene reads -- mesh files, an OBJ's material file, the
+ * texture it names -- is hashed once, named relative to the scene. */
+static void every_file_a_scene_reads_is_hashed(void **state)
+{
+	(void)state;
+	struct plan *plan = must_compile_file("examples/office-meshes/scene.yaml");
+	static const char *const expected[] = {"meshes/mug.obj", "meshes/mug.mtl", "meshes/mug_glaze.png",
+					       "meshes/book.ply", "meshes/cad/keyboard.stl"};
+	for (size_t e = 0; e < sizeof expected / sizeof expected[0]; e++) {
+		char path[200];
+		snprintf(path, sizeof path, "examples/office-meshes/%s", expected[e]);
+		size_t length;
+		char *bytes = read_file(path, &length);
+		int found = 0;
+		for (int i = 0; i < plan->input_count; i++)
+			if (strcmp(plan->inputs[i].path, expected[e]) == 0) {
+				found++;
+				assert_true(plan->inputs[i].hash == XXH3_64bits(bytes, length));
+			}
+		if (found != 1)
+			fail_msg("%s noted %d times", expected[e], found);
+		free(bytes);
+	}
+	plan_destroy(plan);
+}
+
 /* cameras: views in the order listed, each with streams keyed by its
  * name (so listing or adding another changes none of its draws), a
  * follower pointing at its leader, and --set reaching a view by name. */
@@ -704,7 +758,9 @@ int main(void)
 		cmocka_unit_test(office_objects_have_their_shapes_and_places),
 		cmocka_unit_test(office_scatters_have_their_assets_and_laws),
 		cmocka_unit_test(office_camera_and_lights_have_their_ranges),
-		cmocka_unit_test(scene_hash_is_fnv1a_of_the_file_bytes),
+		cmocka_unit_test(scene_hash_is_xxh3_of_the_file_bytes),
+		cmocka_unit_test(overrides_are_recorded_as_given_and_as_applied),
+		cmocka_unit_test(every_file_a_scene_reads_is_hashed),
 		cmocka_unit_test(minimal_example_compiles),
 		cmocka_unit_test(every_manual_example_compiles),
 		cmocka_unit_test(streams_are_keyed_by_path),

@@ -26,6 +26,12 @@ test('tools_bench', test_bench, env: tools_env, depends: sdgc_bench_exe, timeout
 test('merge', find_program('test_merge.sh'), env: test_env,
   depends: [sdgc_exe, sdgc_merge_exe], timeout: 300)
 
+# A dataset's identity (overrides, the hashes of the files it reads) is
+# recorded, compared by resume, shards, pieces and sdgc-merge, and carried
+# by the repair commands.
+test('identity', find_program('test_identity.sh'), env: test_env,
+  depends: [sdgc_exe, sdgc_merge_exe], timeout: 300)
+
 python3 = find_program('python3', required: false)
 if python3.found()
   foreach check : ['coco', 'chromium']
