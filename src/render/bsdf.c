@@ -35,19 +35,26 @@ static float schlick(float f0, float cos_o)
 	return f0 + (1.0f - f0) * m2 * m2 * m;
 }
 
-/* The glossy lobe's share s and its colour c (each component <= 1). */
-static float glossy_share(const struct render_bsdf *b, float cos_o, vec3 *colour)
+/* The glossy lobe's share s of the light, at the viewing angle. */
+static float glossy_share(const struct render_bsdf *b, float cos_o)
 {
-	if (!b->glossy) {
-		*colour = v3(0, 0, 0);
+	if (!b->glossy)
 		return 0.0f;
-	}
 	float fd = schlick(0.04f, cos_o), m = b->metallic;
-	float s = m + (1.0f - m) * fd;
-	vec3 metal = v3(schlick(b->base.x, cos_o), schlick(b->base.y, cos_o), schlick(b->base.z, cos_o));
+	return m + (1.0f - m) * fd;
+}
+
+/* The glossy lobe's colour c (each component <= 1) for the microfacet
+ * of half vector h, cos_ho = h . wo: the dielectric part reflects the
+ * same share of every colour, the metal part its Fresnel colour at the
+ * microfacet, F_schlick(base, h . wo), which whitens towards grazing
+ * only as the microfacets themselves turn away from the eye. */
+static vec3 glossy_colour(const struct render_bsdf *b, float cos_o, float cos_ho, float s)
+{
+	float fd = schlick(0.04f, cos_o), m = b->metallic;
+	vec3 metal = v3(schlick(b->base.x, cos_ho), schlick(b->base.y, cos_ho), schlick(b->base.z, cos_ho));
 	vec3 c = v3_add(v3_scale(metal, m), v3(fd * (1.0f - m), fd * (1.0f - m), fd * (1.0f - m)));
-	*colour = s > 0.0f ? v3_scale(c, 1.0f / s) : v3(0, 0, 0);
-	return s;
+	return s > 0.0f ? v3_scale(c, 1.0f / s) : v3(0, 0, 0);
 }
 
 /* ---- GGX ---------------------------------------------------------------- */
@@ -116,8 +123,7 @@ static vec3 eval_local(const struct render_bsdf *b, vec3 wo, vec3 wi, float *pdf
 	*pdf = 0.0f;
 	if (wo.z <= 1e-6f || wi.z <= 0.0f)
 		return v3(0, 0, 0);
-	vec3 colour;
-	float s = glossy_share(b, wo.z, &colour);
+	float s = glossy_share(b, wo.z);
 	vec3 f = v3_scale(b->base, (1.0f - s) * wi.z * INV_PI);
 	*pdf = (1.0f - s) * wi.z * INV_PI;
 	if (s > 0.0f) {
@@ -125,6 +131,7 @@ static vec3 eval_local(const struct render_bsdf *b, vec3 wo, vec3 wi, float *pdf
 		float d = ggx_d(b->alpha, h.z);
 		float lo = ggx_lambda(b->alpha, wo), li = ggx_lambda(b->alpha, wi);
 		float g2 = 1.0f / (1.0f + lo + li);
+		vec3 colour = glossy_colour(b, wo.z, fmaxf(0.0f, v3_dot(h, wo)), s);
 		f = v3_add(f, v3_scale(colour, s * d * g2 / (4.0f * wo.z)));
 		/* Visible-normal pdf with the reflection's Jacobian 1/(4 wo.h):
 		 * G1(wo) D(h) / (4 cos_o). */
@@ -152,10 +159,10 @@ bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, 
 			vec3 *wi, vec3 *weight, float *pdf)
 {
 	struct frame3 frame = frame_of(n);
-	vec3 lo = to_local(&frame, wo), li, colour;
+	vec3 lo = to_local(&frame, wo), li;
 	if (lo.z <= 1e-6f)
 		return false;
-	float s = glossy_share(b, lo.z, &colour);
+	float s = glossy_share(b, lo.z);
 	if (u0 < s) {
 		vec3 h = ggx_sample_visible(b->alpha, lo, u1, u2);
 		li = v3_sub(v3_scale(h, 2.0f * v3_dot(lo, h)), lo);

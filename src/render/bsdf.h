@@ -11,10 +11,18 @@
  *     f = (1 - s) * base / pi  +  s * c_spec * D G2 / (4 cos_o cos_i)
  * with D the GGX (Trowbridge-Reitz) distribution of alpha = roughness^2,
  * G2 Smith's height-correlated masking-shadowing and c_spec <= 1 the
- * Fresnel colour (metal: Schlick of the base colour). Evaluating Fresnel
- * at the view angle rather than the half vector is what makes the bound
- * exact; the price is that f is not symmetric in (wo, wi), which a path
- * traced from the camera never needs.
+ * lobe's colour: for the dielectric part white, for the metal part the
+ * Schlick Fresnel of the base colour at the microfacet, F(base, h . wo),
+ * with h the half vector (grazing rims of a gold sphere stay gold where
+ * its microfacets face the eye). The mix weight uses the view angle, not
+ * h, and that is what makes the bound exact: each lobe is a convex
+ * combination's term whose weight does not depend on wi. The price is
+ * that f is not symmetric in (wo, wi), which a path traced from the
+ * camera never needs. This is the "plastic" model (a diffuse base under
+ * a clear coat whose reflectance takes its share first), not the
+ * Principled BSDF's, which mixes by metallic alone: at the same
+ * roughness and colour a dielectric here is a little darker at grazing
+ * angles, by the coat's 4% to 100% Fresnel (sdgc-scene(5) says so).
  *
  * Sampling picks the glossy lobe with probability s and then a visible
  * normal (Heitz, "Sampling the GGX Distribution of Visible Normals", JCGT

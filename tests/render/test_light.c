@@ -472,6 +472,62 @@ static void bsdf_energy(const struct render_bsdf *b, vec3 wo, double *sampled, d
 	*integrated = g / (N * N);
 }
 
+/* A gold metal's directional albedo, its Fresnel colour taken at each
+ * microfacet (F_schlick(base, h . wo)), integrated by the test over the
+ * hemisphere on a fine grid of its own, against the mean of the BSDF's
+ * own samples, per channel and at three viewing angles. Taken at the
+ * normal instead (n . wo), grazing rims come out several per cent whiter
+ * in blue. */
+static double gold_albedo(float alpha, vec3 wo, int channel, const float f0[3])
+{
+	enum { THETA = 600, PHI = 600 };
+	double a2 = (double)alpha * alpha, sum = 0;
+	double lambda_o = 0.5 * (-1 + sqrt(1 + a2 * (1 - wo.z * wo.z) / (wo.z * wo.z)));
+	for (int t = 0; t < THETA; t++)
+		for (int p = 0; p < PHI; p++) {
+			double theta = (t + 0.5) * (M_PI / 2) / THETA, phi = (p + 0.5) * 2 * M_PI / PHI;
+			double wi[3] = {sin(theta) * cos(phi), sin(theta) * sin(phi), cos(theta)};
+			double h[3] = {wi[0] + wo.x, wi[1] + wo.y, wi[2] + wo.z};
+			double len = sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+			for (int k = 0; k < 3; k++)
+				h[k] /= len;
+			double cos_ho = h[0] * wo.x + h[1] * wo.y + h[2] * wo.z;
+			double d = a2 / (M_PI * pow(h[2] * h[2] * (a2 - 1) + 1, 2));
+			double lambda_i = 0.5 * (-1 + sqrt(1 + a2 * (1 - wi[2] * wi[2]) / (wi[2] * wi[2])));
+			double fresnel = f0[channel] + (1 - f0[channel]) * pow(1 - cos_ho, 5);
+			double f_cos = fresnel * d / (1 + lambda_o + lambda_i) / (4 * wo.z);
+			sum += f_cos * sin(theta) * (M_PI / 2 / THETA) * (2 * M_PI / PHI);
+		}
+	return sum;
+}
+
+static void metal_fresnel_is_taken_at_the_microfacet(void **state)
+{
+	(void)state;
+	const float gold[3] = {1.0f, 0.71f, 0.29f};
+	struct render_bsdf b = render_bsdf_make(v3(gold[0], gold[1], gold[2]), 0.5f, 1.0f, true);
+	const float cos_o[3] = {0.9f, 0.5f, 0.15f};
+	for (int a = 0; a < 3; a++) {
+		vec3 wo = v3(sqrtf(1 - cos_o[a] * cos_o[a]), 0, cos_o[a]);
+		enum { N = 512 };
+		double sampled[3] = {0, 0, 0};
+		for (int j = 0; j < N; j++)
+			for (int i = 0; i < N; i++) {
+				vec3 wi, weight;
+				float pdf;
+				if (render_bsdf_sample(&b, v3(0, 0, 1), wo, 0.0f, ((float)i + 0.5f) / N,
+						       ((float)j + 0.5f) / N, &wi, &weight, &pdf))
+					sampled[0] += weight.x, sampled[1] += weight.y, sampled[2] += weight.z;
+			}
+		for (int c = 0; c < 3; c++) {
+			double want = gold_albedo(b.alpha, wo, c, gold), got = sampled[c] / (N * N);
+			if (fabs(got - want) > 0.005 * want)
+				fail_msg("cos_o %.2f channel %d: albedo %.5f sampled, %.5f integrated", (double)cos_o[a],
+					 c, got, want);
+		}
+	}
+}
+
 static void ggx_white_furnace_energy_is_at_most_one(void **state)
 {
 	(void)state;
@@ -760,6 +816,7 @@ int main(void)
 		cmocka_unit_test(rect_light_gives_its_closed_form_irradiance),
 		cmocka_unit_test(distant_light_gives_its_stated_irradiance),
 		cmocka_unit_test(ggx_white_furnace_energy_is_at_most_one),
+		cmocka_unit_test(metal_fresnel_is_taken_at_the_microfacet),
 		cmocka_unit_test(sincos_turns_matches_libm),
 		cmocka_unit_test(sphere_samples_in_packets_equal_single_ones),
 		cmocka_unit_test(lambert_samples_in_lanes_equal_single_ones),
