@@ -117,6 +117,7 @@ static int append_frame(struct write_order *order, int64_t index, char *line,
 	if (line && !order->error && !(error = append_files(order, files)) && !order->error) {
 		size_t n = strlen(line);
 		error = write_all(order->fd, line, n);
+		order->error_in_line = error != 0;
 		if (!error) {
 			order->size += (off_t)n;
 			order->appended++;

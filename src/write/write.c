@@ -119,6 +119,21 @@ static void output_name(const struct writer *w, char *buf, size_t size, const st
 	write_file_name(w->plan, frame, kind, buf, size);
 }
 
+static const char *scratch_folder(void);
+
+/* What a failed append or close was writing: the manifest, or with a tar
+ * stream its scratch file in $TMPDIR for a line (`line`), and standard
+ * output for a frame's files. */
+static void manifest_path(const struct writer *w, bool line, char *buf, size_t size)
+{
+	if (!w->tar)
+		snprintf(buf, size, "%s/%s", w->folder, w->manifest_name);
+	else if (line)
+		snprintf(buf, size, "%s: the tar stream's temporary frames.jsonl", scratch_folder());
+	else
+		snprintf(buf, size, "standard output");
+}
+
 /* The writer orders lines by (frame, view): line number `index * views +
  * view` of the whole dataset. With one camera that is the frame index. */
 static int64_t line_of(const struct writer *w, const struct frame *frame)
@@ -252,9 +267,8 @@ static void write_frame(struct writer_thread *t, struct slot *slot)
 	int64_t bad_index = frame_of_line(w, bad_line);
 	if (error) {
 		char message[400], what[300];
-		snprintf(what, sizeof(what), "%s/%s", w->folder, w->manifest_name);
-		format_error(message, sizeof(message), error,
-			     error == EINVAL ? "frame submitted twice" : w->tar ? "standard output" : what);
+		manifest_path(w, w->order.error_in_line, what, sizeof what);
+		format_error(message, sizeof(message), error, error == EINVAL ? "frame submitted twice" : what);
 		record_failure(w, error, bad_index, message);
 	}
 }
@@ -790,10 +804,10 @@ static void finish_tar(struct writer *w)
 static void close_manifest(struct writer *w)
 {
 	char message[400], what[300];
-	snprintf(what, sizeof(what), "%s/%s", w->folder, w->manifest_name);
 	int64_t bad_line = -1;
 	int error = write_order_drain(&w->order, &bad_line);
 	int64_t bad_index = frame_of_line(w, bad_line);
+	manifest_path(w, w->order.error_in_line, what, sizeof what);
 	if (error) {
 		format_error(message, sizeof(message), error, what);
 		record_failure(w, error, bad_index, message);
@@ -804,6 +818,7 @@ static void close_manifest(struct writer *w)
 	w->manifest_fd = -1;
 	if (close(fd) != 0) {
 		error = errno;
+		manifest_path(w, true, what, sizeof what);
 		format_error(message, sizeof(message), error, what);
 		record_failure(w, error, frame_of_line(w, w->order.next), message);
 	}

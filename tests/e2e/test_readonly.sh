@@ -2,7 +2,8 @@
 # test_readonly.sh: a run into a read-only output folder fails clearly and
 # leaves what was there as it was: the error names the file and says
 # "Read-only file system", the exit status is 74, the manifest keeps its
-# lines, and no temporary file is left. The folder is made read-only by a
+# lines, and no temporary file is left. A tar stream whose $TMPDIR is
+# full names the temporary file that did not fit. The folder is made read-only by a
 # read-only bind mount in a private mount namespace (unshare -m), since
 # permissions do not stop root; skipped (77) where namespaces are not
 # allowed.
@@ -29,4 +30,18 @@ set -e
 grep -q "^sdgc: $work/ds/.*: Read-only file system$" "$work/err" || { echo "FAIL: message: $(cat "$work/err")"; exit 1; }
 cmp "$work/before.jsonl" "$work/ds/frames.jsonl" || { echo "FAIL: the manifest changed"; exit 1; }
 [ -z "$(find "$work/ds" -name '*.tmp')" ] || { echo "FAIL: temporary files left"; exit 1; }
+
+# -o - with a full $TMPDIR (a 4 KiB tmpfs): the manifest lines wait in a
+# temporary file there, and its ENOSPC is reported as that file's, not as
+# standard output's.
+mkdir "$work/tmp"
+set +e
+unshare -m sh -c 'mount -t tmpfs -o size=4k tmpfs "$1" && TMPDIR=$1 exec "$2" "$3" -n 4 -o -' \
+	sh "$work/tmp" "$sdgc" "$work/office.yaml" 2> "$work/err-tar" | cat > /dev/null
+status=${PIPESTATUS[0]}
+set -e
+[ "$status" -eq 74 ] || { echo "FAIL: -o -, TMPDIR full: exit $status, not 74: $(cat "$work/err-tar")"; exit 1; }
+grep -q "^sdgc: frame [0-9]*: $work/tmp: the tar stream's temporary frames.jsonl: No space left on device$" \
+	"$work/err-tar" || { echo "FAIL: -o -, TMPDIR full: message: $(cat "$work/err-tar")"; exit 1; }
 echo "PASS: $(head -n 1 "$work/err")"
+echo "PASS: $(head -n 1 "$work/err-tar")"
