@@ -157,7 +157,6 @@ struct write_order {
 	struct write_tar *tar;     /* NULL, or where each frame's files go first */
 	int error;           /* errno of the first failed append; then no more */
 	bool error_in_line;  /* it came from writing a line to `fd`, not the tar stream */
-	bool error_in_line;  /* it came from writing a line to `fd`, not the tar stream */
 	int64_t next, end;   /* next frame to append; one past the last */
 	int64_t appended;
 	int capacity;
