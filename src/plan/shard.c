@@ -32,25 +32,61 @@ static bool parse_fraction(const char *spec, struct shard *out, char *err, size_
 	return true;
 }
 
-/* Slurm: the task id, and the array's size from COUNT or from MIN..MAX. */
+/* The shard of a task of the array MIN..MAX:STEP (`--array=0-10:5` numbers
+ * its tasks 0, 5, 10: shards 0, 1, 2 of 3). Where Slurm also says how many
+ * tasks there are, that must be the count the range gives: an array of a
+ * list (`--array=1,4,9`) gives no range that holds only its tasks, and a
+ * shard guessed from it would leave frames unrendered. */
+static bool slurm_range(int64_t id, int64_t min, int64_t max, int64_t step, int64_t count,
+			struct shard *out, char *err, size_t err_size)
+{
+	int64_t span = (max - min) / step + 1;
+	if (count > 0 && count != span) {
+		snprintf(err, err_size, "the Slurm array %lld-%lld:%lld has %lld tasks, but "
+			 "SLURM_ARRAY_TASK_COUNT says %lld: an array that is not one range with one step "
+			 "cannot be mapped to shards; use --array=A-B[:STEP], or --shard I/N",
+			 (long long)min, (long long)max, (long long)step, (long long)span, (long long)count);
+		return false;
+	}
+	if (id < min || id > max || (id - min) % step != 0) {
+		snprintf(err, err_size, "SLURM_ARRAY_TASK_ID %lld is not a task of the array %lld-%lld:%lld",
+			 (long long)id, (long long)min, (long long)max, (long long)step);
+		return false;
+	}
+	*out = (struct shard){(id - min) / step, span};
+	return true;
+}
+
+/* Slurm: the task id, and the array's shape from MIN, MAX and STEP (or,
+ * from an older Slurm without MIN and MAX, from COUNT alone). */
 static bool from_slurm(char *(*env)(const char *), struct shard *out, char *err, size_t err_size)
 {
 	int64_t id = parse_count(env("SLURM_ARRAY_TASK_ID"));
 	int64_t count = parse_count(env("SLURM_ARRAY_TASK_COUNT"));
 	int64_t min = parse_count(env("SLURM_ARRAY_TASK_MIN"));
 	int64_t max = parse_count(env("SLURM_ARRAY_TASK_MAX"));
+	const char *step_text = env("SLURM_ARRAY_TASK_STEP");
+	int64_t step = step_text ? parse_count(step_text) : 1;
 	if (id < 0) {
 		snprintf(err, err_size, "SLURM_ARRAY_TASK_ID is not a number");
 		return false;
 	}
+	if (step < 1) {
+		snprintf(err, err_size, "SLURM_ARRAY_TASK_STEP is not a positive number");
+		return false;
+	}
 	if (min >= 0 && max >= min) {
-		/* --array=5-12 numbers its tasks 5..12: shard id - min of max - min + 1. */
-		*out = (struct shard){id - min, max - min + 1};
-	} else if (count > 0 && count <= SHARD_MAX) {
+		if (!slurm_range(id, min, max, step, count, out, err, err_size))
+			return false;
+	} else if (count > 0 && count <= SHARD_MAX && step == 1) {
 		*out = (struct shard){id, count};
 	} else {
-		snprintf(err, err_size, "SLURM_ARRAY_TASK_ID is set but neither SLURM_ARRAY_TASK_COUNT "
-					"nor SLURM_ARRAY_TASK_MIN/MAX are: is this a job array?");
+		snprintf(err, err_size, "SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_MIN/MAX are not "
+					"(nor, for an array of step 1, SLURM_ARRAY_TASK_COUNT): is this a job array?");
+		return false;
+	}
+	if (out->count > SHARD_MAX) {
+		snprintf(err, err_size, "the Slurm array has more than %d tasks", SHARD_MAX);
 		return false;
 	}
 	if (out->index < 0 || out->index >= out->count) {

@@ -9,8 +9,11 @@
  *
  * The shard comes from the command line ("--shard 3/8") or from the
  * engine that started the process ("--shard auto"):
- *   Slurm job arrays  SLURM_ARRAY_TASK_ID with SLURM_ARRAY_TASK_COUNT, or
- *                     with SLURM_ARRAY_TASK_MIN and _MAX (--array=5-12)
+ *   Slurm job arrays  SLURM_ARRAY_TASK_ID with SLURM_ARRAY_TASK_MIN, _MAX
+ *                     and _STEP (--array=5-12, --array=0-10:5), checked
+ *                     against _COUNT; or with _COUNT alone (ids 0..COUNT-1).
+ *                     An array that is no single range with one step
+ *                     (--array=1,4,9) is refused: its shard cannot be known.
  *   Kubernetes        JOB_COMPLETION_INDEX of an indexed Job, with the
  *                     shard count given as --shards N (= .spec.completions) */
 #ifndef SDGC_SHARD_H

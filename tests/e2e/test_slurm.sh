@@ -7,7 +7,8 @@
 # `sbatch --array=0-3` whose tasks each render their shard (--shard auto)
 # of a 40-frame dataset into one shared folder, merges the shards with
 # sdgc-merge, and compares every file and the merged manifest with a single
-# `sdgc -n 40` run. Each task runs the command line of the Kubernetes
+# `sdgc -n 40` run; then the same for an array with a step,
+# `--array=0-10:5`. Each task of the first runs the command line of the Kubernetes
 # example (read back as an indexed Job by k8s_command), with only the scene,
 # frame count, output folder and thread count replaced.
 # Skipped (exit 77) only where Slurm cannot be installed.
@@ -80,4 +81,18 @@ ls "$work/sharded"/frames.shard-0000[0-3]-of-00004.jsonl
 diff -r "$work/single" "$work/sharded" -x 'frames.shard-*' 
 frames=$(find "$work/single" -name '*.png' -o -name '*.exr' | wc -l)
 [ "$frames" -eq 160 ] || { echo "FAIL: expected 160 image files, found $frames"; exit 1; }
-echo "PASS: 4 Slurm array tasks == one run (40 frames, $frames files, frames.jsonl identical)"
+
+# An array with a step, --array=0-10:5: its three tasks (0, 5, 10) are the
+# shards 0, 1 and 2 of 3, and together they render every frame.
+step_job=$(sbatch --parsable --array=0-10:5 --cpus-per-task=1 -o "$work/step-%a.log" \
+	--wrap "'$sdgc' '$work/office.yaml' -n 12 -j 1 --shard auto -o '$work/stepped'")
+for _ in $(seq 1 600); do
+	[ -z "$(squeue -h -j "$step_job" 2>/dev/null)" ] && break
+	sleep 0.5
+done
+ls "$work/stepped"/frames.shard-0000[0-2]-of-00003.jsonl || { cat "$work"/step-*.log; exit 1; }
+"$merge" -n 12 "$work/stepped" || { echo "FAIL: the stepped array left frames unrendered"; exit 1; }
+"$sdgc" "$work/office.yaml" -n 12 --seed 0 -o "$work/single12" > /dev/null
+diff -r "$work/single12" "$work/stepped" -x 'frames.shard-*'
+echo "PASS: 4 Slurm array tasks == one run (40 frames, $frames files, frames.jsonl identical);" \
+	"an array of step 5 == one run (12 frames)"

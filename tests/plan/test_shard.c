@@ -74,6 +74,34 @@ static void auto_reads_slurm_arrays(void **state)
 	assert_true(shard_resolve("auto", 0, table_env, &s, err, sizeof err));
 	assert_int_equal(s.index, 2);
 	assert_int_equal(s.count, 8);
+	/* --array=0-10:5: tasks 0, 5 and 10 are shards 0, 1 and 2 of 3. */
+	const char *step_ids[] = {"0", "5", "10"};
+	for (int i = 0; i < 3; i++) {
+		const char *const with_step[] = {"SLURM_ARRAY_TASK_ID", step_ids[i], "SLURM_ARRAY_TASK_MIN", "0",
+						 "SLURM_ARRAY_TASK_MAX", "10", "SLURM_ARRAY_TASK_STEP", "5",
+						 "SLURM_ARRAY_TASK_COUNT", "3", NULL};
+		env_table = with_step;
+		assert_true(shard_resolve("auto", 0, table_env, &s, err, sizeof err));
+		assert_int_equal(s.index, i);
+		assert_int_equal(s.count, 3);
+	}
+	/* --array=1,4,9: no range with one step holds just these three. */
+	const char *const listed[] = {"SLURM_ARRAY_TASK_ID", "4", "SLURM_ARRAY_TASK_MIN", "1",
+				      "SLURM_ARRAY_TASK_MAX", "9", "SLURM_ARRAY_TASK_STEP", "1",
+				      "SLURM_ARRAY_TASK_COUNT", "3", NULL};
+	env_table = listed;
+	assert_false(shard_resolve("auto", 0, table_env, &s, err, sizeof err));
+	assert_non_null(strstr(err, "SLURM_ARRAY_TASK_COUNT says 3"));
+	/* A task id off the step. */
+	const char *const off_step[] = {"SLURM_ARRAY_TASK_ID", "3", "SLURM_ARRAY_TASK_MIN", "0",
+					"SLURM_ARRAY_TASK_MAX", "10", "SLURM_ARRAY_TASK_STEP", "5", NULL};
+	env_table = off_step;
+	assert_false(shard_resolve("auto", 0, table_env, &s, err, sizeof err));
+	assert_non_null(strstr(err, "not a task of the array 0-10:5"));
+	const char *const bad_step[] = {"SLURM_ARRAY_TASK_ID", "0", "SLURM_ARRAY_TASK_MIN", "0",
+					"SLURM_ARRAY_TASK_MAX", "10", "SLURM_ARRAY_TASK_STEP", "0", NULL};
+	env_table = bad_step;
+	assert_false(shard_resolve("auto", 0, table_env, &s, err, sizeof err));
 	const char *const no_size[] = {"SLURM_ARRAY_TASK_ID", "1", NULL};
 	env_table = no_size;
 	assert_false(shard_resolve("auto", 0, table_env, &s, err, sizeof err));
