@@ -20,6 +20,7 @@
 #include "embree.h"
 #include "render.h"
 #include "sample.h"
+#include "write.h"
 
 /* Triangles of one part, as the renderer builds it (embree.c: a cylinder
  * has 48 sides and two caps; a sphere is one analytic primitive). */
@@ -196,7 +197,8 @@ void inspect_print_summary(FILE *out, const struct plan *plan, int slots, int th
 	print_assets(out, plan);
 	fprintf(out, "objects: %d, scatter groups: %d, at most %d instances a frame\n",
 		plan->object_count, plan->scatter_count, plan_max_instances(plan));
-	fprintf(out, "lights: %d sphere%s\n", plan->sphere_light_count, plan->has_dome ? ", 1 dome" : "");
+	fprintf(out, "lights: %d sphere, %d rect, %d distant%s\n", plan->sphere_light_count,
+		plan->rect_light_count, plan->distant_light_count, plan->has_dome ? ", 1 dome" : "");
 	print_cameras(out, plan);
 	fprintf(out, "render: %d x %d, %d subframes, %d bounces\n", r->width, r->height, r->subframes,
 		r->max_bounces);
@@ -237,21 +239,6 @@ static json_t *camera_json(const struct frame_camera *c)
 			 "right", vec(c->right), "true_up", vec(c->true_up), "back", vec(c->back));
 }
 
-static json_t *lights_json(const struct frame *f)
-{
-	json_t *lights = json_array();
-	for (int l = 0; l < f->sphere_light_count; l++) {
-		const struct frame_sphere_light *s = &f->sphere_lights[l];
-		json_array_append_new(lights, json_pack("{s:s, s:o, s:f, s:f, s:f, s:o}", "type", "sphere",
-			"position", vec(s->position), "radius", (double)s->radius, "power", (double)s->power,
-			"temperature", (double)s->temperature, "rgb", vec(s->rgb)));
-	}
-	if (f->has_dome)
-		json_array_append_new(lights, json_pack("{s:s, s:f, s:o}", "type", "dome", "radiance",
-							(double)f->dome_scale, "rgb", vec(f->dome_radiance)));
-	return lights;
-}
-
 static json_t *object_json(const struct plan *plan, const struct frame_instance *fi, int i)
 {
 	const char *class_name = plan_class_name(plan, fi->class_id);
@@ -285,7 +272,7 @@ bool inspect_print_frame(FILE *out, const struct plan *plan, const struct frame 
 				 "seed", (json_int_t)frame->seed,
 				 plan_has_views(plan) ? "cameras" : "camera",
 				 plan_has_views(plan) ? views_json(plan, frame) : camera_json(&frame->camera),
-				 "lights", lights_json(frame), "objects", objects, "dropped",
+				 "lights", write_lights_json(frame), "objects", objects, "dropped",
 				 frame->dropped_placements);
 	char *text = root ? json_dumps(root, JSON_COMPACT | JSON_REAL_PRECISION(9)) : NULL;
 	json_decref(root);

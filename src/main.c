@@ -209,6 +209,10 @@ int main(int argc, char **argv)
 		return usage_error("%s", err);
 	if (opt.resume && opt.force)
 		return usage_error("%s", "--resume and --force exclude each other");
+	/* Both print to standard output, one text and one JSON lines: together
+	 * they would break the reader of either. */
+	if (opt.check && opt.print_plan)
+		return usage_error("%s", "--check and --plan exclude each other: run one, then the other");
 	bool tar = opt.output && strcmp(opt.output, "-") == 0;
 	if (tar && isatty(STDOUT_FILENO))
 		return usage_error("%s", "-o - writes a tar stream: redirect or pipe standard output");

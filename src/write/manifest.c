@@ -275,7 +275,7 @@ static json_t *distant_light_json(const struct frame_distant_light *l)
 	return finished(o, ok);
 }
 
-static json_t *lights_json(const struct frame *f)
+json_t *write_lights_json(const struct frame *f)
 {
 	json_t *lights = json_array();
 	bool ok = lights != NULL;
@@ -374,7 +374,7 @@ char *write_frame_line(const struct plan *plan, const struct slot *slot,
 	put(root, "key", json_string(key), &ok);
 	put(root, "files", files_json(plan, slot, enabled), &ok);
 	put(root, "camera", camera_json(&f->camera), &ok);
-	put(root, "lights", lights_json(f), &ok);
+	put(root, "lights", write_lights_json(f), &ok);
 	put(root, "instances", instances_json(plan, slot), &ok);
 	put(root, "dropped_placements", json_integer(f->dropped_placements), &ok);
 	if (!ok) {

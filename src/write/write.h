@@ -122,4 +122,10 @@ bool write_failed(const struct writer *writer);
  * NULL. Returns false if any frame failed. */
 bool write_finish(struct writer *writer, struct write_summary *summary);
 
+/* A frame's "lights" as its manifest line has them (a jansson array, new;
+ * NULL when memory runs out): `sdgc --plan` prints the very same, so what
+ * it shows is what the renderer gets. */
+struct json_t;
+struct json_t *write_lights_json(const struct frame *frame);
+
 #endif

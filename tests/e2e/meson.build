@@ -10,6 +10,15 @@ plan_cli = executable('test_plan_cli', 'test_plan_cli.c',
 test('plan_cli', plan_cli, env: test_env, workdir: meson.project_source_root(), depends: sdgc_exe,
   timeout: 120)
 
+# Each field of a --plan line equals the same field of the rendered frame's
+# manifest line, for every example and a scene of every light, camera and
+# asset kind.
+python3_e2e = find_program('python3', required: false)
+if python3_e2e.found()
+  test('plan_matches_manifest', python3_e2e, args: files('plan_matches_manifest.py'), env: test_env,
+    depends: sdgc_exe, timeout: 300)
+endif
+
 # The memory estimate of --check against the measured peak, for 10 to
 # 10 000 objects, and --max-memory refusing a run above it.
 memory = executable('test_memory', 'test_memory.c',

@@ -1,0 +1,156 @@
+#!/usr/bin/env python3
+"""plan_matches_manifest.py: what `sdgc --plan` shows is what the renderer gets.
+
+For every example scene, and for one scene with every kind of light
+(sphere, rect, distant, dome with an environment image), camera (a lens,
+an orbit, a follower) and asset (box, cylinder, sphere, mesh file), the
+same frames are printed with --plan and rendered small; each field of a
+--plan line must equal the field of that name in the frame's manifest
+line (the camera's, the lights', each object's name, asset and class),
+so the two can never drift apart. Numbers match to the manifest's 7
+significant digits. Also: --check counts every kind of light, and
+--check --plan is refused as a usage error."""
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+SDGC = os.environ["SDGC"]
+ROOT = os.environ["SDGC_SOURCE_ROOT"]
+SMALL = ["--set", "render.resolution=[16, 12]", "--set", "render.subframes=1", "-n", "3", "--seed", "7"]
+
+EVERY_KIND = """
+classes: {background: 0, thing: 1, unlabeled: 255}
+render: {resolution: [16, 12], subframes: 1}
+materials:
+  grey: {diffuse: [0.5, 0.5, 0.5]}
+assets:
+  slab: {box: [4, 0.1, 4]}
+  crate: {box: [0.4, 0.4, 0.4], class: thing}
+  post: {cylinder: {radius: 0.05, height: 1}}
+  ball: {sphere: {radius: 0.1}}
+  mug: {mesh: MESH, class: thing}
+objects:
+  - {name: floor, asset: slab, position: [0, -0.05, 0], material: grey}
+  - {name: crate, asset: crate, position: [0, 0.2, 0], rotation: {uniform: [[0, 0, 0], [0, 360, 0]]}}
+  - {name: post, asset: post, position: [0.6, 0.5, 0]}
+  - {name: ball, asset: ball, position: {uniform: [[-0.5, 0.1, -0.5], [0.5, 0.1, 0.5]]}}
+  - {name: mug, asset: mug, position: [-0.4, 0, 0.3]}
+lights:
+  - sphere: {position: [1, 3, 1], radius: 0.1, power: {uniform: [50, 150]}, temperature: 4000}
+  - rect: {position: [0, 2.5, 0], rotation: [10, 20, 0], size: [1, 0.5], power: {uniform: [10, 30]}, temperature: 4000}
+  - distant: {direction: {uniform: [[-1, 0.3, 0.5], [1, 0.6, 1]]}, irradiance: 4}
+  - dome: {radiance: {uniform: [0.05, 0.2]}, image: SKY, rotation_y: {uniform: [0, 360]}}
+cameras:
+  - {name: lens, focal_length: {uniform: [24, 50]}, position: {uniform: [[-1, 1, 2], [1, 2, 3]]}, look_at: [0, 0.2, 0]}
+  - {name: orbit, orbit: {target: [0, 0.2, 0], azimuth: {uniform: [0, 360]}, elevation: 40, distance: 3}}
+  - {name: follower, follow: lens, offset: [0.1, 0, 0], fov_y: 55}
+"""
+
+
+def close(a, b):
+    """Equal, with numbers to the manifest's 7 significant digits."""
+    if isinstance(a, bool) or isinstance(b, bool) or a is None or b is None or isinstance(a, str):
+        return a == b
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        return math.isclose(a, b, rel_tol=2e-6, abs_tol=2e-6)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(close(x, y) for x, y in zip(a, b))
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(close(a[k], b[k]) for k in a)
+    return False
+
+
+def compare_camera(where, planned, rendered, problems):
+    shared = [k for k in planned if k in rendered]
+    if len(shared) < 8:
+        problems.append(f"{where}: the camera shares only {shared}")
+    for key in shared:
+        if not close(planned[key], rendered[key]):
+            problems.append(f"{where}: camera.{key}: {planned[key]} planned, {rendered[key]} rendered")
+    m = rendered["cam_to_world"]
+    for axis, column in (("right", 0), ("true_up", 1), ("back", 2)):
+        if not close(planned[axis], [m[r][column] for r in range(3)]):
+            problems.append(f"{where}: camera.{axis} is not cam_to_world's column {column}")
+
+
+def compare(where, planned, rendered, camera, problems):
+    for key in ("index", "seed"):
+        if planned[key] != rendered[key]:
+            problems.append(f"{where}: {key}: {planned[key]} planned, {rendered[key]} rendered")
+    compare_camera(where, camera, rendered["camera"], problems)
+    if not close(planned["lights"], rendered["lights"]):
+        problems.append(f"{where}: lights: {planned['lights']} planned, {rendered['lights']} rendered")
+    if len(planned["objects"]) != len(rendered["instances"]):
+        problems.append(f"{where}: {len(planned['objects'])} objects planned, {len(rendered['instances'])} rendered")
+    for o, i in zip(planned["objects"], rendered["instances"]):
+        if o["instance"] != i["id"]:
+            problems.append(f"{where}: object {o['instance']} is instance {i['id']}")
+        for key in ("name", "asset", "class", "class_id"):
+            if o[key] != i[key]:
+                problems.append(f"{where}: object {o['instance']} {key}: {o[key]} planned, {i[key]} rendered")
+    if planned["dropped"] != rendered["dropped_placements"]:
+        problems.append(f"{where}: dropped: {planned['dropped']} planned, {rendered['dropped_placements']} rendered")
+
+
+def check_scene(scene, work, problems):
+    plan = subprocess.run([SDGC, scene, "--plan", *SMALL], capture_output=True, text=True)
+    out = os.path.join(work, "out")
+    shutil.rmtree(out, ignore_errors=True)
+    run = subprocess.run([SDGC, scene, "-o", out, "-j", "1", *SMALL], capture_output=True, text=True)
+    if plan.returncode or run.returncode:
+        problems.append(f"{scene}: --plan {plan.returncode}, run {run.returncode}: {plan.stderr}{run.stderr}")
+        return 0
+    planned = [json.loads(line) for line in plan.stdout.splitlines()]
+    with open(os.path.join(out, "frames.jsonl")) as f:
+        rendered = [json.loads(line) for line in f]
+    compared = 0
+    for frame in planned:
+        lines = [r for r in rendered if r["index"] == frame["index"]]
+        views = frame.get("cameras") or {None: frame["camera"]}
+        if len(lines) != len(views):
+            problems.append(f"{scene}: frame {frame['index']}: {len(views)} views planned, {len(lines)} lines")
+            continue
+        for (name, camera), line in zip(views.items(), lines):
+            if line.get("view") != name:
+                problems.append(f"{scene}: frame {frame['index']}: view {name} planned, {line.get('view')} rendered")
+            compare(f"{os.path.basename(os.path.dirname(scene))} frame {frame['index']} {name or ''}",
+                    frame, line, camera, problems)
+            compared += 1
+    return compared
+
+
+def main():
+    problems = []
+    with tempfile.TemporaryDirectory(prefix="sdgc-plan-") as work:
+        scenes = sorted(os.path.join(ROOT, "examples", d, "scene.yaml") for d in os.listdir(os.path.join(ROOT, "examples"))
+                        if os.path.exists(os.path.join(ROOT, "examples", d, "scene.yaml")))
+        kinds = os.path.join(work, "kinds")
+        os.mkdir(kinds)
+        shutil.copy(os.path.join(ROOT, "examples/office-meshes/meshes/mug.obj"), kinds)
+        shutil.copy(os.path.join(ROOT, "examples/office-meshes/meshes/mug.mtl"), kinds)
+        shutil.copy(os.path.join(ROOT, "examples/office-meshes/meshes/mug_glaze.png"), kinds)
+        shutil.copy(os.path.join(ROOT, "examples/office-meshes/meshes/mug_glaze.png"), os.path.join(kinds, "sky.png"))
+        with open(os.path.join(kinds, "scene.yaml"), "w") as f:
+            f.write(EVERY_KIND.replace("MESH", "mug.obj").replace("SKY", "sky.png"))
+        scenes.append(os.path.join(kinds, "scene.yaml"))
+        for scene in scenes:
+            n = check_scene(scene, work, problems)
+            print(f"{scene}: {n} lines compared")
+        # --check counts every kind of light; --check --plan is refused.
+        check = subprocess.run([SDGC, scenes[-1], "--check"], capture_output=True, text=True)
+        if "lights: 1 sphere, 1 rect, 1 distant, 1 dome\n" not in check.stdout:
+            problems.append(f"--check: no line for every light kind: {check.stdout}{check.stderr}")
+        both = subprocess.run([SDGC, scenes[-1], "--check", "--plan"], capture_output=True, text=True)
+        if both.returncode != 2 or both.stdout or "exclude each other" not in both.stderr:
+            problems.append(f"--check --plan: {both.returncode}, {both.stdout!r}, {both.stderr!r}")
+    for p in problems:
+        print("FAIL:", p)
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
