@@ -223,6 +223,17 @@ bool path_arrive(const struct render_ctx *ctx, struct path *path, const struct e
 	return true;
 }
 
+/* The bounce ray from the last vertex has been traced to `hit`: the
+ * lamps and the dome were sampled whole at that vertex, so only the
+ * emission of a surface it ends on counts. Emitting surfaces are found by
+ * bounces alone, so without this last segment their light would be
+ * reflected once less than a lamp's (docs/design.md, decision 13). */
+void path_arrive_last(const struct render_ctx *ctx, struct path *path, const struct embree_hit *hit)
+{
+	if (hit->hit)
+		path_gather(path, ctx->frame->instances[hit->instance].emission);
+}
+
 /* What light sample s brings to vertex v if nothing is in the way, and
  * the shadow ray that decides it. False: it brings nothing. */
 bool path_light_contribution(const struct vertex *v, const struct render_light_sample *s,

@@ -124,6 +124,9 @@ void path_gather(struct path *path, vec3 light);
  * into count, and a surface it met becomes vertex v. False: it escaped. */
 bool path_arrive(const struct render_ctx *ctx, struct path *path, const struct embree_hit *hit,
 		 struct vertex *v);
+/* The segment after the last vertex has been traced to `hit`: only the
+ * emission it ends on counts. */
+void path_arrive_last(const struct render_ctx *ctx, struct path *path, const struct embree_hit *hit);
 /* What light sample s brings to v if unblocked, and its shadow ray;
  * `last`: no bounce follows, so the sample counts whole. */
 bool path_light_contribution(const struct vertex *v, const struct render_light_sample *s, bool last,

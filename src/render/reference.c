@@ -21,8 +21,11 @@
  *      throughput is multiplied by f cos / pdf. After ROULETTE_AFTER
  *      bounces the path survives with probability q (its throughput, at
  *      most 0.95) and is divided by q if it does: Russian roulette,
- *      unbiased. At vertex max_bounces there is no bounce, and the light
- *      samples count whole.
+ *      unbiased. At vertex max_bounces the light samples count whole, and
+ *      the path ends; where the frame has glowing surfaces, which only
+ *      bounces find, it first takes one more bounce that counts only the
+ *      emission it ends on, so that their light, like a lamp's, reaches
+ *      the camera after up to max_bounces + 1 reflections.
  *   4. The pixel's colour is the mean of its subframes.
  *
  * The steps themselves are path.c's, the same functions the fast
@@ -109,13 +112,17 @@ static vec3 trace_path(const struct render_ctx *ctx, uint64_t pixel_key,
 		bool last = depth >= ctx->plan->render.max_bounces;
 		/* 2. The lights, sampled. */
 		path_gather(&path, sample_lights(ctx, &path, &v, &cs, last));
-		if (last)
+		if (last && !ctx->emitters)
 			return path.radiance;
 		/* 3. The bounce, and what it arrives at. */
 		float u1 = path_random(ctx, &path, &cs, 1), u2 = path_random(ctx, &path, &cs, 2);
 		if (!path_choose_bounce(ctx, &path, &v, depth, &cs, u1, u2))
 			return path.radiance;
 		hit = trace_one(ctx, RENDER_RAYS_BOUNCE, path.origin, path.dir);
+		if (last) {
+			path_arrive_last(ctx, &path, &hit);
+			return path.radiance;
+		}
 		if (!path_arrive(ctx, &path, &hit, &v))
 			return path.radiance;
 	}

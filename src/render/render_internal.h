@@ -93,6 +93,7 @@ struct render_ctx {
 	bool packets;      /* rays to Embree in packets, else one by one      */
 	bool sobol;        /* Sobol samples, else independent ones (sobol.c)  */
 	bool reference;    /* colour by reference.c, else by waves (wave.c)   */
+	bool emitters;     /* some instance of the frame glows               */
 	bool record;       /* log every packet for the trace-only replay      */
 	struct render_thread *threads; /* indexed by omp_get_thread_num()     */
 };

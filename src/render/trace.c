@@ -228,8 +228,12 @@ bool render_slot(struct render_scene *scene, const struct plan *plan, struct slo
 	if (!embree_scene_update(scene->embree, frame, err, err_size))
 		return false;
 	scene->timing.commit_s = clock_seconds() - t0;
-	for (int i = 0; i < frame->instance_count; i++)
+	bool emitters = false;
+	for (int i = 0; i < frame->instance_count; i++) {
 		scene->looks[i] = surface_instance_look(plan, &frame->instances[i]);
+		vec3 e = frame->instances[i].emission;
+		emitters = emitters || e.x > 0.0f || e.y > 0.0f || e.z > 0.0f;
+	}
 	struct render_ctx ctx = {
 		.embree = scene->embree,
 		.frame = frame,
@@ -245,6 +249,7 @@ bool render_slot(struct render_scene *scene, const struct plan *plan, struct slo
 		.packets = scene->packets,
 		.sobol = scene->sobol,
 		.reference = scene->reference,
+		.emitters = emitters,
 		.record = scene->measure_trace_only,
 		.threads = scene->thread_state,
 	};

@@ -293,11 +293,24 @@ static bool lambert_bounce(const struct render_ctx *ctx, struct path *path, cons
 	return path_go_on(ctx, path, v, bounce, cs, v->bsdf.base);
 }
 
+/* A packet of the bounce rays that leave the last vertex: only what
+ * glows where they end counts (path_arrive_last). */
+static void on_last_packet(const struct render_ctx *ctx, struct render_wave *w,
+			   const struct embree_packet *packet, const uint16_t *which, int n)
+{
+	struct embree_hit hits[16];
+	render_trace(ctx, RENDER_RAYS_BOUNCE, packet, hits);
+	for (int j = 0; j < n; j++)
+		path_arrive_last(ctx, path_of(w, w->rays.path[which[j]]), &hits[j]);
+}
+
 /* The live paths' next segments, traced sorted; each path arrives at its
  * hit as its packet comes back (on_bounce_packet). Each path's light
- * samples (w->direct) are added on the way. */
+ * samples (w->direct) are added on the way, but at the last vertex,
+ * where direct_light has added them and the segment is traced only for
+ * the emission it ends on (on_last_packet). */
 static void bounce(const struct render_ctx *ctx, struct render_wave *w, int depth,
-		   const struct counters *cs, double *mark)
+		   const struct counters *cs, bool last, double *mark)
 {
 	w->rays.count = 0;
 	for (int i = 0; i < w->live_count; i += 16) {
@@ -310,7 +323,8 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 		for (int j = 0; j < n; j++) {
 			struct path *path = path_of(w, ids[j]);
 			const struct vertex *v = vertex_of(w, ids[j]);
-			path_gather(path, w->direct[ids[j]]);
+			if (!last)
+				path_gather(path, w->direct[ids[j]]);
 			bool goes_on = diffuse ? lambert_bounce(ctx, path, v, depth, cs, &lanes, j, drawn)
 					       : path_choose_bounce(ctx, path, v, depth, cs, lanes.u1[j], lanes.u2[j]);
 			if (goes_on)
@@ -320,7 +334,7 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 	for (int p = 0; p < w->packets; p++)
 		w->live[p] = 0;
 	stage_done(w, RENDER_PATHS_SCATTER, mark);
-	trace_sorted(ctx, w, on_bounce_packet);
+	trace_sorted(ctx, w, last ? on_last_packet : on_bounce_packet);
 	stage_done(w, RENDER_PATHS_BOUNCE, mark);
 }
 
@@ -338,9 +352,10 @@ static void trace_wave(const struct render_ctx *ctx, struct render_wave *w, doub
 		path_make_counters(ctx, 2u + (uint32_t)depth * RNG_PER_BOUNCE, &cs);
 		bool last = depth >= ctx->plan->render.max_bounces;
 		direct_light(ctx, w, &cs, last, mark);
+		if (!last || ctx->emitters)
+			bounce(ctx, w, depth, &cs, last, mark);
 		if (last)
 			return;
-		bounce(ctx, w, depth, &cs, mark);
 	}
 }
 

@@ -115,11 +115,20 @@ static void closed_furnace_with_many_bounces_gives_l_over_1_minus_a(void **state
 	furnace_closed_box(0.8, 64, 1.0 + 0.8 / (1 - 0.8));
 }
 
-static void closed_furnace_with_one_bounce_gives_l_plus_a_l(void **state)
+/* With max_bounces N, a glowing surface's light is reflected up to N + 1
+ * times, as a lamp's is (its light sample at vertex N is the N + 1st
+ * reflection): inside a closed box of albedo a glowing with L, the
+ * camera sees L (1 + a + ... + a^(N+1)). */
+static void closed_furnace_reflects_emission_max_bounces_plus_one_times(void **state)
 {
 	(void)state;
-	furnace_closed_box(0.5, 1, 1.0 + 0.5);
-	furnace_closed_box(0.5, 0, 1.0);
+	const int bounces[3] = {0, 1, 4};
+	for (int k = 0; k < 3; k++) {
+		double want = 0, term = 1;
+		for (int r = 0; r <= bounces[k] + 1; r++, term *= 0.5)
+			want += term;
+		furnace_closed_box(0.5, bounces[k], want);
+	}
 }
 
 static const char *dome_sphere =
@@ -806,7 +815,7 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(closed_furnace_with_many_bounces_gives_l_over_1_minus_a),
-		cmocka_unit_test(closed_furnace_with_one_bounce_gives_l_plus_a_l),
+		cmocka_unit_test(closed_furnace_reflects_emission_max_bounces_plus_one_times),
 		cmocka_unit_test(diffuse_sphere_in_dome_shows_albedo_times_radiance),
 		cmocka_unit_test(glossy_sphere_in_dome_never_gains_energy),
 		cmocka_unit_test(image_dome_is_importance_sampled_without_bias),

@@ -7,7 +7,8 @@
  * the same linear colour, float for float, on every example: sized down
  * to 40x24 (edge tiles and blocks cut short) with 5 subframes (a wave of
  * 4 and one of 1), for two frames each, with Sobol points and with
- * independent numbers. Runs from the project root. */
+ * independent numbers, and on a scene of glowing boxes on gold. Runs
+ * from the project root. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -24,13 +25,37 @@
 #include "sample.h"
 #include "slot.h"
 
+/* A scene no example has: glowing boxes on a glossy metal floor, lit by
+ * a sphere lamp and a constant dome, at 2 bounces and 4 after roulette
+ * begins, so the segment after the last vertex, the metal lobe and the
+ * dome's strategy are all compared too. */
+static const char glowing_scene[] =
+	"render: {max_bounces: %d}\n"
+	"classes: {background: 0, unlabeled: 255, box: 1}\n"
+	"materials: {glow: {diffuse: [0.5, 0.4, 0.3], emission: [2, 1, 0.5]},\n"
+	"            gold: {diffuse: [1, 0.71, 0.29], roughness: 0.4, metallic: 1}}\n"
+	"assets: {cube: {box: [0.5, 0.5, 0.5], class: box}, floor: {plane: [6, 6]}}\n"
+	"objects: [{name: floor, asset: floor, material: gold},\n"
+	"          {name: a, asset: cube, material: glow, position: [0, 0.25, 0]},\n"
+	"          {name: b, asset: cube, material: glow, position: [1, 0.25, -0.5]}]\n"
+	"lights: [{sphere: {position: [0, 2, 1], radius: 0.2, power: 50}}, {dome: {radiance: 0.2}}]\n"
+	"camera: {position: [0, 1.5, 3], look_at: [0, 0.25, 0], fov_y: 50}\n";
+
 static struct plan *example_plan(const char *name)
 {
-	char path[256];
-	snprintf(path, sizeof path, "examples/%s/scene.yaml", name);
 	struct diag diag;
 	diag_init_stderr(&diag);
-	struct plan *plan = dsl_compile_file(path, &diag);
+	struct plan *plan;
+	int bounces;
+	if (sscanf(name, "glowing-%d", &bounces) == 1) {
+		char text[2048];
+		snprintf(text, sizeof text, glowing_scene, bounces);
+		plan = dsl_compile_string(name, text, strlen(text), &diag);
+	} else {
+		char path[256];
+		snprintf(path, sizeof path, "examples/%s/scene.yaml", name);
+		plan = dsl_compile_file(path, &diag);
+	}
 	assert_non_null(plan);
 	plan->render.width = 40, plan->render.height = 24, plan->render.subframes = 5;
 	return plan;
@@ -97,6 +122,13 @@ static void warehouse_by_waves_is_the_reference(void **state)
 	waves_equal_reference("warehouse", true);
 }
 
+static void glowing_metal_scene_by_waves_is_the_reference(void **state)
+{
+	(void)state;
+	waves_equal_reference("glowing-2", true);
+	waves_equal_reference("glowing-5", true);
+}
+
 static void independent_numbers_too(void **state)
 {
 	(void)state;
@@ -111,6 +143,7 @@ int main(void)
 		cmocka_unit_test(office_meshes_by_waves_is_the_reference),
 		cmocka_unit_test(stereo_by_waves_is_the_reference),
 		cmocka_unit_test(warehouse_by_waves_is_the_reference),
+		cmocka_unit_test(glowing_metal_scene_by_waves_is_the_reference),
 		cmocka_unit_test(independent_numbers_too),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
