@@ -89,7 +89,8 @@ static void format_error(char *buf, size_t size, int error, const char *what)
 /* ---- Errors ------------------------------------------------------------- */
 
 /* Keep the first failure for write_finish, and raise the flag the renderer
- * polls. The message is built whole before it is stored (style.md). */
+ * polls only once the message is whole, so whoever sees the flag reads all
+ * of it. */
 static void record_failure(struct writer *w, int error, int64_t index, const char *message)
 {
 	pthread_mutex_lock(&w->lock);
