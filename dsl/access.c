@@ -98,9 +98,31 @@ static bool is_allowed(const char *const *keys, const char *key)
 	return false;
 }
 
+/* Keys the language spells otherwise, because YAML 1.1 readers (PyYAML
+ * among them) take `on` and `y` for booleans, so a scene written or
+ * round-tripped by them would lose the key: each with its spelling here. */
+static const char *const boolean_words[][2] = {{"on", "onto"}, {"y", "height"}};
+
+/* The allowed key (as `keys` spells it) that `word` stands for, or NULL. */
+static const char *respelt(const char *word, const char *const *keys)
+{
+	for (size_t i = 0; i < sizeof boolean_words / sizeof boolean_words[0]; i++) {
+		if (strcmp(word, boolean_words[i][0]) != 0)
+			continue;
+		for (const char *const *k = keys; *k; k++)
+			if (strncmp(*k, boolean_words[i][1], strcspn(*k, "?")) == 0 &&
+			    strlen(boolean_words[i][1]) == strcspn(*k, "?"))
+				return *k;
+	}
+	return NULL;
+}
+
 /* The key `key` is probably a misspelling of, or NULL. */
 static const char *misspelt(const struct dsl_ctx *ctx, const char *key, const char *const *keys)
 {
+	const char *respelling = respelt(key, keys);
+	if (respelling)
+		return respelling;
 	return dsl_reporting(ctx) ? dsl_suggest(keys, key) : NULL;
 }
 

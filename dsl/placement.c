@@ -262,11 +262,11 @@ bool dsl_lower_objects(struct dsl_ctx *ctx, const struct node *node)
 	return ok;
 }
 
-/* rectangle -> { x: [min, max], z: [min, max], y: number } */
+/* rectangle -> { x: [min, max], z: [min, max], height: number } */
 static bool lower_rectangle(struct dsl_ctx *ctx, const struct node *node, const char *where,
 			    struct plan_scatter *g)
 {
-	static const char *const keys[] = {"x", "z", "y", NULL};
+	static const char *const keys[] = {"x", "z", "height", NULL};
 	char path[DSL_PATH_MAX];
 	const struct node *v;
 	float x[2] = {0, 0}, z[2] = {0, 0};
@@ -277,8 +277,8 @@ static bool lower_rectangle(struct dsl_ctx *ctx, const struct node *node, const 
 		ok = dsl_interval(ctx, v, dsl_path(path, "%s.x", where), x) && ok;
 	if ((v = dsl_lookup(node, "z")))
 		ok = dsl_interval(ctx, v, dsl_path(path, "%s.z", where), z) && ok;
-	if ((v = dsl_lookup(node, "y")))
-		ok = dsl_float(ctx, v, dsl_path(path, "%s.y", where), RANGE_ANY, &g->y) && ok;
+	if ((v = dsl_lookup(node, "height")))
+		ok = dsl_float(ctx, v, dsl_path(path, "%s.height", where), RANGE_ANY, &g->y) && ok;
 	g->x0 = x[0], g->x1 = x[1], g->z0 = z[0], g->z1 = z[1];
 	return ok;
 }
@@ -315,7 +315,7 @@ static bool lower_surface(struct dsl_ctx *ctx, const struct node *node, const ch
 {
 	static const char *const keys[] = {"rectangle?", "object?", "margin?", NULL};
 	char path[DSL_PATH_MAX];
-	dsl_path(path, "%s.on", where);
+	dsl_path(path, "%s.onto", where);
 	if (!dsl_want_map(ctx, node, path) || !dsl_check_keys(ctx, node, path, keys))
 		return false;
 	const struct node *rectangle = dsl_lookup(node, "rectangle"), *object = dsl_lookup(node, "object");
@@ -330,7 +330,7 @@ static bool lower_surface(struct dsl_ctx *ctx, const struct node *node, const ch
 		diag_error(ctx->diag, dsl_at(ctx, node), "expected 'rectangle' or 'object' in %s", path);
 		return false;
 	}
-	dsl_path(path, "%s.on.rectangle", where);
+	dsl_path(path, "%s.onto.rectangle", where);
 	return lower_rectangle(ctx, rectangle, path, g);
 }
 
@@ -357,15 +357,15 @@ static bool lower_volume(struct dsl_ctx *ctx, const struct node *node, const cha
 	return ok;
 }
 
-/* Exactly one of on and in; at most one of rotation_y and rotation. */
+/* Exactly one of onto and in; at most one of rotation_y and rotation. */
 static bool check_layout_choices(struct dsl_ctx *ctx, const struct node *node, const char *where)
 {
-	const struct node *on = dsl_lookup(node, "on"), *in = dsl_lookup(node, "in");
+	const struct node *on = dsl_lookup(node, "onto"), *in = dsl_lookup(node, "in");
 	const struct node *ry = dsl_lookup(node, "rotation_y"), *r = dsl_lookup(node, "rotation");
 	if (on && in)
-		diag_error(ctx->diag, dsl_at(ctx, in->key), "%s has both 'on' and 'in': give one", where);
+		diag_error(ctx->diag, dsl_at(ctx, in->key), "%s has both 'onto' and 'in': give one", where);
 	else if (!on && !in)
-		diag_error(ctx->diag, dsl_at(ctx, node), "missing required key 'on' (or 'in') in %s", where);
+		diag_error(ctx->diag, dsl_at(ctx, node), "missing required key 'onto' (or 'in') in %s", where);
 	else if (ry && r)
 		diag_error(ctx->diag, dsl_at(ctx, r->key), "%s has both 'rotation_y' and 'rotation': give one",
 			   where);
@@ -416,7 +416,7 @@ static bool count_instances(struct dsl_ctx *ctx, const struct node *node, const 
 	return false;
 }
 
-/* How a group places its items: count, on, rotation_y?: dist (degrees,
+/* How a group places its items: count, onto, rotation_y?: dist (degrees,
  * default 0), no_overlap?: bool (default false), max_tries?: integer
  * (1..100000, default 100). */
 static bool lower_layout(struct dsl_ctx *ctx, const struct node *node, const char *where,
@@ -435,7 +435,7 @@ static bool lower_layout(struct dsl_ctx *ctx, const struct node *node, const cha
 		.stream = rng_stream_of(dsl_path(path, "%s.scale", where))};
 	if (!check_layout_choices(ctx, node, where))
 		ok = false;
-	if ((v = dsl_lookup(node, "on")))
+	if ((v = dsl_lookup(node, "onto")))
 		ok = lower_surface(ctx, v, where, g) && ok;
 	if ((v = dsl_lookup(node, "in")))
 		ok = lower_volume(ctx, v, where, g) && ok;
@@ -456,13 +456,13 @@ static bool lower_layout(struct dsl_ctx *ctx, const struct node *node, const cha
 	return ok;
 }
 
-/* group -> { name: name, assets: [name, ...], count: count, on: surface,
+/* group -> { name: name, assets: [name, ...], count: count, onto: surface,
  *            rotation_y?: dist, no_overlap?: bool, max_tries?: integer,
  *            material?: name, class?: name, probability?: number } */
 static bool lower_group(struct dsl_ctx *ctx, const struct node *node, int index,
 			struct plan_scatter *g)
 {
-	static const char *const keys[] = {"name", "assets", "count", "on?", "in?", "rotation_y?",
+	static const char *const keys[] = {"name", "assets", "count", "onto?", "in?", "rotation_y?",
 					   "rotation?", "scale?", "no_overlap?", "avoid?", "max_tries?",
 					   "material?", "class?", "probability?", NULL};
 	char where[DSL_PATH_MAX];

@@ -43,7 +43,7 @@ assets:
   wall_back: {box: [6.0, 3.0, 0.02]}
   wall_side: {box: [0.02, 3.0, 6.0]}
   # Three tables, each a top and its legs; the top surface is the highest
-  # point of each, which is where `on: {object: table}` puts the props.
+  # point of each, which is where `onto: {object: table}` puts the props.
   desk:
     class: table
     parts:
@@ -88,7 +88,7 @@ scatter:
   - name: props
     assets: {choice: [props, keyboard], weights: [6, 1]}
     count: {uniform_int: [3, 10]}
-    on: {object: table, margin: 0.05}
+    onto: {object: table, margin: 0.05}
     rotation_y: {uniform: [0, 360]}
     scale: {normal: {mean: 1.0, std: 0.1, clamp: [0.8, 1.2]}}
     no_overlap: true
@@ -98,7 +98,7 @@ scatter:
     assets: [router]
     count: 1
     probability: 0.33
-    on: {object: table, margin: 0.05}
+    onto: {object: table, margin: 0.05}
     rotation_y: {uniform: [0, 360]}
     no_overlap: true
     material: prop

@@ -76,7 +76,7 @@ scatter:
   - name: props
     assets: [book, mug, ball, monitor, keyboard]
     count: {uniform_int: [3, 12]}
-    on: {rectangle: {x: [-0.75, 0.75], z: [-0.75, -0.05], y: 0.75}}
+    onto: {rectangle: {x: [-0.75, 0.75], z: [-0.75, -0.05], height: 0.75}}
     rotation_y: {uniform: [0, 360]}
     no_overlap: true
     material: prop
@@ -86,7 +86,7 @@ scatter:
     assets: [router]
     count: 1
     probability: 0.5
-    on: {rectangle: {x: [-0.75, 0.75], z: [-0.75, -0.05], y: 0.75}}
+    onto: {rectangle: {x: [-0.75, 0.75], z: [-0.75, -0.05], height: 0.75}}
     rotation_y: {uniform: [0, 360]}
     no_overlap: true
     material: prop

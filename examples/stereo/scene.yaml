@@ -51,7 +51,7 @@ scatter:
   - name: props
     assets: [book, mug, ball, box]
     count: {uniform_int: [4, 10]}
-    on: {rectangle: {x: [-0.7, 0.7], z: [-0.4, 0.4], y: 0.75}}
+    onto: {rectangle: {x: [-0.7, 0.7], z: [-0.4, 0.4], height: 0.75}}
     rotation_y: {uniform: [0, 360]}
     no_overlap: true
     material: paint

@@ -70,19 +70,19 @@ scatter:
     name: left_low
     assets: {choice: [small_box, large_box, flat_box], weights: [3, 2, 1]}
     count: {uniform_int: [6, 14]}
-    on: {rectangle: {x: [-1.95, -1.25], z: [-5.8, 5.8], y: 0.1}}
+    onto: {rectangle: {x: [-1.95, -1.25], z: [-5.8, 5.8], height: 0.1}}
     rotation_y: {normal: {mean: 0, std: 5}}
     no_overlap: true
     material: cardboard
-  - {<<: *shelf, name: left_mid, on: {rectangle: {x: [-1.95, -1.25], z: [-5.8, 5.8], y: 0.9}}}
-  - {<<: *shelf, name: left_top, on: {rectangle: {x: [-1.95, -1.25], z: [-5.8, 5.8], y: 1.7}}}
-  - {<<: *shelf, name: right_low, on: {rectangle: {x: [1.25, 1.95], z: [-5.8, 5.8], y: 0.1}}}
-  - {<<: *shelf, name: right_mid, on: {rectangle: {x: [1.25, 1.95], z: [-5.8, 5.8], y: 0.9}}}
-  - {<<: *shelf, name: right_top, on: {rectangle: {x: [1.25, 1.95], z: [-5.8, 5.8], y: 1.7}}}
+  - {<<: *shelf, name: left_mid, onto: {rectangle: {x: [-1.95, -1.25], z: [-5.8, 5.8], height: 0.9}}}
+  - {<<: *shelf, name: left_top, onto: {rectangle: {x: [-1.95, -1.25], z: [-5.8, 5.8], height: 1.7}}}
+  - {<<: *shelf, name: right_low, onto: {rectangle: {x: [1.25, 1.95], z: [-5.8, 5.8], height: 0.1}}}
+  - {<<: *shelf, name: right_mid, onto: {rectangle: {x: [1.25, 1.95], z: [-5.8, 5.8], height: 0.9}}}
+  - {<<: *shelf, name: right_top, onto: {rectangle: {x: [1.25, 1.95], z: [-5.8, 5.8], height: 1.7}}}
   - name: on_pallet
     assets: [small_box, large_box]
     count: {uniform_int: [1, 4]}
-    on: {object: pallet, margin: 0.02}
+    onto: {object: pallet, margin: 0.02}
     rotation_y: {choice: [0, 90, 180, 270]}
     no_overlap: true
     material: cardboard

@@ -32,3 +32,12 @@ test('import_noise', find_program('test_import_noise.sh'), env: noise_env,
 # (the test skips, saying why, where it is not).
 test('dsl_schema_examples', find_program('sh'), args: [files('schema_examples.sh')],
   workdir: meson.project_source_root(), suite: 'dsl')
+
+# Every example survives PyYAML (YAML 1.1) and compiles to the same plan,
+# and no key of the schema is a YAML 1.1 boolean word (the test skips,
+# saying why, where PyYAML is not installed).
+python3_dsl = find_program('python3', required: false)
+if python3_dsl.found()
+  test('dsl_yaml11_round_trip', python3_dsl, args: files('yaml11_round_trip.py'), env: test_env,
+    depends: sdgc_exe, suite: 'dsl', timeout: 120)
+endif

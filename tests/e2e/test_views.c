@@ -68,7 +68,7 @@ static const char scene_text[] =
 	"  - name: props\n"
 	"    assets: [ball, mug]\n"
 	"    count: {uniform_int: [2, 6]}\n"
-	"    on: {rectangle: {x: [-1.2, 1.2], z: [-1.2, 1.2], y: 0}}\n"
+	"    onto: {rectangle: {x: [-1.2, 1.2], z: [-1.2, 1.2], height: 0}}\n"
 	"    no_overlap: true\n"
 	"    material: paint\n"
 	"    class: props\n"

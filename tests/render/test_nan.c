@@ -31,7 +31,7 @@ static const char scene[] =
 	"  - {name: floor, asset: cube, position: [0, -0.5, 0], material: grey}\n"
 	"  - {name: zero_area, asset: bad, position: [0, 0.5, 0], material: grey, class: thing}\n"
 	"scatter:\n"
-	"  - {name: tiny, assets: [cube], count: 5, on: {rectangle: {x: [-1, 1], z: [-1, 1], y: 0}},\n"
+	"  - {name: tiny, assets: [cube], count: 5, onto: {rectangle: {x: [-1, 1], z: [-1, 1], height: 0}},\n"
 	"     scale: 1e-30, material: grey, class: thing}\n"
 	"lights:\n"
 	"  - sphere: {position: [0, 3, 0], radius: 0.2, power: 100}\n"

@@ -239,7 +239,7 @@ static void uniform_int_draws_each_count_equally(void **state)
 {
 	(void)state;
 	struct plan *plan = compile(BASE "scatter:\n  - {name: props, assets: [cube], material: grey,\n"
-				   "     count: {uniform_int: [3, 12]}, on: {rectangle: {x: [-1, 1], z: [-1, 1], y: 0}}}\n");
+				   "     count: {uniform_int: [3, 12]}, onto: {rectangle: {x: [-1, 1], z: [-1, 1], height: 0}}}\n");
 	struct frame frame;
 	int counts[16] = {0};
 	struct stats s = {0};
@@ -262,7 +262,7 @@ static void asset_choice_follows_its_weights(void **state)
 	(void)state;
 	struct plan *plan = compile(BASE "scatter:\n  - {name: props, material: grey, count: 1,\n"
 				   "     assets: {choice: [cube, ball, can], weights: [0.5, 0.3, 0.2]},\n"
-				   "     on: {rectangle: {x: [-1, 1], z: [-1, 1], y: 0}}}\n"
+				   "     onto: {rectangle: {x: [-1, 1], z: [-1, 1], height: 0}}}\n"
 				   "objects:\n  - {name: table, material: grey, asset: {choice: [ball, can], weights: [3, 1]}}\n");
 	struct frame frame;
 	int scattered[3] = {0}, tables[3] = {0};
@@ -294,7 +294,7 @@ static void material_is_drawn_per_instance_and_class_from_asset(void **state)
 		"objects:\n  - {name: a, asset: cup, material: {choice: [red, blue], weights: [1, 3]}}\n"
 		"  - {name: b, asset: cup, material: red, class: prop}\n"
 		"scatter:\n  - {name: s, assets: [cup, cube], count: 4, material: {choice: [red, blue]},\n"
-		"     on: {rectangle: {x: [-1, 1], z: [-1, 1], y: 0}}}\n");
+		"     onto: {rectangle: {x: [-1, 1], z: [-1, 1], height: 0}}}\n");
 	struct frame frame;
 	int blue_objects = 0, blue_items = 0, items = 0;
 	assert_true(frame_init(&frame, plan));
@@ -320,7 +320,7 @@ static void presence_follows_probability_independently(void **state)
 	(void)state;
 	struct plan *plan = compile(BASE "objects:\n  - {name: router, asset: cube, material: grey, probability: 0.3}\n"
 				   "scatter:\n  - {name: props, assets: [ball], material: grey, count: 2, probability: 0.25,\n"
-				   "     on: {rectangle: {x: [-1, 1], z: [-1, 1], y: 0}}}\n");
+				   "     onto: {rectangle: {x: [-1, 1], z: [-1, 1], height: 0}}}\n");
 	struct frame frame;
 	int routers = 0, groups = 0, both = 0;
 	assert_true(frame_init(&frame, plan));

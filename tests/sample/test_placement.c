@@ -3,7 +3,7 @@
  * Scenes are compiled from text and sampled with the real sampler; each
  * placement is then checked against what the language promises, using the
  * asset's bounds and the instance's transform only:
- *   - on: {object: desk} rests every prop on the desk's top face, inside
+ *   - onto: {object: desk} rests every prop on the desk's top face, inside
  *     it, wherever the desk moves this frame;
  *   - in: {box: ...} puts centres inside the box;
  *   - rotation: random is uniform over orientations (E[R_yy] = 0,
@@ -64,7 +64,7 @@ static void on_object_rests_props_on_its_top_face(void **state)
 		"objects:\n  - {name: desk, asset: desk, material: grey,\n"
 		"     position: {uniform: [[-1, 0.5, -1], [1, 0.9, 1]]}, rotation: {uniform: [[0, 0, 0], [0, 90, 0]]}}\n"
 		"scatter:\n  - {name: props, assets: [cube], material: grey, class: prop, count: 4,\n"
-		"     on: {object: desk, margin: 0.05}, rotation_y: {uniform: [0, 360]}, no_overlap: true}\n");
+		"     onto: {object: desk, margin: 0.05}, rotation_y: {uniform: [0, 360]}, no_overlap: true}\n");
 	struct frame frame;
 	assert_true(frame_init(&frame, plan));
 	int placed = 0;
@@ -125,7 +125,7 @@ static void avoid_keeps_props_off_the_footprint(void **state)
 	struct plan *plan = compile(BASE
 		"objects:\n  - {name: stand, asset: stand, material: grey, position: [0, 0.15, 0]}\n"
 		"scatter:\n  - {name: props, assets: [cube], material: grey, count: 6, avoid: [stand],\n"
-		"     on: {rectangle: {x: [-0.5, 0.5], z: [-0.5, 0.5], y: 0}}, rotation_y: {uniform: [0, 90]}}\n");
+		"     onto: {rectangle: {x: [-0.5, 0.5], z: [-0.5, 0.5], height: 0}}, rotation_y: {uniform: [0, 90]}}\n");
 	struct frame frame;
 	assert_true(frame_init(&frame, plan));
 	int kept_out = 0;

@@ -4,4 +4,4 @@ camera: {position: [0, 1, 3], look_at: [0, 0, 0]}
 materials: {grey: {diffuse: [0.5, 0.5, 0.5]}}
 assets: {cube: {box: [1, 1, 1]}}
 objects: [{name: stand, asset: cube, material: grey}]
-scatter: [{name: props, assets: [cube], count: 2, material: grey, avoid: [stnad], on: {rectangle: {x: [0, 1], z: [0, 1], y: 0}}}]
+scatter: [{name: props, assets: [cube], count: 2, material: grey, avoid: [stnad], onto: {rectangle: {x: [0, 1], z: [0, 1], height: 0}}}]

@@ -8,5 +8,5 @@ scatter:
   - name: crates
     assets: [cube]
     count: 2.5
-    on: {rectangle: {x: [-1, 1], z: [-1, 1], y: 0}}
+    onto: {rectangle: {x: [-1, 1], z: [-1, 1], height: 0}}
     material: grey

@@ -4,4 +4,4 @@ camera: {position: [0, 1, 3], look_at: [0, 0, 0]}
 materials: {grey: {diffuse: [0.5, 0.5, 0.5]}}
 assets: {cube: {box: [1, 1, 1]}}
 objects: [{name: desk, asset: cube, material: grey}]
-scatter: [{name: props, assets: [cube], count: 2, material: grey, on: {object: dsek}}]
+scatter: [{name: props, assets: [cube], count: 2, material: grey, onto: {object: dsek}}]

@@ -8,10 +8,10 @@ scatter:
   - name: sand
     assets: [cube]
     count: {uniform_int: [0, 40000]}
-    on: {rectangle: {x: [-1, 1], z: [-1, 1], y: 0}}
+    onto: {rectangle: {x: [-1, 1], z: [-1, 1], height: 0}}
     material: grey
   - name: gravel
     assets: [cube]
     count: {uniform_int: [0, 40000]}
-    on: {rectangle: {x: [-1, 1], z: [-1, 1], y: 0}}
+    onto: {rectangle: {x: [-1, 1], z: [-1, 1], height: 0}}
     material: grey
