@@ -55,10 +55,25 @@ int tool_usage_error(const char *fmt, ...)
 	return TOOL_USAGE;
 }
 
+/* ---- Input files -------------------------------------------------------- */
+
+bool tool_regular_file(const char *path)
+{
+	struct stat st;
+	if (stat(path, &st) != 0)
+		return tool_error(TOOL_NOINPUT, path, "%s", strerror(errno));
+	if (!S_ISREG(st.st_mode))
+		return tool_error(TOOL_DATAERR, path, "not a regular file (a folder, a FIFO or a device "
+				  "is never opened, so never waited on)");
+	return true;
+}
+
 /* ---- classes.json ------------------------------------------------------- */
 
 static json_t *load_json(const char *path)
 {
+	if (!tool_regular_file(path))
+		return NULL;
 	json_error_t error;
 	json_t *root = json_load_file(path, 0, &error);
 	if (root)
@@ -161,47 +176,112 @@ static bool is_int(const json_t *object, const char *key)
 	return json_is_integer(json_object_get(object, key));
 }
 
-/* What the tools rely on in an instance; NULL if fine, else what is wrong. */
-static const char *check_instance(const json_t *instance)
+static json_int_t int_of(const json_t *object, const char *key)
 {
-	if (!is_int(instance, "id") || !is_int(instance, "class_id") || !is_int(instance, "pixels"))
-		return "an instance lacks an integer \"id\", \"class_id\" or \"pixels\"";
-	const json_t *bbox = json_object_get(instance, "bbox");
-	if (json_is_null(bbox) && json_integer_value(json_object_get(instance, "pixels")) == 0)
-		return NULL;
-	if (!json_is_array(bbox) || json_array_size(bbox) != 4)
-		return "a visible instance has no 4-number \"bbox\"";
-	for (size_t i = 0; i < 4; i++)
-		if (!json_is_integer(json_array_get(bbox, i)))
-			return "a \"bbox\" holds a non-integer";
-	return NULL;
+	return json_integer_value(json_object_get(object, key));
 }
 
-/* NULL if the line has everything the tools use, else what is missing. */
-static const char *check_frame(const json_t *frame)
+/* A problem found in a line, for the message: what, and in which
+ * instance (0: the line itself). */
+struct line_problem {
+	char text[200];
+	long instance;
+};
+
+static bool problem(struct line_problem *p, long instance, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+static bool problem(struct line_problem *p, long instance, const char *fmt, ...)
+{
+	va_list args;
+	va_start(args, fmt);
+	vsnprintf(p->text, sizeof p->text, fmt, args);
+	va_end(args);
+	p->instance = instance;
+	return false;
+}
+
+/* Ids as sdgc writes them: a class id is 16 bits (classes.json's range),
+ * an instance id 1..65535 (0 is no object), and the pixels an instance
+ * covers are at most the image's. */
+static bool check_ids(const json_t *instance, long n, json_int_t area, struct line_problem *p)
+{
+	json_int_t id = int_of(instance, "id"), class_id = int_of(instance, "class_id");
+	json_int_t pixels = int_of(instance, "pixels");
+	if (id < 1 || id > 65535)
+		return problem(p, n, "\"id\" %" JSON_INTEGER_FORMAT " is outside 1..65535", id);
+	if (class_id < 0 || class_id > 65535)
+		return problem(p, n, "\"class_id\" %" JSON_INTEGER_FORMAT " is outside 0..65535",
+			       class_id);
+	if (pixels < 0 || pixels > area)
+		return problem(p, n, "\"pixels\" %" JSON_INTEGER_FORMAT " is outside 0..%"
+			       JSON_INTEGER_FORMAT ", the image's", pixels, area);
+	return true;
+}
+
+/* A box as sdgc writes it: inclusive pixel columns and rows, its corners
+ * in order and inside the image. */
+static bool check_box(const json_t *bbox, long n, json_int_t width, json_int_t height,
+		      struct line_problem *p)
+{
+	json_int_t b[4];
+	for (size_t i = 0; i < 4; i++) {
+		if (!json_is_integer(json_array_get(bbox, i)))
+			return problem(p, 0, "a \"bbox\" holds a non-integer");
+		b[i] = json_integer_value(json_array_get(bbox, i));
+	}
+	if (b[0] < 0 || b[1] < 0 || b[0] > b[2] || b[1] > b[3] || b[2] >= width || b[3] >= height)
+		return problem(p, n, "\"bbox\" [%" JSON_INTEGER_FORMAT ", %" JSON_INTEGER_FORMAT ", %"
+			       JSON_INTEGER_FORMAT ", %" JSON_INTEGER_FORMAT "] is not a box of the %"
+			       JSON_INTEGER_FORMAT " x %" JSON_INTEGER_FORMAT " image, with x_min <= x_max "
+			       "and y_min <= y_max", b[0], b[1], b[2], b[3], width, height);
+	return true;
+}
+
+/* What the tools rely on in instance n (from 1) of a width x height
+ * frame; true if fine, else what is wrong in *p. */
+static bool check_instance(const json_t *instance, long n, json_int_t width, json_int_t height,
+			   struct line_problem *p)
+{
+	if (!is_int(instance, "id") || !is_int(instance, "class_id") || !is_int(instance, "pixels"))
+		return problem(p, 0, "an instance lacks an integer \"id\", \"class_id\" or \"pixels\"");
+	if (!check_ids(instance, n, width * height, p))
+		return false;
+	const json_t *bbox = json_object_get(instance, "bbox");
+	if (json_is_null(bbox) && int_of(instance, "pixels") == 0)
+		return true;
+	if (!json_is_array(bbox) || json_array_size(bbox) != 4)
+		return problem(p, 0, "a visible instance has no 4-number \"bbox\"");
+	return check_box(bbox, n, width, height, p);
+}
+
+/* Does the line have everything the tools use, in range? Else what is
+ * wrong, in *p. The image is at most 16384 pixels a side, as sdgc's
+ * render.resolution. */
+static bool check_frame(const json_t *frame, struct line_problem *p)
 {
 	if (!json_is_object(frame))
-		return "not a JSON object";
-	if (!is_int(frame, "index") || json_integer_value(json_object_get(frame, "index")) < 0)
-		return "no non-negative integer \"index\"";
+		return problem(p, 0, "not a JSON object");
+	if (!is_int(frame, "index") || int_of(frame, "index") < 0)
+		return problem(p, 0, "no non-negative integer \"index\"");
 	if (!json_is_object(json_object_get(frame, "files")))
-		return "no \"files\" object";
+		return problem(p, 0, "no \"files\" object");
 	const json_t *camera = json_object_get(frame, "camera");
-	if (!is_int(camera, "width") || !is_int(camera, "height") ||
-	    json_integer_value(json_object_get(camera, "width")) <= 0 ||
-	    json_integer_value(json_object_get(camera, "height")) <= 0)
-		return "no positive \"camera\" \"width\" and \"height\"";
+	if (!is_int(camera, "width") || !is_int(camera, "height") || int_of(camera, "width") <= 0 ||
+	    int_of(camera, "height") <= 0)
+		return problem(p, 0, "no positive \"camera\" \"width\" and \"height\"");
+	json_int_t width = int_of(camera, "width"), height = int_of(camera, "height");
+	if (width > 16384 || height > 16384)
+		return problem(p, 0, "\"camera\" %" JSON_INTEGER_FORMAT " x %" JSON_INTEGER_FORMAT
+			       " is larger than 16384 x 16384", width, height);
 	const json_t *instances = json_object_get(frame, "instances");
 	if (!json_is_array(instances))
-		return "no \"instances\" array";
+		return problem(p, 0, "no \"instances\" array");
 	size_t i;
 	const json_t *instance;
-	json_array_foreach(instances, i, instance) {
-		const char *problem = check_instance(instance);
-		if (problem)
-			return problem;
-	}
-	return NULL;
+	json_array_foreach(instances, i, instance)
+		if (!check_instance(instance, (long)i + 1, width, height, p))
+			return false;
+	return true;
 }
 
 static bool add_frame(struct tool_dataset *ds, size_t offset, long index, size_t *capacity)
@@ -231,9 +311,95 @@ static bool add_frame(struct tool_dataset *ds, size_t offset, long index, size_t
 	return true;
 }
 
+/* ---- Frames and files named twice ---------------------------------------- */
+
+/* What a line claims, by a 128-bit key: its (index, view), and each file
+ * it names. Two lines with one key are one frame listed twice, which
+ * would become two images of one frame, or one file claimed by two
+ * frames, which a tool writing a file per image would silently merge. */
+struct claim {
+	uint64_t key[2];
+	long line;
+	const char *what; /* "frame" or "file" */
+};
+
+struct claims {
+	struct claim *items;
+	size_t count, capacity;
+	bool failed;
+};
+
+/* FNV-1a over a string, from `seed`. */
+static uint64_t hash_text(const char *text, uint64_t seed)
+{
+	uint64_t h = seed;
+	for (const unsigned char *c = (const unsigned char *)text; *c; c++)
+		h = (h ^ *c) * 0x100000001b3u;
+	return h;
+}
+
+static void claim(struct claims *c, uint64_t a, uint64_t b, long line, const char *what)
+{
+	if (c->count == c->capacity && !c->failed) {
+		size_t grown = c->capacity ? 2 * c->capacity : 256;
+		struct claim *items = realloc(c->items, grown * sizeof *items);
+		c->failed = !items;
+		c->items = items ? items : c->items;
+		c->capacity = items ? grown : c->capacity;
+	}
+	if (!c->failed)
+		c->items[c->count++] = (struct claim){{a, b}, line, what};
+}
+
+/* The frame's (index, view) and the path of every file it names. */
+static void claim_line(struct claims *c, const json_t *frame, long line)
+{
+	const char *view = tool_frame_view(frame);
+	claim(c, (uint64_t)tool_frame_index(frame), view ? hash_text(view, 0xcbf29ce484222325u) : 0,
+	      line, "frame");
+	const char *kind;
+	const json_t *file;
+	json_object_foreach((json_t *)json_object_get(frame, "files"), kind, file)
+		if (json_is_string(file))
+			claim(c, hash_text(json_string_value(file), 0xcbf29ce484222325u),
+			      hash_text(json_string_value(file), 0x84222325cbf29ce4u), line, "file");
+}
+
+static int by_key(const void *a, const void *b)
+{
+	const struct claim *x = a, *y = b;
+	int what = strcmp(y->what, x->what); /* frames first: a repeated frame repeats its files */
+	if (what)
+		return what;
+	for (int i = 0; i < 2; i++)
+		if (x->key[i] != y->key[i])
+			return x->key[i] < y->key[i] ? -1 : 1;
+	return x->line < y->line ? -1 : x->line > y->line;
+}
+
+/* The first key claimed by two lines, reported at the later line. */
+static bool check_claims(struct claims *c, const char *path)
+{
+	if (c->failed)
+		return tool_error(TOOL_INTERNAL, path, "out of memory");
+	qsort(c->items, c->count, sizeof *c->items, by_key);
+	for (size_t i = 1; i < c->count; i++) {
+		const struct claim *a = &c->items[i - 1], *b = &c->items[i];
+		if (strcmp(a->what, b->what) != 0 || memcmp(a->key, b->key, sizeof a->key) != 0)
+			continue;
+		char where[4400];
+		snprintf(where, sizeof where, "%s:%ld", path, b->line);
+		return tool_error(TOOL_DATAERR, where, strcmp(b->what, "frame") == 0
+				  ? "the same frame (index and view) as line %ld: a frame is listed once"
+				  : "names a file that line %ld names too: each frame has files of its own",
+				  a->line);
+	}
+	return true;
+}
+
 /* Check one line (NUL-terminated in ds->text at `offset`) and note it. */
 static bool check_line(struct tool_dataset *ds, const char *path, long number, size_t offset,
-		       size_t *capacity)
+		       size_t *capacity, struct claims *claims)
 {
 	char where[4400];
 	snprintf(where, sizeof where, "%s:%ld", path, number);
@@ -241,11 +407,16 @@ static bool check_line(struct tool_dataset *ds, const char *path, long number, s
 	json_t *frame = json_loads(ds->text + offset, 0, &error);
 	if (!frame)
 		return tool_error(TOOL_DATAERR, where, "invalid JSON (a truncated line?): %s", error.text);
-	const char *problem = check_frame(frame);
-	long index = problem ? -1 : tool_frame_index(frame);
+	struct line_problem p = {"", 0};
+	bool ok = check_frame(frame, &p);
+	long index = ok ? tool_frame_index(frame) : -1;
+	if (ok)
+		claim_line(claims, frame, number);
 	json_decref(frame);
-	if (problem)
-		return tool_error(TOOL_DATAERR, where, "%s", problem);
+	if (!ok && p.instance)
+		return tool_error(TOOL_DATAERR, where, "instance %ld: %s", p.instance, p.text);
+	if (!ok)
+		return tool_error(TOOL_DATAERR, where, "%s", p.text);
 	return add_frame(ds, offset, index, capacity);
 }
 
@@ -264,10 +435,13 @@ static bool has_shard_manifests(const char *dir)
 /* The whole manifest, NUL-terminated, into ds->text. */
 static bool read_manifest(struct tool_dataset *ds, const char *path, size_t *length)
 {
-	FILE *f = fopen(path, "rb");
-	if (!f && errno == ENOENT && has_shard_manifests(ds->dir))
+	struct stat st;
+	if (stat(path, &st) != 0 && errno == ENOENT && has_shard_manifests(ds->dir))
 		return tool_error(TOOL_NOINPUT, path, "missing, but there are shard manifests: "
 				  "join them first with 'sdgc-merge -n N %s'", ds->dir);
+	if (!tool_regular_file(path))
+		return false;
+	FILE *f = fopen(path, "rb");
 	if (!f)
 		return tool_error(TOOL_NOINPUT, path, "%s", strerror(errno));
 	size_t capacity = 1 << 16;
@@ -306,6 +480,7 @@ static bool load_manifest(struct tool_dataset *ds, const char *path)
 		return false;
 	bool ok = true;
 	long number = 0;
+	struct claims claims = {NULL, 0, 0, false};
 	for (size_t at = 0; ok && at < length; number++) {
 		char *end = memchr(ds->text + at, '\n', length - at);
 		/* sdgc ends every line it writes with a newline: one without is a
@@ -313,13 +488,16 @@ static bool load_manifest(struct tool_dataset *ds, const char *path)
 		if (!end) {
 			char where[4400];
 			snprintf(where, sizeof where, "%s:%ld", path, number + 1);
+			free(claims.items);
 			return tool_error(TOOL_DATAERR, where, "truncated line (no newline at its end)");
 		}
 		*end = '\0';
 		if (end > ds->text + at)
-			ok = check_line(ds, path, number + 1, at, &capacity);
+			ok = check_line(ds, path, number + 1, at, &capacity, &claims);
 		at = (size_t)(end - ds->text) + 1;
 	}
+	ok = ok && check_claims(&claims, path);
+	free(claims.items);
 	return ok;
 }
 

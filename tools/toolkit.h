@@ -47,6 +47,11 @@ bool tool_error(int status, const char *path, const char *fmt, ...)
 /* A usage error: the message, then "Try 'program --help'." */
 int tool_usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
+/* Is `path` there and a regular file? Else an error (66 when it is
+ * missing or unreadable, 65 when it is a folder, a FIFO or a device,
+ * which is refused rather than opened: a FIFO would wait forever). */
+bool tool_regular_file(const char *path);
+
 /* ---- The class table (classes.json) ---------------------------------------- */
 
 struct tool_class {
@@ -90,8 +95,11 @@ struct tool_dataset {
 
 /* Load classes.json and frames.jsonl. Each line is checked for what the
  * tools rely on (index, files, camera size, instances with id, class_id,
- * pixels, bbox), so a truncated or hand-edited line is reported with its
- * line number instead of crashing a tool later. */
+ * pixels, bbox), in the ranges sdgc writes (ids of 16 bits, boxes inside
+ * the image with their corners in order), and no two lines may be one
+ * frame (index and view) or name one file, so a truncated or hand-edited
+ * line is reported with its line number instead of turning into a wrong
+ * annotation or a crash later. */
 bool tool_dataset_load(struct tool_dataset *ds, const char *dir);
 void tool_dataset_finish(struct tool_dataset *ds);
 

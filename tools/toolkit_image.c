@@ -36,6 +36,8 @@ static bool read_image(const char *path, int *width, int *height, int *channels,
 		       enum image_type type, void **pixels)
 {
 	char err[512];
+	if (!tool_regular_file(path))
+		return false;
 	if (access(path, R_OK) != 0)
 		return tool_error(TOOL_NOINPUT, path, "%s", strerror(errno));
 	if (!image_read(path, width, height, channels, type, pixels, err, sizeof err))
@@ -45,6 +47,8 @@ static bool read_image(const char *path, int *width, int *height, int *channels,
 
 bool tool_read_mask(const char *path, int *width, int *height, uint16_t **ids)
 {
+	if (!tool_regular_file(path)) /* before png_bit_depth opens it */
+		return false;
 	if (access(path, R_OK) != 0)
 		return tool_error(TOOL_NOINPUT, path, "%s", strerror(errno));
 	int depth = png_bit_depth(path);

@@ -32,6 +32,11 @@ test('merge', find_program('test_merge.sh'), env: test_env,
 test('identity', find_program('test_identity.sh'), env: test_env,
   depends: [sdgc_exe, sdgc_merge_exe], timeout: 300)
 
+# What sdgc never writes is refused by the tools, named, with 65: FIFOs
+# for masks and manifests, a frame listed twice, one file named twice.
+test('tool_inputs', find_program('test_tool_inputs.sh'), env: tools_env, depends: tool_exes,
+  timeout: 120)
+
 python3 = find_program('python3', required: false)
 if python3.found()
   foreach check : ['coco', 'chromium']

@@ -543,8 +543,22 @@ static void yolo_polygons_cover_masks(void **state)
 
 /* ---- sdgc-split ----------------------------------------------------------------- */
 
-/* A manifest of `count` frames that differ only in their index (split
- * needs nothing else), with the real classes.json. */
+/* Name the frame's files after `index`, as sdgc does: rgb/00000012.png. */
+static void frame_files_of(json_t *frame, size_t index)
+{
+	const char *kind;
+	json_t *file;
+	json_object_foreach(json_object_get(frame, "files"), kind, file) {
+		const char *dot = strrchr(json_string_value(file), '.');
+		char name[200];
+		snprintf(name, sizeof name, "%s/%08zu%s", kind, index, dot ? dot : "");
+		json_string_set(file, name);
+	}
+}
+
+/* A manifest of `count` frames that differ only in their index and file
+ * names (split needs nothing else; the files are not there), with the
+ * real classes.json. */
 static void fake_dataset(const char *dir, size_t count)
 {
 	mkdir(dir, 0777);
@@ -556,6 +570,7 @@ static void fake_dataset(const char *dir, size_t count)
 	char *text = malloc(capacity);
 	for (size_t i = 0; i < count; i++) {
 		json_object_set_new(frame, "index", json_integer((json_int_t)i));
+		frame_files_of(frame, i); /* each frame has files of its own */
 		char *line = json_dumps(frame, JSON_COMPACT);
 		size_t n = strlen(line);
 		assert_true(size + n + 1 < capacity);
