@@ -324,11 +324,33 @@ static bool take_line(struct merge *m, int64_t key, FILE *out, bool *found)
 	return ok;
 }
 
+/* The first frame index from `index` on that some stream holds, or
+ * m->frames when none does: the frames before it are missing, and are
+ * passed over at once, so the work follows what the folder holds, not
+ * -n. A stream left behind `index` (out of order, already reported)
+ * holds nothing ahead. */
+static int64_t next_held(const struct merge *m, int64_t index)
+{
+	int64_t next = m->frames;
+	for (int i = 0; i < m->stream_count; i++) {
+		int64_t key = m->streams[i].key;
+		if (key >= 0 && key / m->views >= index && key / m->views < next)
+			next = key / m->views;
+	}
+	return next;
+}
+
 static bool merge_all(struct merge *m, FILE *out)
 {
 	bool ok = true;
 	int64_t gap_from = -1;
 	for (int64_t index = 0; index < m->frames; index++) {
+		int64_t next = next_held(m, index);
+		if (next > index) {
+			gap_from = gap_from < 0 ? index : gap_from;
+			if ((index = next) >= m->frames)
+				break;
+		}
 		bool found = true;
 		for (int v = 0; v < m->views; v++) {
 			bool there;

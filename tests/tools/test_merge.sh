@@ -64,6 +64,16 @@ else
 	echo "note: GNU parallel cannot be installed here; its case was not run"
 fi
 
+# A dataset of 10^12 frames of which the folder holds 3 (6..8, a
+# --first piece): the work follows what the folder holds, so the two
+# gaps around them are listed within seconds, not after hours.
+render --first 6 -n 3 -o "$work/huge"
+status=0
+timeout -s KILL 20 "$merge" -n 1000000000000 "$work/huge" 2> "$work/err" || status=$?
+[ "$status" = 1 ] || fail "-n 10^12: exit $status, not 1 (137: it ran out of time): $(cat "$work/err")"
+grep -q '^  0-5  render them with:$' "$work/err" && grep -q '^  9-999999999999  render them with:$' "$work/err" ||
+	fail "-n 10^12: the gaps are not listed: $(cat "$work/err")"
+
 # Two different lines for one frame: two datasets mixed.
 sed 's/"seed":0/"seed":1/' "$work/ds/frames.shard-00001-of-00004.jsonl" > "$work/ds/frames.jsonl"
 if "$merge" -n 12 "$work/ds" 2> "$work/err"; then fail "merge of mixed datasets succeeded"; fi
