@@ -2,32 +2,22 @@
  *
  * The method, so it can be checked: Planck's law gives a blackbody's
  * spectral radiance; integrating it against the CIE 1931 2-degree colour
- * matching functions from 360 to 830 nm (1 nm steps) gives its XYZ; the
- * standard XYZ -> linear sRGB (D65) matrix gives RGB, negative components
- * (outside the gamut, below about 1900 K) are clipped, and the result is
- * scaled to luminance Y = 1 so temperature changes colour, not power.
+ * matching functions, tabulated from 360 to 830 nm in 1 nm steps
+ * (cie1931.h), gives its XYZ; the standard XYZ -> linear sRGB matrix
+ * (IEC 61966-2-1) gives RGB, negative components (outside the gamut,
+ * below about 1900 K) are clipped, and the result is scaled to luminance
+ * Y = 1 so temperature changes colour, not power.
  *
- * The matching functions are the multi-lobe Gaussian fit of Wyman, Sloan
- * and Shirley, "Simple Analytic Approximations to the CIE XYZ Color
- * Matching Functions", JCGT 2(2), 2013, which is within the accuracy of the
- * tabulated data for this purpose. */
+ * The white point is the Planckian locus's own, not D65's: 6500 K is a
+ * blackbody, a little pinker than sRGB's white (D65 is daylight, 6504 K
+ * off the locus), and no temperature gives exactly (1, 1, 1).
+ * tests/render/blackbody.py holds the conversion to the same integral
+ * done with the CIE's own table, from 1000 K to 40 000 K. */
 #include "color.h"
 
 #include <math.h>
 
-static double lobe(double x, double mu, double s1, double s2)
-{
-	double t = (x - mu) / (x < mu ? s1 : s2);
-	return exp(-0.5 * t * t);
-}
-
-static void cie_xyz_bar(double nm, double *x, double *y, double *z)
-{
-	*x = 1.056 * lobe(nm, 599.8, 37.9, 31.0) + 0.362 * lobe(nm, 442.0, 16.0, 26.7) -
-	     0.065 * lobe(nm, 501.1, 20.4, 26.2);
-	*y = 0.821 * lobe(nm, 568.8, 46.9, 40.5) + 0.286 * lobe(nm, 530.9, 16.3, 31.1);
-	*z = 1.217 * lobe(nm, 437.0, 11.8, 36.0) + 0.681 * lobe(nm, 459.0, 26.0, 13.8);
-}
+#include "cie1931.h"
 
 /* Planck's law, up to a constant factor that the normalisation removes. */
 static double planck(double nm, double kelvin)
@@ -40,10 +30,10 @@ static double planck(double nm, double kelvin)
 vec3 color_blackbody_rgb(float kelvin)
 {
 	double X = 0, Y = 0, Z = 0;
-	for (int nm = 360; nm <= 830; nm++) {
-		double xb, yb, zb, p = planck(nm, kelvin);
-		cie_xyz_bar(nm, &xb, &yb, &zb);
-		X += p * xb, Y += p * yb, Z += p * zb;
+	for (int nm = CIE1931_FIRST_NM; nm <= CIE1931_LAST_NM; nm++) {
+		const double *bar = cie1931_xyz_bar[nm - CIE1931_FIRST_NM];
+		double p = planck(nm, kelvin);
+		X += p * bar[0], Y += p * bar[1], Z += p * bar[2];
 	}
 	double r = 3.2404542 * X - 1.5371385 * Y - 0.4985314 * Z;
 	double g = -0.9692660 * X + 1.8760108 * Y + 0.0415560 * Z;

@@ -10,6 +10,14 @@ endforeach
 test('render_reference', executable('test_render_reference', 'test_reference.c',
     include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep]),
   workdir: meson.project_source_root(), timeout: 300)
+# A lamp's colour temperature against Planck's law over the CIE's own
+# tabulated observer (colour-science, test side; skipped without it).
+print_blackbody = executable('print_blackbody', 'print_blackbody.c', dependencies: libsdgc_dep)
+python3_render = find_program('python3', required: false)
+if python3_render.found()
+  test('render_blackbody', python3_render, args: [files('blackbody.py'), print_blackbody],
+    timeout: 60)
+endif
 test('nan', executable('test_nan', 'test_nan.c',
     include_directories: test_inc, dependencies: libsdgc_dep),
   env: test_env, depends: sdgc_exe, timeout: 120)
