@@ -34,6 +34,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -46,6 +47,7 @@
 #include <assimp/scene.h>
 
 #include "clock.h"
+#include "input_file.h"
 
 enum { FLAG_NORMALS = 1, FLAG_UVS = 2, FLAG_COLOR = 4, FLAG_TEXTURE = 8 };
 
@@ -414,6 +416,73 @@ static void explain_exit(int status, bool timed_out, const char *path, unsigned 
 		snprintf(err, err_size, "cannot import %s: the importer stopped without a reply", path);
 }
 
+/* ---- What a file declares, checked before it is imported --------------- */
+
+static bool has_extension(const char *path, const char *extension)
+{
+	size_t n = strlen(path), e = strlen(extension);
+	return n > e && strcasecmp(path + n - e, extension) == 0;
+}
+
+/* A PLY header states each element's count before any data ("element
+ * vertex N"): a count above the limit is refused from the header alone,
+ * without waiting for the importer to allocate for it. The header is text
+ * up to "end_header"; only its first 64 KiB are looked at. */
+static bool ply_fits(const char *path, char *err, size_t err_size)
+{
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return true; /* the importer says why */
+	char line[512];
+	unsigned long long count = 0;
+	bool fits = true;
+	for (long seen = 0; fits && seen < 65536 && fgets(line, sizeof line, f); seen += (long)strlen(line)) {
+		if (strncmp(line, "end_header", 10) == 0)
+			break;
+		if (sscanf(line, "element vertex %llu", &count) == 1 && count > PLAN_MESH_MAX_VERTICES)
+			fits = false;
+	}
+	fclose(f);
+	if (!fits)
+		snprintf(err, err_size, "%s declares %llu vertices in its header: expected at most %llu "
+			 "(raise it with --limit mesh_vertices=N)", path, count,
+			 (unsigned long long)PLAN_MESH_MAX_VERTICES);
+	return fits;
+}
+
+/* The material files an OBJ's `mtllib` lines name, which the importer
+ * opens: a FIFO or device among them would hold it until its time limit. */
+static bool obj_materials_regular(const char *path, char *err, size_t err_size)
+{
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return true;
+	const char *slash = strrchr(path, '/');
+	int folder = slash ? (int)(slash - path) + 1 : 0;
+	char line[4096], name[4096], material[8200];
+	const char *kind = NULL;
+	while (!kind && fgets(line, sizeof line, f)) {
+		if (sscanf(line, " mtllib %4095[^\r\n]", name) != 1)
+			continue;
+		snprintf(material, sizeof material, "%.*s%s", folder, path, name);
+		kind = input_file_not_regular(material);
+	}
+	fclose(f);
+	if (kind)
+		snprintf(err, err_size, "cannot import %s: its material file %s (mtllib) is %s, not a "
+			 "file", path, material, kind);
+	return !kind;
+}
+
+static bool declared_fits(const char *path, char *err, size_t err_size)
+{
+	if (has_extension(path, ".ply"))
+		return ply_fits(path, err, err_size);
+	if (has_extension(path, ".obj"))
+		return obj_materials_regular(path, err, err_size);
+	return true;
+}
+
 static unsigned import_seconds(const struct dsl_import_options *o)
 {
 	const char *env = getenv("SDGC_IMPORT_SECONDS");
@@ -428,6 +497,8 @@ bool dsl_import_mesh(const char *path, const struct dsl_import_options *options,
 		      char *err, size_t err_size)
 {
 	unsigned seconds = import_seconds(options);
+	if (!declared_fits(path, err, err_size))
+		return false;
 	int fds[2];
 	if (pipe(fds) != 0) {
 		snprintf(err, err_size, "cannot import %s: pipe: %s", path, strerror(errno));

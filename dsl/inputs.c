@@ -16,6 +16,7 @@
 #include <strings.h>
 
 #include "content_hash.h"
+#include "input_file.h"
 
 /* The scene's folder with its '/', or "" for a scene in the working one. */
 static size_t scene_folder_length(const char *scene)
@@ -81,7 +82,8 @@ static bool note_materials(struct dsl_ctx *ctx, const struct node *at, const cha
 		if (sscanf(line, " mtllib %4095[^\r\n]", name) != 1)
 			continue;
 		snprintf(path, sizeof path, "%.*s%s", folder, obj, name);
-		FILE *probe = fopen(path, "rb");
+		/* A FIFO would block the open: the importer refuses it. */
+		FILE *probe = input_file_not_regular(path) ? NULL : fopen(path, "rb");
 		if (probe) {
 			fclose(probe);
 			ok = dsl_note_input(ctx, at, path);

@@ -52,7 +52,8 @@ done
 # timeout, so a reader that waits fails the case instead of the suite.
 odd=$work/odd
 mkdir -p "$odd/folder.png" "$odd/folder.yaml"
-mkfifo "$odd/fifo.png" "$odd/fifo.obj" "$odd/fifo.yaml"
+mkfifo "$odd/fifo.png" "$odd/fifo.obj" "$odd/fifo.yaml" "$odd/fifo.mtl"
+printf 'mtllib fifo.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' > "$odd/fifo_mtllib.obj"
 printf 'newmtl paint\nmap_Kd fifo.png\n' > "$odd/fifo_texture.mtl"
 printf 'mtllib fifo_texture.mtl\nusemtl paint\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n' \
 	> "$odd/fifo_texture.obj"
@@ -73,6 +74,8 @@ odd_case mesh_fifo 'assets: {a: {mesh: fifo.obj}}' \
 	"$odd/mesh_fifo.yaml:3:20: error: cannot open mesh file '$odd/fifo.obj': it is a FIFO, not a file"
 odd_case mesh_texture_fifo 'assets: {a: {mesh: fifo_texture.obj}}' \
 	"$odd/mesh_texture_fifo.yaml:3:20: error: cannot read the texture that mesh file '$odd/fifo_texture.obj' names: $odd/fifo.png: it is a FIFO, not a file"
+odd_case mesh_mtllib_fifo 'assets: {a: {mesh: fifo_mtllib.obj}}' \
+	"$odd/mesh_mtllib_fifo.yaml:3:20: error: cannot import $odd/fifo_mtllib.obj: its material file $odd/fifo.mtl (mtllib) is a FIFO, not a file"
 # blocked_in_fifo_open PID: wait (up to 30 s) until PID's child is blocked
 # opening a FIFO. A fixed sleep is not enough: on a loaded machine the
 # dynamic loader alone can outlast it, and a SIGTERM that comes before
