@@ -8,9 +8,24 @@
 #include "plan_limits.h"
 #include "rng.h"
 
+/* A light's value `key` drawn from a distribution. Messages name it as
+ * --set does, by the light's kind ("lights[0].sphere.power"); its random
+ * stream is keyed without the kind ("lights[0].power"), the key that the
+ * draws of every scene with lights are made from, so a scene's frames
+ * stay what they are. */
+static bool light_dist(struct dsl_ctx *ctx, const struct node *node, const char *where,
+		       const char *light, const char *key, int dim, struct range range,
+		       struct plan_dist *out)
+{
+	char path[DSL_PATH_MAX];
+	bool ok = dsl_dist(ctx, node, dsl_path(path, "%s.%s", where, key), dim, range, out);
+	out->stream = rng_stream_of(dsl_path(path, "%s.%s", light, key));
+	return ok;
+}
+
 /* A light's colour: temperature?: dist, in kelvin, default 6500. */
-static bool lower_temperature(struct dsl_ctx *ctx, const struct node *node, const char *light,
-			      struct plan_dist *out)
+static bool lower_temperature(struct dsl_ctx *ctx, const struct node *node, const char *where,
+			      const char *light, struct plan_dist *out)
 {
 	char path[DSL_PATH_MAX];
 	const struct node *v;
@@ -18,7 +33,7 @@ static bool lower_temperature(struct dsl_ctx *ctx, const struct node *node, cons
 		.stream = rng_stream_of(dsl_path(path, "%s.temperature", light))};
 	if (!(v = dsl_lookup(node, "temperature")))
 		return true;
-	return dsl_dist(ctx, v, path, 1, RANGE_CLOSED(1000, 40000), out);
+	return light_dist(ctx, v, where, light, "temperature", 1, RANGE_CLOSED(1000, 40000), out);
 }
 
 /* Room for one more light of a kind that holds at most `max`. */
@@ -46,12 +61,12 @@ static bool lower_sphere_light(struct dsl_ctx *ctx, const struct node *node, con
 	struct plan_sphere_light *l = &plan->sphere_lights[plan->sphere_light_count++];
 	bool ok = dsl_check_keys(ctx, node, where, keys);
 	if ((v = dsl_lookup(node, "position")))
-		ok = dsl_dist(ctx, v, dsl_path(path, "%s.position", light), 3, RANGE_ANY, &l->position) && ok;
+		ok = light_dist(ctx, v, where, light, "position", 3, RANGE_ANY, &l->position) && ok;
 	if ((v = dsl_lookup(node, "radius")))
-		ok = dsl_float(ctx, v, dsl_path(path, "%s.radius", light), RANGE_ABOVE(0), &l->radius) && ok;
+		ok = dsl_float(ctx, v, dsl_path(path, "%s.radius", where), RANGE_ABOVE(0), &l->radius) && ok;
 	if ((v = dsl_lookup(node, "power")))
-		ok = dsl_dist(ctx, v, dsl_path(path, "%s.power", light), 1, RANGE_AT_LEAST(0), &l->power) && ok;
-	return lower_temperature(ctx, node, light, &l->temperature) && ok;
+		ok = light_dist(ctx, v, where, light, "power", 1, RANGE_AT_LEAST(0), &l->power) && ok;
+	return lower_temperature(ctx, node, where, light, &l->temperature) && ok;
 }
 
 /* size -> [width, height]   (each greater than 0) */
@@ -82,14 +97,14 @@ static bool lower_rect_light(struct dsl_ctx *ctx, const struct node *node, const
 	l->rotation = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 3};
 	bool ok = dsl_check_keys(ctx, node, where, keys);
 	if ((v = dsl_lookup(node, "position")))
-		ok = dsl_dist(ctx, v, dsl_path(path, "%s.position", light), 3, RANGE_ANY, &l->position) && ok;
+		ok = light_dist(ctx, v, where, light, "position", 3, RANGE_ANY, &l->position) && ok;
 	if ((v = dsl_lookup(node, "rotation")))
-		ok = dsl_dist(ctx, v, dsl_path(path, "%s.rotation", light), 3, RANGE_ANY, &l->rotation) && ok;
+		ok = light_dist(ctx, v, where, light, "rotation", 3, RANGE_ANY, &l->rotation) && ok;
 	if ((v = dsl_lookup(node, "size")))
-		ok = lower_rect_size(ctx, v, dsl_path(path, "%s.size", light), l) && ok;
+		ok = lower_rect_size(ctx, v, dsl_path(path, "%s.size", where), l) && ok;
 	if ((v = dsl_lookup(node, "power")))
-		ok = dsl_dist(ctx, v, dsl_path(path, "%s.power", light), 1, RANGE_AT_LEAST(0), &l->power) && ok;
-	return lower_temperature(ctx, node, light, &l->temperature) && ok;
+		ok = light_dist(ctx, v, where, light, "power", 1, RANGE_AT_LEAST(0), &l->power) && ok;
+	return lower_temperature(ctx, node, where, light, &l->temperature) && ok;
 }
 
 /* distant -> { direction: dist3, angle?: number, irradiance: dist, temperature?: dist }
@@ -110,19 +125,20 @@ static bool lower_distant_light(struct dsl_ctx *ctx, const struct node *node, co
 	l->angle_deg = 0.53f;
 	bool ok = dsl_check_keys(ctx, node, where, keys);
 	if ((v = dsl_lookup(node, "direction"))) {
-		ok = dsl_dist(ctx, v, dsl_path(path, "%s.direction", light), 3, RANGE_ANY, &l->direction) && ok;
+		ok = light_dist(ctx, v, where, light, "direction", 3, RANGE_ANY, &l->direction) && ok;
 		if (l->direction.kind == PLAN_DIST_CONST && v3_len(l->direction.lo) == 0.0f) {
-			diag_error(ctx->diag, dsl_at(ctx, v), "%s must not be zero", path);
+			diag_error(ctx->diag, dsl_at(ctx, v), "%s must not be zero",
+				   dsl_path(path, "%s.direction", where));
 			ok = false;
 		}
 	}
 	if ((v = dsl_lookup(node, "angle")))
-		ok = dsl_float(ctx, v, dsl_path(path, "%s.angle", light), RANGE_CLOSED(1e-3, 90),
+		ok = dsl_float(ctx, v, dsl_path(path, "%s.angle", where), RANGE_CLOSED(1e-3, 90),
 			       &l->angle_deg) && ok;
 	if ((v = dsl_lookup(node, "irradiance")))
-		ok = dsl_dist(ctx, v, dsl_path(path, "%s.irradiance", light), 1, RANGE_AT_LEAST(0),
+		ok = light_dist(ctx, v, where, light, "irradiance", 1, RANGE_AT_LEAST(0),
 			      &l->irradiance) && ok;
-	return lower_temperature(ctx, node, light, &l->temperature) && ok;
+	return lower_temperature(ctx, node, where, light, &l->temperature) && ok;
 }
 
 /* dome -> { radiance: dist, color?: vec3, image?: string, rotation_y?: dist }
@@ -145,15 +161,15 @@ static bool lower_dome_light(struct dsl_ctx *ctx, const struct node *node, const
 	plan->dome.rotation_y = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1};
 	bool ok = dsl_check_keys(ctx, node, where, keys);
 	if ((v = dsl_lookup(node, "radiance")))
-		ok = dsl_dist(ctx, v, dsl_path(path, "%s.radiance", light), 1, RANGE_AT_LEAST(0),
+		ok = light_dist(ctx, v, where, light, "radiance", 1, RANGE_AT_LEAST(0),
 			      &plan->dome.radiance) && ok;
 	if ((v = dsl_lookup(node, "color")))
-		ok = dsl_vec3(ctx, v, dsl_path(path, "%s.color", light), RANGE_CLOSED(0, 1),
+		ok = dsl_vec3(ctx, v, dsl_path(path, "%s.color", where), RANGE_CLOSED(0, 1),
 			      &plan->dome.color) && ok;
 	if ((v = dsl_lookup(node, "image")))
-		ok = (plan->dome.image = dsl_load_texture(ctx, v, dsl_path(path, "%s.image", light))) && ok;
+		ok = (plan->dome.image = dsl_load_texture(ctx, v, dsl_path(path, "%s.image", where))) && ok;
 	if ((v = dsl_lookup(node, "rotation_y")))
-		ok = dsl_dist(ctx, v, dsl_path(path, "%s.rotation_y", light), 1, RANGE_ANY,
+		ok = light_dist(ctx, v, where, light, "rotation_y", 1, RANGE_ANY,
 			      &plan->dome.rotation_y) && ok;
 	return ok;
 }

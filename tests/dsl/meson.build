@@ -41,3 +41,10 @@ if python3_dsl.found()
   test('dsl_yaml11_round_trip', python3_dsl, args: files('yaml11_round_trip.py'), env: test_env,
     depends: sdgc_exe, suite: 'dsl', timeout: 120)
 endif
+
+# Every path a diagnostic of the bad-scene corpus names is one --set can
+# follow to a value of the scene (skips where PyYAML is not installed).
+if python3_dsl.found()
+  test('dsl_diagnostic_paths', python3_dsl, args: files('diagnostic_paths.py'), env: test_env,
+    depends: sdgc_exe, suite: 'dsl', timeout: 300)
+endif
