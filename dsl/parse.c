@@ -15,9 +15,12 @@
  * its anchor named, and a mapping key `<<` merges a mapping (or a list of
  * them) into its own, keys already there winning, as YAML 1.1's merge key
  * does. A copy keeps the lines and columns of the anchored text, so an
- * error in it points where it was written. The copies are counted: a
+ * error in it points where it was written.
+ *
+ * Every node is counted, the copies included, against MAX_NODES: a
  * "billion laughs" document, whose expansion is exponential in its size,
- * stops with one error at MAX_EXPANDED nodes instead of filling memory. */
+ * and a plain list of millions of items both stop with one error at the
+ * node past the bound, before the tree fills memory. */
 #include "node.h"
 
 #include <stdlib.h>
@@ -29,7 +32,7 @@
 
 /* The bounds of plan_limits.h: nesting depth and nodes after alias expansion. */
 #define MAX_DEPTH plan_limits.yaml_depth
-#define MAX_EXPANDED plan_limits.yaml_nodes
+#define MAX_NODES plan_limits.yaml_nodes
 
 /* An anchor and the finished node it names. */
 struct anchor {
@@ -49,7 +52,7 @@ struct builder {
 	int depth;          /* collections open */
 	int documents;
 	struct anchor *anchors; /* most recent first: a later anchor of the same name wins */
-	long expanded;          /* nodes copied for aliases so far */
+	long nodes;             /* made so far, alias copies included */
 	bool failed;        /* an error was reported: no tree */
 	bool stop;          /* the end, or an error after which parsing is pointless */
 };
@@ -115,6 +118,14 @@ static void *alloc(struct builder *b, size_t size)
 
 static struct node *new_node(struct builder *b, enum node_kind kind, yaml_mark_t mark)
 {
+	if (b->stop)
+		return NULL;
+	if (++b->nodes > MAX_NODES) {
+		diag_error(b->diag, mark_loc(b, mark), "the scene has more than %lld YAML nodes (raise the "
+			   "limit with --limit yaml_nodes=N)", (long long)MAX_NODES);
+		b->failed = b->stop = true;
+		return NULL;
+	}
 	struct node *node = alloc(b, sizeof(*node));
 	if (!node)
 		return NULL;
@@ -233,10 +244,10 @@ static void on_scalar(struct builder *b, const yaml_event_t *event)
 	attach(b, node);
 }
 
-/* A deep copy of `node`, counted against MAX_EXPANDED. */
+/* A deep copy of `node`, counted against MAX_NODES. */
 static struct node *copy_node(struct builder *b, const struct node *node)
 {
-	if (++b->expanded > MAX_EXPANDED) {
+	if (++b->nodes > MAX_NODES) {
 		b->failed = b->stop = true;
 		return NULL;
 	}
@@ -271,10 +282,10 @@ static void on_alias(struct builder *b, const yaml_event_t *event)
 	struct node *node = NULL;
 	if (a) {
 		node = copy_node(b, a->node);
-		if (!node && b->expanded > MAX_EXPANDED)
+		if (!node && b->nodes > MAX_NODES)
 			diag_error(b->diag, mark_loc(b, event->start_mark),
 				   "aliases expand to more than %lld nodes: is this an alias bomb? (raise the limit "
-				   "with --limit yaml_nodes=N)", (long long)MAX_EXPANDED);
+				   "with --limit yaml_nodes=N)", (long long)MAX_NODES);
 		if (node)
 			node->line = (int)event->start_mark.line + 1, node->col = (int)event->start_mark.column + 1;
 	} else {

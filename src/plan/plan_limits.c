@@ -26,7 +26,7 @@ static const struct {
 	{"subframes", offsetof(struct plan_limits, subframes), "samples per pixel"},
 	{"scene_bytes", offsetof(struct plan_limits, scene_bytes), "bytes of the scene file"},
 	{"yaml_depth", offsetof(struct plan_limits, yaml_depth), "nesting levels of the scene's YAML"},
-	{"yaml_nodes", offsetof(struct plan_limits, yaml_nodes), "YAML nodes after expanding aliases"},
+	{"yaml_nodes", offsetof(struct plan_limits, yaml_nodes), "YAML nodes, alias copies included"},
 	{"mesh_vertices", offsetof(struct plan_limits, mesh_vertices), "vertices of one mesh file"},
 	{"triangles", offsetof(struct plan_limits, triangles), "triangles of all assets together"},
 	{"texture_pixels", offsetof(struct plan_limits, texture_pixels), "texels of one texture or environment"},

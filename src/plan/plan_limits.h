@@ -19,7 +19,7 @@ struct plan_limits {
 	int64_t subframes;      /* samples per pixel                          */
 	int64_t scene_bytes;    /* size of the scene file                     */
 	int64_t yaml_depth;     /* nesting of the scene's YAML                */
-	int64_t yaml_nodes;     /* nodes after expanding aliases              */
+	int64_t yaml_nodes;     /* nodes, alias copies included               */
 	int64_t mesh_vertices;  /* vertices of one mesh file                  */
 	int64_t triangles;      /* triangles of all assets together           */
 	int64_t texture_pixels; /* texels of one texture or environment image */

@@ -76,6 +76,14 @@ odd_case mesh_texture_fifo 'assets: {a: {mesh: fifo_texture.obj}}' \
 	"$odd/mesh_texture_fifo.yaml:3:20: error: cannot read the texture that mesh file '$odd/fifo_texture.obj' names: $odd/fifo.png: it is a FIFO, not a file"
 odd_case mesh_mtllib_fifo 'assets: {a: {mesh: fifo_mtllib.obj}}' \
 	"$odd/mesh_mtllib_fifo.yaml:3:20: error: cannot import $odd/fifo_mtllib.obj: its material file $odd/fifo.mtl (mtllib) is a FIFO, not a file"
+# Every YAML node counts against yaml_nodes, not only alias copies: a
+# plain list of 200 000 items stops at the node past the bound.
+{ printf 'classes: {background: 0, unlabeled: 255}\ncamera: {position: [0, 1, 3], look_at: [0, 0, 0]}\nobjects:\n'
+	yes '  - 0' | head -n 200000; } > "$odd/many_nodes.yaml"
+"$sdgc" "$odd/many_nodes.yaml" --check > /dev/null 2> "$work/err"
+check "many_nodes (made by test_bad_inputs.sh)" 65 $? \
+	"$odd/many_nodes.yaml:99983:5: error: the scene has more than 100000 YAML nodes (raise the limit with --limit yaml_nodes=N)" \
+	"$(head -n 1 "$work/err")"
 # blocked_in_fifo_open PID: wait (up to 30 s) until PID's child is blocked
 # opening a FIFO. A fixed sleep is not enough: on a loaded machine the
 # dynamic loader alone can outlast it, and a SIGTERM that comes before
