@@ -67,6 +67,19 @@ static void handle_signals(void)
 	signal(SIGXFSZ, SIG_IGN);
 }
 
+/* Installed from the executable's preinit_array, which the dynamic loader
+ * runs before the shared libraries' initialisers: those (OpenImageIO's
+ * format plugins, OpenVDB, GDAL) take most of the half second before
+ * main, and a SIGINT then must still end the run with 130, not kill it.
+ * Nothing is written before the run starts, so the flag is enough. */
+static void install_handlers_first(int argc, char **argv, char **envp)
+{
+	(void)argc, (void)argv, (void)envp;
+	handle_signals();
+}
+__attribute__((section(".preinit_array"), used))
+static void (*const preinit_handlers)(int, char **, char **) = install_handlers_first;
+
 static int usage_error(const char *fmt, const char *arg)
 {
 	fprintf(stderr, "sdgc: ");
@@ -220,7 +233,6 @@ int main(int argc, char **argv)
 		return usage_error("%s", "--resume and --force need an output folder, not -o -");
 	opt.echo_lines = !tar && !isatty(STDOUT_FILENO);
 
-	handle_signals();
 	int status = run(&opt, &interrupted);
 	/* run() polls the signal between frames; one that came earlier (while
 	 * the scene compiled, or while opening it waited on a FIFO and was

@@ -25,6 +25,16 @@ memory = executable('test_memory', 'test_memory.c',
   include_directories: test_inc, dependencies: [cmocka_dep])
 test('memory', memory, env: test_env, depends: sdgc_exe, timeout: 120, is_parallel: false)
 
+# A signal while the shared libraries initialise, before main: 130 or
+# 143, not a death by the signal (early_signal.so raises it).
+early_signal = shared_module('early_signal', 'early_signal.c', name_prefix: '')
+early_env = environment()
+early_env.set('SDGC', sdgc_exe.full_path())
+early_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
+early_env.set('EARLY_SIGNAL_SHIM', early_signal.full_path())
+test('early_signal', executable('test_early_signal', 'test_early_signal.c'), env: early_env,
+  depends: [sdgc_exe, early_signal], timeout: 60)
+
 # Scale-out against a real Slurm, started and stopped by the test itself;
 # its tasks run the command of the Kubernetes example, read back by
 # k8s_command.
