@@ -5,6 +5,8 @@
 
 #include <math.h>
 
+#include "lanes.h"
+
 static const float PI = (float)M_PI;
 /* Multiplied by, not divided by: a division by a constant is not turned
  * into a multiplication (it would round differently), and costs several
@@ -155,9 +157,38 @@ vec3 render_bsdf_eval(const struct render_bsdf *b, vec3 n, vec3 wo, vec3 wi, flo
 	return eval_local(b, to_local(&f, wo), to_local(&f, wi), pdf);
 }
 
+/* The Lambertian lobe's direction for one lane, as plain floats: the
+ * basis of render_basis around the unit normal n, the cosine-weighted
+ * direction from (u1, u2) and its pdf. False where the sample carries no
+ * light (wo or the direction below the surface). render_bsdf_sample
+ * calls it for one path and lambert16 for sixteen, so the formula is
+ * written once; without branches, so the sixteen vectorise. */
+static inline __attribute__((always_inline)) bool
+lambert_lane(float nx, float ny, float nz, float wox, float woy, float woz, float u1, float u2,
+	     float *wix, float *wiy, float *wiz, float *pdf)
+{
+	float sign = copysignf(1.0f, nz), a = -1.0f / (sign + nz), c = nx * ny * a;
+	float tx = 1.0f + sign * nx * nx * a, ty = sign * c, tz = -sign * nx;
+	float bx = c, by = sign + ny * ny * a, bz = -ny;
+	float cos_o = wox * nx + woy * ny + woz * nz;
+	float r = sqrtf(u1), sin_phi, cos_phi, rest = 1.0f - u1;
+	render_sincos_turns(u2, &sin_phi, &cos_phi);
+	float x = r * cos_phi, y = r * sin_phi, z = sqrtf(rest > 0.0f ? rest : 0.0f);
+	*wix = tx * x + bx * y + nx * z;
+	*wiy = ty * x + by * y + ny * z;
+	*wiz = tz * x + bz * y + nz * z;
+	*pdf = z * INV_PI;
+	return !(cos_o <= 1e-6f) & !(z <= 0.0f);
+}
+
 bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, float u1, float u2,
 			vec3 *wi, vec3 *weight, float *pdf)
 {
+	if (!b->glossy) {
+		/* Lambertian, cosine-sampled: f cos / pdf is the albedo itself. */
+		*weight = b->base;
+		return lambert_lane(n.x, n.y, n.z, wo.x, wo.y, wo.z, u1, u2, &wi->x, &wi->y, &wi->z, pdf);
+	}
 	struct frame3 frame = frame_of(n);
 	vec3 lo = to_local(&frame, wo), li;
 	if (lo.z <= 1e-6f)
@@ -173,13 +204,6 @@ bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, 
 	}
 	if (li.z <= 0.0f)
 		return false;
-	if (!b->glossy) {
-		/* Lambertian, cosine-sampled: f cos / pdf is the albedo itself. */
-		*pdf = li.z * INV_PI;
-		*weight = b->base;
-		*wi = to_world(&frame, li);
-		return true;
-	}
 	vec3 f = eval_local(b, lo, li, pdf);
 	if (!(*pdf > 0.0f))
 		return false;
@@ -190,47 +214,25 @@ bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, 
 
 /* ---- Sixteen Lambertian samples at once --------------------------------- */
 
-/* The loop over the lanes, inlined into both builds below: the AVX2 one
- * and render_lambert_sample16's own, the baseline.
- * Written without branches (a lane's test picks a value or a bit, never
- * a path) so that it vectorises; each formula is the one
- * render_bsdf_sample's Lambertian lobe computes, operand for operand:
- * render_basis, to_local's z, the cosine-weighted direction and
- * to_world. */
-static inline __attribute__((always_inline)) uint32_t lambert16(struct render_lambert16 *l)
+/* lambert_lane over the sixteen lanes, inlined into both builds below
+ * (lanes.h): the AVX2 one and the baseline. */
+LANES_LOOP uint32_t lambert16(struct render_lambert16 *l)
 {
 	uint32_t drawn = 0;
-	for (int k = 0; k < 16; k++) {
-		float nx = l->nx[k], ny = l->ny[k], nz = l->nz[k];
-		float sign = copysignf(1.0f, nz), a = -1.0f / (sign + nz), c = nx * ny * a;
-		float tx = 1.0f + sign * nx * nx * a, ty = sign * c, tz = -sign * nx;
-		float bx = c, by = sign + ny * ny * a, bz = -ny;
-		float cos_o = l->wox[k] * nx + l->woy[k] * ny + l->woz[k] * nz;
-		float r = sqrtf(l->u1[k]), sin_phi, cos_phi, rest = 1.0f - l->u1[k];
-		render_sincos_turns(l->u2[k], &sin_phi, &cos_phi);
-		float x = r * cos_phi, y = r * sin_phi, z = sqrtf(rest > 0.0f ? rest : 0.0f);
-		l->wix[k] = tx * x + bx * y + nx * z;
-		l->wiy[k] = ty * x + by * y + ny * z;
-		l->wiz[k] = tz * x + bz * y + nz * z;
-		l->pdf[k] = z * INV_PI;
-		drawn |= (uint32_t)(!(cos_o <= 1e-6f) & !(z <= 0.0f)) << k;
-	}
+	for (int k = 0; k < 16; k++)
+		drawn |= (uint32_t)lambert_lane(l->nx[k], l->ny[k], l->nz[k], l->wox[k], l->woy[k], l->woz[k],
+						l->u1[k], l->u2[k], &l->wix[k], &l->wiy[k], &l->wiz[k],
+						&l->pdf[k])
+			 << k;
 	return drawn;
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-__attribute__((target("avx2"))) static uint32_t lambert16_avx2(struct render_lambert16 *l)
+LANES_WIDE("avx2") static uint32_t lambert16_avx2(struct render_lambert16 *l)
 {
 	return lambert16(l);
 }
-#define HAVE_AVX2_VERSION 1
-#endif
 
 uint32_t render_lambert_sample16(struct render_lambert16 *lanes)
 {
-#ifdef HAVE_AVX2_VERSION
-	if (__builtin_cpu_supports("avx2"))
-		return lambert16_avx2(lanes);
-#endif
-	return lambert16(lanes);
+	return LANES_PICK("avx2", lambert16_avx2, lambert16)(lanes);
 }

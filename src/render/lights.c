@@ -21,6 +21,7 @@
 #include <math.h>
 
 #include "bsdf.h"
+#include "lanes.h"
 
 static const float PI = (float)M_PI;
 
@@ -78,18 +79,47 @@ static float sphere_t(const struct frame_sphere_light *l, vec3 p, vec3 dir)
 	return t > 0.0f ? t : INFINITY;
 }
 
+/* One sample of sphere lamp l seen from p, the formula of one lane:
+ * sphere_cone's cone (axis w, 1 - cos), sample_cone's direction with
+ * render_basis's basis written out, and sphere_t along it -- with no
+ * branch (a test picks a value, never a path), so that sixteen of them
+ * vectorise in sphere_lanes. False when p is inside the lamp. */
+static inline __attribute__((always_inline)) bool
+sphere_lane(const struct frame_sphere_light *l, vec3 p, float u1, float u2, float *dx, float *dy,
+	    float *dz, float *dist, float *pdf)
+{
+	float cx = l->position.x - p.x, cy = l->position.y - p.y, cz = l->position.z - p.z;
+	const float r2 = l->radius * l->radius;
+	float dist2 = cx * cx + cy * cy + cz * cz;
+	float safe2 = dist2 > r2 ? dist2 : 2.0f * r2 + 1.0f; /* inside: any value, left out */
+	float d = sqrtf(safe2), inv = 1.0f / d;
+	float wx = cx * inv, wy = cy * inv, wz = cz * inv;
+	float sin2_max = r2 / safe2, omc = sin2_max / (1.0f + sqrtf(1.0f - sin2_max));
+	float a = u1 * omc, cos_t = 1.0f - a;
+	float sin2_t = a * (2.0f - a), sin_t = sqrtf(sin2_t > 0.0f ? sin2_t : 0.0f), sin_phi, cos_phi;
+	render_sincos_turns(u2, &sin_phi, &cos_phi);
+	float sign = copysignf(1.0f, wz), b0 = -1.0f / (sign + wz), b1 = wx * wy * b0;
+	float x = sin_t * cos_phi, y = sin_t * sin_phi;
+	*dx = (1.0f + sign * wx * wx * b0) * x + b1 * y + wx * cos_t;
+	*dy = sign * b1 * x + (sign + wy * wy * b0) * y + wy * cos_t;
+	*dz = -sign * wx * x - wy * y + wz * cos_t;
+	/* sphere_t along the sampled direction, from oc = -c. */
+	float b = -(cx * *dx + cy * *dy + cz * *dz);
+	float qx = -cx - *dx * b, qy = -cy - *dy * b, qz = -cz - *dz * b;
+	float h = r2 - (qx * qx + qy * qy + qz * qz);
+	float t = -b - sqrtf(h > 0.0f ? h : 0.0f);
+	*dist = ((h >= 0.0f) & (t > 0.0f)) ? t : d; /* grazing the rim: the centre's distance */
+	*pdf = 1.0f / (2.0f * PI * omc);
+	return (dist2 > r2) & (omc > 0.0f);
+}
+
 static bool sphere_sample(const struct frame_sphere_light *l, vec3 p, float u1, float u2,
 			  struct render_light_sample *out)
 {
-	vec3 w;
-	float dist, omc = sphere_cone(l, p, &w, &dist);
-	if (omc <= 0.0f)
+	float dx, dy, dz, dist, pdf;
+	if (!sphere_lane(l, p, u1, u2, &dx, &dy, &dz, &dist, &pdf))
 		return false;
-	out->dir = sample_cone(w, omc, u1, u2);
-	float t = sphere_t(l, p, out->dir);
-	out->dist = isfinite(t) ? t : dist; /* grazing the rim: stop at the centre's distance */
-	out->radiance = l->radiance;
-	out->pdf = 1.0f / (2.0f * PI * omc);
+	*out = (struct render_light_sample){v3(dx, dy, dz), dist, l->radiance, pdf};
 	return true;
 }
 
@@ -108,54 +138,23 @@ static bool sphere_hit(const struct frame_sphere_light *l, vec3 p, vec3 dir, flo
 	return true;
 }
 
-/* sphere_sample for a packet's 16 lanes at once, with the same formulas
- * written as straight-line loops over the lanes (structure of arrays, no
- * branches: a lane's test picks a value, never a path), so the compiler
- * turns each loop into vector instructions and the lanes' long chains of
- * square roots and divisions overlap. This one light kind is worth it:
- * sampled lane by lane, office's lamp at every vertex costs about an
- * eighth of its frame time (sdgc-bench's light-samples stage, with this
- * loop replaced by one over sphere_sample, shows it).
- * Every lane is computed; those not in `lanes`, or with no sample, are
- * left out of the returned mask. Inlined into two builds below, the
- * baseline one and one for AVX2 (eight lanes an instruction instead of
- * four), chosen at run time; no fused multiply-adds either way, so
- * both give the bits of sphere_sample. */
-static inline __attribute__((always_inline)) uint32_t
-sphere_lanes(const struct frame_sphere_light *l, uint32_t lanes, const vec3 p[16], const float u1[16],
-	     const float u2[16], struct render_light_sample out[16])
+/* sphere_lane for a packet's 16 lanes at once, so the compiler turns the
+ * loop into vector instructions and the lanes' long chains of square
+ * roots and divisions overlap. This one light kind is worth it: sampled
+ * lane by lane, office's lamp at every vertex costs about an eighth of
+ * its frame time (sdgc-bench's light-samples stage, with this loop
+ * replaced by one over sphere_sample, shows it). Every lane is computed;
+ * those not in `lanes`, or with no sample, are left out of the returned
+ * mask. Inlined into two builds below (lanes.h), the baseline one and one
+ * for AVX2 (eight lanes an instruction instead of four). */
+LANES_LOOP uint32_t sphere_lanes(const struct frame_sphere_light *l, uint32_t lanes, const vec3 p[16],
+				 const float u1[16], const float u2[16],
+				 struct render_light_sample out[16])
 {
-	float cx[16], cy[16], cz[16]; /* from p to the centre */
-	for (int k = 0; k < 16; k++)
-		cx[k] = l->position.x - p[k].x, cy[k] = l->position.y - p[k].y, cz[k] = l->position.z - p[k].z;
-	const float r2 = l->radius * l->radius;
 	float dx[16], dy[16], dz[16], dist[16], pdf[16];
 	int ok[16];
-	for (int k = 0; k < 16; k++) {
-		/* sphere_cone: the cone's axis w and its 1 - cos. */
-		float dist2 = cx[k] * cx[k] + cy[k] * cy[k] + cz[k] * cz[k];
-		float safe2 = dist2 > r2 ? dist2 : 2.0f * r2 + 1.0f; /* inside: any value, left out */
-		float d = sqrtf(safe2), inv = 1.0f / d;
-		float wx = cx[k] * inv, wy = cy[k] * inv, wz = cz[k] * inv;
-		float sin2_max = r2 / safe2, omc = sin2_max / (1.0f + sqrtf(1.0f - sin2_max));
-		/* sample_cone, with the basis of render_basis inline. */
-		float a = u1[k] * omc, cos_t = 1.0f - a;
-		float sin2_t = a * (2.0f - a), sin_t = sqrtf(sin2_t > 0.0f ? sin2_t : 0.0f), sin_phi, cos_phi;
-		render_sincos_turns(u2[k], &sin_phi, &cos_phi);
-		float sign = copysignf(1.0f, wz), b0 = -1.0f / (sign + wz), b1 = wx * wy * b0;
-		float x = sin_t * cos_phi, y = sin_t * sin_phi;
-		dx[k] = (1.0f + sign * wx * wx * b0) * x + b1 * y + wx * cos_t;
-		dy[k] = sign * b1 * x + (sign + wy * wy * b0) * y + wy * cos_t;
-		dz[k] = -sign * wx * x - wy * y + wz * cos_t;
-		/* sphere_t along the sampled direction, from oc = -c. */
-		float b = -(cx[k] * dx[k] + cy[k] * dy[k] + cz[k] * dz[k]);
-		float qx = -cx[k] - dx[k] * b, qy = -cy[k] - dy[k] * b, qz = -cz[k] - dz[k] * b;
-		float h = r2 - (qx * qx + qy * qy + qz * qz);
-		float t = -b - sqrtf(h > 0.0f ? h : 0.0f);
-		dist[k] = ((h >= 0.0f) & (t > 0.0f)) ? t : d; /* grazing the rim: the centre's distance */
-		pdf[k] = 1.0f / (2.0f * PI * omc);
-		ok[k] = (dist2 > r2) & (omc > 0.0f);
-	}
+	for (int k = 0; k < 16; k++)
+		ok[k] = sphere_lane(l, p[k], u1[k], u2[k], &dx[k], &dy[k], &dz[k], &dist[k], &pdf[k]);
 	uint32_t sampled = 0;
 	for (int k = 0; k < 16; k++)
 		if ((lanes >> k & 1u) && ok[k]) {
@@ -165,24 +164,17 @@ sphere_lanes(const struct frame_sphere_light *l, uint32_t lanes, const vec3 p[16
 	return sampled;
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-__attribute__((target("avx2"))) static uint32_t
-sphere_sample16_avx2(const struct frame_sphere_light *l, uint32_t lanes, const vec3 p[16],
-		     const float u1[16], const float u2[16], struct render_light_sample out[16])
+LANES_WIDE("avx2") static uint32_t
+sphere_lanes_avx2(const struct frame_sphere_light *l, uint32_t lanes, const vec3 p[16],
+		  const float u1[16], const float u2[16], struct render_light_sample out[16])
 {
 	return sphere_lanes(l, lanes, p, u1, u2, out);
 }
-#define HAVE_AVX2_VERSION 1
-#endif
 
 static uint32_t sphere_sample16(const struct frame_sphere_light *l, uint32_t lanes, const vec3 p[16],
 				const float u1[16], const float u2[16], struct render_light_sample out[16])
 {
-#ifdef HAVE_AVX2_VERSION
-	if (__builtin_cpu_supports("avx2"))
-		return sphere_sample16_avx2(l, lanes, p, u1, u2, out);
-#endif
-	return sphere_lanes(l, lanes, p, u1, u2, out);
+	return LANES_PICK("avx2", sphere_lanes_avx2, sphere_lanes)(l, lanes, p, u1, u2, out);
 }
 
 /* ---- Rectangle ---------------------------------------------------------- */

@@ -18,6 +18,7 @@
 
 #include <math.h>
 
+#include "lanes.h"
 #include "rng.h"
 
 /* ---- Light ---------------------------------------------------------------- */
@@ -122,32 +123,23 @@ float path_random(const struct render_ctx *ctx, const struct path *path,
  * hash is made of, and chosen at run time. Integer arithmetic and one
  * exact conversion: the same bits everywhere (docs/design.md,
  * decision 10). */
-static inline __attribute__((always_inline)) void hashed_lanes(const uint64_t keys[16], uint64_t m0,
-							       uint64_t m1, float u0[16], float u1[16])
+LANES_LOOP void hashed_lanes(const uint64_t keys[16], uint64_t m0,
+			     uint64_t m1, float u0[16], float u1[16])
 {
 	for (int k = 0; k < 16; k++)
 		u0[k] = rng_float_mixed(keys[k], m0), u1[k] = rng_float_mixed(keys[k], m1);
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-__attribute__((target("avx512f,avx512dq"))) static void
-hashed_pairs16_avx512(const uint64_t keys[16], uint64_t m0, uint64_t m1, float u0[16], float u1[16])
+LANES_WIDE("avx512f,avx512dq") static void
+hashed_lanes_avx512(const uint64_t keys[16], uint64_t m0, uint64_t m1, float u0[16], float u1[16])
 {
 	hashed_lanes(keys, m0, m1, u0, u1);
 }
-#define HAVE_AVX512_VERSION 1
-#endif
 
 static void hashed_pairs16(const uint64_t keys[16], uint64_t m0, uint64_t m1, float u0[16],
 			   float u1[16])
 {
-#ifdef HAVE_AVX512_VERSION
-	if (__builtin_cpu_supports("avx512dq")) {
-		hashed_pairs16_avx512(keys, m0, m1, u0, u1);
-		return;
-	}
-#endif
-	hashed_lanes(keys, m0, m1, u0, u1);
+	LANES_PICK("avx512dq", hashed_lanes_avx512, hashed_lanes)(keys, m0, m1, u0, u1);
 }
 
 /* Random numbers `first + i` and the one after, which are always

@@ -31,6 +31,8 @@
 
 #include <threads.h>
 
+#include "lanes.h"
+
 /* Generator matrices of Sobol's first 4 dimensions, as 32 direction
  * numbers each (bit 31 is the first binary digit). Dimension 0 is van der
  * Corput's; 1 to 3 come from the primitive polynomials x + 1, x^2 + x + 1
@@ -185,9 +187,8 @@ void render_sobol_pair(const struct render_sobol_seeds *seeds, uint32_t index, f
  * same bits (test_render_sobol checks them against render_sobol_pair).
  * The baseline x86-64 build has no 32-bit vector multiply and no gather,
  * so the AVX2 version is compiled beside it and chosen at run time. */
-static inline __attribute__((always_inline)) void pairs16(const struct render_sobol_seeds *const seeds[16],
-							   const uint32_t index[16], float u0[16],
-							   float u1[16])
+LANES_LOOP void pairs16(const struct render_sobol_seeds *const seeds[16], const uint32_t index[16],
+			float u0[16], float u1[16])
 {
 	uint32_t shuffle[16], scramble0[16], scramble1[16], r[16];
 	for (int k = 0; k < 16; k++) {
@@ -204,24 +205,14 @@ static inline __attribute__((always_inline)) void pairs16(const struct render_so
 	}
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-__attribute__((target("avx2"))) static void pairs16_avx2(const struct render_sobol_seeds *const seeds[16],
-							  const uint32_t index[16], float u0[16],
-							  float u1[16])
+LANES_WIDE("avx2") static void pairs16_avx2(const struct render_sobol_seeds *const seeds[16],
+					    const uint32_t index[16], float u0[16], float u1[16])
 {
 	pairs16(seeds, index, u0, u1);
 }
-#define HAVE_AVX2_VERSION 1
-#endif
 
 void render_sobol_pair16(const struct render_sobol_seeds *const seeds[16], const uint32_t index[16],
 			 float u0[16], float u1[16])
 {
-#ifdef HAVE_AVX2_VERSION
-	if (__builtin_cpu_supports("avx2")) {
-		pairs16_avx2(seeds, index, u0, u1);
-		return;
-	}
-#endif
-	pairs16(seeds, index, u0, u1);
+	LANES_PICK("avx2", pairs16_avx2, pairs16)(seeds, index, u0, u1);
 }
