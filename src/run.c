@@ -369,6 +369,8 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 	}
 	stats.assets_s = clock_seconds() - assets_start;
 	render_scene_use_reference(scene, opt->reference);
+	/* The split of path tracing by stage is the benchmark's alone. */
+	render_scene_time_stages(scene, opt->stats != NULL);
 
 	/* This process's share of the frames. */
 	int64_t first, frames;

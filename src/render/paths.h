@@ -147,9 +147,6 @@ void render_reference_tile(const struct render_ctx *ctx, const struct block bloc
 
 /* ---- Waves (wave.c) ------------------------------------------------------ */
 
-/* Add the time w's stages took since the last call, times `scale`, to
- * sum[] (for the benchmark's split of path tracing), and start again. */
-void render_wave_take_stage_s(struct render_wave *w, double sum[RENDER_PATH_STAGES], double scale);
 /* The linear colour of a tile's n blocks into slot->rgb_linear. */
 void render_colour_tile(const struct render_ctx *ctx, struct render_wave *w,
 			const struct block blocks[], int n);

@@ -10,11 +10,7 @@
  *   - the kind picks the tree (embree.h): exact for the ground truth,
  *     fast for the colour (docs/design.md, decision 8);
  *   - with render_scene_measure_trace_only, every packet is also written
- *     to its thread's log, and after each tile trace.c replays the log:
- *     the same rays in the same packets, with no shading, sampling or
- *     output around them. The replay's time over the frame's is the
- *     efficiency sdgc-bench --trace-only reports: how close the renderer
- *     comes to what Embree alone can trace.
+ *     to its thread's log for the trace-only replay (trace_only.c).
  * Each thread owns one struct render_thread (found by omp_get_thread_num),
  * so nothing here is shared or locked; the counts are summed per frame. */
 #include "render_internal.h"
@@ -35,29 +31,14 @@ static int lanes(uint32_t active)
 	return __builtin_popcount(active);
 }
 
-/* Keep a copy of the packet for the replay; a log that cannot grow just
- * stops recording, which the replay's count of rays would show. */
-static void record(struct render_thread *thread, bool occlude, enum embree_tree tree,
-		   const struct embree_packet *packet)
-{
-	if (thread->log_length == thread->log_capacity) {
-		size_t capacity = thread->log_capacity ? 2 * thread->log_capacity : 1024;
-		struct render_logged_packet *log = realloc(thread->log, capacity * sizeof(*log));
-		if (!log)
-			return;
-		thread->log = log, thread->log_capacity = capacity;
-	}
-	thread->log[thread->log_length++] = (struct render_logged_packet){occlude, tree, *packet};
-}
-
 /* Labels need the exact tree; light is better served by the fast one. */
 static enum embree_tree tree_for(enum render_ray_kind kind)
 {
 	return kind == RENDER_RAYS_TRUTH || kind == RENDER_RAYS_VISIBLE ? EMBREE_EXACT : EMBREE_FAST;
 }
 
-static void intersect(const struct render_ctx *ctx, enum embree_tree tree,
-		      const struct embree_packet *packet, struct embree_hit hits[16])
+void render_rays_intersect(const struct render_ctx *ctx, enum embree_tree tree,
+			   const struct embree_packet *packet, struct embree_hit hits[16])
 {
 	if (ctx->packets) {
 		embree_intersect_packet(ctx->embree, tree, packet, hits);
@@ -69,8 +50,8 @@ static void intersect(const struct render_ctx *ctx, enum embree_tree tree,
 						   embree_packet_dir(packet, i), packet->t_max[i]);
 }
 
-static uint32_t occlude(const struct render_ctx *ctx, enum embree_tree tree,
-			const struct embree_packet *packet)
+uint32_t render_rays_occluded(const struct render_ctx *ctx, enum embree_tree tree,
+			      const struct embree_packet *packet)
 {
 	if (ctx->packets)
 		return embree_occluded_packet(ctx->embree, tree, packet);
@@ -89,8 +70,8 @@ void render_trace(const struct render_ctx *ctx, enum render_ray_kind kind,
 	struct render_thread *thread = render_this_thread(ctx);
 	thread->rays[kind] += (uint64_t)lanes(packet->active);
 	if (ctx->record)
-		record(thread, false, tree_for(kind), packet);
-	intersect(ctx, tree_for(kind), packet, hits);
+		render_record(thread, false, tree_for(kind), packet);
+	render_rays_intersect(ctx, tree_for(kind), packet, hits);
 }
 
 uint32_t render_occlude(const struct render_ctx *ctx, enum render_ray_kind kind,
@@ -99,29 +80,8 @@ uint32_t render_occlude(const struct render_ctx *ctx, enum render_ray_kind kind,
 	struct render_thread *thread = render_this_thread(ctx);
 	thread->rays[kind] += (uint64_t)lanes(packet->active);
 	if (ctx->record)
-		record(thread, true, tree_for(kind), packet);
-	return occlude(ctx, tree_for(kind), packet);
-}
-
-/* The results go nowhere but into `sink`, so the compiler cannot drop
- * the queries. */
-void render_replay(const struct render_ctx *ctx, struct render_thread *thread)
-{
-	double start = clock_seconds();
-	struct embree_hit hits[16];
-	uint32_t sink = 0;
-	for (size_t i = 0; i < thread->log_length; i++) {
-		const struct render_logged_packet *logged = &thread->log[i];
-		if (logged->occlude) {
-			sink ^= occlude(ctx, logged->tree, &logged->packet);
-		} else {
-			intersect(ctx, logged->tree, &logged->packet, hits);
-			sink ^= (uint32_t)hits[0].hit;
-		}
-	}
-	thread->replay_sink ^= sink;
-	thread->log_length = 0;
-	thread->trace_only_s += clock_seconds() - start;
+		render_record(thread, true, tree_for(kind), packet);
+	return render_rays_occluded(ctx, tree_for(kind), packet);
 }
 
 void render_threads_free(struct render_thread *threads, int count)

@@ -47,6 +47,7 @@ struct render_logged_packet {
 struct render_thread {
 	_Alignas(64) uint64_t rays[RENDER_RAY_KINDS];
 	double truth_s, paths_s, resolve_s, trace_only_s;
+	double path_stage_s[RENDER_PATH_STAGES]; /* with time_stages only */
 	struct render_logged_packet *log;
 	size_t log_length, log_capacity;
 	uint32_t replay_sink;
@@ -71,6 +72,7 @@ struct render_scene {
 	bool sobol;   /* scrambled Sobol samples (the default)           */
 	bool reference; /* colour one path at a time (reference.c)      */
 	bool measure_trace_only;
+	bool time_stages; /* split path tracing's time by stage          */
 	struct render_timing timing; /* of the last frame */
 	struct render_thread *thread_state; /* one per render thread */
 	struct render_dome_map dome; /* width 0 when the dome is constant */
@@ -95,6 +97,7 @@ struct render_ctx {
 	bool reference;    /* colour by reference.c, else by waves (wave.c)   */
 	bool emitters;     /* some instance of the frame glows               */
 	bool record;       /* log every packet for the trace-only replay      */
+	bool time_stages;  /* time each stage of a wave (the benchmark)       */
 	struct render_thread *threads; /* indexed by omp_get_thread_num()     */
 };
 
@@ -106,6 +109,17 @@ void render_trace(const struct render_ctx *ctx, enum render_ray_kind kind,
 /* The active lanes something blocks, as a mask, counted as `kind`. */
 uint32_t render_occlude(const struct render_ctx *ctx, enum render_ray_kind kind,
 			const struct embree_packet *packet);
+/* The same queries, uncounted and unlogged: for the replay. */
+void render_rays_intersect(const struct render_ctx *ctx, enum embree_tree tree,
+			   const struct embree_packet *packet, struct embree_hit hits[16]);
+uint32_t render_rays_occluded(const struct render_ctx *ctx, enum embree_tree tree,
+			      const struct embree_packet *packet);
+
+/* ---- The trace-only measure (trace_only.c) ------------------------------ */
+
+/* Log a packet for the replay (a log that cannot grow drops it). */
+void render_record(struct render_thread *thread, bool occlude, enum embree_tree tree,
+		   const struct embree_packet *packet);
 /* Trace the thread's logged packets again, timed, and empty the log. */
 void render_replay(const struct render_ctx *ctx, struct render_thread *thread);
 struct render_thread *render_this_thread(const struct render_ctx *ctx);

@@ -26,6 +26,11 @@ void render_scene_use_sobol(struct render_scene *scene, bool sobol);
  * times slower. The tests hold the waves to it. */
 void render_scene_use_reference(struct render_scene *scene, bool reference);
 
+/* Split path tracing's time by the stages of a wave
+ * (render_timing.path_stage_s, zero otherwise), for the benchmark: a
+ * clock read at the end of each stage. */
+void render_scene_time_stages(struct render_scene *scene, bool on);
+
 /* Also time the frame's rays traced alone (render_timing.trace_only_s):
  * what the frame would cost if shading, sampling and output were free.
  * The images are the same either way; the frame takes longer. */

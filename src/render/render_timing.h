@@ -38,7 +38,8 @@ struct render_timing {
 	double commit_s;     /* the top-level scene's update                */
 	double truth_s;      /* centre rays: masks, depth, normals          */
 	double paths_s;      /* colour: tracing and shading the paths       */
-	double path_stage_s[RENDER_PATH_STAGES]; /* within paths_s          */
+	double path_stage_s[RENDER_PATH_STAGES]; /* within paths_s, when
+	                                            render_scene_time_stages */
 	double resolve_s;    /* mean of the subframes, exposure, sRGB       */
 	double instances_s;  /* per-instance boxes and visible fractions    */
 	/* With render_scene_measure_trace_only: the very same rays traced

@@ -173,6 +173,11 @@ void render_scene_use_reference(struct render_scene *scene, bool reference)
 	scene->reference = reference;
 }
 
+void render_scene_time_stages(struct render_scene *scene, bool on)
+{
+	scene->time_stages = on;
+}
+
 void render_scene_measure_trace_only(struct render_scene *scene, bool on)
 {
 	scene->measure_trace_only = on;
@@ -196,7 +201,8 @@ static void sum_timing(struct render_scene *scene, double instances_s)
 			timing->rays[k] += thread->rays[k];
 		timing->truth_s += thread->truth_s * per_thread;
 		timing->paths_s += thread->paths_s * per_thread;
-		render_wave_take_stage_s(thread->wave, timing->path_stage_s, per_thread);
+		for (int i = 0; i < RENDER_PATH_STAGES; i++)
+			timing->path_stage_s[i] += thread->path_stage_s[i] * per_thread;
 		timing->resolve_s += thread->resolve_s * per_thread;
 		timing->trace_only_s += thread->trace_only_s * per_thread;
 	}
@@ -213,8 +219,8 @@ static void reset_threads(struct render_scene *scene)
 		for (int k = 0; k < RENDER_RAY_KINDS; k++)
 			thread->rays[k] = 0;
 		thread->truth_s = thread->paths_s = thread->resolve_s = thread->trace_only_s = 0.0;
-		double discard[RENDER_PATH_STAGES] = {0};
-		render_wave_take_stage_s(thread->wave, discard, 0.0);
+		for (int i = 0; i < RENDER_PATH_STAGES; i++)
+			thread->path_stage_s[i] = 0.0;
 	}
 }
 
@@ -251,6 +257,7 @@ bool render_slot(struct render_scene *scene, const struct plan *plan, struct slo
 		.reference = scene->reference,
 		.emitters = emitters,
 		.record = scene->measure_trace_only,
+		.time_stages = scene->time_stages,
 		.threads = scene->thread_state,
 	};
 	int tiles_x = (frame->camera.width + TILE - 1) / TILE;

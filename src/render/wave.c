@@ -70,7 +70,6 @@ struct render_wave {
 	uint64_t pixel_keys[WAVE_BLOCKS][16];
 	struct render_sobol_seeds seeds[WAVE_BLOCKS][16][SOBOL_GROUPS];
 	vec3 sums[WAVE_BLOCKS][16];
-	double stage_s[RENDER_PATH_STAGES];    /* this frame's, for the benchmark */
 };
 
 struct render_wave *render_wave_create(void)
@@ -83,22 +82,18 @@ size_t render_threads_bytes(int threads)
 	return (size_t)(threads > 0 ? threads : omp_get_num_procs()) * sizeof(struct render_wave);
 }
 
-void render_wave_take_stage_s(struct render_wave *w, double sum[RENDER_PATH_STAGES], double scale)
+/* The benchmark's split of path tracing, one line at the end of each
+ * stage of a wave: the time since *mark goes to the stage, on the
+ * thread's own account, and the mark moves on. One clock read a stage,
+ * about 280 000 a frame of office, which at some 46 ns a read is under
+ * 0.5% of the frame (as sdgc-bench(1) says); none at all unless the run
+ * is timing its stages (render_scene_time_stages). */
+static void stage_done(const struct render_ctx *ctx, enum render_path_stage stage, double *mark)
 {
-	for (int i = 0; i < RENDER_PATH_STAGES; i++) {
-		sum[i] += w->stage_s[i] * scale;
-		w->stage_s[i] = 0.0;
-	}
-}
-
-/* The time since *mark goes to the wave's stage, and the mark moves on,
- * so each stage of a wave costs one clock read: about 280 000 reads a
- * frame of office, which at some 46 ns a read is under 0.5% of the frame
- * (as sdgc-bench(1) says). */
-static void stage_done(struct render_wave *w, enum render_path_stage stage, double *mark)
-{
+	if (!ctx->time_stages)
+		return;
 	double now = clock_seconds();
-	w->stage_s[stage] += now - *mark;
+	render_this_thread(ctx)->path_stage_s[stage] += now - *mark;
 	*mark = now;
 }
 
@@ -248,13 +243,13 @@ static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 					add_ray(&w->rays, ids[j], origin, dir, t_max);
 			}
 		}
-		stage_done(w, RENDER_PATHS_LIGHTS, mark);
+		stage_done(ctx, RENDER_PATHS_LIGHTS, mark);
 		trace_sorted(ctx, w, on_shadow_packet);
-		stage_done(w, RENDER_PATHS_SHADOW, mark);
+		stage_done(ctx, RENDER_PATHS_SHADOW, mark);
 	}
 	for (int i = 0; last && i < w->live_count; i++)
 		path_gather(path_of(w, w->live_paths[i]), w->direct[w->live_paths[i]]);
-	stage_done(w, RENDER_PATHS_LIGHTS, mark);
+	stage_done(ctx, RENDER_PATHS_LIGHTS, mark);
 }
 
 /* The bounce directions of the live paths ids[0..n), n <= 16, drawn
@@ -333,9 +328,9 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 	}
 	for (int p = 0; p < w->packets; p++)
 		w->live[p] = 0;
-	stage_done(w, RENDER_PATHS_SCATTER, mark);
+	stage_done(ctx, RENDER_PATHS_SCATTER, mark);
 	trace_sorted(ctx, w, last ? on_last_packet : on_bounce_packet);
-	stage_done(w, RENDER_PATHS_BOUNCE, mark);
+	stage_done(ctx, RENDER_PATHS_BOUNCE, mark);
 }
 
 /* Follow the wave's paths whose camera rays hit something to the end. */
@@ -438,11 +433,11 @@ void render_colour_tile(const struct render_ctx *ctx, struct render_wave *w,
 	for (int s0 = 0; s0 < subframes; s0 += WAVE_SUBFRAMES) {
 		int group = subframes - s0 < WAVE_SUBFRAMES ? subframes - s0 : WAVE_SUBFRAMES;
 		w->packets = group * n;
-		double mark = clock_seconds();
+		double mark = ctx->time_stages ? clock_seconds() : 0.0;
 		for (int i = 0; i < group; i++)
 			for (int b = 0; b < n; b++)
 				start_paths(ctx, w, i * n + b, b, &blocks[b], s0 + i, &jitter);
-		stage_done(w, RENDER_PATHS_START, &mark);
+		stage_done(ctx, RENDER_PATHS_START, &mark);
 		trace_wave(ctx, w, &mark);
 		for (int i = 0; i < group; i++)
 			for (int b = 0; b < n; b++)
