@@ -31,7 +31,7 @@ static float mis(float a, float b)
 
 /* The lights a ray from p runs into before t_max, each weighed against
  * its own light sample by MIS (pdf_b < 0: a camera ray, counted whole). */
-static vec3 lights_along(const struct render_ctx *ctx, vec3 p, vec3 dir, float t_max, float pdf_b)
+static inline __attribute__((always_inline)) vec3 lights_along(const struct render_ctx *ctx, vec3 p, vec3 dir, float t_max, float pdf_b)
 {
 	vec3 sum = v3(0, 0, 0);
 	for (int l = 0; l < ctx->light_count; l++) {
