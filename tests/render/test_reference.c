@@ -92,34 +92,12 @@ static void waves_equal_reference(const char *name, bool sobol)
 	plan_destroy(plan);
 }
 
-static void minimal_by_waves_is_the_reference(void **state)
+static void every_example_by_waves_is_the_reference(void **state)
 {
 	(void)state;
-	waves_equal_reference("minimal", true);
-}
-
-static void office_by_waves_is_the_reference(void **state)
-{
-	(void)state;
-	waves_equal_reference("office", true);
-}
-
-static void office_meshes_by_waves_is_the_reference(void **state)
-{
-	(void)state;
-	waves_equal_reference("office-meshes", true);
-}
-
-static void stereo_by_waves_is_the_reference(void **state)
-{
-	(void)state;
-	waves_equal_reference("stereo", true);
-}
-
-static void warehouse_by_waves_is_the_reference(void **state)
-{
-	(void)state;
-	waves_equal_reference("warehouse", true);
+	const char *const examples[] = {"minimal", "office", "office-meshes", "stereo", "warehouse"};
+	for (size_t i = 0; i < sizeof examples / sizeof examples[0]; i++)
+		waves_equal_reference(examples[i], true);
 }
 
 static void glowing_metal_scene_by_waves_is_the_reference(void **state)
@@ -138,11 +116,7 @@ static void independent_numbers_too(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(minimal_by_waves_is_the_reference),
-		cmocka_unit_test(office_by_waves_is_the_reference),
-		cmocka_unit_test(office_meshes_by_waves_is_the_reference),
-		cmocka_unit_test(stereo_by_waves_is_the_reference),
-		cmocka_unit_test(warehouse_by_waves_is_the_reference),
+		cmocka_unit_test(every_example_by_waves_is_the_reference),
 		cmocka_unit_test(glowing_metal_scene_by_waves_is_the_reference),
 		cmocka_unit_test(independent_numbers_too),
 	};
