@@ -69,7 +69,7 @@ odd_case texture_folder 'materials: {m: {diffuse: [1, 1, 1], texture: folder.png
 odd_case texture_fifo 'materials: {m: {diffuse: [1, 1, 1], texture: fifo.png}}' \
 	"$odd/texture_fifo.yaml:3:46: error: cannot read the image for materials.m.texture: $odd/fifo.png: it is a FIFO, not a file"
 odd_case dome_device 'lights: [{dome: {radiance: 1, image: /dev/zero}}]' \
-	"$odd/dome_device.yaml:3:38: error: cannot read the image for lights[0].image: /dev/zero: it is a device, not a file"
+	"$odd/dome_device.yaml:3:38: error: cannot read the image for lights[0].dome.image: /dev/zero: it is a device, not a file"
 odd_case mesh_fifo 'assets: {a: {mesh: fifo.obj}}' \
 	"$odd/mesh_fifo.yaml:3:20: error: cannot open mesh file '$odd/fifo.obj': it is a FIFO, not a file"
 odd_case mesh_texture_fifo 'assets: {a: {mesh: fifo_texture.obj}}' \
