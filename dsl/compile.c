@@ -85,6 +85,7 @@ struct plan *dsl_compile_string_set(const char *name, const char *text, size_t l
 {
 	const char *saved_source = diag->source;
 	int errors = diag->error_count;
+	diag_hold(diag); /* the sections are checked one by one: report in line order */
 	struct arena scratch;
 	arena_init(&scratch);
 	struct plan *plan = NULL;
@@ -107,11 +108,13 @@ struct plan *dsl_compile_string_set(const char *name, const char *text, size_t l
 	struct dsl_ctx ctx = {.diag = diag, .file = name, .plan = plan, .scratch = &scratch};
 	if (!compile(&ctx, copy, length, sets, set_count) || diag->error_count != errors)
 		goto fail;
+	diag_release(diag);
 	diag->source = saved_source;
 	arena_finish(&scratch);
 	return plan;
 
 fail:
+	diag_release(diag);
 	diag->source = saved_source;
 	arena_finish(&scratch);
 	plan_destroy(plan);

@@ -364,7 +364,7 @@ static bool check_layout_choices(struct dsl_ctx *ctx, const struct node *node, c
 	const struct node *ry = dsl_lookup(node, "rotation_y"), *r = dsl_lookup(node, "rotation");
 	if (on && in)
 		diag_error(ctx->diag, dsl_at(ctx, in->key), "%s has both 'onto' and 'in': give one", where);
-	else if (!on && !in)
+	else if (!on && !in && !dsl_lookup(node, "on")) /* 'on' is told its spelling already */
 		diag_error(ctx->diag, dsl_at(ctx, node), "missing required key 'onto' (or 'in') in %s", where);
 	else if (ry && r)
 		diag_error(ctx->diag, dsl_at(ctx, r->key), "%s has both 'rotation_y' and 'rotation': give one",

@@ -2,7 +2,9 @@
  * quoted source line and a caret, before it reaches the sink. */
 #include "diag.h"
 
+#include <stdbool.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static void stderr_sink(void *userdata, enum diag_level level, const char *text)
@@ -72,10 +74,72 @@ static size_t quote_source(char *buf, size_t cap, const char *source, int line, 
 	return n + (written > 0 ? (size_t)written : 0);
 }
 
+struct diag_held {
+	int line, col, order;
+	enum diag_level level;
+	char *text;
+};
+
+/* Keep one formatted diagnostic; when memory runs out it goes to the sink
+ * at once, out of order but not lost. */
+static void hold(struct diag *diag, enum diag_level level, struct diag_loc loc, const char *text)
+{
+	if (diag->held_count == diag->held_cap) {
+		int cap = diag->held_cap ? 2 * diag->held_cap : 16;
+		struct diag_held *grown = realloc(diag->held, (size_t)cap * sizeof(*grown));
+		if (!grown) {
+			diag->sink(diag->userdata, level, text);
+			return;
+		}
+		diag->held = grown, diag->held_cap = cap;
+	}
+	char *copy = strdup(text);
+	if (!copy) {
+		diag->sink(diag->userdata, level, text);
+		return;
+	}
+	diag->held[diag->held_count] = (struct diag_held){loc.line, loc.col, diag->held_count, level, copy};
+	diag->held_count++;
+}
+
+static int by_place(const void *a, const void *b)
+{
+	const struct diag_held *x = a, *y = b;
+	if (x->line != y->line)
+		return x->line < y->line ? -1 : 1;
+	if (x->col != y->col)
+		return x->col < y->col ? -1 : 1;
+	return x->order < y->order ? -1 : x->order > y->order;
+}
+
+void diag_hold(struct diag *diag)
+{
+	diag->holds++;
+}
+
+void diag_release(struct diag *diag)
+{
+	if (diag->holds == 0 || --diag->holds > 0)
+		return;
+	qsort(diag->held, (size_t)diag->held_count, sizeof(*diag->held), by_place);
+	int errors = 0;
+	for (int i = 0; i < diag->held_count; i++) {
+		struct diag_held *h = &diag->held[i];
+		bool shown = h->level != DIAG_ERROR || diag->max_errors <= 0 || errors++ < diag->max_errors;
+		if (shown)
+			diag->sink(diag->userdata, h->level, h->text);
+		free(h->text);
+	}
+	free(diag->held);
+	diag->held = NULL;
+	diag->held_count = diag->held_cap = 0;
+}
+
 void diag_vreport(struct diag *diag, enum diag_level level, struct diag_loc loc,
 		  const char *fmt, va_list args)
 {
-	if (level == DIAG_ERROR && diag->error_count++ >= diag->max_errors && diag->max_errors > 0)
+	bool over = level == DIAG_ERROR && diag->error_count++ >= diag->max_errors && diag->max_errors > 0;
+	if (over && !diag->holds)
 		return;
 	char buf[2048];
 	size_t n = 0;
@@ -92,7 +156,10 @@ void diag_vreport(struct diag *diag, enum diag_level level, struct diag_loc loc,
 		n += quote_source(buf + n, sizeof buf - n, diag->source, loc.line, loc.col);
 	if (n >= sizeof buf)
 		strcpy(buf + sizeof buf - 5, "...\n");
-	diag->sink(diag->userdata, level, buf);
+	if (diag->holds)
+		hold(diag, level, loc, buf);
+	else
+		diag->sink(diag->userdata, level, buf);
 }
 
 void diag_report(struct diag *diag, enum diag_level level, struct diag_loc loc,

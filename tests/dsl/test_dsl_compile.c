@@ -467,6 +467,35 @@ static void errors_printed_stop_at_the_cap_but_all_count(void **state)
 	assert_int_equal(diag.error_count, 5);
 }
 
+/* Sections are checked in their own order (render before camera), but
+ * their errors come out in the order of the lines; with a cap, the first
+ * lines' errors are the ones shown. */
+static void errors_come_out_in_line_order(void **state)
+{
+	(void)state;
+	struct capture capture;
+	struct diag diag;
+	capture_init(&capture, &diag);
+	static const char *const text =
+		"classes: {background: 0, unlabeled: 255}\n"
+		"camera: {fov_y: wide, position: [0, 1, 3], look_at: [0, 0, 0]}\n"
+		"render: {subframes: many}\n"
+		"lights: [{sphere: {position: [0, 3, 0], radius: 0, power: 60}}]\n";
+	assert_null(dsl_compile_string("test.yaml", text, strlen(text), &diag));
+	assert_int_equal(capture.count, 3);
+	const char *camera = strstr(capture.text, "test.yaml:2:"), *render = strstr(capture.text, "test.yaml:3:"),
+		   *light = strstr(capture.text, "test.yaml:4:");
+	assert_non_null(camera);
+	assert_non_null(render);
+	assert_non_null(light);
+	assert_true(camera < render && render < light);
+	capture_init(&capture, &diag);
+	diag.max_errors = 1;
+	assert_null(dsl_compile_string("test.yaml", text, strlen(text), &diag));
+	assert_int_equal(capture.count, 1);
+	assert_non_null(strstr(capture.text, "test.yaml:2:"));
+}
+
 static void scene_over_the_size_limit_is_refused(void **state)
 {
 	(void)state;
@@ -771,6 +800,7 @@ int main(void)
 		cmocka_unit_test(error_quotes_the_line_with_a_caret),
 		cmocka_unit_test(quoted_line_shows_bad_bytes_as_question_marks),
 		cmocka_unit_test(errors_printed_stop_at_the_cap_but_all_count),
+		cmocka_unit_test(errors_come_out_in_line_order),
 		cmocka_unit_test(scene_over_the_size_limit_is_refused),
 		cmocka_unit_test(missing_scene_file_is_an_error),
 		cmocka_unit_test(unterminated_text_compiles_and_diag_is_kept),
