@@ -444,8 +444,8 @@ static bool ply_fits(const char *path, char *err, size_t err_size)
 	}
 	fclose(f);
 	if (!fits)
-		snprintf(err, err_size, "%s declares %llu vertices in its header: expected at most %llu "
-			 "(raise it with --limit mesh_vertices=N)", path, count,
+		snprintf(err, err_size, "cannot import %s: its header declares %llu vertices, and at most "
+			 "%llu are read (raise it with --limit mesh_vertices=N)", path, count,
 			 (unsigned long long)PLAN_MESH_MAX_VERTICES);
 	return fits;
 }
@@ -474,8 +474,13 @@ static bool obj_materials_regular(const char *path, char *err, size_t err_size)
 	return !kind;
 }
 
+/* What the file's own header says, where it says it. A file that is not
+ * regular is not opened here (a FIFO would block the open); the caller
+ * refuses those, and the child's time limit holds for what is left. */
 static bool declared_fits(const char *path, char *err, size_t err_size)
 {
+	if (input_file_not_regular(path))
+		return true;
 	if (has_extension(path, ".ply"))
 		return ply_fits(path, err, err_size);
 	if (has_extension(path, ".obj"))

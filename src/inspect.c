@@ -101,7 +101,7 @@ enum {
 /* What the libraries and threads add once the run starts, whatever the
  * scene: OpenImageIO's first encode (4 MiB), Embree's device, the
  * threads' stacks and malloc arenas. Measured as the peak of a run of 10
- * objects less the resident size at the estimate (tests/e2e/test_memory
+ * objects less the resident size at the estimate (tests/e2e/test_memory.c
  * prints both). */
 static const double run_start_bytes = 16 << 20;
 

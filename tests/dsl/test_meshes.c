@@ -228,8 +228,8 @@ static void missing_unmatched_and_garbage_files_are_errors(void **state)
 }
 
 /* The case of docs/design.md, decision 7: a PLY header claiming 10^12
- * vertices. Under the child's memory limit assimp's allocation fails at
- * once (std::bad_alloc) instead of spinning; either way it is an error at
+ * vertices. The header alone is above mesh_vertices, so it is refused
+ * before assimp is asked to allocate for it; either way it is an error at
  * the asset's line, and the parent is still here to say so. */
 static void vertex_bomb_is_refused_within_seconds(void **state)
 {
