@@ -16,8 +16,9 @@ project('sdgc', ['c', 'cpp'],
     'buildtype=release',
     'b_ndebug=if-release',
     # Link-time optimisation lets the renderer's small functions across
-    # files (bsdf.c, lights.c, sobol.c, embree.c) inline into trace.c's
-    # loop: 9% less path-tracing time on the office scene, the same
+    # files and stages (path.c, surface.c, bsdf.c, lights.c, sobol.c,
+    # embree.c) inline into wave.c's loops: 9% less path-tracing time on
+    # the office scene, the same
     # bytes (no fast-math; floating-point contraction stays off in C17).
     # To measure it again, compare sdgc-bench in a build configured with
     # -Db_lto=false.
