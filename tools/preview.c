@@ -157,17 +157,24 @@ static void colour_instances(const uint16_t *ids, size_t n, uint8_t *rgb)
 		tool_instance_colour(ids[i], rgb + 3 * i);
 }
 
-/* Near bright, far dark, over the frame's own finite range. */
+/* A depth that some surface has: escaped rays are +inf in an EXR and 0 in
+ * a PNG of millimetres, and a hit is always in front of the camera. */
+static bool has_depth(float d)
+{
+	return isfinite(d) && d > 0.0f;
+}
+
+/* Near bright, far dark, over the frame's own range; no depth black. */
 static void colour_depth(const float *depth, size_t n, uint8_t *rgb)
 {
 	float lo = INFINITY, hi = -INFINITY;
 	for (size_t i = 0; i < n; i++)
-		if (isfinite(depth[i]))
+		if (has_depth(depth[i]))
 			lo = fminf(lo, depth[i]), hi = fmaxf(hi, depth[i]);
 	float span = hi > lo ? hi - lo : 1.0f;
 	for (size_t i = 0; i < n; i++) {
 		uint8_t v = 0;
-		if (isfinite(depth[i]))
+		if (has_depth(depth[i]))
 			v = (uint8_t)lrintf(40.0f + 215.0f * (1.0f - (depth[i] - lo) / span));
 		rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = v;
 	}

@@ -39,6 +39,9 @@ test('tool_inputs', find_program('test_tool_inputs.sh'), env: tools_env, depends
 
 python3 = find_program('python3', required: false)
 if python3.found()
+  # sdgc-preview draws escaped rays as no depth from an EXR and a PNG alike.
+  test('tools_preview_depth', find_program('test_preview_depth.sh'), env: tools_env,
+    depends: tool_exes, timeout: 120)
   foreach check : ['coco', 'chromium']
     test('tools_' + check, python3,
       args: [files('checks.py'), check],
