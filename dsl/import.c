@@ -474,6 +474,20 @@ static bool obj_materials_regular(const char *path, char *err, size_t err_size)
 	return !kind;
 }
 
+/* The formats sdgc documents and tests (sdgc-scene(5), test_meshes):
+ * assimp reads forty more, but each is another parser of untrusted
+ * input, and none of them is tested here. */
+static const char *const mesh_extensions[] = {".obj", ".ply", ".stl", ".gltf", ".glb", ".fbx", ".dae",
+					       NULL};
+
+bool dsl_mesh_format_supported(const char *path)
+{
+	for (const char *const *e = mesh_extensions; *e; e++)
+		if (has_extension(path, *e))
+			return true;
+	return false;
+}
+
 /* What the file's own header says, where it says it. A file that is not
  * regular is not opened here (a FIFO would block the open); the caller
  * refuses those, and the child's time limit holds for what is left. */
@@ -502,6 +516,11 @@ bool dsl_import_mesh(const char *path, const struct dsl_import_options *options,
 		      char *err, size_t err_size)
 {
 	unsigned seconds = import_seconds(options);
+	if (!dsl_mesh_format_supported(path)) {
+		snprintf(err, err_size, "cannot import %s: sdgc reads mesh files named .obj, .ply, .stl, "
+			 ".gltf, .glb, .fbx or .dae (in any case), and this is none", path);
+		return false;
+	}
 	if (!declared_fits(path, err, err_size))
 		return false;
 	int fds[2];

@@ -1,7 +1,8 @@
 /* import.h: mesh files -> struct plan_mesh, at arm's length.
  *
  * dsl_import_mesh() reads one mesh file (OBJ with MTL, PLY, STL, glTF 2.0
- * and GLB, FBX, DAE: whatever assimp reads) into triangles in metres, Y up,
+ * and GLB, FBX, DAE: the formats tested, of those assimp reads) into
+ * triangles in metres, Y up,
  * together with the file's own base colour and texture. It never runs
  * assimp in this process (docs/design.md, decision 7): a forked child imports
  * the file under a time limit (alarm) and a memory limit (setrlimit) and
@@ -43,6 +44,10 @@ struct dsl_mesh_look {
 	vec3 color;
 	const char *texture;
 };
+
+/* Is `path` named as one of the formats sdgc reads: .obj, .ply, .stl,
+ * .gltf, .glb, .fbx, .dae, in any case? dsl_import_mesh refuses others. */
+bool dsl_mesh_format_supported(const char *path);
 
 bool dsl_import_mesh(const char *path, const struct dsl_import_options *options,
 		      struct arena *arena, struct plan_mesh *mesh, struct dsl_mesh_look *look,

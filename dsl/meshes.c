@@ -21,7 +21,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <strings.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -51,14 +50,7 @@ static char *resolve(struct dsl_ctx *ctx, const char *path)
 
 static bool is_mesh_file(const char *name)
 {
-	static const char *const extensions[] = {".obj", ".ply", ".stl", ".gltf", ".glb", ".fbx", ".dae", NULL};
-	size_t n = strlen(name);
-	for (const char *const *e = extensions; *e; e++) {
-		size_t m = strlen(*e);
-		if (n > m && strcasecmp(name + n - m, *e) == 0)
-			return true;
-	}
-	return false;
+	return dsl_mesh_format_supported(name);
 }
 
 static int compare_strings(const void *a, const void *b)
