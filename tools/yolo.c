@@ -4,7 +4,8 @@
  *
  * YOLO finds an image's labels by replacing /images/ with /labels/ in its
  * path, so the output folder gets images/SPLIT/ (symbolic links to the
- * dataset's RGB files, no copies) beside labels/SPLIT/. Classes are YOLO's
+ * dataset's RGB files by relative paths, no copies, so the two folders
+ * move together) beside labels/SPLIT/. Classes are YOLO's
  * contiguous 0..nc-1, the object classes of the table in increasing id
  * order; data.yaml's names map them back.
  *
@@ -14,7 +15,8 @@
  *
  * With --segment each line is instead `class x1 y1 x2 y2 ...`: the outline
  * of the object's largest 4-connected piece of its instance mask, traced
- * along pixel edges (holes are not represented: YOLO polygons have none). */
+ * along pixel edges (holes are not represented: YOLO polygons have none;
+ * an object in several pieces keeps its largest, as sdgc-yolo(1) says). */
 #include <errno.h>
 #include <getopt.h>
 #include <limits.h>
@@ -193,15 +195,44 @@ static bool frame_labels(const struct tool_dataset *ds, const json_t *frame, con
 	return ok && (!t->failed || tool_error(TOOL_INTERNAL, NULL, "out of memory"));
 }
 
-/* images/SPLIT/NAME -> the dataset's RGB file, by absolute path so the
- * link works from anywhere. */
+/* The path from the folder `from` to `to`, both absolute and resolved:
+ * "../" for each of from's components past the ones they share, then the
+ * rest of `to`. */
+static void relative_path(const char *from, const char *to, char *out, size_t size)
+{
+	size_t i, common = 0; /* where the shared components end */
+	for (i = 0; from[i] && from[i] == to[i]; i++)
+		if (from[i] == '/')
+			common = i;
+	if (!from[i] && (to[i] == '/' || !to[i]))
+		common = i;
+	size_t n = 0;
+	out[0] = '\0';
+	for (const char *p = from + common; *p; p++)
+		if (p[0] == '/' && p[1] && p[1] != '/' && n + 4 < size)
+			n += (size_t)snprintf(out + n, size - n, "../");
+	const char *rest = to + common;
+	while (*rest == '/')
+		rest++;
+	snprintf(out + n, size - n, "%s", *rest || n ? rest : ".");
+}
+
+/* images/SPLIT/NAME -> the dataset's RGB file, by a relative path, so the
+ * YOLO folder and the dataset can be moved or copied together. */
 static bool link_image(const char *target, const char *link_path)
 {
-	char absolute[PATH_MAX];
+	char absolute[PATH_MAX], folder[PATH_MAX], here[PATH_MAX], relative[2 * PATH_MAX];
 	if (!realpath(target, absolute))
 		return tool_error(TOOL_NOINPUT, target, "%s", strerror(errno));
+	snprintf(folder, sizeof folder, "%s", link_path);
+	char *slash = strrchr(folder, '/');
+	if (slash)
+		*slash = '\0';
+	if (!realpath(slash ? folder : ".", here))
+		return tool_error(TOOL_IOERR, folder, "%s", strerror(errno));
+	relative_path(here, absolute, relative, sizeof relative);
 	unlink(link_path);
-	if (symlink(absolute, link_path) != 0)
+	if (symlink(relative, link_path) != 0)
 		return tool_error(TOOL_IOERR, link_path, "%s", strerror(errno));
 	return true;
 }
@@ -255,13 +286,12 @@ static void yaml_string(struct tool_text *t, const char *s)
 static bool write_data_yaml(const struct tool_dataset *ds, const struct options *o,
 			    const struct class_map *map)
 {
-	char absolute[PATH_MAX], path[4200];
-	if (!realpath(o->output, absolute))
-		return tool_error(TOOL_IOERR, o->output, "%s", strerror(errno));
+	char path[4200];
 	struct tool_text t = {0};
-	tool_text_printf(&t, "# Written by sdgc-yolo\npath: ");
-	yaml_string(&t, absolute);
-	tool_text_printf(&t, "\n");
+	/* No `path:`: without one, Ultralytics takes the splits relative to
+	 * data.yaml's own folder, which moves with it, while a relative one it
+	 * resolves against its settings' datasets folder. */
+	tool_text_printf(&t, "# Written by sdgc-yolo; the splits are relative to this file's folder\n");
 	for (int k = 0; k < TOOL_SPLITS; k++)
 		tool_text_printf(&t, "%s: images/%s\n", tool_split_names[k], tool_split_names[k]);
 	tool_text_printf(&t, "nc: %d\nnames:\n", map->count);

@@ -21,6 +21,10 @@ test_bench = executable('test_bench', 'test_bench.c', include_directories: test_
   dependencies: [libsdgc_dep, cmocka_dep, jansson_dep])
 test('tools_bench', test_bench, env: tools_env, depends: sdgc_bench_exe, timeout: 120)
 
+# sdgc-yolo's folder and its dataset, moved together, still load.
+test('tools_yolo_move', find_program('test_yolo_move.sh'), env: tools_env,
+  depends: tool_exes, timeout: 120)
+
 # sdgc-merge joins shards into the single run's manifest, and refuses what
 # does not join.
 test('merge', find_program('test_merge.sh'), env: test_env,
