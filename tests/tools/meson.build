@@ -43,6 +43,10 @@ test('tool_inputs', find_program('test_tool_inputs.sh'), env: tools_env, depends
 
 python3 = find_program('python3', required: false)
 if python3.found()
+  # sdgc-yolo --segment polygons, rasterised, against the instance masks:
+  # IoU per object reported, exact for objects in one piece without holes.
+  test('tools_yolo_iou', python3, args: files('yolo_polygons_iou.py'), env: tools_env,
+    depends: tool_exes, timeout: 300)
   # sdgc-preview draws escaped rays as no depth from an EXR and a PNG alike.
   test('tools_preview_depth', find_program('test_preview_depth.sh'), env: tools_env,
     depends: tool_exes, timeout: 120)
