@@ -9,6 +9,7 @@ write_lib = static_library('sdgc-write',
   'order.c',
   'resume.c',
   'tar.c',
+  'prepare.c',
   'write.c',
   include_directories: write_inc,
   dependencies: [ring_dep, image_dep, jansson_dep, archive_dep])

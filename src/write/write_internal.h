@@ -8,6 +8,7 @@
  *   resume.c    what an interrupted run's manifest says is done
  *   tar.c       the tar stream of -o -, through libarchive
  *   order.c     the reorder buffer that appends frames in order
+ *   prepare.c   the folder (or tar stream) made ready before frame one
  *   write.c     the threads, tying these together
  *
  * Functions that can fail on a system call return 0 or the errno, so the
@@ -24,7 +25,9 @@
 
 #include "image_io.h"
 #include "plan.h"
+#include "ring.h"
 #include "slot.h"
+#include "write.h"
 
 /* Room for one file's name in its output folder: 8 digits, a view's name
  * (up to 64 bytes), the dots and the extension. */
@@ -179,5 +182,64 @@ int write_order_put(struct write_order *order, int64_t index, char *line,
 /* After the last put: append what is left in order, skipping frames that
  * never came. Same return as write_order_put. */
 int write_order_drain(struct write_order *order, int64_t *failed_index);
+
+/* ---- The writer itself (write.c, prepare.c) ----------------------------- */
+
+struct writer_thread {
+	struct writer *writer;
+	pthread_t thread;
+	struct image_encoder *encoder;
+	struct write_scratch scratch; /* converted pixels (formats.c) */
+	double encode_s, write_s;
+};
+
+/* Threads wait at a gate until all are created, so a failed
+ * pthread_create can send the others home without touching the ring. */
+enum gate { GATE_WAIT, GATE_OPEN, GATE_ABORT };
+
+struct writer {
+	const struct plan *plan;
+	struct ring *ring;
+	const char *folder;
+	const char *manifest_name;      /* frames.jsonl, or this shard's own */
+	int64_t first_index, end_index; /* the frames of this run */
+	enum write_mode mode;
+	uint64_t seed;
+	bool resuming, refused;
+	int64_t resume_index;  /* the first frame to write */
+	off_t manifest_size;   /* bytes kept in frames.jsonl */
+	bool echo_lines;
+	bool tar_mode;         /* -o -: everything goes into `tar` on stdout */
+	struct write_tar *tar;
+	int folder_fd;
+	int output_fd[PLAN_OUT_COUNT]; /* -1 for disabled outputs */
+	bool enabled[PLAN_OUT_COUNT];
+	int manifest_fd;
+	bool order_ready;
+	struct write_order order;
+
+	pthread_mutex_t lock; /* guards the gate and the first error */
+	pthread_cond_t gate_changed;
+	enum gate gate;
+	atomic_bool failed;
+	int error_errno;
+	char error[512];
+	int64_t failed_index;
+
+	int thread_count;      /* started and not yet joined */
+	int threads_allocated; /* entries of `threads`, each with an encoder */
+	struct writer_thread *threads;
+	bool lock_ready;
+};
+
+/* `what`: the error's text, where ELOOP (O_NOFOLLOW met a link) says so. */
+void write_format_error(char *buf, size_t size, int error, const char *what);
+/* Before the first frame: the output folder made or checked, its
+ * identity compared, the manifest to resume scanned (prepare.c). */
+bool write_prepare_folder(struct writer *w, char *err, size_t err_size);
+/* The same for -o -: the tar stream and its temporary manifest. */
+bool write_prepare_tar(struct writer *w, char *err, size_t err_size);
+/* Where the tar stream's temporary manifest is made ($TMPDIR or /tmp). */
+const char *write_scratch_folder(void);
 
 #endif
