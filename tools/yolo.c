@@ -224,7 +224,8 @@ static bool link_image(const char *target, const char *link_path)
 	char absolute[PATH_MAX], folder[PATH_MAX], here[PATH_MAX], relative[2 * PATH_MAX];
 	if (!realpath(target, absolute))
 		return tool_error(TOOL_NOINPUT, target, "%s", strerror(errno));
-	snprintf(folder, sizeof folder, "%s", link_path);
+	if ((size_t)snprintf(folder, sizeof folder, "%s", link_path) >= sizeof folder)
+		return tool_error(TOOL_IOERR, link_path, "the path is too long");
 	char *slash = strrchr(folder, '/');
 	if (slash)
 		*slash = '\0';
