@@ -121,7 +121,8 @@ void diag_release(struct diag *diag)
 {
 	if (diag->holds == 0 || --diag->holds > 0)
 		return;
-	qsort(diag->held, (size_t)diag->held_count, sizeof(*diag->held), by_place);
+	if (diag->held_count > 0) /* qsort of no array is undefined, even of none */
+		qsort(diag->held, (size_t)diag->held_count, sizeof(*diag->held), by_place);
 	int errors = 0;
 	for (int i = 0; i < diag->held_count; i++) {
 		struct diag_held *h = &diag->held[i];

@@ -25,6 +25,8 @@ noise_env = environment()
 noise_env.set('SDGC', sdgc_exe.full_path())
 noise_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
 noise_env.set('IMPORT_NOISE', import_noise.full_path())
+# Under scripts/sanitize asan the shim is preloaded ahead of ASan's runtime.
+noise_env.set('ASAN_OPTIONS', 'detect_leaks=1:abort_on_error=0:verify_asan_link_order=0')
 test('import_noise', find_program('test_import_noise.sh'), env: noise_env,
   depends: [sdgc_exe, import_noise], suite: 'dsl')
 

@@ -32,6 +32,8 @@ early_env = environment()
 early_env.set('SDGC', sdgc_exe.full_path())
 early_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
 early_env.set('EARLY_SIGNAL_SHIM', early_signal.full_path())
+# Under scripts/sanitize asan the shim is preloaded ahead of ASan's runtime.
+early_env.set('ASAN_OPTIONS', 'detect_leaks=1:abort_on_error=0:verify_asan_link_order=0')
 test('early_signal', executable('test_early_signal', 'test_early_signal.c'), env: early_env,
   depends: [sdgc_exe, early_signal], timeout: 60)
 

@@ -94,6 +94,11 @@ static double estimate(char *scene)
 
 static void estimate_is_within_a_quarter_of_the_peak(int count)
 {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+	/* A sanitizer's shadow memory and quarantine are no part of what a
+	 * run allocates: the comparison means something in a plain build. */
+	skip();
+#endif
 	char *scene = write_scene(count);
 	double guess = estimate(scene), peak;
 	char out[256];
