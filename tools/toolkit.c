@@ -382,7 +382,8 @@ static bool check_claims(struct claims *c, const char *path)
 {
 	if (c->failed)
 		return tool_error(TOOL_INTERNAL, path, "out of memory");
-	qsort(c->items, c->count, sizeof *c->items, by_key);
+	if (c->count > 0) /* qsort of no array is undefined, even of none */
+		qsort(c->items, c->count, sizeof *c->items, by_key);
 	for (size_t i = 1; i < c->count; i++) {
 		const struct claim *a = &c->items[i - 1], *b = &c->items[i];
 		if (strcmp(a->what, b->what) != 0 || memcmp(a->key, b->key, sizeof a->key) != 0)
