@@ -3,14 +3,14 @@
  * Next-event estimation asks a light for a direction (render_light_sample);
  * a path that bounces in some direction asks whether it runs into a light
  * (render_light_hit). Both give the same solid-angle pdf for the same
- * direction, which is what lets trace.c weigh the two strategies by
+ * direction, which is what lets path.c weigh the two strategies by
  * multiple importance sampling without bias:
  *   - sphere:  directions uniform in the cone the sphere subtends;
  *   - rect:    points uniform on its area, pdf = d^2 / (cos * area);
  *   - distant: directions uniform in the cone of the disc;
  *   - dome:    by the image's luminance (dome.c); a constant dome by
  *              cosine about the normal, used at a path's last vertex only.
- * trace.c asks for a packet's samples at once (render_light_sample16):
+ * wave.c asks for a packet's samples at once (render_light_sample16):
  * sphere lamps, sampled at every vertex of every path, compute them in
  * vectorised loops over the 16 lanes; the other kinds lane by lane.
  * Lights are not Embree geometry: they are never in the masks, and they do
@@ -251,7 +251,7 @@ static vec3 rotate_y(vec3 d, float degrees)
 
 /* A constant dome is sampled by cosine about the normal: for a diffuse
  * surface that is exactly what it contributes, so an unshadowed point
- * gets it without noise. trace.c gives this sample weight only at a
+ * gets it without noise. path.c gives this sample weight only at a
  * path's last vertex (elsewhere the bounce finds the dome), so its pdf
  * need not match render_light_hit's. */
 static bool dome_sample(const struct render_ctx *ctx, vec3 n, float u1, float u2,

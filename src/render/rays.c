@@ -1,6 +1,6 @@
 /* rays.c: the one door through which the renderer's rays reach Embree.
  *
- * trace.c and truth.c never call Embree's queries themselves: they fill
+ * The path tracer and truth.c never call Embree's queries themselves: they fill
  * a packet of up to 16 rays (embree.h) and hand it to render_trace or
  * render_occlude. Keeping that door single buys four things:
  *   - the fast and the plain path differ in one place: a packet goes to

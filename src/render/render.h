@@ -8,7 +8,8 @@
  *     decision 4), so labels are crisp; then per instance its pixel count,
  *     box, projected 3D box and visible fraction (truth.c);
  *   - colour from `subframes` jittered paths per pixel, averaged, scaled by
- *     the exposure, kept linear and encoded as 8-bit sRGB (trace.c).
+ *     the exposure, kept linear and encoded as 8-bit sRGB (reference.c says
+ *     how, wave.c does it fast).
  * Pixels are shaded in parallel tiles with OpenMP. Rays reach Embree 16
  * at a time, in packets: the ground-truth and camera rays of a 4x4 block
  * of pixels, and the shadow and bounce rays of a wave of paths sorted by

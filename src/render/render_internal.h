@@ -1,9 +1,11 @@
 /* render_internal.h: what the renderer's files share -- the scene built
  * once per run, the context of one frame, and the light interface.
  *
- * trace.c (paths), lights.c (each light kind, sampled and hit), dome.c
- * (the environment image's sampling tables) and truth.c (the ground-truth
- * passes) see each other only through this header. */
+ * The path tracer (trace.c, wave.c, path.c, surface.c, reference.c, which
+ * share paths.h besides), lights.c (each light kind, sampled and hit),
+ * dome.c (the environment image's sampling tables), truth.c (the
+ * ground-truth passes), rays.c and trace_only.c see each other only
+ * through this header. */
 #ifndef SDGC_RENDER_INTERNAL_H
 #define SDGC_RENDER_INTERNAL_H
 
@@ -51,13 +53,13 @@ struct render_thread {
 	struct render_logged_packet *log;
 	size_t log_length, log_capacity;
 	uint32_t replay_sink;
-	struct render_wave *wave; /* the paths in flight (trace.c)       */
+	struct render_wave *wave; /* the paths in flight (wave.c)        */
 };
 
 /* A thread's paths in flight, made once per run; free() releases it. */
 struct render_wave *render_wave_create(void);
 
-/* How an instance's surfaces look this frame (trace.c), made once a
+/* How an instance's surfaces look this frame (surface.c), made once a
  * frame so that a path vertex need not look it up part by part. */
 struct render_look {
 	struct render_bsdf bsdf; /* the instance's material, untextured       */
@@ -86,7 +88,7 @@ struct render_ctx {
 	const struct plan *plan;
 	const struct render_dome_map *dome;
 	const struct render_scene *scene;
-	const struct render_look *looks; /* per instance (trace.c)          */
+	const struct render_look *looks; /* per instance (surface.c)        */
 	struct slot *slot;
 	uint64_t pixel_key;
 	float exposure_scale;
@@ -145,8 +147,9 @@ bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, vec3 n
 /* render_light_sample for the lanes of a 16-ray packet: lane k samples
  * from p[k] with normal n[k] and numbers u1[k], u2[k]. Returns the lanes
  * with a sample. Each lane has the bits the single form gives it
- * (test_render_light compares them lane by lane); trace.c calls only
- * this form, and the single one is what the tests hold it to. */
+ * (test_render_light compares them lane by lane); wave.c calls this
+ * form, reference.c the single one, and both compute the lane formula
+ * sphere_lane. */
 uint32_t render_light_sample16(const struct render_ctx *ctx, int light, uint32_t lanes,
 			       const vec3 p[16], const vec3 n[16], const float u1[16],
 			       const float u2[16], struct render_light_sample out[16]);

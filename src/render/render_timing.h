@@ -20,11 +20,10 @@ enum render_ray_kind {
 	RENDER_RAYS_VISIBLE, /* the visible-fraction pass, per instance     */
 	RENDER_RAY_KINDS
 };
-/* The parts of path tracing, the stages of a wave of paths (trace.c,
- * "Waves"), in the order each depth runs them. The start (its camera
- * rays), the shadow and the bounce stages hold Embree's time, and what
- * is done with each hit as it comes back; the others are shading and
- * sampling. */
+/* The parts of path tracing, the stages of a wave of paths (wave.c),
+ * in the order each depth runs them. The start (its camera rays), the
+ * shadow and the bounce stages hold Embree's time, and what is done
+ * with each hit as it comes back; the others are shading and sampling. */
 enum render_path_stage {
 	RENDER_PATHS_START,   /* pixel keys, jitter, camera rays, first vertices */
 	RENDER_PATHS_LIGHTS,  /* light samples and what each would bring         */

@@ -13,7 +13,7 @@
  *   - the random numbers a path uses are grouped in at most 4 dimensions
  *     that belong together: the pixel jitter (2), a bounce (its two
  *     direction numbers, the lobe choice, Russian roulette), one light
- *     sample (2); trace.c uses them for the jitter and the path's first
+ *     sample (2); path.c uses them for the jitter and the path's first
  *     vertex, where they pay;
  *   - each group uses the first 4 dimensions of Sobol's sequence, whose
  *     2D projections are the best stratified, with its own seed drawn

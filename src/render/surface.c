@@ -77,7 +77,7 @@ static vec3 texture_at(const struct plan_texture *t, float u, float v)
 /* The normal light is shaded with: a mesh's vertex normals interpolated
  * (smooth surfaces from few triangles), else the geometric one ng. It is
  * turned to ng's side, the side the ray came from; rays still leave from
- * that side, and trace.c drops any light or bounce direction below the
+ * that side, and path.c drops any light or bounce direction below the
  * geometric surface, so smoothing never leaks light through it. The
  * ground truth keeps the geometric normal: it is the exact one. */
 vec3 surface_shading_normal(const struct render_ctx *ctx, const struct embree_hit *hit, vec3 ng)
