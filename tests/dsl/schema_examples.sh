@@ -6,23 +6,30 @@
 # key `on:` is a string, not YAML 1.1's boolean). Where it is not
 # installed the test is skipped (exit 77) with a message saying so; the
 # keys of the schema and the compiler are compared by test_dsl_schema
-# either way. Runs from the project root.
+# either way. The schema's draft (7) is the one it declares. Runs from
+# the project root.
 set -eu
 schema=dsl/sdgc-scene.schema.json
-if ! command -v check-jsonschema >/dev/null 2>&1; then
+# pip install --user puts the command in ~/.local/bin, often not on PATH;
+# the module runs from wherever pip put it.
+if command -v check-jsonschema >/dev/null 2>&1; then
+	check_jsonschema() { check-jsonschema "$@"; }
+elif python3 -m check_jsonschema --version >/dev/null 2>&1; then
+	check_jsonschema() { python3 -m check_jsonschema "$@"; }
+else
 	echo "check-jsonschema is not installed (pip install check-jsonschema): skipping"
 	exit 77
 fi
-check-jsonschema --schemafile "$schema" examples/*/scene.yaml
+check_jsonschema --schemafile "$schema" examples/*/scene.yaml
 bad=$(mktemp --suffix=.yaml)
 trap 'rm -f "$bad"' EXIT
 printf 'classes: {background: 0, unlabeled: 255}\ncamera: {postion: [0, 1, 3], look_at: [0, 0, 0]}\n' > "$bad"
-if check-jsonschema --schemafile "$schema" "$bad" >/dev/null 2>&1; then
+if check_jsonschema --schemafile "$schema" "$bad" >/dev/null 2>&1; then
 	echo "a scene with 'postion' validated: the schema lets unknown keys through" >&2
 	exit 1
 fi
 printf 'classes: {background: 0, unlabeled: 255}\ncameras:\n  - {name: left, postion: [0, 1, 3], look_at: [0, 0, 0]}\n' > "$bad"
-if check-jsonschema --schemafile "$schema" "$bad" >/dev/null 2>&1; then
+if check_jsonschema --schemafile "$schema" "$bad" >/dev/null 2>&1; then
 	echo "a camera of 'cameras' with 'postion' validated: the schema lets unknown keys through" >&2
 	exit 1
 fi
