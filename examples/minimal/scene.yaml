@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../dsl/sdgc-scene.schema.json
 # This is the smallest scene that shows everything sdgc does: a floor, a
 # box, a lamp and a camera. Every frame, the box turns and the camera moves,
 # and sdgc writes what the camera saw together with the labels a vision

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../dsl/sdgc-scene.schema.json
 # office-meshes: the office example with props read from mesh files, one
 # file format each (made by meshes/generate.py, so the repository carries
 # no third-party models), and the randomizers a real dataset needs:

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../dsl/sdgc-scene.schema.json
 # The reference scene "office", as its reference page defines it: a
 # table near a wall, 3 to 12 props on the table top, one ceiling lamp, and
 # a camera that moves around the table. Every number below comes from that

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../dsl/sdgc-scene.schema.json
 # A stereo rig and an overview camera on one tabletop: every frame is
 # sampled once and rendered from each of the three cameras, so the views
 # of a frame show the very same props, colours and lamp, with the same

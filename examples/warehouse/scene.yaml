@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../dsl/sdgc-scene.schema.json
 # warehouse: an aisle between two long shelf racks, boxes on every shelf
 # level, a pallet with boxes in the aisle in most frames, and a camera that
 # looks at one of several points of interest per frame.

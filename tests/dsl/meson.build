@@ -50,3 +50,10 @@ if python3_dsl.found()
   test('dsl_diagnostic_paths', python3_dsl, args: files('diagnostic_paths.py'), env: test_env,
     depends: sdgc_exe, suite: 'dsl', timeout: 300)
 endif
+
+# The schema in the editors' YAML language server itself, run headless
+# over LSP (skips, saying why, where node or the server is not installed).
+if python3_dsl.found()
+  test('dsl_yaml_language_server', python3_dsl, args: files('yaml_language_server.py'),
+    suite: 'dsl', timeout: 120)
+endif

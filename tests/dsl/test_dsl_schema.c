@@ -15,7 +15,8 @@
  * through), and so is every keyword beside a $ref. So the schema must
  * declare draft 7, use only its keywords, put nothing beside a $ref, and
  * give every key a description for the editor to show. (That the
- * examples validate against the schema is tests/dsl/schema_examples.sh.)
+ * examples validate against the schema is tests/dsl/schema_examples.sh,
+ * and that the language server agrees is tests/dsl/yaml_language_server.py.)
  * Runs from the project root. */
 #include <ctype.h>
 #include <dirent.h>
