@@ -69,6 +69,11 @@ sdgc_exe = executable('sdgc', 'src/main.c',
 
 subdir('tools')
 subdir('man')
+# The JSON Schemas of the scene language and of a dataset's JSON files,
+# for editors and for validating a dataset (sdgc-dataset(5)).
+install_data('dsl/sdgc-scene.schema.json', 'schemas/sdgc-frame.schema.json',
+  'schemas/sdgc-dataset.schema.json', 'schemas/sdgc-classes.schema.json',
+  install_dir: get_option('datadir') / 'sdgc' / 'schemas')
 if get_option('tests')
   subdir('tests')
 endif

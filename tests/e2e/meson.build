@@ -19,6 +19,15 @@ if python3_e2e.found()
     depends: sdgc_exe, timeout: 300)
 endif
 
+# sdgc-dataset(5) and the schemas of schemas/ against what every example
+# writes: each JSON file validates, the folder holds nothing the page does
+# not list, and the page describes exactly the schemas' keys (skips where
+# the jsonschema package is not installed).
+if python3_e2e.found()
+  test('dataset_reference', python3_e2e, args: files('dataset_reference.py'), env: test_env,
+    depends: sdgc_exe, timeout: 300)
+endif
+
 # The memory estimate of --check against the measured peak, for 10 to
 # 10 000 objects, and --max-memory refusing a run above it.
 memory = executable('test_memory', 'test_memory.c',

@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """plan_matches_manifest.py: what `sdgc --plan` shows is what the renderer gets.
 
-For every example scene, and for one scene with every kind of light
-(sphere, rect, distant, dome with an environment image), camera (a lens,
-an orbit, a follower) and asset (box, cylinder, sphere, mesh file), the
-same frames are printed with --plan and rendered small; each field of a
---plan line must equal the field of that name in the frame's manifest
+For every example scene, and for every_kind.py's scene of every kind of
+light (sphere, rect, distant, dome with an environment image), camera (a
+lens, an orbit, a follower) and asset (box, cylinder, sphere, mesh file),
+the same frames are printed with --plan and rendered small; each field of
+a --plan line must equal the field of that name in the frame's manifest
 line (the camera's, the lights', each object's name, asset and class),
 so the two can never drift apart. Numbers match to the manifest's 7
 significant digits. Also: --check counts every kind of light, and
@@ -18,37 +18,11 @@ import subprocess
 import sys
 import tempfile
 
+from every_kind import every_kind_scene
+
 SDGC = os.environ["SDGC"]
 ROOT = os.environ["SDGC_SOURCE_ROOT"]
 SMALL = ["--set", "render.resolution=[16, 12]", "--set", "render.subframes=1", "-n", "3", "--seed", "7"]
-
-EVERY_KIND = """
-classes: {background: 0, thing: 1, unlabeled: 255}
-render: {resolution: [16, 12], subframes: 1}
-materials:
-  grey: {diffuse: [0.5, 0.5, 0.5]}
-assets:
-  slab: {box: [4, 0.1, 4]}
-  crate: {box: [0.4, 0.4, 0.4], class: thing}
-  post: {cylinder: {radius: 0.05, height: 1}}
-  ball: {sphere: {radius: 0.1}}
-  mug: {mesh: MESH, class: thing}
-objects:
-  - {name: floor, asset: slab, position: [0, -0.05, 0], material: grey}
-  - {name: crate, asset: crate, position: [0, 0.2, 0], rotation: {uniform: [[0, 0, 0], [0, 360, 0]]}}
-  - {name: post, asset: post, position: [0.6, 0.5, 0]}
-  - {name: ball, asset: ball, position: {uniform: [[-0.5, 0.1, -0.5], [0.5, 0.1, 0.5]]}}
-  - {name: mug, asset: mug, position: [-0.4, 0, 0.3]}
-lights:
-  - sphere: {position: [1, 3, 1], radius: 0.1, power: {uniform: [50, 150]}, temperature: 4000}
-  - rect: {position: [0, 2.5, 0], rotation: [10, 20, 0], size: [1, 0.5], power: {uniform: [10, 30]}, temperature: 4000}
-  - distant: {direction: {uniform: [[-1, 0.3, 0.5], [1, 0.6, 1]]}, irradiance: 4}
-  - dome: {radiance: {uniform: [0.05, 0.2]}, image: SKY, rotation_y: {uniform: [0, 360]}}
-cameras:
-  - {name: lens, focal_length: {uniform: [24, 50]}, position: {uniform: [[-1, 1, 2], [1, 2, 3]]}, look_at: [0, 0.2, 0]}
-  - {name: orbit, orbit: {target: [0, 0.2, 0], azimuth: {uniform: [0, 360]}, elevation: 40, distance: 3}}
-  - {name: follower, follow: lens, offset: [0.1, 0, 0], fov_y: 55}
-"""
 
 
 def close(a, b):
@@ -128,15 +102,7 @@ def main():
     with tempfile.TemporaryDirectory(prefix="sdgc-plan-") as work:
         scenes = sorted(os.path.join(ROOT, "examples", d, "scene.yaml") for d in os.listdir(os.path.join(ROOT, "examples"))
                         if os.path.exists(os.path.join(ROOT, "examples", d, "scene.yaml")))
-        kinds = os.path.join(work, "kinds")
-        os.mkdir(kinds)
-        shutil.copy(os.path.join(ROOT, "examples/office-meshes/meshes/mug.obj"), kinds)
-        shutil.copy(os.path.join(ROOT, "examples/office-meshes/meshes/mug.mtl"), kinds)
-        shutil.copy(os.path.join(ROOT, "examples/office-meshes/meshes/mug_glaze.png"), kinds)
-        shutil.copy(os.path.join(ROOT, "examples/office-meshes/meshes/mug_glaze.png"), os.path.join(kinds, "sky.png"))
-        with open(os.path.join(kinds, "scene.yaml"), "w") as f:
-            f.write(EVERY_KIND.replace("MESH", "mug.obj").replace("SKY", "sky.png"))
-        scenes.append(os.path.join(kinds, "scene.yaml"))
+        scenes.append(every_kind_scene(ROOT, work))
         for scene in scenes:
             n = check_scene(scene, work, problems)
             print(f"{scene}: {n} lines compared")
