@@ -15,6 +15,9 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from schema_keys import schema_keys  # noqa: E402, found through the path above
+
 try:
     import yaml
 except ImportError:
@@ -24,19 +27,6 @@ except ImportError:
 SDGC = os.environ["SDGC"]
 ROOT = os.environ["SDGC_SOURCE_ROOT"]
 BOOLEAN_WORDS = {"on", "off", "yes", "no", "y", "n", "true", "false"}
-
-
-def schema_keys(node, found):
-    """Every property name anywhere in the schema."""
-    if isinstance(node, dict):
-        for key, value in node.items():
-            if key == "properties" and isinstance(value, dict):
-                found.update(value.keys())
-            schema_keys(value, found)
-    elif isinstance(node, list):
-        for item in node:
-            schema_keys(item, found)
-    return found
 
 
 def plan(scene):

@@ -28,6 +28,9 @@ import tempfile
 
 from every_kind import every_kind_scene
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from schema_keys import schema_keys  # noqa: E402, found through the path above
+
 SDGC = os.environ["SDGC"]
 ROOT = os.environ["SDGC_SOURCE_ROOT"]
 SMALL = ["--set", "render.resolution=[16, 12]", "--set", "render.subframes=1", "-n", "2", "-j", "1"]
@@ -42,19 +45,6 @@ SHOWN = 40
 SCHEMAS = {"frames.jsonl": "sdgc-frame.schema.json",
            "dataset.json": "sdgc-dataset.schema.json",
            "classes.json": "sdgc-classes.schema.json"}
-
-
-def schema_keys(node, found):
-    """Every name under a "properties" object, anywhere in a schema."""
-    if isinstance(node, dict):
-        for key, value in node.items():
-            if key == "properties":
-                found.update(value)
-            schema_keys(value, found)
-    elif isinstance(node, list):
-        for item in node:
-            schema_keys(item, found)
-    return found
 
 
 def manual_keys(page):
