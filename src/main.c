@@ -1,7 +1,11 @@
 /* main.c: the command line -> struct run_options -> run(). Nothing else.
  *
- * Conventions (jq's): --help prints to stdout and exits 0; a usage error
- * prints to stderr and exits 2. Only this file calls exit. */
+ * Conventions (jq's, and every program of the suite's: cli.h): --help
+ * prints to stdout and exits 0; a usage error prints to stderr and exits
+ * 2. Standard output carries data only: the manifest lines with
+ * --manifest-stdout, the tar stream with -o -, what --check and --plan
+ * print; progress and the summary go to standard error. Only this file
+ * calls exit. */
 #include <errno.h>
 #include <getopt.h>
 #include <inttypes.h>
@@ -30,6 +34,10 @@ static const char usage_text[] =
 	"      --seed S       seed of the run (default 0)\n"
 	"  -j, --threads N    render threads (default: one per core)\n"
 	"      --writers N    writer threads (default: one per four cores)\n"
+	"      --manifest-stdout  also print each manifest line on stdout as its\n"
+	"                     frame is finished, for | jq (default: stdout quiet)\n"
+	"      --progress-every N|Ns  with stderr not a terminal, a progress line\n"
+	"                     every N frames or N seconds (default 60s; 0: none)\n"
 	"      --reference    colour by the reference path tracer: the same bytes,\n"
 	"                     several times slower (to check a surprising picture)\n"
 	"      --max-memory SIZE  refuse a run whose estimate (see --check) is larger;\n"
@@ -80,14 +88,6 @@ static void install_handlers_first(int argc, char **argv, char **envp)
 __attribute__((section(".preinit_array"), used))
 static void (*const preinit_handlers)(int, char **, char **) = install_handlers_first;
 
-static int usage_error(const char *fmt, const char *arg)
-{
-	fprintf(stderr, "sdgc: ");
-	fprintf(stderr, fmt, arg);
-	fprintf(stderr, "\nTry 'sdgc --help' for more information.\n");
-	return RUN_USAGE;
-}
-
 /* Parse a whole decimal integer in [min, max]. */
 static bool parse_int(const char *text, int64_t min, int64_t max, int64_t *out)
 {
@@ -97,6 +97,20 @@ static bool parse_int(const char *text, int64_t min, int64_t max, int64_t *out)
 	if (errno || end == text || *end || v < min || v > max)
 		return false;
 	*out = v;
+	return true;
+}
+
+/* --progress-every: N frames, or Ns seconds; 0 turns the lines off. */
+static bool parse_interval(const char *text, struct run_options *opt)
+{
+	char *end;
+	errno = 0;
+	long long v = strtoll(text, &end, 10);
+	bool seconds = *end == 's';
+	if (errno || end == text || (seconds ? end[1] : *end) || v < 0 || v > INT32_MAX)
+		return false;
+	opt->progress_seconds = seconds ? (double)v : 0;
+	opt->progress_frames = seconds ? 0 : v;
 	return true;
 }
 
@@ -115,10 +129,22 @@ static bool parse_size(const char *text, int64_t *out)
 	return true;
 }
 
+/* A line redrawn in place only where nothing else may write: on a
+ * terminal, and not beside manifest lines, which go to that terminal or
+ * to a reader (jq) that may print there. Elsewhere, whole lines. */
+static enum run_progress progress_mode(const struct run_options *opt)
+{
+	if (isatty(STDERR_FILENO) && !opt->echo_lines)
+		return RUN_PROGRESS_TERMINAL;
+	return opt->progress_seconds > 0 || opt->progress_frames > 0 ? RUN_PROGRESS_LOG
+								      : RUN_PROGRESS_NONE;
+}
+
 int main(int argc, char **argv)
 {
-	enum { OPT_SEED = 256, OPT_WRITERS, OPT_VERSION, OPT_FIRST, OPT_SHARD, OPT_SHARDS, OPT_RESUME,
-	       OPT_FORCE, OPT_SET, OPT_CHECK, OPT_PLAN, OPT_MAX_MEMORY, OPT_LIMIT, OPT_REFERENCE };
+	enum { OPT_SEED = 256, OPT_WRITERS, OPT_FIRST, OPT_SHARD, OPT_SHARDS, OPT_RESUME,
+	       OPT_FORCE, OPT_SET, OPT_CHECK, OPT_PLAN, OPT_MAX_MEMORY, OPT_LIMIT, OPT_REFERENCE,
+	       OPT_MANIFEST_STDOUT, OPT_PROGRESS_EVERY };
 	static const struct option long_options[] = {
 		{"frames", required_argument, NULL, 'n'},
 		{"first", required_argument, NULL, OPT_FIRST},
@@ -128,6 +154,8 @@ int main(int argc, char **argv)
 		{"seed", required_argument, NULL, OPT_SEED},
 		{"threads", required_argument, NULL, 'j'},
 		{"writers", required_argument, NULL, OPT_WRITERS},
+		{"manifest-stdout", no_argument, NULL, OPT_MANIFEST_STDOUT},
+		{"progress-every", required_argument, NULL, OPT_PROGRESS_EVERY},
 		{"reference", no_argument, NULL, OPT_REFERENCE},
 		{"max-memory", required_argument, NULL, OPT_MAX_MEMORY},
 		{"limit", required_argument, NULL, OPT_LIMIT},
@@ -136,13 +164,16 @@ int main(int argc, char **argv)
 		{"set", required_argument, NULL, OPT_SET},
 		{"check", no_argument, NULL, OPT_CHECK},
 		{"plan", no_argument, NULL, OPT_PLAN},
-		{"version", no_argument, NULL, OPT_VERSION},
+		CLI_VERSION_OPTION,
 		{"help", no_argument, NULL, 'h'},
 		{0},
 	};
-	struct run_options opt = {.frames = 1, .progress = isatty(STDERR_FILENO)};
-	const char *sets[argc]; /* --set values: at most one per argument */
+	/* A log gets a line a minute: a Slurm job of 500 frames logs a few
+	 * dozen lines, not a manifest line a frame. */
+	struct run_options opt = {.frames = 1, .progress_seconds = 60, .program = argv[0]};
+	const char *sets[argc], *limits[argc]; /* at most one per argument */
 	opt.sets = sets;
+	opt.limits = limits;
 	int c;
 	int64_t value, shards = 0;
 	char limit_err[256];
@@ -152,86 +183,97 @@ int main(int argc, char **argv)
 		switch (c) {
 		case 'n':
 			if (!parse_int(optarg, 1, INT64_MAX / 2, &value))
-				return usage_error("-n expects a positive number of frames, not '%s'", optarg);
+				return cli_usage_error("sdgc", "-n expects a positive number of frames, not '%s'", optarg);
 			opt.frames = value;
 			break;
 		case OPT_FIRST:
 			if (!parse_int(optarg, 0, INT64_MAX / 2, &value))
-				return usage_error("--first expects a frame index >= 0, not '%s'", optarg);
+				return cli_usage_error("sdgc", "--first expects a frame index >= 0, not '%s'", optarg);
 			opt.first_frame = value;
 			opt.first_given = true;
 			break;
 		case OPT_SHARD: shard_spec = optarg; break;
 		case OPT_SHARDS:
 			if (!parse_int(optarg, 1, INT32_MAX, &shards))
-				return usage_error("--shards expects a positive count, not '%s'", optarg);
+				return cli_usage_error("sdgc", "--shards expects a positive count, not '%s'", optarg);
 			break;
 		case 'o':
 			if (!optarg[0]) /* the scene's folder would not be what was meant */
-				return usage_error("%s", "-o expects a folder, or '-' for a tar stream: the name is empty");
+				return cli_usage_error("sdgc", "-o expects a folder, or '-' for a tar stream: the name is empty");
 			opt.output = optarg;
 			break;
 		case OPT_SEED:
 			if (!parse_int(optarg, 0, INT64_MAX, &value))
-				return usage_error("--seed expects a number >= 0, not '%s'", optarg);
+				return cli_usage_error("sdgc", "--seed expects a number >= 0, not '%s'", optarg);
 			opt.seed = (uint64_t)value;
 			break;
 		case 'j':
 			if (!parse_int(optarg, 0, 1024, &value))
-				return usage_error("-j expects a thread count in 0..1024, not '%s'", optarg);
+				return cli_usage_error("sdgc", "-j expects a thread count in 0..1024, not '%s'", optarg);
 			opt.threads = (int)value;
 			break;
 		case OPT_LIMIT:
 			if (!plan_limits_set(optarg, limit_err, sizeof limit_err))
-				return usage_error("%s", limit_err);
+				return cli_usage_error("sdgc", "%s", limit_err);
+			limits[opt.limit_count++] = optarg;
 			break;
 		case OPT_MAX_MEMORY:
 			if (!parse_size(optarg, &opt.max_memory))
-				return usage_error("--max-memory expects a size such as 2G or 512M, not '%s'", optarg);
+				return cli_usage_error("sdgc", "--max-memory expects a size such as 2G or 512M, not '%s'", optarg);
 			break;
 		case OPT_WRITERS:
 			if (!parse_int(optarg, 1, 64, &value))
-				return usage_error("--writers expects a count in 1..64, not '%s'", optarg);
+				return cli_usage_error("sdgc", "--writers expects a count in 1..64, not '%s'", optarg);
 			opt.writers = (int)value;
+			break;
+		case OPT_MANIFEST_STDOUT: opt.echo_lines = true; break;
+		case OPT_PROGRESS_EVERY:
+			if (!parse_interval(optarg, &opt))
+				return cli_usage_error("sdgc", "--progress-every expects N frames or Ns seconds, "
+						       "such as 100 or 30s, not '%s'", optarg);
 			break;
 		case OPT_RESUME: opt.resume = true; break;
 		case OPT_FORCE: opt.force = true; break;
 		case OPT_REFERENCE: opt.reference = true; break;
 		case OPT_SET:
 			if (!strchr(optarg, '=') || optarg[0] == '=')
-				return usage_error("--set expects PATH=VALUE, not '%s'", optarg);
+				return cli_usage_error("sdgc", "--set expects PATH=VALUE, not '%s'", optarg);
 			sets[opt.set_count++] = optarg;
 			break;
 		case OPT_CHECK: opt.check = true; break;
 		case OPT_PLAN: opt.print_plan = true; break;
-		case OPT_VERSION: printf("sdgc %s\n", SDGC_VERSION); return RUN_OK;
+		case CLI_OPT_VERSION: return cli_print_version("sdgc");
 		case 'h':
 			fputs(usage_text, stdout);
 			printf("\nLimits (--limit NAME=N; each bounds what a scene, mesh or image may ask):\n");
 			plan_limits_print(stdout);
-			return RUN_OK;
-		case ':': return usage_error("option '%s' needs a value", argv[optind - 1]);
-		default: return usage_error("unknown option '%s'", argv[optind - 1]);
+			return fflush(stdout) == 0 ? RUN_OK : RUN_IO_ERROR;
+		case ':': return cli_usage_error("sdgc", "option '%s' needs a value", argv[optind - 1]);
+		default: return cli_usage_error("sdgc", "unknown option '%s'", argv[optind - 1]);
 		}
 	}
 	if (optind != argc - 1)
-		return usage_error("%s", optind >= argc ? "expected one SCENE file" : "expected exactly one SCENE file");
+		return cli_usage_error("sdgc", "%s",
+				       optind >= argc ? "expected one SCENE file" : "expected exactly one SCENE file");
 	opt.scene_path = argv[optind];
 	char err[256];
 	if (!shard_resolve(shard_spec, shards, getenv, &opt.shard, err, sizeof err))
-		return usage_error("%s", err);
+		return cli_usage_error("sdgc", "%s", err);
 	if (opt.resume && opt.force)
-		return usage_error("%s", "--resume and --force exclude each other");
+		return cli_usage_error("sdgc", "--resume and --force exclude each other");
 	/* Both print to standard output, one text and one JSON lines: together
 	 * they would break the reader of either. */
 	if (opt.check && opt.print_plan)
-		return usage_error("%s", "--check and --plan exclude each other: run one, then the other");
+		return cli_usage_error("sdgc", "--check and --plan exclude each other: run one, then the other");
 	bool tar = opt.output && strcmp(opt.output, "-") == 0;
 	if (tar && isatty(STDOUT_FILENO))
-		return usage_error("%s", "-o - writes a tar stream: redirect or pipe standard output");
+		return cli_usage_error("sdgc", "-o - writes a tar stream: redirect or pipe standard output");
 	if (tar && (opt.resume || opt.force))
-		return usage_error("%s", "--resume and --force need an output folder, not -o -");
-	opt.echo_lines = !tar && !isatty(STDOUT_FILENO);
+		return cli_usage_error("sdgc", "--resume and --force need an output folder, not -o -");
+	if (tar && opt.echo_lines)
+		return cli_usage_error("sdgc", "--manifest-stdout and -o - exclude each other: "
+				       "the tar stream on standard output holds the manifest already");
+	opt.progress = progress_mode(&opt);
 
 	int status = run(&opt, &interrupted);
 	/* run() polls the signal between frames; one that came earlier (while

@@ -17,7 +17,7 @@
 # and --plan. main.c (the command line) links it; so do the benchmark and
 # the tests, through libsdgc_dep.
 run_inc = include_directories('.')
-run_lib = static_library('sdgc-run', 'run.c', 'inspect.c',
+run_lib = static_library('sdgc-run', 'run.c', 'progress.c', 'inspect.c',
   include_directories: run_inc,
   dependencies: [dsl_dep, render_dep, write_dep, jansson_dep])
 libsdgc_dep = declare_dependency(link_with: run_lib,

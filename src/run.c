@@ -36,6 +36,7 @@
 #include "dsl.h"
 #include "identity.h"
 #include "inspect.h"
+#include "progress.h"
 #include "render.h"
 #include "render_knobs.h"
 #include "ring.h"
@@ -56,13 +57,6 @@ static int default_writers(void)
 	long cores = sysconf(_SC_NPROCESSORS_ONLN);
 	int writers = cores > 0 ? (int)(cores / 4) : 1;
 	return writers < 1 ? 1 : writers > 8 ? 8 : writers;
-}
-
-static void print_progress(int64_t done, int64_t total, double seconds)
-{
-	fprintf(stderr, "\rsdgc: frame %" PRId64 "/%" PRId64 "  %.2f frames/s ", done, total,
-		seconds > 0 ? (double)done / seconds : 0.0);
-	fflush(stderr);
 }
 
 /* Add one view's render times to the run's: each of the renderer's
@@ -99,22 +93,6 @@ static void frame_done(struct run_stats *stats, double start)
 		stats->first_frame_s = clock_seconds() - start;
 }
 
-/* The command that renders just frame `index` of this dataset: the
- * scene, the seed and every override, so the frame is the same one. */
-static void print_frame_command(const struct run_options *opt, int64_t index)
-{
-	char *scene = identity_shell_word(opt->scene_path);
-	fprintf(stderr, "sdgc: to render just this frame: sdgc %s --seed %" PRIu64,
-		scene ? scene : opt->scene_path, opt->seed);
-	free(scene);
-	for (int i = 0; i < opt->set_count; i++) {
-		char *word = identity_shell_word(opt->sets[i]);
-		fprintf(stderr, " --set %s", word ? word : opt->sets[i]);
-		free(word);
-	}
-	fprintf(stderr, " --first %" PRId64 " -n 1\n", index);
-}
-
 /* Give the slot the frame seen from camera `view` and render it, timed.
  * A frame that fails prints the command that renders just that frame. */
 static bool render_into(const struct run_options *opt, const struct plan *plan,
@@ -128,7 +106,7 @@ static bool render_into(const struct run_options *opt, const struct plan *plan,
 	stats->sample_s += clock_seconds() - t0;
 	if (!render_slot(scene, plan, slot, err, sizeof err)) {
 		fprintf(stderr, "sdgc: frame %" PRId64 ": %s\n", sampled->index, err);
-		print_frame_command(opt, sampled->index);
+		progress_frame_command(opt, sampled->index);
 		return false;
 	}
 	slot->render_seconds = clock_seconds() - t0;
@@ -162,7 +140,7 @@ static int render_view(const struct run_options *opt, const struct plan *plan,
 static int render_frames(const struct run_options *opt, int64_t first, int64_t frames,
 			 const struct plan *plan, struct render_scene *scene, struct ring *ring,
 			 struct writer *writer, volatile sig_atomic_t *stop, double start,
-			 struct run_stats *stats)
+			 struct progress *progress, struct run_stats *stats)
 {
 	struct frame sampled;
 	if (!frame_init(&sampled, plan))
@@ -184,8 +162,8 @@ static int render_frames(const struct run_options *opt, int64_t first, int64_t f
 			status = render_view(opt, plan, scene, ring, writer, &sampled, view, stats);
 		if (status == RUN_OK)
 			frame_done(stats, start);
-		if (status == RUN_OK && opt->progress)
-			print_progress(i + 1, frames, clock_seconds() - start);
+		if (status == RUN_OK)
+			progress_update(progress, i + 1, clock_seconds());
 	}
 	frame_finish(&sampled);
 	return status;
@@ -226,20 +204,6 @@ static int trace_frames(const struct run_options *opt, int64_t first, int64_t fr
 	slot_finish(&slot);
 	frame_finish(&sampled);
 	return status;
-}
-
-/* The one summary line. The renderer's wait for free slots is the time
- * the writers (encoding, disk) held the run back; the writers' wait is
- * the time they had nothing to do. Either tells which side to give more
- * cores: --writers or -j. */
-static void print_summary(const struct write_summary *ws, const struct ring_stats *rs, double seconds)
-{
-	double share = seconds > 0 ? 100.0 * rs->producer_wait_s / seconds : 0.0;
-	fprintf(stderr, "sdgc: %" PRId64 " frames in %.2f s, %.2f frames/s "
-		"(renderer waited %.2f s for the writers, %.0f%% of the run; "
-		"writers encoded %.2f s, waited %.2f s)\n",
-		ws->frames_written, seconds, seconds > 0 ? (double)ws->frames_written / seconds : 0.0,
-		rs->producer_wait_s, share, ws->encode_s + ws->write_s, rs->consumer_wait_s);
 }
 
 /* Say where a resumed run picks up, so a user sees what --resume kept. */
@@ -408,9 +372,11 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 		.seed = opt->seed,
 		.echo_lines = opt->echo_lines,
 	};
-	if (strcmp(wo.folder, "-") == 0 && isatty(STDOUT_FILENO)) {
+	if (strcmp(wo.folder, "-") == 0 && (isatty(STDOUT_FILENO) || opt->echo_lines)) {
 		/* The scene's own output.folder may say "-" too. */
-		fprintf(stderr, "sdgc: the output is a tar stream: redirect or pipe standard output\n");
+		fprintf(stderr, "sdgc: the output is a tar stream: %s\n",
+			opt->echo_lines ? "it holds the manifest already, without --manifest-stdout"
+					: "redirect or pipe standard output");
 		status = RUN_USAGE;
 		goto done;
 	}
@@ -421,19 +387,22 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 		fprintf(stderr, "sdgc: %s\n", err);
 		goto done;
 	}
-	print_resume(wo.folder, first, frames, write_resume_index(writer));
+	int64_t resumed_at = write_resume_index(writer);
+	print_resume(wo.folder, first, frames, resumed_at);
 
 	/* Render every frame. */
 	loop_start = clock_seconds();
-	status = render_frames(opt, first, frames, plan, scene, ring, writer, stop, start, &stats);
+	struct progress progress;
+	progress_init(&progress, opt, frames, resumed_at - first, loop_start);
+	status = render_frames(opt, first, frames, plan, scene, ring, writer, stop, start, &progress,
+			       &stats);
 
 	/* Drain the writers and report. */
 	ring_close(ring);
 	struct write_summary ws = {0};
 	bool written = write_finish(writer, &ws);
 	writer = NULL;
-	if (opt->progress)
-		fputc('\n', stderr);
+	progress_finish(&progress);
 	if (!written) {
 		fprintf(stderr, "sdgc: %s\n", ws.error[0] ? ws.error : "writing failed");
 		if (status == RUN_OK || status == RUN_IO_ERROR)
@@ -443,7 +412,15 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 	}
 	struct ring_stats rs;
 	ring_get_stats(ring, &rs);
-	print_summary(&ws, &rs, clock_seconds() - start);
+	struct run_ending ending = {
+		.status = status,
+		.folder = wo.folder,
+		.first = first,
+		.total = frames,
+		.done = resumed_at - first + ws.frames_written,
+		.seconds = clock_seconds() - start,
+	};
+	progress_summary(opt, &ending, &ws, &rs);
 	stats.slot_wait_s = rs.producer_wait_s;
 	stats.writer_wait_s = rs.consumer_wait_s;
 	stats.encode_s = ws.encode_s;

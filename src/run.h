@@ -12,19 +12,28 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "cli.h"
 #include "render_timing.h"
 #include "shard.h"
 
-/* Exit statuses, as sysexits(3) names them and sdgc(1) documents them. */
+/* Exit statuses: the suite's (cli.h), named by what each means for a run,
+ * as sdgc(1) documents them. */
 enum run_status {
-	RUN_OK = 0,
-	RUN_FAILED = 1,       /* an internal failure (out of memory, Embree) */
-	RUN_USAGE = 2,        /* bad command line                           */
-	RUN_BAD_SCENE = 65,   /* EX_DATAERR: the scene does not compile      */
-	RUN_EXISTS = 73,      /* EX_CANTCREAT: the folder holds another dataset */
-	RUN_IO_ERROR = 74,    /* EX_IOERR: an output could not be written    */
-	RUN_INTERRUPTED = 130, /* 128 + SIGINT; a signal s gives 128 + s     */
-	RUN_BROKEN_PIPE = 141, /* 128 + SIGPIPE: standard output went away   */
+	RUN_OK = CLI_OK,
+	RUN_FAILED = CLI_FAILED,         /* an internal failure (out of memory, Embree) */
+	RUN_USAGE = CLI_USAGE,           /* bad command line                           */
+	RUN_BAD_SCENE = CLI_DATAERR,     /* the scene does not compile                 */
+	RUN_EXISTS = CLI_CANTCREAT,      /* the folder holds another dataset           */
+	RUN_IO_ERROR = CLI_IOERR,        /* an output could not be written             */
+	RUN_INTERRUPTED = CLI_SIGNAL + SIGINT, /* a signal s gives 128 + s             */
+	RUN_BROKEN_PIPE = CLI_SIGNAL + SIGPIPE, /* standard output went away           */
+};
+
+/* How a run shows its progress on standard error (progress.h). */
+enum run_progress {
+	RUN_PROGRESS_NONE,     /* nothing but errors and the summary           */
+	RUN_PROGRESS_TERMINAL, /* one line, redrawn in place                   */
+	RUN_PROGRESS_LOG,      /* a whole line every so many seconds or frames */
 };
 
 /* Where a run's time and memory went, for the benchmark (tools/bench.c).
@@ -65,7 +74,9 @@ struct run_options {
 	int writers;          /* writer threads; 0 = chosen from the cores  */
 	bool reference;       /* colour by the reference integrator (the same bytes) */
 	int64_t max_memory;   /* bytes a run may need; 0 = 3/4 of the machine */
-	bool progress;        /* print a progress line on stderr            */
+	enum run_progress progress; /* on stderr; NONE for the benchmark     */
+	double progress_seconds;    /* RUN_PROGRESS_LOG: a line this often,  */
+	int64_t progress_frames;    /* or every this many frames (0: never)  */
 	bool resume;          /* continue the dataset in the folder          */
 	bool force;           /* write over the dataset in the folder        */
 	bool echo_lines;      /* print each manifest line on stdout too      */
@@ -73,6 +84,11 @@ struct run_options {
 	bool print_plan;      /* --plan: print each sampled frame as JSON, render nothing */
 	const char *const *sets; /* --set PATH=VALUE overrides, in order  */
 	int set_count;
+	const char *const *limits; /* --limit NAME=N as given, in order, for
+	                              the commands the run prints             */
+	int limit_count;
+	const char *program;  /* as invoked (argv[0]), to begin the commands
+	                         the run prints; NULL: "sdgc"                */
 	/* Render every frame with render_scene_measure_trace_only on, and
 	 * write nothing: no writers, no output folder (the benchmark's
 	 * --trace-only). */

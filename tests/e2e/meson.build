@@ -17,6 +17,11 @@ python3_e2e = find_program('python3', required: false)
 if python3_e2e.found()
   test('plan_matches_manifest', python3_e2e, args: files('plan_matches_manifest.py'), env: test_env,
     depends: sdgc_exe, timeout: 300)
+  # Standard output quiet unless asked (--manifest-stdout), progress for a
+  # terminal and for a log, and a stopped run's resume command, run as
+  # printed, completing the folder into an uninterrupted run's bytes.
+  test('quiet_logs', python3_e2e, args: files('quiet_logs.py'), env: test_env, depends: sdgc_exe,
+    timeout: 300)
 endif
 
 # sdgc-dataset(5) and the schemas of schemas/ against what every example

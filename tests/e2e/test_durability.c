@@ -9,8 +9,9 @@
  *     (`diff -r`);
  *   - SIGINT and SIGTERM stop the run with 130 and 143, leaving only whole
  *     frames, all claimed by whole manifest lines, and no temporary file;
- *   - `sdgc ... | head -c 100` ends with 141 and a consistent folder, and
- *     the bytes head saw are the manifest's first bytes;
+ *   - `sdgc ... --manifest-stdout | head -c 100` ends with 141 and a
+ *     consistent folder, and the bytes head saw are the manifest's first
+ *     bytes;
  *   - with the writers held up by a slow reader of stdout, the summary
  *     shows the renderer waiting for them, as a share of the run;
  *   - a file-size limit (ulimit -f) ends with 74 and a message that names
@@ -285,8 +286,8 @@ static void sigterm_drains_and_exits_143(void **state)
 	stop_with(SIGTERM, "sigterm");
 }
 
-/* `sdgc ... -o DIR | head -c 100`: the manifest lines on stdout stop
- * being read, and the run ends as for a signal. */
+/* `sdgc ... -o DIR --manifest-stdout | head -c 100`: the manifest lines
+ * on stdout stop being read, and the run ends as for a signal. */
 static void closed_stdout_ends_the_run_141(void **state)
 {
 	(void)state;
@@ -294,7 +295,7 @@ static void closed_stdout_ends_the_run_141(void **state)
 	folder_in_tmp(out, sizeof out, "pipe");
 	int fds[2];
 	assert_int_equal(pipe2(fds, O_CLOEXEC), 0); /* the child keeps only its stdout */
-	const char *args[] = {scene, "-n", "100000", "-o", out, NULL};
+	const char *args[] = {scene, "-n", "100000", "-o", out, "--manifest-stdout", NULL};
 	struct child_io io = {fds[1], NULL, 0};
 	pid_t pid = spawn(&io, args);
 	close(fds[1]);
@@ -326,14 +327,14 @@ static void summary_shows_the_renderer_waiting_for_writers(void **state)
 	int fds[2];
 	assert_int_equal(pipe2(fds, O_CLOEXEC), 0);
 	fcntl(fds[0], F_SETPIPE_SZ, 4096); /* a line or two, not 64 KiB of them */
-	const char *args[] = {scene, "-n", "60", "-o", out, "--writers", "1", NULL};
+	const char *args[] = {scene, "-n", "24", "-o", out, "--writers", "1", "--manifest-stdout", NULL};
 	struct child_io io = {fds[1], err_path, 0};
 	pid_t pid = spawn(&io, args);
 	close(fds[1]);
 	char line[65536];
 	FILE *in = fdopen(fds[0], "r");
 	while (fgets(line, sizeof line, in))
-		sleep_us(40000); /* 40 ms a frame: ten times the render, twice under ASan */
+		sleep_us(150000); /* 150 ms a frame: far above the render, even on a loaded machine */
 	fclose(in);
 	assert_int_equal(wait_exit(pid), 0);
 	char *err = test_read_file(err_path, NULL);
