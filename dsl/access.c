@@ -403,6 +403,8 @@ bool dsl_ref(struct dsl_ctx *ctx, const struct node *node, const char *path,
 		*index = slot->index;
 		return true;
 	}
+	if (names == &ctx->classes && ctx->classes_unread)
+		return false; /* the class file's error said it all */
 	const char *hint = dsl_reporting(ctx) ? dsl_names_suggest(names, node->text) : NULL;
 	if (hint)
 		diag_error(ctx->diag, dsl_at(ctx, node), "unknown %s '%s' (did you mean '%s'?)", what,

@@ -16,8 +16,7 @@
 
 /* ---- Images ------------------------------------------------------------ */
 
-/* A file named in the scene, relative to the scene file's folder. */
-static const char *scene_relative(struct dsl_ctx *ctx, const char *name)
+const char *dsl_scene_file(struct dsl_ctx *ctx, const char *name)
 {
 	const char *slash = strrchr(ctx->file, '/');
 	if (name[0] == '/' || !slash)
@@ -87,7 +86,7 @@ const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct no
 	if (!dsl_string(ctx, node, path, &name))
 		return NULL;
 	snprintf(what, sizeof what, "the image for %s", path);
-	return dsl_load_image(ctx, node, scene_relative(ctx, name), what);
+	return dsl_load_image(ctx, node, dsl_scene_file(ctx, name), what);
 }
 
 /* ---- The asset table --------------------------------------------------- */

@@ -2,12 +2,21 @@
  *
  * Class ids are declared in the scene, never discovered, so a class has
  * the same id in every run and every shard (docs/design.md, decision 3).
- * annotate names the classes that are labelled; every other class is
- * written as background, which is applied once the whole scene is
+ * The table may also be a file of its own, a YAML mapping or the
+ * classes.json a run wrote, so several scenes share one table and so the
+ * same ids: the file is parsed like the scene, and its errors name its own
+ * lines. annotate names the classes that are labelled; every other class
+ * is written as background, which is applied once the whole scene is
  * lowered. */
 #include "lower.h"
 
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+
+#include "input_file.h"
+#include "plan_limits.h"
 
 /* The two classes every scene declares: what unlabelled geometry is, and
  * what a ray that hits nothing is. */
@@ -42,50 +51,179 @@ static bool lower_class_value(struct dsl_ctx *ctx, const struct node *value, con
 	return v && dsl_int(ctx, v, dsl_path(sub, "%s.id", path), ids, id) && ok;
 }
 
-/* One class entry; `owner` maps each id to the entry that took it. */
-static bool lower_class(struct dsl_ctx *ctx, const struct node *value,
-			const struct node **owner)
+/* A classes.json entry -> { name: name, id: id, color?: [r, g, b] }
+ * (color 8-bit sRGB, each 0..255, as write_classes_json gives it; kept as
+ * the 0..1 colour that writes back the same integers). */
+static bool lower_json_class(struct dsl_ctx *ctx, const struct node *entry, const char *path,
+			     struct plan_class *c, int *id)
+{
+	static const char *const entry_keys[] = {"name", "id", "color?", NULL};
+	char sub[DSL_PATH_MAX];
+	if (!dsl_want_map(ctx, entry, path))
+		return false;
+	bool ok = dsl_check_keys(ctx, entry, path, entry_keys);
+	const struct node *v;
+	if ((v = dsl_lookup(entry, "color"))) {
+		c->has_color = true;
+		ok = dsl_vec3(ctx, v, dsl_path(sub, "%s.color", path), RANGE_CLOSED(0, 255), &c->color) && ok;
+		c->color = v3_scale(c->color, 1.0f / 255.0f);
+	}
+	v = dsl_lookup(entry, "id");
+	return v && dsl_int(ctx, v, dsl_path(sub, "%s.id", path), RANGE_CLOSED(0, 65535), id) && ok;
+}
+
+/* Give class `c` the id `id`; `owner` maps each id to the name that
+ * took it. */
+static bool take_id(struct dsl_ctx *ctx, const struct node *at, const char **owner, struct plan_class *c,
+		    int id)
+{
+	if (owner[id]) {
+		diag_error(ctx->diag, dsl_at(ctx, at), "class id %d is already used by '%s'", id, owner[id]);
+		return false;
+	}
+	owner[id] = c->name;
+	c->id = (uint16_t)id;
+	return true;
+}
+
+/* One class entry of a mapping, or (`json`) of classes.json's list. */
+static bool lower_class(struct dsl_ctx *ctx, const struct node *value, bool json, const char **owner)
 {
 	struct plan *plan = ctx->plan;
 	struct plan_class *c = &plan->classes[plan->class_count];
 	char path[DSL_PATH_MAX];
 	int id;
-	bool ok = dsl_define(ctx, &ctx->classes, value->key, "classes", "class",
-			     plan->class_count++, &c->name);
-	c->annotated = true;
-	if (!lower_class_value(ctx, value, dsl_path(path, "classes.%s", c->name), c, &id))
-		return false;
-	if (owner[id]) {
-		diag_error(ctx->diag, dsl_at(ctx, value), "class id %d is already used by '%s'", id,
-			   owner[id]->key->text);
+	const struct node *name = json ? (value->kind == NODE_MAP ? dsl_lookup(value, "name") : NULL)
+				       : value->key;
+	if (json && !name) { /* reports what the entry lacks */
+		lower_json_class(ctx, value, dsl_path(path, "classes[%d]", plan->class_count), c, &id);
 		return false;
 	}
-	owner[id] = value;
-	c->id = (uint16_t)id;
+	bool ok = dsl_define(ctx, &ctx->classes, name, "classes", "class", plan->class_count++, &c->name);
+	c->annotated = true;
+	dsl_path(path, "classes.%s", c->name);
+	if (!(json ? lower_json_class(ctx, value, path, c, &id) : lower_class_value(ctx, value, path, c, &id)))
+		return false;
+	return take_id(ctx, value, owner, c, id) && ok;
+}
+
+/* The entries of `list` (a mapping, or classes.json's sequence), then the
+ * two classes every scene declares. */
+static bool lower_class_entries(struct dsl_ctx *ctx, const struct node *list, bool json)
+{
+	struct plan *plan = ctx->plan;
+	const char **owner = arena_alloc(ctx->scratch, 65536 * sizeof(*owner));
+	if (!owner)
+		return false;
+	memset(owner, 0, 65536 * sizeof(*owner));
+	plan->classes = arena_alloc(&plan->arena, (size_t)list->count * sizeof(*plan->classes));
+	if (!plan->classes || !dsl_names_init(&ctx->classes, ctx->scratch, (size_t)list->count))
+		return false;
+	bool ok = true;
+	node_each(value, list)
+		ok = lower_class(ctx, value, json, owner) && ok;
+	ok = require_class(ctx, list, "background", "the class of geometry without one",
+			   &plan->background_id) && ok;
+	return require_class(ctx, list, "unlabeled", "the class of pixels where rays hit nothing",
+			     &plan->unlabeled_id) && ok;
+}
+/* The text of a class file, NUL-terminated, no longer than a scene may
+ * be; NULL after an error at `at`. */
+static char *read_class_file(struct dsl_ctx *ctx, const struct node *at, const char *file, size_t *length)
+{
+	const char *not_regular = input_file_not_regular(file);
+	FILE *f = not_regular ? NULL : fopen(file, "rb");
+	if (!f) {
+		diag_error(ctx->diag, dsl_at(ctx, at), "cannot read the class table '%s': %s", file,
+			   not_regular ? not_regular : strerror(errno));
+		return NULL;
+	}
+	char *text = NULL;
+	long size = fseek(f, 0, SEEK_END) == 0 ? ftell(f) : -1;
+	if (size > (long)plan_limits.scene_bytes)
+		diag_error(ctx->diag, dsl_at(ctx, at), "the class table '%s' is larger than %lld bytes "
+			   "(raise it with --limit scene_bytes=N)", file, (long long)plan_limits.scene_bytes);
+	else if (size < 0 || fseek(f, 0, SEEK_SET) != 0 || !(text = arena_alloc(ctx->scratch, (size_t)size + 1)) ||
+		 fread(text, 1, (size_t)size, f) != (size_t)size) {
+		diag_error(ctx->diag, dsl_at(ctx, at), "cannot read the class table '%s': %s", file,
+			   ferror(f) ? strerror(errno) : "out of memory");
+		text = NULL;
+	}
+	fclose(f);
+	if (text)
+		text[size] = '\0', *length = (size_t)size;
+	return text;
+}
+
+/* classes.json's own "background" and "unlabeled" ids, when given, are
+ * those of the classes of those names. */
+static bool json_ids_agree(struct dsl_ctx *ctx, const struct node *root)
+{
+	static const char *const names[] = {"background", "unlabeled"};
+	const uint16_t ids[] = {ctx->plan->background_id, ctx->plan->unlabeled_id};
+	bool ok = true;
+	for (int i = 0; i < 2; i++) {
+		const struct node *v = dsl_lookup(root, names[i]);
+		int id;
+		if (v && dsl_int(ctx, v, names[i], RANGE_CLOSED(0, 65535), &id) && id != ids[i]) {
+			diag_error(ctx->diag, dsl_at(ctx, v), "%s is %d here, but the class '%s' has id %d",
+				   names[i], id, names[i], ids[i]);
+			ok = false;
+		}
+	}
 	return ok;
 }
 
-/* classes -> { name: class, ... }   (ids 0..65535, each used once; must
- *                                    include background and unlabeled;
- *                                    ids above 255 make the semantic
- *                                    masks 16-bit) */
+/* class file -> { name: class, ... }                   (a scene's classes)
+ *             | { classes: [{name, id, color?}, ...],  (classes.json)
+ *                 background?: id, unlabeled?: id } */
+static bool lower_class_root(struct dsl_ctx *ctx, const struct node *root)
+{
+	if (!dsl_want_map(ctx, root, "the class table"))
+		return false;
+	const struct node *list = dsl_lookup(root, "classes");
+	if (list && list->kind == NODE_SEQ)
+		return lower_class_entries(ctx, list, true) && json_ids_agree(ctx, root);
+	return lower_class_entries(ctx, root, false);
+}
+
+/* classes: PATH -- the table of another file, relative to the scene. The
+ * file is parsed with its own name and text, so its errors point into it;
+ * its hash joins the dataset's inputs, as a mesh file's does. */
+static bool lower_class_file(struct dsl_ctx *ctx, const struct node *node)
+{
+	const char *name;
+	size_t length = 0;
+	if (!dsl_string(ctx, node, "classes", &name))
+		return false;
+	const char *file = dsl_scene_file(ctx, name);
+	char *text = read_class_file(ctx, node, file, &length);
+	if (!text || !dsl_note_input(ctx, node, file))
+		return !(ctx->classes_unread = true);
+	const char *scene = ctx->file, *source = ctx->diag->source;
+	ctx->file = file, ctx->diag->source = text;
+	bool empty = false;
+	struct node *root = dsl_parse(ctx->scratch, ctx->diag, file, text, length, &empty);
+	if (empty) {
+		struct diag_loc whole = {.file = file};
+		diag_error(ctx->diag, whole, "the class table is empty: expected a mapping of classes");
+	}
+	ctx->classes_unread = !root;
+	bool ok = root && lower_class_root(ctx, root);
+	ctx->file = scene, ctx->diag->source = source;
+	return ok;
+}
+
+/* classes -> { name: class, ... } | path   (ids 0..65535, each used once;
+ *                                          must include background and
+ *                                          unlabeled; ids above 255 make
+ *                                          the semantic masks 16-bit; a
+ *                                          path names a class file) */
 bool dsl_lower_classes(struct dsl_ctx *ctx, const struct node *node)
 {
-	struct plan *plan = ctx->plan;
-	const struct node **owner = arena_alloc(ctx->scratch, 65536 * sizeof(*owner));
-	if (!dsl_want_map(ctx, node, "classes") || !owner)
-		return false;
-	memset(owner, 0, 65536 * sizeof(*owner));
-	plan->classes = arena_alloc(&plan->arena, (size_t)node->count * sizeof(*plan->classes));
-	if (!plan->classes || !dsl_names_init(&ctx->classes, ctx->scratch, (size_t)node->count))
-		return false;
-	bool ok = true;
-	node_each(value, node)
-		ok = lower_class(ctx, value, owner) && ok;
-	ok = require_class(ctx, node, "background", "the class of geometry without one",
-			   &plan->background_id) && ok;
-	return require_class(ctx, node, "unlabeled", "the class of pixels where rays hit nothing",
-			     &plan->unlabeled_id) && ok;
+	if (node->kind == NODE_SCALAR)
+		return lower_class_file(ctx, node);
+	return dsl_want_map(ctx, node, "classes") && lower_class_entries(ctx, node, false);
 }
 
 /* annotate -> [class name, ...]: only these classes are written; every

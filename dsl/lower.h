@@ -57,6 +57,8 @@ struct dsl_ctx {
 	struct plan *plan;
 	struct arena *scratch;
 	struct names classes, materials, assets;
+	bool classes_unread;    /* the class file could not be read or parsed:
+	                           a class name is then reported nowhere else */
 	struct names instances; /* objects and scatter groups share one namespace */
 	int instance_total;     /* most instances a frame can hold so far */
 	int asset_cap;          /* plan->assets has room for this many */
@@ -183,6 +185,9 @@ bool dsl_lower_scatter(struct dsl_ctx *ctx, const struct node *node);
 
 /* ---- What the asset lowerers store (asset_store.c) ---------------------- */
 
+/* A file named in the scene, relative to the scene file's folder (an
+ * absolute name as it is), in the plan's arena. */
+const char *dsl_scene_file(struct dsl_ctx *ctx, const char *name);
 /* An image file named by `node` (relative to the scene), loaded once. */
 const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct node *node,
 					    const char *path);

@@ -5,6 +5,7 @@ dsl_tests = {
   'dsl_compile': 'test_dsl_compile.c',
   'dsl_bad_scenes': 'test_dsl_bad.c',
   'dsl_schema': 'test_dsl_schema.c',
+  'dsl_randomize': 'test_dsl_randomize.c',
 }
 foreach name, source : dsl_tests
   exe = executable('test_' + name, source,

@@ -4,6 +4,12 @@ e2e = executable('test_e2e', 'test_e2e.c',
   include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep])
 test('e2e', e2e, env: test_env, depends: sdgc_exe, timeout: 900, is_parallel: false)
 
+# Domain randomization: shared class files, and what the scenes that use
+# them write.
+randomize = executable('test_randomize', 'test_randomize.c',
+  include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep, jansson_dep])
+test('randomize', randomize, env: test_env, depends: sdgc_exe, timeout: 300)
+
 # `sdgc --plan`, `--check` and `--set`.
 plan_cli = executable('test_plan_cli', 'test_plan_cli.c',
   include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep])
