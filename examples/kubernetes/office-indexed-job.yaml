@@ -14,6 +14,11 @@
 # finished and renders the rest.
 # The volume must be shared (ReadWriteMany, e.g. NFS or CephFS): shards
 # write disjoint files and one manifest each, so no locking is needed.
+# The image is the Containerfile's: `scripts/container-image` builds
+# localhost/sdgc:0.1.0 with podman (sdgc installed, examples/ in its
+# working directory). Load it into each node's image store (`kind load`,
+# `minikube image load`, `k3s ctr images import`), or push it to your
+# registry and put that name here.
 apiVersion: batch/v1
 kind: Job
 metadata:
@@ -28,7 +33,8 @@ spec:
       restartPolicy: OnFailure
       containers:
         - name: sdgc
-          image: sdgc:latest   # an image with sdgc and examples/ built in
+          image: localhost/sdgc:0.1.0
+          imagePullPolicy: IfNotPresent
           command: ["sdgc", "examples/office/scene.yaml", "-n", "100000", "--seed", "0",
                     "--shard", "auto", "--shards", "200", "-j", "8", "-o", "/data/office", "--resume"]
           resources:

@@ -1,7 +1,9 @@
 /* k8s_command.c: reads back examples/kubernetes/office-indexed-job.yaml as a
  * Kubernetes indexed Job and prints its container's command, one argument
  * per line, for test_slurm.sh to run under Slurm -- so the Slurm test runs
- * the very command line the Kubernetes example gives.
+ * the very command line the Kubernetes example gives. With --image it
+ * prints the container's image instead, the name test_container.sh
+ * builds and runs that command in.
  *
  * It checks what the Job API needs of an indexed Job that sdgc shards:
  * apiVersion batch/v1, kind Job, completionMode Indexed, completions a
@@ -9,6 +11,7 @@
  * template with restartPolicy Never or OnFailure and one container with a
  * name, an image and a command. The YAML is read with the scene compiler's
  * own parser (dsl_parse). */
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -57,8 +60,9 @@ static char *read_all(const char *path, size_t *length)
 
 int main(int argc, char **argv)
 {
-	if (argc != 2) {
-		fprintf(stderr, "usage: k8s_command JOB.yaml\n");
+	bool want_image = argc == 3 && strcmp(argv[2], "--image") == 0;
+	if (argc != 2 && !want_image) {
+		fprintf(stderr, "usage: k8s_command JOB.yaml [--image]\n");
 		return 2;
 	}
 	size_t length;
@@ -102,10 +106,13 @@ int main(int argc, char **argv)
 			return invalid(argv[1], "command arguments must be strings");
 		if (arg->next && strcmp(arg->text, "--shards") == 0)
 			shards = text(arg->next);
-		puts(arg->text);
+		if (!want_image)
+			puts(arg->text);
 	}
 	if (!shards || strcmp(shards, completions) != 0)
 		return invalid(argv[1], "the command's --shards must equal spec.completions");
+	if (want_image)
+		puts(text(get(container, "image")));
 	arena_finish(&arena);
 	return 0;
 }

@@ -69,6 +69,21 @@ slurm_env.set('SDGC_K8S_COMMAND', k8s_command.full_path())
 test('slurm', find_program('test_slurm.sh'), env: slurm_env,
   depends: [sdgc_exe, sdgc_merge_exe, k8s_command], timeout: 600, is_parallel: false)
 
+# The Containerfile's image, named as the Kubernetes example names it, and
+# that example's command run in it as two pods, against this build (skips
+# where podman is not installed; the first build of the image downloads
+# Debian's packages and compiles sdgc, so it may take many minutes).
+container_env = environment()
+container_env.set('SDGC', sdgc_exe.full_path())
+container_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
+container_env.set('SDGC_K8S_COMMAND', k8s_command.full_path())
+# A sanitizer build is no measure of the image's bytes, so it runs only in
+# a plain build.
+if get_option('b_sanitize') == 'none'
+  test('container_image', find_program('test_container.sh'), env: container_env,
+    depends: [sdgc_exe, k8s_command], timeout: 3600, is_parallel: false)
+endif
+
 # The writer's promises through the real program: SIGKILL and --resume,
 # SIGINT/SIGTERM, a closed pipe, a file-size limit, a folder in use.
 durability = executable('test_durability', 'test_durability.c',

@@ -10,7 +10,9 @@
 # `sdgc -n 40` run; then the same for an array with a step,
 # `--array=0-10:5`. Each task of the first runs the command line of the Kubernetes
 # example (read back as an indexed Job by k8s_command), with only the scene,
-# frame count, output folder and thread count replaced.
+# frame count, output folder and thread count replaced. Last, the Slurm
+# example itself, run as its comment says, with only its program, scene,
+# size and folder replaced.
 # Skipped (exit 77) only where Slurm cannot be installed.
 set -euo pipefail
 
@@ -94,5 +96,34 @@ ls "$work/stepped"/frames.shard-0000[0-2]-of-00003.jsonl || { cat "$work"/step-*
 "$merge" -n 12 "$work/stepped" || { echo "FAIL: the stepped array left frames unrendered"; exit 1; }
 "$sdgc" "$work/office.yaml" -n 12 --seed 0 -o "$work/single12" > /dev/null
 diff -r "$work/single12" "$work/stepped" -x 'frames.shard-*'
+# The Slurm example as written, but for its program, scene, size and
+# folder: run as a command from a folder with no logs/, it makes logs/ and
+# submits itself, and each task's output lands there.
+example=$root/examples/slurm/office-array.sbatch
+mkdir "$work/submit"
+sed -e "s|build/sdgc|'$sdgc'|" -e "s|examples/office/scene.yaml|'$work/office.yaml'|" \
+	-e 's|-n 100000|-n 6|' -e "s|/shared/datasets/office|'$work/example'|" \
+	-e 's|--array=0-199|--array=0-1|' -e 's|--cpus-per-task=8|--cpus-per-task=1|' \
+	"$example" > "$work/submit/office-array.sbatch"
+for changed in "$sdgc" "$work/office.yaml" '-n 6' "$work/example" '--array=0-1' '--cpus-per-task=1'; do
+	grep -q -F -- "$changed" "$work/submit/office-array.sbatch" ||
+		{ echo "FAIL: the Slurm example no longer has what the test replaces by $changed"; exit 1; }
+done
+chmod +x "$work/submit/office-array.sbatch"
+submitted=$(cd "$work/submit" && ./office-array.sbatch)
+example_job=${submitted##* }
+echo "the Slurm example: $submitted"
+for _ in $(seq 1 600); do
+	[ -z "$(squeue -h -j "$example_job" 2>/dev/null)" ] && break
+	sleep 0.5
+done
+for task in 0 1; do
+	[ -s "$work/submit/logs/sdgc-${example_job}_$task.out" ] ||
+		{ echo "FAIL: no logs/sdgc-${example_job}_$task.out from the Slurm example"; ls -R "$work/submit"; exit 1; }
+done
+"$merge" -n 6 "$work/example" || { cat "$work/submit/logs/"*; exit 1; }
+"$sdgc" "$work/office.yaml" -n 6 --seed 0 -o "$work/single6" > /dev/null
+diff -r "$work/single6" "$work/example" -x 'frames.shard-*'
+
 echo "PASS: 4 Slurm array tasks == one run (40 frames, $frames files, frames.jsonl identical);" \
-	"an array of step 5 == one run (12 frames)"
+	"an array of step 5 == one run (12 frames); the Slurm example makes its logs/ and == one run (6 frames)"
