@@ -181,15 +181,16 @@ static bool lower_rgb_file(struct dsl_ctx *ctx, const struct node *node, struct 
 	return ok;
 }
 
-/* depth -> exr | png | { format: exr | png }
- *          (exr: float32 metres; png: 16-bit millimetres, 0 where rays escaped)
+/* depth -> exr | png | tiff | npy | { format: ... }
+ *          (exr, tiff, npy: float32 metres; png: 16-bit millimetres, 0 where rays escaped)
  * normal -> exr | png | { format: exr | png }
- *          (exr: float camera-space vectors; png: 8-bit (n + 1) / 2, 0 where rays escaped) */
-static bool lower_exr_or_png(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out,
-			     enum plan_output_kind kind, const char *path, const char *listed)
+ *          (exr: float camera-space vectors; png: 8-bit (n + 1) / 2, 0 where rays escaped)
+ * `formats` are the words, `files` the formats they stand for. */
+static bool lower_file_format(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out,
+			      enum plan_output_kind kind, const char *path, const char *const *formats,
+			      const enum plan_file_format *files, const char *listed)
 {
 	static const char *const keys[] = {"format", NULL};
-	static const char *const formats[] = {"exr", "png", NULL};
 	char what[64];
 	snprintf(what, sizeof what, "%s format", path);
 	bool ok = true;
@@ -202,7 +203,7 @@ static bool lower_exr_or_png(struct dsl_ctx *ctx, const struct node *node, struc
 	}
 	int f = lower_choice(ctx, node, what, formats, listed);
 	if (f >= 0)
-		out->format[kind] = f == 0 ? PLAN_FILE_EXR : PLAN_FILE_PNG;
+		out->format[kind] = files[f];
 	return f >= 0 && ok;
 }
 
@@ -263,10 +264,15 @@ static bool folder_stays_below(struct dsl_ctx *ctx, const struct node *v, const 
 	return false;
 }
 
-/* output -> { folder?: string, write?: write, rgb?: rgb, depth?: depth } */
+/* output -> { folder?: string, write?: write, rgb?: rgb, depth?: depth, normal?: normal } */
 bool dsl_lower_output(struct dsl_ctx *ctx, const struct node *node)
 {
 	static const char *const keys[] = {"folder?", "write?", "rgb?", "depth?", "normal?", NULL};
+	static const char *const depth_formats[] = {"exr", "png", "tiff", "npy", NULL};
+	static const enum plan_file_format depth_files[] = {PLAN_FILE_EXR, PLAN_FILE_PNG, PLAN_FILE_TIFF,
+							    PLAN_FILE_NPY};
+	static const char *const normal_formats[] = {"exr", "png", NULL};
+	static const enum plan_file_format normal_files[] = {PLAN_FILE_EXR, PLAN_FILE_PNG};
 	struct plan_output *out = &ctx->plan->output;
 	const struct node *v;
 	if (!dsl_want_map(ctx, node, "output"))
@@ -279,10 +285,12 @@ bool dsl_lower_output(struct dsl_ctx *ctx, const struct node *node)
 	if ((v = dsl_lookup(node, "rgb")))
 		ok = lower_rgb_file(ctx, v, out) && ok;
 	if ((v = dsl_lookup(node, "depth")))
-		ok = lower_exr_or_png(ctx, v, out, PLAN_OUT_DEPTH, "output.depth",
-				      "depth is written as exr (metres) or png (16-bit millimetres)") && ok;
+		ok = lower_file_format(ctx, v, out, PLAN_OUT_DEPTH, "output.depth", depth_formats, depth_files,
+				       "depth is written as exr, tiff or npy (float metres) or png "
+				       "(16-bit millimetres)") && ok;
 	if ((v = dsl_lookup(node, "normal")))
-		ok = lower_exr_or_png(ctx, v, out, PLAN_OUT_NORMAL, "output.normal",
-				      "normals are written as exr (float) or png (8-bit, (n + 1) / 2)") && ok;
+		ok = lower_file_format(ctx, v, out, PLAN_OUT_NORMAL, "output.normal", normal_formats,
+				       normal_files, "normals are written as exr (float) or png (8-bit, "
+				       "(n + 1) / 2)") && ok;
 	return ok;
 }

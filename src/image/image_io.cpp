@@ -17,15 +17,20 @@
  *     is lossless, and the one compression every EXR reader (OpenCV,
  *     imageio, Blender, Nuke) supports; PIZ is a little smaller but less
  *     widely implemented.
+ *     Float TIFF depth uses the same deflate ("zip"), with the
+ *     floating-point predictor OpenImageIO adds for float pixels; libtiff,
+ *     which PIL and OpenCV read TIFF through, decodes both.
  * To measure either again: sdgc-bench's line for the writers' encoding,
  * with --set 'output.rgb={format: png, compression: 6}' for the PNG level,
  * and for EXR the size of a run's depth/ folder with the compression set
  * here changed.
  * ImageOutput is created by format name ("png", "openexr"), so the writer's
  * temporary names (".00000012.png.tmp") need not end in a known extension,
- * and the encoder writes into memory through OIIO's IOVecOutput proxy. */
+ * and the encoder writes into memory through OIIO's IOVecOutput proxy.
+ * numpy's .npy is no OIIO format: npy.c writes and reads it. */
 #include "image_io.h"
 #include "input_file.h"
+#include "npy.h"
 #include "png_check.h"
 
 #include <OpenImageIO/filesystem.h>
@@ -36,6 +41,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <new>
 #include <string>
@@ -75,6 +82,8 @@ const char *format_name(image_format format)
 	case IMAGE_PNG: return "png";
 	case IMAGE_EXR: return "openexr";
 	case IMAGE_JPEG: return "jpeg";
+	case IMAGE_TIFF: return "tiff";
+	case IMAGE_NPY: return "npy";
 	}
 	return "unknown";
 }
@@ -92,19 +101,41 @@ bool check_image(image_format format, int width, int height, int channels, image
 		error = "PNG holds only 8- or 16-bit channels";
 		return false;
 	}
-	if (format == IMAGE_EXR && type != IMAGE_F32) {
-		error = "EXR is written only from 32-bit float";
+	if ((format == IMAGE_EXR || format == IMAGE_TIFF || format == IMAGE_NPY) && type != IMAGE_F32) {
+		error = std::string(format_name(format)) + " is written only from 32-bit float";
 		return false;
 	}
 	if (format == IMAGE_JPEG && (type != IMAGE_U8 || (channels != 1 && channels != 3))) {
 		error = "JPEG holds only 8-bit grey or RGB";
 		return false;
 	}
-	if (format != IMAGE_PNG && format != IMAGE_EXR && format != IMAGE_JPEG) {
+	if (format != IMAGE_PNG && format != IMAGE_EXR && format != IMAGE_JPEG && format != IMAGE_TIFF &&
+	    format != IMAGE_NPY) {
 		error = "unknown image format";
 		return false;
 	}
 	return true;
+}
+
+/* The .npy file of the pixels (npy.c), to `name` or through `proxy`. */
+bool encode_npy(int width, int height, int channels, const void *pixels, const std::string &name,
+		OIIO::Filesystem::IOProxy *proxy, std::string &error)
+{
+	std::vector<unsigned char> bytes(npy_encoded_size(width, height, channels));
+	npy_encode(width, height, channels, static_cast<const float *>(pixels), bytes.data());
+	if (proxy) {
+		if (proxy->write(bytes.data(), bytes.size()) == bytes.size())
+			return true;
+		error = "cannot write the .npy bytes to memory";
+		return false;
+	}
+	std::ofstream file(name, std::ios::binary | std::ios::trunc);
+	file.write(reinterpret_cast<const char *>(bytes.data()), (std::streamsize)bytes.size());
+	file.close();
+	if (file)
+		return true;
+	error = "cannot write the file";
+	return false;
 }
 
 /* Encode to `name`, or through `proxy` when it is non-null (then `name` is
@@ -115,6 +146,8 @@ bool encode(image_format format, const image_settings &settings, int width, int 
 {
 	if (!check_image(format, width, height, channels, type, pixels, error))
 		return false;
+	if (format == IMAGE_NPY)
+		return encode_npy(width, height, channels, pixels, name, proxy, error);
 	auto out = OIIO::ImageOutput::create(format_name(format));
 	if (!out) {
 		error = std::string("no ") + format_name(format) + " writer: " + OIIO::geterror();
@@ -127,7 +160,7 @@ bool encode(image_format format, const image_settings &settings, int width, int 
 	} else if (format == IMAGE_JPEG) {
 		/* "CompressionQuality" is OIIO's name for the JPEG quality. */
 		spec.attribute("CompressionQuality", settings.jpeg_quality);
-	} else {
+	} else { /* EXR and TIFF */
 		spec.attribute("compression", "zip");
 	}
 	/* Without a DateTime, OIIO stamps every EXR with the current time
@@ -179,9 +212,44 @@ OIIO::ImageInput::unique_ptr open_image(const char *path, int64_t max_pixels, st
 	return in;
 }
 
+/* A .npy file (npy.c), whole; floats only. */
+bool read_npy(const char *path, int *width, int *height, int *channels, image_type type,
+	      void **pixels, std::string &error)
+{
+	std::ifstream file(path, std::ios::binary);
+	std::vector<char> bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+	if (file.bad()) {
+		error = "cannot read the file";
+		return false;
+	}
+	if (type != IMAGE_F32) {
+		error = "a .npy file holds floats, and is read only as floats";
+		return false;
+	}
+	char why[256];
+	float *floats = nullptr;
+	if (!npy_decode(bytes.data(), bytes.size(), width, height, channels, &floats, why, sizeof why)) {
+		error = why;
+		return false;
+	}
+	*pixels = floats;
+	return true;
+}
+
+/* Does the file begin with the .npy magic? */
+bool starts_as_npy(const char *path)
+{
+	char head[6] = {0};
+	std::ifstream file(path, std::ios::binary);
+	file.read(head, sizeof head);
+	return file.gcount() == (std::streamsize)sizeof head && npy_is_npy(head, sizeof head);
+}
+
 bool read(const char *path, int *width, int *height, int *channels, image_type type,
 	  void **pixels, std::string &error)
 {
+	if (!input_file_not_regular(path) && starts_as_npy(path))
+		return read_npy(path, width, height, channels, type, pixels, error);
 	auto in = open_image(path, INT64_MAX, error);
 	if (!in)
 		return false;
@@ -278,6 +346,7 @@ void warm_up(image_encoder &encoder)
 		{IMAGE_PNG, 3, IMAGE_U8}, {IMAGE_PNG, 1, IMAGE_U8},
 		{IMAGE_PNG, 1, IMAGE_U16}, {IMAGE_EXR, 1, IMAGE_F32},
 		{IMAGE_EXR, 3, IMAGE_F32}, {IMAGE_JPEG, 3, IMAGE_U8},
+		{IMAGE_TIFF, 1, IMAGE_F32},
 	};
 	for (const auto &k : kinds) {
 		encoder.bytes.clear();

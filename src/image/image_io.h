@@ -6,9 +6,11 @@
  *
  * What is supported is what sdgc writes: PNG with 8- or 16-bit channels
  * (colour images, id masks, millimetre depth), JPEG with 8-bit channels
- * (colour images) and OpenEXR from 32-bit float pixels, stored as float
- * or half (linear colour, depth). Pixels are tightly packed, row by row from the top, channels
- * interleaved, in native byte order.
+ * (colour images), OpenEXR from 32-bit float pixels, stored as float or
+ * half (linear colour, depth), and for float depth that PIL, OpenCV and
+ * numpy open as they are, float32 TIFF and numpy's .npy (npy.h). Pixels
+ * are tightly packed, row by row from the top, channels interleaved, in
+ * native byte order.
  *
  * The writer threads encode into memory (image_encode) and write the bytes
  * themselves, so they control how the file is created and renamed and see
@@ -25,7 +27,7 @@
 extern "C" {
 #endif
 
-enum image_format { IMAGE_PNG, IMAGE_EXR, IMAGE_JPEG };
+enum image_format { IMAGE_PNG, IMAGE_EXR, IMAGE_JPEG, IMAGE_TIFF, IMAGE_NPY };
 enum image_type { IMAGE_U8, IMAGE_U16, IMAGE_F32 };
 
 /* Encoder settings; image_encode uses the defaults (zlib level 1, quality

@@ -301,16 +301,17 @@ enum plan_output_kind {
 	PLAN_OUT_RGB,      /* 8-bit sRGB PNG                                 */
 	PLAN_OUT_SEMANTIC, /* 8-bit PNG of class ids                         */
 	PLAN_OUT_INSTANCE, /* PNG of instance ids, 0 = nothing; 8 or 16 bit  */
-	PLAN_OUT_DEPTH,    /* float32 EXR, metres along the optical axis      */
+	PLAN_OUT_DEPTH,    /* float32 metres along the optical axis (EXR ...) */
 	PLAN_OUT_NORMAL,   /* float32 RGB EXR, camera-space unit normal       */
 	PLAN_OUT_COUNT,
 };
 
 /* How an output is stored: rgb as PNG (8-bit sRGB, the default), JPEG
- * (8-bit sRGB) or EXR (linear); depth as EXR (float32 metres, the default)
- * or PNG (16-bit millimetres). The masks are PNG, 8-bit when every id fits
- * in a byte and 16-bit otherwise. */
-enum plan_file_format { PLAN_FILE_PNG, PLAN_FILE_JPEG, PLAN_FILE_EXR };
+ * (8-bit sRGB) or EXR (linear); depth as EXR (float32 metres, the default),
+ * float32 TIFF or numpy .npy (the same floats, for readers without EXR), or
+ * PNG (16-bit millimetres). The masks are PNG, 8-bit when every id fits in
+ * a byte and 16-bit otherwise. */
+enum plan_file_format { PLAN_FILE_PNG, PLAN_FILE_JPEG, PLAN_FILE_EXR, PLAN_FILE_TIFF, PLAN_FILE_NPY };
 
 struct plan_output {
 	const char *folder;                /* relative to the working directory */

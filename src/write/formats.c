@@ -14,7 +14,9 @@
  *     escaped, and at most 65535 (65.535 m);
  *   - rgb as EXR is the linear radiance the renderer kept (slot.h).
  *   - normals as PNG are 8-bit (n + 1) / 2 per component, 0 0 0 where the
- *     ray escaped; as EXR (the default) they are the slot's floats. */
+ *     ray escaped; as EXR (the default) they are the slot's floats.
+ * Depth as EXR, TIFF or .npy is the slot's floats, bit for bit, in each:
+ * the three differ only in which libraries read them (sdgc(1)). */
 #include "write_internal.h"
 
 #include <inttypes.h>
@@ -49,6 +51,10 @@ struct write_format write_format_of(const struct plan *plan, enum plan_output_ki
 	case PLAN_OUT_DEPTH:
 		if (file == PLAN_FILE_PNG)
 			return (struct write_format){IMAGE_PNG, 1, IMAGE_U16, "png"};
+		if (file == PLAN_FILE_TIFF)
+			return (struct write_format){IMAGE_TIFF, 1, IMAGE_F32, "tiff"};
+		if (file == PLAN_FILE_NPY)
+			return (struct write_format){IMAGE_NPY, 1, IMAGE_F32, "npy"};
 		return (struct write_format){IMAGE_EXR, 1, IMAGE_F32, "exr"};
 	case PLAN_OUT_NORMAL:
 		if (file == PLAN_FILE_PNG)

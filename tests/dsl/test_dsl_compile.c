@@ -406,6 +406,26 @@ static void write_list_enables_only_its_outputs(void **state)
 	plan_destroy(plan);
 }
 
+/* Depth takes each of its four formats, as a word or as {format: ...};
+ * normals only their two. */
+static void depth_takes_exr_png_tiff_and_npy(void **state)
+{
+	(void)state;
+	static const char *const words[] = {"exr", "png", "tiff", "npy", "{format: npy}"};
+	static const enum plan_file_format files[] = {PLAN_FILE_EXR, PLAN_FILE_PNG, PLAN_FILE_TIFF,
+						      PLAN_FILE_NPY, PLAN_FILE_NPY};
+	char text[512];
+	struct capture capture;
+	for (int i = 0; i < 5; i++) {
+		snprintf(text, sizeof text, BASE "output: {depth: %s}\n", words[i]);
+		struct plan *plan = compile_text(text, &capture);
+		assert_non_null(plan);
+		assert_int_equal(plan->output.format[PLAN_OUT_DEPTH], files[i]);
+		plan_destroy(plan);
+	}
+	assert_null(compile_text(BASE "output: {normal: tiff}\n", &capture));
+}
+
 /* ---- Errors ------------------------------------------------------------- */
 
 /* A run reports every mistake, not just the first. */
@@ -796,6 +816,7 @@ int main(void)
 		cmocka_unit_test(inserting_an_object_keeps_the_others_streams),
 		cmocka_unit_test(omitted_settings_take_their_defaults),
 		cmocka_unit_test(write_list_enables_only_its_outputs),
+		cmocka_unit_test(depth_takes_exr_png_tiff_and_npy),
 		cmocka_unit_test(every_mistake_is_reported_not_just_the_first),
 		cmocka_unit_test(error_quotes_the_line_with_a_caret),
 		cmocka_unit_test(quoted_line_shows_bad_bytes_as_question_marks),

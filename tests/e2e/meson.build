@@ -37,6 +37,10 @@ endif
 if python3_e2e.found()
   test('dataset_reference', python3_e2e, args: files('dataset_reference.py'), env: test_env,
     depends: sdgc_exe, timeout: 300)
+  # Depth as TIFF and .npy in PIL, OpenCV and numpy (from PyPI), against
+  # the EXR as OpenEXR reads it; skipped where one of them is missing.
+  test('depth_readers', python3_e2e, args: files('depth_readers.py'), env: test_env,
+    depends: sdgc_exe, timeout: 120)
 endif
 
 # The memory estimate of --check against the measured peak, for 10 to

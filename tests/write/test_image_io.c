@@ -4,7 +4,9 @@
  * EXR that turned +inf into a large number would silently corrupt a data
  * set. So each format is written and read back and compared with memcmp,
  * through both ways of writing (to a path, and encoded into memory then
- * saved under a name with no image extension, as the writer does). */
+ * saved under a name with no image extension, as the writer does). Float
+ * depth goes through EXR, TIFF and .npy alike, so a dataset's depth is the
+ * same floats whichever a scene chooses. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -100,7 +102,10 @@ static void round_trip(enum image_format format, enum image_type type, int chann
 	char err[256] = "";
 
 	/* To a path. */
-	char *path = temp_path(format == IMAGE_PNG ? ".png" : ".exr");
+	static const char *const suffixes[] = {[IMAGE_PNG] = ".png", [IMAGE_EXR] = ".exr",
+					       [IMAGE_JPEG] = ".jpg", [IMAGE_TIFF] = ".tiff",
+					       [IMAGE_NPY] = ".npy"};
+	char *path = temp_path(suffixes[format]);
 	if (!image_write(path, format, im.width, im.height, channels, type, im.pixels, err, sizeof(err)))
 		fail_msg("%s", err);
 	assert_reads_back(path, &im);
@@ -153,13 +158,42 @@ static void exr_f32_gray_reads_back_bit_for_bit(void **state)
 	round_trip(IMAGE_EXR, IMAGE_F32, 1);
 }
 
-/* Whether an encoded file carries a time stamp: PNG's tIME chunk, or an
- * EXR capDate attribute that is not empty (name, type, then a 4-byte
- * little-endian size). */
+static void tiff_f32_gray_reads_back_bit_for_bit(void **state)
+{
+	(void)state;
+	round_trip(IMAGE_TIFF, IMAGE_F32, 1);
+}
+
+static void npy_f32_gray_reads_back_bit_for_bit(void **state)
+{
+	(void)state;
+	round_trip(IMAGE_NPY, IMAGE_F32, 1);
+}
+
+/* Does the text of a TIFF date, "YYYY:MM:DD HH:MM:SS", appear anywhere? */
+static bool has_date_text(const unsigned char *data, size_t size)
+{
+	static const char shape[] = "dddd:dd:dd dd:dd:dd";
+	for (size_t at = 0; at + sizeof shape - 1 <= size; at++) {
+		size_t i = 0;
+		while (shape[i] && (shape[i] == 'd' ? data[at + i] >= '0' && data[at + i] <= '9'
+						     : data[at + i] == (unsigned char)shape[i]))
+			i++;
+		if (!shape[i])
+			return true;
+	}
+	return false;
+}
+
+/* Whether an encoded file carries a time stamp: PNG's tIME chunk, an EXR
+ * capDate attribute that is not empty (name, type, then a 4-byte
+ * little-endian size), or a TIFF DateTime. */
 static bool has_time_stamp(const void *data, size_t size, enum image_format format)
 {
 	if (format == IMAGE_PNG)
 		return memmem(data, size, "tIME", 4) != NULL;
+	if (format != IMAGE_EXR)
+		return has_date_text(data, size);
 	static const char empty_date[] = "capDate\0string\0\0\0\0";
 	return memmem(data, size, "capDate", 7) != NULL &&
 	       memmem(data, size, empty_date, sizeof(empty_date)) == NULL;
@@ -191,6 +225,8 @@ static void encoding_is_deterministic(void **state)
 {
 	(void)state;
 	deterministic(IMAGE_EXR, IMAGE_F32, 1);
+	deterministic(IMAGE_TIFF, IMAGE_F32, 1);
+	deterministic(IMAGE_NPY, IMAGE_F32, 1);
 	deterministic(IMAGE_PNG, IMAGE_U8, 3);
 	deterministic(IMAGE_PNG, IMAGE_U16, 1);
 	image_encoder_destroy(NULL);
@@ -213,6 +249,21 @@ static void errors_are_messages(void **state)
 	assert_false(image_read("/nonexistent-dir/x.png", &w, &h, &c, IMAGE_U8, &pixels, err, sizeof(err)));
 	assert_true(err[0] != '\0');
 	assert_null(pixels);
+	/* Depth files hold floats only; a .npy cut short is no image. */
+	assert_false(image_write("/tmp/never.npy", IMAGE_NPY, 2, 2, 1, IMAGE_U8, pixel, err, sizeof(err)));
+	assert_non_null(strstr(err, "npy is written only from 32-bit float"));
+	assert_false(image_write("/tmp/never.tiff", IMAGE_TIFF, 2, 2, 1, IMAGE_U16, pixel, err, sizeof(err)));
+	assert_non_null(strstr(err, "tiff is written only from 32-bit float"));
+	char *path = temp_path(".npy");
+	assert_true(image_write(path, IMAGE_NPY, 2, 2, 1, IMAGE_F32, pixel, err, sizeof(err)));
+	assert_false(image_read(path, &w, &h, &c, IMAGE_U8, &pixels, err, sizeof(err)));
+	assert_non_null(strstr(err, "read only as floats"));
+	assert_int_equal(truncate(path, 128 + 12), 0);
+	assert_false(image_read(path, &w, &h, &c, IMAGE_F32, &pixels, err, sizeof(err)));
+	assert_non_null(strstr(err, "not the 144 its shape needs"));
+	assert_null(pixels);
+	unlink(path);
+	free(path);
 }
 
 int main(void)
@@ -222,6 +273,8 @@ int main(void)
 		cmocka_unit_test(png_u8_gray_reads_back_bit_for_bit),
 		cmocka_unit_test(png_u16_gray_reads_back_bit_for_bit),
 		cmocka_unit_test(exr_f32_gray_reads_back_bit_for_bit),
+		cmocka_unit_test(tiff_f32_gray_reads_back_bit_for_bit),
+		cmocka_unit_test(npy_f32_gray_reads_back_bit_for_bit),
 		cmocka_unit_test(encoding_is_deterministic),
 		cmocka_unit_test(errors_are_messages),
 	};
