@@ -172,6 +172,23 @@ static RTCGeometry part_geometry(struct embree_scene *scene, const struct plan_p
 	return NULL;
 }
 
+bool embree_part_triangles(const struct embree_scene *scene, const struct plan *plan, int asset,
+			   int part, const float **vertices, const unsigned **indices,
+			   int *triangle_count)
+{
+	const struct plan_part *pp = &plan->assets[asset].parts[part];
+	switch (pp->shape) {
+	case PLAN_SHAPE_BOX: *triangle_count = 12; break;
+	case PLAN_SHAPE_CYLINDER: *triangle_count = 4 * CYLINDER_SEGMENTS; break;
+	case PLAN_SHAPE_MESH: *triangle_count = pp->mesh->triangle_count; break;
+	case PLAN_SHAPE_SPHERE: return false;
+	}
+	RTCGeometry geom = rtcGetGeometry(scene->trees[EMBREE_EXACT].assets[asset], (unsigned)part);
+	*vertices = rtcGetGeometryBufferData(geom, RTC_BUFFER_TYPE_VERTEX, 0);
+	*indices = rtcGetGeometryBufferData(geom, RTC_BUFFER_TYPE_INDEX, 0);
+	return *vertices && *indices;
+}
+
 /* Asset a -> its committed bottom-level scene in each tree, the part's
  * index its geometry id in both. */
 static void build_asset(struct embree_scene *scene, const struct plan_asset *asset, int a)

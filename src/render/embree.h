@@ -131,6 +131,15 @@ bool embree_occluded(const struct embree_scene *scene, enum embree_tree tree, ve
 int embree_occluded16_solo(const struct embree_scene *scene, int instance, vec3 origin,
 			   const vec3 *dirs, int count);
 
+/* The triangles of part `part` of asset `asset`, in the asset's frame,
+ * exactly as Embree traces them: 3 floats per vertex, 3 indices per
+ * triangle. False for a part Embree keeps analytic (a sphere). The
+ * renderer samples glowing surfaces from these (emitters.c), so a light
+ * sample lands on the very triangles a bounce can hit. */
+bool embree_part_triangles(const struct embree_scene *scene, const struct plan *plan, int asset,
+			   int part, const float **vertices, const unsigned **indices,
+			   int *triangle_count);
+
 /* A normal of instance `instance`'s asset, in world space, unit length. */
 vec3 embree_normal_to_world(const struct embree_scene *scene, int instance, vec3 n);
 

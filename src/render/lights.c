@@ -9,7 +9,10 @@
  *   - rect:    points uniform on its area, pdf = d^2 / (cos * area);
  *   - distant: directions uniform in the cone of the disc;
  *   - dome:    by the image's luminance (dome.c); a constant dome by
- *              cosine about the normal, used at a path's last vertex only.
+ *              cosine about the normal, used at a path's last vertex only;
+ *   - glowing surfaces, when the frame has any: a point on them chosen by
+ *     power (emitters.c). A bounce that hits one finds its emission at the
+ *     vertex it reaches (path.c), so render_light_hit never reports them.
  * wave.c asks for a packet's samples at once (render_light_sample16):
  * sphere lamps, sampled at every vertex of every path, compute them in
  * vectorised loops over the 16 lanes; the other kinds lane by lane.
@@ -119,7 +122,7 @@ static bool sphere_sample(const struct frame_sphere_light *l, vec3 p, float u1, 
 	float dx, dy, dz, dist, pdf;
 	if (!sphere_lane(l, p, u1, u2, &dx, &dy, &dz, &dist, &pdf))
 		return false;
-	*out = (struct render_light_sample){v3(dx, dy, dz), dist, l->radiance, pdf};
+	*out = (struct render_light_sample){.dir = v3(dx, dy, dz), .dist = dist, .radiance = l->radiance, .pdf = pdf};
 	return true;
 }
 
@@ -158,7 +161,8 @@ LANES_LOOP uint32_t sphere_lanes(const struct frame_sphere_light *l, uint32_t la
 	uint32_t sampled = 0;
 	for (int k = 0; k < 16; k++)
 		if ((lanes >> k & 1u) && ok[k]) {
-			out[k] = (struct render_light_sample){v3(dx[k], dy[k], dz[k]), dist[k], l->radiance, pdf[k]};
+			out[k] = (struct render_light_sample){
+				.dir = v3(dx[k], dy[k], dz[k]), .dist = dist[k], .radiance = l->radiance, .pdf = pdf[k]};
 			sampled |= 1u << k;
 		}
 	return sampled;
@@ -296,6 +300,9 @@ bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, vec3 n
 			 float u2, struct render_light_sample *out)
 {
 	const struct frame *f = ctx->frame;
+	out->on_surface = false; /* lamps are not geometry */
+	if (light == ctx->emitter_light)
+		return render_emitters_sample(ctx->emitter_table, f, p, u1, u2, out);
 	if (light < f->sphere_light_count)
 		return sphere_sample(&f->sphere_lights[light], p, u1, u2, out);
 	light -= f->sphere_light_count;
@@ -325,6 +332,8 @@ bool render_light_hit(const struct render_ctx *ctx, int light, vec3 p, vec3 dir,
 		      vec3 *radiance, float *pdf)
 {
 	const struct frame *f = ctx->frame;
+	if (light == ctx->emitter_light)
+		return false;
 	if (light < f->sphere_light_count)
 		return sphere_hit(&f->sphere_lights[light], p, dir, t_max, radiance, pdf);
 	light -= f->sphere_light_count;

@@ -29,8 +29,9 @@ static float mis(float a, float b)
 	return a * a / (a * a + b * b);
 }
 
-/* The lights a ray from p runs into before t_max, each weighed against
- * its own light sample by MIS (pdf_b < 0: a camera ray, counted whole). */
+/* The lamps a ray from p runs into before t_max, each weighed against
+ * its own light sample by MIS (pdf_b < 0: a camera ray, counted whole).
+ * A glowing surface it ends on is counted where it ends (emission_seen). */
 static inline __attribute__((always_inline)) vec3 lights_along(const struct render_ctx *ctx, vec3 p, vec3 dir, float t_max, float pdf_b)
 {
 	vec3 sum = v3(0, 0, 0);
@@ -99,9 +100,34 @@ void path_sobol_seeds(const struct render_ctx *ctx, uint64_t pixel_key,
 void path_make_counters(const struct render_ctx *ctx, uint32_t first, struct counters *out)
 {
 	out->first = first;
-	int used = 4 + 2 * ctx->light_count;
+	int lamps = ctx->light_count - (ctx->emitter_light >= 0);
+	int used = 4 + 2 * (ctx->emitter_light >= 0 && lamps == 0 ? 1 : lamps);
 	for (int i = 0; i < used; i++)
 		out->mixed[i] = rng_mix64(first + (uint32_t)i);
+}
+
+/* The key of a path's numbers for the glowing surfaces (see RNG_EMITTERS). */
+static uint64_t path_emitter_key(const struct path *path)
+{
+	return rng_subkey(path->key, RNG_EMITTERS);
+}
+
+/* Number i of a block as a counter, the block's own or, for the glowing
+ * surfaces' pair, the first lamp's; *emitters says which. */
+static int block_entry(int i, bool *emitters)
+{
+	*emitters = i >= RNG_EMITTERS;
+	return *emitters ? 4 + (i - RNG_EMITTERS) : i;
+}
+
+/* The Sobol group and dimension of number i of block cs. */
+static uint32_t sobol_group_of(const struct render_ctx *ctx, const struct counters *cs, int i,
+			       int *dim)
+{
+	bool emitters;
+	int entry = block_entry(i, &emitters);
+	uint32_t group = sobol_group(cs->first + (uint32_t)entry, dim);
+	return emitters ? 2u + (uint32_t)ctx->emitter_light : group;
 }
 
 /* Random number `first + i` of a path (the numbers are listed at RNG_*):
@@ -109,11 +135,13 @@ void path_make_counters(const struct render_ctx *ctx, uint32_t first, struct cou
 float path_random(const struct render_ctx *ctx, const struct path *path,
 		  const struct counters *cs, int i)
 {
-	uint32_t counter = cs->first + (uint32_t)i;
+	bool emitters;
+	int entry = block_entry(i, &emitters);
+	uint32_t counter = cs->first + (uint32_t)entry;
 	if (!ctx->sobol || counter >= SOBOL_COUNTERS)
-		return rng_float_mixed(path->key, cs->mixed[i]);
+		return rng_float_mixed(emitters ? path_emitter_key(path) : path->key, cs->mixed[entry]);
 	int dim;
-	uint32_t group = sobol_group(counter, &dim);
+	uint32_t group = sobol_group_of(ctx, cs, i, &dim);
 	return render_sobol_sample(&path->sobol[group], path->subframe, dim);
 }
 
@@ -150,16 +178,20 @@ static void hashed_pairs16(const uint64_t keys[16], uint64_t m0, uint64_t m1, fl
 void path_random2(const struct render_ctx *ctx, const struct path *const paths[16], int n,
 		  const struct counters *cs, int i, float u0[16], float u1[16])
 {
-	uint32_t counter = cs->first + (uint32_t)i;
+	bool emitters;
+	int entry = block_entry(i, &emitters);
+	uint32_t counter = cs->first + (uint32_t)entry;
 	if (!ctx->sobol || counter >= SOBOL_COUNTERS) {
 		uint64_t keys[16];
-		for (int k = 0; k < 16; k++)
-			keys[k] = paths[k < n ? k : 0]->key;
-		hashed_pairs16(keys, cs->mixed[i], cs->mixed[i + 1], u0, u1);
+		for (int k = 0; k < 16; k++) {
+			const struct path *path = paths[k < n ? k : 0];
+			keys[k] = emitters ? path_emitter_key(path) : path->key;
+		}
+		hashed_pairs16(keys, cs->mixed[entry], cs->mixed[entry + 1], u0, u1);
 		return;
 	}
 	int dim;
-	uint32_t group = sobol_group(counter, &dim);
+	uint32_t group = sobol_group_of(ctx, cs, i, &dim);
 	const struct render_sobol_seeds *seeds[16];
 	uint32_t index[16];
 	for (int k = 0; k < 16; k++) {
@@ -177,6 +209,22 @@ void path_gather(struct path *path, vec3 light)
 	path->radiance = v3_add(path->radiance, v3_mul(path->throughput, light));
 }
 
+/* The emission of the surface a path's segment ends on, `hit`. Where the
+ * glowing surfaces are sampled as a light, a bounce's find is weighed
+ * against that light's sample by MIS, as lights_along weighs a lamp's;
+ * a camera ray's (pdf_b < 0) counts whole. */
+static vec3 emission_seen(const struct render_ctx *ctx, const struct path *path,
+			  const struct embree_hit *hit)
+{
+	vec3 emission = ctx->frame->instances[hit->instance].emission;
+	if (path->pdf_b < 0.0f || ctx->emitter_light < 0 ||
+	    !(emission.x > 0.0f || emission.y > 0.0f || emission.z > 0.0f))
+		return emission;
+	float pdf_l = render_emitters_pdf(ctx->emitter_table, hit->instance, hit->t,
+					  v3_dot(hit->normal, path->dir));
+	return v3_scale(emission, mis(path->pdf_b, pdf_l));
+}
+
 /* Where a path's last segment ended, `hit`, as a surface to shade; the
  * emission there counts at once. */
 static void reach_vertex(const struct render_ctx *ctx, struct path *path,
@@ -185,8 +233,7 @@ static void reach_vertex(const struct render_ctx *ctx, struct path *path,
 	v->p = v3_add(path->origin, v3_scale(path->dir, hit->t));
 	v->n = v3_dot(hit->normal, path->dir) < 0.0f ? hit->normal : v3_scale(hit->normal, -1.0f);
 	v->wo = v3_scale(path->dir, -1.0f);
-	vec3 emission = ctx->frame->instances[hit->instance].emission;
-	path_gather(path, emission);
+	path_gather(path, emission_seen(ctx, path, hit));
 	const struct render_look *look = &ctx->looks[hit->instance];
 	if (look->plain) {
 		v->bsdf = look->bsdf;
@@ -217,19 +264,20 @@ bool path_arrive(const struct render_ctx *ctx, struct path *path, const struct e
 
 /* The bounce ray from the last vertex has been traced to `hit`: the
  * lamps and the dome were sampled whole at that vertex, so only the
- * emission of a surface it ends on counts. Emitting surfaces are found by
- * bounces alone, so without this last segment their light would be
- * reflected once less than a lamp's (docs/design.md, decision 13). */
+ * emission of a surface it ends on counts, shared by MIS with the glowing
+ * surfaces' sample there (path_light_whole). Without this last segment
+ * their light would be reflected once less than a lamp's (docs/design.md,
+ * decision 13). */
 void path_arrive_last(const struct render_ctx *ctx, struct path *path, const struct embree_hit *hit)
 {
 	if (hit->hit)
-		path_gather(path, ctx->frame->instances[hit->instance].emission);
+		path_gather(path, emission_seen(ctx, path, hit));
 }
 
 /* What light sample s brings to vertex v if nothing is in the way, and
  * the shadow ray that decides it. False: it brings nothing. */
 bool path_light_contribution(const struct vertex *v, const struct render_light_sample *s,
-			     bool last, vec3 *contribution, vec3 *origin, vec3 *dir, float *t_max)
+			     bool whole, vec3 *contribution, vec3 *origin, vec3 *dir, float *t_max)
 {
 	if (v3_dot(s->dir, v->n) <= 0.0f)
 		return false; /* below the geometric surface */
@@ -238,9 +286,19 @@ bool path_light_contribution(const struct vertex *v, const struct render_light_s
 	if (f.x + f.y + f.z <= 0.0f)
 		return false;
 	/* The MIS weight over the pdf: a^2 / (a^2 + b^2) / a in one division. */
-	float weight = last ? 1.0f / s->pdf : s->pdf / (s->pdf * s->pdf + pdf_b * pdf_b);
+	float weight = whole ? 1.0f / s->pdf : s->pdf / (s->pdf * s->pdf + pdf_b * pdf_b);
 	*contribution = v3_scale(v3_mul(f, s->radiance), weight);
 	*origin = v3_add(v->p, v3_scale(v->n, RENDER_RAY_EPSILON));
+	if (s->on_surface) {
+		/* A point on a glowing surface, which the ray must reach but not
+		 * hit: aimed at from the ray's own origin, so that the offset
+		 * cannot make it graze the surface short of the point. */
+		vec3 to_point = v3_sub(s->point, *origin);
+		float length = v3_len(to_point);
+		*dir = v3_scale(to_point, 1.0f / length);
+		*t_max = length * 0.9999f;
+		return length > 0.0f;
+	}
 	*dir = s->dir;
 	*t_max = isfinite(s->dist) ? s->dist * 0.9999f : INFINITY;
 	return true;

@@ -22,10 +22,15 @@ enum { TILE = 16 };
 
 /* Counters within one sample's stream: two for the pixel jitter, then a
  * block per path vertex: lobe choice, two for the bounce direction, one
- * for Russian roulette, two per light. */
+ * for Russian roulette, two per lamp. The glowing surfaces' two numbers
+ * at a vertex (RNG_EMITTERS, asked for as if they were the block's
+ * entries RNG_PER_BOUNCE and the one after) are the first lamp's counters
+ * under a key of their own, path_emitter_key: independent of every other
+ * number, and frames with nothing glowing keep every number they had. */
 enum {
 	RNG_MAX_LIGHTS = PLAN_MAX_SPHERE_LIGHTS + PLAN_MAX_RECT_LIGHTS + PLAN_MAX_DISTANT_LIGHTS + 1,
 	RNG_PER_BOUNCE = 4 + 2 * RNG_MAX_LIGHTS,
+	RNG_EMITTERS = RNG_PER_BOUNCE,
 	ROULETTE_AFTER = 3,
 	/* Sobol points for the pixel jitter and the first vertex's numbers
 	 * (its light samples and the first bounce), independent ones after:
@@ -42,7 +47,14 @@ enum {
  * numbers first, the best stratified pair, then the lobe choice and
  * Russian roulette -- and each light's sample at the first vertex the
  * groups after. */
-enum { SOBOL_GROUPS = 2 + RNG_MAX_LIGHTS };
+enum { SOBOL_GROUPS = 2 + RNG_MAX_LIGHTS + 1 }; /* the last for glowing surfaces */
+
+/* Where light l's two numbers at a vertex are, as the index of the first
+ * of them for path_random and path_random2. */
+static inline int path_light_numbers(const struct render_ctx *ctx, int l)
+{
+	return l == ctx->emitter_light ? RNG_EMITTERS : 4 + 2 * l;
+}
 
 /* One path of a packet. */
 struct path {
@@ -95,6 +107,26 @@ static inline uint32_t first_lanes(int n)
 	return n >= 16 ? 0xffffu : lane_bit((uint32_t)n) - 1u;
 }
 
+/* Whether a path's last vertex bounces once more, for the emission alone
+ * (path_arrive_last): where the frame has glowing surfaces, so that
+ * their light, like a lamp's, is reflected up to max_bounces + 1 times
+ * (docs/design.md, decision 13). */
+static inline bool path_bounces_after_last(const struct render_ctx *ctx)
+{
+	return ctx->emitters;
+}
+
+/* Whether light l's sample at a vertex counts whole, not weighed by MIS:
+ * at the last vertex, where no bounce can find the light as well -- but
+ * for the glowing surfaces, which the last vertex's extra bounce does
+ * find. There the two share their light by MIS as at every vertex,
+ * which keeps a glowing wall's samples close to the point they light
+ * (a singular 1/d^2) from turning into fireflies. */
+static inline bool path_light_whole(const struct render_ctx *ctx, int l, bool last)
+{
+	return last && l != ctx->emitter_light;
+}
+
 /* ---- Surfaces (surface.c) ----------------------------------------------- */
 
 /* The BSDF at a hit p: the instance's material, textured. */
@@ -128,8 +160,9 @@ bool path_arrive(const struct render_ctx *ctx, struct path *path, const struct e
  * emission it ends on counts. */
 void path_arrive_last(const struct render_ctx *ctx, struct path *path, const struct embree_hit *hit);
 /* What light sample s brings to v if unblocked, and its shadow ray;
- * `last`: no bounce follows, so the sample counts whole. */
-bool path_light_contribution(const struct vertex *v, const struct render_light_sample *s, bool last,
+ * `whole`: no bounce can find the light too (path_light_whole), so the
+ * sample counts whole. */
+bool path_light_contribution(const struct vertex *v, const struct render_light_sample *s, bool whole,
 			     vec3 *contribution, vec3 *origin, vec3 *dir, float *t_max);
 /* After the BSDF drew path->dir with weight f cos / pdf: below the
  * surface or ended by Russian roulette gives false. */

@@ -9,8 +9,10 @@
  *   2. At every vertex, the light that arrives there:
  *      - its emission, if the surface glows;
  *      - next-event estimation: each light is sampled once and a shadow
- *        ray decides whether the sample is seen;
- *      - the lamps that the bounce ray (step 3) runs into.
+ *        ray decides whether the sample is seen; the frame's glowing
+ *        surfaces together are one of the lights (emitters.c);
+ *      - the lamps and glowing surfaces that the bounce ray (step 3)
+ *        runs into.
  *      The last two estimate the same light twice, so each is weighed by
  *      multiple importance sampling with the power heuristic (Veach and
  *      Guibas, SIGGRAPH 1995): small bright lamps are found by their
@@ -21,11 +23,12 @@
  *      throughput is multiplied by f cos / pdf. After ROULETTE_AFTER
  *      bounces the path survives with probability q (its throughput, at
  *      most 0.95) and is divided by q if it does: Russian roulette,
- *      unbiased. At vertex max_bounces the light samples count whole, and
- *      the path ends; where the frame has glowing surfaces, which only
- *      bounces find, it first takes one more bounce that counts only the
- *      emission it ends on, so that their light, like a lamp's, reaches
- *      the camera after up to max_bounces + 1 reflections.
+ *      unbiased. At vertex max_bounces the lamps' samples count whole,
+ *      and the path ends; where the frame has glowing surfaces, it first
+ *      takes one more bounce that counts only the emission it ends on,
+ *      shared by MIS with their light sample there, so that their light,
+ *      like a lamp's, reaches the camera after up to max_bounces + 1
+ *      reflections.
  *   4. The pixel's colour is the mean of its subframes.
  *
  * The steps themselves are path.c's, the same functions the fast
@@ -71,12 +74,14 @@ static vec3 sample_lights(const struct render_ctx *ctx, const struct path *path,
 		if (!last && l == ctx->constant_dome)
 			continue; /* found by the bounce alone */
 		struct render_light_sample sample;
-		float u1 = path_random(ctx, path, cs, 4 + 2 * l), u2 = path_random(ctx, path, cs, 5 + 2 * l);
+		int i = path_light_numbers(ctx, l);
+		float u1 = path_random(ctx, path, cs, i), u2 = path_random(ctx, path, cs, i + 1);
 		if (!render_light_sample(ctx, l, v->p, v->ns, u1, u2, &sample))
 			continue;
 		vec3 contribution, origin, dir;
 		float t_max;
-		if (path_light_contribution(v, &sample, last, &contribution, &origin, &dir, &t_max) &&
+		if (path_light_contribution(v, &sample, path_light_whole(ctx, l, last), &contribution,
+					    &origin, &dir, &t_max) &&
 		    !blocked(ctx, origin, dir, t_max))
 			direct = v3_add(direct, contribution);
 	}
@@ -112,7 +117,7 @@ static vec3 trace_path(const struct render_ctx *ctx, uint64_t pixel_key,
 		bool last = depth >= ctx->plan->render.max_bounces;
 		/* 2. The lights, sampled. */
 		path_gather(&path, sample_lights(ctx, &path, &v, &cs, last));
-		if (last && !ctx->emitters)
+		if (last && !path_bounces_after_last(ctx))
 			return path.radiance;
 		/* 3. The bounce, and what it arrives at. */
 		float u1 = path_random(ctx, &path, &cs, 1), u2 = path_random(ctx, &path, &cs, 2);

@@ -4,8 +4,8 @@
  * The path tracer (trace.c, wave.c, path.c, surface.c, reference.c, which
  * share paths.h besides), lights.c (each light kind, sampled and hit),
  * dome.c (the environment image's sampling tables), truth.c (the
- * ground-truth passes), rays.c and trace_only.c see each other only
- * through this header. */
+ * ground-truth passes), emitters.c (glowing surfaces as a light), rays.c
+ * and trace_only.c see each other only through this header. */
 #ifndef SDGC_RENDER_INTERNAL_H
 #define SDGC_RENDER_INTERNAL_H
 
@@ -66,6 +66,23 @@ struct render_look {
 	bool plain;              /* no texture, no smooth normals: bsdf is all */
 };
 
+/* The frame's glowing surfaces as one light (emitters.c): its pieces,
+ * chosen by power, and each instance's area density. */
+struct render_emitter_piece {
+	vec3 p0, e1, e2, normal; /* a triangle p0 + a e1 + b e2, unit normal  */
+	float radius;            /* or a sphere about p0 of this radius       */
+	float cdf;               /* running sum of power up to this piece     */
+	int instance;
+	bool sphere;
+};
+
+struct render_emitters {
+	int count, capacity;
+	struct render_emitter_piece *pieces;
+	float *pdf_area; /* per instance of the frame: 0 where it does not glow */
+	float total;     /* the sum of luminance times area over the pieces     */
+};
+
 struct render_scene {
 	const struct plan *plan;
 	struct embree_scene *embree;
@@ -79,6 +96,8 @@ struct render_scene {
 	struct render_thread *thread_state; /* one per render thread */
 	struct render_dome_map dome; /* width 0 when the dome is constant */
 	struct render_look *looks;   /* per instance of the frame */
+	bool sample_emitters;        /* glowing surfaces are a light (the default) */
+	struct render_emitters emitters; /* of the frame */
 };
 
 /* What every pixel of one frame needs to know. */
@@ -98,6 +117,10 @@ struct render_ctx {
 	bool sobol;        /* Sobol samples, else independent ones (sobol.c)  */
 	bool reference;    /* colour by reference.c, else by waves (wave.c)   */
 	bool emitters;     /* some instance of the frame glows               */
+	/* The glowing surfaces' light number, or -1: none glow, or they are
+	 * left to the bounces (render_scene_sample_emitters). */
+	int emitter_light;
+	const struct render_emitters *emitter_table;
 	bool record;       /* log every packet for the trace-only replay      */
 	bool time_stages;  /* time each stage of a wave (the benchmark)       */
 	struct render_thread *threads; /* indexed by omp_get_thread_num()     */
@@ -129,17 +152,21 @@ void render_threads_free(struct render_thread *threads, int count);
 
 /* ---- Lights (lights.c) -------------------------------------------------- */
 
-/* Lights are numbered spheres, rects, distants, then the dome. */
+/* Lamps are numbered spheres, rects, distants, then the dome; the
+ * glowing surfaces, when sampled, are one light more (ctx->emitter_light). */
 int render_light_count(const struct frame *frame);
 
 /* One sample of a light seen from p (normal n): direction, distance to travel for a
  * shadow ray (INFINITY for distant and dome), radiance arriving, and the
- * solid-angle pdf. False when the light cannot reach p. */
+ * solid-angle pdf; for a point on geometry, the point too. False when the
+ * light cannot reach p. */
 struct render_light_sample {
 	vec3 dir;
 	float dist;
 	vec3 radiance;
 	float pdf;
+	bool on_surface; /* the point is on traced geometry (a glowing surface) */
+	vec3 point;      /* then: the point itself */
 };
 bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, vec3 n, float u1,
 			 float u2, struct render_light_sample *out);
@@ -159,6 +186,22 @@ uint32_t render_light_sample16(const struct render_ctx *ctx, int light, uint32_t
  * render_light_sample would have drawn dir with. False: it misses. */
 bool render_light_hit(const struct render_ctx *ctx, int light, vec3 p, vec3 dir, float t_max,
 		      vec3 *radiance, float *pdf);
+
+/* ---- Glowing surfaces (emitters.c) ------------------------------------- */
+
+/* An empty table for frames of up to instance_capacity instances. */
+bool render_emitters_init(struct render_emitters *e, int instance_capacity);
+void render_emitters_finish(struct render_emitters *e);
+/* The table of the frame's glowing instances. False: out of memory. */
+bool render_emitters_build(struct render_emitters *e, const struct embree_scene *embree,
+			   const struct plan *plan, const struct frame *frame);
+/* One sample of the glowing surfaces seen from p, as render_light_sample. */
+bool render_emitters_sample(const struct render_emitters *e, const struct frame *frame, vec3 p,
+			    float u1, float u2, struct render_light_sample *out);
+/* The solid-angle pdf render_emitters_sample gives a direction that hits
+ * glowing instance `instance` at distance t, where its surface's normal
+ * makes cosine cos_l with the direction. */
+float render_emitters_pdf(const struct render_emitters *e, int instance, float t, float cos_l);
 
 /* ---- Dome image (dome.c) ------------------------------------------------ */
 

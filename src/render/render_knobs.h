@@ -2,10 +2,11 @@
  *
  * None of them is needed to render a dataset. Packets and the reference
  * integrator give the same images another way, so tests can compare the
- * two; Sobol points off gives noisier ones, for the tests that measure
- * what they gain; the trace-only pass measures what the frame would cost
- * if shading were free. A run uses the defaults (packets, Sobol points,
- * waves, no trace-only pass) unless asked. */
+ * two; Sobol points off, or glowing surfaces left to the bounces, give
+ * noisier ones, for the tests that measure what they gain; the
+ * trace-only pass measures what the frame would cost if shading were
+ * free. A run uses the defaults (packets, Sobol points, glowing surfaces
+ * sampled, waves, no trace-only pass) unless asked. */
 #ifndef SDGC_RENDER_KNOBS_H
 #define SDGC_RENDER_KNOBS_H
 
@@ -25,6 +26,11 @@ void render_scene_use_sobol(struct render_scene *scene, bool sobol);
  * rather than in waves (false, the default): the same bytes, several
  * times slower. The tests hold the waves to it. */
 void render_scene_use_reference(struct render_scene *scene, bool reference);
+
+/* Sample the frame's glowing surfaces as a light (true, the default), or
+ * leave them to the bounces that happen to hit them: the same mean, with
+ * more noise. The tests measure what the light samples gain. */
+void render_scene_sample_emitters(struct render_scene *scene, bool on);
 
 /* Split path tracing's time by the stages of a wave
  * (render_timing.path_stage_s, zero otherwise), for the benchmark: a

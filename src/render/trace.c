@@ -68,7 +68,8 @@ struct render_scene *render_scene_create(const struct plan *plan, int threads, c
 	}
 	scene->plan = plan;
 	scene->looks = calloc((size_t)plan_max_instances(plan) + 1, sizeof(*scene->looks));
-	if (!scene->looks) {
+	scene->sample_emitters = true;
+	if (!render_emitters_init(&scene->emitters, plan_max_instances(plan)) || !scene->looks) {
 		snprintf(err, err_size, "out of memory");
 		render_scene_destroy(scene);
 		return NULL;
@@ -90,6 +91,7 @@ void render_scene_destroy(struct render_scene *scene)
 	render_dome_map_finish(&scene->dome);
 	render_threads_free(scene->thread_state, scene->threads);
 	free(scene->looks);
+	render_emitters_finish(&scene->emitters);
 	free(scene);
 }
 
@@ -173,6 +175,11 @@ void render_scene_use_reference(struct render_scene *scene, bool reference)
 	scene->reference = reference;
 }
 
+void render_scene_sample_emitters(struct render_scene *scene, bool on)
+{
+	scene->sample_emitters = on;
+}
+
 void render_scene_time_stages(struct render_scene *scene, bool on)
 {
 	scene->time_stages = on;
@@ -240,6 +247,12 @@ bool render_slot(struct render_scene *scene, const struct plan *plan, struct slo
 		vec3 e = frame->instances[i].emission;
 		emitters = emitters || e.x > 0.0f || e.y > 0.0f || e.z > 0.0f;
 	}
+	int lamps = render_light_count(frame);
+	bool sample_emitters = emitters && scene->sample_emitters;
+	if (sample_emitters && !render_emitters_build(&scene->emitters, scene->embree, plan, frame)) {
+		snprintf(err, err_size, "out of memory for the table of glowing surfaces");
+		return false;
+	}
 	struct render_ctx ctx = {
 		.embree = scene->embree,
 		.frame = frame,
@@ -250,12 +263,14 @@ bool render_slot(struct render_scene *scene, const struct plan *plan, struct slo
 		.slot = slot,
 		.pixel_key = rng_key(frame->seed, (uint64_t)frame->index, STREAM_PIXELS),
 		.exposure_scale = exp2f(plan->render.exposure),
-		.light_count = render_light_count(frame),
-		.constant_dome = frame->has_dome && scene->dome.width == 0 ? render_light_count(frame) - 1 : -1,
+		.light_count = lamps + (sample_emitters ? 1 : 0),
+		.constant_dome = frame->has_dome && scene->dome.width == 0 ? lamps - 1 : -1,
 		.packets = scene->packets,
 		.sobol = scene->sobol,
 		.reference = scene->reference,
 		.emitters = emitters,
+		.emitter_light = sample_emitters ? lamps : -1,
+		.emitter_table = &scene->emitters,
 		.record = scene->measure_trace_only,
 		.time_stages = scene->time_stages,
 		.threads = scene->thread_state,

@@ -51,7 +51,7 @@ struct wave_rays {
 };
 
 /* A render thread's wave, allocated once per run (render_scene_create):
- * sizeof is 331 064 bytes (323 KiB) on x86-64 -- the 1 024 paths and
+ * sizeof is 336 184 bytes (328 KiB) on x86-64 -- the 1 024 paths and
  * vertices, 72 bytes each, and the pixels' Sobol seeds are most of it --
  * so it stays in a core's L2 cache (1 to 2 MiB on current server cores);
  * --check counts it per thread (render_threads_bytes). */
@@ -177,7 +177,7 @@ static uint32_t sample_light(const struct render_ctx *ctx, struct render_wave *w
 {
 	vec3 p[16], ns[16];
 	float u0[16], u1[16];
-	live_random2(ctx, w, ids, n, cs, 4 + 2 * l, u0, u1);
+	live_random2(ctx, w, ids, n, cs, path_light_numbers(ctx, l), u0, u1);
 	for (int j = 0; j < 16; j++) {
 		if (j < n) {
 			const struct vertex *v = vertex_of(w, ids[j]);
@@ -229,6 +229,7 @@ static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 		if (!last && l == ctx->constant_dome)
 			continue; /* found by the bounce alone: see lights_along */
 		w->rays.count = 0;
+		bool whole = path_light_whole(ctx, l, last);
 		for (int i = 0; i < w->live_count; i += 16) {
 			const uint16_t *ids = &w->live_paths[i];
 			struct render_light_sample samples[16];
@@ -238,7 +239,7 @@ static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 				vec3 origin, dir;
 				float t_max;
 				int r = w->rays.count;
-				if (path_light_contribution(vertex_of(w, ids[j]), &samples[j], last,
+				if (path_light_contribution(vertex_of(w, ids[j]), &samples[j], whole,
 						       &w->contribution[r], &origin, &dir, &t_max))
 					add_ray(&w->rays, ids[j], origin, dir, t_max);
 			}
@@ -347,7 +348,7 @@ static void trace_wave(const struct render_ctx *ctx, struct render_wave *w, doub
 		path_make_counters(ctx, 2u + (uint32_t)depth * RNG_PER_BOUNCE, &cs);
 		bool last = depth >= ctx->plan->render.max_bounces;
 		direct_light(ctx, w, &cs, last, mark);
-		if (!last || ctx->emitters)
+		if (!last || path_bounces_after_last(ctx))
 			bounce(ctx, w, depth, &cs, last, mark);
 		if (last)
 			return;

@@ -611,7 +611,7 @@ static void sphere_samples_in_packets_equal_single_ones(void **state)
 	struct frame frame = {.sphere_light_count = 1};
 	frame.sphere_lights[0] = (struct frame_sphere_light){
 		.position = v3(0.3f, 2.5f, -0.7f), .radius = 0.15f, .radiance = v3(7, 6, 5)};
-	struct render_ctx ctx = {.frame = &frame, .light_count = 1};
+	struct render_ctx ctx = {.frame = &frame, .light_count = 1, .constant_dome = -1, .emitter_light = -1};
 	int sampled = 0, refused = 0;
 	for (uint32_t packet = 0; packet < 4096; packet++) {
 		vec3 p[16], n[16];

@@ -25,19 +25,22 @@
 #include "sample.h"
 #include "slot.h"
 
-/* A scene no example has: glowing boxes on a glossy metal floor, lit by
- * a sphere lamp and a constant dome, at 2 bounces and 4 after roulette
- * begins, so the segment after the last vertex, the metal lobe and the
- * dome's strategy are all compared too. */
+/* A scene no example has: a glowing box, ball and cylinder on a glossy
+ * metal floor, lit by a sphere lamp and a constant dome as well, at 2
+ * bounces and 4 after roulette begins, so the glowing surfaces' light
+ * samples of both kinds of piece, the segment after the last vertex, the
+ * metal lobe and the dome's strategy are all compared too. */
 static const char glowing_scene[] =
 	"render: {max_bounces: %d}\n"
 	"classes: {background: 0, unlabeled: 255, box: 1}\n"
 	"materials: {glow: {diffuse: [0.5, 0.4, 0.3], emission: [2, 1, 0.5]},\n"
 	"            gold: {diffuse: [1, 0.71, 0.29], roughness: 0.4, metallic: 1}}\n"
-	"assets: {cube: {box: [0.5, 0.5, 0.5], class: box}, floor: {plane: [6, 6]}}\n"
+	"assets: {cube: {box: [0.5, 0.5, 0.5], class: box}, floor: {plane: [6, 6]},\n"
+	"         ball: {sphere: {radius: 0.3}}, tube: {cylinder: {radius: 0.1, height: 0.8}}}\n"
 	"objects: [{name: floor, asset: floor, material: gold},\n"
 	"          {name: a, asset: cube, material: glow, position: [0, 0.25, 0]},\n"
-	"          {name: b, asset: cube, material: glow, position: [1, 0.25, -0.5]}]\n"
+	"          {name: b, asset: ball, material: glow, position: [1, 0.3, -0.5]},\n"
+	"          {name: c, asset: tube, material: glow, position: [-1, 0.4, -0.3]}]\n"
 	"lights: [{sphere: {position: [0, 2, 1], radius: 0.2, power: 50}}, {dome: {radiance: 0.2}}]\n"
 	"camera: {position: [0, 1.5, 3], look_at: [0, 0.25, 0], fov_y: 50}\n";
 
