@@ -74,6 +74,10 @@ subdir('man')
 install_data('dsl/sdgc-scene.schema.json', 'schemas/sdgc-frame.schema.json',
   'schemas/sdgc-dataset.schema.json', 'schemas/sdgc-classes.schema.json',
   install_dir: get_option('datadir') / 'sdgc' / 'schemas')
+# The examples, installed as data, so that an installed sdgc-bench finds
+# the office scene and a user can start from them:
+# PREFIX/share/sdgc/examples/office/scene.yaml.
+install_subdir('examples', install_dir: get_option('datadir') / 'sdgc')
 if get_option('tests')
   subdir('tests')
 endif

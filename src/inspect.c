@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include "cli.h"
 #include "embree.h"
 #include "render.h"
 #include "sample.h"
@@ -163,13 +164,14 @@ static void print_assets(FILE *out, const struct plan *plan)
 	long total = 0;
 	for (int a = 0; a < plan->asset_count; a++)
 		total += asset_triangles(&plan->assets[a]);
-	fprintf(out, "assets: %d, %ld triangles\n", plan->asset_count, total);
+	fprintf(out, "assets: %d, %ld %s\n", plan->asset_count, total, cli_plural(total, "triangle", "triangles"));
 	for (int a = 0; a < plan->asset_count; a++) {
 		const struct plan_asset *asset = &plan->assets[a];
 		vec3 lo = asset->bounds_min, hi = asset->bounds_max;
-		fprintf(out, "  %-24s %8ld triangles  %.3g x %.3g x %.3g m\n", asset->name,
-			asset_triangles(asset), (double)(hi.x - lo.x), (double)(hi.y - lo.y),
-			(double)(hi.z - lo.z));
+		long triangles = asset_triangles(asset);
+		fprintf(out, "  %-24s %8ld %-9s  %.3g x %.3g x %.3g m\n", asset->name, triangles,
+			cli_plural(triangles, "triangle", "triangles"), (double)(hi.x - lo.x),
+			(double)(hi.y - lo.y), (double)(hi.z - lo.z));
 	}
 }
 
@@ -195,13 +197,15 @@ void inspect_print_summary(FILE *out, const struct plan *plan, int slots, int th
 	fprintf(out, "%s: ok\n", plan->scene_path);
 	print_classes(out, plan);
 	print_assets(out, plan);
-	fprintf(out, "objects: %d, scatter groups: %d, at most %d instances a frame\n",
-		plan->object_count, plan->scatter_count, plan_max_instances(plan));
+	int most = plan_max_instances(plan);
+	fprintf(out, "objects: %d, scatter groups: %d, at most %d %s a frame\n", plan->object_count,
+		plan->scatter_count, most, cli_plural(most, "instance", "instances"));
 	fprintf(out, "lights: %d sphere, %d rect, %d distant%s\n", plan->sphere_light_count,
 		plan->rect_light_count, plan->distant_light_count, plan->has_dome ? ", 1 dome" : "");
 	print_cameras(out, plan);
-	fprintf(out, "render: %d x %d, %d subframes, %d bounces\n", r->width, r->height, r->subframes,
-		r->max_bounces);
+	fprintf(out, "render: %d x %d, %d %s, %d %s\n", r->width, r->height, r->subframes,
+		cli_plural(r->subframes, "subframe", "subframes"), r->max_bounces,
+		cli_plural(r->max_bounces, "bounce", "bounces"));
 	struct memory_estimate m = inspect_estimate_memory(plan, slots, threads);
 	fprintf(out, "estimated memory: %.1f MiB (program %.1f MiB, meshes %.1f MiB, instances %.1f "
 		"MiB, %d frame slots %.1f MiB, render threads %.1f MiB)\n", m.total / 1048576.0,

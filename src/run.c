@@ -211,12 +211,15 @@ static void print_resume(const char *folder, int64_t first, int64_t frames, int6
 {
 	if (next == first)
 		return;
-	if (next == first + frames)
-		fprintf(stderr, "sdgc: %s holds all frames %" PRId64 "..%" PRId64 " already\n", folder,
-			first, next - 1);
+	char held[64];
+	if (next - 1 == first)
+		snprintf(held, sizeof held, "frame %" PRId64, first);
 	else
-		fprintf(stderr, "sdgc: %s holds frames %" PRId64 "..%" PRId64 "; resuming at frame %" PRId64
-			"\n", folder, first, next - 1, next);
+		snprintf(held, sizeof held, "frames %" PRId64 "..%" PRId64, first, next - 1);
+	if (next == first + frames)
+		fprintf(stderr, "sdgc: %s holds %s%s already\n", folder, next - 1 == first ? "" : "all ", held);
+	else
+		fprintf(stderr, "sdgc: %s holds %s; resuming at frame %" PRId64 "\n", folder, held, next);
 }
 
 /* --plan: sample every frame and print it; nothing is rendered. */

@@ -31,6 +31,7 @@
 #include <unistd.h>
 
 #include "bench.h"
+#include "cli.h"
 #include "run.h"
 
 static const char usage_text[] =
@@ -53,6 +54,7 @@ static const char usage_text[] =
 	"                     start-up, memory, encoding-bound, each with its target\n"
 	"      --repeat R     --scaling: run each point R times, keep the fastest (3)\n"
 	"      --compare A B  print two JSON reports side by side with B/A\n"
+	"      --version      print the version and exit\n"
 	"  -h, --help         print this help and exit\n"
 	"\n"
 	"See sdgc-bench(1).\n";
@@ -121,7 +123,7 @@ bool bench_make_scratch(char *out, size_t size)
 	snprintf(out, size, "%s/sdgc-bench-XXXXXX", tmp && *tmp ? tmp : "/tmp");
 	if (!mkdtemp(out)) {
 		fprintf(stderr, "sdgc-bench: %s: %s\n", out, strerror(errno));
-		return false;
+		return false; /* CLI_IOERR, to the caller */
 	}
 	return true;
 }
@@ -132,9 +134,10 @@ void bench_remove_scratch(const char *path)
 }
 
 /* One run() of the scene into `scratch`/out, with its figures in `stats`:
- * the full pipeline, or with `trace_only` the trace-only pass. */
-static bool measure(const struct bench_options *o, const char *scratch, bool trace_only,
-		    struct run_stats *stats)
+ * the full pipeline, or with `trace_only` the trace-only pass. Returns
+ * run()'s status, which is also the program's when the run fails. */
+static int measure(const struct bench_options *o, const char *scratch, bool trace_only,
+		   struct run_stats *stats)
 {
 	char output[1100];
 	snprintf(output, sizeof output, "%s/out", scratch);
@@ -156,7 +159,7 @@ static bool measure(const struct bench_options *o, const char *scratch, bool tra
 	if (status != RUN_OK)
 		fprintf(stderr, "sdgc-bench: the %s run failed with status %d\n",
 			trace_only ? "trace-only" : "full", status);
-	return status == RUN_OK;
+	return status;
 }
 
 /* ---- The machine -------------------------------------------------------- */
@@ -326,14 +329,17 @@ static void print_table(FILE *out, const struct bench_options *o, const json_t *
 {
 	const json_t *m = json_object_get(r, "machine"), *ms = json_object_get(r, "ms_per_frame");
 	const json_t *rays = json_object_get(r, "rays_per_s"), *load = json_object_get(m, "load_average");
+	json_int_t subframes = json_integer_value(json_object_get(r, "subframes"));
+	json_int_t frames = json_integer_value(json_object_get(r, "frames"));
+	json_int_t cores = json_integer_value(json_object_get(m, "cores"));
 	fprintf(out, "%s: %" JSON_INTEGER_FORMAT "x%" JSON_INTEGER_FORMAT ", %" JSON_INTEGER_FORMAT
-		" subframes, %" JSON_INTEGER_FORMAT " frames, -j %d\n",
+		" %s, %" JSON_INTEGER_FORMAT " %s, -j %d\n",
 		o->scene, json_integer_value(json_array_get(json_object_get(r, "resolution"), 0)),
 		json_integer_value(json_array_get(json_object_get(r, "resolution"), 1)),
-		json_integer_value(json_object_get(r, "subframes")),
-		json_integer_value(json_object_get(r, "frames")), (int)json_integer_value(json_object_get(r, "threads")));
-	fprintf(out, "%s, %" JSON_INTEGER_FORMAT " cores, load average %.2f before the run\n\n",
-		json_string_value(json_object_get(m, "cpu")), json_integer_value(json_object_get(m, "cores")),
+		subframes, cli_plural(subframes, "subframe", "subframes"), frames,
+		cli_plural(frames, "frame", "frames"), (int)json_integer_value(json_object_get(r, "threads")));
+	fprintf(out, "%s, %" JSON_INTEGER_FORMAT " %s, load average %.2f before the run\n\n",
+		json_string_value(json_object_get(m, "cpu")), cores, cli_plural(cores, "core", "cores"),
 		json_real_value(json_array_get(load, 0)));
 	fprintf(out, "%-28s %10.3f\n", "frames/s", json_real_value(json_object_get(r, "frames_per_s")));
 	fprintf(out, "%-28s %10.1f ms  (compile %.1f, assets %.1f)\n", "start-up, scene to frame 0",
@@ -392,31 +398,40 @@ static void compare_values(const char *prefix, const json_t *a, const json_t *b)
 	}
 }
 
-static int compare(const char *a_path, const char *b_path)
+/* A report for --compare; NULL with the error printed and *status set:
+ * CLI_NOINPUT when the file cannot be read, CLI_DATAERR when it is no JSON. */
+static json_t *load_report(const char *path, int *status)
 {
 	json_error_t error;
-	json_t *a = json_load_file(a_path, 0, &error), *b = a ? json_load_file(b_path, 0, &error) : NULL;
+	json_t *report = json_load_file(path, 0, &error);
+	if (report)
+		return report;
+	if (access(path, R_OK) != 0) {
+		fprintf(stderr, "sdgc-bench: %s: %s\n", path, strerror(errno));
+		*status = CLI_NOINPUT;
+	} else {
+		fprintf(stderr, "sdgc-bench: %s:%d: %s\n", path, error.line, error.text);
+		*status = CLI_DATAERR;
+	}
+	return NULL;
+}
+
+static int compare(const char *a_path, const char *b_path)
+{
+	int status = CLI_OK;
+	json_t *a = load_report(a_path, &status), *b = a ? load_report(b_path, &status) : NULL;
 	if (!a || !b) {
-		fprintf(stderr, "sdgc-bench: %s:%d: %s\n", a ? b_path : a_path, error.line, error.text);
 		json_decref(a);
-		return 1;
+		return status;
 	}
 	printf("%-34s %12s %12s %8s\n", "", "A", "B", "B/A");
 	compare_values("", a, b);
 	json_decref(a);
 	json_decref(b);
-	return fflush(stdout) == 0 ? 0 : 1;
+	return fflush(stdout) == 0 ? CLI_OK : CLI_IOERR;
 }
 
 /* ---- The command line --------------------------------------------------- */
-
-static int usage_error(const char *fmt, const char *arg)
-{
-	fprintf(stderr, "sdgc-bench: ");
-	fprintf(stderr, fmt, arg);
-	fprintf(stderr, "\nTry 'sdgc-bench --help' for more information.\n");
-	return 2;
-}
 
 static bool parse_count(const char *text, long long min, long long max, long long *out)
 {
@@ -429,6 +444,42 @@ static bool parse_count(const char *text, long long min, long long max, long lon
 	return true;
 }
 
+/* The office example, which the benchmark renders when given no scene.
+ * An installed sdgc-bench reads the installed copy, under the datadir of
+ * its prefix (SDGC_DATADIR); one that runs from the build tree reads the
+ * source tree's (SDGC_SOURCE_ROOT). Which it is, the program's own
+ * path tells: an installed one sits in SDGC_BINDIR, or in a staged copy
+ * of it (meson install --destdir STAGE puts it in STAGE/SDGC_BINDIR, its
+ * data in STAGE/SDGC_DATADIR), and the part of its path before SDGC_BINDIR
+ * is the stage. NULL, with the path named, when the file is missing. */
+static const char *office_example(char *out, size_t size)
+{
+	static const char tail[] = "/examples/office/scene.yaml";
+	char self[4096];
+	ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+	self[n > 0 ? n : 0] = '\0';
+	char *slash = strrchr(self, '/');
+	size_t stage = 0, bindir = strlen(SDGC_BINDIR);
+	bool installed = false;
+	if (slash) {
+		*slash = '\0'; /* the program's folder */
+		size_t dir = strlen(self);
+		installed = dir >= bindir && strcmp(self + dir - bindir, SDGC_BINDIR) == 0;
+		stage = installed ? dir - bindir : 0;
+	}
+	if (installed)
+		snprintf(out, size, "%.*s%s%s", (int)stage, self, SDGC_DATADIR, tail);
+	else if (access("examples/office/scene.yaml", R_OK) == 0)
+		snprintf(out, size, "examples/office/scene.yaml"); /* in the source tree: said short */
+	else
+		snprintf(out, size, "%s%s", SDGC_SOURCE_ROOT, tail);
+	if (access(out, R_OK) == 0)
+		return out;
+	fprintf(stderr, "sdgc-bench: %s: %s (give a scene, or install sdgc's examples)\n", out,
+		strerror(errno));
+	return NULL;
+}
+
 /* The plain benchmark: one full run, and a trace-only one if asked. */
 static int bench(const struct bench_options *o, double process_start_s)
 {
@@ -437,18 +488,19 @@ static int bench(const struct bench_options *o, double process_start_s)
 	double load[3] = {0, 0, 0};
 	getloadavg(load, 3);
 	if (!bench_make_scratch(scratch, sizeof scratch))
-		return 1;
-	bool ok = measure(o, scratch, false, &full) && (!o->trace_only || measure(o, scratch, true, &trace));
+		return CLI_IOERR;
+	int status = measure(o, scratch, false, &full);
+	if (status == RUN_OK && o->trace_only)
+		status = measure(o, scratch, true, &trace);
 	bench_remove_scratch(scratch);
-	if (!ok)
-		return 1;
+	if (status != RUN_OK)
+		return status;
 	json_t *report = report_json(o, &full, o->trace_only ? &trace : NULL, process_start_s, load);
 	bool json_to_stdout = o->json_path && strcmp(o->json_path, "-") == 0;
 	print_table(json_to_stdout ? stderr : stdout, o, report);
-	if (o->json_path)
-		ok = bench_write_json(o->json_path, report);
+	bool ok = !o->json_path || bench_write_json(o->json_path, report);
 	json_decref(report);
-	return ok && fflush(stdout) == 0 ? 0 : 1;
+	return ok && fflush(stdout) == 0 ? CLI_OK : CLI_IOERR;
 }
 
 int main(int argc, char **argv)
@@ -467,10 +519,11 @@ int main(int argc, char **argv)
 		{"scaling", no_argument, NULL, OPT_SCALING},
 		{"repeat", required_argument, NULL, OPT_REPEAT},
 		{"compare", no_argument, NULL, OPT_COMPARE},
+		CLI_VERSION_OPTION,
 		{"help", no_argument, NULL, 'h'},
 		{0},
 	};
-	struct bench_options o = {.scene = SDGC_BENCH_SCENE, .frames = 5, .repeat = 3};
+	struct bench_options o = {.frames = 5, .repeat = 3};
 	bool comparing = false;
 	long long v;
 	int c;
@@ -479,28 +532,28 @@ int main(int argc, char **argv)
 		switch (c) {
 		case 'n':
 			if (!parse_count(optarg, 1, 1000000, &v))
-				return usage_error("-n expects a positive number of frames, not '%s'", optarg);
+				return cli_usage_error("sdgc-bench", "-n expects a positive number of frames, not '%s'", optarg);
 			o.frames = v;
 			o.frames_given = true;
 			break;
 		case 'j':
 			if (!parse_count(optarg, 0, 4096, &v))
-				return usage_error("-j expects a number of threads, not '%s'", optarg);
+				return cli_usage_error("sdgc-bench", "-j expects a number of threads, not '%s'", optarg);
 			o.threads = (int)v;
 			break;
 		case OPT_WRITERS:
 			if (!parse_count(optarg, 1, 64, &v))
-				return usage_error("--writers expects 1 to 64, not '%s'", optarg);
+				return cli_usage_error("sdgc-bench", "--writers expects 1 to 64, not '%s'", optarg);
 			o.writers = (int)v;
 			break;
 		case OPT_SEED:
 			if (!parse_count(optarg, 0, INT64_MAX, &v))
-				return usage_error("--seed expects a number >= 0, not '%s'", optarg);
+				return cli_usage_error("sdgc-bench", "--seed expects a number >= 0, not '%s'", optarg);
 			o.seed = (uint64_t)v;
 			break;
 		case OPT_SET:
 			if (o.set_count == MAX_SETS)
-				return usage_error("at most 64 --set, not more ('%s')", optarg);
+				return cli_usage_error("sdgc-bench", "at most 64 --set, not more ('%s')", optarg);
 			o.sets[o.set_count++] = optarg;
 			break;
 		case OPT_JSON: o.json_path = optarg; break;
@@ -508,26 +561,28 @@ int main(int argc, char **argv)
 		case OPT_SCALING: o.scaling = true; break;
 		case OPT_REPEAT:
 			if (!parse_count(optarg, 1, 100, &v))
-				return usage_error("--repeat expects 1 to 100, not '%s'", optarg);
+				return cli_usage_error("sdgc-bench", "--repeat expects 1 to 100, not '%s'", optarg);
 			o.repeat = (int)v;
 			break;
 		case OPT_COMPARE: comparing = true; break;
-		case 'h': fputs(usage_text, stdout); return 0;
-		case ':': return usage_error("%s needs a value", argv[optind - 1]);
-		default: return usage_error("unknown option '%s'", argv[optind - 1]);
+		case CLI_OPT_VERSION: return cli_print_version("sdgc-bench");
+		case 'h': return cli_print_help(usage_text);
+		case ':': return cli_usage_error("sdgc-bench", "option '%s' needs a value", argv[optind - 1]);
+		default: return cli_usage_error("sdgc-bench", "unknown option '%s'", argv[optind - 1]);
 		}
 	}
 	if (comparing) {
 		if (argc - optind != 2)
-			return usage_error("%s", "--compare needs two JSON reports");
+			return cli_usage_error("sdgc-bench", "%s", "--compare needs two JSON reports");
 		return compare(argv[optind], argv[optind + 1]);
 	}
 	if (argc - optind > 1)
-		return usage_error("one scene at most, not also '%s'", argv[optind + 1]);
+		return cli_usage_error("sdgc-bench", "one scene at most, not also '%s'", argv[optind + 1]);
+	char example[4096];
 	if (argc - optind == 1)
 		o.scene = argv[optind];
-	else if (access("examples/office/scene.yaml", R_OK) == 0)
-		o.scene = "examples/office/scene.yaml"; /* run from a source tree: say it short */
+	else if (!(o.scene = office_example(example, sizeof example)))
+		return CLI_NOINPUT;
 	if (o.scaling) {
 		if (!o.frames_given)
 			o.frames = 4;

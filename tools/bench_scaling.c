@@ -16,6 +16,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "cli.h"
+
 /* ---- --scaling ---------------------------------------------------------- */
 
 /* One point of the scaling report: this same program, run as a child with
@@ -26,6 +28,7 @@ struct point {
 	int frames_times;             /* -n times this */
 	bool png;                     /* the encoding-bound case: PNG colour */
 	json_t *report;
+	int status;                   /* the child's exit status when it failed */
 };
 
 /* The command line of a point's child: this program, with the user's
@@ -88,11 +91,15 @@ static bool run_point_once(const struct bench_options *o, const char *scratch, s
 	int wstatus;
 	if (pid < 0 || waitpid(pid, &wstatus, 0) != pid || !WIFEXITED(wstatus) ||
 	    WEXITSTATUS(wstatus) != 0) {
-		fprintf(stderr, "sdgc-bench: scaling point %s failed; its log is %s\n", p->name, log_path);
+		p->status = pid > 0 && WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : CLI_FAILED;
+		fprintf(stderr, "sdgc-bench: scaling point %s failed with status %d; its log is %s\n", p->name,
+			p->status, log_path);
 		return false;
 	}
 	json_error_t error;
 	p->report = json_load_file(json_path, 0, &error);
+	if (!p->report)
+		p->status = CLI_DATAERR;
 	return p->report != NULL;
 }
 
@@ -119,9 +126,11 @@ static void check(json_t *checks, const char *what, double value, const char *un
 
 static void print_point(const struct point *p)
 {
-	printf("  %-10s %4dx%-4d %3d subframes  -j %-2.0f  %5.0f frames  %9.1f ms/frame  %7.1f MiB\n",
-	       p->name, p->size, p->size, p->subframes, number(p->report, "threads", NULL),
-	       number(p->report, "frames", NULL), frame_ms(p), number(p->report, "peak_rss_mib", NULL));
+	double frames = number(p->report, "frames", NULL);
+	printf("  %-10s %4dx%-4d %3d subframes  -j %-2.0f  %5.0f %-6s  %9.1f ms/frame  %7.1f MiB\n",
+	       p->name, p->size, p->size, p->subframes, number(p->report, "threads", NULL), frames,
+	       cli_plural((int64_t)frames, "frame", "frames"), frame_ms(p),
+	       number(p->report, "peak_rss_mib", NULL));
 }
 
 /* Run a point once more and keep the faster of this run and the best so
@@ -232,20 +241,22 @@ int bench_scaling(const struct bench_options *o)
 	size_t count = POINT_COUNT;
 	char scratch[1024];
 	if (!bench_make_scratch(scratch, sizeof scratch))
-		return 1;
+		return CLI_IOERR;
 	double load[3] = {0, 0, 0};
 	getloadavg(load, 3);
 	printf("scaling report: %s, -n %" PRId64 " a point (x16 pixels1, x4 pixels2, x10 memory10\n"
-	       "and encoding), the fastest of %d rounds over the points; load average %.2f on %ld\n"
+	       "and encoding), the fastest of %d %s over the points; load average %.2f on %ld\n"
 	       "cores at the start\n", o->scene, o->frames,
-	       o->repeat, load[0], sysconf(_SC_NPROCESSORS_ONLN));
+	       o->repeat, cli_plural(o->repeat, "round", "rounds"), load[0], sysconf(_SC_NPROCESSORS_ONLN));
 	/* --repeat rounds over all the points, rather than all of one point's
 	 * runs in a row: a point and the one it is compared with (-j 1 and -j
 	 * 2, 5 and 10 subframes) then meet the same spells of load. */
 	bool ok = true;
+	int status = CLI_OK;
 	for (int round = 0; round < o->repeat && ok; round++)
 		for (size_t i = 0; i < count && ok; i++)
-			ok = run_point_again(o, scratch, &pt[i]);
+			if (!(ok = run_point_again(o, scratch, &pt[i])))
+				status = pt[i].status;
 	for (size_t i = 0; i < count && ok; i++)
 		print_point(&pt[i]);
 	json_t *checks = json_array(), *points = json_object();
@@ -258,10 +269,10 @@ int bench_scaling(const struct bench_options *o)
 			json_object_set_new(points, pt[i].name, pt[i].report);
 	json_t *report = json_pack("{s:i, s:s, s:o, s:o, s:o}", "sdgc_bench_scaling", 1, "version",
 				   SDGC_VERSION, "machine", bench_machine_json(load), "points", points, "checks", checks);
-	if (ok && o->json_path)
-		ok = bench_write_json(o->json_path, report);
+	if (ok && o->json_path && !bench_write_json(o->json_path, report))
+		status = CLI_IOERR;
 	json_decref(report);
-	if (ok)
+	if (status == CLI_OK)
 		bench_remove_scratch(scratch);
-	return ok ? 0 : 1;
+	return status;
 }

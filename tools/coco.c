@@ -23,7 +23,7 @@
 #include "toolkit.h"
 
 static const char usage[] =
-	"Usage: sdgc-coco [options] DATASET\n"
+	"usage: sdgc-coco [options] DATASET\n"
 	"Write the dataset's object instances as COCO JSON.\n"
 	"\n"
 	"  -o, --output FILE   write FILE (default: standard output)\n"
@@ -31,6 +31,7 @@ static const char usage[] =
 	"  --train F, --val F, --test F   the split's fractions (default 0.8 0.1 0.1),\n"
 	"                      as for sdgc-split\n"
 	"  -b, --background    annotate background objects too (category 'background')\n"
+	"      --version       print the version and exit\n"
 	"  -h, --help          print this help and exit\n";
 
 struct options {
@@ -196,14 +197,18 @@ static json_t *build(const struct tool_dataset *ds, const struct options *o)
 static int parse_options(int argc, char **argv, struct options *o)
 {
 	static const struct option longs[] = {
-		{"output", required_argument, NULL, 'o'}, {"split", required_argument, NULL, 's'},
-		{"train", required_argument, NULL, 't'},  {"val", required_argument, NULL, 'v'},
-		{"test", required_argument, NULL, 'e'},   {"background", no_argument, NULL, 'b'},
-		{"help", no_argument, NULL, 'h'},         {NULL, 0, NULL, 0}};
+		{"output", required_argument, NULL, 'o'},
+		{"split", required_argument, NULL, 's'},
+		TOOL_SPLIT_OPTIONS,
+		{"background", no_argument, NULL, 'b'},
+		CLI_VERSION_OPTION,
+		{"help", no_argument, NULL, 'h'},
+		{NULL, 0, NULL, 0}};
 	o->split = TOOL_SPLITS;
 	tool_splitter_init(&o->splitter);
 	int c;
-	while ((c = getopt_long(argc, argv, "o:s:bh", longs, NULL)) != -1) {
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":o:s:bh", longs, NULL)) != -1) {
 		switch (c) {
 		case 'o': o->output = optarg; break;
 		case 's':
@@ -211,12 +216,13 @@ static int parse_options(int argc, char **argv, struct options *o)
 			if (o->split == TOOL_SPLITS)
 				return tool_usage_error("--split: '%s' is not train, val or test", optarg);
 			break;
-		case 't': if (!tool_splitter_option(&o->splitter, TOOL_TRAIN, optarg)) return TOOL_USAGE; break;
-		case 'v': if (!tool_splitter_option(&o->splitter, TOOL_VAL, optarg)) return TOOL_USAGE; break;
-		case 'e': if (!tool_splitter_option(&o->splitter, TOOL_TEST, optarg)) return TOOL_USAGE; break;
+		case TOOL_OPT_TRAIN: case TOOL_OPT_VAL: case TOOL_OPT_TEST:
+			if (!tool_splitter_option(&o->splitter, c - TOOL_OPT_TRAIN, optarg)) return TOOL_USAGE;
+			break;
 		case 'b': o->background = true; break;
-		case 'h': fputs(usage, stdout); return TOOL_HELP_SHOWN;
-		default: return tool_usage_error("unknown option");
+		case 'h': return tool_help(usage);
+		case CLI_OPT_VERSION: return tool_version();
+		default: return tool_bad_option(c, argv);
 		}
 	}
 	if (optind != argc - 1)

@@ -26,14 +26,15 @@
 #include "toolkit.h"
 
 static const char usage[] =
-	"Usage: sdgc-eval [options] PRED_DIR TRUTH_DIR\n"
+	"usage: sdgc-eval [options] PRED_DIR TRUTH_DIR\n"
 	"Compare predicted semantic masks with true ones, matched by file name.\n"
 	"TRUTH_DIR may be a dataset written by sdgc: its manifest's semantic masks.\n"
 	"\n"
 	"  -c, --classes FILE  class names and the ignore id (default: classes.json in\n"
 	"                      TRUTH_DIR or its parent, then in PRED_DIR or its parent)\n"
 	"  -i, --ignore ID     truth id left out (default: the classes' unlabeled id, or 255)\n"
-	"  -j, --json          print JSON instead of a table\n"
+	"      --json          print JSON instead of a table\n"
+	"      --version       print the version and exit\n"
 	"  -h, --help          print this help and exit\n";
 
 struct options {
@@ -360,8 +361,9 @@ static void print_table(const struct confusion *m, const size_t *order,
 	}
 	size_t in_mean;
 	double miou = mean_iou(m, ignore, &in_mean);
-	printf("\nmIoU %.4f over %zu classes; pixel accuracy %.4f over %llu pixels (%llu ignored, id %ld)\n",
-	       miou, in_mean, pixel_accuracy(m), (unsigned long long)m->counted,
+	printf("\nmIoU %.4f over %zu %s; pixel accuracy %.4f over %llu %s (%llu ignored, id %ld)\n",
+	       miou, in_mean, cli_plural((int64_t)in_mean, "class", "classes"), pixel_accuracy(m),
+	       (unsigned long long)m->counted, cli_plural((int64_t)m->counted, "pixel", "pixels"),
 	       (unsigned long long)m->ignored, ignore);
 	printf("\nconfusion matrix (rows: true id, columns: predicted id)\n%6s", "");
 	for (size_t c = 0; c < m->count; c++)
@@ -423,14 +425,20 @@ static bool print_json(const struct confusion *m, const size_t *order,
 
 static int parse_options(int argc, char **argv, struct options *o)
 {
+	/* --json has no letter: -j is the thread count in sdgc and sdgc-bench. */
+	enum { OPT_JSON = 256 };
 	static const struct option longs[] = {
-		{"classes", required_argument, NULL, 'c'}, {"ignore", required_argument, NULL, 'i'},
-		{"json", no_argument, NULL, 'j'},          {"help", no_argument, NULL, 'h'},
+		{"classes", required_argument, NULL, 'c'},
+		{"ignore", required_argument, NULL, 'i'},
+		{"json", no_argument, NULL, OPT_JSON},
+		CLI_VERSION_OPTION,
+		{"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0}};
 	o->ignore = -1;
 	int c;
 	char *end;
-	while ((c = getopt_long(argc, argv, "c:i:jh", longs, NULL)) != -1) {
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":c:i:h", longs, NULL)) != -1) {
 		switch (c) {
 		case 'c': o->classes_path = optarg; break;
 		case 'i':
@@ -438,9 +446,10 @@ static int parse_options(int argc, char **argv, struct options *o)
 			if (end == optarg || *end || o->ignore < 0 || o->ignore > 65535)
 				return tool_usage_error("--ignore: '%s' is not an id in 0..65535", optarg);
 			break;
-		case 'j': o->json = true; break;
-		case 'h': fputs(usage, stdout); return TOOL_HELP_SHOWN;
-		default: return tool_usage_error("unknown option");
+		case OPT_JSON: o->json = true; break;
+		case 'h': return tool_help(usage);
+		case CLI_OPT_VERSION: return tool_version();
+		default: return tool_bad_option(c, argv);
 		}
 	}
 	if (optind != argc - 2)

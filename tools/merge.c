@@ -23,13 +23,16 @@
  *
  * When frames are missing nothing is written; the missing ranges are
  * listed with the commands that render them (a shard's own command, with
- * --resume, so what it finished is kept), overrides included. */
+ * --resume, so what it finished is kept), overrides included, and the
+ * status is 75 (CLI_INCOMPLETE), which a job script can tell from the
+ * errors that more rendering does not mend. */
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <getopt.h>
 #include <inttypes.h>
 #include <jansson.h>
+#include <stdarg.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -37,15 +40,13 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "cli.h"
 #include "identity.h"
 
 enum { MAX_MANIFESTS = 4096 };
 
-/* Exit statuses, as sdgc-merge(1) documents them (73 as sdgc's). */
-enum { MERGE_OK = 0, MERGE_FAILED = 1, MERGE_USAGE = 2, MERGE_OTHER_DATASET = 73 };
-
 static const char usage_text[] =
-	"usage: sdgc-merge -n N [--scene FILE] DIR\n"
+	"usage: sdgc-merge [options] -n N DIR\n"
 	"\n"
 	"Check that the dataset in DIR has every frame 0..N-1 exactly once with all\n"
 	"its files, and write DIR/frames.jsonl from the shards' manifests.\n"
@@ -53,7 +54,11 @@ static const char usage_text[] =
 	"  -n, --frames N   the number of frames of the dataset\n"
 	"      --scene FILE the scene, for the commands that render missing frames\n"
 	"                   (default: the one DIR/dataset.json names)\n"
-	"  -h, --help       print this help and exit\n";
+	"      --version    print the version and exit\n"
+	"  -h, --help       print this help and exit\n"
+	"\n"
+	"Exit status: 0 merged, 75 frames missing (render them, then merge again),\n"
+	"65 a bad or mixed manifest, 66 no manifest, 73 another dataset; see sdgc-merge(1).\n";
 
 /* One manifest being read: its current line and that line's index. */
 struct stream {
@@ -82,8 +87,27 @@ struct merge {
 	int64_t missing_ranges;
 	char *dataset;           /* DIR/dataset.json's text */
 	char *overrides;         /* " --set WORD" for each of its overrides */
-	bool other_dataset;      /* a piece of another identity: exit 73 */
+	int status;              /* the worst error so far (cli.h); CLI_OK if none */
 };
+
+/* Print "sdgc-merge: MESSAGE", built whole, and keep the worst status.
+ * Always false, so an error is reported and returned in one statement.
+ * Missing frames are no error of this kind: they make the status
+ * CLI_INCOMPLETE at the end, and only when nothing worse happened. */
+static bool merge_error(struct merge *m, int status, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+static bool merge_error(struct merge *m, int status, const char *fmt, ...)
+{
+	char message[2048];
+	va_list args;
+	va_start(args, fmt);
+	vsnprintf(message, sizeof message, fmt, args);
+	va_end(args);
+	fprintf(stderr, "sdgc-merge: %s\n", message);
+	if (status > m->status)
+		m->status = status;
+	return false;
+}
 
 /* ---- Reading manifests -------------------------------------------------- */
 
@@ -149,16 +173,16 @@ static bool advance(struct merge *m, struct stream *s)
 	json_t *json = json_loads(s->line, 0, &error);
 	json_t *index = json ? json_object_get(json, "index") : NULL;
 	if (!json_is_integer(index)) {
-		fprintf(stderr, "sdgc-merge: %s/%s:%" PRId64 ": %s\n", m->dir, s->name, s->line_number,
-			json ? "no frame index" : error.text);
+		merge_error(m, CLI_DATAERR, "%s/%s:%" PRId64 ": %s", m->dir, s->name, s->line_number,
+			    json ? "no frame index" : error.text);
 		json_decref(json);
 		return false;
 	}
 	int64_t next = json_integer_value(index);
 	int view = view_of(m, json_string_value(json_object_get(json, "view")));
 	if (view < 0 || next < 0 || next > (INT64_MAX - view) / m->views) {
-		fprintf(stderr, "sdgc-merge: %s/%s:%" PRId64 ": frame %" PRId64 " has a view that dataset.json does "
-			"not list\n", m->dir, s->name, s->line_number, next);
+		merge_error(m, CLI_DATAERR, "%s/%s:%" PRId64 ": frame %" PRId64 " has a view that dataset.json "
+			    "does not list", m->dir, s->name, s->line_number, next);
 		json_decref(json);
 		return false;
 	}
@@ -166,9 +190,8 @@ static bool advance(struct merge *m, struct stream *s)
 	char missing[512];
 	bool ok = true;
 	if (key <= s->key) {
-		fprintf(stderr, "sdgc-merge: %s/%s:%" PRId64 ": frame %" PRId64 " is out of order\n", m->dir,
-			s->name, s->line_number, next);
-		ok = false;
+		ok = merge_error(m, CLI_DATAERR, "%s/%s:%" PRId64 ": frame %" PRId64 " is out of order", m->dir,
+				 s->name, s->line_number, next);
 	} else if (!files_present(m, json, missing, sizeof missing)) {
 		/* The frame counts as missing: its command renders it again. */
 		fprintf(stderr, "sdgc-merge: %s/%s:%" PRId64 ": frame %" PRId64 " claims %s, which is missing\n",
@@ -220,9 +243,8 @@ static bool same_identity_as_folder(struct merge *m, const char *manifest)
 	bool same = !piece || identity_same(piece, where, m->dataset, "in dataset.json", why, sizeof why);
 	free(piece);
 	if (!same) {
-		fprintf(stderr, "sdgc-merge: %s/%s was made as another dataset: %s; nothing is written\n",
-			m->dir, manifest, why);
-		m->other_dataset = true;
+		merge_error(m, CLI_CANTCREAT, "%s/%s was made as another dataset: %s; nothing is written", m->dir,
+			    manifest, why);
 	}
 	return same;
 }
@@ -230,10 +252,8 @@ static bool same_identity_as_folder(struct merge *m, const char *manifest)
 static bool open_manifests(struct merge *m)
 {
 	DIR *dir = fdopendir(dup(m->dir_fd));
-	if (!dir) {
-		fprintf(stderr, "sdgc-merge: %s: %s\n", m->dir, strerror(errno));
-		return false;
-	}
+	if (!dir)
+		return merge_error(m, CLI_NOINPUT, "%s: %s", m->dir, strerror(errno));
 	struct dirent *entry;
 	bool ok = true;
 	while ((entry = readdir(dir)) && ok) {
@@ -243,14 +263,12 @@ static bool open_manifests(struct merge *m)
 			continue;
 		(void)piece;
 		if (m->stream_count == MAX_MANIFESTS) {
-			fprintf(stderr, "sdgc-merge: %s: more than %d manifests\n", m->dir, MAX_MANIFESTS);
-			ok = false;
+			ok = merge_error(m, CLI_DATAERR, "%s: more than %d manifests", m->dir, MAX_MANIFESTS);
 			break;
 		}
 		if (shards > 0 && m->shards && shards != m->shards) {
-			fprintf(stderr, "sdgc-merge: %s: shards of %d and of %d runs are mixed\n", m->dir,
-				m->shards, shards);
-			ok = false;
+			ok = merge_error(m, CLI_DATAERR, "%s: shards of %d and of %d runs are mixed", m->dir,
+					 m->shards, shards);
 			break;
 		}
 		if (shards > 0)
@@ -264,10 +282,8 @@ static bool open_manifests(struct merge *m)
 		snprintf(s->name, sizeof s->name, "%s", entry->d_name);
 		int fd = openat(m->dir_fd, s->name, O_RDONLY | O_CLOEXEC);
 		s->file = fd >= 0 ? fdopen(fd, "r") : NULL;
-		if (!s->file) {
-			fprintf(stderr, "sdgc-merge: %s/%s: %s\n", m->dir, s->name, strerror(errno));
-			ok = false;
-		}
+		if (!s->file)
+			ok = merge_error(m, CLI_NOINPUT, "%s/%s: %s", m->dir, s->name, strerror(errno));
 	}
 	closedir(dir);
 	for (int i = 0; i < m->stream_count && ok; i++)
@@ -311,9 +327,8 @@ static bool take_line(struct merge *m, int64_t key, FILE *out, bool *found)
 			copy = strdup(s->line);
 			line = copy, first_name = s->name;
 		} else if (strcmp(line, s->line) != 0) {
-			fprintf(stderr, "sdgc-merge: frame %" PRId64 " differs between %s and %s: two datasets are mixed\n",
-				index, first_name, s->name);
-			ok = false;
+			ok = merge_error(m, CLI_DATAERR, "frame %" PRId64 " differs between %s and %s: two datasets "
+					 "are mixed", index, first_name, s->name);
 		}
 		*found = *found || !s->incomplete;
 		ok = advance(m, s) && ok;
@@ -368,9 +383,8 @@ static bool merge_all(struct merge *m, FILE *out)
 		report_missing(m, gap_from, m->frames);
 	for (int i = 0; i < m->stream_count; i++) {
 		if (m->streams[i].index >= m->frames) {
-			fprintf(stderr, "sdgc-merge: %s has frame %" PRId64 ", beyond the %" PRId64 " of the dataset\n",
-				m->streams[i].name, m->streams[i].index, m->frames);
-			ok = false;
+			ok = merge_error(m, CLI_DATAERR, "%s has frame %" PRId64 ", beyond the %" PRId64 " of the "
+					 "dataset", m->streams[i].name, m->streams[i].index, m->frames);
 		}
 	}
 	return ok && m->missing_ranges == 0;
@@ -385,12 +399,9 @@ static bool merge_all(struct merge *m, FILE *out)
  * dataset.json -- so -n is needed. */
 static bool read_dataset_json(struct merge *m)
 {
-	if (!(m->dataset = read_small(m, "dataset.json"))) {
-		fprintf(stderr, "sdgc-merge: %s/dataset.json: %s: what made the pieces cannot be known; "
-			"nothing is written\n", m->dir, strerror(errno));
-		m->other_dataset = true;
-		return false;
-	}
+	if (!(m->dataset = read_small(m, "dataset.json")))
+		return merge_error(m, CLI_CANTCREAT, "%s/dataset.json: %s: what made the pieces cannot be "
+				   "known; nothing is written", m->dir, strerror(errno));
 	json_t *dataset = json_loads(m->dataset, 0, NULL);
 	json_t *scene = json_object_get(dataset, "scene"), *overrides = json_object_get(dataset, "overrides");
 	if (!m->scene && json_is_string(scene))
@@ -430,13 +441,15 @@ static bool views_from_dataset_json(struct merge *m)
 		if (ok)
 			m->views = (int)n;
 		else
-			fprintf(stderr, "sdgc-merge: %s: \"views\" is not a list of names\n", path);
+			merge_error(m, CLI_DATAERR, "%s: \"views\" is not a list of names", path);
 	}
 	json_decref(dataset);
 	return ok;
 }
 
-static int finish(struct merge *m, bool ok)
+/* Free what the merge holds; the exit status: the worst error, else
+ * CLI_INCOMPLETE when frames are missing, else CLI_OK. */
+static int finish(struct merge *m)
 {
 	for (int i = 0; i < m->stream_count; i++) {
 		if (m->streams[i].file)
@@ -447,75 +460,89 @@ static int finish(struct merge *m, bool ok)
 		free(m->view_names[v]);
 	free(m->dataset);
 	free(m->overrides);
-	return ok ? MERGE_OK : m->other_dataset ? MERGE_OTHER_DATASET : MERGE_FAILED;
+	if (m->status == CLI_OK && m->missing_ranges > 0)
+		return CLI_INCOMPLETE;
+	return m->status;
 }
 
-int main(int argc, char **argv)
+/* The command line into `m`: CLI_OK, a usage error's status, or -1 when
+ * --help or --version was printed and the program should stop with 0. */
+static int parse_options(int argc, char **argv, struct merge *m)
 {
 	static const struct option options[] = {
 		{"frames", required_argument, NULL, 'n'},
 		{"scene", required_argument, NULL, 's'},
+		CLI_VERSION_OPTION,
 		{"help", no_argument, NULL, 'h'},
 		{0},
 	};
-	static struct merge m; /* large: the stream table */
-	int c;
-	while ((c = getopt_long(argc, argv, "n:h", options, NULL)) != -1) {
+	int c, status;
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":n:h", options, NULL)) != -1) {
 		char *end;
 		switch (c) {
 		case 'n':
-			m.frames = strtoll(optarg, &end, 10);
-			if (*end || m.frames < 1) {
-				fprintf(stderr, "sdgc-merge: -n expects a positive number of frames, not '%s'\n", optarg);
-				return 2;
-			}
+			m->frames = strtoll(optarg, &end, 10);
+			if (*end || m->frames < 1)
+				return cli_usage_error("sdgc-merge", "-n expects a positive number of frames, not '%s'",
+						       optarg);
 			break;
-		case 's': m.scene = optarg; break;
-		case 'h': fputs(usage_text, stdout); return 0;
-		default: fputs(usage_text, stderr); return 2;
+		case 's': m->scene = optarg; break;
+		case CLI_OPT_VERSION: status = cli_print_version("sdgc-merge"); return status ? status : -1;
+		case 'h': status = cli_print_help(usage_text); return status ? status : -1;
+		case ':': return cli_usage_error("sdgc-merge", "option '%s' needs a value", argv[optind - 1]);
+		default: return cli_usage_error("sdgc-merge", "unknown option '%s'", argv[optind - 1]);
 		}
 	}
-	if (optind != argc - 1) {
-		fputs(usage_text, stderr);
-		return 2;
-	}
-	m.dir = argv[optind];
-	m.dir_fd = open(m.dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-	if (m.dir_fd < 0) {
-		fprintf(stderr, "sdgc-merge: %s: %s\n", m.dir, strerror(errno));
-		return 1;
-	}
-	if (m.frames == 0) {
-		fprintf(stderr, "sdgc-merge: how many frames has the dataset? give -n N\n");
-		return 2;
-	}
-	if (!read_dataset_json(&m) || !views_from_dataset_json(&m))
-		return finish(&m, false);
-	if (!open_manifests(&m))
-		return finish(&m, false);
-	if (m.stream_count == 0) {
-		fprintf(stderr, "sdgc-merge: %s: no manifests (frames*.jsonl)\n", m.dir);
-		return finish(&m, false);
-	}
+	if (optind != argc - 1)
+		return cli_usage_error("sdgc-merge", "expected one DIR");
+	if (m->frames == 0)
+		return cli_usage_error("sdgc-merge", "how many frames has the dataset? give -n N");
+	m->dir = argv[optind];
+	return CLI_OK;
+}
 
-	/* Merge into a temporary, renamed into place only when complete. */
+/* Merge every manifest into a temporary, renamed to frames.jsonl only
+ * when the dataset is complete. */
+static void merge_into_place(struct merge *m)
+{
 	const char *temp = ".frames.jsonl.merge.tmp";
-	int fd = openat(m.dir_fd, temp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+	int fd = openat(m->dir_fd, temp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
 	FILE *out = fd >= 0 ? fdopen(fd, "w") : NULL;
 	if (!out) {
-		fprintf(stderr, "sdgc-merge: %s/%s: %s\n", m.dir, temp, strerror(errno));
-		return finish(&m, false);
+		merge_error(m, CLI_IOERR, "%s/%s: %s", m->dir, temp, strerror(errno));
+		return;
 	}
-	bool ok = merge_all(&m, out);
-	ok = fclose(out) == 0 && ok;
-	if (ok && renameat(m.dir_fd, temp, m.dir_fd, "frames.jsonl") != 0) {
-		fprintf(stderr, "sdgc-merge: %s/frames.jsonl: %s\n", m.dir, strerror(errno));
-		ok = false;
+	bool ok = merge_all(m, out);
+	if (fclose(out) != 0 && ok)
+		ok = merge_error(m, CLI_IOERR, "%s/%s: %s", m->dir, temp, strerror(errno));
+	if (ok && renameat(m->dir_fd, temp, m->dir_fd, "frames.jsonl") != 0)
+		ok = merge_error(m, CLI_IOERR, "%s/frames.jsonl: %s", m->dir, strerror(errno));
+	if (!ok) {
+		unlinkat(m->dir_fd, temp, 0);
+		return;
 	}
-	if (!ok)
-		unlinkat(m.dir_fd, temp, 0);
-	else
-		fprintf(stderr, "sdgc-merge: %s: %" PRId64 " frames from %d manifests, complete\n", m.dir,
-			m.frames, m.stream_count);
-	return finish(&m, ok);
+	fprintf(stderr, "sdgc-merge: %s: %" PRId64 " %s from %d %s, complete\n", m->dir, m->frames,
+		cli_plural(m->frames, "frame", "frames"), m->stream_count,
+		cli_plural(m->stream_count, "manifest", "manifests"));
+}
+
+int main(int argc, char **argv)
+{
+	static struct merge m; /* large: the stream table */
+	int status = parse_options(argc, argv, &m);
+	if (status != CLI_OK)
+		return status < 0 ? CLI_OK : status;
+	m.dir_fd = open(m.dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+	if (m.dir_fd < 0) {
+		merge_error(&m, CLI_NOINPUT, "%s: %s", m.dir, strerror(errno));
+		return finish(&m);
+	}
+	if (read_dataset_json(&m) && views_from_dataset_json(&m) && open_manifests(&m)) {
+		if (m.stream_count == 0)
+			merge_error(&m, CLI_NOINPUT, "%s: no manifests (frames*.jsonl)", m.dir);
+		else
+			merge_into_place(&m);
+	}
+	return finish(&m);
 }

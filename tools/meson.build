@@ -19,17 +19,25 @@ endforeach
 
 # Joins the shards of a dataset rendered by many processes (sdgc-merge(1)).
 # It reads manifests only, so it links jansson and, of the generator, only
-# the writer's comparison of two datasets' identities.
+# base (the suite's cli.c) and the writer's comparison of two datasets'
+# identities.
 sdgc_merge_exe = executable('sdgc-merge', 'merge.c',
   meson.project_source_root() / 'src/write/identity.c',
   include_directories: write_inc,
-  dependencies: jansson_dep,
+  dependencies: [base_dep, jansson_dep],
   install: true)
 
 # The benchmark (sdgc-bench(1)): runs the pipeline itself, through run(),
-# so it links libsdgc only; with no scene given it renders the office
-# example of this source tree.
+# so it links libsdgc only. With no scene given it renders the office
+# example: the installed one (the examples are installed beside the
+# programs, in the datadir, by the root meson.build) when it runs from the
+# bindir, else this source tree's.
+prefix = get_option('prefix')
 sdgc_bench_exe = executable('sdgc-bench', 'bench.c', 'bench_scaling.c',
   dependencies: [libsdgc_dep, m_dep],
-  c_args: '-DSDGC_BENCH_SCENE="@0@"'.format(meson.project_source_root() / 'examples/office/scene.yaml'),
+  c_args: [
+    '-DSDGC_BINDIR="@0@"'.format(prefix / get_option('bindir')),
+    '-DSDGC_DATADIR="@0@"'.format(prefix / get_option('datadir') / 'sdgc'),
+    '-DSDGC_SOURCE_ROOT="@0@"'.format(meson.project_source_root()),
+  ],
   install: true)

@@ -20,13 +20,14 @@
 #include "toolkit.h"
 
 static const char usage[] =
-	"Usage: sdgc-preview [options] -o SHEET.png DATASET\n"
+	"usage: sdgc-preview [options] -o SHEET.png DATASET\n"
 	"Draw N frames of DATASET as a contact sheet: RGB, semantic, instance, depth.\n"
 	"\n"
 	"  -o, --output FILE  the PNG to write\n"
 	"  -n, --frames N     frames to show, from the start of the manifest (default 8)\n"
 	"  --first K          start at the manifest's frame with index K\n"
 	"  --tile H           tile height in pixels (default 128)\n"
+	"      --version      print the version and exit\n"
 	"  -h, --help         print this help and exit\n";
 
 enum { MARGIN = 8, SCALE = 2, GLYPH_W = 5, GLYPH_H = 7, ADVANCE = (GLYPH_W + 1) * SCALE,
@@ -289,20 +290,27 @@ static bool parse_long(const char *option, const char *value, long min, long *ou
 
 static int parse_options(int argc, char **argv, struct options *o)
 {
+	enum { OPT_FIRST = 256, OPT_TILE };
 	static const struct option longs[] = {
-		{"output", required_argument, NULL, 'o'}, {"frames", required_argument, NULL, 'n'},
-		{"first", required_argument, NULL, 'f'},  {"tile", required_argument, NULL, 't'},
-		{"help", no_argument, NULL, 'h'},         {NULL, 0, NULL, 0}};
+		{"output", required_argument, NULL, 'o'},
+		{"frames", required_argument, NULL, 'n'},
+		{"first", required_argument, NULL, OPT_FIRST},
+		{"tile", required_argument, NULL, OPT_TILE},
+		CLI_VERSION_OPTION,
+		{"help", no_argument, NULL, 'h'},
+		{NULL, 0, NULL, 0}};
 	*o = (struct options){.frames = 8, .first = -1, .tile = 128};
 	int c;
-	while ((c = getopt_long(argc, argv, "o:n:h", longs, NULL)) != -1) {
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":o:n:h", longs, NULL)) != -1) {
 		switch (c) {
 		case 'o': o->output = optarg; break;
 		case 'n': if (!parse_long("--frames", optarg, 1, &o->frames)) return TOOL_USAGE; break;
-		case 'f': if (!parse_long("--first", optarg, 0, &o->first)) return TOOL_USAGE; break;
-		case 't': if (!parse_long("--tile", optarg, 8, &o->tile)) return TOOL_USAGE; break;
-		case 'h': fputs(usage, stdout); return TOOL_HELP_SHOWN;
-		default: return tool_usage_error("unknown option");
+		case OPT_FIRST: if (!parse_long("--first", optarg, 0, &o->first)) return TOOL_USAGE; break;
+		case OPT_TILE: if (!parse_long("--tile", optarg, 8, &o->tile)) return TOOL_USAGE; break;
+		case 'h': return tool_help(usage);
+		case CLI_OPT_VERSION: return tool_version();
+		default: return tool_bad_option(c, argv);
 		}
 	}
 	if (optind != argc - 1)
@@ -375,7 +383,8 @@ static bool draw_sheet(const struct tool_dataset *ds, const struct options *o)
 	}
 	ok = ok && write_png(o->output, &c);
 	if (ok)
-		printf("%s: %zu frames, %dx%d\n", o->output, count, c.width, c.height);
+		tool_note("%s: %zu %s, %dx%d", o->output, count, cli_plural((int64_t)count, "frame", "frames"),
+			  c.width, c.height);
 	free(c.rgb);
 	return ok;
 }

@@ -22,11 +22,12 @@
 #include "toolkit.h"
 
 static const char usage[] =
-	"Usage: sdgc-report [options] -o REPORT.html DATASET\n"
+	"usage: sdgc-report [options] -o REPORT.html DATASET\n"
 	"Summarise DATASET as one self-contained HTML page with charts.\n"
 	"\n"
 	"  -o, --output FILE  the HTML file to write\n"
 	"  --samples N        sample frames to embed (default 4, 0 for none)\n"
+	"      --version      print the version and exit\n"
 	"  -h, --help         print this help and exit\n";
 
 enum { CHART_W = 560, BAR_H = 22, HIST_H = 200, PAD = 40, MAX_BINS = 24 };
@@ -391,22 +392,28 @@ struct options {
 
 static int parse_options(int argc, char **argv, struct options *o)
 {
+	enum { OPT_SAMPLES = 256 };
 	static const struct option longs[] = {
-		{"output", required_argument, NULL, 'o'}, {"samples", required_argument, NULL, 's'},
-		{"help", no_argument, NULL, 'h'},         {NULL, 0, NULL, 0}};
+		{"output", required_argument, NULL, 'o'},
+		{"samples", required_argument, NULL, OPT_SAMPLES},
+		CLI_VERSION_OPTION,
+		{"help", no_argument, NULL, 'h'},
+		{NULL, 0, NULL, 0}};
 	*o = (struct options){.samples = 4};
 	int c;
 	char *end;
-	while ((c = getopt_long(argc, argv, "o:h", longs, NULL)) != -1) {
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":o:h", longs, NULL)) != -1) {
 		switch (c) {
 		case 'o': o->output = optarg; break;
-		case 's':
+		case OPT_SAMPLES:
 			o->samples = strtol(optarg, &end, 10);
 			if (end == optarg || *end || o->samples < 0 || o->samples > 1000)
 				return tool_usage_error("--samples: '%s' is not a number in 0..1000", optarg);
 			break;
-		case 'h': fputs(usage, stdout); return TOOL_HELP_SHOWN;
-		default: return tool_usage_error("unknown option");
+		case 'h': return tool_help(usage);
+		case CLI_OPT_VERSION: return tool_version();
+		default: return tool_bad_option(c, argv);
 		}
 	}
 	if (optind != argc - 1)
@@ -431,7 +438,8 @@ int main(int argc, char **argv)
 	if (ok && t.failed)
 		ok = tool_error(TOOL_INTERNAL, NULL, "out of memory");
 	if (ok && tool_write_file(o.output, t.data, t.length))
-		printf("%s: %zu frames, %zu bytes\n", o.output, ds.count, t.length);
+		tool_note("%s: %zu %s, %zu %s", o.output, ds.count, cli_plural((int64_t)ds.count, "frame", "frames"),
+			  t.length, cli_plural((int64_t)t.length, "byte", "bytes"));
 	free(t.data);
 	stats_finish(&s);
 	tool_dataset_finish(&ds);

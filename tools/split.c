@@ -14,12 +14,13 @@
 #include "toolkit.h"
 
 static const char usage[] =
-	"Usage: sdgc-split [options] DATASET\n"
+	"usage: sdgc-split [options] DATASET\n"
 	"Assign every frame of DATASET to train, val or test by a hash of its index.\n"
 	"\n"
 	"  --train F, --val F, --test F   fractions, adding up to 1 (default 0.8 0.1 0.1)\n"
 	"  -o, --output DIR   write DIR/train.txt, val.txt, test.txt (default: DATASET)\n"
 	"  -l, --list         print 'INDEX SPLIT' lines to standard output instead\n"
+	"      --version      print the version and exit\n"
 	"  -h, --help         print this help and exit\n";
 
 struct options {
@@ -31,21 +32,25 @@ struct options {
 static int parse_options(int argc, char **argv, struct options *o)
 {
 	static const struct option longs[] = {
-		{"train", required_argument, NULL, 't'}, {"val", required_argument, NULL, 'v'},
-		{"test", required_argument, NULL, 'e'},  {"output", required_argument, NULL, 'o'},
-		{"list", no_argument, NULL, 'l'},        {"help", no_argument, NULL, 'h'},
+		TOOL_SPLIT_OPTIONS,
+		{"output", required_argument, NULL, 'o'},
+		{"list", no_argument, NULL, 'l'},
+		CLI_VERSION_OPTION,
+		{"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0}};
 	tool_splitter_init(&o->splitter);
 	int c;
-	while ((c = getopt_long(argc, argv, "o:lh", longs, NULL)) != -1) {
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":o:lh", longs, NULL)) != -1) {
 		switch (c) {
-		case 't': if (!tool_splitter_option(&o->splitter, TOOL_TRAIN, optarg)) return TOOL_USAGE; break;
-		case 'v': if (!tool_splitter_option(&o->splitter, TOOL_VAL, optarg)) return TOOL_USAGE; break;
-		case 'e': if (!tool_splitter_option(&o->splitter, TOOL_TEST, optarg)) return TOOL_USAGE; break;
+		case TOOL_OPT_TRAIN: case TOOL_OPT_VAL: case TOOL_OPT_TEST:
+			if (!tool_splitter_option(&o->splitter, c - TOOL_OPT_TRAIN, optarg)) return TOOL_USAGE;
+			break;
 		case 'o': o->output = optarg; break;
 		case 'l': o->list = true; break;
-		case 'h': fputs(usage, stdout); return TOOL_HELP_SHOWN;
-		default: return tool_usage_error("unknown option");
+		case 'h': return tool_help(usage);
+		case CLI_OPT_VERSION: return tool_version();
+		default: return tool_bad_option(c, argv);
 		}
 	}
 	if (optind != argc - 1)
@@ -95,7 +100,8 @@ static bool write_lists(const struct tool_dataset *ds, const struct options *o)
 		for (size_t j = 0; j < length[k]; j++)
 			lines += text[k][j] == '\n';
 		if (ok)
-			printf("%s\t%zu\t%s\n", tool_split_names[k], lines, path);
+			tool_note("%s: %zu %s in %s", tool_split_names[k], lines,
+				  cli_plural((int64_t)lines, "frame", "frames"), path);
 	}
 	for (int k = 0; k < TOOL_SPLITS; k++)
 		free(text[k]);

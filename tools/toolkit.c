@@ -6,6 +6,7 @@
 #include "toolkit.h"
 
 #include <errno.h>
+#include <getopt.h>
 #include <glob.h>
 #include <math.h>
 #include <stdarg.h>
@@ -26,21 +27,35 @@ void tool_init(const char *program)
 
 /* ---- Errors ------------------------------------------------------------ */
 
-bool tool_error(int status, const char *path, const char *fmt, ...)
+/* Print "program: path: message" (or "program: message"), built whole,
+ * then written once, so lines never interleave. */
+static void print_line(const char *path, const char *fmt, va_list args)
 {
-	/* Built whole, then written once, so lines never interleave. */
 	char message[1024];
-	va_list args;
-	va_start(args, fmt);
 	vsnprintf(message, sizeof message, fmt, args);
-	va_end(args);
 	if (path)
 		fprintf(stderr, "%s: %s: %s\n", program_name, path, message);
 	else
 		fprintf(stderr, "%s: %s\n", program_name, message);
+}
+
+bool tool_error(int status, const char *path, const char *fmt, ...)
+{
+	va_list args;
+	va_start(args, fmt);
+	print_line(path, fmt, args);
+	va_end(args);
 	if (status > tool_status || tool_status == TOOL_OK)
 		tool_status = status;
 	return false;
+}
+
+void tool_note(const char *fmt, ...)
+{
+	va_list args;
+	va_start(args, fmt);
+	print_line(NULL, fmt, args);
+	va_end(args);
 }
 
 int tool_usage_error(const char *fmt, ...)
@@ -50,9 +65,34 @@ int tool_usage_error(const char *fmt, ...)
 	va_start(args, fmt);
 	vsnprintf(message, sizeof message, fmt, args);
 	va_end(args);
-	fprintf(stderr, "%s: %s\nTry '%s --help'.\n", program_name, message, program_name);
-	tool_status = TOOL_USAGE;
-	return TOOL_USAGE;
+	return tool_status = cli_usage_error(program_name, "%s", message);
+}
+
+/* ---- --help and --version ------------------------------------------------ */
+
+static int stop_after(int printed)
+{
+	if (printed == CLI_OK)
+		return TOOL_HELP_SHOWN;
+	tool_error(printed, "standard output", "write failed");
+	return printed;
+}
+
+int tool_help(const char *usage)
+{
+	return stop_after(cli_print_help(usage));
+}
+
+int tool_version(void)
+{
+	return stop_after(cli_print_version(program_name));
+}
+
+int tool_bad_option(int c, char *const *argv)
+{
+	if (c == ':')
+		return tool_usage_error("option '%s' needs a value", argv[optind - 1]);
+	return tool_usage_error("unknown option '%s'", argv[optind - 1]);
 }
 
 /* ---- Input files -------------------------------------------------------- */

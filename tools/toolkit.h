@@ -22,15 +22,17 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* Exit statuses, shared with sdgc(1): sysexits' values for bad data, a
- * missing input and an unwritable output. */
+#include "cli.h"
+
+/* Exit statuses: the suite's (cli.h), named by what each means for a
+ * tool that reads a dataset. */
 enum tool_exit {
-	TOOL_OK = 0,
-	TOOL_INTERNAL = 1, /* out of memory, a failed encoder */
-	TOOL_USAGE = 2,    /* unknown option, bad value */
-	TOOL_DATAERR = 65, /* a file is there but wrong: bad JSON, size mismatch */
-	TOOL_NOINPUT = 66, /* an input file is missing or unreadable */
-	TOOL_IOERR = 74,   /* an output could not be written */
+	TOOL_OK = CLI_OK,
+	TOOL_INTERNAL = CLI_FAILED, /* out of memory, a failed encoder */
+	TOOL_USAGE = CLI_USAGE,     /* unknown option, bad value */
+	TOOL_DATAERR = CLI_DATAERR, /* a file is there but wrong: bad JSON, size mismatch */
+	TOOL_NOINPUT = CLI_NOINPUT, /* an input file is missing or unreadable */
+	TOOL_IOERR = CLI_IOERR,     /* an output could not be written */
 };
 
 /* Set once by tool_init; the status main returns. */
@@ -44,8 +46,13 @@ void tool_init(const char *program);
 bool tool_error(int status, const char *path, const char *fmt, ...)
 	__attribute__((format(printf, 3, 4)));
 
-/* A usage error: the message, then "Try 'program --help'." */
+/* A usage error: the message, then "Try 'program --help' ...". */
 int tool_usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/* What the work came to, as status for a person, on standard error
+ * ("sdgc-yolo: 6 frames, 4 classes: yolo/data.yaml"): standard output
+ * is for data alone, so a tool's output can always be piped. */
+void tool_note(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
 /* Is `path` there and a regular file? Else an error (66 when it is
  * missing or unreadable, 65 when it is a folder, a FIFO or a device,
@@ -103,9 +110,20 @@ struct tool_dataset {
 bool tool_dataset_load(struct tool_dataset *ds, const char *dir);
 void tool_dataset_finish(struct tool_dataset *ds);
 
-/* What a tool's parse_options returns once it has printed --help: stop,
- * successfully. (Otherwise TOOL_OK, or TOOL_USAGE after its message.) */
+/* What a tool's parse_options returns once it has printed --help or
+ * --version: stop, successfully. (Otherwise TOOL_OK, or TOOL_USAGE after
+ * its message.) */
 enum { TOOL_HELP_SHOWN = -1 };
+
+/* For a tool's parse_options, on -h and --version: print the help text or
+ * "PROGRAM VERSION", and return TOOL_HELP_SHOWN (or TOOL_IOERR when
+ * standard output cannot take it). */
+int tool_help(const char *usage);
+int tool_version(void);
+/* getopt_long's ':' (a value missing) or '?' (an unknown option), with
+ * opterr = 0 and a ':' leading the short options: the usage error, in the
+ * words every program of the suite uses. */
+int tool_bad_option(int c, char *const *argv);
 
 /* How every tool that reads a dataset begins, after parse_options: with
  * *status what that returned, load the dataset in `dir` into *ds. False
@@ -172,6 +190,15 @@ struct tool_splitter {
 void tool_splitter_init(struct tool_splitter *s);
 /* Handle --train/--val/--test VALUE; false (usage error printed) on a bad value. */
 bool tool_splitter_option(struct tool_splitter *s, enum tool_split which, const char *value);
+/* --train, --val and --test, long options only (their letters would clash
+ * with other tools'), the same in every tool that splits: a tool lists
+ * TOOL_SPLIT_OPTIONS among its long options and hands these three values
+ * to tool_splitter_option, as TOOL_OPT_TRAIN + the split. */
+enum { TOOL_OPT_TRAIN = 0x4100, TOOL_OPT_VAL, TOOL_OPT_TEST };
+#define TOOL_SPLIT_OPTIONS                                  \
+	{"train", required_argument, NULL, TOOL_OPT_TRAIN}, \
+	{"val", required_argument, NULL, TOOL_OPT_VAL},     \
+	{"test", required_argument, NULL, TOOL_OPT_TEST}
 /* After option parsing: the fractions must add up to 1. */
 bool tool_splitter_check(struct tool_splitter *s);
 enum tool_split tool_split_of(const struct tool_splitter *s, long index);

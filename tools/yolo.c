@@ -29,13 +29,14 @@
 #include "toolkit.h"
 
 static const char usage[] =
-	"Usage: sdgc-yolo [options] -o DIR DATASET\n"
+	"usage: sdgc-yolo [options] -o DIR DATASET\n"
 	"Write YOLO labels and data.yaml for the dataset's objects.\n"
 	"\n"
 	"  -o, --output DIR    the YOLO folder: data.yaml, images/SPLIT, labels/SPLIT\n"
 	"  --train F, --val F, --test F   split fractions (default 0.8 0.1 0.1),\n"
 	"                      by the frame-index hash of sdgc-split\n"
-	"  -s, --segment       segmentation polygons instead of boxes\n"
+	"      --segment       segmentation polygons instead of boxes\n"
+	"      --version       print the version and exit\n"
 	"  -h, --help          print this help and exit\n";
 
 struct options {
@@ -314,22 +315,28 @@ static bool write_data_yaml(const struct tool_dataset *ds, const struct options 
 
 static int parse_options(int argc, char **argv, struct options *o)
 {
+	/* --segment has no letter: -s is --split in sdgc-coco. */
+	enum { OPT_SEGMENT = 256 };
 	static const struct option longs[] = {
-		{"output", required_argument, NULL, 'o'}, {"train", required_argument, NULL, 't'},
-		{"val", required_argument, NULL, 'v'},    {"test", required_argument, NULL, 'e'},
-		{"segment", no_argument, NULL, 's'},      {"help", no_argument, NULL, 'h'},
+		{"output", required_argument, NULL, 'o'},
+		TOOL_SPLIT_OPTIONS,
+		{"segment", no_argument, NULL, OPT_SEGMENT},
+		CLI_VERSION_OPTION,
+		{"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0}};
 	tool_splitter_init(&o->splitter);
 	int c;
-	while ((c = getopt_long(argc, argv, "o:sh", longs, NULL)) != -1) {
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":o:h", longs, NULL)) != -1) {
 		switch (c) {
 		case 'o': o->output = optarg; break;
-		case 't': if (!tool_splitter_option(&o->splitter, TOOL_TRAIN, optarg)) return TOOL_USAGE; break;
-		case 'v': if (!tool_splitter_option(&o->splitter, TOOL_VAL, optarg)) return TOOL_USAGE; break;
-		case 'e': if (!tool_splitter_option(&o->splitter, TOOL_TEST, optarg)) return TOOL_USAGE; break;
-		case 's': o->segment = true; break;
-		case 'h': fputs(usage, stdout); return TOOL_HELP_SHOWN;
-		default: return tool_usage_error("unknown option");
+		case TOOL_OPT_TRAIN: case TOOL_OPT_VAL: case TOOL_OPT_TEST:
+			if (!tool_splitter_option(&o->splitter, c - TOOL_OPT_TRAIN, optarg)) return TOOL_USAGE;
+			break;
+		case OPT_SEGMENT: o->segment = true; break;
+		case 'h': return tool_help(usage);
+		case CLI_OPT_VERSION: return tool_version();
+		default: return tool_bad_option(c, argv);
 		}
 	}
 	if (optind != argc - 1)
@@ -374,7 +381,8 @@ int main(int argc, char **argv)
 	}
 	ok = ok && write_data_yaml(&ds, &o, map);
 	if (ok)
-		printf("%zu frames, %d classes: %s/data.yaml\n", ds.count, map->count, o.output);
+		tool_note("%zu %s, %d %s: %s/data.yaml", ds.count, cli_plural((int64_t)ds.count, "frame", "frames"),
+			  map->count, cli_plural(map->count, "class", "classes"), o.output);
 	free(map);
 	tool_dataset_finish(&ds);
 	return tool_status;

@@ -517,7 +517,7 @@ static void shards_merge_with_views(void **state)
 	assert_int_equal(shell("'%s' -n 6 '%s' 2>/dev/null", merge, folder), 0);
 	assert_same_file("ref", "shards", "frames.jsonl");
 	assert_int_equal(shell("rm '%s/rgb/00000004.top.png' && '%s' -n 6 '%s' 2> '%s/merge.err'", folder, merge,
-			       folder, root), 1);
+			       folder, root), 75); /* incomplete: render what is missing, merge again */
 	assert_int_equal(shell("grep -q -- '--first 4 -n 1 ' '%s/merge.err'", root), 0);
 }
 

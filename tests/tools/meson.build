@@ -66,3 +66,32 @@ if mandoc.found()
       args: ['-Tlint', '-W', 'warning', meson.project_source_root() / 'man' / page])
   endforeach
 endif
+
+# One suite: every program's --version, --help and usage errors alike, one
+# meaning for each short letter, one exit-status table in every man page,
+# and sdgc(1)'s SEE ALSO naming every tool.
+suite_env = environment()
+suite_env.set('SDGC', sdgc_exe.full_path())
+suite_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
+suite_env.set('SDGC_TOOLS', meson.project_build_root() / 'tools')
+suite_env.set('SDGC_VERSION', meson.project_version())
+all_programs = tool_exes + [sdgc_merge_exe, sdgc_bench_exe]
+if python3.found()
+  test('suite', python3, args: files('suite.py'), env: suite_env, depends: all_programs, timeout: 120)
+endif
+
+# `meson install --destdir` into a folder, then every installed program run
+# from another one; sdgc-bench finds the installed office example.
+meson_prog = find_program('meson', required: false)
+installed_env = environment()
+installed_env.set('SDGC_BUILD_ROOT', meson.project_build_root())
+installed_env.set('SDGC_PREFIX', get_option('prefix'))
+installed_env.set('SDGC_BINDIR', get_option('bindir'))
+installed_env.set('SDGC_DATADIR', get_option('datadir'))
+installed_env.set('SDGC_MANDIR', get_option('mandir'))
+installed_env.set('SDGC_VERSION', meson.project_version())
+if meson_prog.found()
+  installed_env.set('MESON', meson_prog.full_path())
+endif
+test('installed', find_program('test_installed.sh'), env: installed_env, depends: all_programs,
+  timeout: 300)

@@ -9,7 +9,7 @@
  *   - --json - puts the JSON alone on standard output;
  *   - --compare of a report with itself: every ratio 1;
  *   - --help (0, standard output), a usage error (2), and a report for
- *     --compare that does not parse (1, naming the file);
+ *     --compare that does not parse (65) or is not there (66), named;
  *   - run() with trace_only: every frame rendered, counted in the stats,
  *     and nothing written -- the output folder is never created. */
 #include <dirent.h>
@@ -157,7 +157,7 @@ static void json_dash_puts_the_report_alone_on_stdout(void **state)
 	run_result_finish(&r);
 }
 
-static void help_is_0_usage_errors_2_unparsable_report_1(void **state)
+static void help_is_0_usage_errors_2_unparsable_report_65(void **state)
 {
 	(void)state;
 	struct run_result r = run_program(scratch, "sdgc-bench", "--help", NULL);
@@ -171,13 +171,19 @@ static void help_is_0_usage_errors_2_unparsable_report_1(void **state)
 	r = run_program(scratch, "sdgc-bench", "--compare", "one.json", NULL);
 	assert_int_equal(r.status, 2);
 	run_result_finish(&r);
-	/* A report that does not parse: 1, naming the file. */
-	char broken[300];
+	/* A report that does not parse: 65, naming the file; one that is
+	 * not there: 66, naming it. */
+	char broken[300], missing[300];
 	snprintf(broken, sizeof broken, "%s/broken.json", scratch);
 	spit(broken, "{\"frames\": ", 11);
 	r = run_program(scratch, "sdgc-bench", "--compare", broken, broken, NULL);
-	assert_int_equal(r.status, 1);
+	assert_int_equal(r.status, 65);
 	assert_non_null(strstr(r.err, "broken.json"));
+	run_result_finish(&r);
+	snprintf(missing, sizeof missing, "%s/missing.json", scratch);
+	r = run_program(scratch, "sdgc-bench", "--compare", missing, broken, NULL);
+	assert_int_equal(r.status, 66);
+	assert_non_null(strstr(r.err, "missing.json: No such file"));
 	run_result_finish(&r);
 }
 
@@ -234,7 +240,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(report_holds_every_stage_and_self_compare_is_one),
 		cmocka_unit_test(json_dash_puts_the_report_alone_on_stdout),
-		cmocka_unit_test(help_is_0_usage_errors_2_unparsable_report_1),
+		cmocka_unit_test(help_is_0_usage_errors_2_unparsable_report_65),
 		cmocka_unit_test(trace_only_renders_every_frame_and_writes_nothing),
 	};
 	return cmocka_run_group_tests_name("bench", tests, setup, teardown);

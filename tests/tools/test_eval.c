@@ -204,7 +204,7 @@ static void help_exits_0_and_usage_errors_2(void **state)
 	(void)state;
 	struct run_result r = run_program(root, "sdgc-eval", "--help", NULL);
 	assert_int_equal(r.status, 0);
-	assert_true(strncmp(r.out, "Usage: sdgc-eval", 16) == 0);
+	assert_true(strncmp(r.out, "usage: sdgc-eval", 16) == 0);
 	run_result_finish(&r);
 	r = run_program(root, "sdgc-eval", "--bogus", pred_dir, truth_dir, NULL);
 	assert_int_equal(r.status, 2);

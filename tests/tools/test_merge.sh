@@ -13,9 +13,12 @@ sed -e 's/resolution: \[512, 512\]/resolution: [32, 32]/' -e 's/subframes: 25/su
 render() { "$sdgc" "$work/office.yaml" -n 12 -j 1 "$@" >/dev/null 2>&1; }
 
 # Shard 2 of 4 (frames 6..8) is missing: nothing is written, the gap and
-# its command are listed.
+# its command are listed, and the status is 75 (incomplete: render what
+# is missing, then merge again).
 for i in 0 1 3; do render --shard $i/4 -o "$work/ds"; done
-if "$merge" -n 12 --scene "$work/office.yaml" "$work/ds" 2> "$work/err"; then fail "merge of an incomplete dataset succeeded"; fi
+status=0
+"$merge" -n 12 --scene "$work/office.yaml" "$work/ds" 2> "$work/err" || status=$?
+[ "$status" = 75 ] || fail "merge of an incomplete dataset: exit $status, not 75: $(cat "$work/err")"
 grep -q '^  6-8  render them with:$' "$work/err" || fail "missing range not listed: $(cat "$work/err")"
 grep -q -- "--first 6 -n 3 -o $work/ds --resume" "$work/err" || fail "command not listed: $(cat "$work/err")"
 [ ! -e "$work/ds/frames.jsonl" ] || fail "frames.jsonl written for an incomplete dataset"
@@ -34,7 +37,9 @@ cmp "$work/single/frames.jsonl" "$work/ds/frames.jsonl" || fail "merged manifest
 # A deleted frame is reported, exactly that frame, with the command that
 # restores it; running the command makes the merge pass again.
 rm "$work/ds/depth/00000004.exr"
-if "$merge" -n 12 --scene "$work/office.yaml" "$work/ds" 2> "$work/err"; then fail "merge with a missing file succeeded"; fi
+status=0
+"$merge" -n 12 --scene "$work/office.yaml" "$work/ds" 2> "$work/err" || status=$?
+[ "$status" = 75 ] || fail "merge with a missing file: exit $status, not 75: $(cat "$work/err")"
 grep -q "claims depth/00000004.exr, which is missing" "$work/err" || fail "missing file not named: $(cat "$work/err")"
 [ "$(grep -c 'render them with' "$work/err")" -eq 1 ] && grep -q '^  4-4  render them with:$' "$work/err" ||
 	fail "not exactly frame 4 reported: $(cat "$work/err")"
@@ -70,13 +75,16 @@ fi
 render --first 6 -n 3 -o "$work/huge"
 status=0
 timeout -s KILL 20 "$merge" -n 1000000000000 "$work/huge" 2> "$work/err" || status=$?
-[ "$status" = 1 ] || fail "-n 10^12: exit $status, not 1 (137: it ran out of time): $(cat "$work/err")"
+[ "$status" = 75 ] || fail "-n 10^12: exit $status, not 75 (137: it ran out of time): $(cat "$work/err")"
 grep -q '^  0-5  render them with:$' "$work/err" && grep -q '^  9-999999999999  render them with:$' "$work/err" ||
 	fail "-n 10^12: the gaps are not listed: $(cat "$work/err")"
 
-# Two different lines for one frame: two datasets mixed.
+# Two different lines for one frame: two datasets mixed, bad data (65),
+# which rendering again would not mend.
 sed 's/"seed":0/"seed":1/' "$work/ds/frames.shard-00001-of-00004.jsonl" > "$work/ds/frames.jsonl"
-if "$merge" -n 12 "$work/ds" 2> "$work/err"; then fail "merge of mixed datasets succeeded"; fi
+status=0
+"$merge" -n 12 "$work/ds" 2> "$work/err" || status=$?
+[ "$status" = 65 ] || fail "merge of mixed datasets: exit $status, not 65: $(cat "$work/err")"
 grep -q "two datasets are mixed" "$work/err" || fail "mixing not reported: $(cat "$work/err")"
 
 # A different class table in the folder: sdgc refuses to write into it.

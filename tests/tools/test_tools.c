@@ -16,9 +16,10 @@
  *     found in it, row below row, at a constant pitch;
  *   - sdgc-report: one HTML page with its SVG charts, no scripts and no
  *     outside resources, and sample frames whose base64 PNGs decode;
- *   - every tool: --help (0, to standard output) and a truncated manifest
- *     line (65, naming the file and line); the image readers a missing file
- *     (66, naming it); two tools a usage error (2: one shared code path). */
+ *   - every tool: a truncated manifest line (65, naming the file and
+ *     line); the image readers a missing file (66, naming it). (--help,
+ *     --version and usage errors, the same in every program, are
+ *     tests/tools/suite.py's.) */
 #include <jansson.h>
 #include <math.h>
 #include <setjmp.h>
@@ -380,7 +381,7 @@ static char *label_file(const char *yolo, const json_t *frame)
 
 static void run_yolo(const char *out, bool segment)
 {
-	struct run_result r = segment ? run_program(root, "sdgc-yolo", "-s", "-o", out, ds, NULL)
+	struct run_result r = segment ? run_program(root, "sdgc-yolo", "--segment", "-o", out, ds, NULL)
 				      : run_program(root, "sdgc-yolo", "-o", out, ds, NULL);
 	if (r.status)
 		fprintf(stderr, "%s", r.err);
@@ -830,44 +831,6 @@ static void missing_file_exits_66_naming_it(void **state)
 	run_result_finish(&r);
 }
 
-/* --help for every tool. Usage errors go through one function
- * (tool_usage_error), so two tools show them: each run of a tool that
- * reads images costs a quarter second of OpenImageIO start-up. */
-static void help_exits_0_and_usage_errors_2(void **state)
-{
-	(void)state;
-	enum { TOOLS = sizeof all_tools / sizeof *all_tools };
-	static const char *const help[] = {"--help", NULL}, *const bogus[] = {"--no-such-option", NULL},
-				 *const none[] = {NULL};
-	static const char *const some[2] = {"sdgc-yolo", "sdgc-split"};
-	struct started s[TOOLS + 4];
-	for (size_t i = 0; i < TOOLS; i++) {
-		char tag[64];
-		snprintf(tag, sizeof tag, "help%zu", i);
-		s[i] = start_program(root, tag, all_tools[i], help);
-	}
-	for (size_t i = 0; i < 2; i++) {
-		char tag[64];
-		snprintf(tag, sizeof tag, "bogus%zu", i);
-		s[TOOLS + 2 * i] = start_program(root, tag, some[i], bogus);
-		snprintf(tag, sizeof tag, "none%zu", i);
-		s[TOOLS + 2 * i + 1] = start_program(root, tag, some[i], none);
-	}
-	for (size_t i = 0; i < TOOLS; i++) {
-		struct run_result r = finish_program(&s[i]);
-		assert_int_equal(r.status, 0);
-		assert_true(strncmp(r.out, "Usage: ", 7) == 0);
-		assert_non_null(strstr(r.out, all_tools[i]));
-		run_result_finish(&r);
-	}
-	for (size_t i = TOOLS; i < TOOLS + 4; i++) {
-		struct run_result r = finish_program(&s[i]);
-		assert_int_equal(r.status, 2);
-		assert_non_null(strstr(r.err, "Try '"));
-		run_result_finish(&r);
-	}
-}
-
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -881,7 +844,6 @@ int main(void)
 		cmocka_unit_test(report_is_self_contained),
 		cmocka_unit_test(truncated_manifest_line_exits_65_naming_the_line),
 		cmocka_unit_test(missing_file_exits_66_naming_it),
-		cmocka_unit_test(help_exits_0_and_usage_errors_2),
 	};
 	return cmocka_run_group_tests_name("sdgc tools on a rendered dataset", tests, setup, teardown);
 }
