@@ -121,7 +121,61 @@ static bool check_camera_choices(struct dsl_ctx *ctx, const struct node *node, c
 	return true;
 }
 
-/* The lens: focal_length: dist (mm, > 0), sensor_height?: number (mm, default 24). */
+/* A dim-1 distribution of `at` that is 0 unless the scene gives it. */
+static struct plan_dist zero_dist(const char *at, const char *what)
+{
+	char path[DSL_PATH_MAX];
+	return (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1,
+				  .stream = rng_stream_of(dsl_path(path, "%s.%s", at, what))};
+}
+
+/* distortion -> { k1?: dist, k2?: dist, p1?: dist, p2?: dist, k3?: dist }
+ *               (OpenCV's coefficients, each 0 unless given) */
+static bool lower_distortion(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
+			     const char *at)
+{
+	static const char *const names[5] = {"k1", "k2", "p1", "p2", "k3"};
+	static const char *const keys[] = {"k1?", "k2?", "p1?", "p2?", "k3?", NULL};
+	char path[DSL_PATH_MAX], where[DSL_PATH_MAX];
+	dsl_path(where, "%s.distortion", at);
+	if (!dsl_want_map(ctx, node, where))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, where, keys);
+	cam->distorted = true;
+	for (int i = 0; i < 5; i++) {
+		const struct node *v = dsl_lookup(node, names[i]);
+		cam->distortion[i] = zero_dist(where, names[i]);
+		if (v)
+			ok = dsl_dist(ctx, v, dsl_path(path, "%s.%s", where, names[i]), 1, RANGE_ANY,
+				      &cam->distortion[i]) && ok;
+	}
+	return ok;
+}
+
+/* principal_point -> { x?: dist, y?: dist } (pixels from the image centre,
+ *                     x right, y down; each 0 unless given) */
+static bool lower_principal_point(struct dsl_ctx *ctx, const struct node *node,
+				  struct plan_camera *cam, const char *at)
+{
+	static const char *const keys[] = {"x?", "y?", NULL};
+	char path[DSL_PATH_MAX], where[DSL_PATH_MAX];
+	dsl_path(where, "%s.principal_point", at);
+	if (!dsl_want_map(ctx, node, where))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, where, keys);
+	const struct node *v;
+	cam->principal_offset = true;
+	cam->principal_x = zero_dist(where, "x");
+	cam->principal_y = zero_dist(where, "y");
+	if ((v = dsl_lookup(node, "x")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.x", where), 1, RANGE_ANY, &cam->principal_x) && ok;
+	if ((v = dsl_lookup(node, "y")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.y", where), 1, RANGE_ANY, &cam->principal_y) && ok;
+	return ok;
+}
+
+/* The lens: focal_length: dist (mm, > 0), sensor_height?: number (mm,
+ * default 24), distortion?, principal_point?. */
 static bool lower_lens(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
 		       const char *at)
 {
@@ -135,6 +189,10 @@ static bool lower_lens(struct dsl_ctx *ctx, const struct node *node, struct plan
 		cam->use_focal = true;
 		ok = dsl_dist(ctx, v, dsl_path(path, "%s.focal_length", at), 1, RANGE_ABOVE(0), &cam->focal_mm) && ok;
 	}
+	if ((v = dsl_lookup(node, "distortion")))
+		ok = lower_distortion(ctx, v, cam, at) && ok;
+	if ((v = dsl_lookup(node, "principal_point")))
+		ok = lower_principal_point(ctx, v, cam, at) && ok;
 	return ok;
 }
 
@@ -167,12 +225,14 @@ static bool lower_one_camera(struct dsl_ctx *ctx, const struct node *node, struc
 }
 
 /* camera -> { fov_y?: number | focal_length?: dist, sensor_height?: number,
+ *             distortion?: distortion, principal_point?: principal_point,
  *             position: dist3 | orbit: orbit, look_at: dist3, up?: vec3, roll?: dist }
  *           (fov_y in degrees, between 0 and 180 exclusive; roll in degrees) */
 bool dsl_lower_camera(struct dsl_ctx *ctx, const struct node *node)
 {
-	static const char *const keys[] = {"fov_y?", "focal_length?", "sensor_height?", "position?",
-					   "orbit?", "look_at?", "up?", "roll?", NULL};
+	static const char *const keys[] = {"fov_y?", "focal_length?", "sensor_height?", "distortion?",
+					   "principal_point?", "position?", "orbit?", "look_at?",
+					   "up?", "roll?", NULL};
 	if (!dsl_want_map(ctx, node, "camera"))
 		return false;
 	return lower_one_camera(ctx, node, &ctx->plan->cameras[0], "camera", keys);
@@ -219,8 +279,9 @@ static bool lower_follow(struct dsl_ctx *ctx, const struct node *node, const str
  * one --plan and the single-view tools see first. */
 bool dsl_lower_cameras(struct dsl_ctx *ctx, const struct node *node)
 {
-	static const char *const keys[] = {"name",  "fov_y?", "focal_length?", "sensor_height?", "position?",
-					   "orbit?", "look_at?", "up?", "roll?", "follow?", "offset?", NULL};
+	static const char *const keys[] = {"name", "fov_y?", "focal_length?", "sensor_height?",
+					   "distortion?", "principal_point?", "position?", "orbit?",
+					   "look_at?", "up?", "roll?", "follow?", "offset?", NULL};
 	struct plan *plan = ctx->plan;
 	struct names names;
 	if (!dsl_want_seq(ctx, node, "cameras"))

@@ -288,6 +288,13 @@ struct plan_camera {
 	 * and back axes; it keeps its own lens. */
 	int follows;
 	vec3 offset;
+	/* The lens's distortion in OpenCV's model, k1, k2, p1, p2, k3 (all
+	 * zero unless `distorted`), and the principal point's offset from the
+	 * image centre in pixels, x right and y down (zero unless
+	 * `principal_offset`). Each a dim-1 distribution. */
+	bool distorted, principal_offset;
+	struct plan_dist distortion[5];
+	struct plan_dist principal_x, principal_y;
 };
 
 struct plan_render {

@@ -106,7 +106,7 @@ static vec3 trace_path(const struct render_ctx *ctx, uint64_t pixel_key,
 	struct counters jitter;
 	path_make_counters(ctx, 0, &jitter);
 	float jx = path_random(ctx, &path, &jitter, 0), jy = path_random(ctx, &path, &jitter, 1);
-	path.dir = render_camera_ray(cam, (float)x + jx, (float)y + jy);
+	path.dir = camera_ray(cam, (float)x + jx, (float)y + jy);
 	struct embree_hit hit = trace_one(ctx, RENDER_RAYS_CAMERA, path.origin, path.dir);
 	struct vertex v;
 	if (!path_arrive(ctx, &path, &hit, &v))

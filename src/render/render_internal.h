@@ -13,6 +13,7 @@
 #include <stdint.h>
 
 #include "bsdf.h"
+#include "camera.h"
 #include "clock.h"
 #include "embree.h"
 #include "frame.h"
@@ -222,15 +223,5 @@ void render_truth_block(const struct render_ctx *ctx, int x0, int y0, int x1, in
 /* After the whole mask is done: per-instance stats, visible fractions and
  * projected 3D boxes. Parallel over instances, deterministic. */
 void render_truth_instances(const struct render_ctx *ctx, int threads);
-
-/* Direction of the ray through image point (px, py), in pixels from the
- * top-left corner: the pinhole looks down -back, +y of the image is down. */
-static inline vec3 render_camera_ray(const struct frame_camera *cam, float px, float py)
-{
-	vec3 d = v3_sub(v3_add(v3_scale(cam->right, (px - cam->cx) / cam->fx),
-			       v3_scale(cam->true_up, (cam->cy - py) / cam->fy)),
-			cam->back);
-	return v3_norm(d);
-}
 
 #endif

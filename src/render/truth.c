@@ -52,7 +52,7 @@ void render_truth_block(const struct render_ctx *ctx, int x0, int y0, int x1, in
 	uint32_t n = 0;
 	for (int y = y0; y < y1; y++)
 		for (int x = x0; x < x1; x++, n++) {
-			dirs[n] = render_camera_ray(cam, (float)x + 0.5f, (float)y + 0.5f);
+			dirs[n] = camera_ray(cam, (float)x + 0.5f, (float)y + 0.5f);
 			embree_packet_set(&rays, n, cam->position, dirs[n], INFINITY);
 			rays.active |= 1u << n;
 		}
@@ -75,13 +75,37 @@ static void project_box(const struct plan_asset *asset, const struct frame_insta
 				(c & 2) ? asset->bounds_max.y : asset->bounds_min.y,
 				(c & 4) ? asset->bounds_max.z : asset->bounds_min.z);
 		vec3 w = xform_point(&fi->to_world, local);
-		vec3 d = v3_sub(w, cam->position);
-		float depth = -v3_dot(d, cam->back);
-		float u = cam->cx + cam->fx * v3_dot(d, cam->right) / depth;
-		float v = cam->cy - cam->fy * v3_dot(d, cam->true_up) / depth;
+		float u, v, depth;
+		camera_project(cam, w, &u, &v, &depth);
 		s->box3d_world[c] = w;
 		s->box3d_image[c] = v3(u, v, depth);
 	}
+}
+
+/* Through a distorting lens the box's straight edges are curves, which
+ * may bulge past its corners' bounds: the bounds of EDGE_POINTS points
+ * along each of its 12 edges as well, the corners included. False: one
+ * is behind the camera. */
+enum { EDGE_POINTS = 16 };
+
+static bool distorted_box_bounds(const struct slot_instance_stats *s, const struct frame_camera *cam,
+				 float *lo_u, float *lo_v, float *hi_u, float *hi_v)
+{
+	for (int a = 0; a < 8; a++)
+		for (int axis = 1; axis < 8; axis <<= 1) {
+			if (a & axis)
+				continue; /* each edge once, from its lower corner */
+			vec3 p0 = s->box3d_world[a], p1 = s->box3d_world[a | axis];
+			for (int i = 0; i <= EDGE_POINTS; i++) {
+				float t = (float)i / EDGE_POINTS, u, v, depth;
+				camera_project(cam, v3_add(p0, v3_scale(v3_sub(p1, p0), t)), &u, &v, &depth);
+				if (!(depth > 1e-6f))
+					return false;
+				*lo_u = fminf(*lo_u, u), *hi_u = fmaxf(*hi_u, u);
+				*lo_v = fminf(*lo_v, v), *hi_v = fmaxf(*hi_v, v);
+			}
+		}
+	return true;
 }
 
 /* The pixels whose centres the projected box can cover: [x0, x1) x [y0, y1). */
@@ -97,6 +121,8 @@ static void box_pixels(const struct slot_instance_stats *s, const struct frame_c
 		lo_u = fminf(lo_u, p.x), hi_u = fmaxf(hi_u, p.x);
 		lo_v = fminf(lo_v, p.y), hi_v = fmaxf(hi_v, p.y);
 	}
+	if (cam->distorted && !distorted_box_bounds(s, cam, &lo_u, &lo_v, &hi_u, &hi_v))
+		return;
 	/* A pixel centre is at i + 0.5; one pixel of margin for rounding. */
 	int a = (int)floorf(lo_u) - 1, b = (int)ceilf(hi_u) + 1;
 	int c = (int)floorf(lo_v) - 1, d = (int)ceilf(hi_v) + 1;
@@ -117,7 +143,7 @@ static uint32_t unoccluded_pixels(const struct render_ctx *ctx, int instance,
 	int n = 0;
 	for (int y = y0; y < y1; y++)
 		for (int x = x0; x < x1; x++) {
-			dirs[n++] = render_camera_ray(cam, (float)x + 0.5f, (float)y + 0.5f);
+			dirs[n++] = camera_ray(cam, (float)x + 0.5f, (float)y + 0.5f);
 			if (n == 16) {
 				count += (uint32_t)embree_occluded16_solo(ctx->embree, instance, cam->position, dirs, n);
 				n = 0;

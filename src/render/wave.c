@@ -394,7 +394,7 @@ static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int
 	for (int y = block->y0, k = 0; y < block->y1; y++)
 		for (int x = block->x0; x < block->x1; x++, k++) {
 			struct path *path = &paths[k];
-			path->dir = render_camera_ray(cam, (float)x + jx[k], (float)y + jy[k]);
+			path->dir = camera_ray(cam, (float)x + jx[k], (float)y + jy[k]);
 			embree_packet_set(&rays, (int)k, cam->position, path->dir, INFINITY);
 		}
 	struct embree_hit hits[16];

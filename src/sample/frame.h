@@ -24,10 +24,15 @@ struct frame_camera {
 	/* Camera-to-world rotation columns: right (+X), up (+Y), back (+Z). */
 	vec3 right, true_up, back;
 	float fov_y_deg;
-	/* Intrinsics in pixels, principal point at the image centre; pixel
-	 * (i, j) has its centre at (i + 0.5, j + 0.5). */
+	/* Intrinsics in pixels (the principal point at the image centre
+	 * unless the scene moves it); pixel (i, j) has its centre at
+	 * (i + 0.5, j + 0.5). */
 	float fx, fy, cx, cy;
 	int width, height;
+	/* OpenCV's lens distortion (k1, k2, p1, p2, k3; camera.h); `distorted`
+	 * when any is not zero, else the camera is an ideal pinhole. */
+	float distortion[5];
+	bool distorted;
 };
 
 struct frame_sphere_light {

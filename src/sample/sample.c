@@ -154,6 +154,15 @@ static void sample_camera(const struct plan *plan, const struct plan_camera *pc,
 	cam->fx = cam->fy; /* square pixels */
 	cam->cx = 0.5f * (float)cam->width;
 	cam->cy = 0.5f * (float)cam->height;
+	if (pc->principal_offset) {
+		cam->cx += sample_dist(&pc->principal_x, seed, index, 0).x;
+		cam->cy += sample_dist(&pc->principal_y, seed, index, 0).x;
+	}
+	cam->distorted = false;
+	for (int i = 0; i < 5; i++) {
+		cam->distortion[i] = pc->distorted ? sample_dist(&pc->distortion[i], seed, index, 0).x : 0.0f;
+		cam->distorted = cam->distorted || cam->distortion[i] != 0.0f;
+	}
 }
 
 /* ---- Lights ------------------------------------------------------------- */

@@ -61,6 +61,41 @@ static json_t *vec(vec3 v)
 	return a;
 }
 
+/* n numbers as a JSON array, NULL when out of memory. */
+static json_t *reals(const double *x, int n)
+{
+	json_t *r = json_array();
+	bool ok = r != NULL;
+	for (int i = 0; r && i < n; i++)
+		append(r, real(x[i]), &ok);
+	if (!ok) {
+		json_decref(r);
+		return NULL;
+	}
+	return r;
+}
+
+/* The intrinsics and distortion as OpenCV takes them: K with the
+ * principal point in OpenCV's convention, where pixel (i, j)'s centre is
+ * at (i, j) rather than (i + 0.5, j + 0.5), and (k1, k2, p1, p2, k3), so
+ * cv2.undistort(image, K, distortion) gives the pinhole image. */
+static void put_opencv(json_t *cam, const struct frame_camera *c, bool *ok)
+{
+	json_t *k = json_array();
+	if (!k) {
+		*ok = false;
+		return;
+	}
+	const double rows[3][3] = {{c->fx, 0, c->cx - 0.5}, {0, c->fy, c->cy - 0.5}, {0, 0, 1}};
+	for (int i = 0; i < 3; i++)
+		append(k, reals(rows[i], 3), ok);
+	put(cam, "K", k, ok);
+	double d[5];
+	for (int i = 0; i < 5; i++)
+		d[i] = c->distortion[i];
+	put(cam, "distortion", reals(d, 5), ok);
+}
+
 static json_t *row4(double a, double b, double c, double d)
 {
 	json_t *r = json_array();
@@ -195,6 +230,7 @@ static json_t *camera_json(const struct frame_camera *c)
 	put(cam, "fy", real(c->fy), &ok);
 	put(cam, "cx", real(c->cx), &ok);
 	put(cam, "cy", real(c->cy), &ok);
+	put_opencv(cam, c, &ok);
 	put(cam, "position", vec(c->position), &ok);
 	put(cam, "look_at", vec(c->look_at), &ok);
 	append(m, row4(c->right.x, c->true_up.x, c->back.x, c->position.x), &ok);

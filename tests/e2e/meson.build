@@ -41,6 +41,10 @@ if python3_e2e.found()
   # the EXR as OpenEXR reads it; skipped where one of them is missing.
   test('depth_readers', python3_e2e, args: files('depth_readers.py'), env: test_env,
     depends: sdgc_exe, timeout: 120)
+  # A distorting lens against OpenCV's own undistortion and projection of
+  # a rendered checkerboard (OpenCV from PyPI; skipped without it).
+  test('lens_distortion', python3_e2e, args: files('lens_distortion.py'), env: test_env,
+    depends: sdgc_exe, timeout: 120)
 endif
 
 # The memory estimate of --check against the measured peak, for 10 to
