@@ -1,18 +1,23 @@
 /* asset_store.c: what the asset lowerers put into the plan -- images,
- * loaded once, room for more assets, and each asset's bounds.
+ * loaded once, sets of them to draw from, room for more assets, and each
+ * asset's bounds.
  *
  * geometry.c (materials, primitive assets) and meshes.c (mesh files) both
  * store what they lower through these, so neither has to call the other:
  * geometry.c hands a mesh asset to meshes.c, and nothing comes back. */
 #include "lower.h"
 
+#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
 
 #include "image_io.h"
 #include "plan_limits.h"
+#include "rng.h"
 
 /* ---- Images ------------------------------------------------------------ */
 
@@ -37,6 +42,24 @@ struct dsl_texture_cache {
 	const char *key;
 	const struct plan_texture *texture;
 };
+
+/* Enter `t` in plan->textures, every image of the run, growing the table
+ * by doubling (--check counts their memory from it). */
+static bool note_texture(struct plan *plan, const struct plan_texture *t)
+{
+	int count = plan->texture_count;
+	if ((count & (count - 1)) == 0) { /* 0, 1, 2, 4, ...: full */
+		int cap = count ? 2 * count : 4;
+		const struct plan_texture **grown = arena_alloc(&plan->arena, (size_t)cap * sizeof(*grown));
+		if (!grown)
+			return false;
+		if (count)
+			memcpy(grown, plan->textures, (size_t)count * sizeof(*grown));
+		plan->textures = grown;
+	}
+	plan->textures[plan->texture_count++] = t;
+	return true;
+}
 
 /* Load the image `file` (a path already resolved) once, into the plan's
  * arena, for a material's texture, a dome's environment or the texture a
@@ -67,9 +90,11 @@ const struct plan_texture *dsl_load_image(struct dsl_ctx *ctx, const struct node
 	float *texels = arena_alloc(&ctx->plan->arena, (size_t)w * (size_t)h * 3 * sizeof(float));
 	const char *path = arena_strdup(&ctx->plan->arena, file);
 	bool ok = c && t && texels && path && (c->key = arena_strdup(ctx->scratch, key));
+	ok = ok && note_texture(ctx->plan, t);
 	if (ok) {
 		memcpy(texels, rgb, (size_t)w * (size_t)h * 3 * sizeof(float));
-		*t = (struct plan_texture){.path = path, .width = w, .height = h, .rgb = texels};
+		*t = (struct plan_texture){.path = path, .name = dsl_input_name(ctx, path), .width = w,
+					   .height = h, .rgb = texels};
 		*c = (struct dsl_texture_cache){.next = ctx->texture_cache, .key = c->key, .texture = t};
 		ctx->texture_cache = c;
 	}
@@ -87,6 +112,132 @@ const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct no
 		return NULL;
 	snprintf(what, sizeof what, "the image for %s", path);
 	return dsl_load_image(ctx, node, dsl_scene_file(ctx, name), what);
+}
+
+/* ---- Folders and sets of images ---------------------------------------- */
+
+static int compare_strings(const void *a, const void *b)
+{
+	return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+int dsl_list_folder(struct dsl_ctx *ctx, const char *folder, bool (*wanted)(const char *name),
+		    const char ***out)
+{
+	DIR *dir = opendir(folder);
+	int count = 0, cap = 16;
+	const char **files = dir ? malloc((size_t)cap * sizeof(*files)) : NULL;
+	for (struct dirent *e; files && (e = readdir(dir));) {
+		if (e->d_name[0] == '.' || !wanted(e->d_name))
+			continue;
+		if (count == cap) {
+			const char **more = realloc(files, (size_t)(cap *= 2) * sizeof(*files));
+			if (!more) {
+				free(files);
+				files = NULL;
+				break;
+			}
+			files = more;
+		}
+		char *path = arena_alloc(&ctx->plan->arena, strlen(folder) + strlen(e->d_name) + 2);
+		if (path)
+			sprintf(path, "%s%s%s", folder, folder[strlen(folder) - 1] == '/' ? "" : "/", e->d_name);
+		files[count++] = path;
+	}
+	if (dir)
+		closedir(dir);
+	if (files)
+		qsort(files, (size_t)count, sizeof(*files), compare_strings);
+	*out = files;
+	return files ? count : -1;
+}
+
+/* The image files a folder of textures or skies holds, by their ending. */
+static bool is_image_file(const char *name)
+{
+	static const char *const endings[] = {".png", ".jpg", ".jpeg", ".exr", ".hdr", ".tif", ".tiff", NULL};
+	size_t n = strlen(name);
+	for (const char *const *e = endings; *e; e++)
+		if (n > strlen(*e) && strcasecmp(name + n - strlen(*e), *e) == 0)
+			return true;
+	return false;
+}
+
+static bool is_folder(const char *path)
+{
+	struct stat st;
+	return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+/* Room for `count` images with equal weights, in the plan's arena. */
+static bool set_alloc(struct dsl_ctx *ctx, int count, struct plan_texture_set *set)
+{
+	set->count = count;
+	set->items = arena_alloc(&ctx->plan->arena, (size_t)count * sizeof(*set->items));
+	set->cumulative = dsl_equal_weights(ctx, count);
+	return set->items && set->cumulative;
+}
+
+/* Every image of the folder `folder` (resolved), sorted by name. */
+static bool load_folder(struct dsl_ctx *ctx, const struct node *node, const char *folder,
+			const char *path, struct plan_texture_set *set)
+{
+	const char **files = NULL;
+	char what[DSL_PATH_MAX + 16];
+	int count = dsl_list_folder(ctx, folder, is_image_file, &files);
+	bool ok = count > 0 && set_alloc(ctx, count, set);
+	if (count == 0)
+		diag_error(ctx->diag, dsl_at(ctx, node), "the folder '%s' for %s holds no image "
+			   "(.png, .jpg, .jpeg, .exr, .hdr, .tif, .tiff)", folder, path);
+	else if (count < 0)
+		diag_error(ctx->diag, dsl_at(ctx, node), "cannot read the folder '%s' for %s", folder, path);
+	snprintf(what, sizeof what, "an image of %s", path);
+	for (int i = 0; ok && i < count; i++)
+		ok = (set->items[i] = dsl_load_image(ctx, node, files[i], what)) != NULL;
+	free(files);
+	return ok;
+}
+
+/* {choice: [file, ...], weights?: [w, ...]}: each file relative to the scene. */
+static bool load_choice(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			struct plan_texture_set *set)
+{
+	static const char *const keys[] = {"choice", "weights?", NULL};
+	char item_path[DSL_PATH_MAX];
+	const struct node *list = dsl_lookup(node, "choice"), *weights = dsl_lookup(node, "weights");
+	bool ok = dsl_check_keys(ctx, node, path, keys);
+	if (!list || !dsl_want_seq(ctx, list, dsl_path(item_path, "%s.choice", path)))
+		return false;
+	if (list->count == 0) {
+		diag_error(ctx->diag, dsl_at(ctx, list), "%s.choice is empty", path);
+		return false;
+	}
+	if (!set_alloc(ctx, list->count, set))
+		return false;
+	int i = 0;
+	node_each(item, list) {
+		dsl_path(item_path, "%s.choice[%d]", path, i);
+		ok = (set->items[i++] = dsl_load_texture(ctx, item, item_path)) && ok;
+	}
+	if (weights)
+		ok = dsl_weights(ctx, weights, dsl_path(item_path, "%s.weights", path), list->count,
+				 &set->cumulative) && ok;
+	return ok;
+}
+
+bool dsl_load_texture_set(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			  struct plan_texture_set *set)
+{
+	*set = (struct plan_texture_set){.stream = rng_stream_of(path)};
+	if (node->kind == NODE_MAP)
+		return load_choice(ctx, node, path, set);
+	const char *name;
+	if (!dsl_string(ctx, node, path, &name))
+		return false;
+	const char *file = dsl_scene_file(ctx, name);
+	if (is_folder(file))
+		return load_folder(ctx, node, file, path, set);
+	return set_alloc(ctx, 1, set) && (set->items[0] = dsl_load_texture(ctx, node, path));
 }
 
 /* ---- The asset table --------------------------------------------------- */

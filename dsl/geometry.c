@@ -17,11 +17,12 @@
 
 
 /* material -> { diffuse: dist3, roughness?: dist, metallic?: dist,
- *               emission?: dist3, texture?: string }
+ *               emission?: dist3, texture?: texture set }
  *   (diffuse: linear RGB base colour, each in [0, 1]; roughness and
  *    metallic in [0, 1], naming either adds the GGX lobe; emission:
  *    radiance, each at least 0; texture: an image whose colour multiplies
- *    diffuse, relative to the scene file) */
+ *    diffuse, relative to the scene file, or a folder or choice of them,
+ *    drawn per instance: dsl_load_texture_set) */
 static bool lower_material(struct dsl_ctx *ctx, const struct node *node, struct plan_material *m)
 {
 	static const char *const keys[] = {"diffuse", "roughness?", "metallic?", "emission?",
@@ -51,7 +52,7 @@ static bool lower_material(struct dsl_ctx *ctx, const struct node *node, struct 
 		ok = dsl_dist(ctx, v, dsl_path(path, "%s.emission", where), 3, RANGE_AT_LEAST(0),
 			      &m->emission) && ok;
 	if ((v = dsl_lookup(node, "texture")))
-		ok = (m->texture = dsl_load_texture(ctx, v, dsl_path(path, "%s.texture", where))) && ok;
+		ok = dsl_load_texture_set(ctx, v, dsl_path(path, "%s.texture", where), &m->texture) && ok;
 	return ok;
 }
 

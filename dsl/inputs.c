@@ -25,9 +25,7 @@ static size_t scene_folder_length(const char *scene)
 	return slash ? (size_t)(slash - scene) + 1 : 0;
 }
 
-/* `file` as the identity names it: relative to the scene's folder when
- * it is inside it. */
-static const char *input_name(const struct dsl_ctx *ctx, const char *file)
+const char *dsl_input_name(const struct dsl_ctx *ctx, const char *file)
 {
 	size_t n = scene_folder_length(ctx->file);
 	return n && strncmp(file, ctx->file, n) == 0 ? file + n : file;
@@ -95,7 +93,7 @@ static bool note_materials(struct dsl_ctx *ctx, const struct node *at, const cha
 
 bool dsl_note_input(struct dsl_ctx *ctx, const struct node *at, const char *file)
 {
-	const char *name = input_name(ctx, file);
+	const char *name = dsl_input_name(ctx, file);
 	if (noted(ctx->plan, name))
 		return true;
 	uint64_t hash;

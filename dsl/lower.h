@@ -195,6 +195,17 @@ const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct no
  * "cannot read <what>" at `at`. */
 const struct plan_texture *dsl_load_image(struct dsl_ctx *ctx, const struct node *at,
 					  const char *file, const char *what);
+/* texture -> file | folder | {choice: [file, ...], weights?: [w, ...]}:
+ * one image, every image of a folder (sorted by name, equal weights) or a
+ * weighted choice, each loaded once; `path` is also the set's stream. */
+bool dsl_load_texture_set(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			  struct plan_texture_set *set);
+/* Every file of `folder` whose name `wanted` accepts, hidden ones left
+ * out, sorted by name so a set is the same on every machine. Returns the
+ * count, *out malloc'ed (the paths in the plan's arena), or -1 when the
+ * folder cannot be read. */
+int dsl_list_folder(struct dsl_ctx *ctx, const char *folder, bool (*wanted)(const char *name),
+		    const char ***out);
 /* Room for `more` assets after plan->asset_count (moves plan->assets). */
 bool dsl_reserve_assets(struct dsl_ctx *ctx, int more);
 /* An asset's bounds, from its parts. */
@@ -206,5 +217,8 @@ void dsl_asset_bounds(struct plan_asset *asset);
  * identity; a file that cannot be read is an error at `at`. An OBJ's
  * material files (`mtllib`) are noted with it. */
 bool dsl_note_input(struct dsl_ctx *ctx, const struct node *at, const char *file);
+/* `file` as the identity names it: relative to the scene's folder when it
+ * is inside it (a pointer into `file`). */
+const char *dsl_input_name(const struct dsl_ctx *ctx, const char *file);
 
 #endif

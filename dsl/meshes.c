@@ -15,7 +15,6 @@
  * line, never a crash of the compiler. */
 #include "lower.h"
 
-#include <dirent.h>
 #include <errno.h>
 #include <glob.h>
 #include <stdio.h>
@@ -53,42 +52,6 @@ static bool is_mesh_file(const char *name)
 	return dsl_mesh_format_supported(name);
 }
 
-static int compare_strings(const void *a, const void *b)
-{
-	return strcmp(*(const char *const *)a, *(const char *const *)b);
-}
-
-/* Every mesh file in a folder, sorted, so a set is the same on every machine. */
-static int list_folder(struct dsl_ctx *ctx, const char *folder, const char ***out)
-{
-	DIR *dir = opendir(folder);
-	int count = 0, cap = 16;
-	const char **files = dir ? malloc((size_t)cap * sizeof(*files)) : NULL;
-	for (struct dirent *e; files && (e = readdir(dir));) {
-		if (e->d_name[0] == '.' || !is_mesh_file(e->d_name))
-			continue;
-		if (count == cap) {
-			const char **more = realloc(files, (size_t)(cap *= 2) * sizeof(*files));
-			if (!more) {
-				free(files);
-				files = NULL;
-				break;
-			}
-			files = more;
-		}
-		char *path = arena_alloc(&ctx->plan->arena, strlen(folder) + strlen(e->d_name) + 2);
-		if (path)
-			sprintf(path, "%s%s%s", folder, folder[strlen(folder) - 1] == '/' ? "" : "/", e->d_name);
-		files[count++] = path;
-	}
-	if (dir)
-		closedir(dir);
-	if (files)
-		qsort(files, (size_t)count, sizeof(*files), compare_strings);
-	*out = files;
-	return files ? count : -1;
-}
-
 static int list_glob(struct dsl_ctx *ctx, const char *pattern, const char ***out)
 {
 	glob_t g;
@@ -113,7 +76,7 @@ static int mesh_files(struct dsl_ctx *ctx, const char *path, const char ***files
 	*is_set = strpbrk(path, "*?[") != NULL;
 	if (!*is_set && stat(path, &st) == 0 && S_ISDIR(st.st_mode)) {
 		*is_set = true;
-		return list_folder(ctx, path, files);
+		return dsl_list_folder(ctx, path, is_mesh_file, files);
 	}
 	if (*is_set)
 		return list_glob(ctx, path, files);

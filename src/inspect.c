@@ -95,8 +95,8 @@ enum {
 	EMBREE_INSTANCE_BYTES = 640, /* an instance in a top-level scene, with its share of the tree */
 	EMBREE_SOLO_BYTES = 4200,    /* a twin alone in a committed scene (embree.c) */
 	EMBREE_STATE_BYTES = 100,    /* embree.c's transform, normal matrix and flag  */
-	MANIFEST_TREE_BYTES = 4000,  /* jansson's objects while a writer builds a line */
-	MANIFEST_TEXT_BYTES = 600,   /* the line's text, until the reorder buffer writes it */
+	MANIFEST_TREE_BYTES = 7000,  /* jansson's objects while a writer builds a line */
+	MANIFEST_TEXT_BYTES = 800,   /* the line's text, until the reorder buffer writes it */
 };
 
 /* What the libraries and threads add once the run starts, whatever the
@@ -175,6 +175,19 @@ static void print_assets(FILE *out, const struct plan *plan)
 	}
 }
 
+/* The images the run holds (textures, skies, a mesh file's own), each
+ * loaded once however many materials or sets name it, and their texels'
+ * memory, which the program's share of the estimate includes (they are
+ * loaded when --check runs). */
+static void print_images(FILE *out, const struct plan *plan)
+{
+	double bytes = 0;
+	for (int t = 0; t < plan->texture_count; t++)
+		bytes += (double)plan->textures[t]->width * plan->textures[t]->height * 3 * sizeof(float);
+	if (plan->texture_count)
+		fprintf(out, "images: %d, %.1f MiB of texels\n", plan->texture_count, bytes / 1048576.0);
+}
+
 struct memory_estimate inspect_estimate_memory(const struct plan *plan, int slots, int threads)
 {
 	/* A slot holds, a pixel: rgb (3 bytes), linear rgb (12), semantic (2),
@@ -197,6 +210,7 @@ void inspect_print_summary(FILE *out, const struct plan *plan, int slots, int th
 	fprintf(out, "%s: ok\n", plan->scene_path);
 	print_classes(out, plan);
 	print_assets(out, plan);
+	print_images(out, plan);
 	int most = plan_max_instances(plan);
 	fprintf(out, "objects: %d, scatter groups: %d, at most %d %s a frame\n", plan->object_count,
 		plan->scatter_count, most, cli_plural(most, "instance", "instances"));

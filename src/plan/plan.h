@@ -82,8 +82,21 @@ struct plan_class {
  * image_io.h (8- and 16-bit files are sRGB-decoded, float files kept). */
 struct plan_texture {
 	const char *path;
+	const char *name; /* as dataset.json's inputs name it (relative to the
+	                     scene's folder when inside it): the manifest's */
 	int width, height;
 	float *rgb; /* 3 per texel, rows from the top */
+};
+
+/* Images to draw from: `count` textures with running weights ending in 1,
+ * drawn from stream `stream` (a material's per instance, with the
+ * instance's sub-stream). count 0: none; count 1: always that one, with
+ * no draw. */
+struct plan_texture_set {
+	int count;
+	const struct plan_texture **items;
+	const float *cumulative;
+	uint64_t stream;
 };
 
 /* Lambertian diffuse, optionally with a GGX glossy lobe, and emission.
@@ -99,7 +112,7 @@ struct plan_material {
 	struct plan_dist roughness; /* dim 1, [0, 1]; GGX alpha = roughness^2  */
 	struct plan_dist metallic;  /* dim 1, [0, 1]                           */
 	struct plan_dist emission;  /* dim 3, radiance W sr^-1 m^-2, >= 0      */
-	const struct plan_texture *texture; /* multiplies diffuse, or NULL     */
+	struct plan_texture_set texture; /* one multiplies diffuse; count 0: none */
 };
 
 /* ---- Assets ------------------------------------------------------------- */
@@ -366,6 +379,8 @@ struct plan {
 	struct plan_override *overrides; /* in the order given */
 	int input_count;
 	struct plan_input *inputs;       /* in the order first read */
+	int texture_count;
+	const struct plan_texture **textures; /* every image loaded, each once */
 
 	struct plan_render render;
 	struct plan_output output;

@@ -118,7 +118,7 @@ struct render_bsdf surface_bsdf(const struct render_ctx *ctx, const struct embre
 	/* The material's texture, else the one the mesh file names; the
 	 * material's colour (or the file's, for an asset's own look: as MTL
 	 * has it, Kd times map_Kd) multiplies either. */
-	const struct plan_texture *t = m ? m->texture : NULL;
+	const struct plan_texture *t = fi->texture;
 	if (!t) {
 		t = part->texture;
 		if (t && own_look && !part->has_color)
@@ -140,7 +140,7 @@ struct render_look surface_instance_look(const struct plan *plan, const struct f
 {
 	const struct plan_material *m = material_of(plan, fi);
 	const struct plan_asset *asset = &plan->assets[fi->asset];
-	bool plain = !(m && m->texture);
+	bool plain = !fi->texture;
 	for (int p = 0; p < asset->part_count; p++) {
 		const struct plan_part *part = &asset->parts[p];
 		plain = plain && !part->texture && !(part->shape == PLAN_SHAPE_MESH && part->mesh->normals);

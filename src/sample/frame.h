@@ -74,6 +74,8 @@ struct frame_instance {
 	vec3 albedo;        /* base colour (multiplies the texture, if any) */
 	float roughness, metallic;
 	vec3 emission;
+	const struct plan_texture *texture; /* the material's, or NULL (a mesh
+	                                       file's own is its part's) */
 	bool keeps_clear;   /* placed by a no_overlap scatter group: others avoid it */
 };
 
@@ -95,6 +97,7 @@ struct frame {
 	vec3 dome_radiance;
 	float dome_scale; /* the sampled scalar radiance */
 	float dome_rotation_y; /* degrees */
+	const struct plan_texture *dome_image; /* the environment, or NULL */
 
 	int instance_count, instance_capacity;
 	struct frame_instance *instances;

@@ -237,20 +237,35 @@ static void sample_lights(const struct plan *plan, uint64_t seed, int64_t index,
 		frame->dome_scale = sample_dist(&plan->dome.radiance, seed, index, 0).x;
 		frame->dome_radiance = v3_scale(plan->dome.color, frame->dome_scale);
 		frame->dome_rotation_y = sample_dist(&plan->dome.rotation_y, seed, index, 0).x;
+		frame->dome_image = plan->dome.image;
 	}
 }
 
+/* One image of a set: the only one without a draw, else by its weights
+ * from the set's stream and sub-stream `sub`; NULL from an empty set. */
+static const struct plan_texture *pick_texture(const struct plan_texture_set *set, uint64_t seed,
+					       int64_t index, uint64_t sub)
+{
+	if (set->count <= 1)
+		return set->count ? set->items[0] : NULL;
+	uint64_t key = rng_subkey(rng_key(seed, (uint64_t)index, set->stream), sub);
+	return set->items[sample_pick(set->cumulative, set->count, rng_float(key, 0))];
+}
+
 /* An instance's draws from its material besides the colour (albedo_of):
- * roughness, metallic and emission, each from the material's distribution
- * with the instance's sub-stream `sub`. An asset's own look is matte. */
+ * roughness, metallic, emission and texture, each from the material's
+ * distribution with the instance's sub-stream `sub`. An asset's own look
+ * is matte. */
 static void sample_material(const struct plan *plan, int material, uint64_t seed, int64_t index,
 			    uint64_t sub, struct frame_instance *fi)
 {
 	if (material == PLAN_OWN_LOOK) {
 		fi->roughness = 1.0f, fi->metallic = 0.0f, fi->emission = v3(0, 0, 0);
+		fi->texture = NULL;
 		return;
 	}
 	const struct plan_material *m = &plan->materials[material];
+	fi->texture = pick_texture(&m->texture, seed, index, sub);
 	fi->roughness = m->glossy ? sample_dist(&m->roughness, seed, index, sub).x : 1.0f;
 	fi->metallic = m->glossy ? sample_dist(&m->metallic, seed, index, sub).x : 0.0f;
 	fi->emission = sample_dist(&m->emission, seed, index, sub);

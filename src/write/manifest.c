@@ -3,7 +3,8 @@
  *
  * A manifest line is the frame as a training pipeline needs it: where its
  * files are, the camera (intrinsics and the camera-to-world matrix), the
- * lights, and every instance with its class, pixel count and tight box.
+ * lights as drawn, and every instance with its class, pose, the values
+ * its material drew, pixel count and tight box.
  * Everything in it comes from the slot, never from the thread that wrote
  * it or from the clock, so a run's manifest is byte-identical whatever the
  * number of writer threads.
@@ -283,6 +284,7 @@ static json_t *dome_light_json(const struct frame *f)
 	put(o, "radiance", real(f->dome_scale), &ok);
 	put(o, "rgb", vec(f->dome_radiance), &ok);
 	put(o, "rotation_y", real(f->dome_rotation_y), &ok);
+	put(o, "image", f->dome_image ? json_string(f->dome_image->name) : json_null(), &ok);
 	return finished(o, ok);
 }
 
@@ -330,6 +332,41 @@ json_t *write_lights_json(const struct frame *f)
 	return lights;
 }
 
+/* An object-to-world transform as a 4 x 4 matrix of rows, the last
+ * [0, 0, 0, 1], as cam_to_world is written: a point p of the asset goes
+ * to M [p, 1] in the world. */
+static json_t *to_world_json(const xform *t)
+{
+	json_t *m = json_array();
+	bool ok = m != NULL;
+	for (int r = 0; ok && r < 3; r++)
+		append(m, row4(t->m[r][0], t->m[r][1], t->m[r][2], t->m[r][3]), &ok);
+	if (ok)
+		append(m, row4(0, 0, 0, 1), &ok);
+	return finished(m, ok);
+}
+
+/* {"name":..,"albedo":[r,g,b],"roughness":..,"metallic":..,"emission":[r,g,b],"texture":..}:
+ * what the instance drew from its material this frame, so that a study
+ * can tell which randomized value its results follow. name is null for
+ * an asset's own look (the mesh file's colour); texture is the image
+ * the material gave it, by the name dataset.json's inputs use, or null
+ * (a mesh file's own texture belongs to its asset and is not drawn). */
+static json_t *material_json(const struct plan *plan, const struct frame_instance *inst)
+{
+	json_t *o = json_object();
+	bool ok = o != NULL;
+	const char *name = inst->material >= 0 && inst->material < plan->material_count
+				   ? plan->materials[inst->material].name : NULL;
+	put(o, "name", string_or_null(name), &ok);
+	put(o, "albedo", vec(inst->albedo), &ok);
+	put(o, "roughness", real(inst->roughness), &ok);
+	put(o, "metallic", real(inst->metallic), &ok);
+	put(o, "emission", vec(inst->emission), &ok);
+	put(o, "texture", string_or_null(inst->texture ? inst->texture->name : NULL), &ok);
+	return finished(o, ok);
+}
+
 /* The 8 corners of an instance's 3D box, as [[x, y, z], ...]. */
 static json_t *corners_json(const vec3 corners[8])
 {
@@ -344,7 +381,8 @@ static json_t *corners_json(const vec3 corners[8])
 	return list;
 }
 
-/* {"id":1,"name":..,"class":..,"class_id":..,"asset":..,"pixels":..,"bbox":[..] or null,
+/* {"id":1,"name":..,"class":..,"class_id":..,"asset":..,"to_world":[[..] x 4],
+ *  "material":{..},"pixels":..,"bbox":[..] or null,
  *  "unoccluded_pixels":..,"visible_fraction":..,"box3d":[[u,v,depth] x 8]}
  * The world corners are left out: with the intrinsics and cam_to_world
  * they follow from (u, v, depth), and a line per frame stays short. */
@@ -363,6 +401,8 @@ static json_t *instance_json(const struct plan *plan, const struct slot *slot, i
 	put(o, "class", string_or_null(plan_class_name(plan, inst->class_id)), &ok);
 	put(o, "class_id", json_integer(inst->class_id), &ok);
 	put(o, "asset", string_or_null(asset), &ok);
+	put(o, "to_world", to_world_json(&inst->to_world), &ok);
+	put(o, "material", material_json(plan, inst), &ok);
 	put(o, "pixels", json_integer(s->pixels), &ok);
 	if (s->pixels > 0)
 		put(o, "bbox", json_pack("[iiii]", s->x_min, s->y_min, s->x_max, s->y_max), &ok);

@@ -4,7 +4,9 @@
  * Each test writes the files a scene names (class tables, images) into a
  * folder of its own under /tmp, compiles scenes that name them, and checks
  * the plan against what the same scene written inline gives, or the exact
- * error, naming the file, line and column where the mistake is. */
+ * error, naming the file, line and column where the mistake is; what is
+ * drawn from a set is counted over many sampled frames against its
+ * weights. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -17,8 +19,13 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <math.h>
+#include <sys/stat.h>
+
 #include "capture.h"
 #include "dsl.h"
+#include "image_io.h"
+#include "sample.h"
 #include "test_files.h"
 
 static char dir[64];
@@ -77,6 +84,18 @@ static void assert_first_error(const char *text, const char *expected)
 	const char *shown = strncmp(line, dir, strlen(dir)) == 0 ? line + strlen(dir) + 1 : line;
 	if (strcmp(shown, expected) != 0)
 		fail_msg("expected\n  %s\ngot\n  %s", expected, capture.text);
+}
+
+/* The same, for a first line that starts with `expected`. */
+static void assert_first_error_has(const char *text, const char *expected)
+{
+	struct capture capture;
+	char line[512];
+	assert_null(compile_in_dir(text, &capture));
+	capture_first_line(&capture, line, sizeof line);
+	const char *shown = strncmp(line, dir, strlen(dir)) == 0 ? line + strlen(dir) + 1 : line;
+	if (strncmp(shown, expected, strlen(expected)) != 0)
+		fail_msg("expected a line starting\n  %s\ngot\n  %s", expected, capture.text);
 }
 
 #define CAMERA "camera: {position: [0, 1, 3], look_at: [0, 0, 0]}\n"
@@ -145,11 +164,132 @@ static void class_file_errors_name_the_file_line_and_column(void **state)
 			   "empty.yaml: error: the class table is empty: expected a mapping of classes");
 }
 
+/* DIR/name, a w x h image of one grey level, PNG or JPEG by `format`. */
+static void put_image(const char *name, enum image_format format, int w, int h, uint8_t level)
+{
+	char path[256], err[256];
+	uint8_t pixels[3 * 8 * 8];
+	assert_true(w * h <= 64);
+	memset(pixels, level, sizeof pixels);
+	snprintf(path, sizeof path, "%s/%s", dir, name);
+	if (!image_write(path, format, w, h, 3, IMAGE_U8, pixels, err, sizeof err))
+		fail_msg("%s: %s", path, err);
+}
+
+static void put_folder(const char *name)
+{
+	char path[256];
+	snprintf(path, sizeof path, "%s/%s", dir, name);
+	assert_true(mkdir(path, 0755) == 0);
+}
+
+/* The name of image i of material 0's texture set, after DIR/. */
+static const char *member(const struct plan *plan, int i)
+{
+	return plan->materials[0].texture.items[i]->path + strlen(dir) + 1;
+}
+
+/* A folder is every image in it, sorted by name, with equal weights;
+ * other files and hidden ones are not; images of other sizes may be
+ * mixed; each is loaded once, however many sets name it. */
+static void texture_folder_is_its_images_sorted_with_equal_weights(void **state)
+{
+	(void)state;
+	put_folder("wood");
+	put_image("wood/b.png", IMAGE_PNG, 2, 2, 200);
+	put_image("wood/a.png", IMAGE_PNG, 4, 2, 100);
+	put_image("wood/c.jpg", IMAGE_JPEG, 8, 8, 50);
+	put_image("wood/.hidden.png", IMAGE_PNG, 1, 1, 0);
+	put_file("wood/notes.txt", "not an image\n");
+	struct plan *plan = must_compile_in_dir(
+		"classes: {background: 0, unlabeled: 255}\n" CAMERA
+		"materials:\n  oak: {diffuse: [1, 1, 1], texture: wood}\n"
+		"  ash: {diffuse: [1, 1, 1], texture: {choice: [wood/a.png, wood/b.png], weights: [1, 3]}}\n");
+	const struct plan_texture_set *set = &plan->materials[0].texture;
+	assert_int_equal(set->count, 3);
+	assert_string_equal(member(plan, 0), "wood/a.png");
+	assert_string_equal(member(plan, 1), "wood/b.png");
+	assert_string_equal(member(plan, 2), "wood/c.jpg");
+	assert_string_equal(set->items[0]->name, "wood/a.png");
+	assert_float_equal(set->cumulative[0], 1.0 / 3, 1e-6);
+	assert_float_equal(set->cumulative[1], 2.0 / 3, 1e-6);
+	assert_float_equal(set->cumulative[2], 1, 0);
+	const struct plan_texture_set *ash = &plan->materials[1].texture;
+	assert_ptr_equal(ash->items[0], set->items[0]); /* loaded once */
+	assert_float_equal(ash->cumulative[0], 0.25, 1e-6);
+	assert_int_equal(plan->texture_count, 3);
+	plan_destroy(plan);
+}
+
+/* Each instance draws its own image in each frame: over 2000 frames of
+ * 4 props, each image's share lies within 4.5 standard deviations of its
+ * weight (a binomial bound a correct sampler fails once in 10^5 runs),
+ * the props of one frame do not all agree, and a frame drawn again gives
+ * the same images. */
+static void texture_choice_draws_each_instance_by_its_weights(void **state)
+{
+	(void)state;
+	enum { FRAMES = 2000, PROPS = 4 };
+	put_image("red.png", IMAGE_PNG, 1, 1, 10);
+	put_image("blue.png", IMAGE_PNG, 1, 1, 20);
+	struct plan *plan = must_compile_in_dir(
+		"classes: {background: 0, unlabeled: 255}\n" CAMERA
+		"materials: {paint: {diffuse: [1, 1, 1], texture: {choice: [red.png, blue.png], weights: [1, 3]}}}\n"
+		"assets: {crate: {box: [0.1, 0.1, 0.1]}}\n"
+		"scatter: [{name: props, assets: [crate], count: 4, material: paint,\n"
+		"           onto: {rectangle: {x: [-1, 1], z: [-1, 1], height: 0}}}]\n");
+	struct frame frame, again;
+	assert_true(frame_init(&frame, plan) && frame_init(&again, plan));
+	const struct plan_texture *blue = plan->materials[0].texture.items[1];
+	long blues = 0, mixed_frames = 0;
+	for (int f = 0; f < FRAMES; f++) {
+		sample_frame(plan, 7, f, &frame);
+		assert_int_equal(frame.instance_count, PROPS);
+		int here = 0;
+		for (int i = 0; i < PROPS; i++)
+			here += frame.instances[i].texture == blue;
+		blues += here;
+		mixed_frames += here > 0 && here < PROPS;
+		sample_frame(plan, 7, f, &again);
+		for (int i = 0; i < PROPS; i++)
+			assert_ptr_equal(again.instances[i].texture, frame.instances[i].texture);
+	}
+	double n = FRAMES * PROPS, share = (double)blues / n;
+	assert_true(fabs(share - 0.75) < 4.5 * sqrt(0.75 * 0.25 / n));
+	assert_true(mixed_frames > FRAMES / 2);
+	frame_finish(&frame);
+	frame_finish(&again);
+	plan_destroy(plan);
+}
+
+static void texture_set_errors_say_what_is_wrong(void **state)
+{
+	(void)state;
+	put_folder("bare");
+	put_file("bare/readme.txt", "no images here\n");
+	char expected[256];
+	snprintf(expected, sizeof expected, "scene.yaml:3:46: error: the folder '%s/bare' for "
+		 "materials.m.texture holds no image (.png, .jpg, .jpeg, .exr, .hdr, .tif, .tiff)", dir);
+	assert_first_error("classes: {background: 0, unlabeled: 255}\n" CAMERA
+			   "materials: {m: {diffuse: [1, 1, 1], texture: bare}}\n", expected);
+	put_folder("broken");
+	put_file("broken/bad.png", "not a PNG\n");
+	assert_first_error_has("classes: {background: 0, unlabeled: 255}\n" CAMERA
+			       "materials: {m: {diffuse: [1, 1, 1], texture: broken}}\n",
+			       "scene.yaml:3:46: error: cannot read an image of materials.m.texture: ");
+	assert_first_error("classes: {background: 0, unlabeled: 255}\n" CAMERA
+			   "materials: {m: {diffuse: [1, 1, 1], texture: {choice: []}}}\n",
+			   "scene.yaml:3:55: error: materials.m.texture.choice is empty");
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(class_file_gives_the_inline_table),
 		cmocka_unit_test(class_file_errors_name_the_file_line_and_column),
+		cmocka_unit_test(texture_folder_is_its_images_sorted_with_equal_weights),
+		cmocka_unit_test(texture_choice_draws_each_instance_by_its_weights),
+		cmocka_unit_test(texture_set_errors_say_what_is_wrong),
 	};
 	return cmocka_run_group_tests(tests, make_dir, remove_dir);
 }

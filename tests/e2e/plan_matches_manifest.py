@@ -6,8 +6,8 @@ light (sphere, rect, distant, dome with an environment image), camera (a
 lens, an orbit, a follower) and asset (box, cylinder, sphere, mesh file),
 the same frames are printed with --plan and rendered small; each field of
 a --plan line must equal the field of that name in the frame's manifest
-line (the camera's, the lights', each object's name, asset and class),
-so the two can never drift apart. Numbers match to the manifest's 7
+line (the camera's, the lights', each object's name, asset, class,
+matrix and albedo), so the two can never drift apart. Numbers match to the manifest's 7
 significant digits. Also: --check counts every kind of light, and
 --check --plan is refused as a usage error."""
 import json
@@ -66,6 +66,10 @@ def compare(where, planned, rendered, camera, problems):
         for key in ("name", "asset", "class", "class_id"):
             if o[key] != i[key]:
                 problems.append(f"{where}: object {o['instance']} {key}: {o[key]} planned, {i[key]} rendered")
+        if not close(o["matrix"], i["to_world"][:3]) or i["to_world"][3] != [0, 0, 0, 1]:
+            problems.append(f"{where}: object {o['instance']} matrix: {o['matrix']} planned, {i['to_world']} rendered")
+        if not close(o["albedo"], i["material"]["albedo"]):
+            problems.append(f"{where}: object {o['instance']} albedo: {o['albedo']} planned, {i['material']} rendered")
     if planned["dropped"] != rendered["dropped_placements"]:
         problems.append(f"{where}: dropped: {planned['dropped']} planned, {rendered['dropped_placements']} rendered")
 

@@ -65,7 +65,7 @@ odd_case() { # odd_case NAME SECTION FIRST_LINE: a scene of SECTION, checked
 	check "$1 (made by test_bad_inputs.sh)" 65 "$got" "$3" "$(head -n 1 "$work/err")"
 }
 odd_case texture_folder 'materials: {m: {diffuse: [1, 1, 1], texture: folder.png}}' \
-	"$odd/texture_folder.yaml:3:46: error: cannot read the image for materials.m.texture: $odd/folder.png: it is a folder, not a file"
+	"$odd/texture_folder.yaml:3:46: error: the folder '$odd/folder.png' for materials.m.texture holds no image (.png, .jpg, .jpeg, .exr, .hdr, .tif, .tiff)"
 odd_case texture_fifo 'materials: {m: {diffuse: [1, 1, 1], texture: fifo.png}}' \
 	"$odd/texture_fifo.yaml:3:46: error: cannot read the image for materials.m.texture: $odd/fifo.png: it is a FIFO, not a file"
 odd_case dome_device 'lights: [{dome: {radiance: 1, image: /dev/zero}}]' \

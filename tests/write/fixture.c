@@ -31,6 +31,10 @@ struct plan *fixture_plan(void)
 	plan->assets[0] = (struct plan_asset){.name = "crate_box", .bounds_min = {-0.5f, 0, -0.5f},
 					      .bounds_max = {0.5f, 1, 0.5f}};
 
+	plan->material_count = 1;
+	plan->materials = arena_alloc(&plan->arena, sizeof(*plan->materials));
+	plan->materials[0] = (struct plan_material){.name = "grey"};
+
 	plan->object_count = 1;
 	plan->objects = arena_alloc(&plan->arena, sizeof(*plan->objects));
 	plan->objects[0] = (struct plan_object){.name = "crate", .asset = 0, .class_id = 1,
@@ -59,8 +63,9 @@ static void fill_frame(struct frame *f, int64_t index)
 	f->instance_count = 1;
 	f->instances[0] = (struct frame_instance){
 		.asset = 0, .material = 0, .class_id = 1, .name = "crate",
-		.to_world = xform_identity(), .albedo = {0.5f, 0.5f, 0.5f},
+		.to_world = xform_identity(), .albedo = {0.5f, 0.5f, 0.5f}, .roughness = 0.25f,
 	};
+	f->instances[0].to_world.m[0][3] = 0.5f;
 	f->dropped_placements = (int)(index % 2);
 }
 
