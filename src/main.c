@@ -30,7 +30,9 @@ static const char usage_text[] =
 	"                     from a Slurm job array or a Kubernetes indexed Job)\n"
 	"      --shards N     the shard count, with --shard auto on Kubernetes\n"
 	"  -o, --output DIR   output folder (default: the scene's output.folder);\n"
-	"                     '-' writes the dataset as a tar stream to stdout\n"
+	"                     '-' streams the dataset to stdout as one tar of\n"
+	"                     WebDataset samples; 'DIR/%06d.tar' writes tar files\n"
+	"      --frames-per-tar N  frames in each tar file (default 100)\n"
 	"      --seed S       seed of the run (default 0)\n"
 	"  -j, --threads N    render threads (default: one per core)\n"
 	"      --writers N    writer threads (default: one per four cores)\n"
@@ -144,13 +146,14 @@ int main(int argc, char **argv)
 {
 	enum { OPT_SEED = 256, OPT_WRITERS, OPT_FIRST, OPT_SHARD, OPT_SHARDS, OPT_RESUME,
 	       OPT_FORCE, OPT_SET, OPT_CHECK, OPT_PLAN, OPT_MAX_MEMORY, OPT_LIMIT, OPT_REFERENCE,
-	       OPT_MANIFEST_STDOUT, OPT_PROGRESS_EVERY };
+	       OPT_MANIFEST_STDOUT, OPT_PROGRESS_EVERY, OPT_FRAMES_PER_TAR };
 	static const struct option long_options[] = {
 		{"frames", required_argument, NULL, 'n'},
 		{"first", required_argument, NULL, OPT_FIRST},
 		{"shard", required_argument, NULL, OPT_SHARD},
 		{"shards", required_argument, NULL, OPT_SHARDS},
 		{"output", required_argument, NULL, 'o'},
+		{"frames-per-tar", required_argument, NULL, OPT_FRAMES_PER_TAR},
 		{"seed", required_argument, NULL, OPT_SEED},
 		{"threads", required_argument, NULL, 'j'},
 		{"writers", required_argument, NULL, OPT_WRITERS},
@@ -201,6 +204,11 @@ int main(int argc, char **argv)
 			if (!optarg[0]) /* the scene's folder would not be what was meant */
 				return cli_usage_error("sdgc", "-o expects a folder, or '-' for a tar stream: the name is empty");
 			opt.output = optarg;
+			break;
+		case OPT_FRAMES_PER_TAR:
+			if (!parse_int(optarg, 1, INT32_MAX, &value))
+				return cli_usage_error("sdgc", "--frames-per-tar expects a positive count, not '%s'", optarg);
+			opt.frames_per_tar = value;
 			break;
 		case OPT_SEED:
 			if (!parse_int(optarg, 0, INT64_MAX, &value))

@@ -138,6 +138,8 @@ static void put_resume_tail(FILE *out, const struct run_options *opt)
 		fputs(" -o", out);
 		put_word(out, opt->output);
 	}
+	if (opt->frames_per_tar > 0) /* tar files of another size would be other files */
+		fprintf(out, " --frames-per-tar %" PRId64, opt->frames_per_tar);
 	fputs(" --resume", out);
 }
 

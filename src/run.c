@@ -261,6 +261,53 @@ static bool fits_in_memory(const struct run_options *opt, const struct plan *pla
 	return false;
 }
 
+/* Tar files of 100 frames: about 120 MB of the office example at 512 x
+ * 512 (1.2 MB a frame), a size WebDataset's readers stream and shuffle
+ * between well, and at most a few minutes of rendering lost when a run
+ * stops in one. */
+enum { DEFAULT_FRAMES_PER_TAR = 100 };
+
+/* With tar files of `per_tar` frames, every piece of a dataset (a
+ * --shard, a --first range) must begin, and but for the dataset's last
+ * end, at a multiple of per_tar: no two pieces then write one tar file. */
+static bool tar_files_align(const struct run_options *opt, const char *pattern, int64_t first,
+			    int64_t frames, int64_t per_tar)
+{
+	int64_t end = first + frames;
+	if (first % per_tar == 0 && (end % per_tar == 0 || end == opt->first_frame + opt->frames))
+		return true;
+	int64_t number = (first % per_tar ? first : end) / per_tar;
+	const char *slash = strrchr(pattern, '/');
+	char name[256];
+	write_tar_name(slash ? slash + 1 : pattern, number, name, sizeof name);
+	fprintf(stderr, "sdgc: tar file %s would hold frames %" PRId64 "..%" PRId64 " of this run (frames %"
+		PRId64 "..%" PRId64 ") and of another: with tar files of %" PRId64 " frames "
+		"(--frames-per-tar), each --shard or --first piece must begin and end at a multiple of %"
+		PRId64 "\n", name, number * per_tar, number * per_tar + per_tar - 1, first, end - 1,
+		per_tar, per_tar);
+	return false;
+}
+
+/* Where the run writes: a folder, the stream, or tar files, whose size
+ * and alignment are checked here, before anything is built. */
+static bool check_output(const struct run_options *opt, const char *output, int64_t first,
+			 int64_t frames, int64_t *per_tar)
+{
+	enum write_target target;
+	char err[512];
+	*per_tar = opt->frames_per_tar > 0 ? opt->frames_per_tar : DEFAULT_FRAMES_PER_TAR;
+	if (!write_target_of(output, &target, err, sizeof err)) {
+		fprintf(stderr, "sdgc: %s\n", err);
+		return false;
+	}
+	if (opt->frames_per_tar > 0 && target != WRITE_TO_TAR_FILES) {
+		fprintf(stderr, "sdgc: --frames-per-tar needs -o with a pattern of tar files, such as "
+			"'shards/%%06d.tar', not '%s'\n", output);
+		return false;
+	}
+	return target != WRITE_TO_TAR_FILES || tar_files_align(opt, output, first, frames, *per_tar);
+}
+
 /* --check and --plan stop after compiling. */
 static int inspect(const struct run_options *opt, const struct plan *plan)
 {
@@ -320,8 +367,18 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 		return status;
 	}
 
-	/* Refuse a run that would not fit, before building anything. */
+	/* This process's share of the frames. */
+	int64_t first, frames, per_tar;
+	shard_range(opt->shard, opt->first_frame, opt->frames, &first, &frames);
+
+	/* Refuse a run that would not fit, or cannot be written as asked,
+	 * before building anything. */
 	int writers = opt->writers > 0 ? opt->writers : default_writers();
+	const char *output = opt->output ? opt->output : plan->output.folder;
+	if (!opt->trace_only && !check_output(opt, output, first, frames, &per_tar)) {
+		status = RUN_USAGE;
+		goto done;
+	}
 	if (!fits_in_memory(opt, plan, opt->trace_only ? 1 : writers + 2)) {
 		status = RUN_BAD_SCENE;
 		goto done;
@@ -338,10 +395,6 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 	render_scene_use_reference(scene, opt->reference);
 	/* The split of path tracing by stage is the benchmark's alone. */
 	render_scene_time_stages(scene, opt->stats != NULL);
-
-	/* This process's share of the frames. */
-	int64_t first, frames;
-	shard_range(opt->shard, opt->first_frame, opt->frames, &first, &frames);
 
 	/* The benchmark's trace-only pass: render every frame, write nothing. */
 	if (opt->trace_only) {
@@ -366,7 +419,7 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 	else if (opt->first_given)
 		snprintf(manifest, sizeof manifest, "frames.first-%08" PRId64 ".jsonl", first);
 	struct write_options wo = {
-		.folder = opt->output ? opt->output : plan->output.folder,
+		.folder = output,
 		.manifest_name = manifest,
 		.first_index = first,
 		.frame_count = frames,
@@ -374,6 +427,7 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 		.mode = opt->resume ? WRITE_RESUME : opt->force ? WRITE_FORCE : WRITE_NEW,
 		.seed = opt->seed,
 		.echo_lines = opt->echo_lines,
+		.frames_per_tar = per_tar,
 	};
 	if (strcmp(wo.folder, "-") == 0 && (isatty(STDOUT_FILENO) || opt->echo_lines)) {
 		/* The scene's own output.folder may say "-" too. */

@@ -65,6 +65,7 @@ struct run_stats {
 struct run_options {
 	const char *scene_path;
 	const char *output;   /* NULL: the scene's output.folder            */
+	int64_t frames_per_tar; /* frames in each tar file; 0: not given    */
 	int64_t first_frame;  /* index of the first frame                   */
 	bool first_given;     /* --first: this run is a piece of a dataset  */
 	int64_t frames;       /* how many, in the whole dataset             */

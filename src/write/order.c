@@ -21,7 +21,9 @@
  *
  * With -o DIR and standard output not a terminal, each appended line is
  * also written there, in the same order, after it is in the manifest: a
- * line on stdout always names a finished frame. */
+ * line on stdout always names a finished frame. With an archive (the
+ * stream, or tar files) a frame goes to archive.c instead, which claims
+ * its line (write_order_claim) once the frame is written where it goes. */
 #include "write_internal.h"
 
 #include <stdatomic.h>
@@ -92,41 +94,37 @@ static void echo_line(struct write_order *order, const char *line, size_t n)
 		order->echo_error = error;
 }
 
-/* With a tar stream, the frame's files go in before its line, so the
- * stream is in frame order. EPIPE (the reader went away) ends the stream
- * quietly, as for the echo; any other error fails the run. */
-static int append_files(struct write_order *order, const struct write_bundle *files)
+int write_order_claim(struct write_order *order, const char *text, size_t n, int64_t lines)
 {
-	int error = 0;
-	for (int i = 0; order->tar && files && i < files->count && !error; i++)
-		error = write_tar_file(order->tar, files->path[i], files->data[i], files->size[i]);
-	if (error == EPIPE) {
-		atomic_store(&order->stdout_closed, true);
-		order->error = EPIPE;
-		return 0;
+	int error = order->fd >= 0 ? write_all(order->fd, text, n) : 0;
+	if (error) {
+		/* Cut the partial line off; if even that fails, a reader still
+		 * sees it has no newline. */
+		if (ftruncate(order->fd, order->size) == 0)
+			lseek(order->fd, order->size, SEEK_SET);
+		return error;
 	}
-	return error;
+	order->size += order->fd >= 0 ? (off_t)n : 0;
+	order->appended += lines;
+	echo_line(order, text, n);
+	return 0;
 }
 
-/* Append one frame (its files, then its line), or after a failure drop
- * it. Lock held. */
+/* Append one frame (its line, or with an archive its files and line), or
+ * after a failure drop it. EPIPE from the stream (the reader went away)
+ * ends it quietly, as for the echo; any other error fails the run. Lock
+ * held. */
 static int append_frame(struct write_order *order, int64_t index, char *line,
 			struct write_bundle *files, int64_t *failed_index)
 {
 	int error = 0;
-	if (line && !order->error && !(error = append_files(order, files)) && !order->error) {
-		size_t n = strlen(line);
-		error = write_all(order->fd, line, n);
-		order->error_in_line = error != 0;
-		if (!error) {
-			order->size += (off_t)n;
-			order->appended++;
-			echo_line(order, line, n);
-		} else if (ftruncate(order->fd, order->size) == 0) {
-			/* Cut the partial line off; if even that fails, a reader
-			 * still sees it has no newline. */
-			lseek(order->fd, order->size, SEEK_SET);
-		}
+	if (line && !order->error)
+		error = order->archive ? write_archive_put(order->archive, order, index, files, line)
+				       : write_order_claim(order, line, strlen(line), 1);
+	if (error == EPIPE && order->archive) {
+		atomic_store(&order->stdout_closed, true);
+		order->error = EPIPE;
+		error = 0;
 	}
 	if (error) {
 		order->error = error;

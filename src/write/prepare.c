@@ -5,9 +5,10 @@
  * folder's descriptor and never through a link; the dataset's identity
  * (dataset.json) compared with the folder's, so a run never mixes two
  * datasets; an interrupted manifest scanned for --resume; classes.json and
- * dataset.json put in place. For -o -, the tar stream and the temporary
- * file its manifest is kept in until the end. Anything refused here is
- * refused before a byte is written. */
+ * dataset.json put in place. Tar files go into such a folder too, with
+ * neither output folders nor a manifest: the tars hold both. For -o -,
+ * the tar stream. Anything refused here is refused before a byte is
+ * written. */
 #include "write_internal.h"
 
 #include <dirent.h>
@@ -107,7 +108,8 @@ static bool same_identity(struct writer *w, const char *name, const char *datase
 static const char *piece_identity_name(const struct writer *w, char *buf, size_t size)
 {
 	size_t n = strlen(w->manifest_name);
-	if (strcmp(w->manifest_name, "frames.jsonl") == 0 || n < 6 || n + 8 > size)
+	if (w->target == WRITE_TO_TAR_FILES || strcmp(w->manifest_name, "frames.jsonl") == 0 || n < 6 ||
+	    n + 8 > size)
 		return NULL;
 	snprintf(buf, size, "%.*s.dataset.json", (int)(n - 6), w->manifest_name);
 	return buf;
@@ -225,8 +227,60 @@ static bool put_shared(struct writer *w, const char *name, char *text, char *err
 	return !error;
 }
 
+/* classes.json and dataset.json for the head of each tar; malloc'd both,
+ * or false with a message. */
+static bool dataset_texts(const struct writer *w, char **classes, char **dataset, char *err,
+			  size_t err_size)
+{
+	*classes = write_classes_json(w->plan);
+	*dataset = write_dataset_json(w->plan, w->seed);
+	if (*classes && *dataset)
+		return true;
+	free(*classes);
+	free(*dataset);
+	write_format_error(err, err_size, ENOMEM, "classes.json and dataset.json");
+	return false;
+}
+
+/* Tar files: a run into a folder where some of its own are in place is
+ * made before, as a run whose manifest is there (check_manifest), and so
+ * is refused unless resumed or forced; resumed, it starts at the first
+ * of them not whole. Then the archive that writes them. */
+static bool prepare_tar_files(struct writer *w, char *err, size_t err_size)
+{
+	char name[WRITE_NAME_MAX], what[600];
+	bool found = false;
+	int error = 0;
+	if (w->mode == WRITE_NEW)
+		error = write_find_tar_file(w->folder_fd, w->tar_pattern, w->first_index, w->end_index,
+					    w->frames_per_tar, &found, name, sizeof name);
+	else if (w->mode == WRITE_RESUME)
+		error = write_scan_tar_files(w->folder_fd, w->tar_pattern, w->first_index, w->end_index,
+					     w->frames_per_tar, w->plan->camera_count, &w->resume_index);
+	if (found) {
+		snprintf(what, sizeof what, "already holds this run's tar file %s: --resume continues it, "
+			 "--force writes over it", name);
+		return refuse(w, err, err_size, what);
+	}
+	if (error) {
+		snprintf(what, sizeof what, "%s: its tar files", w->folder);
+		write_format_error(err, err_size, error, what);
+		return false;
+	}
+	char *classes, *dataset;
+	if (!dataset_texts(w, &classes, &dataset, err, err_size))
+		return false;
+	w->archive = write_archive_files(w->folder_fd, w->folder, w->tar_pattern, w->frames_per_tar,
+					 w->end_index, w->plan->camera_count, w->enabled, classes, dataset,
+					 err, err_size);
+	free(classes);
+	free(dataset);
+	return w->archive != NULL;
+}
+
 /* folder/, a folder per enabled output, classes.json, dataset.json,
- * frames.jsonl (new, or resumed). */
+ * frames.jsonl (new, or resumed); or for tar files their folder,
+ * classes.json, dataset.json and the archive. */
 bool write_prepare_folder(struct writer *w, char *err, size_t err_size)
 {
 	char what[300];
@@ -241,7 +295,7 @@ bool write_prepare_folder(struct writer *w, char *err, size_t err_size)
 	if (!dataset)
 		write_format_error(err, err_size, ENOMEM, "dataset.json");
 	bool ok = dataset && check_dataset(w, dataset, &present, err, err_size);
-	for (int k = 0; ok && k < PLAN_OUT_COUNT; k++) {
+	for (int k = 0; ok && w->target == WRITE_TO_FOLDER && k < PLAN_OUT_COUNT; k++) {
 		if (!w->enabled[k])
 			continue;
 		const char *name = plan_output_name((enum plan_output_kind)k);
@@ -263,6 +317,8 @@ bool write_prepare_folder(struct writer *w, char *err, size_t err_size)
 	free(dataset);
 	if (!ok)
 		return false;
+	if (w->target == WRITE_TO_TAR_FILES)
+		return prepare_tar_files(w, err, err_size);
 	if (!check_manifest(w, err, err_size))
 		return false;
 	int flags = O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC | (w->resuming ? 0 : O_TRUNC);
@@ -275,57 +331,15 @@ bool write_prepare_folder(struct writer *w, char *err, size_t err_size)
 	return !w->resuming || resume_manifest(w, err, err_size);
 }
 
-/* The folder of the tar stream's scratch file. */
-const char *write_scratch_folder(void)
+/* -o -: the tar stream on standard output, its head written. */
+bool write_prepare_stream(struct writer *w, char *err, size_t err_size)
 {
-	const char *dir = getenv("TMPDIR");
-	return dir && dir[0] ? dir : "/tmp";
-}
-
-/* An unnamed file in $TMPDIR for the tar stream's manifest lines: it
- * vanishes with the process, whatever way that ends. It is made new
- * (O_TMPFILE, or O_EXCL under a random name), never opened through a
- * link someone left there. */
-static int open_scratch(void)
-{
-	const char *dir = write_scratch_folder();
-	int fd = open(dir, O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
-	if (fd >= 0 || (errno != EOPNOTSUPP && errno != EISDIR))
-		return fd;
-	/* A file system without O_TMPFILE: a named file, unlinked at once. */
-	char path[4096];
-	snprintf(path, sizeof(path), "%s/sdgc-manifest-XXXXXX", dir);
-	if ((fd = mkostemp(path, O_CLOEXEC)) >= 0)
-		unlink(path);
-	return fd;
-}
-
-/* -o -: the tar stream on standard output, its folders, classes.json and
- * dataset.json first, and the scratch file for frames.jsonl. */
-bool write_prepare_tar(struct writer *w, char *err, size_t err_size)
-{
-	int error = 0;
-	w->tar = write_tar_create(STDOUT_FILENO, &error);
-	for (int k = 0; w->tar && !error && k < PLAN_OUT_COUNT; k++)
-		if (w->enabled[k])
-			error = write_tar_folder(w->tar, plan_output_name((enum plan_output_kind)k));
-	char *classes = write_classes_json(w->plan), *dataset = write_dataset_json(w->plan, w->seed);
-	if (w->tar && !error)
-		error = classes ? write_tar_file(w->tar, "classes.json", classes, strlen(classes)) : ENOMEM;
-	if (w->tar && !error)
-		error = dataset ? write_tar_file(w->tar, "dataset.json", dataset, strlen(dataset)) : ENOMEM;
+	char *classes, *dataset;
+	if (!dataset_texts(w, &classes, &dataset, err, err_size))
+		return false;
+	w->archive = write_archive_stream(STDOUT_FILENO, w->enabled, classes, dataset, w->manifest_name,
+					  err, err_size);
 	free(classes);
 	free(dataset);
-	if (error) {
-		write_format_error(err, err_size, error, "standard output");
-		return false;
-	}
-	if ((w->manifest_fd = open_scratch()) < 0) {
-		char what[300];
-		snprintf(what, sizeof what, "%s: a temporary file for the tar stream's frames.jsonl",
-			 write_scratch_folder());
-		write_format_error(err, err_size, errno, what);
-		return false;
-	}
-	return true;
+	return w->archive != NULL;
 }

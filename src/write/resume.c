@@ -13,14 +13,22 @@
  *
  * With named views a frame has one line per view, in the cameras' order;
  * a frame counts as done only when all of them are there, so a run cut
- * between two views of a frame renders that whole frame again. */
+ * between two views of a frame renders that whole frame again.
+ *
+ * Tar files have no manifest beside them: a tar file is in place only
+ * once it is whole (archive.c), so each of the run's, in order, is done
+ * when it is there and its own manifest holds all its lines. That count
+ * tells a whole tar file from the short last one of a run with fewer
+ * frames, which the longer run must fill. */
 #include "write_internal.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <jansson.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 /* The "index" of one manifest line, and its "view" (NULL when it has
@@ -93,4 +101,61 @@ int write_scan_manifest(int fd, int64_t first, int64_t end, const struct plan *p
 	free(line);
 	fclose(f);
 	return error;
+}
+
+/* The lines tar file `number` of a run ending before `end` holds. */
+static int64_t tar_file_lines(int64_t number, int64_t per_tar, int64_t end, int views)
+{
+	int64_t last = (number + 1) * per_tar < end ? (number + 1) * per_tar : end;
+	return (last - number * per_tar) * views;
+}
+
+/* Is tar file `number` there and whole? 0 and *whole set, or an errno. */
+static int tar_file_whole(int folder_fd, const char *pattern, int64_t number, int64_t per_tar,
+			  int64_t end, int views, bool *whole)
+{
+	char name[WRITE_NAME_MAX], manifest[WRITE_NAME_MAX], member[WRITE_NAME_MAX + 16];
+	write_tar_name(pattern, number, name, sizeof name);
+	write_tar_manifest_name(number, per_tar, manifest, sizeof manifest);
+	snprintf(member, sizeof member, WRITE_META "/%s", manifest);
+	*whole = false;
+	int fd = openat(folder_fd, name, O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+	if (fd < 0)
+		return errno == ENOENT ? 0 : errno;
+	int64_t lines = 0;
+	/* One that cannot be read is no more whole than a short one: it is
+	 * written again. */
+	*whole = write_tar_count_lines(fd, member, &lines) == 0 &&
+		 lines == tar_file_lines(number, per_tar, end, views);
+	close(fd);
+	return 0;
+}
+
+int write_scan_tar_files(int folder_fd, const char *pattern, int64_t first, int64_t end,
+			 int64_t per_tar, int views, int64_t *next)
+{
+	bool whole = true;
+	int error = 0;
+	for (*next = first; !error && *next < end; *next += per_tar) {
+		error = tar_file_whole(folder_fd, pattern, *next / per_tar, per_tar, end, views, &whole);
+		if (!whole)
+			break;
+	}
+	if (*next > end)
+		*next = end;
+	return error;
+}
+
+int write_find_tar_file(int folder_fd, const char *pattern, int64_t first, int64_t end,
+			int64_t per_tar, bool *found, char *name, size_t size)
+{
+	*found = false;
+	for (int64_t number = first / per_tar; !*found && number * per_tar < end; number++) {
+		write_tar_name(pattern, number, name, size);
+		struct stat st;
+		*found = fstatat(folder_fd, name, &st, AT_SYMLINK_NOFOLLOW) == 0;
+		if (!*found && errno != ENOENT)
+			return errno;
+	}
+	return 0;
 }

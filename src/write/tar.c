@@ -1,31 +1,29 @@
-/* tar.c: the dataset as one tar stream on standard output (`-o -`).
+/* tar.c: tar archives through libarchive, written and read back.
  *
- * `sdgc scene.yaml -n 1000 -o - | ssh host 'tar x -C data'` needs no
- * temporary folder: the stream holds exactly the files `-o DIR` writes,
- * under the same names, and extracts to the same bytes. Entries come in
- * this order: the folders, classes.json and dataset.json, then each
- * frame's files in frame order (the reorder buffer of order.c calls
- * write_tar_file when a frame's turn comes), and frames.jsonl last, since
- * a tar entry must state its size before its bytes. Until then the
- * manifest lines wait in an unnamed temporary file, so memory does not
- * grow with the number of frames.
+ * The writer's tars (the stream of -o - and the tar files of a pattern,
+ * samples.c says what goes in them) are written here: folders, files and
+ * hard links, every entry owned by no one, mode 0644 (0755 for a folder)
+ * and dated 0, the epoch, so a tar is a pure function of the frames it
+ * holds, as each frame is of its index: a resumed run or another shard
+ * writes the very same bytes. (`tar x -m` dates the files at extraction
+ * instead.) libarchive writes the format (POSIX pax, which is plain ustar
+ * unless a name or size needs more) and blocks the output in 10 KiB
+ * records, as tar(1) does. Its errors carry the errno of the failed
+ * write: EPIPE when the reader went away.
  *
- * libarchive writes the format (POSIX pax, which is plain ustar unless a
- * name or size needs more) and blocks the output in 10 KiB records, as
- * tar(1) does. Its errors carry the errno of the failed write: EPIPE when
- * the reader went away. */
+ * --resume reads a tar file back (write_tar_count_lines) to learn whether
+ * it holds every frame it should. */
 #include "write_internal.h"
 
 #include <archive.h>
 #include <archive_entry.h>
 #include <errno.h>
 #include <stdlib.h>
-#include <time.h>
+#include <string.h>
 #include <unistd.h>
 
 struct write_tar {
 	struct archive *archive;
-	time_t mtime; /* one time for every entry: when the run started */
 };
 
 /* The errno behind libarchive's last failure (EIO when it has none). */
@@ -43,7 +41,6 @@ struct write_tar *write_tar_create(int fd, int *error)
 		*error = ENOMEM;
 		return NULL;
 	}
-	tar->mtime = time(NULL);
 	if (archive_write_set_format_pax_restricted(tar->archive) != ARCHIVE_OK ||
 	    archive_write_open_fd(tar->archive, fd) != ARCHIVE_OK) {
 		*error = tar_error(tar);
@@ -54,8 +51,10 @@ struct write_tar *write_tar_create(int fd, int *error)
 	return tar;
 }
 
-/* One entry's header: a file of `size` bytes, or a folder. */
-static int put_header(struct write_tar *tar, const char *path, bool folder, int64_t size)
+/* One entry's header: a file of `size` bytes, a folder, or with `link`
+ * a hard link to the earlier entry of that name. */
+static int put_header(struct write_tar *tar, const char *path, bool folder, int64_t size,
+		      const char *link)
 {
 	struct archive_entry *entry = archive_entry_new();
 	if (!entry)
@@ -63,8 +62,10 @@ static int put_header(struct write_tar *tar, const char *path, bool folder, int6
 	archive_entry_set_pathname(entry, path);
 	archive_entry_set_filetype(entry, folder ? AE_IFDIR : AE_IFREG);
 	archive_entry_set_perm(entry, folder ? 0755 : 0644);
-	archive_entry_set_size(entry, folder ? 0 : size);
-	archive_entry_set_mtime(entry, tar->mtime, 0);
+	archive_entry_set_size(entry, folder || link ? 0 : size);
+	if (link)
+		archive_entry_set_hardlink(entry, link);
+	archive_entry_set_mtime(entry, 0, 0);
 	int error = archive_write_header(tar->archive, entry) == ARCHIVE_OK ? 0 : tar_error(tar);
 	archive_entry_free(entry);
 	return error;
@@ -72,12 +73,17 @@ static int put_header(struct write_tar *tar, const char *path, bool folder, int6
 
 int write_tar_folder(struct write_tar *tar, const char *path)
 {
-	return put_header(tar, path, true, 0);
+	return put_header(tar, path, true, 0, NULL);
+}
+
+int write_tar_link(struct write_tar *tar, const char *path, const char *target)
+{
+	return put_header(tar, path, false, 0, target);
 }
 
 int write_tar_file(struct write_tar *tar, const char *path, const void *data, size_t size)
 {
-	int error = put_header(tar, path, false, (int64_t)size);
+	int error = put_header(tar, path, false, (int64_t)size, NULL);
 	if (!error && size > 0 && archive_write_data(tar->archive, data, size) != (la_ssize_t)size)
 		error = tar_error(tar);
 	return error;
@@ -85,7 +91,7 @@ int write_tar_file(struct write_tar *tar, const char *path, const void *data, si
 
 int write_tar_file_from(struct write_tar *tar, const char *path, int fd, off_t size)
 {
-	int error = put_header(tar, path, false, (int64_t)size);
+	int error = put_header(tar, path, false, (int64_t)size, NULL);
 	char buffer[65536];
 	for (off_t at = 0; !error && at < size;) {
 		size_t want = size - at < (off_t)sizeof(buffer) ? (size_t)(size - at) : sizeof(buffer);
@@ -107,10 +113,45 @@ int write_tar_close(struct write_tar *tar)
 	return archive_write_close(tar->archive) == ARCHIVE_OK ? 0 : tar_error(tar);
 }
 
+/* archive_write_fail first, so that a tar not closed is left cut short
+ * (no end records) for its reader to see, rather than ended as whole. */
 void write_tar_destroy(struct write_tar *tar)
 {
 	if (!tar)
 		return;
+	archive_write_fail(tar->archive);
 	archive_write_free(tar->archive);
 	free(tar);
+}
+
+/* ---- Reading back ------------------------------------------------------- */
+
+/* The newlines in the data of the entry being read. */
+static int count_newlines(struct archive *archive, int64_t *lines)
+{
+	char buffer[65536];
+	la_ssize_t n;
+	*lines = 0;
+	while ((n = archive_read_data(archive, buffer, sizeof buffer)) > 0)
+		for (la_ssize_t i = 0; i < n; i++)
+			*lines += buffer[i] == '\n';
+	return n == 0 ? 0 : EIO;
+}
+
+int write_tar_count_lines(int fd, const char *member, int64_t *lines)
+{
+	struct archive *archive = archive_read_new();
+	if (!archive)
+		return ENOMEM;
+	int error = ENOENT;
+	struct archive_entry *entry;
+	if (archive_read_support_format_tar(archive) != ARCHIVE_OK ||
+	    archive_read_open_fd(archive, fd, 65536) != ARCHIVE_OK)
+		error = EIO;
+	else
+		while (error == ENOENT && archive_read_next_header(archive, &entry) == ARCHIVE_OK)
+			if (strcmp(archive_entry_pathname(entry), member) == 0)
+				error = count_newlines(archive, lines);
+	archive_read_free(archive);
+	return error;
 }

@@ -73,17 +73,14 @@ static void output_name(const struct writer *w, char *buf, size_t size, const st
 }
 
 
-/* What a failed append or close was writing: the manifest, or with a tar
- * stream its scratch file in $TMPDIR for a line (`line`), and standard
- * output for a frame's files. */
-static void manifest_path(const struct writer *w, bool line, char *buf, size_t size)
+/* What a failed append was writing: the manifest, or what the archive
+ * says (standard output, a tar file, a scratch file in $TMPDIR). */
+static void manifest_path(const struct writer *w, char *buf, size_t size)
 {
-	if (!w->tar)
-		snprintf(buf, size, "%s/%s", w->folder, w->manifest_name);
-	else if (line)
-		snprintf(buf, size, "%s: the tar stream's temporary frames.jsonl", write_scratch_folder());
+	if (w->archive)
+		snprintf(buf, size, "%s", write_archive_what(w->archive));
 	else
-		snprintf(buf, size, "standard output");
+		snprintf(buf, size, "%s/%s", w->folder, w->manifest_name);
 }
 
 /* The writer orders lines by (frame, view): line number `index * views +
@@ -98,10 +95,11 @@ static int64_t frame_of_line(const struct writer *w, int64_t line)
 	return line < 0 ? line : line / w->plan->camera_count;
 }
 
-/* A copy of an encoded file, for the tar stream: the encoder's buffer is
- * reused by the next encode, and the frame may wait for its turn. */
-static int keep_for_tar(struct write_bundle *bundle, enum plan_output_kind kind, const char *name,
-			const void *data, size_t size)
+/* A copy of an encoded file, for a tar: the encoder's buffer is reused by
+ * the next encode, and the frame may wait for its turn. Its field in the
+ * sample is the output's name and the file's extension, "depth.exr". */
+static int keep_for_tar(const struct writer *w, struct write_bundle *bundle, enum plan_output_kind kind,
+			const char *name, const void *data, size_t size)
 {
 	int i = bundle->count;
 	if (!(bundle->data[i] = malloc(size > 0 ? size : 1)))
@@ -109,12 +107,14 @@ static int keep_for_tar(struct write_bundle *bundle, enum plan_output_kind kind,
 	memcpy(bundle->data[i], data, size);
 	bundle->size[i] = size;
 	snprintf(bundle->path[i], sizeof(bundle->path[i]), "%s/%s", plan_output_name(kind), name);
+	snprintf(bundle->field[i], sizeof(bundle->field[i]), "%s.%s", plan_output_name(kind),
+		 write_format_of(w->plan, kind).extension);
 	bundle->count++;
 	return 0;
 }
 
-/* Encode one output of the frame and put it in place, or with a tar
- * stream into the frame's bundle. */
+/* Encode one output of the frame and put it in place, or with an archive
+ * into the frame's bundle. */
 static bool write_output(struct writer_thread *t, struct slot *slot, enum plan_output_kind kind,
 			 struct write_bundle *bundle)
 {
@@ -142,7 +142,7 @@ static bool write_output(struct writer_thread *t, struct slot *slot, enum plan_o
 		fail_slot(slot, EIO, message); /* no errno of its own: call it EIO */
 		return false;
 	}
-	int error = bundle ? keep_for_tar(bundle, kind, name, data, size)
+	int error = bundle ? keep_for_tar(w, bundle, kind, name, data, size)
 			   : write_file_at(w->output_fd[kind], name, data, size);
 	t->write_s += clock_seconds() - encoded_at;
 	if (error) {
@@ -185,10 +185,12 @@ static void write_frame(struct writer_thread *t, struct slot *slot)
 	bool ok = !failed_before;
 	bool placed[PLAN_OUT_COUNT] = {false};
 	struct write_bundle *files = NULL;
-	if (ok && w->tar && !(files = calloc(1, sizeof(*files)))) {
+	if (ok && w->archive && !(files = calloc(1, sizeof(*files)))) {
 		fail_slot(slot, ENOMEM, "out of memory for the frame's files");
 		ok = false;
 	}
+	if (files)
+		write_sample_key(w->plan, &slot->frame, files->key, sizeof files->key);
 	for (int k = 0; ok && k < PLAN_OUT_COUNT; k++) {
 		if (!w->enabled[k])
 			continue;
@@ -218,8 +220,8 @@ static void write_frame(struct writer_thread *t, struct slot *slot)
 	int error = write_order_put(&w->order, bad_line, line, files, &bad_line);
 	int64_t bad_index = frame_of_line(w, bad_line);
 	if (error) {
-		char message[400], what[300];
-		manifest_path(w, w->order.error_in_line, what, sizeof what);
+		char message[800], what[700];
+		manifest_path(w, what, sizeof what);
 		write_format_error(message, sizeof(message), error, error == EINVAL ? "frame submitted twice" : what);
 		record_failure(w, error, bad_index, message);
 	}
@@ -291,12 +293,13 @@ static void destroy(struct writer *w)
 {
 	if (!w)
 		return;
-	write_tar_destroy(w->tar);
+	write_archive_destroy(w->archive);
 	for (int i = 0; w->threads && i < w->threads_allocated; i++) {
 		image_encoder_destroy(w->threads[i].encoder);
 		free(w->threads[i].scratch.data);
 	}
 	free(w->threads);
+	free(w->folder_part);
 	if (w->order_ready)
 		write_order_finish(&w->order);
 	if (w->manifest_fd >= 0)
@@ -311,6 +314,22 @@ static void destroy(struct writer *w)
 		pthread_mutex_destroy(&w->lock);
 	}
 	free(w);
+}
+
+/* Tar files go into the pattern's folder ("." when it names none),
+ * each named by its last part. */
+static bool split_pattern(struct writer *w, const char *pattern)
+{
+	const char *slash = strrchr(pattern, '/');
+	w->tar_pattern = slash ? slash + 1 : pattern;
+	if (!slash)
+		w->folder_part = strdup(".");
+	else if (slash == pattern)
+		w->folder_part = strdup("/");
+	else
+		w->folder_part = strndup(pattern, (size_t)(slash - pattern));
+	w->folder = w->folder_part;
+	return w->folder_part != NULL;
 }
 
 static struct writer *create(const struct plan *plan, const struct write_options *opts,
@@ -329,7 +348,13 @@ static struct writer *create(const struct plan *plan, const struct write_options
 	w->mode = opts->mode;
 	w->seed = opts->seed;
 	w->echo_lines = opts->echo_lines;
-	w->tar_mode = strcmp(opts->folder, "-") == 0;
+	w->frames_per_tar = opts->frames_per_tar;
+	char unused[8];
+	write_target_of(opts->folder, &w->target, unused, sizeof unused); /* checked before */
+	if (w->target == WRITE_TO_TAR_FILES && !split_pattern(w, opts->folder)) {
+		free(w);
+		return NULL;
+	}
 	w->folder_fd = w->manifest_fd = -1;
 	for (int k = 0; k < PLAN_OUT_COUNT; k++) {
 		w->output_fd[k] = -1;
@@ -354,6 +379,7 @@ static bool check_options(const struct plan *plan, const struct write_options *o
 			  const struct ring *ring, char *err, size_t err_size)
 {
 	const char *problem = NULL;
+	enum write_target target;
 	if (!plan || !opts || !ring)
 		problem = "no plan, options or ring";
 	else if (!opts->folder || !opts->folder[0])
@@ -364,6 +390,11 @@ static bool check_options(const struct plan *plan, const struct write_options *o
 		problem = "frame indices out of range";
 	else if (opts->writer_count < 1)
 		problem = "at least one writer thread is needed";
+	else if (!write_target_of(opts->folder, &target, err, err_size))
+		return false;
+	else if (target == WRITE_TO_TAR_FILES && (opts->frames_per_tar < 1 ||
+						 opts->first_index % opts->frames_per_tar != 0))
+		problem = "tar files need frames_per_tar >= 1 and a first frame that is a multiple of it";
 	if (problem)
 		snprintf(err, err_size, "%s", problem);
 	return problem == NULL;
@@ -382,7 +413,8 @@ struct writer *write_start(const struct plan *plan, const struct write_options *
 		errno = ENOMEM;
 		return NULL;
 	}
-	if (!(w->tar_mode ? write_prepare_tar(w, err, err_size) : write_prepare_folder(w, err, err_size)))
+	if (!(w->target == WRITE_TO_STREAM ? write_prepare_stream(w, err, err_size)
+					   : write_prepare_folder(w, err, err_size)))
 		goto fail;
 	int64_t views = plan->camera_count;
 	if (!write_order_init(&w->order, w->manifest_fd, w->resume_index * views,
@@ -392,8 +424,8 @@ struct writer *write_start(const struct plan *plan, const struct write_options *
 	}
 	w->order_ready = true;
 	w->order.size = w->manifest_size;
-	w->order.echo_fd = w->echo_lines && !w->tar_mode ? STDOUT_FILENO : -1;
-	w->order.tar = w->tar;
+	w->order.echo_fd = w->echo_lines && w->target != WRITE_TO_STREAM ? STDOUT_FILENO : -1;
+	w->order.archive = w->archive;
 	w->first_index = w->resume_index; /* frames before it are done: never written */
 	if (!start_threads(w, opts->writer_count, err, err_size))
 		goto fail;
@@ -422,46 +454,48 @@ bool write_failed(const struct writer *writer)
 
 /* ---- Finish ------------------------------------------------------------- */
 
-/* The end of the tar stream: frames.jsonl, whose lines waited in the
- * scratch file, then the archive's end. Not after a failure: a reader must
- * not take a cut-short stream for a whole one, and tar(1) reports a stream
- * without its end. */
-static void finish_tar(struct writer *w)
+/* The end of the archive: the stream's manifest, whose lines waited in
+ * a scratch file, and its end, or the last tar file put in place. Not
+ * after a failure: a reader must not take a cut-short stream for a whole
+ * one (tar(1) reports a stream without its end), and the tar file being
+ * written is dropped. */
+static void finish_archive(struct writer *w)
 {
-	int error = 0;
 	if (w->order.error || atomic_load(&w->failed))
 		return;
-	error = write_tar_file_from(w->tar, "frames.jsonl", w->manifest_fd, w->order.size);
-	if (!error)
-		error = write_tar_close(w->tar);
-	if (error == EPIPE) {
+	pthread_mutex_lock(&w->order.lock);
+	int error = write_archive_end(w->archive, &w->order);
+	pthread_mutex_unlock(&w->order.lock);
+	if (error == EPIPE && w->target == WRITE_TO_STREAM) {
 		atomic_store(&w->order.stdout_closed, true);
 	} else if (error) {
-		char message[256];
-		write_format_error(message, sizeof(message), error, "standard output");
+		char message[800], what[700];
+		manifest_path(w, what, sizeof what);
+		write_format_error(message, sizeof(message), error, what);
 		record_failure(w, error, frame_of_line(w, w->order.next), message);
 	}
 }
 
-/* Lines still in the window, then the file itself. */
+/* Lines still in the window, then the archive's end or the manifest file
+ * closed. */
 static void close_manifest(struct writer *w)
 {
-	char message[400], what[300];
+	char message[800], what[700];
 	int64_t bad_line = -1;
 	int error = write_order_drain(&w->order, &bad_line);
 	int64_t bad_index = frame_of_line(w, bad_line);
-	manifest_path(w, w->order.error_in_line, what, sizeof what);
+	manifest_path(w, what, sizeof what);
 	if (error) {
 		write_format_error(message, sizeof(message), error, what);
 		record_failure(w, error, bad_index, message);
 	}
-	if (w->tar)
-		finish_tar(w);
+	if (w->archive)
+		finish_archive(w);
 	int fd = w->manifest_fd;
 	w->manifest_fd = -1;
-	if (close(fd) != 0) {
+	if (fd >= 0 && close(fd) != 0) {
 		error = errno;
-		manifest_path(w, true, what, sizeof what);
+		manifest_path(w, what, sizeof what);
 		write_format_error(message, sizeof(message), error, what);
 		record_failure(w, error, frame_of_line(w, w->order.next), message);
 	}

@@ -46,12 +46,18 @@
  *                            .png, 16-bit millimetres, 0 where they escaped)
  * and with named views the view's name before the extension in each,
  * rgb/00000012.left.png, with dataset.json listing the views.
- * With the folder "-", the same files go, in frame order, into one tar
- * stream on standard output (tar.c), frames.jsonl last.
+ * With the folder "-", the same files go, in frame order, into one tar on
+ * standard output, each line a WebDataset sample (00000012.rgb.png ...
+ * 00000012.json) with the folder layout's names as hard links, and the
+ * manifest last (samples.c). With a pattern such as "shards/%06d.tar"
+ * they go into tar files of frames_per_tar frames each, laid out alike,
+ * each put in place once whole, beside classes.json and dataset.json
+ * (archive.c).
  *
  * With echo_lines, each line is also written to standard output once it
- * is in the manifest; EPIPE there (or on the tar stream) is no error of
- * the run's: write_stdout_closed() turns true and the renderer stops. */
+ * is in the manifest (with tar files, once its tar file is in place);
+ * EPIPE there (or on the tar stream) is no error of the run's:
+ * write_stdout_closed() turns true and the renderer stops. */
 #ifndef SDGC_WRITE_H
 #define SDGC_WRITE_H
 
@@ -69,9 +75,26 @@
  * without either is started afresh in every mode. */
 enum write_mode { WRITE_NEW, WRITE_RESUME, WRITE_FORCE };
 
+/* Where a run writes (write_target_of tells from the -o value). */
+enum write_target {
+	WRITE_TO_FOLDER,    /* the folder layout */
+	WRITE_TO_STREAM,    /* "-": one tar in the sample layout on standard output */
+	WRITE_TO_TAR_FILES, /* "DIR/%06d.tar": tar files of frames_per_tar frames */
+};
+
+/* Which target `output` names: "-" the stream; a path whose last part
+ * ends in ".tar" and holds a '%' a pattern of tar files, which must then
+ * hold exactly one "%d" conversion, with an optional 0 flag and width
+ * ("%06d": the tar file's number), and "%%" for a percent sign; anything
+ * else a folder. False, with the reason in `err`, for a bad pattern. */
+bool write_target_of(const char *output, enum write_target *target, char *err, size_t err_size);
+
+/* The name of tar file `number` by `pattern` (its last part). */
+void write_tar_name(const char *pattern, int64_t number, char *buf, size_t size);
+
 struct write_options {
-	const char *folder;  /* output folder (already resolved: -o or plan->output.folder);
-	                        "-" streams a tar to standard output instead */
+	const char *folder;  /* output (already resolved: -o or plan->output.folder): a
+	                        folder, "-" or a pattern of tar files (write_target_of) */
 	int64_t first_index; /* index of the first frame of the run, >= 0 */
 	int64_t frame_count;
 	int writer_count;    /* >= 1 */
@@ -79,6 +102,7 @@ struct write_options {
 	enum write_mode mode;
 	uint64_t seed;       /* recorded in dataset.json */
 	bool echo_lines;     /* also print each manifest line on standard output */
+	int64_t frames_per_tar; /* tar files: frames in each; first_index a multiple of it */
 };
 
 struct write_summary {

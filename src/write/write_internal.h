@@ -5,8 +5,10 @@
  *   fs.c        folders, and files written atomically (temporary + rename)
  *   manifest.c  the JSON text of classes.json, dataset.json and of one
  *               manifest line
- *   resume.c    what an interrupted run's manifest says is done
- *   tar.c       the tar stream of -o -, through libarchive
+ *   resume.c    what an interrupted run's manifest (or tar files) says is done
+ *   tar.c       tar archives through libarchive
+ *   samples.c   a tar in the sample layout: what goes in it, in what order
+ *   archive.c   where such tars go: the stream of -o -, or tar files
  *   order.c     the reorder buffer that appends frames in order
  *   prepare.c   the folder (or tar stream) made ready before frame one
  *   write.c     the threads, tying these together
@@ -115,29 +117,103 @@ struct write_resume {
 int write_scan_manifest(int fd, int64_t first, int64_t end, const struct plan *plan,
 			struct write_resume *out);
 
+/* The tar files a run of frames [first, end) writes, `per_tar` frames
+ * each (first a multiple of it), named by `pattern` in the folder open on
+ * `folder_fd`. write_scan_tar_files: *next is the first frame of the
+ * first of them that is missing or holds fewer lines than it should
+ * (`views` a frame). write_find_tar_file: whether any of them is there,
+ * its name in `name`. Both return 0 or an errno. */
+int write_scan_tar_files(int folder_fd, const char *pattern, int64_t first, int64_t end,
+			 int64_t per_tar, int views, int64_t *next);
+int write_find_tar_file(int folder_fd, const char *pattern, int64_t first, int64_t end,
+			int64_t per_tar, bool *found, char *name, size_t size);
+
 /* ---- tar.c -------------------------------------------------------------- */
 
-/* A tar stream written to `fd`; NULL with *error set on failure. Every
- * function returns 0 or an errno (EPIPE: the reader went away). */
+/* A tar written to `fd`; NULL with *error set on failure. Every function
+ * returns 0 or an errno (EPIPE: the reader went away). */
 struct write_tar;
 struct write_tar *write_tar_create(int fd, int *error);
 int write_tar_folder(struct write_tar *tar, const char *path);
 int write_tar_file(struct write_tar *tar, const char *path, const void *data, size_t size);
+/* A hard link `path` to the entry `target` written before it. */
+int write_tar_link(struct write_tar *tar, const char *path, const char *target);
 /* The first `size` bytes of the file open on `fd`, read with pread. */
 int write_tar_file_from(struct write_tar *tar, const char *path, int fd, off_t size);
 /* Ends the archive (its two empty records) and flushes it. */
 int write_tar_close(struct write_tar *tar);
 void write_tar_destroy(struct write_tar *tar);
+/* The lines of the entry `member` of the tar file open on `fd`: 0, ENOENT
+ * when it has no such entry, or another errno when it cannot be read. */
+int write_tar_count_lines(int fd, const char *member, int64_t *lines);
 
-/* The encoded files of one frame, held until its turn in the tar stream;
- * malloc'd, freed by write_bundle_destroy (which accepts NULL). */
+/* ---- samples.c ---------------------------------------------------------- */
+
+/* The folder inside a tar that WebDataset skips: the dataset's own files. */
+#define WRITE_META "__meta__"
+
+/* The encoded files of one frame (one view), held until its turn in a
+ * tar; malloc'd, freed by write_bundle_destroy (which accepts NULL). */
 struct write_bundle {
+	char key[WRITE_NAME_MAX]; /* the sample's: "00000012", "00000012_left" */
 	int count;
 	char path[PLAN_OUT_COUNT][WRITE_NAME_MAX + 16]; /* "semantic/" + the name */
+	char field[PLAN_OUT_COUNT][32];                 /* "semantic.png" */
 	void *data[PLAN_OUT_COUNT];
 	size_t size[PLAN_OUT_COUNT];
 };
 void write_bundle_destroy(struct write_bundle *bundle);
+
+/* The key of a frame's sample: its index as in its file names, and with
+ * named views "_" and the view's name (a key holds no dot). */
+void write_sample_key(const struct plan *plan, const struct frame *frame, char *buf, size_t size);
+
+/* The members of a tar in the sample layout, in order: the head (folders,
+ * classes.json and dataset.json), one call per frame's line, then the
+ * tail (the manifest `name`, from the first `size` bytes of `fd`) which
+ * also ends the tar. */
+int write_samples_head(struct write_tar *tar, const bool enabled[PLAN_OUT_COUNT], const char *classes,
+		       const char *dataset);
+int write_samples_frame(struct write_tar *tar, const struct write_bundle *files, const char *line);
+int write_samples_tail(struct write_tar *tar, const char *name, int fd, off_t size);
+
+/* ---- archive.c ---------------------------------------------------------- */
+
+/* Where the tars of a run go, and when a frame in them counts as written:
+ * the stream's at once, a tar file's when the file is in place. */
+struct write_archive;
+struct write_order;
+
+/* The stream on `fd`, its head written; its manifest is `manifest`. */
+struct write_archive *write_archive_stream(int fd, const bool enabled[PLAN_OUT_COUNT],
+					   const char *classes, const char *dataset,
+					   const char *manifest, char *err, size_t err_size);
+/* Tar files in the folder open on `folder_fd` (named `folder` in
+ * messages), each named by `pattern` (write_tar_name) and holding frames
+ * [k * per_tar, (k + 1) * per_tar) of the run, which ends before `end`;
+ * `views` lines a frame. */
+struct write_archive *write_archive_files(int folder_fd, const char *folder, const char *pattern,
+					  int64_t per_tar, int64_t end, int views,
+					  const bool enabled[PLAN_OUT_COUNT], const char *classes,
+					  const char *dataset, char *err, size_t err_size);
+/* Line `line` (frame line / views) with its files into the archive; the
+ * order's claim (order.c) counts it once it is written. 0 or an errno. */
+int write_archive_put(struct write_archive *archive, struct write_order *order, int64_t line,
+		      const struct write_bundle *files, const char *text);
+/* After the last line: the stream's tail, or the last tar file put in
+ * place if it holds all its frames (else it is dropped, as one is when
+ * the frames after it begin before it is whole). 0 or an errno. */
+int write_archive_end(struct write_archive *archive, struct write_order *order);
+/* Takes back a tar file not yet in place. Accepts NULL. */
+void write_archive_destroy(struct write_archive *archive);
+/* What the archive's last failure was writing, for the message. */
+const char *write_archive_what(const struct write_archive *archive);
+
+/* The manifest inside tar file `number`: "frames.first-KKKKKKKK.jsonl",
+ * named after its first frame as the piece it is, so that the manifests
+ * of several tar files extracted into one folder are apart, and
+ * sdgc-merge joins them. */
+void write_tar_manifest_name(int64_t number, int64_t per_tar, char *buf, size_t size);
 
 /* ---- order.c ------------------------------------------------------------ */
 
@@ -146,20 +222,19 @@ void write_bundle_destroy(struct write_bundle *bundle);
 struct write_order_entry {
 	bool done;
 	char *line; /* NULL for a frame that failed: nothing to append */
-	struct write_bundle *files; /* with a tar stream: the frame's files */
+	struct write_bundle *files; /* with an archive: the frame's files */
 };
 
 struct write_order {
 	pthread_mutex_t lock;
 	pthread_cond_t room; /* signalled whenever `next` advances */
-	int fd;              /* frames.jsonl, opened by the caller */
+	int fd;              /* frames.jsonl, opened by the caller; -1: none */
 	off_t size;          /* bytes of complete lines in the file */
 	int echo_fd;         /* -1, or where each appended line is also written */
 	int echo_error;      /* errno of a failed echo other than EPIPE; then no more */
 	atomic_bool stdout_closed; /* the echo met EPIPE: the reader went away */
-	struct write_tar *tar;     /* NULL, or where each frame's files go first */
+	struct write_archive *archive; /* NULL, or where each frame and line goes */
 	int error;           /* errno of the first failed append; then no more */
-	bool error_in_line;  /* it came from writing a line to `fd`, not the tar stream */
 	int64_t next, end;   /* next frame to append; one past the last */
 	int64_t appended;
 	int capacity;
@@ -170,7 +245,7 @@ bool write_order_init(struct write_order *order, int fd, int64_t first_index, in
 		      int capacity);
 void write_order_finish(struct write_order *order);
 
-/* Hand over the line of frame `index` and, with a tar stream, its files
+/* Hand over the line of frame `index` and, with an archive, its files
  * (ownership of both passes; NULL when the frame failed) and append every
  * frame whose turn has come. Waits while
  * `index` is `capacity` or more frames ahead of the next to append. Returns
@@ -182,6 +257,11 @@ int write_order_put(struct write_order *order, int64_t index, char *line,
 /* After the last put: append what is left in order, skipping frames that
  * never came. Same return as write_order_put. */
 int write_order_drain(struct write_order *order, int64_t *failed_index);
+
+/* Claim `lines` whole lines, `n` bytes of `text`: appended to the
+ * manifest (if any; cut back to whole lines if that fails), counted and
+ * echoed. The lock must be held (archive.c calls it from within a put). */
+int write_order_claim(struct write_order *order, const char *text, size_t n, int64_t lines);
 
 /* ---- The writer itself (write.c, prepare.c) ----------------------------- */
 
@@ -209,8 +289,11 @@ struct writer {
 	int64_t resume_index;  /* the first frame to write */
 	off_t manifest_size;   /* bytes kept in frames.jsonl */
 	bool echo_lines;
-	bool tar_mode;         /* -o -: everything goes into `tar` on stdout */
-	struct write_tar *tar;
+	enum write_target target;
+	const char *tar_pattern; /* tar files: the name of each in `folder` */
+	int64_t frames_per_tar;
+	char *folder_part;       /* tar files: the pattern's folder, malloc'd */
+	struct write_archive *archive; /* the stream or tar files; NULL for a folder */
 	int folder_fd;
 	int output_fd[PLAN_OUT_COUNT]; /* -1 for disabled outputs */
 	bool enabled[PLAN_OUT_COUNT];
@@ -235,11 +318,14 @@ struct writer {
 /* `what`: the error's text, where ELOOP (O_NOFOLLOW met a link) says so. */
 void write_format_error(char *buf, size_t size, int error, const char *what);
 /* Before the first frame: the output folder made or checked, its
- * identity compared, the manifest to resume scanned (prepare.c). */
+ * identity compared, the manifest (or tar files) to resume scanned, and
+ * for tar files their archive (prepare.c). */
 bool write_prepare_folder(struct writer *w, char *err, size_t err_size);
-/* The same for -o -: the tar stream and its temporary manifest. */
-bool write_prepare_tar(struct writer *w, char *err, size_t err_size);
-/* Where the tar stream's temporary manifest is made ($TMPDIR or /tmp). */
+/* The same for -o -: the tar stream. */
+bool write_prepare_stream(struct writer *w, char *err, size_t err_size);
+/* Where a tar's temporary manifest is made ($TMPDIR or /tmp), and an
+ * unnamed file there for it (-1 with errno set). */
 const char *write_scratch_folder(void);
+int write_open_scratch(void);
 
 #endif

@@ -37,10 +37,17 @@ endif
 if python3_e2e.found()
   test('dataset_reference', python3_e2e, args: files('dataset_reference.py'), env: test_env,
     depends: sdgc_exe, timeout: 300)
-  # Depth as TIFF and .npy in PIL, OpenCV and numpy (from PyPI), against
-  # the EXR as OpenEXR reads it; skipped where one of them is missing.
+endif
+
+# What readers from PyPI see, skipped where one is missing: depth as TIFF
+# and .npy in PIL, OpenCV and numpy against the EXR as OpenEXR reads it;
+# the stream and the tar files in the webdataset library, every sample
+# the folder run's frame.
+if python3_e2e.found()
   test('depth_readers', python3_e2e, args: files('depth_readers.py'), env: test_env,
     depends: sdgc_exe, timeout: 120)
+  test('webdataset_reads', python3_e2e, args: files('webdataset_reads.py'), env: test_env,
+    depends: [sdgc_exe, sdgc_merge_exe], timeout: 300)
   # A distorting lens against OpenCV's own undistortion and projection of
   # a rendered checkerboard (OpenCV from PyPI; skipped without it).
   test('lens_distortion', python3_e2e, args: files('lens_distortion.py'), env: test_env,

@@ -370,8 +370,10 @@ static void file_size_limit_exits_74_naming_the_file(void **state)
 	free(err);
 }
 
-/* -o -: one tar on stdout that `tar x` turns into the -o DIR files; cut
- * off by the reader, it ends the run as a closed pipe does. */
+/* -o -: one tar on stdout that `tar x` turns into the -o DIR files (and
+ * the samples' names of the same files, and __meta__/, which are taken
+ * away to compare); cut off by the reader, it ends the run as a closed
+ * pipe does. */
 static void tar_stream_extracts_to_the_same_files(void **state)
 {
 	(void)state;
@@ -385,12 +387,15 @@ static void tar_stream_extracts_to_the_same_files(void **state)
 	assert_int_equal(wait_exit(spawn(&io, args)), 0);
 	close(fd);
 	assert_int_equal(mkdir(out, 0777), 0);
-	assert_int_equal(shell("tar -x -f '%s' -C '%s'", archive, out), 0);
+	assert_int_equal(shell("tar -x -f '%1$s' -C '%2$s' && cd '%2$s' && rm -r __meta__ [0-9]*", archive,
+			       out), 0);
 	assert_same_tree(reference, out);
-	/* In frame order: frame 5's files come before frame 6's. */
-	assert_int_equal(shell("tar -t -f '%s' | grep -n 0000000[56] | cut -d: -f2 | "
-			       "tr '\\n' ' ' | grep -q '^rgb/00000005.png semantic/00000005.png "
-			       "instance/00000005.png depth/00000005.exr rgb/00000006.png'%s", archive, ""), 0);
+	/* In frame order: frame 5's sample and its files' names come before
+	 * frame 6's. */
+	assert_int_equal(shell("tar -t -f '%s' | grep -n 0000000[56] | cut -d: -f2 | tr '\\n' ' ' | grep -q "
+			       "'^00000005.rgb.png 00000005.semantic.png 00000005.instance.png 00000005.depth.exr "
+			       "00000005.json rgb/00000005.png semantic/00000005.png instance/00000005.png "
+			       "depth/00000005.exr 00000006.rgb.png'%s", archive, ""), 0);
 
 	int fds[2];
 	assert_int_equal(pipe2(fds, O_CLOEXEC), 0);

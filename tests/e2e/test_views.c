@@ -430,19 +430,30 @@ static void thread_count_changes_no_byte(void **state)
 	assert_same_tree("ref", "j1");
 }
 
-/* -o - streams the views' files, in (frame, view) order, to the same tree. */
+/* The names in the stream of two frames that match `pattern` (grep's),
+ * in order, each followed by a space. */
+static void assert_streamed_names(const char *pattern, const char *expected)
+{
+	assert_int_equal(shell("'%s' '%s' -n 2 -o - 2>/dev/null | tar -t | grep '%s' | tr '\\n' ' ' > '%s/list'",
+			       getenv("SDGC"), stereo, pattern, root), 0);
+	char *list = read_in(".", "list", NULL);
+	assert_string_equal(list, expected);
+	free(list);
+}
+
+/* -o - streams the views' files, in (frame, view) order, to the same tree
+ * (beside the samples' names of the same files, and __meta__/), each view
+ * a sample of its own. */
 static void tar_stream_holds_every_view(void **state)
 {
 	(void)state;
-	assert_int_equal(shell("mkdir '%s/tar' && '%s' '%s' -n 6 -o - 2>/dev/null | tar -x -C '%s/tar'", root,
-			       getenv("SDGC"), stereo, root), 0);
+	assert_int_equal(shell("mkdir '%s/tar' && '%s' '%s' -n 6 -o - 2>/dev/null | tar -x -C '%s/tar' && "
+			       "cd '%s/tar' && rm -r __meta__ [0-9]*", root, getenv("SDGC"), stereo, root, root), 0);
 	assert_same_tree("ref", "tar");
-	assert_int_equal(shell("'%s' '%s' -n 2 -o - 2>/dev/null | tar -t | grep '^rgb/.' | tr '\\n' ' ' > '%s/list'",
-			       getenv("SDGC"), stereo, root), 0);
-	char *list = read_in(".", "list", NULL);
-	assert_string_equal(list, "rgb/00000000.left.png rgb/00000000.right.png rgb/00000000.top.png "
-				  "rgb/00000001.left.png rgb/00000001.right.png rgb/00000001.top.png ");
-	free(list);
+	assert_streamed_names("^0.*json$", "00000000_left.json 00000000_right.json 00000000_top.json "
+					   "00000001_left.json 00000001_right.json 00000001_top.json ");
+	assert_streamed_names("^rgb/.", "rgb/00000000.left.png rgb/00000000.right.png rgb/00000000.top.png "
+					"rgb/00000001.left.png rgb/00000001.right.png rgb/00000001.top.png ");
 }
 
 /* A run killed after view "left" of frame 3 was claimed but before

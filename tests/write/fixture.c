@@ -87,8 +87,8 @@ void fixture_fill(struct slot *slot, int64_t index)
 	slot_count_instances(slot);
 }
 
-bool fixture_run(const struct plan *plan, const char *folder, int64_t first, int64_t count,
-		 int slots, int writers, struct write_summary *summary)
+bool fixture_run_with(const struct plan *plan, const struct write_options *opts, int64_t submit,
+		      int slots, struct write_summary *summary)
 {
 	memset(summary, 0, sizeof(*summary));
 	struct ring *ring = ring_create(slots, plan);
@@ -96,14 +96,13 @@ bool fixture_run(const struct plan *plan, const char *folder, int64_t first, int
 		snprintf(summary->error, sizeof(summary->error), "ring_create failed");
 		return false;
 	}
-	struct write_options opts = {.folder = folder, .first_index = first, .frame_count = count,
-				     .writer_count = writers, .mode = WRITE_FORCE};
-	struct writer *writer = write_start(plan, &opts, ring, summary->error, sizeof(summary->error));
+	struct writer *writer = write_start(plan, opts, ring, summary->error, sizeof(summary->error));
 	if (!writer) {
 		ring_destroy(ring);
 		return false;
 	}
-	for (int64_t i = first; i < first + count && !write_failed(writer); i++) {
+	int64_t end = opts->first_index + submit;
+	for (int64_t i = write_resume_index(writer); i < end && !write_failed(writer); i++) {
 		struct slot *slot = ring_acquire(ring);
 		fixture_fill(slot, i);
 		ring_submit(ring, slot);
@@ -112,6 +111,14 @@ bool fixture_run(const struct plan *plan, const char *folder, int64_t first, int
 	bool ok = write_finish(writer, summary);
 	ring_destroy(ring);
 	return ok;
+}
+
+bool fixture_run(const struct plan *plan, const char *folder, int64_t first, int64_t count,
+		 int slots, int writers, struct write_summary *summary)
+{
+	struct write_options opts = {.folder = folder, .first_index = first, .frame_count = count,
+				     .writer_count = writers, .mode = WRITE_FORCE};
+	return fixture_run_with(plan, &opts, count, slots, summary);
 }
 
 char *fixture_temp_folder(void)

@@ -27,6 +27,11 @@ void fixture_fill(struct slot *slot, int64_t index);
  * write_start fails, returns false with its message in summary->error. */
 bool fixture_run(const struct plan *plan, const char *folder, int64_t first, int64_t count,
 		 int slots, int writers, struct write_summary *summary);
+/* The same with the writer's options as given, submitting frames from
+ * write_resume_index up to first_index + submit (fewer than the run's
+ * frames: a run that stops early). */
+bool fixture_run_with(const struct plan *plan, const struct write_options *opts, int64_t submit,
+		      int slots, struct write_summary *summary);
 
 /* A fresh folder under $TMPDIR (or /tmp); malloc'd path. */
 char *fixture_temp_folder(void);

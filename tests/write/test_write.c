@@ -4,7 +4,8 @@
  * leave every file in place with exactly the pixels of its slot, no stray
  * temporaries, a classes.json of known text, and a frames.jsonl with one
  * line per frame in index order. Runs with different thread and slot
- * counts must give byte-identical output, and so must the tar stream. */
+ * counts must give byte-identical output, and so must the tar stream and
+ * tar files, which a run stopped midway and resumed writes the same. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -279,34 +280,243 @@ static void same_bytes_any_thread_count(void **state)
 	free(many);
 }
 
-/* The tar stream (-o -) from four writers holds, in frame order, exactly
- * the files one writer puts in a folder: extracted with tar(1), the two
- * trees are the same. Standard output is pointed at a file meanwhile. */
+/* Run the writer with standard output pointed at the file `path`. */
+static bool stream_to(const struct fx *fx, const char *path, int slots, int writers,
+		      struct write_summary *summary)
+{
+	fflush(stdout);
+	int saved = dup(STDOUT_FILENO), fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+	assert_true(saved >= 0 && fd >= 0);
+	dup2(fd, STDOUT_FILENO);
+	bool ok = fixture_run(fx->plan, "-", 0, 12, slots, writers, summary);
+	dup2(saved, STDOUT_FILENO);
+	close(fd);
+	close(saved);
+	return ok;
+}
+
+/* `tar x` of `archive` into `folder`, made if missing. */
+static void extract(const char *archive, const char *folder)
+{
+	char command[1024];
+	snprintf(command, sizeof command, "mkdir -p '%s' && tar -x -f '%s' -C '%s'", folder, archive, folder);
+	assert_int_equal(system(command), 0);
+}
+
+/* Every file of the folder layout in `reference` is in `folder`, byte for
+ * byte, and nothing else is but the samples' names, __meta__/ and, when
+ * the reference's manifest is not theirs, the manifests the tars hold
+ * (`manifests`, a glob). */
+static void assert_holds_the_folder(const char *folder, const char *reference, const char *manifests)
+{
+	char command[2048];
+	snprintf(command, sizeof command, "diff -r -x __meta__ -x '[0-9]*.*.*' -x '[0-9]*.json' %s%s%s "
+		 "'%s' '%s' >&2", manifests ? "-x '" : "", manifests ? manifests : "", manifests ? "'" : "",
+		 reference, folder);
+	assert_int_equal(system(command), 0);
+}
+
+/* What `command` (a shell command with one %s, a path) prints. */
+static char *output_of(const struct fx *fx, const char *command, const char *path)
+{
+	char *out = join(fx->folder, "output"), line[1024];
+	snprintf(line, sizeof line, command, path);
+	size_t n = strlen(line);
+	snprintf(line + n, sizeof line - n, " > '%s'", out);
+	assert_int_equal(system(line), 0);
+	char *text = fixture_read_file(out, NULL);
+	free(out);
+	return text;
+}
+
+/* The members the stream of frames 0..count-1 of the fixture holds, in
+ * order: the folders and the dataset's files under __meta__/, linked to
+ * their names; each frame as one sample, then its files' folder-layout
+ * names; the manifest last. */
+static char *expected_members(int count)
+{
+	static const char *const outputs[][2] = {{"rgb", "png"}, {"semantic", "png"}, {"instance", "png"},
+						 {"depth", "exr"}};
+	size_t size = 4096 + (size_t)count * 512, at = 0;
+	char *text = malloc(size);
+	at += (size_t)snprintf(text + at, size - at, "__meta__/\nrgb/\nsemantic/\ninstance/\ndepth/\n"
+			       "__meta__/classes.json\nclasses.json\n__meta__/dataset.json\ndataset.json\n");
+	for (int i = 0; i < count; i++) {
+		for (int k = 0; k < 4; k++)
+			at += (size_t)snprintf(text + at, size - at, "%08d.%s.%s\n", i, outputs[k][0], outputs[k][1]);
+		at += (size_t)snprintf(text + at, size - at, "%08d.json\n", i);
+		for (int k = 0; k < 4; k++)
+			at += (size_t)snprintf(text + at, size - at, "%s/%08d.%s\n", outputs[k][0], i, outputs[k][1]);
+	}
+	snprintf(text + at, size - at, "__meta__/frames.jsonl\nframes.jsonl\n");
+	return text;
+}
+
+/* The tar stream (-o -) from four writers holds each frame as one sample
+ * in frame order, and the same bytes as from one writer; tar x of it
+ * gives every file one writer puts in a folder, byte for byte, the
+ * samples' files being the same files as the folder layout's names. */
 static void tar_stream_holds_the_folder(void **state)
 {
 	struct fx *fx = *state;
 	char *folder = join(fx->folder, "folder"), *archive = join(fx->folder, "stream.tar");
-	char *untarred = join(fx->folder, "untarred");
+	char *again = join(fx->folder, "again.tar"), *untarred = join(fx->folder, "untarred");
 	struct write_summary summary;
 	assert_true(fixture_run(fx->plan, folder, 0, 12, 2, 1, &summary));
-	fflush(stdout);
-	int saved = dup(STDOUT_FILENO), fd = open(archive, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-	assert_true(saved >= 0 && fd >= 0);
-	dup2(fd, STDOUT_FILENO);
-	bool ok = fixture_run(fx->plan, "-", 0, 12, 5, 4, &summary);
-	dup2(saved, STDOUT_FILENO);
-	close(fd);
-	close(saved);
-	assert_true(ok);
+	assert_true(stream_to(fx, archive, 5, 4, &summary));
 	assert_int_equal(summary.frames_written, 12);
-	assert_int_equal(mkdir(untarred, 0777), 0);
-	char command[1024];
-	snprintf(command, sizeof(command), "tar -x -f '%s' -C '%s' && diff -r '%s' '%s' >&2", archive,
-		 untarred, folder, untarred);
-	assert_int_equal(system(command), 0);
+	assert_true(stream_to(fx, again, 2, 1, &summary));
+	size_t na, nb;
+	char *a = fixture_read_file(archive, &na), *b = fixture_read_file(again, &nb);
+	assert_int_equal(na, nb);
+	assert_memory_equal(a, b, na);
+	free(a);
+	free(b);
+
+	char *members = output_of(fx, "tar -t -f '%s'", archive), *expected = expected_members(12);
+	assert_string_equal(members, expected);
+	free(members);
+	free(expected);
+
+	extract(archive, untarred);
+	assert_holds_the_folder(untarred, folder, NULL);
+	/* A sample's json is its frame's line, byte for byte; its files are
+	 * the folder layout's. */
+	char *manifest = read_in(folder, "frames.jsonl", NULL), *line = manifest;
+	for (int i = 0; i < 3; i++)
+		line = strchr(line, '\n') + 1;
+	size_t n;
+	char *sample_line = read_in(untarred, "00000003.json", &n);
+	assert_int_equal(n, strchr(line, '\n') + 1 - line);
+	assert_memory_equal(sample_line, line, n);
+	free(sample_line);
+	free(manifest);
+	struct stat sample, named;
+	char *sample_path = join(untarred, "00000003.depth.exr"), *named_path = join(untarred, "depth/00000003.exr");
+	assert_int_equal(stat(sample_path, &sample), 0);
+	assert_int_equal(stat(named_path, &named), 0);
+	assert_true(sample.st_ino == named.st_ino && sample.st_nlink == 2);
+	free(sample_path);
+	free(named_path);
 	free(folder);
 	free(archive);
+	free(again);
 	free(untarred);
+}
+
+/* The writer's options for tar files of 5 frames of the 12-frame run. */
+static struct write_options tar_files(const char *pattern, int writers, enum write_mode mode)
+{
+	return (struct write_options){.folder = pattern, .first_index = 0, .frame_count = 12,
+				      .writer_count = writers, .mode = mode, .frames_per_tar = 5};
+}
+
+/* Are the tar files of two runs the same bytes? */
+static void assert_same_tar_files(const char *a, const char *b)
+{
+	static const char *const names[] = {"000000.tar", "000001.tar", "000002.tar", "classes.json",
+					    "dataset.json"};
+	for (int i = 0; i < 5; i++)
+		assert_same_file(a, b, names[i]);
+}
+
+
+/* Tar files of 5 frames: 12 frames make three, the last of 2 frames,
+ * beside classes.json and dataset.json and nothing else; extracted into
+ * one folder they give the folder run's files and, for each tar, the
+ * lines of its frames as a piece's manifest; one writer or four write the
+ * same bytes. */
+static void tar_files_hold_the_frames_in_pieces(void **state)
+{
+	struct fx *fx = *state;
+	char *folder = join(fx->folder, "folder"), *many = join(fx->folder, "many");
+	char *one = join(fx->folder, "one"), *untarred = join(fx->folder, "untarred");
+	char *pattern_many = join(many, "%06d.tar"), *pattern_one = join(one, "%06d.tar");
+	struct write_summary summary;
+	assert_true(fixture_run(fx->plan, folder, 0, 12, 2, 1, &summary));
+	struct write_options opts = tar_files(pattern_many, 4, WRITE_NEW);
+	assert_true(fixture_run_with(fx->plan, &opts, 12, 5, &summary));
+	assert_int_equal(summary.frames_written, 12);
+	opts = tar_files(pattern_one, 1, WRITE_NEW);
+	assert_true(fixture_run_with(fx->plan, &opts, 12, 2, &summary));
+	assert_same_tar_files(one, many);
+	char *names = output_of(fx, "ls -A '%s'", many);
+	assert_string_equal(names, "000000.tar\n000001.tar\n000002.tar\nclasses.json\ndataset.json\n");
+	free(names);
+
+	for (int i = 0; i < 3; i++) {
+		char tar[32];
+		snprintf(tar, sizeof tar, "%06d.tar", i);
+		char *archive = join(many, tar);
+		extract(archive, untarred);
+		free(archive);
+	}
+	assert_holds_the_folder(untarred, folder, "frames*.jsonl");
+	size_t size;
+	char *all = read_in(folder, "frames.jsonl", &size), *at = all;
+	for (int i = 0; i < 3; i++) {
+		char name[64];
+		snprintf(name, sizeof name, "frames.first-%08d.jsonl", 5 * i);
+		size_t n;
+		char *piece = read_in(untarred, name, &n);
+		assert_memory_equal(piece, at, n);
+		at += n;
+		free(piece);
+	}
+	assert_int_equal(at - all, size);
+	free(all);
+	free(pattern_many);
+	free(pattern_one);
+	free(folder);
+	free(many);
+	free(one);
+	free(untarred);
+}
+
+/* A run that stops in the middle of a tar file leaves the ones before it,
+ * whole, and no temporary; the same run again is refused, and resumed it
+ * writes the rest: the bytes of an uninterrupted run. So does a longer
+ * run resumed on a shorter one's tar files, whose short last one it
+ * writes again, whole. */
+static void a_tar_file_is_in_place_only_whole(void **state)
+{
+	struct fx *fx = *state;
+	char *whole = join(fx->folder, "whole"), *cut = join(fx->folder, "cut");
+	char *shorter = join(fx->folder, "shorter");
+	char *pattern_whole = join(whole, "%06d.tar"), *pattern_cut = join(cut, "%06d.tar");
+	char *pattern_shorter = join(shorter, "%06d.tar");
+	struct write_summary summary;
+	struct write_options opts = tar_files(pattern_whole, 2, WRITE_NEW);
+	assert_true(fixture_run_with(fx->plan, &opts, 12, 3, &summary));
+
+	opts = tar_files(pattern_cut, 2, WRITE_NEW);
+	assert_true(fixture_run_with(fx->plan, &opts, 7, 3, &summary));
+	assert_int_equal(summary.frames_written, 5);
+	char *names = output_of(fx, "ls -A '%s'", cut);
+	assert_string_equal(names, "000000.tar\nclasses.json\ndataset.json\n");
+	free(names);
+	assert_false(fixture_run_with(fx->plan, &opts, 12, 3, &summary));
+	assert_non_null(strstr(summary.error, "already holds this run's tar file 000000.tar"));
+	opts.mode = WRITE_RESUME;
+	assert_true(fixture_run_with(fx->plan, &opts, 12, 3, &summary));
+	assert_int_equal(summary.frames_written, 7);
+	assert_same_tar_files(whole, cut);
+
+	opts = tar_files(pattern_shorter, 2, WRITE_NEW);
+	opts.frame_count = 7;
+	assert_true(fixture_run_with(fx->plan, &opts, 7, 3, &summary));
+	assert_int_equal(summary.frames_written, 7); /* its tar file 1 holds frames 5 and 6 */
+	opts = tar_files(pattern_shorter, 2, WRITE_RESUME);
+	assert_true(fixture_run_with(fx->plan, &opts, 12, 3, &summary));
+	assert_int_equal(summary.frames_written, 7);
+	assert_same_tar_files(whole, shorter);
+	assert_int_equal(fixture_count_temporaries(fx->folder), 0);
+	free(pattern_whole);
+	free(pattern_cut);
+	free(pattern_shorter);
+	free(whole);
+	free(cut);
+	free(shorter);
 }
 
 /* What --resume keeps of a manifest: the unbroken run of whole lines from
@@ -457,6 +667,15 @@ static void start_errors_are_messages(void **state)
 	/* No writer threads. */
 	assert_false(fixture_run(fx->plan, fx->folder, 0, 1, 1, 0, &summary));
 	assert_non_null(strstr(summary.error, "writer thread"));
+	/* A pattern of tar files with no number, or a run that begins inside
+	 * a tar file. */
+	struct write_options opts = tar_files("x/%s.tar", 1, WRITE_NEW);
+	assert_false(fixture_run_with(fx->plan, &opts, 1, 1, &summary));
+	assert_non_null(strstr(summary.error, "'x/%s.tar': a pattern of tar files holds one %d"));
+	opts = tar_files("x/%06d.tar", 1, WRITE_NEW);
+	opts.first_index = 3;
+	assert_false(fixture_run_with(fx->plan, &opts, 1, 1, &summary));
+	assert_non_null(strstr(summary.error, "a multiple of it"));
 	assert_false(write_finish(NULL, &summary));
 	assert_false(write_failed(NULL));
 	free(inside);
@@ -501,6 +720,8 @@ int main(void)
 		cmocka_unit_test_setup_teardown(manifest_and_classes_match_their_golden_text, setup, teardown),
 		cmocka_unit_test_setup_teardown(same_bytes_any_thread_count, setup, teardown),
 		cmocka_unit_test_setup_teardown(tar_stream_holds_the_folder, setup, teardown),
+		cmocka_unit_test_setup_teardown(tar_files_hold_the_frames_in_pieces, setup, teardown),
+		cmocka_unit_test_setup_teardown(a_tar_file_is_in_place_only_whole, setup, teardown),
 		cmocka_unit_test_setup_teardown(resume_keeps_the_unbroken_start, setup, teardown),
 		cmocka_unit_test_setup_teardown(resume_keeps_whole_frames_of_views, setup, teardown),
 		cmocka_unit_test_setup_teardown(classes_json_has_declared_colours, setup, teardown),
