@@ -174,8 +174,30 @@ static bool lower_principal_point(struct dsl_ctx *ctx, const struct node *node,
 	return ok;
 }
 
+/* aperture -> { f_number: dist } | { radius: dist } (each > 0; metres for
+ * the radius) */
+static bool lower_aperture(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
+			   const char *at)
+{
+	static const char *const keys[] = {"f_number?", "radius?", NULL};
+	char path[DSL_PATH_MAX], where[DSL_PATH_MAX];
+	dsl_path(where, "%s.aperture", at);
+	if (!dsl_want_map(ctx, node, where) || !dsl_check_keys(ctx, node, where, keys))
+		return false;
+	const struct node *f = dsl_lookup(node, "f_number"), *r = dsl_lookup(node, "radius");
+	if (!f == !r) {
+		diag_error(ctx->diag, dsl_at(ctx, node), f ? "%s has both 'f_number' and 'radius': give one"
+							   : "%s needs 'f_number' or 'radius'", where);
+		return false;
+	}
+	cam->aperture = f ? PLAN_APERTURE_F_NUMBER : PLAN_APERTURE_RADIUS;
+	return dsl_dist(ctx, f ? f : r, dsl_path(path, "%s.%s", where, f ? "f_number" : "radius"), 1,
+			RANGE_ABOVE(0), &cam->aperture_value);
+}
+
 /* The lens: focal_length: dist (mm, > 0), sensor_height?: number (mm,
- * default 24), distortion?, principal_point?. */
+ * default 24), distortion?, principal_point?, aperture?, focus_distance?
+ * (metres, > 0). */
 static bool lower_lens(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
 		       const char *at)
 {
@@ -193,6 +215,13 @@ static bool lower_lens(struct dsl_ctx *ctx, const struct node *node, struct plan
 		ok = lower_distortion(ctx, v, cam, at) && ok;
 	if ((v = dsl_lookup(node, "principal_point")))
 		ok = lower_principal_point(ctx, v, cam, at) && ok;
+	if ((v = dsl_lookup(node, "aperture")))
+		ok = lower_aperture(ctx, v, cam, at) && ok;
+	if ((v = dsl_lookup(node, "focus_distance"))) {
+		cam->focus_set = true;
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.focus_distance", at), 1, RANGE_ABOVE(0),
+			      &cam->focus_distance) && ok;
+	}
 	return ok;
 }
 
@@ -226,13 +255,14 @@ static bool lower_one_camera(struct dsl_ctx *ctx, const struct node *node, struc
 
 /* camera -> { fov_y?: number | focal_length?: dist, sensor_height?: number,
  *             distortion?: distortion, principal_point?: principal_point,
+ *             aperture?: aperture, focus_distance?: dist,
  *             position: dist3 | orbit: orbit, look_at: dist3, up?: vec3, roll?: dist }
  *           (fov_y in degrees, between 0 and 180 exclusive; roll in degrees) */
 bool dsl_lower_camera(struct dsl_ctx *ctx, const struct node *node)
 {
 	static const char *const keys[] = {"fov_y?", "focal_length?", "sensor_height?", "distortion?",
-					   "principal_point?", "position?", "orbit?", "look_at?",
-					   "up?", "roll?", NULL};
+					   "principal_point?", "aperture?", "focus_distance?",
+					   "position?", "orbit?", "look_at?", "up?", "roll?", NULL};
 	if (!dsl_want_map(ctx, node, "camera"))
 		return false;
 	return lower_one_camera(ctx, node, &ctx->plan->cameras[0], "camera", keys);
@@ -280,8 +310,9 @@ static bool lower_follow(struct dsl_ctx *ctx, const struct node *node, const str
 bool dsl_lower_cameras(struct dsl_ctx *ctx, const struct node *node)
 {
 	static const char *const keys[] = {"name", "fov_y?", "focal_length?", "sensor_height?",
-					   "distortion?", "principal_point?", "position?", "orbit?",
-					   "look_at?", "up?", "roll?", "follow?", "offset?", NULL};
+					   "distortion?", "principal_point?", "aperture?",
+					   "focus_distance?", "position?", "orbit?", "look_at?", "up?",
+					   "roll?", "follow?", "offset?", NULL};
 	struct plan *plan = ctx->plan;
 	struct names names;
 	if (!dsl_want_seq(ctx, node, "cameras"))

@@ -306,6 +306,13 @@ struct plan_camera {
 	 * image centre in pixels, x right and y down (zero unless
 	 * `principal_offset`). Each a dim-1 distribution. */
 	bool distorted, principal_offset;
+	/* A thin lens: the aperture as an f-number (of the focal length the
+	 * field of view and sensor_mm give) or as a radius in metres, and the
+	 * distance in focus, metres along the optical axis (unless
+	 * `focus_set`, the look_at point's). Each a dim-1 distribution. */
+	enum { PLAN_PINHOLE, PLAN_APERTURE_F_NUMBER, PLAN_APERTURE_RADIUS } aperture;
+	struct plan_dist aperture_value, focus_distance;
+	bool focus_set;
 	struct plan_dist distortion[5];
 	struct plan_dist principal_x, principal_y;
 };

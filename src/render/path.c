@@ -95,6 +95,9 @@ void path_sobol_seeds(const struct render_ctx *ctx, uint64_t pixel_key,
 {
 	for (uint32_t g = 0; g < 2u + (uint32_t)ctx->light_count; g++)
 		render_sobol_seeds(rng_mix64(pixel_key ^ (0x9e3779b97f4a7c15ull * (g + 1))), &seeds[g]);
+	if (ctx->lens)
+		render_sobol_seeds(rng_mix64(pixel_key ^ (0x9e3779b97f4a7c15ull * (SOBOL_LENS_GROUP + 1))),
+				   &seeds[SOBOL_LENS_GROUP]);
 }
 
 void path_make_counters(const struct render_ctx *ctx, uint32_t first, struct counters *out)
@@ -106,28 +109,31 @@ void path_make_counters(const struct render_ctx *ctx, uint32_t first, struct cou
 		out->mixed[i] = rng_mix64(first + (uint32_t)i);
 }
 
-/* The key of a path's numbers for the glowing surfaces (see RNG_EMITTERS). */
-static uint64_t path_emitter_key(const struct path *path)
+/* Number i of a block as an entry of the block: its own, or, for the
+ * pseudo-entries RNG_EMITTERS and RNG_LENS (paths.h), the first lamp's
+ * pair or the jitter's, under a key of their own, *own_key (0: the
+ * path's). */
+static int block_entry(int i, uint64_t *own_key)
 {
-	return rng_subkey(path->key, RNG_EMITTERS);
+	*own_key = i >= RNG_LENS ? RNG_LENS : i >= RNG_EMITTERS ? RNG_EMITTERS : 0;
+	return i >= RNG_LENS ? i - RNG_LENS : i >= RNG_EMITTERS ? 4 + (i - RNG_EMITTERS) : i;
 }
 
-/* Number i of a block as a counter, the block's own or, for the glowing
- * surfaces' pair, the first lamp's; *emitters says which. */
-static int block_entry(int i, bool *emitters)
+static uint64_t key_of(const struct path *path, uint64_t own_key)
 {
-	*emitters = i >= RNG_EMITTERS;
-	return *emitters ? 4 + (i - RNG_EMITTERS) : i;
+	return own_key ? rng_subkey(path->key, own_key) : path->key;
 }
 
 /* The Sobol group and dimension of number i of block cs. */
 static uint32_t sobol_group_of(const struct render_ctx *ctx, const struct counters *cs, int i,
 			       int *dim)
 {
-	bool emitters;
-	int entry = block_entry(i, &emitters);
+	uint64_t own_key;
+	int entry = block_entry(i, &own_key);
 	uint32_t group = sobol_group(cs->first + (uint32_t)entry, dim);
-	return emitters ? 2u + (uint32_t)ctx->emitter_light : group;
+	if (own_key == RNG_LENS)
+		return SOBOL_LENS_GROUP;
+	return own_key == RNG_EMITTERS ? 2u + (uint32_t)ctx->emitter_light : group;
 }
 
 /* Random number `first + i` of a path (the numbers are listed at RNG_*):
@@ -135,11 +141,11 @@ static uint32_t sobol_group_of(const struct render_ctx *ctx, const struct counte
 float path_random(const struct render_ctx *ctx, const struct path *path,
 		  const struct counters *cs, int i)
 {
-	bool emitters;
-	int entry = block_entry(i, &emitters);
+	uint64_t own_key;
+	int entry = block_entry(i, &own_key);
 	uint32_t counter = cs->first + (uint32_t)entry;
 	if (!ctx->sobol || counter >= SOBOL_COUNTERS)
-		return rng_float_mixed(emitters ? path_emitter_key(path) : path->key, cs->mixed[entry]);
+		return rng_float_mixed(key_of(path, own_key), cs->mixed[entry]);
 	int dim;
 	uint32_t group = sobol_group_of(ctx, cs, i, &dim);
 	return render_sobol_sample(&path->sobol[group], path->subframe, dim);
@@ -178,15 +184,13 @@ static void hashed_pairs16(const uint64_t keys[16], uint64_t m0, uint64_t m1, fl
 void path_random2(const struct render_ctx *ctx, const struct path *const paths[16], int n,
 		  const struct counters *cs, int i, float u0[16], float u1[16])
 {
-	bool emitters;
-	int entry = block_entry(i, &emitters);
+	uint64_t own_key;
+	int entry = block_entry(i, &own_key);
 	uint32_t counter = cs->first + (uint32_t)entry;
 	if (!ctx->sobol || counter >= SOBOL_COUNTERS) {
 		uint64_t keys[16];
-		for (int k = 0; k < 16; k++) {
-			const struct path *path = paths[k < n ? k : 0];
-			keys[k] = emitters ? path_emitter_key(path) : path->key;
-		}
+		for (int k = 0; k < 16; k++)
+			keys[k] = key_of(paths[k < n ? k : 0], own_key);
 		hashed_pairs16(keys, cs->mixed[entry], cs->mixed[entry + 1], u0, u1);
 		return;
 	}
@@ -201,6 +205,18 @@ void path_random2(const struct render_ctx *ctx, const struct path *const paths[1
 	render_sobol_pair16(seeds, index, u0, u1);
 }
 
+
+void path_camera_ray(const struct render_ctx *ctx, struct path *path, float px, float py, float u1,
+		     float u2)
+{
+	const struct frame_camera *cam = &ctx->frame->camera;
+	if (!ctx->lens) {
+		path->origin = cam->position;
+		path->dir = camera_ray(cam, px, py);
+		return;
+	}
+	camera_lens_ray(cam, px, py, u1, u2, &path->origin, &path->dir);
+}
 
 /* Light `light` reaching the path's current end goes to the camera as
  * far as the path's throughput lets it. */

@@ -25,12 +25,15 @@ enum { TILE = 16 };
  * for Russian roulette, two per lamp. The glowing surfaces' two numbers
  * at a vertex (RNG_EMITTERS, asked for as if they were the block's
  * entries RNG_PER_BOUNCE and the one after) are the first lamp's counters
- * under a key of their own, path_emitter_key: independent of every other
- * number, and frames with nothing glowing keep every number they had. */
+ * under a key of their own: independent of every other number, and
+ * frames with nothing glowing keep every number they had. A lens's two
+ * numbers for a camera ray (RNG_LENS) are the jitter's counters under a
+ * key of their own in the same way, so a pinhole camera's numbers stay. */
 enum {
 	RNG_MAX_LIGHTS = PLAN_MAX_SPHERE_LIGHTS + PLAN_MAX_RECT_LIGHTS + PLAN_MAX_DISTANT_LIGHTS + 1,
 	RNG_PER_BOUNCE = 4 + 2 * RNG_MAX_LIGHTS,
 	RNG_EMITTERS = RNG_PER_BOUNCE,
+	RNG_LENS = RNG_PER_BOUNCE + 2,
 	ROULETTE_AFTER = 3,
 	/* Sobol points for the pixel jitter and the first vertex's numbers
 	 * (its light samples and the first bounce), independent ones after:
@@ -47,7 +50,10 @@ enum {
  * numbers first, the best stratified pair, then the lobe choice and
  * Russian roulette -- and each light's sample at the first vertex the
  * groups after. */
-enum { SOBOL_GROUPS = 2 + RNG_MAX_LIGHTS + 1 }; /* the last for glowing surfaces */
+enum {
+	SOBOL_GROUPS = 2 + RNG_MAX_LIGHTS + 2, /* then glowing surfaces, then the lens */
+	SOBOL_LENS_GROUP = SOBOL_GROUPS - 1,
+};
 
 /* Where light l's two numbers at a vertex are, as the index of the first
  * of them for path_random and path_random2. */
@@ -150,6 +156,10 @@ float path_random(const struct render_ctx *ctx, const struct path *path, const s
  * lanes past n repeat path 0's. */
 void path_random2(const struct render_ctx *ctx, const struct path *const paths[16], int n,
 		  const struct counters *cs, int i, float u0[16], float u1[16]);
+/* The path's camera ray through image point (px, py), from the lens
+ * point numbers (u1, u2) pick where the camera has an aperture. */
+void path_camera_ray(const struct render_ctx *ctx, struct path *path, float px, float py, float u1,
+		     float u2);
 /* Light reaching the path's end goes to the camera, times its throughput. */
 void path_gather(struct path *path, vec3 light);
 /* The path's last segment has been traced to `hit`: the lights it ran

@@ -92,13 +92,11 @@ static vec3 sample_lights(const struct render_ctx *ctx, const struct path *path,
 static vec3 trace_path(const struct render_ctx *ctx, uint64_t pixel_key,
 		       const struct render_sobol_seeds *seeds, int x, int y, uint32_t s)
 {
-	const struct frame_camera *cam = &ctx->frame->camera;
 	struct path path = {
 		.key = rng_subkey(pixel_key, (uint64_t)s),
 		.sobol = seeds,
 		.throughput = v3(1, 1, 1),
 		.radiance = v3(0, 0, 0),
-		.origin = cam->position,
 		.pdf_b = -1.0f, /* a camera ray: no BSDF chose it */
 		.subframe = s,
 	};
@@ -106,7 +104,11 @@ static vec3 trace_path(const struct render_ctx *ctx, uint64_t pixel_key,
 	struct counters jitter;
 	path_make_counters(ctx, 0, &jitter);
 	float jx = path_random(ctx, &path, &jitter, 0), jy = path_random(ctx, &path, &jitter, 1);
-	path.dir = camera_ray(cam, (float)x + jx, (float)y + jy);
+	float lens_u = 0.0f, lens_v = 0.0f;
+	if (ctx->lens) /* where on the aperture the ray leaves, for a thin lens */
+		lens_u = path_random(ctx, &path, &jitter, RNG_LENS),
+		lens_v = path_random(ctx, &path, &jitter, RNG_LENS + 1);
+	path_camera_ray(ctx, &path, (float)x + jx, (float)y + jy, lens_u, lens_v);
 	struct embree_hit hit = trace_one(ctx, RENDER_RAYS_CAMERA, path.origin, path.dir);
 	struct vertex v;
 	if (!path_arrive(ctx, &path, &hit, &v))

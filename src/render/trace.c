@@ -269,6 +269,7 @@ bool render_slot(struct render_scene *scene, const struct plan *plan, struct slo
 		.sobol = scene->sobol,
 		.reference = scene->reference,
 		.emitters = emitters,
+		.lens = frame->camera.aperture_radius > 0.0f,
 		.emitter_light = sample_emitters ? lamps : -1,
 		.emitter_table = &scene->emitters,
 		.record = scene->measure_trace_only,

@@ -51,7 +51,7 @@ struct wave_rays {
 };
 
 /* A render thread's wave, allocated once per run (render_scene_create):
- * sizeof is 336 184 bytes (328 KiB) on x86-64 -- the 1 024 paths and
+ * sizeof is 341 304 bytes (333 KiB) on x86-64 -- the 1 024 paths and
  * vertices, 72 bytes each, and the pixels' Sobol seeds are most of it --
  * so it stays in a core's L2 cache (1 to 2 MiB on current server cores);
  * --check counts it per thread (render_threads_bytes). */
@@ -369,7 +369,6 @@ static uint32_t block_lanes(const struct block *b)
 static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int p, int b,
 			const struct block *block, int s, const struct counters *jitter)
 {
-	const struct frame_camera *cam = &ctx->frame->camera;
 	struct path *paths = w->paths[p];
 	uint32_t lanes = block_lanes(block);
 	struct embree_packet rays;
@@ -385,17 +384,18 @@ static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int
 		path->sobol = w->seeds[b][k];
 		path->key = rng_subkey(pixel_key, (uint64_t)s);
 		path->throughput = v3(1, 1, 1), path->radiance = v3(0, 0, 0);
-		path->origin = cam->position;
 		path->pdf_b = -1.0f; /* a camera ray: no BSDF chose it */
 		started[k] = path;
 	}
-	float jx[16], jy[16];
+	float jx[16], jy[16], lens_u[16] = {0}, lens_v[16] = {0};
 	path_random2(ctx, started, count, jitter, 0, jx, jy);
+	if (ctx->lens)
+		path_random2(ctx, started, count, jitter, RNG_LENS, lens_u, lens_v);
 	for (int y = block->y0, k = 0; y < block->y1; y++)
 		for (int x = block->x0; x < block->x1; x++, k++) {
 			struct path *path = &paths[k];
-			path->dir = camera_ray(cam, (float)x + jx[k], (float)y + jy[k]);
-			embree_packet_set(&rays, (int)k, cam->position, path->dir, INFINITY);
+			path_camera_ray(ctx, path, (float)x + jx[k], (float)y + jy[k], lens_u[k], lens_v[k]);
+			embree_packet_set(&rays, (int)k, path->origin, path->dir, INFINITY);
 		}
 	struct embree_hit hits[16];
 	render_trace(ctx, RENDER_RAYS_CAMERA, &rays, hits);

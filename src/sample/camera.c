@@ -45,6 +45,35 @@ bool camera_undistort(const float k[5], float xd, float yd, float *x_out, float 
 	return false;
 }
 
+/* A point uniform on the unit disc, by Shirley and Chiu's concentric
+ * map, which keeps the Sobol points' strata whole. */
+static void concentric_disc(float u1, float u2, float *x, float *y)
+{
+	float a = 2.0f * u1 - 1.0f, b = 2.0f * u2 - 1.0f;
+	if (a == 0.0f && b == 0.0f) {
+		*x = *y = 0.0f;
+		return;
+	}
+	float r, phi;
+	if (fabsf(a) > fabsf(b))
+		r = a, phi = (float)M_PI / 4.0f * (b / a);
+	else
+		r = b, phi = (float)M_PI / 2.0f - (float)M_PI / 4.0f * (a / b);
+	*x = r * cosf(phi), *y = r * sinf(phi);
+}
+
+void camera_lens_ray(const struct frame_camera *cam, float px, float py, float u1, float u2,
+		     vec3 *origin, vec3 *dir)
+{
+	vec3 pinhole = camera_ray(cam, px, py);
+	vec3 focus = v3_add(cam->position, v3_scale(pinhole, cam->focus_distance / -v3_dot(pinhole, cam->back)));
+	float lx, ly;
+	concentric_disc(u1, u2, &lx, &ly);
+	*origin = v3_add(cam->position, v3_add(v3_scale(cam->right, lx * cam->aperture_radius),
+					       v3_scale(cam->true_up, ly * cam->aperture_radius)));
+	*dir = v3_norm(v3_sub(focus, *origin));
+}
+
 void camera_project(const struct frame_camera *cam, vec3 p, float *u, float *v, float *depth)
 {
 	vec3 d = v3_sub(p, cam->position);

@@ -15,7 +15,9 @@
  * and visible fractions all come from the same distorted rays; the
  * manifest gives the coefficients in OpenCV's order and its K, whose
  * principal point is cx - 0.5, cy - 0.5 in OpenCV's pixel-centre
- * convention, so cv2.undistort with them gives the pinhole image. */
+ * convention, so cv2.undistort with them gives the pinhole image.
+ * A camera with an aperture is a thin lens (camera_lens_ray): its colour
+ * rays leave the aperture, its ground truth stays the pinhole's. */
 #ifndef SDGC_CAMERA_H
 #define SDGC_CAMERA_H
 
@@ -51,6 +53,16 @@ static inline vec3 camera_ray(const struct frame_camera *cam, float px, float py
 		camera_undistort(cam->distortion, x, y, &x, &y);
 	return camera_ray_through(cam, x, y);
 }
+
+/* A thin lens's ray through image point (px, py), from the point of the
+ * aperture (a disc of radius cam->aperture_radius about the camera's
+ * centre, in its image plane) that (u1, u2) pick, uniformly by area:
+ * towards where the pinhole's ray meets the plane of focus, at
+ * cam->focus_distance along the optical axis, so that plane is sharp and
+ * a point at depth d is spread over a disc of radius
+ * fx aperture_radius |1/d - 1/focus_distance| pixels. */
+void camera_lens_ray(const struct frame_camera *cam, float px, float py, float u1, float u2,
+		     vec3 *origin, vec3 *dir);
 
 /* Where world point p is seen: pixel (u, v) and depth along the optical
  * axis (negative behind the camera, where u and v mean nothing). */

@@ -33,6 +33,10 @@ struct frame_camera {
 	 * when any is not zero, else the camera is an ideal pinhole. */
 	float distortion[5];
 	bool distorted;
+	/* A thin lens (camera.h): the aperture's radius in metres (0: a
+	 * pinhole, everything sharp) and the distance, along the optical
+	 * axis, of the plane in focus. */
+	float aperture_radius, focus_distance;
 };
 
 struct frame_sphere_light {

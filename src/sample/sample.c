@@ -137,6 +137,27 @@ static void place_camera(const struct plan *plan, const struct plan_camera *pc, 
 		roll_camera(cam, sample_dist(&pc->roll, seed, index, 0).x);
 }
 
+/* The thin lens's aperture radius and focus distance (0 and the look_at
+ * point's distance for a pinhole). An f-number N is of the focal length
+ * that gives the field of view on the sensor: radius f / 2N. */
+static void sample_aperture(const struct plan_camera *pc, uint64_t seed, int64_t index,
+			    struct frame_camera *cam)
+{
+	float look = -v3_dot(v3_sub(cam->look_at, cam->position), cam->back);
+	cam->aperture_radius = 0.0f;
+	cam->focus_distance = pc->focus_set ? sample_dist(&pc->focus_distance, seed, index, 0).x : look;
+	if (pc->aperture == PLAN_PINHOLE)
+		return;
+	float value = sample_dist(&pc->aperture_value, seed, index, 0).x;
+	if (pc->aperture == PLAN_APERTURE_RADIUS) {
+		cam->aperture_radius = value;
+		return;
+	}
+	float half_fov = 0.5f * cam->fov_y_deg * (float)M_PI / 180.0f;
+	float focal_m = 0.5f * pc->sensor_mm / tanf(half_fov) / 1000.0f;
+	cam->aperture_radius = focal_m / (2.0f * value);
+}
+
 /* The pose, then the lens (each camera its own, a follower's too) and the
  * intrinsics it gives at the image's size. */
 static void sample_camera(const struct plan *plan, const struct plan_camera *pc, uint64_t seed,
@@ -158,6 +179,7 @@ static void sample_camera(const struct plan *plan, const struct plan_camera *pc,
 		cam->cx += sample_dist(&pc->principal_x, seed, index, 0).x;
 		cam->cy += sample_dist(&pc->principal_y, seed, index, 0).x;
 	}
+	sample_aperture(pc, seed, index, cam);
 	cam->distorted = false;
 	for (int i = 0; i < 5; i++) {
 		cam->distortion[i] = pc->distorted ? sample_dist(&pc->distortion[i], seed, index, 0).x : 0.0f;

@@ -232,6 +232,8 @@ static json_t *camera_json(const struct frame_camera *c)
 	put(cam, "cx", real(c->cx), &ok);
 	put(cam, "cy", real(c->cy), &ok);
 	put_opencv(cam, c, &ok);
+	put(cam, "aperture_radius", real(c->aperture_radius), &ok);
+	put(cam, "focus_distance", real(c->focus_distance), &ok);
 	put(cam, "position", vec(c->position), &ok);
 	put(cam, "look_at", vec(c->look_at), &ok);
 	append(m, row4(c->right.x, c->true_up.x, c->back.x, c->position.x), &ok);

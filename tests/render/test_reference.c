@@ -7,7 +7,8 @@
  * the same linear colour, float for float, on every example: sized down
  * to 40x24 (edge tiles and blocks cut short) with 5 subframes (a wave of
  * 4 and one of 1), for two frames each, with Sobol points and with
- * independent numbers, and on a scene of glowing boxes on gold. Runs
+ * independent numbers, on a scene of glowing boxes on gold, and on
+ * office through a thin lens. Runs
  * from the project root. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -56,10 +57,14 @@ static struct plan *example_plan(const char *name)
 		plan = dsl_compile_string(name, text, strlen(text), &diag);
 	} else {
 		char path[256];
-		snprintf(path, sizeof path, "examples/%s/scene.yaml", name);
+		snprintf(path, sizeof path, "examples/%s/scene.yaml", strncmp(name, "lens-", 5) ? name : name + 5);
 		plan = dsl_compile_file(path, &diag);
 	}
 	assert_non_null(plan);
+	if (!strncmp(name, "lens-", 5)) /* the example through a thin lens of radius 3 cm */
+		plan->cameras[0].aperture = PLAN_APERTURE_RADIUS,
+		plan->cameras[0].aperture_value = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1,
+								     .lo = {0.03f, 0, 0}};
 	plan->render.width = 40, plan->render.height = 24, plan->render.subframes = 5;
 	return plan;
 }
@@ -116,12 +121,20 @@ static void independent_numbers_too(void **state)
 	waves_equal_reference("office", false);
 }
 
+static void thin_lens_by_waves_is_the_reference(void **state)
+{
+	(void)state;
+	waves_equal_reference("lens-office", true);
+	waves_equal_reference("lens-office", false);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(every_example_by_waves_is_the_reference),
 		cmocka_unit_test(glowing_metal_scene_by_waves_is_the_reference),
 		cmocka_unit_test(independent_numbers_too),
+		cmocka_unit_test(thin_lens_by_waves_is_the_reference),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
