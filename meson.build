@@ -78,6 +78,10 @@ install_data('dsl/sdgc-scene.schema.json', 'schemas/sdgc-frame.schema.json',
 # the office scene and a user can start from them:
 # PREFIX/share/sdgc/examples/office/scene.yaml.
 install_subdir('examples', install_dir: get_option('datadir') / 'sdgc')
+# Each example's modeline names ../../dsl/sdgc-scene.schema.json, as in
+# the source tree; the link makes it hold for the installed examples too.
+install_symlink('sdgc-scene.schema.json', pointing_to: '../schemas/sdgc-scene.schema.json',
+  install_dir: get_option('datadir') / 'sdgc' / 'dsl')
 if get_option('tests')
   subdir('tests')
 endif

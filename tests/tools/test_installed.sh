@@ -4,7 +4,8 @@
 # The build is installed into a staging folder (meson install --destdir),
 # as a package build does, and every installed program is run from another,
 # empty folder: --version and --help work, each has its man page, the
-# examples are installed as data, sdgc renders an installed example, and
+# examples are installed as data (each modeline naming an installed
+# schema), sdgc renders an installed example, and
 # sdgc-bench, given no scene, renders the installed office example -- not
 # the source tree's, which it must not need.
 set -euo pipefail
@@ -36,6 +37,12 @@ for p in $programs; do
 done
 [ -f "$data/examples/office/scene.yaml" ] || fail "the examples are not installed in $data"
 [ -f "$data/schemas/sdgc-scene.schema.json" ] || fail "the scene schema is not installed in $data/schemas"
+# Each installed example's modeline leads its editor to an installed schema.
+for scene in "$data"/examples/*/scene.yaml; do
+	schema=$(sed -n '1s/^# yaml-language-server: \$schema=//p' "$scene")
+	[ -n "$schema" ] || fail "$scene has no modeline on its first line"
+	[ -f "$(dirname "$scene")/$schema" ] || fail "$scene: its modeline's schema $schema is not installed there"
+done
 
 # The installed sdgc renders an installed example.
 "$bin/sdgc" "$data/examples/minimal/scene.yaml" -n 1 -j 1 --set 'render.resolution=[16, 16]' \
