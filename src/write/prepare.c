@@ -128,10 +128,16 @@ static bool check_dataset(struct writer *w, const char *dataset, bool *present, 
 	*present = false;
 	if (w->mode == WRITE_FORCE)
 		return true;
+	/* The manifests are looked for first: a run puts dataset.json in
+	 * place before its manifest, so a manifest seen here has its
+	 * dataset.json there by the time it is read below. Read the other way
+	 * round, a shard starting beside another could read no dataset.json,
+	 * then see the other's fresh manifest, and refuse the folder. */
+	bool manifests = holds_manifest(w, manifest, sizeof manifest);
 	if (!same_identity(w, "dataset.json", dataset, present, err, err_size) ||
 	    (own && !same_identity(w, own, dataset, &own_present, err, err_size)))
 		return false;
-	if (*present || !holds_manifest(w, manifest, sizeof manifest))
+	if (*present || !manifests)
 		return true;
 	char why[400];
 	snprintf(why, sizeof why, "holds frames (%s) but no dataset.json, so what made them cannot be "

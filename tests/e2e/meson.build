@@ -72,6 +72,21 @@ early_env.set('ASAN_OPTIONS', 'detect_leaks=1:abort_on_error=0:verify_asan_link_
 test('early_signal', executable('test_early_signal', 'test_early_signal.c'), env: early_env,
   depends: [sdgc_exe, early_signal], timeout: 60)
 
+# Two shards starting at once into one new folder: the second, held by
+# slow_listing.so while the first writes dataset.json and its manifest,
+# still runs.
+slow_listing = shared_module('slow_listing', 'slow_listing.c', name_prefix: '',
+  dependencies: cc.find_library('dl', required: false))
+race_env = environment()
+race_env.set('SDGC', sdgc_exe.full_path())
+race_env.set('SDGC_SOURCE_ROOT', meson.project_source_root())
+race_env.set('SDGC_MERGE', sdgc_merge_exe.full_path())
+race_env.set('SLOW_LISTING', slow_listing.full_path())
+# Under scripts/sanitize asan the shim is preloaded ahead of ASan's runtime.
+race_env.set('ASAN_OPTIONS', 'detect_leaks=1:abort_on_error=0:verify_asan_link_order=0')
+test('shard_race', find_program('test_shard_race.sh'), env: race_env,
+  depends: [sdgc_exe, sdgc_merge_exe, slow_listing], timeout: 120)
+
 # Scale-out against a real Slurm, started and stopped by the test itself;
 # its tasks run the command of the Kubernetes example, read back by
 # k8s_command.
