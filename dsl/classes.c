@@ -10,13 +10,7 @@
  * lowered. */
 #include "lower.h"
 
-#include <errno.h>
-#include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
-
-#include "input_file.h"
-#include "plan_limits.h"
 
 /* The two classes every scene declares: what unlabelled geometry is, and
  * what a ray that hits nothing is. */
@@ -127,34 +121,6 @@ static bool lower_class_entries(struct dsl_ctx *ctx, const struct node *list, bo
 	return require_class(ctx, list, "unlabeled", "the class of pixels where rays hit nothing",
 			     &plan->unlabeled_id) && ok;
 }
-/* The text of a class file, NUL-terminated, no longer than a scene may
- * be; NULL after an error at `at`. */
-static char *read_class_file(struct dsl_ctx *ctx, const struct node *at, const char *file, size_t *length)
-{
-	const char *not_regular = input_file_not_regular(file);
-	FILE *f = not_regular ? NULL : fopen(file, "rb");
-	if (!f) {
-		diag_error(ctx->diag, dsl_at(ctx, at), "cannot read the class table '%s': %s", file,
-			   not_regular ? not_regular : strerror(errno));
-		return NULL;
-	}
-	char *text = NULL;
-	long size = fseek(f, 0, SEEK_END) == 0 ? ftell(f) : -1;
-	if (size > (long)plan_limits.scene_bytes)
-		diag_error(ctx->diag, dsl_at(ctx, at), "the class table '%s' is larger than %lld bytes "
-			   "(raise it with --limit scene_bytes=N)", file, (long long)plan_limits.scene_bytes);
-	else if (size < 0 || fseek(f, 0, SEEK_SET) != 0 || !(text = arena_alloc(ctx->scratch, (size_t)size + 1)) ||
-		 fread(text, 1, (size_t)size, f) != (size_t)size) {
-		diag_error(ctx->diag, dsl_at(ctx, at), "cannot read the class table '%s': %s", file,
-			   ferror(f) ? strerror(errno) : "out of memory");
-		text = NULL;
-	}
-	fclose(f);
-	if (text)
-		text[size] = '\0', *length = (size_t)size;
-	return text;
-}
-
 /* classes.json's own "background" and "unlabeled" ids, when given, are
  * those of the classes of those names. */
 static bool json_ids_agree(struct dsl_ctx *ctx, const struct node *root)
@@ -177,8 +143,9 @@ static bool json_ids_agree(struct dsl_ctx *ctx, const struct node *root)
 /* class file -> { name: class, ... }                   (a scene's classes)
  *             | { classes: [{name, id, color?}, ...],  (classes.json)
  *                 background?: id, unlabeled?: id } */
-static bool lower_class_root(struct dsl_ctx *ctx, const struct node *root)
+static bool lower_class_root(struct dsl_ctx *ctx, const struct node *root, void *unused)
 {
+	(void)unused;
 	if (!dsl_want_map(ctx, root, "the class table"))
 		return false;
 	const struct node *list = dsl_lookup(root, "classes");
@@ -187,30 +154,17 @@ static bool lower_class_root(struct dsl_ctx *ctx, const struct node *root)
 	return lower_class_entries(ctx, root, false);
 }
 
-/* classes: PATH -- the table of another file, relative to the scene. The
- * file is parsed with its own name and text, so its errors point into it;
- * its hash joins the dataset's inputs, as a mesh file's does. */
+/* classes: PATH -- the table of another file, relative to the scene
+ * (dsl_lower_file: its errors point into it, its hash joins the inputs). */
 static bool lower_class_file(struct dsl_ctx *ctx, const struct node *node)
 {
 	const char *name;
-	size_t length = 0;
 	if (!dsl_string(ctx, node, "classes", &name))
 		return false;
-	const char *file = dsl_scene_file(ctx, name);
-	char *text = read_class_file(ctx, node, file, &length);
-	if (!text || !dsl_note_input(ctx, node, file))
-		return !(ctx->classes_unread = true);
-	const char *scene = ctx->file, *source = ctx->diag->source;
-	ctx->file = file, ctx->diag->source = text;
-	bool empty = false;
-	struct node *root = dsl_parse(ctx->scratch, ctx->diag, file, text, length, &empty);
-	if (empty) {
-		struct diag_loc whole = {.file = file};
-		diag_error(ctx->diag, whole, "the class table is empty: expected a mapping of classes");
-	}
-	ctx->classes_unread = !root;
-	bool ok = root && lower_class_root(ctx, root);
-	ctx->file = scene, ctx->diag->source = source;
+	bool read = false;
+	bool ok = dsl_lower_file(ctx, node, dsl_scene_file(ctx, name), "the class table", "a mapping of classes",
+				 lower_class_root, NULL, &read);
+	ctx->classes_unread = !read;
 	return ok;
 }
 

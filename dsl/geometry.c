@@ -56,21 +56,110 @@ static bool lower_material(struct dsl_ctx *ctx, const struct node *node, struct 
 	return ok;
 }
 
-/* materials -> { name: material, ... } */
+/* ---- Material libraries ------------------------------------------------ */
+
+static bool is_material_file(const char *name)
+{
+	size_t n = strlen(name);
+	return (n > 5 && strcmp(name + n - 5, ".yaml") == 0) || (n > 4 && strcmp(name + n - 4, ".yml") == 0);
+}
+
+/* The library folder a materials entry names, resolved, or NULL when the
+ * entry is a material. */
+static const char *library_folder(struct dsl_ctx *ctx, const struct node *value)
+{
+	const struct node *v = value->kind == NODE_MAP ? dsl_lookup(value, "library") : NULL;
+	return v && v->kind == NODE_SCALAR && v->len ? dsl_scene_file(ctx, v->text) : NULL;
+}
+
+/* How many materials the section lowers into: one per entry, a library's
+ * files for a library (at least one, so a bad one still has its slot). */
+static int material_slots(struct dsl_ctx *ctx, const struct node *node)
+{
+	int total = 0;
+	node_each(value, node) {
+		const char *folder = library_folder(ctx, value);
+		const char **files = NULL;
+		int count = folder ? dsl_list_folder(ctx, folder, is_material_file, &files) : 1;
+		free(files);
+		total += count > 1 ? count : 1;
+	}
+	return total;
+}
+
+static bool lower_member(struct dsl_ctx *ctx, const struct node *root, void *material)
+{
+	return lower_material(ctx, root, material);
+}
+
+/* The name of a library's member: LIBRARY/FILE without its ending. */
+static const char *member_name(struct dsl_ctx *ctx, const char *library, const char *file)
+{
+	const char *base = strrchr(file, '/') ? strrchr(file, '/') + 1 : file;
+	size_t stem = strcspn(base, ".");
+	char *name = arena_alloc(&ctx->plan->arena, strlen(library) + stem + 2);
+	if (name)
+		sprintf(name, "%s/%.*s", library, (int)stem, base);
+	return name;
+}
+
+/* library -> { library: folder }: every material file (.yaml, .yml) of
+ * the folder, sorted by name, each one material; the entry's own slot
+ * holds the first, the others follow it, and a reference to the library
+ * draws one of them per instance (placement.c). */
+static bool lower_library(struct dsl_ctx *ctx, const struct node *node, int index)
+{
+	static const char *const keys[] = {"library", NULL};
+	struct plan *plan = ctx->plan;
+	const char *library = plan->materials[index].name, *folder = library_folder(ctx, node);
+	char where[DSL_PATH_MAX], what[DSL_PATH_MAX + 32];
+	const char **files = NULL;
+	dsl_path(where, "materials.%s", library);
+	if (!dsl_check_keys(ctx, node, where, keys) || !folder)
+		return !folder ? dsl_type_error(ctx, dsl_lookup(node, "library"), "a folder",
+						dsl_path(what, "%s.library", where)) : false;
+	int count = dsl_list_folder(ctx, folder, is_material_file, &files);
+	if (count <= 0)
+		diag_error(ctx->diag, dsl_at(ctx, node), count == 0
+			   ? "the folder '%s' for %s.library holds no material file (.yaml, .yml)"
+			   : "cannot read the folder '%s' for %s.library", folder, where);
+	bool ok = count > 0;
+	snprintf(what, sizeof what, "the material file of %s", where);
+	for (int i = 0; ok && i < count; i++) {
+		struct plan_material *m = &plan->materials[i == 0 ? index : plan->material_count++];
+		bool read;
+		ok = (m->name = member_name(ctx, library, files[i])) &&
+		     dsl_lower_file(ctx, node, files[i], what, "a material", lower_member, m, &read);
+	}
+	ctx->material_span[index] = count > 0 ? count : 1;
+	free(files);
+	return ok;
+}
+
+/* materials -> { name: material | library, ... } */
 bool dsl_lower_materials(struct dsl_ctx *ctx, const struct node *node)
 {
 	struct plan *plan = ctx->plan;
 	if (!dsl_want_map(ctx, node, "materials"))
 		return false;
-	plan->materials = arena_alloc(&plan->arena, (size_t)node->count * sizeof(*plan->materials));
-	if (!plan->materials || !dsl_names_init(&ctx->materials, ctx->scratch, (size_t)node->count))
+	int slots = material_slots(ctx, node);
+	plan->materials = arena_alloc(&plan->arena, (size_t)slots * sizeof(*plan->materials));
+	ctx->material_span = arena_alloc(ctx->scratch, (size_t)slots * sizeof(*ctx->material_span));
+	if (!plan->materials || !ctx->material_span ||
+	    !dsl_names_init(&ctx->materials, ctx->scratch, (size_t)node->count))
 		return false;
+	memset(plan->materials, 0, (size_t)slots * sizeof(*plan->materials));
+	for (int i = 0; i < slots; i++)
+		ctx->material_span[i] = 1;
 	bool ok = true;
 	node_each(value, node) {
-		struct plan_material *m = &plan->materials[plan->material_count];
-		ok = dsl_define(ctx, &ctx->materials, value->key, "materials", "material",
-				plan->material_count++, &m->name) && ok;
-		ok = lower_material(ctx, value, m) && ok;
+		int index = plan->material_count++;
+		struct plan_material *m = &plan->materials[index];
+		ok = dsl_define(ctx, &ctx->materials, value->key, "materials", "material", index, &m->name) && ok;
+		if (value->kind == NODE_MAP && dsl_lookup(value, "library"))
+			ok = lower_library(ctx, value, index) && ok;
+		else
+			ok = lower_material(ctx, value, m) && ok;
 	}
 	return ok;
 }

@@ -6,7 +6,10 @@
  * them; a run that finds a folder made from other contents refuses it. The
  * importer reads an OBJ's material files itself, so they are found here
  * from the OBJ's `mtllib` lines. A path is kept relative to the scene's
- * folder, so the same tree checked out elsewhere is the same dataset. */
+ * folder, so the same tree checked out elsewhere is the same dataset.
+ * A YAML file the scene names (a class table, a library's material) is
+ * read and parsed here too, under its own name, so its errors point into
+ * it. */
 #include "lower.h"
 
 #include <errno.h>
@@ -17,6 +20,7 @@
 
 #include "content_hash.h"
 #include "input_file.h"
+#include "plan_limits.h"
 
 /* The scene's folder with its '/', or "" for a scene in the working one. */
 static size_t scene_folder_length(const char *scene)
@@ -106,4 +110,56 @@ bool dsl_note_input(struct dsl_ctx *ctx, const struct node *at, const char *file
 		return false;
 	}
 	return !is_obj(file) || note_materials(ctx, at, file);
+}
+
+/* The text of `what`, a YAML file the scene names, NUL-terminated, no
+ * longer than a scene may be; NULL after an error at `at`. */
+static char *read_yaml_file(struct dsl_ctx *ctx, const struct node *at, const char *file, const char *what,
+			    size_t *length)
+{
+	const char *not_regular = input_file_not_regular(file);
+	FILE *f = not_regular ? NULL : fopen(file, "rb");
+	if (!f) {
+		diag_error(ctx->diag, dsl_at(ctx, at), "cannot read %s '%s': %s", what, file,
+			   not_regular ? not_regular : strerror(errno));
+		return NULL;
+	}
+	char *text = NULL;
+	long size = fseek(f, 0, SEEK_END) == 0 ? ftell(f) : -1;
+	if (size > (long)plan_limits.scene_bytes)
+		diag_error(ctx->diag, dsl_at(ctx, at), "%s '%s' is larger than %lld bytes "
+			   "(raise it with --limit scene_bytes=N)", what, file, (long long)plan_limits.scene_bytes);
+	else if (size < 0 || fseek(f, 0, SEEK_SET) != 0 || !(text = arena_alloc(ctx->scratch, (size_t)size + 1)) ||
+		 fread(text, 1, (size_t)size, f) != (size_t)size) {
+		diag_error(ctx->diag, dsl_at(ctx, at), "cannot read %s '%s': %s", what, file,
+			   ferror(f) ? strerror(errno) : "out of memory");
+		text = NULL;
+	}
+	fclose(f);
+	if (text)
+		text[size] = '\0', *length = (size_t)size;
+	return text;
+}
+
+bool dsl_lower_file(struct dsl_ctx *ctx, const struct node *at, const char *file, const char *what,
+		    const char *expected, bool (*lower)(struct dsl_ctx *ctx, const struct node *root, void *arg),
+		    void *arg, bool *read)
+{
+	size_t length = 0;
+	char *text = read_yaml_file(ctx, at, file, what, &length);
+	*read = false;
+	if (!text || !dsl_note_input(ctx, at, file))
+		return false;
+	const char *scene = ctx->file, *source = ctx->diag->source;
+	ctx->file = file, ctx->diag->source = text;
+	bool empty = false;
+	struct node *root = dsl_parse(ctx->scratch, ctx->diag, file, text, length, &empty);
+	if (empty) {
+		struct diag_loc whole = {.file = file};
+		diag_error(ctx->diag, whole, "%s is empty: expected %s", what, expected);
+	}
+	*read = root != NULL;
+	bool ok = root && lower(ctx, root, arg);
+	ctx->file = scene, ctx->diag->source = source;
+	return ok;
 }

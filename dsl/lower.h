@@ -63,6 +63,7 @@ struct dsl_ctx {
 	int instance_total;     /* most instances a frame can hold so far */
 	int asset_cap;          /* plan->assets has room for this many */
 	int *asset_span;        /* per asset: 1, or a set's member count (meshes.c) */
+	int *material_span;     /* per material: 1, or a library's member count */
 	struct dsl_mesh_cache *mesh_cache; /* mesh files already imported */
 	struct dsl_texture_cache *texture_cache; /* images already loaded (geometry.c) */
 };
@@ -217,6 +218,14 @@ void dsl_asset_bounds(struct plan_asset *asset);
  * identity; a file that cannot be read is an error at `at`. An OBJ's
  * material files (`mtllib`) are noted with it. */
 bool dsl_note_input(struct dsl_ctx *ctx, const struct node *at, const char *file);
+/* Read and parse the YAML file `file` (resolved), named `what` in
+ * messages ("the class table"), note it as an input, and call `lower` on
+ * its root, `expected` saying what an empty one lacks. While `lower` runs
+ * diagnostics name the file and quote its lines. *read: whether it was
+ * read and parsed at all. */
+bool dsl_lower_file(struct dsl_ctx *ctx, const struct node *at, const char *file, const char *what,
+		    const char *expected, bool (*lower)(struct dsl_ctx *ctx, const struct node *root, void *arg),
+		    void *arg, bool *read);
 /* `file` as the identity names it: relative to the scene's folder when it
  * is inside it (a pointer into `file`). */
 const char *dsl_input_name(const struct dsl_ctx *ctx, const char *file);

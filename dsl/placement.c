@@ -31,14 +31,33 @@ static bool item_name(struct dsl_ctx *ctx, const struct node *node, const char *
 	return ok;
 }
 
-/* material -> name | {choice: [name, ...], weights?: [...]}: one per instance */
+/* A material library named alone: each instance draws one of its
+ * members, with equal weights, from the stream of the reference's path. */
+static bool library_choice(struct dsl_ctx *ctx, const char *path, int first, struct plan_choice *choice)
+{
+	int count = ctx->material_span[first];
+	if (count <= 1)
+		return true;
+	int *items = arena_alloc(&ctx->plan->arena, (size_t)count * sizeof(*items));
+	if (!items)
+		return false;
+	for (int i = 0; i < count; i++)
+		items[i] = first + i;
+	*choice = (struct plan_choice){.count = count, .items = items, .stream = rng_stream_of(path),
+				       .cumulative = dsl_equal_weights(ctx, count)};
+	return choice->cumulative != NULL;
+}
+
+/* material -> name | {choice: [name, ...], weights?: [...]}: one per instance;
+ * a library's name draws one of its members */
 static bool lower_material_ref(struct dsl_ctx *ctx, const struct node *node, const char *path,
 			       int *material, struct plan_choice *choice)
 {
 	static const char *const keys[] = {"choice", "weights?", NULL};
 	char sub[DSL_PATH_MAX];
 	if (node->kind != NODE_MAP)
-		return dsl_ref(ctx, node, path, &ctx->materials, "material", material);
+		return dsl_ref(ctx, node, path, &ctx->materials, "material", material) &&
+		       library_choice(ctx, path, *material, choice);
 	const struct node *list = dsl_lookup(node, "choice"), *weights = dsl_lookup(node, "weights");
 	if (!dsl_check_keys(ctx, node, path, keys) || !dsl_want_seq(ctx, list, dsl_path(sub, "%s.choice", path)))
 		return false;
@@ -49,8 +68,14 @@ static bool lower_material_ref(struct dsl_ctx *ctx, const struct node *node, con
 	int *items = arena_alloc(&ctx->plan->arena, (size_t)list->count * sizeof(*items));
 	bool ok = items != NULL;
 	choice->count = 0;
-	node_each(item, list)
+	node_each(item, list) {
 		ok = ok && dsl_ref(ctx, item, sub, &ctx->materials, "material", &items[choice->count++]);
+		if (ok && ctx->material_span[items[choice->count - 1]] > 1) {
+			diag_error(ctx->diag, dsl_at(ctx, item), "'%s' is a material library: name it alone, "
+				   "not in a choice", item->text);
+			ok = false;
+		}
+	}
 	choice->items = items;
 	choice->stream = rng_stream_of(path);
 	*material = ok ? items[0] : 0;

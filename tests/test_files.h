@@ -87,6 +87,21 @@ static inline bool test_small_office(const char *dir, const char *resolution, co
 	return ok;
 }
 
+/* Make a fresh folder from `path` (a mkdtemp template ending in XXXXXX,
+ * filled in), for a test's own files; false if it cannot. */
+static inline bool test_make_dir(char *path)
+{
+	return mkdtemp(path) != NULL;
+}
+
+/* Remove the folder `path` and all it holds; false if that fails. */
+static inline bool test_remove_dir(const char *path)
+{
+	char command[512];
+	snprintf(command, sizeof command, "rm -rf '%s'", path);
+	return system(command) == 0;
+}
+
 /* argv for running $SDGC (from meson's environment) with the
  * NULL-terminated `args`: false if SDGC is unset or they do not fit. */
 static inline bool test_sdgc_argv(const char *const *args, char **argv, int capacity)

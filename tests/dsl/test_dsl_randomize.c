@@ -34,15 +34,13 @@ static int make_dir(void **state)
 {
 	(void)state;
 	strcpy(dir, "/tmp/sdgc-dsl-dr-XXXXXX");
-	return mkdtemp(dir) ? 0 : -1;
+	return test_make_dir(dir) ? 0 : -1;
 }
 
 static int remove_dir(void **state)
 {
 	(void)state;
-	char command[128];
-	snprintf(command, sizeof command, "rm -rf '%s'", dir);
-	return system(command) == 0 ? 0 : -1;
+	return test_remove_dir(dir) ? 0 : -1;
 }
 
 /* DIR/name holding `text`. */
@@ -282,6 +280,74 @@ static void texture_set_errors_say_what_is_wrong(void **state)
 			   "scene.yaml:3:55: error: materials.m.texture.choice is empty");
 }
 
+/* A material library is every material file of its folder, sorted, as
+ * materials LIBRARY/FILE; naming it draws one member per instance with
+ * equal weights (each share within 4.5 standard deviations of 1/2 over
+ * 2000 frames of 4 props), and each member draws its own values. */
+static void material_library_draws_a_member_per_instance(void **state)
+{
+	(void)state;
+	enum { FRAMES = 2000, PROPS = 4 };
+	put_folder("lib");
+	put_file("lib/b.yaml", "{diffuse: [0, 0, 1], roughness: {uniform: [0.1, 0.2]}}\n");
+	put_file("lib/a.yml", "diffuse: [1, 0, 0]\n");
+	put_file("lib/readme.txt", "not a material\n");
+	struct plan *plan = must_compile_in_dir(
+		"classes: {background: 0, unlabeled: 255}\n" CAMERA
+		"materials: {grey: {diffuse: [0.5, 0.5, 0.5]}, lib: {library: lib}, last: {diffuse: [1, 1, 1]}}\n"
+		"assets: {crate: {box: [0.1, 0.1, 0.1]}}\n"
+		"scatter: [{name: props, assets: [crate], count: 4, material: lib,\n"
+		"           onto: {rectangle: {x: [-1, 1], z: [-1, 1], height: 0}}}]\n");
+	assert_int_equal(plan->material_count, 4);
+	assert_string_equal(plan->materials[1].name, "lib/a");
+	assert_string_equal(plan->materials[2].name, "lib/b");
+	assert_string_equal(plan->materials[3].name, "last");
+	assert_true(plan->materials[2].glossy);
+	assert_int_equal(plan->scatters[0].material_choice.count, 2);
+	struct frame frame;
+	assert_true(frame_init(&frame, plan));
+	long reds = 0;
+	for (int f = 0; f < FRAMES; f++) {
+		sample_frame(plan, 3, f, &frame);
+		for (int i = 0; i < PROPS; i++) {
+			const struct frame_instance *fi = &frame.instances[i];
+			bool red = fi->material == 1;
+			assert_true(red || fi->material == 2);
+			assert_float_equal(fi->albedo.x, red ? 1 : 0, 0);
+			assert_true(red ? fi->roughness == 1 : fi->roughness >= 0.1f && fi->roughness < 0.2f);
+			reds += red;
+		}
+	}
+	double n = FRAMES * PROPS;
+	assert_true(fabs((double)reds / n - 0.5) < 4.5 * sqrt(0.25 / n));
+	frame_finish(&frame);
+	plan_destroy(plan);
+}
+
+static void material_library_errors_name_the_file(void **state)
+{
+	(void)state;
+	put_folder("badlib");
+	put_file("badlib/m.yaml", "diffuse: [1, 0, 2]\n");
+	assert_first_error("classes: {background: 0, unlabeled: 255}\n" CAMERA
+			   "materials: {lib: {library: badlib}}\n",
+			   "badlib/m.yaml:1:17: error: materials.lib/m.diffuse must be between 0 and 1, got 2");
+	put_folder("nolib");
+	char expected[256];
+	snprintf(expected, sizeof expected, "scene.yaml:3:18: error: the folder '%s/nolib' for materials.lib.library "
+		 "holds no material file (.yaml, .yml)", dir);
+	assert_first_error("classes: {background: 0, unlabeled: 255}\n" CAMERA
+			   "materials: {lib: {library: nolib}}\n", expected);
+	put_folder("onelib");
+	put_file("onelib/x.yaml", "diffuse: [1, 0, 0]\n");
+	put_file("onelib/y.yaml", "diffuse: [0, 1, 0]\n");
+	assert_first_error("classes: {background: 0, unlabeled: 255}\n" CAMERA
+			   "materials: {lib: {library: onelib}, m: {diffuse: [1, 1, 1]}}\n"
+			   "assets: {a: {box: [1, 1, 1]}}\n"
+			   "objects: [{name: o, asset: a, material: {choice: [m, lib]}}]\n",
+			   "scene.yaml:5:54: error: 'lib' is a material library: name it alone, not in a choice");
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -290,6 +356,8 @@ int main(void)
 		cmocka_unit_test(texture_folder_is_its_images_sorted_with_equal_weights),
 		cmocka_unit_test(texture_choice_draws_each_instance_by_its_weights),
 		cmocka_unit_test(texture_set_errors_say_what_is_wrong),
+		cmocka_unit_test(material_library_draws_a_member_per_instance),
+		cmocka_unit_test(material_library_errors_name_the_file),
 	};
 	return cmocka_run_group_tests(tests, make_dir, remove_dir);
 }

@@ -34,15 +34,13 @@ static int make_dir(void **state)
 {
 	(void)state;
 	strcpy(dir, "/tmp/sdgc-dr-XXXXXX");
-	return mkdtemp(dir) ? 0 : -1;
+	return test_make_dir(dir) ? 0 : -1;
 }
 
 static int remove_dir(void **state)
 {
 	(void)state;
-	char command[128];
-	snprintf(command, sizeof command, "rm -rf '%s'", dir);
-	return system(command) == 0 ? 0 : -1;
+	return test_remove_dir(dir) ? 0 : -1;
 }
 
 /* DIR/name, in `out`. */
