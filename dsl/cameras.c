@@ -152,12 +152,13 @@ static bool lower_distortion(struct dsl_ctx *ctx, const struct node *node, struc
 	return ok;
 }
 
-/* principal_point -> { x?: dist, y?: dist } (pixels from the image centre,
- *                     x right, y down; each 0 unless given) */
+/* principal_point -> { dx?: dist, dy?: dist } (pixels from the image
+ *                     centre, dx right, dy down; each 0 unless given).
+ * Not x and y: y is a boolean word to YAML 1.1 readers such as PyYAML. */
 static bool lower_principal_point(struct dsl_ctx *ctx, const struct node *node,
 				  struct plan_camera *cam, const char *at)
 {
-	static const char *const keys[] = {"x?", "y?", NULL};
+	static const char *const keys[] = {"dx?", "dy?", NULL};
 	char path[DSL_PATH_MAX], where[DSL_PATH_MAX];
 	dsl_path(where, "%s.principal_point", at);
 	if (!dsl_want_map(ctx, node, where))
@@ -165,12 +166,12 @@ static bool lower_principal_point(struct dsl_ctx *ctx, const struct node *node,
 	bool ok = dsl_check_keys(ctx, node, where, keys);
 	const struct node *v;
 	cam->principal_offset = true;
-	cam->principal_x = zero_dist(where, "x");
-	cam->principal_y = zero_dist(where, "y");
-	if ((v = dsl_lookup(node, "x")))
-		ok = dsl_dist(ctx, v, dsl_path(path, "%s.x", where), 1, RANGE_ANY, &cam->principal_x) && ok;
-	if ((v = dsl_lookup(node, "y")))
-		ok = dsl_dist(ctx, v, dsl_path(path, "%s.y", where), 1, RANGE_ANY, &cam->principal_y) && ok;
+	cam->principal_x = zero_dist(where, "dx");
+	cam->principal_y = zero_dist(where, "dy");
+	if ((v = dsl_lookup(node, "dx")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.dx", where), 1, RANGE_ANY, &cam->principal_x) && ok;
+	if ((v = dsl_lookup(node, "dy")))
+		ok = dsl_dist(ctx, v, dsl_path(path, "%s.dy", where), 1, RANGE_ANY, &cam->principal_y) && ok;
 	return ok;
 }
 

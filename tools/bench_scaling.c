@@ -226,17 +226,17 @@ int bench_scaling(const struct bench_options *o)
 	struct point pt[POINT_COUNT] = {
 		/* The three sizes render the same number of pixels, so the
 		 * small one's time is as long, and as steady, as the others'. */
-		[PIXELS1] = {"pixels1", 128, 5, -1, 16, false, NULL},
-		[PIXELS2] = {"pixels2", 256, 5, -1, 4, false, NULL}, /* also subframes 5 */
-		[PIXELS3] = {"pixels3", 512, 5, -1, 1, false, NULL},
-		[SUBFRAMES2] = {"subframes2", 256, 10, -1, 1, false, NULL},
-		[SUBFRAMES3] = {"subframes3", 256, 25, -1, 1, false, NULL},
-		[SUBFRAMES4] = {"subframes4", 256, 50, -1, 1, false, NULL},
-		[THREADS1] = {"threads1", 256, 10, 1, 1, false, NULL},
-		[THREADS2] = {"threads2", 256, 10, 2, 1, false, NULL},
-		[MEMORY1] = {"memory1", 128, 5, -1, 1, false, NULL},
-		[MEMORY10] = {"memory10", 128, 5, -1, 10, false, NULL},
-		[ENCODING] = {"encoding", 512, 1, -1, 10, true, NULL},
+		[PIXELS1] = {"pixels1", 128, 5, -1, 16, false, NULL, 0},
+		[PIXELS2] = {"pixels2", 256, 5, -1, 4, false, NULL, 0}, /* also subframes 5 */
+		[PIXELS3] = {"pixels3", 512, 5, -1, 1, false, NULL, 0},
+		[SUBFRAMES2] = {"subframes2", 256, 10, -1, 1, false, NULL, 0},
+		[SUBFRAMES3] = {"subframes3", 256, 25, -1, 1, false, NULL, 0},
+		[SUBFRAMES4] = {"subframes4", 256, 50, -1, 1, false, NULL, 0},
+		[THREADS1] = {"threads1", 256, 10, 1, 1, false, NULL, 0},
+		[THREADS2] = {"threads2", 256, 10, 2, 1, false, NULL, 0},
+		[MEMORY1] = {"memory1", 128, 5, -1, 1, false, NULL, 0},
+		[MEMORY10] = {"memory10", 128, 5, -1, 10, false, NULL, 0},
+		[ENCODING] = {"encoding", 512, 1, -1, 10, true, NULL, 0},
 	};
 	size_t count = POINT_COUNT;
 	char scratch[1024];

@@ -110,7 +110,7 @@ def box_corners_world():
 
 def main():
     lens = ("  distortion: {" + ", ".join(f"{k}: {v}" for k, v in LENS.items()) + "}\n"
-            "  principal_point: {x: 3.5, y: -2.25}")
+            "  principal_point: {dx: 3.5, dy: -2.25}")
     with tempfile.TemporaryDirectory() as root:
         pinhole, pinhole_line = render(root, "pinhole", "")
         distorted, lens_line = render(root, "lens", lens)
