@@ -35,11 +35,13 @@ const char *dsl_scene_file(struct dsl_ctx *ctx, const char *name)
 	return path;
 }
 
-/* The images already loaded, by canonical path: a file that two
- * materials, a dome and a mesh file name is read once. */
+/* The images already loaded, by canonical path and how their texels
+ * are read: a file that two materials, a dome and a mesh file name is
+ * read once. */
 struct dsl_texture_cache {
 	struct dsl_texture_cache *next;
 	const char *key;
+	enum image_texels texels;
 	const struct plan_texture *texture;
 };
 
@@ -67,51 +69,67 @@ static bool note_texture(struct plan *plan, const struct plan_texture *t)
  * --limit texture_pixels, is an error at `at`: "cannot read <what>: ...".
  * So every image a run needs is read, and checked, by the compiler, and
  * `sdgc --check` finds the bad one. */
-const struct plan_texture *dsl_load_image(struct dsl_ctx *ctx, const struct node *at,
-					  const char *file, const char *what)
+static const struct plan_texture *load_image(struct dsl_ctx *ctx, const struct node *at,
+					     const char *file, const char *what,
+					     enum image_texels texels)
 {
 	char err[512], real[4096];
-	float *rgb = NULL;
-	int w, h;
+	struct image_texture image;
 	const char *key = realpath(file, real) ? real : file;
 	for (struct dsl_texture_cache *c = ctx->texture_cache; c; c = c->next)
-		if (strcmp(c->key, key) == 0)
+		if (strcmp(c->key, key) == 0 && c->texels == texels)
 			return c->texture;
-	if (!image_read_texture(file, plan_limits.texture_pixels, &w, &h, &rgb, err, sizeof err)) {
+	if (!image_read_texture(file, plan_limits.texture_pixels, texels, &image, err, sizeof err)) {
 		diag_error(ctx->diag, dsl_at(ctx, at), "cannot read %s: %s", what, err);
 		return NULL;
 	}
-	if (!dsl_note_input(ctx, at, file)) {
-		free(rgb);
-		return NULL;
-	}
+	size_t count = (size_t)image.width * (size_t)image.height;
 	struct dsl_texture_cache *c = arena_alloc(ctx->scratch, sizeof(*c));
 	struct plan_texture *t = arena_alloc(&ctx->plan->arena, sizeof(*t));
-	float *texels = arena_alloc(&ctx->plan->arena, (size_t)w * (size_t)h * 3 * sizeof(float));
+	float *rgb = arena_alloc(&ctx->plan->arena, count * 3 * sizeof(float));
+	float *alpha = image.alpha ? arena_alloc(&ctx->plan->arena, count * sizeof(float)) : NULL;
 	const char *path = arena_strdup(&ctx->plan->arena, file);
-	bool ok = c && t && texels && path && (c->key = arena_strdup(ctx->scratch, key));
+	bool ok = dsl_note_input(ctx, at, file) && c && t && rgb && (alpha || !image.alpha) && path &&
+		  (c->key = arena_strdup(ctx->scratch, key));
 	ok = ok && note_texture(ctx->plan, t);
 	if (ok) {
-		memcpy(texels, rgb, (size_t)w * (size_t)h * 3 * sizeof(float));
-		*t = (struct plan_texture){.path = path, .name = dsl_input_name(ctx, path), .width = w,
-					   .height = h, .rgb = texels};
-		*c = (struct dsl_texture_cache){.next = ctx->texture_cache, .key = c->key, .texture = t};
+		memcpy(rgb, image.rgb, count * 3 * sizeof(float));
+		if (alpha)
+			memcpy(alpha, image.alpha, count * sizeof(float));
+		*t = (struct plan_texture){.path = path, .name = dsl_input_name(ctx, path),
+					   .width = image.width, .height = image.height, .rgb = rgb,
+					   .alpha = alpha};
+		*c = (struct dsl_texture_cache){.next = ctx->texture_cache, .key = c->key,
+						.texels = texels, .texture = t};
 		ctx->texture_cache = c;
 	}
-	free(rgb);
+	free(image.rgb);
+	free(image.alpha);
 	return ok ? t : NULL;
 }
 
+const struct plan_texture *dsl_load_image(struct dsl_ctx *ctx, const struct node *at,
+					  const char *file, const char *what)
+{
+	return load_image(ctx, at, file, what, IMAGE_TEXELS_COLOR);
+}
+
 /* An image named in the scene by `node`, relative to the scene file. */
-const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct node *node,
-					    const char *path)
+static const struct plan_texture *load_named(struct dsl_ctx *ctx, const struct node *node,
+					     const char *path, enum image_texels texels)
 {
 	const char *name;
 	char what[DSL_PATH_MAX + 16];
 	if (!dsl_string(ctx, node, path, &name))
 		return NULL;
 	snprintf(what, sizeof what, "the image for %s", path);
-	return dsl_load_image(ctx, node, dsl_scene_file(ctx, name), what);
+	return load_image(ctx, node, dsl_scene_file(ctx, name), what, texels);
+}
+
+const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct node *node,
+					    const char *path)
+{
+	return load_named(ctx, node, path, IMAGE_TEXELS_COLOR);
 }
 
 /* ---- Folders and sets of images ---------------------------------------- */
@@ -180,7 +198,7 @@ static bool set_alloc(struct dsl_ctx *ctx, int count, struct plan_texture_set *s
 
 /* Every image of the folder `folder` (resolved), sorted by name. */
 static bool load_folder(struct dsl_ctx *ctx, const struct node *node, const char *folder,
-			const char *path, struct plan_texture_set *set)
+			const char *path, enum image_texels texels, struct plan_texture_set *set)
 {
 	const char **files = NULL;
 	char what[DSL_PATH_MAX + 16];
@@ -193,14 +211,14 @@ static bool load_folder(struct dsl_ctx *ctx, const struct node *node, const char
 		diag_error(ctx->diag, dsl_at(ctx, node), "cannot read the folder '%s' for %s", folder, path);
 	snprintf(what, sizeof what, "an image of %s", path);
 	for (int i = 0; ok && i < count; i++)
-		ok = (set->items[i] = dsl_load_image(ctx, node, files[i], what)) != NULL;
+		ok = (set->items[i] = load_image(ctx, node, files[i], what, texels)) != NULL;
 	free(files);
 	return ok;
 }
 
 /* {choice: [file, ...], weights?: [w, ...]}: each file relative to the scene. */
 static bool load_choice(struct dsl_ctx *ctx, const struct node *node, const char *path,
-			struct plan_texture_set *set)
+			enum image_texels texels, struct plan_texture_set *set)
 {
 	static const char *const keys[] = {"choice", "weights?", NULL};
 	char item_path[DSL_PATH_MAX];
@@ -217,7 +235,7 @@ static bool load_choice(struct dsl_ctx *ctx, const struct node *node, const char
 	int i = 0;
 	node_each(item, list) {
 		dsl_path(item_path, "%s.choice[%d]", path, i);
-		ok = (set->items[i++] = dsl_load_texture(ctx, item, item_path)) && ok;
+		ok = (set->items[i++] = load_named(ctx, item, item_path, texels)) && ok;
 	}
 	if (weights)
 		ok = dsl_weights(ctx, weights, dsl_path(item_path, "%s.weights", path), list->count,
@@ -225,19 +243,31 @@ static bool load_choice(struct dsl_ctx *ctx, const struct node *node, const char
 	return ok;
 }
 
-bool dsl_load_texture_set(struct dsl_ctx *ctx, const struct node *node, const char *path,
-			  struct plan_texture_set *set)
+static bool load_set(struct dsl_ctx *ctx, const struct node *node, const char *path,
+		     enum image_texels texels, struct plan_texture_set *set)
 {
 	*set = (struct plan_texture_set){.stream = rng_stream_of(path)};
 	if (node->kind == NODE_MAP)
-		return load_choice(ctx, node, path, set);
+		return load_choice(ctx, node, path, texels, set);
 	const char *name;
 	if (!dsl_string(ctx, node, path, &name))
 		return false;
 	const char *file = dsl_scene_file(ctx, name);
 	if (is_folder(file))
-		return load_folder(ctx, node, file, path, set);
-	return set_alloc(ctx, 1, set) && (set->items[0] = dsl_load_texture(ctx, node, path));
+		return load_folder(ctx, node, file, path, texels, set);
+	return set_alloc(ctx, 1, set) && (set->items[0] = load_named(ctx, node, path, texels));
+}
+
+bool dsl_load_texture_set(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			  struct plan_texture_set *set)
+{
+	return load_set(ctx, node, path, IMAGE_TEXELS_COLOR, set);
+}
+
+bool dsl_load_map_set(struct dsl_ctx *ctx, const struct node *node, const char *path,
+		      struct plan_texture_set *set)
+{
+	return load_set(ctx, node, path, IMAGE_TEXELS_DATA, set);
 }
 
 /* ---- The asset table --------------------------------------------------- */

@@ -17,23 +17,29 @@
 
 
 /* material -> { diffuse: dist3, roughness?: dist, metallic?: dist,
- *               emission?: dist3, texture?: texture set }
+ *               emission?: dist3, texture?: texture set,
+ *               normal_map?: texture set, metallic_roughness?: texture set }
  *   (diffuse: linear RGB base colour, each in [0, 1]; roughness and
  *    metallic in [0, 1], naming either adds the GGX lobe; emission:
  *    radiance, each at least 0; texture: an image whose colour multiplies
  *    diffuse, relative to the scene file, or a folder or choice of them,
- *    drawn per instance: dsl_load_texture_set) */
+ *    drawn per instance: dsl_load_texture_set; the two maps hold numbers,
+ *    not colours: dsl_load_map_set) */
 static bool lower_material(struct dsl_ctx *ctx, const struct node *node, struct plan_material *m)
 {
 	static const char *const keys[] = {"diffuse", "roughness?", "metallic?", "emission?",
-					   "texture?", NULL};
+					   "texture?", "normal_map?", "metallic_roughness?", NULL};
 	char where[DSL_PATH_MAX], path[DSL_PATH_MAX];
 	const struct node *v;
 	if (!dsl_want_map(ctx, node, dsl_path(where, "materials.%s", m->name)))
 		return false;
 	bool ok = dsl_check_keys(ctx, node, where, keys);
-	m->roughness = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1, .lo = {0.5f, 0, 0}};
-	m->metallic = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1};
+	/* A metallic-roughness map is a glossy lobe whose values it gives:
+	 * as in glTF, the numbers it is multiplied by default to 1. */
+	const struct node *map = dsl_lookup(node, "metallic_roughness");
+	m->glossy = map != NULL;
+	m->roughness = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1, .lo = {map ? 1.0f : 0.5f, 0, 0}};
+	m->metallic = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1, .lo = {map ? 1.0f : 0.0f, 0, 0}};
 	m->emission = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 3};
 	if ((v = dsl_lookup(node, "diffuse")))
 		ok = dsl_dist(ctx, v, dsl_path(path, "%s.diffuse", where), 3, RANGE_CLOSED(0, 1),
@@ -53,6 +59,11 @@ static bool lower_material(struct dsl_ctx *ctx, const struct node *node, struct 
 			      &m->emission) && ok;
 	if ((v = dsl_lookup(node, "texture")))
 		ok = dsl_load_texture_set(ctx, v, dsl_path(path, "%s.texture", where), &m->texture) && ok;
+	if ((v = dsl_lookup(node, "normal_map")))
+		ok = dsl_load_map_set(ctx, v, dsl_path(path, "%s.normal_map", where), &m->normal_map) && ok;
+	if (map)
+		ok = dsl_load_map_set(ctx, map, dsl_path(path, "%s.metallic_roughness", where),
+				      &m->metallic_roughness) && ok;
 	return ok;
 }
 

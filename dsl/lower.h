@@ -201,6 +201,10 @@ const struct plan_texture *dsl_load_image(struct dsl_ctx *ctx, const struct node
  * weighted choice, each loaded once; `path` is also the set's stream. */
 bool dsl_load_texture_set(struct dsl_ctx *ctx, const struct node *node, const char *path,
 			  struct plan_texture_set *set);
+/* The same for a map of numbers (a normal or metallic-roughness map):
+ * integer texels as they are, not sRGB-decoded (IMAGE_TEXELS_DATA). */
+bool dsl_load_map_set(struct dsl_ctx *ctx, const struct node *node, const char *path,
+		      struct plan_texture_set *set);
 /* Every file of `folder` whose name `wanted` accepts, hidden ones left
  * out, sorted by name so a set is the same on every machine. Returns the
  * count, *out malloc'ed (the paths in the plan's arena), or -1 when the

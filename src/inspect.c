@@ -183,7 +183,8 @@ static void print_images(FILE *out, const struct plan *plan)
 {
 	double bytes = 0;
 	for (int t = 0; t < plan->texture_count; t++)
-		bytes += (double)plan->textures[t]->width * plan->textures[t]->height * 3 * sizeof(float);
+		bytes += (double)plan->textures[t]->width * plan->textures[t]->height *
+			 (plan->textures[t]->alpha ? 4 : 3) * sizeof(float);
 	if (plan->texture_count)
 		fprintf(out, "images: %d, %.1f MiB of texels\n", plan->texture_count, bytes / 1048576.0);
 }

@@ -279,11 +279,11 @@ float srgb_to_linear(float s)
 	return s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
 }
 
-/* Any image as 3-channel linear float: grey is repeated, alpha dropped;
- * integer files are taken as sRGB-encoded unless they say they are
- * linear, float files (EXR, HDR) as linear already. */
-bool read_texture(const char *path, int64_t max_pixels, int *width, int *height, float **rgb,
-		  std::string &error)
+/* Any image as 3 channels of float and, if it has one, its alpha:
+ * grey is repeated; integer colour files are taken as sRGB-encoded
+ * unless they say they are linear (enum image_texels). */
+bool read_texture(const char *path, int64_t max_pixels, enum image_texels texels,
+		  struct image_texture *out, std::string &error)
 {
 	auto in = open_image(path, max_pixels, error);
 	if (!in)
@@ -309,23 +309,33 @@ bool read_texture(const char *path, int64_t max_pixels, int *width, int *height,
 	bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT ||
 			spec.format.basetype == OIIO::TypeDesc::HALF;
 	std::string space = spec.get_string_attribute("oiio:ColorSpace");
-	bool linear = is_float || space == "Linear" || space == "linear";
-	float *out = static_cast<float *>(std::malloc(pixels * 3 * sizeof(float)));
-	if (!out) {
+	bool linear = texels == IMAGE_TEXELS_DATA || is_float || space == "Linear" || space == "linear";
+	/* Grey and grey + alpha repeat channel 0; the alpha channel is the
+	 * one OpenImageIO names, else the last of 2 or 4. */
+	int alpha_channel = spec.alpha_channel >= 0 ? spec.alpha_channel
+			    : (channels == 2 || channels == 4) ? channels - 1 : -1;
+	bool grey = channels < 3;
+	float *rgb = static_cast<float *>(std::malloc(pixels * 3 * sizeof(float)));
+	float *alpha = alpha_channel >= 0 ? static_cast<float *>(std::malloc(pixels * sizeof(float))) : nullptr;
+	if (!rgb || (alpha_channel >= 0 && !alpha)) {
+		std::free(rgb);
+		std::free(alpha);
 		error = "out of memory";
 		return false;
 	}
 	for (size_t i = 0; i < pixels; i++) {
+		const float *texel = &data[i * (size_t)channels];
 		for (int c = 0; c < 3; c++) {
-			float v = data[i * (size_t)channels + (size_t)(c < channels ? c : 0)];
-			if (channels == 2 && c > 0)
-				v = data[i * 2];
-			out[3 * i + (size_t)c] = linear ? v : srgb_to_linear(v);
+			float v = texel[grey ? 0 : c];
+			rgb[3 * i + (size_t)c] = linear ? v : srgb_to_linear(v);
 		}
+		if (alpha)
+			alpha[i] = texel[alpha_channel];
 	}
-	*width = spec.width;
-	*height = spec.height;
-	*rgb = out;
+	out->width = spec.width;
+	out->height = spec.height;
+	out->rgb = rgb;
+	out->alpha = alpha;
 	return true;
 }
 
@@ -395,11 +405,11 @@ extern "C" bool image_read(const char *path, int *width, int *height, int *chann
 	});
 }
 
-extern "C" bool image_read_texture(const char *path, int64_t max_pixels, int *width, int *height,
-				   float **rgb, char *err, size_t err_size)
+extern "C" bool image_read_texture(const char *path, int64_t max_pixels, enum image_texels texels,
+				   struct image_texture *out, char *err, size_t err_size)
 {
 	return at_the_boundary(path, err, err_size, [&](std::string &error) {
-		return read_texture(path, max_pixels, width, height, rgb, error);
+		return read_texture(path, max_pixels, texels, out, error);
 	});
 }
 

@@ -49,13 +49,31 @@ bool image_write(const char *path, enum image_format format, int width, int heig
 bool image_read(const char *path, int *width, int *height, int *channels, enum image_type type,
 		void **pixels, char *err, size_t err_size);
 
-/* Read an image to use as a texture or environment: *rgb is malloc'd,
- * 3 linear floats per texel, rows from the top; the caller frees it.
- * Integer files (PNG, JPEG) are decoded from sRGB unless tagged linear;
- * float files (EXR, HDR) are taken as linear. An image of more than
- * `max_pixels` texels is refused before any of it is read. */
-bool image_read_texture(const char *path, int64_t max_pixels, int *width, int *height, float **rgb,
-			char *err, size_t err_size);
+/* How a texture's integer texels (PNG, JPEG, 8- or 16-bit TIFF) are
+ * read. Colour is sRGB-encoded, as images made to be looked at are,
+ * unless the file is tagged linear; data -- a normal map, a
+ * metallic-roughness map -- holds numbers, not light, and is taken as
+ * it is (glTF stores such maps so). Float files (EXR, HDR) are linear
+ * either way. */
+enum image_texels {
+	IMAGE_TEXELS_COLOR,
+	IMAGE_TEXELS_DATA,
+};
+
+/* A texture as read: `rgb` holds 3 floats per texel, rows from the top;
+ * grey is repeated. `alpha` holds 1 per texel (never sRGB-encoded), or is
+ * NULL when the file has no alpha channel. Both are malloc'd; the caller
+ * frees them. */
+struct image_texture {
+	int width, height;
+	float *rgb;
+	float *alpha;
+};
+
+/* Read an image to use as a texture, a map or an environment. An image
+ * of more than `max_pixels` texels is refused before any of it is read. */
+bool image_read_texture(const char *path, int64_t max_pixels, enum image_texels texels,
+			struct image_texture *out, char *err, size_t err_size);
 
 /* An encoder keeps its output buffer from one image to the next, so a
  * writer thread does not reallocate a megabyte per frame. Create encoders

@@ -79,13 +79,15 @@ struct plan_class {
 /* ---- Materials ---------------------------------------------------------- */
 
 /* A texture: texels in linear RGB, loaded once by dsl/ through
- * image_io.h (8- and 16-bit files are sRGB-decoded, float files kept). */
+ * image_io.h (8- and 16-bit colour files are sRGB-decoded, float files
+ * and maps of numbers kept as they are). */
 struct plan_texture {
 	const char *path;
 	const char *name; /* as dataset.json's inputs name it (relative to the
 	                     scene's folder when inside it): the manifest's */
 	int width, height;
-	float *rgb; /* 3 per texel, rows from the top */
+	float *rgb;   /* 3 per texel, rows from the top */
+	float *alpha; /* 1 per texel, or NULL: the file has no alpha */
 };
 
 /* Images to draw from: `count` textures with running weights ending in 1,
@@ -113,6 +115,11 @@ struct plan_material {
 	struct plan_dist metallic;  /* dim 1, [0, 1]                           */
 	struct plan_dist emission;  /* dim 3, radiance W sr^-1 m^-2, >= 0      */
 	struct plan_texture_set texture; /* one multiplies diffuse; count 0: none */
+	/* Maps of numbers, glTF's: a tangent-space normal map (+X along u, +Y
+	 * along v, each 2 t - 1), and a metallic-roughness map whose green
+	 * channel multiplies roughness and blue metallic. count 0: none. */
+	struct plan_texture_set normal_map;
+	struct plan_texture_set metallic_roughness;
 };
 
 /* ---- Assets ------------------------------------------------------------- */

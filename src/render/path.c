@@ -256,8 +256,7 @@ static void reach_vertex(const struct render_ctx *ctx, struct path *path,
 		v->ns = v->n;
 		return;
 	}
-	v->bsdf = surface_bsdf(ctx, hit, v->p);
-	v->ns = surface_shading_normal(ctx, hit, v->n);
+	surface_shade(ctx, hit, v->p, v->n, &v->bsdf, &v->ns);
 }
 
 /* A path's segment has just been traced, ending at `hit`: the lights it

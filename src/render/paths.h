@@ -135,10 +135,10 @@ static inline bool path_light_whole(const struct render_ctx *ctx, int l, bool la
 
 /* ---- Surfaces (surface.c) ----------------------------------------------- */
 
-/* The BSDF at a hit p: the instance's material, textured. */
-struct render_bsdf surface_bsdf(const struct render_ctx *ctx, const struct embree_hit *hit, vec3 p);
-/* The normal light is shaded with, on the geometric normal ng's side. */
-vec3 surface_shading_normal(const struct render_ctx *ctx, const struct embree_hit *hit, vec3 ng);
+/* At a hit p: the BSDF (the instance's material, textured and mapped)
+ * and the normal light is shaded with, on the geometric normal ng's side. */
+void surface_shade(const struct render_ctx *ctx, const struct embree_hit *hit, vec3 p, vec3 ng,
+		   struct render_bsdf *bsdf, vec3 *ns);
 /* Instance fi's look this frame (struct render_look). */
 struct render_look surface_instance_look(const struct plan *plan, const struct frame_instance *fi);
 

@@ -1,6 +1,6 @@
 /* surface.c: what a path finds where it meets a surface -- the
- * instance's material as a BSDF, its texture at the hit, and the normal
- * light is shaded with.
+ * instance's material as a BSDF, its texture and maps at the hit, and
+ * the normal light is shaded with.
  *
  * Used by the path steps (path.c) for every vertex, and once a frame for
  * each instance's look (surface_instance_look), so that a vertex of a
@@ -9,50 +9,80 @@
 
 #include <math.h>
 
-/* Texture coordinates (v up, OpenGL style) of a hit: a mesh's own UVs,
- * interpolated; for primitives, generated in the part's frame: a box face
- * spans [0, 1]^2, a cylinder's side wraps u around Y with v up its height
- * (caps planar), a sphere is equirectangular. */
-static void surface_uv(const struct render_ctx *ctx, const struct embree_hit *hit, vec3 p, float *u,
-		       float *v)
+/* Where on its texture a hit is: the coordinates (u, v; v up, OpenGL
+ * style) and how the surface runs along them, dp/du and dp/dv in the
+ * part's frame -- the axes a normal map's x and y follow. Either axis is
+ * zero where it is undefined (a mesh without UVs, a sphere's poles). */
+struct surface_coords {
+	float u, v;
+	vec3 dpdu, dpdv;
+};
+
+/* A mesh's own UVs, interpolated, and the triangle's axes: solving
+ * e1 = du1 dpdu + dv1 dpdv, e2 = du2 dpdu + dv2 dpdv for its edges. */
+static struct surface_coords mesh_coords(const struct plan_mesh *m, const struct embree_hit *hit)
 {
-	const struct frame_instance *fi = &ctx->frame->instances[hit->instance];
-	const struct plan_part *part = &ctx->plan->assets[fi->asset].parts[hit->part];
-	if (part->shape == PLAN_SHAPE_MESH) {
-		const struct plan_mesh *m = part->mesh;
-		*u = *v = 0.0f;
-		if (!m->uvs)
-			return;
-		const uint32_t *t = m->indices + 3 * hit->prim;
-		float w0 = 1.0f - hit->u - hit->v;
-		*u = w0 * m->uvs[2 * t[0]] + hit->u * m->uvs[2 * t[1]] + hit->v * m->uvs[2 * t[2]];
-		*v = w0 * m->uvs[2 * t[0] + 1] + hit->u * m->uvs[2 * t[1] + 1] + hit->v * m->uvs[2 * t[2] + 1];
-		return;
-	}
-	vec3 q = v3_sub(embree_to_local(ctx->embree, hit->instance, p), part->offset);
-	vec3 s = part->size, n = hit->local_normal;
+	struct surface_coords c = {0};
+	if (!m->uvs)
+		return c;
+	const uint32_t *t = m->indices + 3 * hit->prim;
+	const float *uv0 = m->uvs + 2 * t[0], *uv1 = m->uvs + 2 * t[1], *uv2 = m->uvs + 2 * t[2];
+	float w0 = 1.0f - hit->u - hit->v;
+	c.u = w0 * uv0[0] + hit->u * uv1[0] + hit->v * uv2[0];
+	c.v = w0 * uv0[1] + hit->u * uv1[1] + hit->v * uv2[1];
+	const float *p0 = m->positions + 3 * t[0], *p1 = m->positions + 3 * t[1], *p2 = m->positions + 3 * t[2];
+	vec3 e1 = v3(p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]);
+	vec3 e2 = v3(p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]);
+	float du1 = uv1[0] - uv0[0], dv1 = uv1[1] - uv0[1], du2 = uv2[0] - uv0[0], dv2 = uv2[1] - uv0[1];
+	float det = du1 * dv2 - du2 * dv1;
+	if (fabsf(det) < 1e-12f)
+		return c;
+	c.dpdu = v3_scale(v3_sub(v3_scale(e1, dv2), v3_scale(e2, dv1)), 1.0f / det);
+	c.dpdv = v3_scale(v3_sub(v3_scale(e2, du1), v3_scale(e1, du2)), 1.0f / det);
+	return c;
+}
+
+/* Coordinates generated in the part's frame for primitives: a box face
+ * spans [0, 1]^2, a cylinder's side wraps u around Y with v up its height
+ * (caps planar), a sphere is equirectangular. The axes are the
+ * derivatives of these formulas (their lengths do not matter). */
+static struct surface_coords primitive_coords(const struct plan_part *part, vec3 q, vec3 n)
+{
+	vec3 s = part->size;
 	float ax = fabsf(n.x), ay = fabsf(n.y), az = fabsf(n.z);
 	float around = 0.5f + atan2f(q.x, q.z) / (2.0f * (float)M_PI);
+	vec3 along_around = v3(q.z, 0.0f, -q.x); /* d p / d atan2(x, z) */
 	switch (part->shape) {
 	case PLAN_SHAPE_BOX:
 		if (ax >= ay && ax >= az)
-			*u = q.z / s.z + 0.5f, *v = q.y / s.y + 0.5f;
-		else if (ay >= az)
-			*u = q.x / s.x + 0.5f, *v = q.z / s.z + 0.5f;
-		else
-			*u = q.x / s.x + 0.5f, *v = q.y / s.y + 0.5f;
-		return;
+			return (struct surface_coords){q.z / s.z + 0.5f, q.y / s.y + 0.5f, v3(0, 0, 1), v3(0, 1, 0)};
+		if (ay >= az)
+			return (struct surface_coords){q.x / s.x + 0.5f, q.z / s.z + 0.5f, v3(1, 0, 0), v3(0, 0, 1)};
+		return (struct surface_coords){q.x / s.x + 0.5f, q.y / s.y + 0.5f, v3(1, 0, 0), v3(0, 1, 0)};
 	case PLAN_SHAPE_CYLINDER:
 		if (ay > 0.9f * (ax + az + ay))
-			*u = q.x / (2.0f * s.x) + 0.5f, *v = q.z / (2.0f * s.x) + 0.5f;
-		else
-			*u = around, *v = q.y / s.y + 0.5f;
-		return;
-	case PLAN_SHAPE_SPHERE:
-		*u = around, *v = 1.0f - acosf(fmaxf(-1.0f, fminf(1.0f, q.y / s.x))) / (float)M_PI;
-		return;
-	case PLAN_SHAPE_MESH: return;
+			return (struct surface_coords){q.x / (2.0f * s.x) + 0.5f, q.z / (2.0f * s.x) + 0.5f,
+						       v3(1, 0, 0), v3(0, 0, 1)};
+		return (struct surface_coords){around, q.y / s.y + 0.5f, along_around, v3(0, 1, 0)};
+	case PLAN_SHAPE_SPHERE: {
+		/* v = 1 - theta / pi grows towards +Y along the meridian. */
+		float y = fmaxf(-1.0f, fminf(1.0f, q.y / s.x));
+		float r = sqrtf(q.x * q.x + q.z * q.z);
+		vec3 up_meridian = r > 0.0f ? v3(-q.x * y / r, r / s.x, -q.z * y / r) : v3(0, 0, 0);
+		return (struct surface_coords){around, 1.0f - acosf(y) / (float)M_PI, along_around, up_meridian};
 	}
+	case PLAN_SHAPE_MESH: break;
+	}
+	return (struct surface_coords){0};
+}
+
+static struct surface_coords surface_coords(const struct render_ctx *ctx, const struct embree_hit *hit,
+					    const struct plan_part *part, vec3 p)
+{
+	if (part->shape == PLAN_SHAPE_MESH)
+		return mesh_coords(part->mesh, hit);
+	vec3 q = v3_sub(embree_to_local(ctx->embree, hit->instance, p), part->offset);
+	return primitive_coords(part, q, hit->local_normal);
 }
 
 /* Bilinear, repeating; texel rows run from the top, so v = 1 is row 0. */
@@ -74,16 +104,11 @@ static vec3 texture_at(const struct plan_texture *t, float u, float v)
 	return sum;
 }
 
-/* The normal light is shaded with: a mesh's vertex normals interpolated
- * (smooth surfaces from few triangles), else the geometric one ng. It is
- * turned to ng's side, the side the ray came from; rays still leave from
- * that side, and path.c drops any light or bounce direction below the
- * geometric surface, so smoothing never leaks light through it. The
- * ground truth keeps the geometric normal: it is the exact one. */
-vec3 surface_shading_normal(const struct render_ctx *ctx, const struct embree_hit *hit, vec3 ng)
+/* The normal interpolated from a mesh's vertex normals (smooth surfaces
+ * from few triangles), else the geometric one ng, turned to ng's side. */
+static vec3 smooth_normal(const struct render_ctx *ctx, const struct embree_hit *hit,
+			  const struct plan_part *part, vec3 ng)
 {
-	const struct frame_instance *fi = &ctx->frame->instances[hit->instance];
-	const struct plan_part *part = &ctx->plan->assets[fi->asset].parts[hit->part];
 	if (part->shape != PLAN_SHAPE_MESH || !part->mesh->normals)
 		return ng;
 	const struct plan_mesh *m = part->mesh;
@@ -100,6 +125,28 @@ vec3 surface_shading_normal(const struct render_ctx *ctx, const struct embree_hi
 	return v3_dot(ns, ng) < 0.0f ? v3_scale(ns, -1.0f) : ns;
 }
 
+/* glTF's tangent-space normal map: a texel t gives the normal
+ * (2 t - 1) in the frame of the tangent T (along u), the bitangent B
+ * (along v) and the normal n it perturbs. T is dp/du made orthogonal to
+ * n; B is n x T, turned to dp/dv's side, so a texture mirrored in v
+ * stays right. Seen from behind (n turned towards the ray), relief
+ * turns inside out, as the back of an embossed sheet does. */
+static vec3 mapped_normal(const struct frame_instance *fi, const struct surface_coords *c, vec3 n,
+			  vec3 texel)
+{
+	vec3 t = xform_vector(&fi->to_world, c->dpdu);
+	t = v3_sub(t, v3_scale(n, v3_dot(n, t)));
+	if (v3_dot(t, t) < 1e-20f)
+		return n;
+	t = v3_norm(t);
+	vec3 b = v3_cross(n, t);
+	if (v3_dot(b, xform_vector(&fi->to_world, c->dpdv)) < 0.0f)
+		b = v3_scale(b, -1.0f);
+	vec3 m = v3_add(v3_add(v3_scale(t, 2.0f * texel.x - 1.0f), v3_scale(b, 2.0f * texel.y - 1.0f)),
+			v3_scale(n, 2.0f * texel.z - 1.0f));
+	return v3_dot(m, m) > 0.0f ? v3_norm(m) : n;
+}
+
 /* An instance's material, or NULL for an asset's own look. */
 static const struct plan_material *material_of(const struct plan *plan,
 					       const struct frame_instance *fi)
@@ -107,40 +154,54 @@ static const struct plan_material *material_of(const struct plan *plan,
 	return fi->material == PLAN_OWN_LOOK ? NULL : &plan->materials[fi->material];
 }
 
-struct render_bsdf surface_bsdf(const struct render_ctx *ctx, const struct embree_hit *hit,
-				vec3 p)
+/* The BSDF at the hit and the normal light is shaded with there. The
+ * base colour is the material's texture, else the one the mesh file
+ * names, times the material's colour (or the file's, for an asset's own
+ * look: as MTL has it, Kd times map_Kd); a metallic-roughness map
+ * multiplies roughness (green) and metallic (blue). The shading normal
+ * is the smooth one, bent by the normal map: rays still leave from the
+ * geometric normal's side, and path.c drops any light or bounce
+ * direction below the geometric surface, so neither leaks light through
+ * it. The ground truth keeps the geometric normal: it is the exact one. */
+void surface_shade(const struct render_ctx *ctx, const struct embree_hit *hit, vec3 p, vec3 ng,
+		   struct render_bsdf *bsdf, vec3 *ns)
 {
 	const struct frame_instance *fi = &ctx->frame->instances[hit->instance];
-	bool own_look = fi->material == PLAN_OWN_LOOK;
 	const struct plan_material *m = material_of(ctx->plan, fi);
 	const struct plan_part *part = &ctx->plan->assets[fi->asset].parts[hit->part];
 	vec3 base = fi->albedo;
-	/* The material's texture, else the one the mesh file names; the
-	 * material's colour (or the file's, for an asset's own look: as MTL
-	 * has it, Kd times map_Kd) multiplies either. */
+	float roughness = fi->roughness, metallic = fi->metallic;
 	const struct plan_texture *t = fi->texture;
 	if (!t) {
 		t = part->texture;
-		if (t && own_look && !part->has_color)
+		if (t && !m && !part->has_color)
 			base = v3(1, 1, 1);
 	}
-	if (t) {
-		float u = 0.0f, v = 0.0f;
-		surface_uv(ctx, hit, p, &u, &v);
-		base = v3_mul(base, texture_at(t, u, v));
+	*ns = smooth_normal(ctx, hit, part, ng);
+	if (t || fi->normal_map || fi->metallic_roughness) {
+		struct surface_coords c = surface_coords(ctx, hit, part, p);
+		if (t)
+			base = v3_mul(base, texture_at(t, c.u, c.v));
+		if (fi->metallic_roughness) {
+			vec3 mr = texture_at(fi->metallic_roughness, c.u, c.v);
+			roughness *= fminf(fmaxf(mr.y, 0.0f), 1.0f);
+			metallic *= fminf(fmaxf(mr.z, 0.0f), 1.0f);
+		}
+		if (fi->normal_map)
+			*ns = mapped_normal(fi, &c, *ns, texture_at(fi->normal_map, c.u, c.v));
 	}
-	return render_bsdf_make(base, fi->roughness, fi->metallic, m && m->glossy);
+	*bsdf = render_bsdf_make(base, roughness, metallic, m && m->glossy);
 }
 
 /* Instance i's look this frame: its material's BSDF, and whether that is
  * all there is to know -- no part textured (by the material or the mesh
- * file) and none with vertex normals -- so that reach_vertex can skip
- * the lookups of surface_bsdf and surface_shading_normal. */
+ * file), no maps and no part with vertex normals -- so that reach_vertex
+ * can skip the lookups of surface_shade. */
 struct render_look surface_instance_look(const struct plan *plan, const struct frame_instance *fi)
 {
 	const struct plan_material *m = material_of(plan, fi);
 	const struct plan_asset *asset = &plan->assets[fi->asset];
-	bool plain = !fi->texture;
+	bool plain = !fi->texture && !fi->normal_map && !fi->metallic_roughness;
 	for (int p = 0; p < asset->part_count; p++) {
 		const struct plan_part *part = &asset->parts[p];
 		plain = plain && !part->texture && !(part->shape == PLAN_SHAPE_MESH && part->mesh->normals);

@@ -80,6 +80,8 @@ struct frame_instance {
 	vec3 emission;
 	const struct plan_texture *texture; /* the material's, or NULL (a mesh
 	                                       file's own is its part's) */
+	const struct plan_texture *normal_map;         /* the material's, or NULL */
+	const struct plan_texture *metallic_roughness; /* the material's, or NULL */
 	bool keeps_clear;   /* placed by a no_overlap scatter group: others avoid it */
 };
 

@@ -275,7 +275,7 @@ static const struct plan_texture *pick_texture(const struct plan_texture_set *se
 }
 
 /* An instance's draws from its material besides the colour (albedo_of):
- * roughness, metallic, emission and texture, each from the material's
+ * roughness, metallic, emission, texture and maps, each from the material's
  * distribution with the instance's sub-stream `sub`. An asset's own look
  * is matte. */
 static void sample_material(const struct plan *plan, int material, uint64_t seed, int64_t index,
@@ -283,11 +283,13 @@ static void sample_material(const struct plan *plan, int material, uint64_t seed
 {
 	if (material == PLAN_OWN_LOOK) {
 		fi->roughness = 1.0f, fi->metallic = 0.0f, fi->emission = v3(0, 0, 0);
-		fi->texture = NULL;
+		fi->texture = fi->normal_map = fi->metallic_roughness = NULL;
 		return;
 	}
 	const struct plan_material *m = &plan->materials[material];
 	fi->texture = pick_texture(&m->texture, seed, index, sub);
+	fi->normal_map = pick_texture(&m->normal_map, seed, index, sub);
+	fi->metallic_roughness = pick_texture(&m->metallic_roughness, seed, index, sub);
 	fi->roughness = m->glossy ? sample_dist(&m->roughness, seed, index, sub).x : 1.0f;
 	fi->metallic = m->glossy ? sample_dist(&m->metallic, seed, index, sub).x : 0.0f;
 	fi->emission = sample_dist(&m->emission, seed, index, sub);

@@ -348,12 +348,14 @@ static json_t *to_world_json(const xform *t)
 	return finished(m, ok);
 }
 
-/* {"name":..,"albedo":[r,g,b],"roughness":..,"metallic":..,"emission":[r,g,b],"texture":..}:
+/* {"name":..,"albedo":[r,g,b],"roughness":..,"metallic":..,"emission":[r,g,b],"texture":..,
+ *  "normal_map":..,"metallic_roughness":..}:
  * what the instance drew from its material this frame, so that a study
  * can tell which randomized value its results follow. name is null for
- * an asset's own look (the mesh file's colour); texture is the image
- * the material gave it, by the name dataset.json's inputs use, or null
- * (a mesh file's own texture belongs to its asset and is not drawn). */
+ * an asset's own look (the mesh file's colour); texture and the maps are
+ * the images the material gave it, by the names dataset.json's inputs
+ * use, or null (a mesh file's own texture belongs to its asset and is
+ * not drawn). */
 static json_t *material_json(const struct plan *plan, const struct frame_instance *inst)
 {
 	json_t *o = json_object();
@@ -366,6 +368,9 @@ static json_t *material_json(const struct plan *plan, const struct frame_instanc
 	put(o, "metallic", real(inst->metallic), &ok);
 	put(o, "emission", vec(inst->emission), &ok);
 	put(o, "texture", string_or_null(inst->texture ? inst->texture->name : NULL), &ok);
+	put(o, "normal_map", string_or_null(inst->normal_map ? inst->normal_map->name : NULL), &ok);
+	put(o, "metallic_roughness",
+	    string_or_null(inst->metallic_roughness ? inst->metallic_roughness->name : NULL), &ok);
 	return finished(o, ok);
 }
 

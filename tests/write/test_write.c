@@ -194,7 +194,7 @@ static const char golden_line_10[] =
 	"\"asset\":\"crate_box\","
 	"\"to_world\":[[1.0,0.0,0.0,0.5],[0.0,1.0,0.0,0.0],[0.0,0.0,1.0,0.0],[0.0,0.0,0.0,1.0]],"
 	"\"material\":{\"name\":\"grey\",\"albedo\":[0.5,0.5,0.5],\"roughness\":0.25,\"metallic\":0.0,"
-	"\"emission\":[0.0,0.0,0.0],\"texture\":null},"
+	"\"emission\":[0.0,0.0,0.0],\"texture\":null,\"normal_map\":null,\"metallic_roughness\":null},"
 	"\"pixels\":9,\"bbox\":[2,1,4,3],"
 	/* The renderer's second pass and projected box; the fixture leaves them 0. */
 	"\"unoccluded_pixels\":0,\"visible_fraction\":0.0,"
