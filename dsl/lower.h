@@ -183,6 +183,8 @@ bool dsl_ref_assets(struct dsl_ctx *ctx, const struct node *node, const char *pa
 		    int *count);
 bool dsl_lower_objects(struct dsl_ctx *ctx, const struct node *node);
 bool dsl_lower_scatter(struct dsl_ctx *ctx, const struct node *node);
+/* visibility.c: after every section it names */
+bool dsl_lower_visibility(struct dsl_ctx *ctx, const struct node *node);
 
 /* ---- What the asset lowerers store (asset_store.c) ---------------------- */
 

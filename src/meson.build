@@ -12,12 +12,13 @@
 #   ring    the slots and the lock-free ring              <- sample
 #   render  Embree scenes, ground truth, the path tracer  <- ring
 #   write   encoders, files, the manifest, writer threads <- ring, image
-#   .       run.c and inspect.c: the stages joined into a run
+#   .       run.c and inspect.c: the stages joined into a run; visibility.c,
+#           which sees the sampler and the renderer both
 # The stage above all others: one run, and the views of a plan for --check
 # and --plan. main.c (the command line) links it; so do the benchmark and
 # the tests, through libsdgc_dep.
 run_inc = include_directories('.')
-run_lib = static_library('sdgc-run', 'run.c', 'progress.c', 'inspect.c',
+run_lib = static_library('sdgc-run', 'run.c', 'visibility.c', 'progress.c', 'inspect.c',
   include_directories: run_inc,
   dependencies: [dsl_dep, render_dep, write_dep, jansson_dep])
 libsdgc_dep = declare_dependency(link_with: run_lib,

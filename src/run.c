@@ -5,7 +5,9 @@
  *   build the assets           render_scene_create  one Embree scene each
  *   start the writers          write_start        threads waiting on the ring
  *   for each frame index:
- *     sample the frame         sample_frame       a pure function of the index
+ *     sample the frame         visibility_sample  a pure function of the index,
+ *                                                 drawn again until it shows
+ *                                                 what the scene requires
  *     for each camera (view):
  *       take a free slot       ring_acquire       waits if writers lag
  *       see it from the camera frame_copy, sample_view
@@ -41,6 +43,7 @@
 #include "render_knobs.h"
 #include "ring.h"
 #include "sample.h"
+#include "visibility.h"
 #include "write.h"
 
 
@@ -76,13 +79,22 @@ static void add_render_timing(struct run_stats *stats, const struct render_timin
 		sum->rays[k] += t->rays[k];
 }
 
-/* Sample frame `index` once for all its views, timed. */
-static void sample_timed(const struct run_options *opt, const struct plan *plan, int64_t index,
+/* Sample frame `index` once for all its views, drawn again until it
+ * meets the scene's visibility rules (visibility.h), timed. */
+static bool sample_timed(const struct run_options *opt, const struct plan *plan,
+			 struct render_scene *scene, struct visibility_check *check, int64_t index,
 			 struct frame *sampled, struct run_stats *stats)
 {
-	double t0 = clock_seconds();
-	sample_frame(plan, opt->seed, index, sampled);
-	stats->sample_s += clock_seconds() - t0;
+	char err[512];
+	double t0 = clock_seconds(), checked = check->seconds;
+	bool ok = visibility_sample(check, plan, scene, opt->seed, index, sampled, err, sizeof err);
+	stats->visibility_s += check->seconds - checked;
+	stats->sample_s += clock_seconds() - t0 - (check->seconds - checked);
+	if (!ok) {
+		fprintf(stderr, "sdgc: frame %" PRId64 ": %s\n", index, err);
+		progress_frame_command(opt, index);
+	}
+	return ok;
 }
 
 /* A frame is done once all its views are: count it, and note when the
@@ -104,6 +116,10 @@ static bool render_into(const struct run_options *opt, const struct plan *plan,
 	frame_copy(&slot->frame, sampled);
 	sample_view(plan, view, &slot->frame);
 	stats->sample_s += clock_seconds() - t0;
+	if (frame_skipped(plan, &slot->frame)) { /* its line goes to the writers, unrendered */
+		slot->render_seconds = 0;
+		return true;
+	}
 	if (!render_slot(scene, plan, slot, err, sizeof err)) {
 		fprintf(stderr, "sdgc: frame %" PRId64 ": %s\n", sampled->index, err);
 		progress_frame_command(opt, sampled->index);
@@ -143,8 +159,13 @@ static int render_frames(const struct run_options *opt, int64_t first, int64_t f
 			 struct progress *progress, struct run_stats *stats)
 {
 	struct frame sampled;
+	struct visibility_check check;
 	if (!frame_init(&sampled, plan))
 		return RUN_FAILED;
+	if (!visibility_init(&check, plan)) {
+		frame_finish(&sampled);
+		return RUN_FAILED;
+	}
 	int status = RUN_OK;
 	for (int64_t i = write_resume_index(writer) - first; i < frames && status == RUN_OK; i++) {
 		/* A signal stops the run between frames, never between the
@@ -157,7 +178,8 @@ static int render_frames(const struct run_options *opt, int64_t first, int64_t f
 			status = RUN_BROKEN_PIPE;
 			break;
 		}
-		sample_timed(opt, plan, first + i, &sampled, stats);
+		if (!sample_timed(opt, plan, scene, &check, first + i, &sampled, stats))
+			status = RUN_FAILED;
 		for (int view = 0; view < plan->camera_count && status == RUN_OK; view++)
 			status = render_view(opt, plan, scene, ring, writer, &sampled, view, stats);
 		if (status == RUN_OK)
@@ -165,6 +187,8 @@ static int render_frames(const struct run_options *opt, int64_t first, int64_t f
 		if (status == RUN_OK)
 			progress_update(progress, i + 1, clock_seconds());
 	}
+	stats->visibility_draws += check.draws;
+	visibility_finish(&check);
 	frame_finish(&sampled);
 	return status;
 }
@@ -179,10 +203,12 @@ static int trace_frames(const struct run_options *opt, int64_t first, int64_t fr
 {
 	struct frame sampled;
 	struct slot slot;
+	struct visibility_check check;
 	if (!frame_init(&sampled, plan))
 		return RUN_FAILED;
-	if (!slot_init(&slot, plan)) {
+	if (!slot_init(&slot, plan) || !visibility_init(&check, plan)) {
 		fprintf(stderr, "sdgc: out of memory for the frame slot\n");
+		slot_finish(&slot);
 		frame_finish(&sampled);
 		return RUN_FAILED;
 	}
@@ -193,7 +219,8 @@ static int trace_frames(const struct run_options *opt, int64_t first, int64_t fr
 			status = 128 + *stop;
 			break;
 		}
-		sample_timed(opt, plan, first + i, &sampled, stats);
+		if (!sample_timed(opt, plan, scene, &check, first + i, &sampled, stats))
+			status = RUN_FAILED;
 		for (int view = 0; view < plan->camera_count && status == RUN_OK; view++)
 			if (!render_into(opt, plan, scene, &slot, &sampled, view, stats))
 				status = RUN_FAILED;
@@ -201,6 +228,8 @@ static int trace_frames(const struct run_options *opt, int64_t first, int64_t fr
 			frame_done(stats, start);
 	}
 	render_scene_measure_trace_only(scene, false);
+	stats->visibility_draws += check.draws;
+	visibility_finish(&check);
 	slot_finish(&slot);
 	frame_finish(&sampled);
 	return status;
@@ -222,21 +251,37 @@ static void print_resume(const char *folder, int64_t first, int64_t frames, int6
 		fprintf(stderr, "sdgc: %s holds %s; resuming at frame %" PRId64 "\n", folder, held, next);
 }
 
-/* --plan: sample every frame and print it; nothing is rendered. */
+/* --plan: sample every frame and print it; nothing is rendered. A scene
+ * with visibility rules builds its assets, so the frames printed are the
+ * draws a run keeps. */
 static int print_frames(const struct run_options *opt, const struct plan *plan)
 {
+	char err[512];
 	struct frame frame;
-	if (!frame_init(&frame, plan))
+	struct visibility_check check;
+	struct render_scene *scene = NULL;
+	if (plan->visibility.rule_count > 0 &&
+	    !(scene = render_scene_create(plan, opt->threads, err, sizeof err))) {
+		fprintf(stderr, "sdgc: %s\n", err);
 		return RUN_FAILED;
-	int status = RUN_OK;
+	}
+	if (!frame_init(&frame, plan)) {
+		render_scene_destroy(scene);
+		return RUN_FAILED;
+	}
+	int status = visibility_init(&check, plan) ? RUN_OK : RUN_FAILED;
+	struct run_stats ignored = {0};
 	for (int64_t i = 0; i < opt->frames && status == RUN_OK; i++) {
-		sample_frame(plan, opt->seed, opt->first_frame + i, &frame);
-		if (!inspect_print_frame(stdout, plan, &frame))
+		if (!sample_timed(opt, plan, scene, &check, opt->first_frame + i, &frame, &ignored))
+			status = RUN_FAILED;
+		else if (!inspect_print_frame(stdout, plan, &frame))
 			status = RUN_IO_ERROR;
 	}
 	if (fflush(stdout) != 0)
 		status = RUN_IO_ERROR;
+	visibility_finish(&check);
 	frame_finish(&frame);
+	render_scene_destroy(scene);
 	return status;
 }
 

@@ -54,6 +54,8 @@ struct run_stats {
 	double assets_s;         /* of which: the assets' Embree scenes built      */
 	double loop_s;           /* the first frame begins -> the writers drained  */
 	double sample_s;         /* sample_frame, and sample_view for each camera  */
+	double visibility_s;     /* the visibility rules: draws and their estimates */
+	int64_t visibility_draws; /* draws made for the rules, the kept ones too   */
 	struct render_timing render; /* render_last_timing of every view, summed   */
 	double slot_wait_s;      /* the renderer waiting for a free slot           */
 	double encode_s, write_s; /* the writers: encoding, and files or the tar   */

@@ -69,6 +69,7 @@ struct stage {
 	bool writers; /* a writer threads' stage */
 };
 static double sample_s(const struct run_stats *s) { return s->sample_s; }
+static double visibility_s(const struct run_stats *s) { return s->visibility_s; }
 static double commit_s(const struct run_stats *s) { return s->render.commit_s; }
 static double truth_s(const struct run_stats *s) { return s->render.truth_s; }
 static double paths_s(const struct run_stats *s) { return s->render.paths_s; }
@@ -81,6 +82,7 @@ static double writer_wait_s(const struct run_stats *s) { return s->writer_wait_s
 
 static const struct stage stages[] = {
 	{"sample", "sample the frame", sample_s, false},
+	{"visibility", "visibility rules", visibility_s, false},
 	{"commit", "top-level commit", commit_s, false},
 	{"truth", "ground truth", truth_s, false},
 	{"paths", "path tracing", paths_s, false},

@@ -453,12 +453,15 @@ static bool check_line(struct tool_dataset *ds, const char *path, long number, s
 	long index = ok ? tool_frame_index(frame) : -1;
 	if (ok)
 		claim_line(claims, frame, number);
+	bool skipped = json_is_true(json_object_get(json_object_get(frame, "visibility"), "skipped"));
 	json_decref(frame);
 	if (!ok && p.instance)
 		return tool_error(TOOL_DATAERR, where, "instance %ld: %s", p.instance, p.text);
 	if (!ok)
 		return tool_error(TOOL_DATAERR, where, "%s", p.text);
-	return add_frame(ds, offset, index, capacity);
+	/* A frame the scene skipped (sdgc-dataset(5), "visibility") has a
+	 * line and no files: there is nothing in it for a tool to read. */
+	return skipped || add_frame(ds, offset, index, capacity);
 }
 
 /* A dataset rendered in shards has one manifest per shard until

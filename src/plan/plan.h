@@ -356,6 +356,31 @@ struct plan_output {
 	bool exr_half;       /* rgb EXR as half floats; default float */
 };
 
+/* ---- Visibility ---------------------------------------------------------- */
+
+/* One requirement a frame's views must meet: how much of the image an
+ * object or scatter group (all its instances together), or a class,
+ * covers. Pixels are the image's own, estimated from a coarse grid of
+ * pixel-centre rays; fractions are of the whole image. */
+struct plan_visibility_rule {
+	const char *object;   /* the object's or group's name (the plan's pointer), or NULL */
+	int class_id;         /* the class, when object is NULL */
+	const char *what;     /* the name as the scene wrote it, for the manifest */
+	float min_pixels;     /* 0: no minimum */
+	float min_fraction;   /* 0: no minimum */
+	float max_fraction;   /* 1: no maximum */
+};
+
+/* `visibility:`: the frame is drawn again, whole, up to `tries` times,
+ * until every view meets every rule (docs/design.md, decision 20). */
+struct plan_visibility {
+	int rule_count;               /* 0: frames are not checked */
+	struct plan_visibility_rule *rules;
+	int tries;                    /* draws at most, the first included */
+	int grid;                     /* the estimate's columns; rows keep the aspect */
+	bool skip_unmet;              /* a frame that never meets them is skipped, else written and reported */
+};
+
 /* ---- The plan ----------------------------------------------------------- */
 
 #define PLAN_MAX_SPHERE_LIGHTS 8
@@ -428,6 +453,8 @@ struct plan {
 	struct plan_distant_light distant_lights[PLAN_MAX_DISTANT_LIGHTS];
 	bool has_dome;
 	struct plan_dome_light dome;
+
+	struct plan_visibility visibility;
 };
 
 /* An empty plan with its arena ready; the defaults of every setting. */

@@ -42,6 +42,23 @@ size_t render_threads_bytes(int threads);
 /* Where the last frame's render time went (render_timing.h). */
 const struct render_timing *render_last_timing(const struct render_scene *scene);
 
+/* What a coarse grid of pixel-centre rays sees of a frame (coverage.c):
+ * per instance the cells whose centre ray hits it first, and the cells
+ * whose ray escapes. `cells` has room for the plan's most instances
+ * (plan_max_instances); the rest is filled in. */
+struct render_coverage {
+	uint32_t *cells;
+	uint32_t missed;
+	int columns, rows;
+	double pixels_per_cell; /* of the image, each cell stands for */
+};
+
+/* Trace a grid of `columns` columns (at most the image's width; rows in
+ * the image's aspect) over frame's camera; the instances move to `frame`,
+ * as render_slot moves them. False, with a message, when they cannot. */
+bool render_coverage(struct render_scene *scene, const struct frame *frame, int columns,
+		     struct render_coverage *out, char *err, size_t err_size);
+
 /* Render slot->frame into the slot's images and per-instance stats. */
 bool render_slot(struct render_scene *scene, const struct plan *plan, struct slot *slot,
 		 char *err, size_t err_size);

@@ -108,7 +108,24 @@ struct frame {
 	int instance_count, instance_capacity;
 	struct frame_instance *instances;
 	int dropped_placements; /* scatter placements that found no free spot */
+
+	/* Which draw of the index this is (0: the first; sample.h) and, in a
+	 * scene with visibility rules, how it stood against them. */
+	int draw;
+	enum frame_visibility {
+		FRAME_UNCHECKED,   /* the scene has no rules */
+		FRAME_VISIBLE,     /* every view meets every rule */
+		FRAME_NOT_VISIBLE, /* no draw did: this is the last one */
+	} visibility;
 };
+
+/* A frame no draw of which met the scene's visibility rules, in a scene
+ * that skips such frames: it is not rendered, and its manifest line says
+ * so and names no files. */
+static inline bool frame_skipped(const struct plan *plan, const struct frame *frame)
+{
+	return frame->visibility == FRAME_NOT_VISIBLE && plan->visibility.skip_unmet;
+}
 
 bool frame_init(struct frame *frame, const struct plan *plan);
 void frame_finish(struct frame *frame);

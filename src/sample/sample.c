@@ -610,22 +610,42 @@ static void sample_scatter(const struct plan *plan, const struct plan_scatter *g
 	}
 }
 
-void sample_frame(const struct plan *plan, uint64_t seed, int64_t index, struct frame *frame)
+/* The seed every value of draw `draw` is keyed by: the run's own for
+ * the first draw, so a scene's frames keep their values; for a later one
+ * the run's seed hashed with the draw's number, a seed no other draw or
+ * run shares but by a 64-bit collision. */
+static uint64_t draw_seed(uint64_t seed, int draw)
 {
+	enum { STREAM_REDRAW = 2 }; /* below 2^16: not a scene path's hash */
+	return draw == 0 ? seed : rng_key(seed, (uint64_t)draw, STREAM_REDRAW);
+}
+
+void sample_frame_draw(const struct plan *plan, uint64_t seed, int64_t index, int draw,
+		       struct frame *frame)
+{
+	uint64_t values = draw_seed(seed, draw);
 	frame->seed = seed;
 	frame->index = index;
+	frame->draw = draw;
+	frame->visibility = FRAME_UNCHECKED;
 	frame->instance_count = 0;
 	frame->dropped_placements = 0;
 	frame->view = 0;
-	sample_camera(plan, &plan->cameras[0], seed, index, &frame->camera);
-	sample_lights(plan, seed, index, frame);
-	sample_objects(plan, seed, index, frame);
+	sample_camera(plan, &plan->cameras[0], values, index, &frame->camera);
+	sample_lights(plan, values, index, frame);
+	sample_objects(plan, values, index, frame);
 	for (int g = 0; g < plan->scatter_count; g++)
-		sample_scatter(plan, &plan->scatters[g], seed, index, frame);
+		sample_scatter(plan, &plan->scatters[g], values, index, frame);
+}
+
+void sample_frame(const struct plan *plan, uint64_t seed, int64_t index, struct frame *frame)
+{
+	sample_frame_draw(plan, seed, index, 0, frame);
 }
 
 void sample_view(const struct plan *plan, int view, struct frame *frame)
 {
 	frame->view = view;
-	sample_camera(plan, &plan->cameras[view], frame->seed, frame->index, &frame->camera);
+	sample_camera(plan, &plan->cameras[view], draw_seed(frame->seed, frame->draw), frame->index,
+		      &frame->camera);
 }

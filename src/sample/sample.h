@@ -17,6 +17,13 @@
  * frame is seen from the plan's first camera (view 0). */
 void sample_frame(const struct plan *plan, uint64_t seed, int64_t index, struct frame *frame);
 
+/* Draw `draw` of frame `index`: draw 0 is sample_frame's frame; each
+ * later one draws every value again, from keys with the draw's number
+ * folded into the seed, so it is as much a pure function of (plan, seed,
+ * index, draw) as the first (docs/design.md, decision 20). */
+void sample_frame_draw(const struct plan *plan, uint64_t seed, int64_t index, int draw,
+		       struct frame *frame);
+
 /* See the same sampled frame from plan->cameras[view] instead: only
  * frame->view and frame->camera change. Each camera draws from streams of
  * its own, so a view is the same whatever other cameras the scene has. */

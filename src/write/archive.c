@@ -348,7 +348,9 @@ int write_archive_put(struct write_archive *a, struct write_order *order, int64_
 		if (!error && !a->tar)
 			error = begin_file(a, number);
 	}
-	if (!error && (error = write_samples_frame(a->tar, files, text)) != 0)
+	/* A skipped frame (no files) is no sample: a reader that asks each
+	 * sample for its image would stop on it. Its line is in the manifest. */
+	if (!error && files->count > 0 && (error = write_samples_frame(a->tar, files, text)) != 0)
 		return tar_failed(a, error);
 	size_t n = strlen(text);
 	if (!error)

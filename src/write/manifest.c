@@ -458,8 +458,13 @@ char *write_frame_line(const struct plan *plan, const struct slot *slot,
 	put(root, "files", files_json(plan, slot, enabled), &ok);
 	put(root, "camera", camera_json(&f->camera), &ok);
 	put(root, "lights", write_lights_json(f), &ok);
-	put(root, "instances", instances_json(plan, slot), &ok);
+	/* A skipped frame was not rendered: it has no pixels to count. */
+	put(root, "instances", frame_skipped(plan, f) ? json_array() : instances_json(plan, slot), &ok);
 	put(root, "dropped_placements", json_integer(f->dropped_placements), &ok);
+	if (plan->visibility.rule_count > 0) /* a scene without rules keeps its lines */
+		put(root, "visibility", json_pack("{s:i,s:b,s:b}", "draw", f->draw, "met",
+						  f->visibility == FRAME_VISIBLE, "skipped",
+						  frame_skipped(plan, f)), &ok);
 	if (!ok) {
 		json_decref(root);
 		return NULL;

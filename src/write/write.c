@@ -191,8 +191,12 @@ static void write_frame(struct writer_thread *t, struct slot *slot)
 	}
 	if (files)
 		write_sample_key(w->plan, &slot->frame, files->key, sizeof files->key);
+	/* A skipped frame has its line and no files (frame.h). */
+	bool skipped = frame_skipped(w->plan, &slot->frame);
+	const bool none[PLAN_OUT_COUNT] = {false};
+	const bool *enabled = skipped ? none : w->enabled;
 	for (int k = 0; ok && k < PLAN_OUT_COUNT; k++) {
-		if (!w->enabled[k])
+		if (!enabled[k])
 			continue;
 		ok = write_output(t, slot, (enum plan_output_kind)k, files);
 		placed[k] = ok && !files;
@@ -200,7 +204,7 @@ static void write_frame(struct writer_thread *t, struct slot *slot)
 
 	/* Build its manifest line, or clear up after it. */
 	char *line = NULL;
-	if (ok && !(line = write_frame_line(w->plan, slot, w->enabled))) {
+	if (ok && !(line = write_frame_line(w->plan, slot, enabled))) {
 		fail_slot(slot, ENOMEM, "cannot build the manifest line");
 		ok = false;
 	}

@@ -52,6 +52,11 @@ if python3_e2e.found()
   # a rendered checkerboard (OpenCV from PyPI; skipped without it).
   test('lens_distortion', python3_e2e, args: files('lens_distortion.py'), env: test_env,
     depends: sdgc_exe, timeout: 120)
+  # Visibility rules: every frame written meets them on its full masks,
+  # unmet ones are skipped, the draws are the same for -j, --first and
+  # shards, and an impossible rule ends after its tries.
+  test('visibility', python3_e2e, args: files('visibility.py'), env: test_env,
+    depends: [sdgc_exe, sdgc_merge_exe], timeout: 300)
 endif
 
 # The memory estimate of --check against the measured peak, for 10 to

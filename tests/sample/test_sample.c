@@ -2,7 +2,9 @@
  *
  * The sampler is checked on a hand-built plan: the same index gives the
  * same frame whatever was sampled before it; different seeds and indices
- * give different frames; uniform draws stay in their ranges; a scatter
+ * give different frames; a later draw of an index (the visibility rules'
+ * redraw) is its own pure function, and draw 0 is sample_frame's frame;
+ * uniform draws stay in their ranges; a scatter
  * group with no_overlap never places two footprints on top of each other
  * (checked by rasterising the footprints, independently of the sampler's
  * separating-axis test). */
@@ -138,11 +140,36 @@ static void scatter_never_overlaps(void **state)
 	plan_destroy(plan);
 }
 
+static void draw_zero_is_the_frame_and_later_draws_differ(void **state)
+{
+	(void)state;
+	struct plan *plan = randomized_plan();
+	struct frame first, zero, later, again;
+	assert_true(frame_init(&first, plan) && frame_init(&zero, plan));
+	assert_true(frame_init(&later, plan) && frame_init(&again, plan));
+	sample_frame(plan, 7, 3, &first);
+	sample_frame_draw(plan, 7, 3, 0, &zero);
+	assert_frames_equal(&first, &zero);
+	sample_frame_draw(plan, 7, 3, 1, &later);
+	sample_frame_draw(plan, 7, 3, 2, &again); /* another draw in between */
+	sample_frame_draw(plan, 7, 3, 1, &again);
+	assert_frames_equal(&later, &again);
+	assert_int_equal(later.draw, 1);
+	assert_false(later.camera.position.x == first.camera.position.x);
+	/* A view of a later draw is drawn from that draw's values. */
+	struct frame_camera drawn = later.camera;
+	sample_view(plan, 0, &later);
+	assert_memory_equal(&drawn, &later.camera, sizeof drawn);
+	frame_finish(&first), frame_finish(&zero), frame_finish(&later), frame_finish(&again);
+	plan_destroy(plan);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(same_index_same_frame_in_any_order),
 		cmocka_unit_test(seeds_and_indices_change_the_frame),
+		cmocka_unit_test(draw_zero_is_the_frame_and_later_draws_differ),
 		cmocka_unit_test(uniform_draws_stay_in_range),
 		cmocka_unit_test(scatter_never_overlaps),
 	};

@@ -27,7 +27,7 @@
 #include "run.h"
 #include "tool_run.h"
 
-static const char *const stage_keys[] = {"sample", "commit", "truth", "paths", "resolve",
+static const char *const stage_keys[] = {"sample", "visibility", "commit", "truth", "paths", "resolve",
 					 "instances", "slot_wait", "encode", "write", "writer_wait",
 					 "other", "total"};
 static const char *const ray_keys[] = {"truth", "camera", "bounce", "shadow", "visible", "total"};

@@ -1,0 +1,8 @@
+# A class left out of annotate is background in the masks.
+classes: {background: 0, prop: 1, hidden: 2, unlabeled: 255}
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}
+materials: {grey: {diffuse: [0.5, 0.5, 0.5]}}
+assets: {cube: {box: [1, 1, 1]}}
+objects: [{name: stand, asset: cube, material: grey}]
+annotate: [prop]
+visibility: {require: [{class: hidden, min_pixels: 1}]}
