@@ -18,17 +18,48 @@
 
 /* material -> { diffuse: dist3, roughness?: dist, metallic?: dist,
  *               emission?: dist3, texture?: texture set,
- *               normal_map?: texture set, metallic_roughness?: texture set }
+ *               normal_map?: texture set, metallic_roughness?: texture set,
+ *               alpha_cutoff?: number }
  *   (diffuse: linear RGB base colour, each in [0, 1]; roughness and
  *    metallic in [0, 1], naming either adds the GGX lobe; emission:
  *    radiance, each at least 0; texture: an image whose colour multiplies
  *    diffuse, relative to the scene file, or a folder or choice of them,
  *    drawn per instance: dsl_load_texture_set; the two maps hold numbers,
- *    not colours: dsl_load_map_set) */
+ *    not colours: dsl_load_map_set; alpha_cutoff: in (0, 1], lower_cut_out) */
+/* alpha_cutoff: where the texture's alpha is below it, the surface is
+ * not there. So every image the texture may draw must have an alpha
+ * channel, and the material must not glow: a glowing surface is sampled
+ * as a light by its area (decision 13), holes and all. */
+static bool lower_cut_out(struct dsl_ctx *ctx, const struct node *material, const struct node *v,
+			  const char *where, struct plan_material *m)
+{
+	char path[DSL_PATH_MAX];
+	dsl_path(path, "%s.alpha_cutoff", where);
+	if (!dsl_float(ctx, v, path, (struct range){0.0f, 1.0f, true, false}, &m->alpha_cutoff))
+		return false;
+	if (m->texture.count == 0) {
+		diag_error(ctx->diag, dsl_at(ctx, v), "%s needs a texture whose alpha it reads", path);
+		return false;
+	}
+	if (dsl_lookup(material, "emission")) {
+		diag_error(ctx->diag, dsl_at(ctx, v), "%s cannot cut holes in a glowing material "
+			   "(its light is sampled over its whole area)", path);
+		return false;
+	}
+	for (int i = 0; i < m->texture.count; i++)
+		if (!m->texture.items[i]->alpha) {
+			diag_error(ctx->diag, dsl_at(ctx, v), "%s reads the texture's alpha, but '%s' has "
+				   "no alpha channel", path, m->texture.items[i]->name);
+			return false;
+		}
+	return true;
+}
+
 static bool lower_material(struct dsl_ctx *ctx, const struct node *node, struct plan_material *m)
 {
 	static const char *const keys[] = {"diffuse", "roughness?", "metallic?", "emission?",
-					   "texture?", "normal_map?", "metallic_roughness?", NULL};
+					   "texture?", "normal_map?", "metallic_roughness?",
+					   "alpha_cutoff?", NULL};
 	char where[DSL_PATH_MAX], path[DSL_PATH_MAX];
 	const struct node *v;
 	if (!dsl_want_map(ctx, node, dsl_path(where, "materials.%s", m->name)))
@@ -64,6 +95,8 @@ static bool lower_material(struct dsl_ctx *ctx, const struct node *node, struct 
 	if (map)
 		ok = dsl_load_map_set(ctx, map, dsl_path(path, "%s.metallic_roughness", where),
 				      &m->metallic_roughness) && ok;
+	if ((v = dsl_lookup(node, "alpha_cutoff")))
+		ok = ok && lower_cut_out(ctx, node, v, where, m);
 	return ok;
 }
 

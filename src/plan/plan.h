@@ -120,6 +120,9 @@ struct plan_material {
 	 * channel multiplies roughness and blue metallic. count 0: none. */
 	struct plan_texture_set normal_map;
 	struct plan_texture_set metallic_roughness;
+	/* glTF's mask: where the texture's alpha is below this, there is no
+	 * surface, for any ray; 0: the texture's alpha is not used. */
+	float alpha_cutoff;
 };
 
 /* ---- Assets ------------------------------------------------------------- */

@@ -10,8 +10,15 @@
  *
  * Primitives become geometry as follows: boxes and cylinders are triangle
  * meshes (a cylinder has CYLINDER_SEGMENTS sides; boxes are exact), spheres
- * are Embree's analytic sphere points, so a ball's silhouette is exact. */
+ * are Embree's analytic sphere points, so a ball's silhouette is exact.
+ *
+ * Where a material's texture cuts holes (its alpha_cutoff), every
+ * geometry gets a filter function that turns down the hits in a hole
+ * (surface_cut_away), for every query alike -- colour, shadows, labels
+ * and the visible-fraction pass. A plan without cut-outs sets none and
+ * pays nothing. */
 #include "embree.h"
+#include "paths.h"
 
 #include <embree3/rtcore.h>
 #include <math.h>
@@ -42,8 +49,27 @@ struct embree_scene {
 	bool *enabled;
 	xform *to_world;         /* per instance, for hit points in its frame */
 	float (*normal_matrix)[3][3]; /* inverse transpose per instance      */
+	const struct plan *plan;
+	const struct frame *frame; /* the last embree_scene_update's         */
 	char error[256];         /* last message from the error callback     */
 };
+
+/* Every query's context: Embree's, then what the cut-out filter needs,
+ * which Embree hands back to it as the context's address. */
+struct query_context {
+	struct RTCIntersectContext embree; /* first, so the two addresses agree */
+	const struct embree_scene *scene;
+	int solo; /* the instance a one-instance scene holds, else -1       */
+};
+
+static void init_query(struct query_context *q, const struct embree_scene *scene, int solo,
+		       enum RTCIntersectContextFlags flags)
+{
+	rtcInitIntersectContext(&q->embree);
+	q->embree.flags = flags;
+	q->scene = scene;
+	q->solo = solo;
+}
 
 /* Embree reports errors through this callback (registered when the device
  * is created); we keep the message for the next caller that checks. */
@@ -189,6 +215,74 @@ bool embree_part_triangles(const struct embree_scene *scene, const struct plan *
 	return *vertices && *indices;
 }
 
+/* The point a filtered hit lies at, in its part's frame, relative to the
+ * part's centre: from the triangle's corners and the barycentrics, or for
+ * a sphere from its normal (which Embree gives as the point less the
+ * centre, in the instance's own frame, as it does every normal). */
+static vec3 hit_point_local(const struct plan_part *part, RTCGeometry geom, unsigned prim, float u,
+			    float v, vec3 ng)
+{
+	if (part->shape == PLAN_SHAPE_SPHERE)
+		return v3_scale(v3_norm(ng), part->size.x);
+	const float *vb = rtcGetGeometryBufferData(geom, RTC_BUFFER_TYPE_VERTEX, 0);
+	const unsigned *ib = rtcGetGeometryBufferData(geom, RTC_BUFFER_TYPE_INDEX, 0);
+	const unsigned *t = ib + 3 * prim;
+	vec3 p = v3(0, 0, 0);
+	float w[3] = {1.0f - u - v, u, v};
+	for (int k = 0; k < 3; k++)
+		p = v3_add(p, v3_scale(v3(vb[3 * t[k]], vb[3 * t[k] + 1], vb[3 * t[k] + 2]), w[k]));
+	return v3_sub(p, part->offset);
+}
+
+/* Lane i of a filter's hit packet, read in C: Embree's RTCHitN_*
+ * accessors are C++ only. The layout is the one Embree's ray header gives them,
+ * structure of arrays: Ng_x, Ng_y, Ng_z, u, v, primID, geomID, instID. */
+struct filter_hit {
+	vec3 ng;
+	float u, v;
+	unsigned prim, geom, inst;
+};
+
+static struct filter_hit filter_hit(const struct RTCHitN *hit, unsigned n, unsigned i)
+{
+	const float *f = (const float *)hit;
+	const unsigned *id = (const unsigned *)hit;
+	return (struct filter_hit){v3(f[i], f[n + i], f[2 * n + i]), f[3 * n + i], f[4 * n + i],
+				   id[5 * n + i], id[6 * n + i], id[7 * n + i]};
+}
+
+/* Embree's filter for every hit of every query of a plan with cut-outs:
+ * a hit in a hole of its instance's texture is turned down, and the ray
+ * goes on to whatever lies behind. */
+static void cut_out_filter(const struct RTCFilterFunctionNArguments *args)
+{
+	const struct query_context *q = (const struct query_context *)args->context;
+	const struct embree_scene *scene = q->scene;
+	for (unsigned i = 0; i < args->N; i++) {
+		if (args->valid[i] != -1)
+			continue;
+		struct filter_hit h = filter_hit(args->hit, args->N, i);
+		int instance = q->solo >= 0 ? q->solo : (int)h.inst;
+		const struct frame_instance *fi = &scene->frame->instances[instance];
+		const struct plan_part *part = &scene->plan->assets[fi->asset].parts[h.geom];
+		RTCGeometry geom = rtcGetGeometry(scene->trees[EMBREE_EXACT].assets[fi->asset], h.geom);
+		struct embree_hit hit = {.hit = true, .instance = instance, .part = (int)h.geom,
+					 .prim = (int)h.prim, .u = h.u, .v = h.v, .local_normal = h.ng};
+		vec3 q_local = hit_point_local(part, geom, h.prim, h.u, h.v, h.ng);
+		if (surface_cut_away(scene->plan, fi, &hit, q_local))
+			args->valid[i] = 0;
+	}
+}
+
+/* Whether any material of the plan cuts holes. */
+static bool plan_has_cut_outs(const struct plan *plan)
+{
+	for (int m = 0; m < plan->material_count; m++)
+		if (plan->materials[m].alpha_cutoff > 0.0f)
+			return true;
+	return false;
+}
+
 /* Asset a -> its committed bottom-level scene in each tree, the part's
  * index its geometry id in both. */
 static void build_asset(struct embree_scene *scene, const struct plan_asset *asset, int a)
@@ -203,6 +297,11 @@ static void build_asset(struct embree_scene *scene, const struct plan_asset *ass
 	}
 	for (int p = 0; p < asset->part_count; p++) {
 		RTCGeometry geom = part_geometry(scene, &asset->parts[p]);
+		if (plan_has_cut_outs(scene->plan)) {
+			rtcSetGeometryIntersectFilterFunction(geom, cut_out_filter);
+			rtcSetGeometryOccludedFilterFunction(geom, cut_out_filter);
+			rtcCommitGeometry(geom);
+		}
 		for (int tree = 0; tree < EMBREE_TREES; tree++)
 			rtcAttachGeometryByID(scene->trees[tree].assets[a], geom, (unsigned)p);
 		rtcReleaseGeometry(geom);
@@ -290,6 +389,7 @@ struct embree_scene *embree_scene_create(const struct plan *plan, int instance_c
 
 	scene->asset_count = plan->asset_count;
 	scene->instance_capacity = instance_capacity;
+	scene->plan = plan;
 	if (plan->asset_count == 0) {
 		snprintf(err, err_size, "the scene has no assets");
 		goto fail;
@@ -400,6 +500,7 @@ static void place_instance(RTCGeometry inst, RTCScene asset, const xform *to_wor
 bool embree_scene_update(struct embree_scene *scene, const struct frame *frame, char *err,
 			 size_t err_size)
 {
+	scene->frame = frame;
 	for (int i = 0; i < scene->instance_capacity; i++) {
 		bool in_frame = i < frame->instance_count && !degenerate(&frame->instances[i].to_world);
 		if (in_frame) {
@@ -457,15 +558,15 @@ vec3 embree_normal_to_world(const struct embree_scene *scene, int instance, vec3
 struct embree_hit embree_intersect(const struct embree_scene *scene, enum embree_tree tree,
 				   vec3 origin, vec3 dir, float t_max)
 {
-	struct RTCIntersectContext context;
-	rtcInitIntersectContext(&context);
+	struct query_context q;
+	init_query(&q, scene, -1, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
 	struct RTCRayHit rh = {
 		.ray = {.org_x = origin.x, .org_y = origin.y, .org_z = origin.z, .tnear = 0.0f,
 			.dir_x = dir.x, .dir_y = dir.y, .dir_z = dir.z, .tfar = t_max,
 			.mask = 0xffffffffu},
 		.hit = {.geomID = RTC_INVALID_GEOMETRY_ID, .instID = {RTC_INVALID_GEOMETRY_ID}},
 	};
-	rtcIntersect1(scene->trees[tree].top, &context, &rh);
+	rtcIntersect1(scene->trees[tree].top, &q.embree, &rh);
 	return to_hit(scene, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.ray.tfar, rh.hit.u,
 		      rh.hit.v, v3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
 }
@@ -502,10 +603,9 @@ static void fill_ray16(const struct embree_packet *packet, struct RTCRay16 *ray,
 void embree_intersect_packet(const struct embree_scene *scene, enum embree_tree tree,
 			     const struct embree_packet *packet, struct embree_hit hits[16])
 {
-	struct RTCIntersectContext context;
-	rtcInitIntersectContext(&context);
-	context.flags = packet->coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
-					 : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+	struct query_context q;
+	init_query(&q, scene, -1,
+		   packet->coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
 	struct RTCRayHit16 rh;
 	_Alignas(64) int valid[16]; /* Embree reads the mask with aligned vector loads */
 	fill_ray16(packet, &rh.ray, valid);
@@ -513,7 +613,7 @@ void embree_intersect_packet(const struct embree_scene *scene, enum embree_tree 
 		rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
 		rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
 	}
-	rtcIntersect16(valid, scene->trees[tree].top, &context, &rh);
+	rtcIntersect16(valid, scene->trees[tree].top, &q.embree, &rh);
 	for (int i = 0; i < 16; i++)
 		if (packet->active >> i & 1u)
 			hits[i] = to_hit(scene, rh.hit.geomID[i], rh.hit.instID[0][i], rh.hit.primID[i],
@@ -524,13 +624,12 @@ void embree_intersect_packet(const struct embree_scene *scene, enum embree_tree 
 uint32_t embree_occluded_packet(const struct embree_scene *scene, enum embree_tree tree,
 				const struct embree_packet *packet)
 {
-	struct RTCIntersectContext context;
-	rtcInitIntersectContext(&context);
-	context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+	struct query_context q;
+	init_query(&q, scene, -1, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
 	struct RTCRay16 ray;
 	_Alignas(64) int valid[16];
 	fill_ray16(packet, &ray, valid);
-	rtcOccluded16(valid, scene->trees[tree].top, &context, &ray);
+	rtcOccluded16(valid, scene->trees[tree].top, &q.embree, &ray);
 	uint32_t blocked = 0;
 	for (int i = 0; i < 16; i++)
 		if ((packet->active >> i & 1u) && ray.tfar[i] < 0.0f) /* Embree's mark: tfar = -inf */
@@ -541,12 +640,12 @@ uint32_t embree_occluded_packet(const struct embree_scene *scene, enum embree_tr
 bool embree_occluded(const struct embree_scene *scene, enum embree_tree tree, vec3 origin, vec3 dir,
 		     float t_max)
 {
-	struct RTCIntersectContext context;
-	rtcInitIntersectContext(&context);
+	struct query_context q;
+	init_query(&q, scene, -1, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
 	struct RTCRay ray = {.org_x = origin.x, .org_y = origin.y, .org_z = origin.z, .tnear = 0.0f,
 			     .dir_x = dir.x, .dir_y = dir.y, .dir_z = dir.z, .tfar = t_max,
 			     .mask = 0xffffffffu};
-	rtcOccluded1(scene->trees[tree].top, &context, &ray);
+	rtcOccluded1(scene->trees[tree].top, &q.embree, &ray);
 	/* Embree marks an occluded ray by setting tfar to -inf. */
 	return ray.tfar < 0.0f;
 }
@@ -563,12 +662,12 @@ int embree_occluded16_solo(const struct embree_scene *scene, int instance, vec3 
 	struct embree_packet packet = {.active = count >= 16 ? 0xffffu : (1u << count) - 1u};
 	for (int i = 0; i < count; i++)
 		embree_packet_set(&packet, i, origin, dirs[i], INFINITY);
-	struct RTCIntersectContext context;
-	rtcInitIntersectContext(&context);
+	struct query_context q;
+	init_query(&q, scene, instance, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
 	struct RTCRay16 ray;
 	_Alignas(64) int valid[16];
 	fill_ray16(&packet, &ray, valid);
-	rtcOccluded16(valid, scene->solo[instance], &context, &ray);
+	rtcOccluded16(valid, scene->solo[instance], &q.embree, &ray);
 	int blocked = 0;
 	for (int i = 0; i < count; i++)
 		blocked += ray.tfar[i] < 0.0f;

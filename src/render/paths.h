@@ -139,6 +139,11 @@ static inline bool path_light_whole(const struct render_ctx *ctx, int l, bool la
  * and the normal light is shaded with, on the geometric normal ng's side. */
 void surface_shade(const struct render_ctx *ctx, const struct embree_hit *hit, vec3 p, vec3 ng,
 		   struct render_bsdf *bsdf, vec3 *ns);
+/* Whether a hit lies in a hole its texture's alpha cuts (alpha_cutoff);
+ * q is the hit in its part's frame, less the part's centre. Embree's
+ * filter (embree.c) asks, for every query. */
+bool surface_cut_away(const struct plan *plan, const struct frame_instance *fi,
+		      const struct embree_hit *hit, vec3 q);
 /* Instance fi's look this frame (struct render_look). */
 struct render_look surface_instance_look(const struct plan *plan, const struct frame_instance *fi);
 

@@ -85,22 +85,47 @@ static struct surface_coords surface_coords(const struct render_ctx *ctx, const 
 	return primitive_coords(part, q, hit->local_normal);
 }
 
-/* Bilinear, repeating; texel rows run from the top, so v = 1 is row 0. */
-static vec3 texture_at(const struct plan_texture *t, float u, float v)
+/* Bilinear, repeating: the four texels around (u, v) and their weights;
+ * texel rows run from the top, so v = 1 is row 0. */
+struct bilinear_taps {
+	size_t texel[4];
+	float weight[4];
+};
+
+static struct bilinear_taps bilinear_taps(const struct plan_texture *t, float u, float v)
 {
+	struct bilinear_taps taps;
 	float x = (u - floorf(u)) * (float)t->width - 0.5f;
 	float y = (1.0f - (v - floorf(v))) * (float)t->height - 0.5f;
 	int x0 = (int)floorf(x), y0 = (int)floorf(y);
 	float fx = x - (float)x0, fy = y - (float)y0;
-	vec3 sum = v3(0, 0, 0);
 	for (int j = 0; j < 2; j++)
 		for (int i = 0; i < 2; i++) {
 			int xi = ((x0 + i) % t->width + t->width) % t->width;
 			int yj = ((y0 + j) % t->height + t->height) % t->height;
-			const float *c = t->rgb + 3 * ((size_t)yj * (size_t)t->width + (size_t)xi);
-			float w = (i ? fx : 1.0f - fx) * (j ? fy : 1.0f - fy);
-			sum = v3_add(sum, v3_scale(v3(c[0], c[1], c[2]), w));
+			taps.texel[2 * j + i] = (size_t)yj * (size_t)t->width + (size_t)xi;
+			taps.weight[2 * j + i] = (i ? fx : 1.0f - fx) * (j ? fy : 1.0f - fy);
 		}
+	return taps;
+}
+
+static vec3 texture_at(const struct plan_texture *t, float u, float v)
+{
+	struct bilinear_taps taps = bilinear_taps(t, u, v);
+	vec3 sum = v3(0, 0, 0);
+	for (int k = 0; k < 4; k++) {
+		const float *c = t->rgb + 3 * taps.texel[k];
+		sum = v3_add(sum, v3_scale(v3(c[0], c[1], c[2]), taps.weight[k]));
+	}
+	return sum;
+}
+
+static float alpha_at(const struct plan_texture *t, float u, float v)
+{
+	struct bilinear_taps taps = bilinear_taps(t, u, v);
+	float sum = 0.0f;
+	for (int k = 0; k < 4; k++)
+		sum += t->alpha[taps.texel[k]] * taps.weight[k];
 	return sum;
 }
 
@@ -145,6 +170,26 @@ static vec3 mapped_normal(const struct frame_instance *fi, const struct surface_
 	vec3 m = v3_add(v3_add(v3_scale(t, 2.0f * texel.x - 1.0f), v3_scale(b, 2.0f * texel.y - 1.0f)),
 			v3_scale(n, 2.0f * texel.z - 1.0f));
 	return v3_dot(m, m) > 0.0f ? v3_norm(m) : n;
+}
+
+/* A hit in a hole of the instance's texture: its alpha there below the
+ * material's alpha_cutoff (glTF's mask mode; alpha is looked up as
+ * colour is, bilinearly). `q` is the hit in its part's frame, relative
+ * to the part's centre, which is where primitives' coordinates come
+ * from. */
+bool surface_cut_away(const struct plan *plan, const struct frame_instance *fi,
+		      const struct embree_hit *hit, vec3 q)
+{
+	const struct plan_texture *t = fi->texture;
+	if (!t || !t->alpha || fi->material == PLAN_OWN_LOOK)
+		return false;
+	float cutoff = plan->materials[fi->material].alpha_cutoff;
+	if (cutoff <= 0.0f)
+		return false;
+	const struct plan_part *part = &plan->assets[fi->asset].parts[hit->part];
+	struct surface_coords c = part->shape == PLAN_SHAPE_MESH ? mesh_coords(part->mesh, hit)
+				  : primitive_coords(part, q, hit->local_normal);
+	return alpha_at(t, c.u, c.v) < cutoff;
 }
 
 /* An instance's material, or NULL for an asset's own look. */
