@@ -8,8 +8,11 @@
  * writes the very same bytes. (`tar x -m` dates the files at extraction
  * instead.) libarchive writes the format (POSIX pax, which is plain ustar
  * unless a name or size needs more) and blocks the output in 10 KiB
- * records, as tar(1) does. Its errors carry the errno of the failed
- * write: EPIPE when the reader went away.
+ * records, as tar(1) does, through our own write callback, so that a
+ * tar given up on (write_tar_destroy) is closed into nothing: its end
+ * records go nowhere and libarchive frees all it holds (its
+ * archive_write_fail leaves the output buffer allocated). The errors
+ * carry the errno of the failed write: EPIPE when the reader went away.
  *
  * --resume reads a tar file back (write_tar_count_lines) to learn whether
  * it holds every frame it should. */
@@ -20,10 +23,13 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 struct write_tar {
 	struct archive *archive;
+	int fd;
+	bool abandoned; /* being destroyed unclosed: write nothing more */
 };
 
 /* The errno behind libarchive's last failure (EIO when it has none). */
@@ -31,6 +37,36 @@ static int tar_error(struct write_tar *tar)
 {
 	int error = archive_errno(tar->archive);
 	return error > 0 ? error : EIO;
+}
+
+/* libarchive's output: each block to the fd whole, as
+ * archive_write_open_fd writes it, or nowhere once abandoned. */
+static la_ssize_t write_block(struct archive *archive, void *data, const void *buffer, size_t length)
+{
+	struct write_tar *tar = data;
+	for (size_t at = 0; !tar->abandoned && at < length;) {
+		ssize_t n = write(tar->fd, (const char *)buffer + at, length - at);
+		if (n < 0 && errno == EINTR)
+			continue;
+		if (n <= 0) {
+			int error = n < 0 ? errno : EIO;
+			archive_set_error(archive, error, "%s", strerror(error));
+			return -1;
+		}
+		at += (size_t)n;
+	}
+	return (la_ssize_t)length;
+}
+
+/* The last block padded to a whole record on a pipe, a device or
+ * standard output, as tar(1) and archive_write_open_fd do, and left
+ * short in a regular file. */
+static void set_last_block(struct write_tar *tar)
+{
+	struct stat st;
+	bool stream = fstat(tar->fd, &st) != 0 || S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ||
+		      S_ISFIFO(st.st_mode) || tar->fd == STDOUT_FILENO;
+	archive_write_set_bytes_in_last_block(tar->archive, stream ? 0 : 1);
 }
 
 struct write_tar *write_tar_create(int fd, int *error)
@@ -41,8 +77,10 @@ struct write_tar *write_tar_create(int fd, int *error)
 		*error = ENOMEM;
 		return NULL;
 	}
+	tar->fd = fd;
+	set_last_block(tar);
 	if (archive_write_set_format_pax_restricted(tar->archive) != ARCHIVE_OK ||
-	    archive_write_open_fd(tar->archive, fd) != ARCHIVE_OK) {
+	    archive_write_open2(tar->archive, tar, NULL, write_block, NULL, NULL) != ARCHIVE_OK) {
 		*error = tar_error(tar);
 		archive_write_free(tar->archive);
 		free(tar);
@@ -113,13 +151,13 @@ int write_tar_close(struct write_tar *tar)
 	return archive_write_close(tar->archive) == ARCHIVE_OK ? 0 : tar_error(tar);
 }
 
-/* archive_write_fail first, so that a tar not closed is left cut short
- * (no end records) for its reader to see, rather than ended as whole. */
+/* A tar not closed is left cut short (no end records) for its reader to
+ * see, rather than ended as whole: abandoned, its close writes nothing. */
 void write_tar_destroy(struct write_tar *tar)
 {
 	if (!tar)
 		return;
-	archive_write_fail(tar->archive);
+	tar->abandoned = true;
 	archive_write_free(tar->archive);
 	free(tar);
 }
