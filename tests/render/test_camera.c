@@ -22,12 +22,7 @@
 #include <string.h>
 #include <cmocka.h>
 
-#include "diag.h"
-#include "dsl.h"
-#include "plan.h"
-#include "render.h"
-#include "sample.h"
-#include "slot.h"
+#include "render_harness.h"
 
 static const char ball_scene[] =
 	"render: {resolution: [64, 64], subframes: 256, max_bounces: 0}\n"
@@ -42,17 +37,7 @@ static void render_ball(double radius, double depth, const char *lens, struct pl
 {
 	char text[1024];
 	snprintf(text, sizeof text, ball_scene, radius, -depth, lens);
-	struct diag diag;
-	diag_init_stderr(&diag);
-	*plan = dsl_compile_string("camera.yaml", text, strlen(text), &diag);
-	assert_non_null(*plan);
-	char err[256] = "";
-	struct render_scene *scene = render_scene_create(*plan, 2, err, sizeof err);
-	assert_non_null(scene);
-	assert_true(slot_init(slot, *plan));
-	sample_frame(*plan, 0, 0, &slot->frame);
-	assert_true(render_slot(scene, *plan, slot, err, sizeof err));
-	render_scene_destroy(scene);
+	harness_render("camera.yaml", text, plan, slot);
 }
 
 /* E[r^2] of the image's light about its centroid, in pixels squared. */

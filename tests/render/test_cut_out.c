@@ -21,18 +21,10 @@
 #include <string.h>
 #include <cmocka.h>
 
-#include "diag.h"
-#include "dsl.h"
 #include "image_io.h"
-#include "plan.h"
-#include "render.h"
-#include "sample.h"
-#include "slot.h"
-#include "test_files.h"
+#include "render_harness.h"
 
 enum { SIZE = 64 };
-
-static char folder[] = "/tmp/sdgc-cut-out-XXXXXX";
 
 static const char panel_scene[] =
 	"render: {resolution: [64, 64], subframes: 4, max_bounces: 0}\n"
@@ -58,7 +50,7 @@ static void write_half_texture(void)
 		rgba[4 * i] = rgba[4 * i + 1] = rgba[4 * i + 2] = 255;
 		rgba[4 * i + 3] = i < 4 ? 0 : 255;
 	}
-	snprintf(path, sizeof path, "%s/half.png", folder);
+	snprintf(path, sizeof path, "%s/half.png", harness_folder);
 	assert_true(image_write(path, IMAGE_PNG, 8, 1, 4, IMAGE_U8, rgba, err, sizeof err));
 }
 
@@ -66,18 +58,8 @@ static void render_panel(const char *cut, struct plan **plan, struct slot *slot)
 {
 	char text[2048];
 	write_half_texture();
-	snprintf(text, sizeof text, panel_scene, folder, cut);
-	struct diag diag;
-	diag_init_stderr(&diag);
-	*plan = dsl_compile_string("cut_out.yaml", text, strlen(text), &diag);
-	assert_non_null(*plan);
-	char err[256] = "";
-	struct render_scene *scene = render_scene_create(*plan, 2, err, sizeof err);
-	assert_non_null(scene);
-	assert_true(slot_init(slot, *plan));
-	sample_frame(*plan, 0, 0, &slot->frame);
-	assert_true(render_slot(scene, *plan, slot, err, sizeof err));
-	render_scene_destroy(scene);
+	snprintf(text, sizeof text, panel_scene, harness_folder, cut);
+	harness_render("cut_out.yaml", text, plan, slot);
 }
 
 /* The panel's edges in pixels: it is 1 m wide at 2.495 m (its top face),
@@ -149,18 +131,6 @@ static void without_alpha_cutoff_the_panel_is_whole(void **state)
 	plan_destroy(plan);
 }
 
-static int make_folder(void **state)
-{
-	(void)state;
-	return test_make_dir(folder) ? 0 : -1;
-}
-
-static int remove_folder(void **state)
-{
-	(void)state;
-	return test_remove_dir(folder) ? 0 : -1;
-}
-
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -168,5 +138,5 @@ int main(void)
 		cmocka_unit_test(light_passes_the_holes),
 		cmocka_unit_test(without_alpha_cutoff_the_panel_is_whole),
 	};
-	return cmocka_run_group_tests(tests, make_folder, remove_folder);
+	return cmocka_run_group_tests(tests, harness_make_folder, harness_remove_folder);
 }

@@ -28,18 +28,10 @@
 #include <string.h>
 #include <cmocka.h>
 
-#include "diag.h"
-#include "dsl.h"
 #include "image_io.h"
-#include "plan.h"
-#include "render.h"
-#include "sample.h"
-#include "slot.h"
-#include "test_files.h"
+#include "render_harness.h"
 
 #define DEG (M_PI / 180.0)
-
-static char folder[] = "/tmp/sdgc-maps-XXXXXX";
 
 static const char floor_scene[] =
 	"render: {resolution: [16, 16], subframes: 4, max_bounces: 0}\n"
@@ -50,11 +42,11 @@ static const char floor_scene[] =
 	"lights: [{distant: {direction: [%.9f, %.9f, %.9f], irradiance: 3}}]\n"
 	"camera: {position: [0, 2, 0], look_at: [0, 0, 0], up: [0, 0, -1], fov_y: 30}\n";
 
-/* A 2 x 2 image of one texel value, written as `name` in the folder. */
+/* A 2 x 2 image of one texel value, written as `name` in the test's folder. */
 static void write_map(const char *name, enum image_format format, double r, double g, double b)
 {
 	char path[256], err[256];
-	snprintf(path, sizeof path, "%s/%s", folder, name);
+	snprintf(path, sizeof path, "%s/%s", harness_folder, name);
 	float f[12];
 	uint8_t u8[12];
 	for (int i = 0; i < 4; i++) {
@@ -87,17 +79,7 @@ static void render_floor(const char *material_keys, enum sun sun, struct plan **
 	double across = sin(40 * DEG);
 	snprintf(text, sizeof text, floor_scene, material_keys, sun == SUN_TOWARDS_X ? across : 0.0,
 		 cos(40 * DEG), sun == SUN_TOWARDS_Z ? across : 0.0);
-	struct diag diag;
-	diag_init_stderr(&diag);
-	*plan = dsl_compile_string("maps.yaml", text, strlen(text), &diag);
-	assert_non_null(*plan);
-	char err[256] = "";
-	struct render_scene *scene = render_scene_create(*plan, 2, err, sizeof err);
-	assert_non_null(scene);
-	assert_true(slot_init(slot, *plan));
-	sample_frame(*plan, 0, 0, &slot->frame);
-	assert_true(render_slot(scene, *plan, slot, err, sizeof err));
-	render_scene_destroy(scene);
+	harness_render("maps.yaml", text, plan, slot);
 }
 
 /* The linear image's mean green. */
@@ -129,7 +111,7 @@ static double floor_brightness(const char *material_keys)
 static double brightness_with_map_under(const char *file, enum sun sun)
 {
 	char keys[512];
-	snprintf(keys, sizeof keys, ", normal_map: %s/%s", folder, file);
+	snprintf(keys, sizeof keys, ", normal_map: %s/%s", harness_folder, file);
 	return floor_brightness_under(keys, sun);
 }
 
@@ -182,7 +164,7 @@ static void metallic_roughness_map_multiplies_roughness_and_metallic(void **stat
 	(void)state;
 	char keys[512];
 	write_map("mr.exr", IMAGE_EXR, 0.0, 0.6, 0.3);
-	snprintf(keys, sizeof keys, ", metallic_roughness: %s/mr.exr", folder);
+	snprintf(keys, sizeof keys, ", metallic_roughness: %s/mr.exr", harness_folder);
 	double mapped = floor_brightness(keys);
 	double same = floor_brightness(", roughness: 0.6, metallic: 0.3");
 	double smoother = floor_brightness(", roughness: 0.3, metallic: 0.3");
@@ -190,7 +172,7 @@ static void metallic_roughness_map_multiplies_roughness_and_metallic(void **stat
 	assert_true(fabs(mapped - same) < 1e-4 * same);
 	assert_true(fabs(smoother - same) > 0.01 * same);
 	/* The factors multiply the map: roughness 0.5 times 0.6 is 0.3. */
-	snprintf(keys, sizeof keys, ", roughness: 0.5, metallic: 1, metallic_roughness: %s/mr.exr", folder);
+	snprintf(keys, sizeof keys, ", roughness: 0.5, metallic: 1, metallic_roughness: %s/mr.exr", harness_folder);
 	assert_true(fabs(floor_brightness(keys) - smoother) < 1e-4 * smoother);
 }
 
@@ -199,7 +181,7 @@ static void maps_leave_the_ground_truth_normals_geometric(void **state)
 	(void)state;
 	write_tilt("towards_u.exr", IMAGE_EXR, 0, 20);
 	char keys[512];
-	snprintf(keys, sizeof keys, ", normal_map: %s/towards_u.exr", folder);
+	snprintf(keys, sizeof keys, ", normal_map: %s/towards_u.exr", harness_folder);
 	struct plan *plain_plan, *mapped_plan;
 	struct slot plain, mapped;
 	render_floor("", SUN_TOWARDS_X, &plain_plan, &plain);
@@ -214,18 +196,6 @@ static void maps_leave_the_ground_truth_normals_geometric(void **state)
 	plan_destroy(mapped_plan);
 }
 
-static int make_folder(void **state)
-{
-	(void)state;
-	return test_make_dir(folder) ? 0 : -1;
-}
-
-static int remove_folder(void **state)
-{
-	(void)state;
-	return test_remove_dir(folder) ? 0 : -1;
-}
-
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -234,5 +204,5 @@ int main(void)
 		cmocka_unit_test(metallic_roughness_map_multiplies_roughness_and_metallic),
 		cmocka_unit_test(maps_leave_the_ground_truth_normals_geometric),
 	};
-	return cmocka_run_group_tests(tests, make_folder, remove_folder);
+	return cmocka_run_group_tests(tests, harness_make_folder, harness_remove_folder);
 }
