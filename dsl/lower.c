@@ -1,8 +1,8 @@
 /* lower.c: the scene's top level: which sections it has, and in which
  * order they are lowered. Each section has a file of its own: settings.c
  * (render, output), classes.c (classes, annotate), geometry.c (materials,
- * assets), placement.c (objects, scatter), lights.c, cameras.c and
- * visibility.c, which names objects and classes and so comes last.
+ * assets), placement.c (objects, scatter), lights.c, cameras.c, sensor.c
+ * and visibility.c, which names objects and classes and so comes last.
  *
  * Sections are lowered in a fixed order, definitions before references
  * (classes, materials and assets before the objects that name them), so a
@@ -23,12 +23,12 @@ static bool init_instances(struct dsl_ctx *ctx, const struct node *root)
 /* scene -> { render?: render, output?: output, classes: classes, annotate?: annotate,
  *            materials?: materials, assets?: assets, objects?: objects,
  *            scatter?: scatter, lights?: lights, camera: camera | cameras: cameras,
- *            visibility?: visibility } */
+ *            sensor?: sensor, visibility?: visibility } */
 bool dsl_lower(struct dsl_ctx *ctx, const struct node *root)
 {
 	static const char *const keys[] = {"render?",  "output?",  "classes", "annotate?", "materials?",
 					   "assets?", "objects?", "scatter?", "lights?", "camera?", "cameras?",
-					   "visibility?", NULL};
+					   "sensor?", "visibility?", NULL};
 	static const struct {
 		const char *key;
 		bool (*lower)(struct dsl_ctx *ctx, const struct node *node);
@@ -39,6 +39,7 @@ bool dsl_lower(struct dsl_ctx *ctx, const struct node *root)
 		{"assets", dsl_lower_assets},   {"objects", dsl_lower_objects},
 		{"scatter", dsl_lower_scatter}, {"lights", dsl_lower_lights},
 		{"camera", dsl_lower_camera},       {"cameras", dsl_lower_cameras},
+		{"sensor", dsl_lower_sensor},
 		{"visibility", dsl_lower_visibility},
 	};
 	if (!dsl_want_map(ctx, root, "the scene") || !init_instances(ctx, root))

@@ -173,6 +173,8 @@ bool dsl_lower_lights(struct dsl_ctx *ctx, const struct node *node);
 bool dsl_lower_camera(struct dsl_ctx *ctx, const struct node *node);
 bool dsl_lower_cameras(struct dsl_ctx *ctx, const struct node *node);
 bool dsl_check_cameras(struct dsl_ctx *ctx, const struct node *root);
+/* sensor.c */
+bool dsl_lower_sensor(struct dsl_ctx *ctx, const struct node *node);
 /* geometry.c, meshes.c, placement.c */
 bool dsl_lower_materials(struct dsl_ctx *ctx, const struct node *node);
 bool dsl_lower_assets(struct dsl_ctx *ctx, const struct node *node);

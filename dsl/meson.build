@@ -22,6 +22,7 @@ dsl_lib = static_library('sdgc-dsl',
   'lights.c',
   'cameras.c',
   'visibility.c',
+  'sensor.c',
   include_directories: dsl_inc,
   dependencies: [plan_dep, image_dep, yaml_dep, assimp_dep])
 dsl_dep = declare_dependency(link_with: dsl_lib, include_directories: dsl_inc,

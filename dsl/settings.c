@@ -140,7 +140,7 @@ static bool only_for(struct dsl_ctx *ctx, const struct node *map, const char *ke
 
 /* rgb -> png | jpeg | exr
  *      | { format: png, compression?: 0..9 }          (zlib level, default 1)
- *      | { format: jpeg, quality?: 1..100 }           (default 95)
+ *      | { format: jpeg, quality?: count in 1..100 }  (default 95; drawn per frame)
  *      | { format: exr, precision?: half | float }    (linear, default float) */
 static bool lower_rgb_file(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out)
 {
@@ -171,7 +171,7 @@ static bool lower_rgb_file(struct dsl_ctx *ctx, const struct node *node, struct 
 	if (f == 0 && (v = dsl_lookup(node, "compression")))
 		ok = dsl_int(ctx, v, "output.rgb.compression", RANGE_CLOSED(0, 9), &out->png_compression) && ok;
 	if (f == 1 && (v = dsl_lookup(node, "quality")))
-		ok = dsl_int(ctx, v, "output.rgb.quality", RANGE_CLOSED(1, 100), &out->jpeg_quality) && ok;
+		ok = dsl_count(ctx, v, "output.rgb.quality", RANGE_CLOSED(1, 100), &out->jpeg_quality) && ok;
 	int p;
 	if (f == 2 && (v = dsl_lookup(node, "precision"))) {
 		p = lower_choice(ctx, v, "output.rgb.precision", precisions, "it is half or float");

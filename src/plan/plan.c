@@ -26,7 +26,7 @@ struct plan *plan_create(void)
 		plan->output.enabled[k] = k != PLAN_OUT_NORMAL;
 	plan->output.format[PLAN_OUT_DEPTH] = PLAN_FILE_EXR;
 	plan->output.png_compression = 1;
-	plan->output.jpeg_quality = 95;
+	plan->output.jpeg_quality = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1, .lo = {95, 0, 0}};
 	plan->output.format[PLAN_OUT_NORMAL] = PLAN_FILE_EXR;
 	plan->background_id = 0;
 	plan->unlabeled_id = 255;

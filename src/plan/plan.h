@@ -350,12 +350,27 @@ enum plan_output_kind {
  * a byte and 16-bit otherwise. */
 enum plan_file_format { PLAN_FILE_PNG, PLAN_FILE_JPEG, PLAN_FILE_EXR, PLAN_FILE_TIFF, PLAN_FILE_NPY };
 
+/* A camera's sensor and its processing, applied to the linear image
+ * after the subframes are averaged and before it is encoded
+ * (src/render/sensor.c; docs/design.md, decision 21). Off unless the
+ * scene has a `sensor` section. Each a distribution drawn per frame. */
+struct plan_sensor {
+	bool enabled;
+	struct plan_dist iso;           /* dim 1: the ISO-like gain, 100 the base    */
+	struct plan_dist electrons;     /* dim 1: electrons per linear 1 at ISO 100  */
+	struct plan_dist read_noise;    /* dim 1: electrons, standard deviation      */
+	struct plan_dist vignetting;    /* dim 1: share of light lost at the corners */
+	struct plan_dist white_balance; /* dim 3: gains on red, green and blue       */
+};
+
 struct plan_output {
 	const char *folder;                /* relative to the working directory */
 	bool enabled[PLAN_OUT_COUNT];
 	enum plan_file_format format[PLAN_OUT_COUNT];
 	int png_compression; /* zlib level 0..9 of the rgb PNGs; default 1 */
-	int jpeg_quality;    /* 1..100; default 95 */
+	/* dim 1, an integer in 1..100, drawn per frame from its stream
+	 * "output.rgb.quality"; default 95 */
+	struct plan_dist jpeg_quality;
 	bool exr_half;       /* rgb EXR as half floats; default float */
 };
 
@@ -425,6 +440,7 @@ struct plan {
 	const struct plan_texture **textures; /* every image loaded, each once */
 
 	struct plan_render render;
+	struct plan_sensor sensor;
 	struct plan_output output;
 	/* The views of every frame: one unnamed camera (`camera:`), or
 	 * several named ones (`cameras:`) that all see the same sampled

@@ -17,6 +17,7 @@ render_lib = static_library('sdgc-render',
   'wave.c',
   'reference.c',
   'trace.c',
+  'sensor.c',
   include_directories: render_inc,
   dependencies: [ring_dep, embree_dep, openmp_dep])
 render_dep = declare_dependency(link_with: render_lib, include_directories: render_inc,

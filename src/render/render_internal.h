@@ -4,8 +4,9 @@
  * The path tracer (trace.c, wave.c, path.c, surface.c, reference.c, which
  * share paths.h besides), lights.c (each light kind, sampled and hit),
  * dome.c (the environment image's sampling tables), truth.c (the
- * ground-truth passes), emitters.c (glowing surfaces as a light), rays.c
- * and trace_only.c see each other only through this header. */
+ * ground-truth passes), emitters.c (glowing surfaces as a light), rays.c,
+ * trace_only.c and sensor.c (the camera's sensor) see each other only
+ * through this header. */
 #ifndef SDGC_RENDER_INTERNAL_H
 #define SDGC_RENDER_INTERNAL_H
 
@@ -25,6 +26,13 @@
 /* Surface offset along the normal for rays leaving a surface, in metres:
  * far above float rounding at room scale, far below any scene detail. */
 #define RENDER_RAY_EPSILON 1e-4f
+
+/* The renderer's streams of a frame (rng.h): numbers below 2^16, which no
+ * scene stream (a 64-bit hash of a name) is in practice. */
+enum render_stream {
+	RENDER_STREAM_PIXELS = 1, /* the paths' numbers, by pixel and subframe */
+	RENDER_STREAM_SENSOR = 2, /* the sensor's noise, by view and pixel      */
+};
 
 /* Piecewise-constant sampling tables over an equirectangular image, with
  * texel weights luminance * sin(theta) so directions are drawn in
@@ -111,6 +119,7 @@ struct render_ctx {
 	const struct render_look *looks; /* per instance (surface.c)        */
 	struct slot *slot;
 	uint64_t pixel_key;
+	uint64_t sensor_key; /* render_sensor_key of the frame */
 	float exposure_scale;
 	int light_count;
 	int constant_dome; /* the dome's light number if it is constant, else -1 */
@@ -127,6 +136,15 @@ struct render_ctx {
 	bool time_stages;  /* time each stage of a wave (the benchmark)       */
 	struct render_thread *threads; /* indexed by omp_get_thread_num()     */
 };
+
+/* ---- The sensor (sensor.c) ---------------------------------------------- */
+
+/* The key of the sensor's numbers for the frame's view. */
+uint64_t render_sensor_key(const struct frame *frame);
+/* Pass the linear colour of pixels [x0, x1) x [y0, y1) of an image as wide
+ * as the frame's camera through the frame's sensor, in place. */
+void render_sensor_block(const struct frame *frame, uint64_t key, float *rgb_linear, int x0, int y0,
+			 int x1, int y1);
 
 /* ---- Rays (rays.c) ------------------------------------------------------ */
 

@@ -10,7 +10,8 @@
  *      thousand at a time in wave.c, their rays sorted by direction into
  *      full packets (docs/design.md, decision 9).
  *   3. Resolve: the mean of the subframes, times 2^exposure, kept linear in
- *      slot->rgb_linear, then clipped to [0, 1] and sRGB-encoded.
+ *      slot->rgb_linear, through the scene's sensor if it has one
+ *      (sensor.c), then clipped to [0, 1] and sRGB-encoded.
  * Every ray goes through rays.c, which counts it and, for the benchmark's
  * trace-only measure, logs it and replays it. Which thread takes a tile
  * changes nothing in its pixels: their random numbers are keyed by
@@ -25,10 +26,6 @@
 
 #include "paths.h"
 #include "rng.h"
-
-/* The pixel stream of a frame: stream numbers below 2^16 are reserved for
- * the renderer; scene streams are 64-bit hashes of names. */
-enum { STREAM_PIXELS = 1 };
 
 struct render_scene *render_scene_create(const struct plan *plan, int threads, char *err,
 					 size_t err_size)
@@ -107,10 +104,13 @@ static uint8_t encode_srgb(float linear)
 	return (uint8_t)(s * 255.0f + 0.5f);
 }
 
-/* Clip to [0, 1] and encode as 8-bit sRGB. */
+/* Record through the sensor, clip to [0, 1] and encode as 8-bit sRGB. */
 static void resolve_block(const struct render_ctx *ctx, const struct block *b)
 {
 	int width = ctx->frame->camera.width;
+	if (ctx->frame->sensor.enabled)
+		render_sensor_block(ctx->frame, ctx->sensor_key, ctx->slot->rgb_linear, b->x0, b->y0, b->x1,
+				    b->y1);
 	for (int y = b->y0; y < b->y1; y++)
 		for (int x = b->x0; x < b->x1; x++) {
 			size_t i = 3 * ((size_t)y * (size_t)width + (size_t)x);
@@ -261,7 +261,8 @@ bool render_slot(struct render_scene *scene, const struct plan *plan, struct slo
 		.scene = scene,
 		.looks = scene->looks,
 		.slot = slot,
-		.pixel_key = rng_key(frame->seed, (uint64_t)frame->index, STREAM_PIXELS),
+		.pixel_key = rng_key(frame->seed, (uint64_t)frame->index, RENDER_STREAM_PIXELS),
+		.sensor_key = render_sensor_key(frame),
 		.exposure_scale = exp2f(plan->render.exposure),
 		.light_count = lamps + (sample_emitters ? 1 : 0),
 		.constant_dome = frame->has_dome && scene->dome.width == 0 ? lamps - 1 : -1,

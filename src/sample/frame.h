@@ -39,6 +39,18 @@ struct frame_camera {
 	float aperture_radius, focus_distance;
 };
 
+/* The sensor of one frame, as drawn from plan->sensor (src/render/sensor.c
+ * says what each value does to the image); `enabled` false: the ideal
+ * sensor, which records the linear image as it is. */
+struct frame_sensor {
+	bool enabled;
+	float iso;
+	float electrons;  /* per linear 1 at ISO 100 */
+	float read_noise; /* electrons */
+	float vignetting; /* 0..1 */
+	vec3 white_balance;
+};
+
 struct frame_sphere_light {
 	vec3 position;
 	float radius;
@@ -92,6 +104,10 @@ struct frame {
 	 * of one index shares everything below but the camera. */
 	int view;
 	struct frame_camera camera;
+	/* Shared by every view, as one camera body's settings are; each view's
+	 * noise is its own (sensor.c). */
+	struct frame_sensor sensor;
+	int jpeg_quality; /* of the rgb output, when it is JPEG */
 
 	int sphere_light_count;
 	struct frame_sphere_light sphere_lights[PLAN_MAX_SPHERE_LIGHTS];

@@ -610,6 +610,25 @@ static void sample_scatter(const struct plan *plan, const struct plan_scatter *g
 	}
 }
 
+/* ---- Sensor and encoding ------------------------------------------------ */
+
+/* The sensor's settings and the JPEG quality of this frame. The default
+ * quality is a constant, so a scene that draws neither draws nothing. */
+static void sample_sensor(const struct plan *plan, uint64_t seed, int64_t index, struct frame *frame)
+{
+	frame->jpeg_quality = (int)sample_dist(&plan->output.jpeg_quality, seed, index, 0).x;
+	const struct plan_sensor *ps = &plan->sensor;
+	struct frame_sensor *fs = &frame->sensor;
+	*fs = (struct frame_sensor){.enabled = ps->enabled};
+	if (!ps->enabled)
+		return;
+	fs->iso = sample_dist(&ps->iso, seed, index, 0).x;
+	fs->electrons = sample_dist(&ps->electrons, seed, index, 0).x;
+	fs->read_noise = sample_dist(&ps->read_noise, seed, index, 0).x;
+	fs->vignetting = sample_dist(&ps->vignetting, seed, index, 0).x;
+	fs->white_balance = sample_dist(&ps->white_balance, seed, index, 0);
+}
+
 /* The seed every value of draw `draw` is keyed by: the run's own for
  * the first draw, so a scene's frames keep their values; for a later one
  * the run's seed hashed with the draw's number, a seed no other draw or
@@ -633,6 +652,7 @@ void sample_frame_draw(const struct plan *plan, uint64_t seed, int64_t index, in
 	frame->view = 0;
 	sample_camera(plan, &plan->cameras[0], values, index, &frame->camera);
 	sample_lights(plan, values, index, frame);
+	sample_sensor(plan, values, index, frame);
 	sample_objects(plan, values, index, frame);
 	for (int g = 0; g < plan->scatter_count; g++)
 		sample_scatter(plan, &plan->scatters[g], values, index, frame);

@@ -66,9 +66,9 @@ struct write_format write_format_of(const struct plan *plan, enum plan_output_ki
 	return (struct write_format){IMAGE_PNG, 1, IMAGE_U8, "png"};
 }
 
-struct image_settings write_settings_of(const struct plan *plan)
+struct image_settings write_settings_of(const struct plan *plan, const struct frame *frame)
 {
-	return (struct image_settings){plan->output.png_compression, plan->output.jpeg_quality,
+	return (struct image_settings){plan->output.png_compression, frame->jpeg_quality,
 				       plan->output.exr_half};
 }
 

@@ -2,8 +2,8 @@
  * frames.jsonl per frame.
  *
  * A manifest line is the frame as a training pipeline needs it: where its
- * files are, the camera (intrinsics and the camera-to-world matrix), the
- * lights as drawn, and every instance with its class, pose, the values
+ * files are, the camera (intrinsics and the camera-to-world matrix), its
+ * sensor and JPEG quality when the scene has them, the lights as drawn, and every instance with its class, pose, the values
  * its material drew, pixel count and tight box.
  * Everything in it comes from the slot, never from the thread that wrote
  * it or from the clock, so a run's manifest is byte-identical whatever the
@@ -248,6 +248,23 @@ static json_t *camera_json(const struct frame_camera *c)
 	return cam;
 }
 
+/* The sensor's values as the frame drew them (sensor.c in src/render). */
+static json_t *sensor_json(const struct frame_sensor *s)
+{
+	json_t *o = json_object();
+	bool ok = o != NULL;
+	put(o, "iso", real(s->iso), &ok);
+	put(o, "electrons", real(s->electrons), &ok);
+	put(o, "read_noise", real(s->read_noise), &ok);
+	put(o, "vignetting", real(s->vignetting), &ok);
+	put(o, "white_balance", vec(s->white_balance), &ok);
+	if (!ok) {
+		json_decref(o);
+		return NULL;
+	}
+	return o;
+}
+
 /* A light's JSON object, its "type" first; *ok false when out of memory. */
 static json_t *light_object(const char *type, bool *ok)
 {
@@ -457,6 +474,10 @@ char *write_frame_line(const struct plan *plan, const struct slot *slot,
 	put(root, "key", json_string(key), &ok);
 	put(root, "files", files_json(plan, slot, enabled), &ok);
 	put(root, "camera", camera_json(&f->camera), &ok);
+	if (f->sensor.enabled)
+		put(root, "sensor", sensor_json(&f->sensor), &ok);
+	if (enabled[PLAN_OUT_RGB] && plan->output.format[PLAN_OUT_RGB] == PLAN_FILE_JPEG)
+		put(root, "jpeg_quality", json_integer(f->jpeg_quality), &ok);
 	put(root, "lights", write_lights_json(f), &ok);
 	/* A skipped frame was not rendered: it has no pixels to count. */
 	put(root, "instances", frame_skipped(plan, f) ? json_array() : instances_json(plan, slot), &ok);

@@ -120,7 +120,7 @@ static bool write_output(struct writer_thread *t, struct slot *slot, enum plan_o
 {
 	struct writer *w = t->writer;
 	struct write_format f = write_format_of(w->plan, kind);
-	struct image_settings settings = write_settings_of(w->plan);
+	struct image_settings settings = write_settings_of(w->plan, &slot->frame);
 	char name[WRITE_NAME_MAX], what[300], message[512];
 	output_name(w, name, sizeof(name), &slot->frame, kind);
 	snprintf(what, sizeof(what), "%s/%s/%s", w->folder, plan_output_name(kind), name);

@@ -50,7 +50,9 @@ struct write_format write_format_of(const struct plan *plan, enum plan_output_ki
  * "00000012.png", or with named views "00000012.left.png". */
 void write_file_name(const struct plan *plan, const struct frame *frame, enum plan_output_kind kind,
 		     char *buf, size_t size);
-struct image_settings write_settings_of(const struct plan *plan);
+/* The encoders' settings for a frame's files: the scene's, with the JPEG
+ * quality the frame drew. */
+struct image_settings write_settings_of(const struct plan *plan, const struct frame *frame);
 
 /* A writer thread's buffer for converted pixels, grown as needed. */
 struct write_scratch {

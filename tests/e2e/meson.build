@@ -57,6 +57,12 @@ if python3_e2e.found()
   # shards, and an impossible rule ends after its tries.
   test('visibility', python3_e2e, args: files('visibility.py'), env: test_env,
     depends: [sdgc_exe, sdgc_merge_exe], timeout: 300)
+  # The sensor's values and the JPEG quality drawn per frame, against
+  # the images (PIL's own quantization tables at that quality), and the
+  # same bytes with -j 1 and 2, in shards and with --first (PIL from
+  # PyPI; skipped without it).
+  test('sensor_encoding', python3_e2e, args: files('sensor_encoding.py'), env: test_env,
+    depends: sdgc_exe, timeout: 120)
 endif
 
 # The memory estimate of --check against the measured peak, for 10 to

@@ -1,0 +1,4 @@
+classes: {background: 0, unlabeled: 255}
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}
+sensor:
+  white_balance: [1.1, 1, -0.2]
