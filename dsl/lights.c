@@ -141,9 +141,22 @@ static bool lower_distant_light(struct dsl_ctx *ctx, const struct node *node, co
 	return lower_temperature(ctx, node, where, light, &l->temperature) && ok;
 }
 
-/* dome -> { radiance: dist, color?: vec3, image?: string, rotation_y?: dist }
+/* The dome's image: a file, a folder or a choice (dsl_load_texture_set),
+ * drawn per frame from the stream keyed as the dome's other values are
+ * ("lights[0].image"). */
+static bool lower_dome_image(struct dsl_ctx *ctx, const struct node *node, const char *where,
+			     const char *light, struct plan_texture_set *set)
+{
+	char path[DSL_PATH_MAX];
+	bool ok = dsl_load_texture_set(ctx, node, dsl_path(path, "%s.image", where), set);
+	set->stream = rng_stream_of(dsl_path(path, "%s.image", light));
+	return ok;
+}
+
+/* dome -> { radiance: dist, color?: vec3, image?: images, rotation_y?: dist }
  *         (radiance at least 0, color in [0, 1]; image: an equirectangular
- *          environment, relative to the scene file, that radiance scales) */
+ *          environment, relative to the scene file, that radiance scales;
+ *          a folder or a choice of them draws one per frame) */
 static bool lower_dome_light(struct dsl_ctx *ctx, const struct node *node, const char *light)
 {
 	static const char *const keys[] = {"radiance", "color?", "image?", "rotation_y?", NULL};
@@ -167,7 +180,7 @@ static bool lower_dome_light(struct dsl_ctx *ctx, const struct node *node, const
 		ok = dsl_vec3(ctx, v, dsl_path(path, "%s.color", where), RANGE_CLOSED(0, 1),
 			      &plan->dome.color) && ok;
 	if ((v = dsl_lookup(node, "image")))
-		ok = (plan->dome.image = dsl_load_texture(ctx, v, dsl_path(path, "%s.image", where))) && ok;
+		ok = lower_dome_image(ctx, v, where, light, &plan->dome.image) && ok;
 	if ((v = dsl_lookup(node, "rotation_y")))
 		ok = light_dist(ctx, v, where, light, "rotation_y", 1, RANGE_ANY,
 			      &plan->dome.rotation_y) && ok;

@@ -277,11 +277,12 @@ struct plan_distant_light {
 
 /* An environment: the same radiance from every direction, or an
  * equirectangular image (u along azimuth, v from +Y down to -Y) scaled by
- * it, turned about Y by `rotation_y` degrees. */
+ * it, turned about Y by `rotation_y` degrees. The image is one of a set,
+ * drawn per frame with sub-stream 0. */
 struct plan_dome_light {
 	struct plan_dist radiance; /* dim 1, W sr^-1 m^-2 */
 	vec3 color;                /* linear RGB, multiplies radiance */
-	const struct plan_texture *image; /* or NULL: constant */
+	struct plan_texture_set image; /* count 0: constant */
 	struct plan_dist rotation_y;      /* dim 1, degrees */
 };
 

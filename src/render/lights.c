@@ -272,7 +272,7 @@ static bool dome_sample(const struct render_ctx *ctx, vec3 n, float u1, float u2
 		return out->pdf > 0.0f;
 	}
 	vec3 texel;
-	vec3 d = render_dome_map_sample(ctx->dome, ctx->plan->dome.image, u1, u2, &out->pdf, &texel);
+	vec3 d = render_dome_map_sample(ctx->dome, f->dome_image, u1, u2, &out->pdf, &texel);
 	out->dir = rotate_y(d, f->dome_rotation_y);
 	out->radiance = v3_mul(f->dome_radiance, texel);
 	return out->pdf > 0.0f;
@@ -288,7 +288,7 @@ static bool dome_hit(const struct render_ctx *ctx, vec3 dir, float t_max, vec3 *
 		*pdf = 1.0f / (4.0f * PI);
 		return true;
 	}
-	vec3 texel = render_dome_map_lookup(ctx->dome, ctx->plan->dome.image,
+	vec3 texel = render_dome_map_lookup(ctx->dome, f->dome_image,
 					    rotate_y(dir, -f->dome_rotation_y), pdf);
 	*radiance = v3_mul(f->dome_radiance, texel);
 	return true;

@@ -103,7 +103,10 @@ struct render_scene {
 	bool time_stages; /* split path tracing's time by stage          */
 	struct render_timing timing; /* of the last frame */
 	struct render_thread *thread_state; /* one per render thread */
-	struct render_dome_map dome; /* width 0 when the dome is constant */
+	/* One per image of the dome's set, built once for the run; one of
+	 * width 0 when the dome is constant or there is none. */
+	struct render_dome_map *domes;
+	int dome_count;
 	struct render_look *looks;   /* per instance of the frame */
 	bool sample_emitters;        /* glowing surfaces are a light (the default) */
 	struct render_emitters emitters; /* of the frame */

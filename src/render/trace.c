@@ -27,6 +27,33 @@
 #include "paths.h"
 #include "rng.h"
 
+/* The sampling tables of every image the dome may draw, so a frame
+ * finds its image's ready (dome_map_of); a constant dome has one empty
+ * map. */
+static bool init_domes(struct render_scene *scene)
+{
+	const struct plan_texture_set *set = &scene->plan->dome.image;
+	int count = scene->plan->has_dome && set->count > 0 ? set->count : 1;
+	scene->domes = calloc((size_t)count, sizeof(*scene->domes));
+	if (!scene->domes)
+		return false;
+	scene->dome_count = count;
+	for (int d = 0; d < count; d++)
+		if (!render_dome_map_init(&scene->domes[d], count == set->count ? set->items[d] : NULL))
+			return false;
+	return true;
+}
+
+/* The tables of the image this frame's dome drew. */
+static const struct render_dome_map *dome_map_of(const struct render_scene *scene, const struct frame *frame)
+{
+	const struct plan_texture_set *set = &scene->plan->dome.image;
+	for (int d = 0; frame->dome_image && d < set->count; d++)
+		if (set->items[d] == frame->dome_image)
+			return &scene->domes[d];
+	return &scene->domes[0];
+}
+
 struct render_scene *render_scene_create(const struct plan *plan, int threads, char *err,
 					 size_t err_size)
 {
@@ -57,13 +84,12 @@ struct render_scene *render_scene_create(const struct plan *plan, int threads, c
 		free(scene);
 		return NULL;
 	}
-	if (!render_dome_map_init(&scene->dome, plan->has_dome ? plan->dome.image : NULL)) {
+	scene->plan = plan;
+	if (!init_domes(scene)) {
 		snprintf(err, err_size, "out of memory for the dome's sampling tables");
-		render_threads_free(scene->thread_state, scene->threads);
-		free(scene);
+		render_scene_destroy(scene);
 		return NULL;
 	}
-	scene->plan = plan;
 	scene->looks = calloc((size_t)plan_max_instances(plan) + 1, sizeof(*scene->looks));
 	scene->sample_emitters = true;
 	if (!render_emitters_init(&scene->emitters, plan_max_instances(plan)) || !scene->looks) {
@@ -85,7 +111,9 @@ void render_scene_destroy(struct render_scene *scene)
 	if (!scene)
 		return;
 	embree_scene_destroy(scene->embree);
-	render_dome_map_finish(&scene->dome);
+	for (int d = 0; d < scene->dome_count; d++)
+		render_dome_map_finish(&scene->domes[d]);
+	free(scene->domes);
 	render_threads_free(scene->thread_state, scene->threads);
 	free(scene->looks);
 	render_emitters_finish(&scene->emitters);
@@ -257,7 +285,7 @@ bool render_slot(struct render_scene *scene, const struct plan *plan, struct slo
 		.embree = scene->embree,
 		.frame = frame,
 		.plan = plan,
-		.dome = &scene->dome,
+		.dome = dome_map_of(scene, frame),
 		.scene = scene,
 		.looks = scene->looks,
 		.slot = slot,
@@ -265,7 +293,7 @@ bool render_slot(struct render_scene *scene, const struct plan *plan, struct slo
 		.sensor_key = render_sensor_key(frame),
 		.exposure_scale = exp2f(plan->render.exposure),
 		.light_count = lamps + (sample_emitters ? 1 : 0),
-		.constant_dome = frame->has_dome && scene->dome.width == 0 ? lamps - 1 : -1,
+		.constant_dome = frame->has_dome && !frame->dome_image ? lamps - 1 : -1,
 		.packets = scene->packets,
 		.sobol = scene->sobol,
 		.reference = scene->reference,

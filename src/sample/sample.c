@@ -243,6 +243,17 @@ static void sample_distant_light(const struct plan_distant_light *pl, uint64_t s
 	fl->radiance = v3_scale(fl->rgb, fl->irradiance / ((float)M_PI * sin_half * sin_half));
 }
 
+/* One image of a set: the only one without a draw, else by its weights
+ * from the set's stream and sub-stream `sub`; NULL from an empty set. */
+static const struct plan_texture *pick_texture(const struct plan_texture_set *set, uint64_t seed,
+					       int64_t index, uint64_t sub)
+{
+	if (set->count <= 1)
+		return set->count ? set->items[0] : NULL;
+	uint64_t key = rng_subkey(rng_key(seed, (uint64_t)index, set->stream), sub);
+	return set->items[sample_pick(set->cumulative, set->count, rng_float(key, 0))];
+}
+
 static void sample_lights(const struct plan *plan, uint64_t seed, int64_t index, struct frame *frame)
 {
 	frame->sphere_light_count = plan->sphere_light_count;
@@ -259,19 +270,8 @@ static void sample_lights(const struct plan *plan, uint64_t seed, int64_t index,
 		frame->dome_scale = sample_dist(&plan->dome.radiance, seed, index, 0).x;
 		frame->dome_radiance = v3_scale(plan->dome.color, frame->dome_scale);
 		frame->dome_rotation_y = sample_dist(&plan->dome.rotation_y, seed, index, 0).x;
-		frame->dome_image = plan->dome.image;
+		frame->dome_image = pick_texture(&plan->dome.image, seed, index, 0);
 	}
-}
-
-/* One image of a set: the only one without a draw, else by its weights
- * from the set's stream and sub-stream `sub`; NULL from an empty set. */
-static const struct plan_texture *pick_texture(const struct plan_texture_set *set, uint64_t seed,
-					       int64_t index, uint64_t sub)
-{
-	if (set->count <= 1)
-		return set->count ? set->items[0] : NULL;
-	uint64_t key = rng_subkey(rng_key(seed, (uint64_t)index, set->stream), sub);
-	return set->items[sample_pick(set->cumulative, set->count, rng_float(key, 0))];
 }
 
 /* An instance's draws from its material besides the colour (albedo_of):

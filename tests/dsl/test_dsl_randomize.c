@@ -25,6 +25,7 @@
 #include "capture.h"
 #include "dsl.h"
 #include "image_io.h"
+#include "rng.h"
 #include "sample.h"
 #include "test_files.h"
 
@@ -280,6 +281,55 @@ static void texture_set_errors_say_what_is_wrong(void **state)
 			   "scene.yaml:3:55: error: materials.m.texture.choice is empty");
 }
 
+/* A dome's image may be a folder, sorted, with equal weights, each image
+ * loaded once with the materials' (a texture naming one of them shares
+ * it); with a choice, each frame draws its sky from the dome's own stream
+ * ("lights[0].image"): over 4000 frames each share lies within 4.5
+ * standard deviations of its weight, and a frame drawn again draws the
+ * same sky. */
+static void dome_image_set_is_drawn_per_frame_by_its_weights(void **state)
+{
+	(void)state;
+	enum { FRAMES = 4000 };
+	put_folder("skies");
+	put_image("skies/noon.png", IMAGE_PNG, 4, 2, 200);
+	put_image("skies/dusk.jpg", IMAGE_JPEG, 8, 4, 60);
+	put_image("skies/grey.png", IMAGE_PNG, 2, 1, 120);
+	struct plan *plan = must_compile_in_dir(
+		"classes: {background: 0, unlabeled: 255}\n" CAMERA
+		"materials: {m: {diffuse: [1, 1, 1], texture: skies/grey.png}}\n"
+		"lights: [{dome: {radiance: 1, image: skies}}]\n");
+	const struct plan_texture_set *set = &plan->dome.image;
+	assert_int_equal(set->count, 3);
+	assert_string_equal(set->items[0]->name, "skies/dusk.jpg");
+	assert_string_equal(set->items[1]->name, "skies/grey.png");
+	assert_string_equal(set->items[2]->name, "skies/noon.png");
+	assert_float_equal(set->cumulative[0], 1.0 / 3, 1e-6);
+	assert_float_equal(set->cumulative[1], 2.0 / 3, 1e-6);
+	assert_ptr_equal(plan->materials[0].texture.items[0], set->items[1]);
+	assert_int_equal(plan->texture_count, 3);
+	plan_destroy(plan);
+
+	plan = must_compile_in_dir("classes: {background: 0, unlabeled: 255}\n" CAMERA
+				   "lights: [{dome: {radiance: 1, image: {choice: [skies/noon.png, "
+				   "skies/dusk.jpg], weights: [1, 3]}}}]\n");
+	assert_true(plan->dome.image.stream == rng_stream_of("lights[0].image"));
+	struct frame frame, again;
+	assert_true(frame_init(&frame, plan) && frame_init(&again, plan));
+	long dusks = 0;
+	for (int f = 0; f < FRAMES; f++) {
+		sample_frame(plan, 11, f, &frame);
+		sample_frame(plan, 11, f, &again);
+		assert_ptr_equal(frame.dome_image, again.dome_image);
+		dusks += frame.dome_image == plan->dome.image.items[1];
+	}
+	double share = (double)dusks / FRAMES;
+	assert_true(fabs(share - 0.75) < 4.5 * sqrt(0.75 * 0.25 / FRAMES));
+	frame_finish(&frame);
+	frame_finish(&again);
+	plan_destroy(plan);
+}
+
 /* A material library is every material file of its folder, sorted, as
  * materials LIBRARY/FILE; naming it draws one member per instance with
  * equal weights (each share within 4.5 standard deviations of 1/2 over
@@ -356,6 +406,7 @@ int main(void)
 		cmocka_unit_test(texture_folder_is_its_images_sorted_with_equal_weights),
 		cmocka_unit_test(texture_choice_draws_each_instance_by_its_weights),
 		cmocka_unit_test(texture_set_errors_say_what_is_wrong),
+		cmocka_unit_test(dome_image_set_is_drawn_per_frame_by_its_weights),
 		cmocka_unit_test(material_library_draws_a_member_per_instance),
 		cmocka_unit_test(material_library_errors_name_the_file),
 	};

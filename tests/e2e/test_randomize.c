@@ -285,9 +285,22 @@ static char *nth_line(const char *text, int index)
 	return strndup(text, strcspn(text, "\n") + 1);
 }
 
+/* How many of tiles/a.png, b.png and c.png the manifest's dome shows. */
+static int skies_drawn(const char *lines)
+{
+	int drawn = 0;
+	for (char c = 'a'; c <= 'c'; c++) {
+		char image[64];
+		snprintf(image, sizeof image, "\"image\":\"tiles/%c.png\"", c);
+		drawn += strstr(lines, image) != NULL;
+	}
+	return drawn;
+}
+
 /* With every randomization on (a shared class file, textures from a
- * folder and a weighted choice, drawn per prop), -j 1 and -j 2, --first
- * and a shard give the same images and manifest lines, frame for frame. */
+ * folder and a weighted choice, drawn per prop, a sky drawn per frame
+ * from a folder), -j 1 and -j 2, --first and a shard give the same
+ * images and manifest lines, frame for frame. */
 static void randomized_frames_are_the_same_however_they_are_run(void **state)
 {
 	(void)state;
@@ -304,7 +317,10 @@ static void randomized_frames_are_the_same_however_they_are_run(void **state)
 				 sizeof err))
 			fail_msg("%s", err);
 	}
-	put_file("dr.yaml", "classes: shared.yaml\n" SMALL
+	put_file("dr.yaml", "classes: shared.yaml\n"
+			    "render: {resolution: [32, 32], subframes: 1}\n"
+			    "camera: {position: [0, 1, 3], look_at: [0, 0.2, 0]}\n"
+			    "lights: [{dome: {radiance: 1, image: tiles, rotation_y: {uniform: [0, 360]}}}]\n"
 			    "materials:\n"
 			    "  tiled: {diffuse: {uniform: [[0.5, 0.5, 0.5], [1, 1, 1]]}, texture: tiles}\n"
 			    "  picked: {diffuse: [1, 1, 1], roughness: {uniform: [0.1, 0.9]},\n"
@@ -351,6 +367,7 @@ static void randomized_frames_are_the_same_however_they_are_run(void **state)
 		}
 	}
 	assert_non_null(strstr(lines[0], "\"texture\":\"tiles/"));
+	assert_true(skies_drawn(lines[0]) > 1);
 	for (int r = 0; r < 4; r++)
 		free(lines[r]);
 }

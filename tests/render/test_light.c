@@ -11,7 +11,8 @@
  *     the BSDF, weighed by MIS);
  *   - an image dome: an upward plane under a sky whose two halves have
  *     radiance 3 and 1 receives the mean, 2: importance sampling by the
- *     image is unbiased;
+ *     image is unbiased, and each frame of a dome that draws one of two
+ *     skies shows its own;
  *   - a sphere lamp over a diffuse plane: radiance a Le R^2 h / D^3 along a
  *     row of pixels (irradiance of a sphere source, exact while the whole
  *     sphere is above the horizon);
@@ -195,6 +196,22 @@ static void glossy_sphere_in_dome_never_gains_energy(void **state)
 
 /* ---- Image dome --------------------------------------------------------- */
 
+/* An upward plane of albedo 0.5 seen from above under a dome of
+ * radiance 1 whose image is `image` (as the scene writes it), turned 37
+ * degrees: the scene's text, in `text`. */
+static const char *sky_over_plane(char *text, size_t size, const char *image)
+{
+	snprintf(text, size,
+		 "render: {resolution: [16, 16], subframes: 256, max_bounces: 1}\n"
+		 "classes: {background: 0, unlabeled: 255}\n"
+		 "materials: {m: {diffuse: [0.5, 0.5, 0.5]}}\n"
+		 "assets: {slab: {box: [200, 0.01, 200]}}\n"
+		 "objects: [{name: floor, asset: slab, material: m, position: [0, -0.005, 0]}]\n"
+		 "lights: [{dome: {radiance: 1, image: %s, rotation_y: 37}}]\n"
+		 "camera: {position: [0, 1, 0], look_at: [0, 0, 0.001], fov_y: 20}\n", image);
+	return text;
+}
+
 static void image_dome_is_importance_sampled_without_bias(void **state)
 {
 	(void)state;
@@ -217,21 +234,68 @@ static void image_dome_is_importance_sampled_without_bias(void **state)
 	assert_true(fd >= 0);
 	close(fd);
 	assert_true(image_write(path, IMAGE_EXR, W, H, 3, IMAGE_F32, texels, err, sizeof err));
-	char text[1024];
-	snprintf(text, sizeof text,
-		 "render: {resolution: [16, 16], subframes: 256, max_bounces: 1}\n"
-		 "classes: {background: 0, unlabeled: 255}\n"
-		 "materials: {m: {diffuse: [0.5, 0.5, 0.5]}}\n"
-		 "assets: {slab: {box: [200, 0.01, 200]}}\n"
-		 "objects: [{name: floor, asset: slab, material: m, position: [0, -0.005, 0]}]\n"
-		 "lights: [{dome: {radiance: 1, image: '%s', rotation_y: 37}}]\n"
-		 "camera: {position: [0, 1, 0], look_at: [0, 0, 0.001], fov_y: 20}\n", path);
-	struct plan *plan = compile(text);
+	char image[64], text[1024];
+	snprintf(image, sizeof image, "'%s'", path);
+	struct plan *plan = compile(sky_over_plane(text, sizeof text, image));
 	unlink(path);
 	struct slot slot;
 	render(plan, &slot);
 	assert_within(mean_radiance(&slot, 0), 0.5 * 2.0, 0.01);
 	slot_finish(&slot);
+	plan_destroy(plan);
+}
+
+/* An equirectangular sky of w x h texels, `upper` over the upper
+ * hemisphere and a spot of 5000 below it, as a float EXR in `path`
+ * (a mkstemps template ending in .exr). */
+static void write_sky(char *path, int w, int h, float upper)
+{
+	float *texels = malloc((size_t)w * (size_t)h * 3 * sizeof(float));
+	char err[256];
+	assert_non_null(texels);
+	for (int i = 0; i < w * h * 3; i++)
+		texels[i] = upper;
+	for (int c = 0; c < 3; c++)
+		texels[3 * ((h - 2) * w + 1) + c] = 5000.0f;
+	int fd = mkstemps(path, 4);
+	assert_true(fd >= 0);
+	close(fd);
+	assert_true(image_write(path, IMAGE_EXR, w, h, 3, IMAGE_F32, texels, err, sizeof err));
+	free(texels);
+}
+
+/* A dome that draws its sky per frame from two of different sizes and
+ * brightness: each frame's upward plane of albedo 0.5 shows half of its
+ * own sky's radiance, frame after frame through one render scene, so
+ * each image is sampled by its own tables (another's would weigh its
+ * texels by the wrong totals and sizes), built when the scene is. */
+static void dome_image_set_samples_each_frame_by_its_own_image(void **state)
+{
+	(void)state;
+	char sky[2][32] = {"/tmp/sdgc-sky-a-XXXXXX.exr", "/tmp/sdgc-sky-b-XXXXXX.exr"};
+	const float upper[2] = {2.0f, 6.0f};
+	write_sky(sky[0], 64, 32, upper[0]);
+	write_sky(sky[1], 16, 8, upper[1]);
+	char image[96], text[1024], err[256] = "";
+	snprintf(image, sizeof image, "{choice: ['%s', '%s']}", sky[0], sky[1]);
+	struct plan *plan = compile(sky_over_plane(text, sizeof text, image));
+	unlink(sky[0]), unlink(sky[1]);
+	struct render_scene *scene = render_scene_create(plan, 2, err, sizeof err);
+	struct slot slot;
+	assert_non_null(scene);
+	assert_int_equal(scene->dome_count, 2);
+	assert_true(slot_init(&slot, plan));
+	int seen[2] = {0, 0};
+	for (int f = 0; f < 12 && !(seen[0] >= 2 && seen[1] >= 2); f++) {
+		sample_frame(plan, 0, f, &slot.frame);
+		int k = slot.frame.dome_image == plan->dome.image.items[1];
+		assert_true(render_slot(scene, plan, &slot, err, sizeof err));
+		assert_within(mean_radiance(&slot, 0), 0.5 * upper[k], 0.01);
+		seen[k]++;
+	}
+	assert_true(seen[0] >= 1 && seen[1] >= 1);
+	slot_finish(&slot);
+	render_scene_destroy(scene);
 	plan_destroy(plan);
 }
 
@@ -819,6 +883,7 @@ int main(void)
 		cmocka_unit_test(diffuse_sphere_in_dome_shows_albedo_times_radiance),
 		cmocka_unit_test(glossy_sphere_in_dome_never_gains_energy),
 		cmocka_unit_test(image_dome_is_importance_sampled_without_bias),
+		cmocka_unit_test(dome_image_set_samples_each_frame_by_its_own_image),
 		cmocka_unit_test(textured_box_shows_its_texture),
 		cmocka_unit_test(mesh_is_shaded_by_its_vertex_normals),
 		cmocka_unit_test(sphere_light_over_plane_matches_closed_form),
