@@ -35,7 +35,7 @@ LABEL org.sdgc.stage=image
 RUN apt-get update -qq && \
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
         libarchive13 libassimp5 libembree3-3 libgomp1 libjansson4 libopenimageio2.4 \
-        libpng16-16 libxxhash0 libyaml-0-2 && \
+        libpng16-16 libqhull-r8.0 libxxhash0 libyaml-0-2 && \
     rm -rf /var/lib/apt/lists/*
 COPY --from=build /staged/usr/local /usr/local
 COPY examples /sdgc/examples

@@ -48,6 +48,8 @@ archive_dep = dependency('libarchive')
 assimp_dep = dependency('assimp')
 # The hash of a dataset's inputs (src/base/content_hash.h).
 xxhash_dep = dependency('libxxhash')
+# Convex hulls for resting poses (dsl/rest.c), the reentrant library.
+qhull_dep = dependency('qhull_r')
 cmocka_dep = dependency('cmocka', required: get_option('tests'))
 
 # The stages in pipeline order, each a library of its own that sees only

@@ -382,7 +382,14 @@ static bool lower_volume(struct dsl_ctx *ctx, const struct node *node, const cha
 	return ok;
 }
 
-/* Exactly one of onto and in; at most one of rotation_y and rotation. */
+static bool is_word(const struct node *node, const char *word)
+{
+	return node && node->kind == NODE_SCALAR && node->plain && strcmp(node->text, word) == 0;
+}
+
+/* Exactly one of onto and in; at most one of rotation_y and rotation,
+ * unless the rotation is `resting`, which rotation_y then turns about Y;
+ * a resting prop needs a surface to lie on. */
 static bool check_layout_choices(struct dsl_ctx *ctx, const struct node *node, const char *where)
 {
 	const struct node *on = dsl_lookup(node, "onto"), *in = dsl_lookup(node, "in");
@@ -391,24 +398,42 @@ static bool check_layout_choices(struct dsl_ctx *ctx, const struct node *node, c
 		diag_error(ctx->diag, dsl_at(ctx, in->key), "%s has both 'onto' and 'in': give one", where);
 	else if (!on && !in && !dsl_lookup(node, "on")) /* 'on' is told its spelling already */
 		diag_error(ctx->diag, dsl_at(ctx, node), "missing required key 'onto' (or 'in') in %s", where);
-	else if (ry && r)
+	else if (ry && r && !is_word(r, "resting"))
 		diag_error(ctx->diag, dsl_at(ctx, r->key), "%s has both 'rotation_y' and 'rotation': give one",
 			   where);
+	else if (in && is_word(r, "resting"))
+		diag_error(ctx->diag, dsl_at(ctx, r), "%s.rotation 'resting' lays props on a surface: "
+			   "give 'onto', not 'in'", where);
 	else
 		return true;
 	return false;
 }
 
-/* rotation -> random | dist3 (Euler degrees) */
+/* Every asset a resting group can draw gets its hull's face table. */
+static bool rest_assets(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			const struct plan_scatter *g)
+{
+	bool ok = true;
+	for (int i = 0; i < g->asset_count; i++)
+		ok = dsl_rest_asset(ctx, g->assets[i], node, path) && ok;
+	return ok;
+}
+
+/* rotation -> random | resting | dist3 (Euler degrees) */
 static bool lower_rotation(struct dsl_ctx *ctx, const struct node *node, const char *path,
 			   struct plan_scatter *g)
 {
-	if (node->kind == NODE_SCALAR && node->plain && strcmp(node->text, "random") == 0) {
+	if (is_word(node, "random")) {
 		g->random_rotation = true;
 		return true;
 	}
+	if (is_word(node, "resting")) {
+		g->resting = true;
+		g->rest_stream = rng_stream_of(path);
+		return rest_assets(ctx, node, path, g);
+	}
 	if (node->kind == NODE_SCALAR)
-		return dsl_type_error(ctx, node, "'random' or a list of 3 angles", path);
+		return dsl_type_error(ctx, node, "'random', 'resting' or a list of 3 angles", path);
 	g->euler_rotation = true;
 	return dsl_dist(ctx, node, path, 3, RANGE_ANY, &g->rotation);
 }
@@ -441,9 +466,9 @@ static bool count_instances(struct dsl_ctx *ctx, const struct node *node, const 
 	return false;
 }
 
-/* How a group places its items: count, onto, rotation_y?: dist (degrees,
- * default 0), no_overlap?: bool (default false), max_tries?: integer
- * (1..100000, default 100). */
+/* How a group places its items: count, onto, rotation?: random |
+ * resting | dist3, rotation_y?: dist (degrees, default 0), no_overlap?:
+ * bool (default false), max_tries?: integer (1..100000, default 100). */
 static bool lower_layout(struct dsl_ctx *ctx, const struct node *node, const char *where,
 			 struct plan_scatter *g)
 {

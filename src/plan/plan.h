@@ -163,11 +163,42 @@ struct plan_part {
 /* An asset is a rigid shape made of parts; it becomes one bottom-level
  * Embree scene, built once per run. `bounds_*` is its axis-aligned box in
  * its own frame (filled by dsl from the parts), used for placement. */
+/* One face of an asset's convex hull, for resting poses (dsl/rest.c).
+ * `down` turns the asset so that the face lies flat, facing -Y, and
+ * `lowest` is the asset's lowest height after that turn (the face's plane
+ * for hull vertices, the exact support of curved parts). A stable face is
+ * one the asset can lie on: the centre of mass is over it. An unstable one
+ * tips onto `rolls_to`, the stable face it ends on, which takes its share
+ * of the drop probability. */
+struct plan_rest_face {
+	vec3 normal;       /* outward, unit, in the asset's frame */
+	xform down;        /* rotation only */
+	float lowest;
+	float solid_angle; /* seen from the centre of mass, steradians */
+	float probability; /* of coming to rest on it: 0 for an unstable face */
+	bool stable;
+	int rolls_to;      /* itself when stable */
+};
+
+/* The hull's face table of an asset placed with `rotation: resting`,
+ * computed once by the compiler. `stable` lists the stable faces and
+ * `cumulative` their running probabilities, ending in 1. */
+struct plan_rest {
+	vec3 centre_of_mass;
+	bool solid;        /* volume-weighted; false: area-weighted (an open mesh) */
+	int face_count;
+	const struct plan_rest_face *faces;
+	int stable_count;
+	const int *stable;
+	const float *cumulative;
+};
+
 struct plan_asset {
 	const char *name;
 	int part_count;
 	struct plan_part *parts;
 	vec3 bounds_min, bounds_max;
+	const struct plan_rest *rest; /* NULL unless a group rests it */
 	bool has_class;   /* the asset's own class, for objects that give none */
 	uint16_t class_id;
 };
@@ -232,9 +263,15 @@ struct plan_scatter {
 	float margin;
 	vec3 box_min, box_max;
 	/* Orientation: about Y by rotation_y (the default), uniformly random in
-	 * 3D (`random_rotation`), or by Euler angles `rotation` (degrees). */
+	 * 3D (`random_rotation`), by Euler angles `rotation` (degrees), or
+	 * lying on a face (`resting`, below). */
 	bool random_rotation, euler_rotation;
 	struct plan_dist rotation;   /* dim 3 */
+	/* `rotation: resting`: each asset lies on a stable face of its hull
+	 * (plan_asset.rest), drawn from `rest_stream`, then turns about Y by
+	 * rotation_y. */
+	bool resting;
+	uint64_t rest_stream;
 	struct plan_dist scale;      /* dim 1, uniform scale factor */
 	/* Static objects this group's placements must not overlap. */
 	int avoid_count;

@@ -488,12 +488,41 @@ static xform random_rotation(uint64_t key)
 	}};
 }
 
-/* The try's orientation and scale, without translation. */
-static xform draw_orientation(const struct plan_scatter *g, uint64_t seed, int64_t index,
-			      uint64_t try_key, uint64_t try_sub)
+/* M = A B for rotations (translations left at 0). */
+static xform turn_after(const xform *a, const xform *b)
+{
+	xform out = {{{0}}};
+	for (int i = 0; i < 3; i++)
+		for (int j = 0; j < 3; j++)
+			out.m[i][j] = a->m[i][0] * b->m[0][j] + a->m[i][1] * b->m[1][j] + a->m[i][2] * b->m[2][j];
+	return out;
+}
+
+/* Lying on a stable face of the asset's hull, drawn by its drop
+ * probability (dsl/rest.c) from the group's own rest stream, then turned
+ * about Y by rotation_y; *lowest is the asset's lowest height so turned,
+ * before scaling. */
+static xform resting_rotation(const struct plan_scatter *g, const struct plan_rest *rest, uint64_t seed,
+			      int64_t index, uint64_t try_sub, float *lowest)
+{
+	float u = rng_float(rng_subkey(rng_key(seed, (uint64_t)index, g->rest_stream), try_sub), 0);
+	const struct plan_rest_face *face = &rest->faces[rest->stable[sample_pick(rest->cumulative,
+										   rest->stable_count, u)]];
+	xform yaw = xform_from_euler(v3(0, sample_dist(&g->rotation_y, seed, index, try_sub).x, 0), v3(0, 0, 0));
+	*lowest = face->lowest;
+	return turn_after(&yaw, &face->down);
+}
+
+/* The try's orientation and scale, without translation; a resting one
+ * also gives its lowest height (scaled with it). */
+static xform draw_orientation(const struct plan_scatter *g, const struct plan_asset *asset, uint64_t seed,
+			      int64_t index, uint64_t try_key, uint64_t try_sub, float *lowest)
 {
 	xform r;
-	if (g->random_rotation)
+	*lowest = 0.0f;
+	if (g->resting)
+		r = resting_rotation(g, asset->rest, seed, index, try_sub, lowest);
+	else if (g->random_rotation)
 		r = random_rotation(try_key);
 	else if (g->euler_rotation)
 		r = xform_from_euler(sample_dist(&g->rotation, seed, index, try_sub), v3(0, 0, 0));
@@ -503,6 +532,7 @@ static xform draw_orientation(const struct plan_scatter *g, uint64_t seed, int64
 	for (int i = 0; s != 1.0f && i < 3; i++)
 		for (int j = 0; j < 3; j++)
 			r.m[i][j] *= s;
+	*lowest *= s;
 	return r;
 }
 
@@ -537,7 +567,8 @@ static bool draw_surface_point(const struct plan_scatter *g, const struct plan *
 	return true;
 }
 
-/* One try at placing: asset, point, orientation, all from the try's key.
+/* One try at placing: asset, point, orientation, all from the try's key
+ * (a resting face from the group's rest stream, with the try's sub-stream).
  * On a surface the asset's footprint centre goes to the point and its
  * lowest point to the surface; in a box its centre goes to the point. */
 static bool draw_placement(const struct plan_scatter *g, const struct plan *plan, const struct frame *frame,
@@ -548,7 +579,8 @@ static bool draw_placement(const struct plan_scatter *g, const struct plan *plan
 		choice = sample_pick(g->asset_cumulative, g->asset_count, rng_float(try_key, 0));
 	*asset = g->assets[choice < g->asset_count ? choice : g->asset_count - 1];
 	const struct plan_asset *a = &plan->assets[*asset];
-	*t = draw_orientation(g, seed, index, try_key, try_sub);
+	float lowest;
+	*t = draw_orientation(g, a, seed, index, try_key, try_sub, &lowest);
 	vec3 p, lo, hi;
 	if (g->surface == PLAN_IN_BOX) {
 		p = v3(g->box_min.x + (g->box_max.x - g->box_min.x) * rng_float(try_key, 1),
@@ -567,6 +599,10 @@ static bool draw_placement(const struct plan_scatter *g, const struct plan *plan
 	if (upright(t) && g->surface != PLAN_IN_BOX)
 		anchor = xform_vector(t, v3(0.5f * (a->bounds_min.x + a->bounds_max.x), a->bounds_min.y,
 					    0.5f * (a->bounds_min.z + a->bounds_max.z)));
+	/* Resting, the lowest point of the shape itself, not of its turned
+	 * bounds, goes to the surface: the face it lies on touches it. */
+	if (g->resting)
+		anchor.y = lowest;
 	t->m[0][3] = p.x - anchor.x, t->m[1][3] = p.y - anchor.y, t->m[2][3] = p.z - anchor.z;
 	return true;
 }

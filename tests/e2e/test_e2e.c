@@ -9,6 +9,8 @@
  *   - each instance's pixel count and tight box in the manifest agree with
  *     the instance mask exactly, and its class with the semantic mask;
  *   - -j 1 and -j 2, and a 3-frame and a 100-frame run, give identical bytes;
+ *   - so do -j 1 and -j 2, two shards and --first with the props resting
+ *     on faces (rotation: resting);
  *   - peak memory does not grow with the number of frames;
  *   - JPEG, linear EXR, millimetre PNG depth and a 16-bit semantic mask
  *     hold the same frame as the default formats;
@@ -285,6 +287,53 @@ static void thread_count_and_run_length_change_no_byte(void **state)
 	assert_same_frames(a, short_run, 3);
 }
 
+/* Frames [0, n) of `part` that it has are those of `whole`; how many. */
+static int same_frames_present(const char *whole, const char *part, int n)
+{
+	char pa[512], pb[512];
+	int present = 0;
+	for (int i = 0; i < n; i++) {
+		path_of(pb, sizeof pb, part, "rgb", i, "png");
+		if (access(pb, F_OK) != 0)
+			continue;
+		static const char *const kinds[3] = {"rgb", "semantic", "instance"};
+		for (int k = 0; k < 3; k++) {
+			path_of(pa, sizeof pa, whole, kinds[k], i, "png");
+			path_of(pb, sizeof pb, part, kinds[k], i, "png");
+			assert_same_file(pa, pb);
+		}
+		present++;
+	}
+	return present;
+}
+
+static void resting_props_change_no_byte_with_threads_shards_or_first(void **state)
+{
+	(void)state;
+	char *text = test_read_file(scene, NULL);
+	text = test_replace_once(text, "    rotation_y: {uniform: [0, 360]}\n    no_overlap: true\n    material: prop",
+				 "    rotation: resting\n    rotation_y: {uniform: [0, 360]}\n    no_overlap: true\n"
+				 "    material: prop");
+	char resting[400], runs[5][300];
+	snprintf(resting, sizeof resting, "%s/resting.yaml", tmp);
+	write_text(resting, text);
+	free(text);
+	const char *names[5] = {"rest_j1", "rest_j2", "rest_shard1", "rest_shard2", "rest_first"};
+	for (int r = 0; r < 5; r++)
+		snprintf(runs[r], sizeof runs[r], "%s/%s", tmp, names[r]);
+	const char *j1[] = {resting, "-n", "6", "-j", "1", "-o", runs[0], NULL};
+	const char *j2[] = {resting, "-n", "6", "-j", "2", "-o", runs[1], NULL};
+	const char *shard1[] = {resting, "-n", "6", "--shard", "0/2", "-o", runs[2], NULL};
+	const char *shard2[] = {resting, "-n", "6", "--shard", "1/2", "-o", runs[3], NULL};
+	const char *first[] = {resting, "-n", "3", "--first", "3", "-o", runs[4], NULL};
+	const char *const *argv[5] = {j1, j2, shard1, shard2, first};
+	for (int r = 0; r < 5; r++)
+		assert_int_equal(run_sdgc(NULL, NULL, argv[r]), 0);
+	assert_same_frames(runs[0], runs[1], 6);
+	assert_int_equal(same_frames_present(runs[0], runs[2], 6) + same_frames_present(runs[0], runs[3], 6), 6);
+	assert_int_equal(same_frames_present(runs[0], runs[4], 6), 3);
+}
+
 static void memory_does_not_grow_with_frames(void **state)
 {
 	(void)state;
@@ -495,6 +544,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(office_frames_have_exact_annotations),
 		cmocka_unit_test(thread_count_and_run_length_change_no_byte),
+		cmocka_unit_test(resting_props_change_no_byte_with_threads_shards_or_first),
 		cmocka_unit_test(memory_does_not_grow_with_frames),
 		cmocka_unit_test(output_formats_hold_the_same_frame),
 		cmocka_unit_test(malformed_scene_names_file_line_column),

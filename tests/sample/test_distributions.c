@@ -21,7 +21,7 @@
 #include <cmocka.h>
 
 #include "dsl.h"
-#include "dsl/capture.h"
+#include "compile_text.h"
 #include "frame.h"
 #include "sample.h"
 
@@ -33,17 +33,6 @@ enum { N = 100000 };
 	"materials: {grey: {diffuse: [0.5, 0.5, 0.5]}}\n"                                     \
 	"assets: {cube: {box: [0.1, 0.1, 0.1]}, ball: {sphere: {radius: 0.05}},\n"            \
 	"         can: {cylinder: {radius: 0.05, height: 0.1}}}\n"
-
-static struct plan *compile(const char *text)
-{
-	struct capture capture;
-	struct diag diag;
-	capture_init(&capture, &diag);
-	struct plan *plan = dsl_compile_string("test.yaml", text, strlen(text), &diag);
-	if (!plan)
-		fail_msg("scene does not compile:\n%s\n%s", text, capture.text);
-	return plan;
-}
 
 /* Running moments of a sample. */
 struct stats {

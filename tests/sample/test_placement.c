@@ -20,7 +20,7 @@
 #include <cmocka.h>
 
 #include "dsl.h"
-#include "dsl/capture.h"
+#include "compile_text.h"
 #include "frame.h"
 #include "sample.h"
 
@@ -32,17 +32,6 @@ enum { FRAMES = 2000 };
 	"materials: {grey: {diffuse: [0.5, 0.5, 0.5]}}\n"                                     \
 	"assets: {desk: {box: [1.2, 0.05, 0.6]}, cube: {box: [0.1, 0.1, 0.1]},\n"             \
 	"         stand: {box: [0.3, 0.3, 0.3]}}\n"
-
-static struct plan *compile(const char *text)
-{
-	struct capture capture;
-	struct diag diag;
-	capture_init(&capture, &diag);
-	struct plan *plan = dsl_compile_string("test.yaml", text, strlen(text), &diag);
-	if (!plan)
-		fail_msg("scene does not compile:\n%s", capture.text);
-	return plan;
-}
 
 /* The world box of instance fi. */
 static void box_of(const struct plan *plan, const struct frame_instance *fi, vec3 *lo, vec3 *hi)
