@@ -413,7 +413,7 @@ int run(const struct run_options *opt, volatile sig_atomic_t *stop)
 	}
 
 	/* This process's share of the frames. */
-	int64_t first, frames, per_tar;
+	int64_t first = 0, frames = 0, per_tar = 0;
 	shard_range(opt->shard, opt->first_frame, opt->frames, &first, &frames);
 
 	/* Refuse a run that would not fit, or cannot be written as asked,
