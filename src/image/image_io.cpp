@@ -56,6 +56,14 @@ extern "C" const struct image_settings image_default_settings = {1, 95, false};
 
 namespace {
 
+/* OpenImageIO's own thread pool is off: sdgc's writer threads already
+ * encode one frame each, so a pool inside each would only oversubscribe
+ * the cores, and its threads (in a library built without
+ * ThreadSanitizer) hand TIFF strips back in ways the sanitizer cannot
+ * see and reports as races. Set once, before the first image is read or
+ * written, when the library is loaded. */
+[[maybe_unused]] const bool oiio_single_threaded = OIIO::attribute("threads", 1);
+
 /* OpenImageIO may give several lines (one per error it met): they become
  * one, so a message is one line of sdgc's output. */
 void set_error(char *err, size_t err_size, std::string message)
