@@ -50,6 +50,7 @@ struct embree_scene {
 	xform *to_world;         /* per instance, for hit points in its frame */
 	float (*normal_matrix)[3][3]; /* inverse transpose per instance      */
 	const struct plan *plan;
+	bool cut_outs;             /* some material cuts holes: filter every hit */
 	const struct frame *frame; /* the last embree_scene_update's         */
 	char error[256];         /* last message from the error callback     */
 };
@@ -297,7 +298,7 @@ static void build_asset(struct embree_scene *scene, const struct plan_asset *ass
 	}
 	for (int p = 0; p < asset->part_count; p++) {
 		RTCGeometry geom = part_geometry(scene, &asset->parts[p]);
-		if (plan_has_cut_outs(scene->plan)) {
+		if (scene->cut_outs) {
 			rtcSetGeometryIntersectFilterFunction(geom, cut_out_filter);
 			rtcSetGeometryOccludedFilterFunction(geom, cut_out_filter);
 			rtcCommitGeometry(geom);
@@ -390,6 +391,7 @@ struct embree_scene *embree_scene_create(const struct plan *plan, int instance_c
 	scene->asset_count = plan->asset_count;
 	scene->instance_capacity = instance_capacity;
 	scene->plan = plan;
+	scene->cut_outs = plan_has_cut_outs(plan);
 	if (plan->asset_count == 0) {
 		snprintf(err, err_size, "the scene has no assets");
 		goto fail;
