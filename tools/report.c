@@ -6,8 +6,11 @@
  * no instance covers is unlabeled), how many objects each frame shows, where
  * the cameras stood and looked (seen from above, +x right, +z down), the
  * lights' power and colour temperature, and how many scatter placements
- * found no free spot. A few sample frames (RGB beside the semantic mask in
- * the class colours) are embedded as base64 PNG.
+ * found no free spot, and what domain randomization drew: each material,
+ * texture and sky by how often it was drawn, the materials' roughness and
+ * metallic, the sky's radiance, the camera's field of view and how many
+ * draws the visibility rules took. A few sample frames (RGB beside the
+ * semantic mask in the class colours) are embedded as base64 PNG.
  *
  * The page has no scripts and loads nothing: charts are inline SVG drawn
  * here, so it opens the same from a laptop, a CI artefact or an e-mail. */
@@ -30,7 +33,7 @@ static const char usage[] =
 	"      --version      print the version and exit\n"
 	"  -h, --help         print this help and exit\n";
 
-enum { CHART_W = 560, BAR_H = 22, HIST_H = 200, PAD = 40, MAX_BINS = 24 };
+enum { CHART_W = 560, BAR_H = 22, HIST_H = 200, PAD = 40, MAX_BINS = 24, TALLY_BARS = 16 };
 
 /* ---- What the manifest says, gathered in one pass ------------------------ */
 
@@ -53,12 +56,52 @@ static bool push(struct values *s, double x)
 	return true;
 }
 
+/* How often each name was drawn (a material, an image). A scene draws
+ * from few names -- a folder's images at most -- so a list searched in
+ * order is enough. */
+struct tally {
+	struct tally_entry {
+		char *name;
+		size_t count;
+	} *items;
+	size_t count, capacity;
+};
+
+static bool tally_add(struct tally *t, const char *name)
+{
+	for (size_t i = 0; i < t->count; i++)
+		if (strcmp(t->items[i].name, name) == 0)
+			return ++t->items[i].count, true;
+	if (t->count == t->capacity) {
+		size_t capacity = t->capacity ? 2 * t->capacity : 16;
+		struct tally_entry *grown = realloc(t->items, capacity * sizeof *grown);
+		if (!grown)
+			return false;
+		t->items = grown;
+		t->capacity = capacity;
+	}
+	char *copy = strdup(name);
+	if (!copy)
+		return false;
+	t->items[t->count++] = (struct tally_entry){copy, 1};
+	return true;
+}
+
+static void tally_free(struct tally *t)
+{
+	for (size_t i = 0; i < t->count; i++)
+		free(t->items[i].name);
+	free(t->items);
+}
+
 struct stats {
 	uint64_t *class_pixels; /* [65536], by class id */
 	uint64_t total_pixels;
 	struct values objects, power, temperature, dropped;
 	struct values cam_x, cam_z, look_x, look_z, light_x, light_z;
-	long dropped_total;
+	struct values roughness, metallic, dome_radiance, fov_y, draws;
+	struct tally materials, images, skies;
+	long dropped_total, unmet;
 	int width, height; /* of the first frame */
 };
 
@@ -88,18 +131,64 @@ static bool gather_lights(struct stats *s, const json_t *frame)
 			ok = ok && push(&s->temperature, json_number_value(kelvin));
 		if (vec3(json_object_get(light, "position"), p))
 			ok = ok && push(&s->light_x, p[0]) && push(&s->light_z, p[2]);
+		const char *type = json_string_value(json_object_get(light, "type"));
+		if (!type || strcmp(type, "dome") != 0)
+			continue;
+		const json_t *radiance = json_object_get(light, "radiance");
+		const char *image = json_string_value(json_object_get(light, "image"));
+		if (json_is_number(radiance))
+			ok = ok && push(&s->dome_radiance, json_number_value(radiance));
+		ok = ok && tally_add(&s->skies, image ? image : "(no image)");
 	}
+	return ok;
+}
+
+/* What an instance's material drew: its name (a library's member's), its
+ * roughness and metallic, and the images it looks up. */
+static bool gather_material(struct stats *s, const json_t *material)
+{
+	static const char *const images[] = {"texture", "normal_map", "metallic_roughness"};
+	const char *name = json_string_value(json_object_get(material, "name"));
+	const json_t *roughness = json_object_get(material, "roughness");
+	const json_t *metallic = json_object_get(material, "metallic");
+	bool ok = !name || tally_add(&s->materials, name);
+	if (json_is_number(roughness))
+		ok = ok && push(&s->roughness, json_number_value(roughness));
+	if (json_is_number(metallic))
+		ok = ok && push(&s->metallic, json_number_value(metallic));
+	for (size_t i = 0; i < sizeof images / sizeof *images; i++) {
+		const char *image = json_string_value(json_object_get(material, images[i]));
+		if (image)
+			ok = ok && tally_add(&s->images, image);
+	}
+	return ok;
+}
+
+/* The camera's field of view and how many draws the visibility rules took
+ * (draw is the kept draw's number, from 0). */
+static bool gather_view(struct stats *s, const json_t *frame)
+{
+	const json_t *fov_y = json_object_get(json_object_get(frame, "camera"), "fov_y");
+	const json_t *visibility = json_object_get(frame, "visibility");
+	const json_t *draw = json_object_get(visibility, "draw");
+	bool ok = !json_is_number(fov_y) || push(&s->fov_y, json_number_value(fov_y));
+	if (json_is_integer(draw))
+		ok = ok && push(&s->draws, (double)json_integer_value(draw) + 1);
+	if (json_is_false(json_object_get(visibility, "met")))
+		s->unmet++;
 	return ok;
 }
 
 static bool gather_frame(struct stats *s, const struct tool_classes *classes, const json_t *frame)
 {
 	uint64_t covered = 0, objects = 0;
+	bool ok = true;
 	size_t i;
 	const json_t *item;
 	json_array_foreach(json_object_get(frame, "instances"), i, item) {
 		struct tool_instance in;
 		tool_instance_get(item, &in);
+		ok = ok && gather_material(s, json_object_get(item, "material"));
 		if (in.pixels <= 0 || in.class_id < 0 || in.class_id > 65535)
 			continue;
 		s->class_pixels[in.class_id] += (uint64_t)in.pixels;
@@ -112,7 +201,7 @@ static bool gather_frame(struct stats *s, const struct tool_classes *classes, co
 	s->total_pixels += all;
 	const json_t *camera = json_object_get(frame, "camera");
 	double position[3], look_at[3];
-	bool ok = push(&s->objects, (double)objects);
+	ok = ok && push(&s->objects, (double)objects);
 	if (vec3(json_object_get(camera, "position"), position) && vec3(json_object_get(camera, "look_at"), look_at))
 		ok = ok && push(&s->cam_x, position[0]) && push(&s->cam_z, position[2]) &&
 		     push(&s->look_x, look_at[0]) && push(&s->look_z, look_at[2]);
@@ -121,16 +210,20 @@ static bool gather_frame(struct stats *s, const struct tool_classes *classes, co
 		s->dropped_total += (long)json_integer_value(dropped);
 		ok = ok && push(&s->dropped, (double)json_integer_value(dropped));
 	}
-	return ok && gather_lights(s, frame);
+	return ok && gather_lights(s, frame) && gather_view(s, frame);
 }
 
 static void stats_finish(struct stats *s)
 {
 	free(s->class_pixels);
-	struct values *all[] = {&s->objects, &s->power,  &s->temperature, &s->dropped, &s->cam_x,
-				&s->cam_z,   &s->look_x, &s->look_z,      &s->light_x, &s->light_z};
+	struct values *all[] = {&s->objects,  &s->power,     &s->temperature,   &s->dropped, &s->cam_x,
+				&s->cam_z,    &s->look_x,    &s->look_z,        &s->light_x, &s->light_z,
+				&s->roughness, &s->metallic, &s->dome_radiance, &s->fov_y,   &s->draws};
 	for (size_t i = 0; i < sizeof all / sizeof *all; i++)
 		free(all[i]->v);
+	tally_free(&s->materials);
+	tally_free(&s->images);
+	tally_free(&s->skies);
 }
 
 static bool gather(struct stats *s, const struct tool_dataset *ds)
@@ -176,6 +269,44 @@ static void class_share_chart(struct tool_text *t, const struct tool_dataset *ds
 				 left, y + 2, room * share, BAR_H - 4, rgb[0], rgb[1], rgb[2],
 				 left + room * share + 6, y + 15, 100.0 * share);
 	}
+	tool_text_printf(t, "</svg>\n");
+}
+
+static int by_count(const void *a, const void *b)
+{
+	const struct tally_entry *x = a, *y = b;
+	if (x->count != y->count)
+		return x->count < y->count ? 1 : -1;
+	return strcmp(x->name, y->name);
+}
+
+/* One horizontal bar per name, the most drawn first, with its count; past
+ * TALLY_BARS names, one line says how many more there were. */
+static void tally_chart(struct tool_text *t, const char *title, struct tally *tally, const char *counted)
+{
+	size_t shown = tally->count < TALLY_BARS ? tally->count : TALLY_BARS, top = 1, rest = 0;
+	qsort(tally->items, tally->count, sizeof *tally->items, by_count);
+	int h = (int)(shown + 1) * BAR_H + 10, left = 200, room = CHART_W - left - 70;
+	svg_open(t, CHART_W, h, title);
+	if (tally->count == 0)
+		tool_text_printf(t, "<text x=\"%d\" y=\"%d\">none drawn</text>\n", PAD, 20);
+	for (size_t i = 0; i < tally->count; i++)
+		top = tally->items[i].count > top ? tally->items[i].count : top;
+	for (size_t i = 0; i < shown; i++) {
+		const struct tally_entry *e = &tally->items[i];
+		int y = 5 + (int)i * BAR_H;
+		double w = room * (double)e->count / (double)top;
+		tool_text_printf(t, "<text x=\"%d\" y=\"%d\" text-anchor=\"end\">", left - 6, y + 15);
+		tool_text_escaped(t, e->name);
+		tool_text_printf(t, "</text><rect x=\"%d\" y=\"%d\" width=\"%.1f\" height=\"%d\" fill=\"#4a90d9\"/>"
+				    "<text x=\"%.1f\" y=\"%d\">%zu</text>\n",
+				 left, y + 2, w, BAR_H - 4, left + w + 6, y + 15, e->count);
+	}
+	for (size_t i = shown; i < tally->count; i++)
+		rest += tally->items[i].count;
+	if (tally->count > shown)
+		tool_text_printf(t, "<text x=\"%d\" y=\"%d\">and %zu more names, %zu %s</text>\n", PAD,
+				 5 + (int)shown * BAR_H + 15, tally->count - shown, rest, counted);
 	tool_text_printf(t, "</svg>\n");
 }
 
@@ -352,7 +483,8 @@ static void summary(struct tool_text *t, const struct tool_dataset *ds, const st
 	if (ds->count)
 		tool_text_printf(t, "<tr><th>resolution</th><td>%d x %d</td></tr>", s->width, s->height);
 	tool_text_printf(t, "<tr><th>classes</th><td>%zu</td></tr><tr><th>dropped placements</th>"
-			    "<td>%ld in all</td></tr></table>\n", ds->classes.count, s->dropped_total);
+			    "<td>%ld in all</td></tr><tr><th>frames that missed the visibility rules</th>"
+			    "<td>%ld</td></tr></table>\n", ds->classes.count, s->dropped_total, s->unmet);
 }
 
 static void section(struct tool_text *t, const char *title)
@@ -360,7 +492,7 @@ static void section(struct tool_text *t, const char *title)
 	tool_text_printf(t, "</section>\n<section><h2>%s</h2>\n", title);
 }
 
-static bool page(struct tool_text *t, const struct tool_dataset *ds, const struct stats *s, long sample_count)
+static bool page(struct tool_text *t, const struct tool_dataset *ds, struct stats *s, long sample_count)
 {
 	tool_text_printf(t, "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
 			    "<title>sdgc report</title><style>%s</style></head><body>\n", style);
@@ -377,6 +509,22 @@ static bool page(struct tool_text *t, const struct tool_dataset *ds, const struc
 	histogram(t, "light temperature", &s->temperature, false, "lights");
 	section(t, "Dropped placements per frame");
 	histogram(t, "dropped placements per frame", &s->dropped, true, "frames");
+	section(t, "Materials drawn");
+	tally_chart(t, "materials drawn", &s->materials, "instances");
+	section(t, "Roughness");
+	histogram(t, "roughness", &s->roughness, false, "instances");
+	section(t, "Metallic");
+	histogram(t, "metallic", &s->metallic, false, "instances");
+	section(t, "Textures and maps drawn");
+	tally_chart(t, "textures and maps drawn", &s->images, "instances");
+	section(t, "Skies drawn");
+	tally_chart(t, "skies drawn", &s->skies, "frames");
+	section(t, "Sky radiance");
+	histogram(t, "sky radiance", &s->dome_radiance, false, "frames");
+	section(t, "Camera vertical field of view (degrees)");
+	histogram(t, "camera field of view", &s->fov_y, false, "views");
+	section(t, "Draws per frame to meet the visibility rules");
+	histogram(t, "draws per frame", &s->draws, true, "frames");
 	tool_text_printf(t, "</section>\n<h2>Sample frames</h2>\n<div>\n");
 	bool ok = samples(t, ds, sample_count);
 	tool_text_printf(t, "</div>\n</body></html>\n");

@@ -709,6 +709,59 @@ static size_t base64_decode(const char *s, uint8_t *out)
 	return n;
 }
 
+/* The count the chart labelled `chart` gives `name`: the number in the
+ * text after the name's bar, or -1 when the chart has no such name. */
+static long report_tally(const char *html, const char *chart, const char *name)
+{
+	char label[200], entry[200];
+	snprintf(label, sizeof label, "aria-label=\"%s\"", chart);
+	snprintf(entry, sizeof entry, ">%s</text><rect", name);
+	const char *at = strstr(html, label), *end = at ? strstr(at, "</svg>") : NULL;
+	const char *bar = at ? strstr(at, entry) : NULL;
+	if (!bar || bar > end)
+		return -1;
+	const char *count = strstr(bar + strlen(entry), "<text");
+	count = count ? strchr(count, '>') : NULL;
+	return count ? strtol(count + 1, NULL, 10) : -1;
+}
+
+/* How many of the manifest's instances drew the material `name`. */
+static long instances_with_material(const char *name)
+{
+	long n = 0;
+	size_t i, j;
+	json_t *frame, *instance;
+	json_array_foreach(frames, i, frame) {
+		json_array_foreach(json_object_get(frame, "instances"), j, instance) {
+			const char *drawn = json_string_value(json_object_get(json_object_get(instance, "material"), "name"));
+			n += drawn && strcmp(drawn, name) == 0;
+		}
+	}
+	return n;
+}
+
+/* What domain randomization drew is counted from the manifest: each
+ * material by its instances, the sky (here none: the office's dome has no
+ * image) by its frames. */
+static void report_counts_what_was_drawn(void **state)
+{
+	(void)state;
+	char out[400];
+	snprintf(out, sizeof out, "%s/report-drawn.html", root);
+	struct run_result r = run_program(root, "sdgc-report", "-o", out, "--samples", "0", ds, NULL);
+	assert_int_equal(r.status, 0);
+	run_result_finish(&r);
+	char *html = test_read_file(out, NULL);
+	assert_non_null(html);
+	assert_true(instances_with_material("prop") > 0);
+	assert_int_equal(report_tally(html, "materials drawn", "prop"), instances_with_material("prop"));
+	assert_int_equal(report_tally(html, "materials drawn", "wall"), instances_with_material("wall"));
+	assert_int_equal(report_tally(html, "materials drawn", "glass"), -1);
+	assert_int_equal(report_tally(html, "skies drawn", "(no image)"), FRAMES);
+	assert_non_null(strstr(strstr(html, "aria-label=\"textures and maps drawn\""), ">none drawn<"));
+	free(html);
+}
+
 static void report_is_self_contained(void **state)
 {
 	(void)state;
@@ -720,8 +773,10 @@ static void report_is_self_contained(void **state)
 	char *html = test_read_file(out, NULL);
 	assert_non_null(html);
 	assert_true(strncmp(html, "<!DOCTYPE html>", 15) == 0);
-	assert_int_equal(count_of(html, "<svg"), 6); /* share, objects, cameras, power, temperature, drops */
-	assert_int_equal(count_of(html, "</svg>"), 6);
+	/* share, objects, cameras, power, temperature, drops, materials,
+	 * roughness, metallic, textures, skies, sky radiance, fov, draws */
+	assert_int_equal(count_of(html, "<svg"), 14);
+	assert_int_equal(count_of(html, "</svg>"), 14);
 	assert_int_equal(count_of(html, "<script"), 0);
 	/* Nothing loaded from anywhere: the only URL is SVG's namespace. */
 	assert_int_equal(count_of(html, "http"), count_of(html, "xmlns=\"http://www.w3.org/2000/svg\""));
@@ -842,6 +897,7 @@ int main(void)
 		cmocka_unit_test(split_is_stable_as_the_dataset_grows),
 		cmocka_unit_test(preview_has_one_row_per_frame),
 		cmocka_unit_test(report_is_self_contained),
+		cmocka_unit_test(report_counts_what_was_drawn),
 		cmocka_unit_test(truncated_manifest_line_exits_65_naming_the_line),
 		cmocka_unit_test(missing_file_exits_66_naming_it),
 	};
