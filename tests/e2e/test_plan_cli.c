@@ -240,7 +240,7 @@ static void check_estimate_grows_with_render_threads(void **state)
 static void every_example_checks_and_renders(void **state)
 {
 	(void)state;
-	static const char *const examples[] = {"minimal", "office", "office-meshes", "office-dr", "warehouse", "stereo"};
+	static const char *const examples[] = {"minimal", "office", "office-meshes", "office-dr", "real-lens", "warehouse", "stereo"};
 	char args[1024], tmp[] = "/tmp/sdgc-examples-XXXXXX";
 	assert_non_null(mkdtemp(tmp));
 	for (size_t i = 0; i < sizeof examples / sizeof examples[0]; i++) {

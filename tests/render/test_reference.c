@@ -103,7 +103,7 @@ static void waves_equal_reference(const char *name, bool sobol)
 static void every_example_by_waves_is_the_reference(void **state)
 {
 	(void)state;
-	const char *const examples[] = {"minimal", "office", "office-meshes", "office-dr", "stereo", "warehouse"};
+	const char *const examples[] = {"minimal", "office", "office-meshes", "office-dr", "real-lens", "stereo", "warehouse"};
 	for (size_t i = 0; i < sizeof examples / sizeof examples[0]; i++)
 		waves_equal_reference(examples[i], true);
 }
