@@ -503,28 +503,33 @@ static bool page(struct tool_text *t, const struct tool_dataset *ds, struct stat
 	histogram(t, "objects per frame", &s->objects, true, "frames");
 	section(t, "Cameras from above");
 	camera_chart(t, s);
-	section(t, "Light power (W)");
-	histogram(t, "light power", &s->power, false, "lights");
-	section(t, "Light temperature (K)");
-	histogram(t, "light temperature", &s->temperature, false, "lights");
-	section(t, "Dropped placements per frame");
-	histogram(t, "dropped placements per frame", &s->dropped, true, "frames");
-	section(t, "Materials drawn");
-	tally_chart(t, "materials drawn", &s->materials, "instances");
-	section(t, "Roughness");
-	histogram(t, "roughness", &s->roughness, false, "instances");
-	section(t, "Metallic");
-	histogram(t, "metallic", &s->metallic, false, "instances");
-	section(t, "Textures and maps drawn");
-	tally_chart(t, "textures and maps drawn", &s->images, "instances");
-	section(t, "Skies drawn");
-	tally_chart(t, "skies drawn", &s->skies, "frames");
-	section(t, "Sky radiance");
-	histogram(t, "sky radiance", &s->dome_radiance, false, "frames");
-	section(t, "Camera vertical field of view (degrees)");
-	histogram(t, "camera field of view", &s->fov_y, false, "views");
-	section(t, "Draws per frame to meet the visibility rules");
-	histogram(t, "draws per frame", &s->draws, true, "frames");
+	/* The charts after the cameras, in the page's order: each a
+	 * histogram of values or a tally of names. */
+	const struct {
+		const char *title, *label, *counted;
+		const struct values *values;
+		struct tally *tally;
+		bool integers;
+	} charts[] = {
+		{"Light power (W)", "light power", "lights", &s->power, NULL, false},
+		{"Light temperature (K)", "light temperature", "lights", &s->temperature, NULL, false},
+		{"Dropped placements per frame", "dropped placements per frame", "frames", &s->dropped, NULL, true},
+		{"Materials drawn", "materials drawn", "instances", NULL, &s->materials, false},
+		{"Roughness", "roughness", "instances", &s->roughness, NULL, false},
+		{"Metallic", "metallic", "instances", &s->metallic, NULL, false},
+		{"Textures and maps drawn", "textures and maps drawn", "instances", NULL, &s->images, false},
+		{"Skies drawn", "skies drawn", "frames", NULL, &s->skies, false},
+		{"Sky radiance", "sky radiance", "frames", &s->dome_radiance, NULL, false},
+		{"Camera vertical field of view (degrees)", "camera field of view", "views", &s->fov_y, NULL, false},
+		{"Draws per frame to meet the visibility rules", "draws per frame", "frames", &s->draws, NULL, true},
+	};
+	for (size_t i = 0; i < sizeof charts / sizeof *charts; i++) {
+		section(t, charts[i].title);
+		if (charts[i].tally)
+			tally_chart(t, charts[i].label, charts[i].tally, charts[i].counted);
+		else
+			histogram(t, charts[i].label, charts[i].values, charts[i].integers, charts[i].counted);
+	}
 	tool_text_printf(t, "</section>\n<h2>Sample frames</h2>\n<div>\n");
 	bool ok = samples(t, ds, sample_count);
 	tool_text_printf(t, "</div>\n</body></html>\n");

@@ -740,19 +740,27 @@ static long instances_with_material(const char *name)
 	return n;
 }
 
+/* sdgc-report's page for the test's dataset, with `samples` sample frames,
+ * written as `name` in the scratch folder and read back. */
+static char *report_page(const char *name, const char *samples)
+{
+	char out[400];
+	snprintf(out, sizeof out, "%s/%s", root, name);
+	struct run_result r = run_program(root, "sdgc-report", "-o", out, "--samples", samples, ds, NULL);
+	assert_int_equal(r.status, 0);
+	run_result_finish(&r);
+	char *html = test_read_file(out, NULL);
+	assert_non_null(html);
+	return html;
+}
+
 /* What domain randomization drew is counted from the manifest: each
  * material by its instances, the sky (here none: the office's dome has no
  * image) by its frames. */
 static void report_counts_what_was_drawn(void **state)
 {
 	(void)state;
-	char out[400];
-	snprintf(out, sizeof out, "%s/report-drawn.html", root);
-	struct run_result r = run_program(root, "sdgc-report", "-o", out, "--samples", "0", ds, NULL);
-	assert_int_equal(r.status, 0);
-	run_result_finish(&r);
-	char *html = test_read_file(out, NULL);
-	assert_non_null(html);
+	char *html = report_page("report-drawn.html", "0");
 	assert_true(instances_with_material("prop") > 0);
 	assert_int_equal(report_tally(html, "materials drawn", "prop"), instances_with_material("prop"));
 	assert_int_equal(report_tally(html, "materials drawn", "wall"), instances_with_material("wall"));
@@ -765,13 +773,8 @@ static void report_counts_what_was_drawn(void **state)
 static void report_is_self_contained(void **state)
 {
 	(void)state;
-	char out[400], png[400], err[256];
-	snprintf(out, sizeof out, "%s/report.html", root);
-	struct run_result r = run_program(root, "sdgc-report", "-o", out, "--samples", "2", ds, NULL);
-	assert_int_equal(r.status, 0);
-	run_result_finish(&r);
-	char *html = test_read_file(out, NULL);
-	assert_non_null(html);
+	char png[400], err[256];
+	char *html = report_page("report.html", "2");
 	assert_true(strncmp(html, "<!DOCTYPE html>", 15) == 0);
 	/* share, objects, cameras, power, temperature, drops, materials,
 	 * roughness, metallic, textures, skies, sky radiance, fov, draws */
