@@ -10,7 +10,8 @@
  *     the instance mask exactly, and its class with the semantic mask;
  *   - -j 1 and -j 2, and a 3-frame and a 100-frame run, give identical bytes;
  *   - so do -j 1 and -j 2, two shards and --first with the props resting
- *     on faces (rotation: resting);
+ *     on faces (rotation: resting), and for the examples that randomize
+ *     textures, skies, materials, lenses and sensors (office-dr, real-lens);
  *   - peak memory does not grow with the number of frames;
  *   - JPEG, linear EXR, millimetre PNG depth and a 16-bit semantic mask
  *     hold the same frame as the default formats;
@@ -19,6 +20,7 @@
  * $SDGC_SOURCE_ROOT (both set by tests/meson.build). */
 #include <errno.h>
 #include <fcntl.h>
+#include <glob.h>
 #include <jansson.h>
 #include <math.h>
 #include <setjmp.h>
@@ -287,24 +289,76 @@ static void thread_count_and_run_length_change_no_byte(void **state)
 	assert_same_frames(a, short_run, 3);
 }
 
-/* Frames [0, n) of `part` that it has are those of `whole`; how many. */
+/* A folder's manifest: its one frames*.jsonl (frames.jsonl, or a shard's
+ * or a --first run's own name), read whole. */
+static char *manifest_of(const char *dir)
+{
+	char pattern[512];
+	glob_t found;
+	snprintf(pattern, sizeof pattern, "%s/frames*.jsonl", dir);
+	assert_int_equal(glob(pattern, 0, NULL, &found), 0);
+	assert_int_equal(found.gl_pathc, 1);
+	char *text = test_read_file(found.gl_pathv[0], NULL);
+	assert_non_null(text);
+	globfree(&found);
+	return text;
+}
+
+/* Frames [0, n) of `part` that it has are those of `whole`, every file
+ * the manifest lists (the colour in whatever format the scene writes it)
+ * and the manifest line; how many. */
 static int same_frames_present(const char *whole, const char *part, int n)
 {
 	char pa[512], pb[512];
+	char *ta = manifest_of(whole), *tb = manifest_of(part);
 	int present = 0;
-	for (int i = 0; i < n; i++) {
-		path_of(pb, sizeof pb, part, "rgb", i, "png");
-		if (access(pb, F_OK) != 0)
-			continue;
-		static const char *const kinds[3] = {"rgb", "semantic", "instance"};
-		for (int k = 0; k < 3; k++) {
-			path_of(pa, sizeof pa, whole, kinds[k], i, "png");
-			path_of(pb, sizeof pb, part, kinds[k], i, "png");
+	for (char *line = strtok(tb, "\n"); line; line = strtok(NULL, "\n")) {
+		json_t *frame = json_loads(line, 0, NULL);
+		assert_non_null(frame);
+		int index = (int)json_integer_value(json_object_get(frame, "index"));
+		assert_true(index >= 0 && index < n);
+		assert_non_null(strstr(ta, line)); /* the same manifest line, byte for byte */
+		const char *kind, *file;
+		json_t *name;
+		json_object_foreach(json_object_get(frame, "files"), kind, name) {
+			file = json_string_value(name);
+			snprintf(pa, sizeof pa, "%s/%s", whole, file);
+			snprintf(pb, sizeof pb, "%s/%s", part, file);
 			assert_same_file(pa, pb);
 		}
+		json_decref(frame);
 		present++;
 	}
+	free(ta);
+	free(tb);
 	return present;
+}
+
+/* A scene renders the same bytes with -j 1 and -j 2, as two shards and
+ * from --first, six frames; `extra` (NULL-terminated, at most 8) is added
+ * to every command line, to make an example small. */
+static void runs_change_no_byte(const char *scene_path, const char *tag, const char *const *extra)
+{
+	static const char *const modes[5][5] = {{"-n", "6", "-j", "1", NULL},
+						{"-n", "6", "-j", "2", NULL},
+						{"-n", "6", "--shard", "0/2", NULL},
+						{"-n", "6", "--shard", "1/2", NULL},
+						{"-n", "3", "--first", "3", NULL}};
+	char runs[5][300];
+	for (int r = 0; r < 5; r++) {
+		snprintf(runs[r], sizeof runs[r], "%s/%s_%d", tmp, tag, r);
+		const char *args[20] = {scene_path, "-o", runs[r]};
+		int n = 3;
+		for (int i = 0; modes[r][i]; i++)
+			args[n++] = modes[r][i];
+		for (int i = 0; extra && extra[i] && n < 19; i++)
+			args[n++] = extra[i];
+		args[n] = NULL;
+		assert_int_equal(run_sdgc(NULL, NULL, args), 0);
+	}
+	assert_int_equal(same_frames_present(runs[0], runs[1], 6), 6);
+	assert_int_equal(same_frames_present(runs[0], runs[2], 6) + same_frames_present(runs[0], runs[3], 6), 6);
+	assert_int_equal(same_frames_present(runs[0], runs[4], 6), 3);
 }
 
 static void resting_props_change_no_byte_with_threads_shards_or_first(void **state)
@@ -314,24 +368,29 @@ static void resting_props_change_no_byte_with_threads_shards_or_first(void **sta
 	text = test_replace_once(text, "    rotation_y: {uniform: [0, 360]}\n    no_overlap: true\n    material: prop",
 				 "    rotation: resting\n    rotation_y: {uniform: [0, 360]}\n    no_overlap: true\n"
 				 "    material: prop");
-	char resting[400], runs[5][300];
+	char resting[400];
 	snprintf(resting, sizeof resting, "%s/resting.yaml", tmp);
 	write_text(resting, text);
 	free(text);
-	const char *names[5] = {"rest_j1", "rest_j2", "rest_shard1", "rest_shard2", "rest_first"};
-	for (int r = 0; r < 5; r++)
-		snprintf(runs[r], sizeof runs[r], "%s/%s", tmp, names[r]);
-	const char *j1[] = {resting, "-n", "6", "-j", "1", "-o", runs[0], NULL};
-	const char *j2[] = {resting, "-n", "6", "-j", "2", "-o", runs[1], NULL};
-	const char *shard1[] = {resting, "-n", "6", "--shard", "0/2", "-o", runs[2], NULL};
-	const char *shard2[] = {resting, "-n", "6", "--shard", "1/2", "-o", runs[3], NULL};
-	const char *first[] = {resting, "-n", "3", "--first", "3", "-o", runs[4], NULL};
-	const char *const *argv[5] = {j1, j2, shard1, shard2, first};
-	for (int r = 0; r < 5; r++)
-		assert_int_equal(run_sdgc(NULL, NULL, argv[r]), 0);
-	assert_same_frames(runs[0], runs[1], 6);
-	assert_int_equal(same_frames_present(runs[0], runs[2], 6) + same_frames_present(runs[0], runs[3], 6), 6);
-	assert_int_equal(same_frames_present(runs[0], runs[4], 6), 3);
+	runs_change_no_byte(resting, "rest", NULL);
+}
+
+/* Every randomizer the examples opt into keeps determinism: office-dr's
+ * texture, map and sky folders, material library, resting props and
+ * visibility redraws, and real-lens's thin lens, distortion, sensor noise
+ * and JPEG quality drawn per frame. */
+static void randomized_examples_change_no_byte_with_threads_shards_or_first(void **state)
+{
+	(void)state;
+	static const char *const small[] = {"--set", "render.resolution=[64, 48]", "--set", "render.subframes=2", NULL};
+	const char *root = getenv("SDGC_SOURCE_ROOT");
+	assert_non_null(root);
+	const char *const examples[] = {"office-dr", "real-lens"};
+	for (size_t i = 0; i < sizeof examples / sizeof *examples; i++) {
+		char path[600];
+		snprintf(path, sizeof path, "%s/examples/%s/scene.yaml", root, examples[i]);
+		runs_change_no_byte(path, examples[i], small);
+	}
 }
 
 static void memory_does_not_grow_with_frames(void **state)
@@ -545,6 +604,7 @@ int main(void)
 		cmocka_unit_test(office_frames_have_exact_annotations),
 		cmocka_unit_test(thread_count_and_run_length_change_no_byte),
 		cmocka_unit_test(resting_props_change_no_byte_with_threads_shards_or_first),
+		cmocka_unit_test(randomized_examples_change_no_byte_with_threads_shards_or_first),
 		cmocka_unit_test(memory_does_not_grow_with_frames),
 		cmocka_unit_test(output_formats_hold_the_same_frame),
 		cmocka_unit_test(malformed_scene_names_file_line_column),
