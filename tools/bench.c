@@ -14,6 +14,8 @@
  *                 frames, each point a child process of this program (so
  *                 each has its own start-up and peak memory), each against
  *                 its target (bench_scaling.c);
+ *   --quality     the RMSE of the colour against a converged reference, and
+ *                 the time to reach a quality (bench_quality.c);
  *   --compare     two JSON reports side by side, with the ratio per line.
  * Timing is measured here and only here: no test asserts a time. */
 #include <errno.h>
@@ -52,7 +54,14 @@ static const char usage_text[] =
 	"                     output, and report trace-only time / full time\n"
 	"      --scaling      the scaling report: pixels, subframes, threads,\n"
 	"                     start-up, memory, encoding-bound, each with its target\n"
-	"      --repeat R     --scaling: run each point R times, keep the fastest (3)\n"
+	"      --repeat R     --scaling, --quality: run each point R times, keep the\n"
+	"                     fastest (3)\n"
+	"      --quality      RMSE against a converged reference of N frames (default\n"
+	"                     2) at reduced size, for 1 to 64 subframes and each\n"
+	"                     --quality-point, with the time to the same RMSE\n"
+	"      --quality-point PATH=VALUE  one more point of --quality; repeatable\n"
+	"      --quality-size N       --quality: width and height (default 128)\n"
+	"      --reference-subframes N  --quality: the reference's (default 2048)\n"
 	"      --compare A B  print two JSON reports side by side with B/A\n"
 	"      --version      print the version and exit\n"
 	"  -h, --help         print this help and exit\n"
@@ -509,7 +518,7 @@ int main(int argc, char **argv)
 {
 	double process_start_s = process_age_s();
 	enum { OPT_WRITERS = 256, OPT_SEED, OPT_SET, OPT_JSON, OPT_TRACE_ONLY, OPT_SCALING, OPT_REPEAT,
-	       OPT_COMPARE };
+	       OPT_COMPARE, OPT_QUALITY, OPT_QUALITY_POINT, OPT_QUALITY_SIZE, OPT_REFERENCE_SUBFRAMES };
 	static const struct option long_options[] = {
 		{"frames", required_argument, NULL, 'n'},
 		{"threads", required_argument, NULL, 'j'},
@@ -521,11 +530,16 @@ int main(int argc, char **argv)
 		{"scaling", no_argument, NULL, OPT_SCALING},
 		{"repeat", required_argument, NULL, OPT_REPEAT},
 		{"compare", no_argument, NULL, OPT_COMPARE},
+		{"quality", no_argument, NULL, OPT_QUALITY},
+		{"quality-point", required_argument, NULL, OPT_QUALITY_POINT},
+		{"quality-size", required_argument, NULL, OPT_QUALITY_SIZE},
+		{"reference-subframes", required_argument, NULL, OPT_REFERENCE_SUBFRAMES},
 		CLI_VERSION_OPTION,
 		{"help", no_argument, NULL, 'h'},
 		{0},
 	};
-	struct bench_options o = {.frames = 5, .repeat = 3};
+	struct bench_options o = {.frames = 5, .repeat = 3, .quality_size = 128,
+				  .reference_subframes = 2048};
 	bool comparing = false;
 	long long v;
 	int c;
@@ -567,6 +581,22 @@ int main(int argc, char **argv)
 			o.repeat = (int)v;
 			break;
 		case OPT_COMPARE: comparing = true; break;
+		case OPT_QUALITY: o.quality = true; break;
+		case OPT_QUALITY_POINT:
+			if (o.point_count == MAX_SETS)
+				return cli_usage_error("sdgc-bench", "at most 64 --quality-point, not more ('%s')", optarg);
+			o.points[o.point_count++] = optarg;
+			break;
+		case OPT_QUALITY_SIZE:
+			if (!parse_count(optarg, 16, 4096, &v))
+				return cli_usage_error("sdgc-bench", "--quality-size expects 16 to 4096, not '%s'", optarg);
+			o.quality_size = (int)v;
+			break;
+		case OPT_REFERENCE_SUBFRAMES:
+			if (!parse_count(optarg, 64, 65536, &v))
+				return cli_usage_error("sdgc-bench", "--reference-subframes expects 64 to 65536, not '%s'", optarg);
+			o.reference_subframes = (int)v;
+			break;
 		case CLI_OPT_VERSION: return cli_print_version("sdgc-bench");
 		case 'h': return cli_print_help(usage_text);
 		case ':': return cli_usage_error("sdgc-bench", "option '%s' needs a value", argv[optind - 1]);
@@ -589,6 +619,11 @@ int main(int argc, char **argv)
 		if (!o.frames_given)
 			o.frames = 4;
 		return bench_scaling(&o);
+	}
+	if (o.quality) {
+		if (!o.frames_given)
+			o.frames = 2;
+		return bench_quality(&o);
 	}
 	return bench(&o, process_start_s);
 }

@@ -22,7 +22,12 @@ struct bench_options {
 	int set_count;
 	const char *json_path;
 	bool trace_only, scaling;
-	int repeat; /* --scaling: runs of each point, the fastest kept */
+	int repeat; /* --scaling, --quality: runs of each point, the fastest kept */
+	bool quality;
+	int quality_size;        /* --quality: the frames' width and height  */
+	int reference_subframes; /* --quality: the converged reference's     */
+	const char *points[MAX_SETS]; /* --quality-point: a --set per point  */
+	int point_count;
 };
 
 /* A scratch folder for the runs' datasets and the points' reports, and
@@ -36,5 +41,8 @@ bool bench_write_json(const char *path, json_t *json);
 
 /* --scaling: every point, each against its target (bench_scaling.c). */
 int bench_scaling(const struct bench_options *o);
+/* --quality: RMSE against a converged reference, and time to quality
+ * (bench_quality.c). */
+int bench_quality(const struct bench_options *o);
 
 #endif

@@ -33,7 +33,7 @@ sdgc_merge_exe = executable('sdgc-merge', 'merge.c',
 # programs, in the datadir, by the root meson.build) when it runs from the
 # bindir, else this source tree's.
 prefix = get_option('prefix')
-sdgc_bench_exe = executable('sdgc-bench', 'bench.c', 'bench_scaling.c',
+sdgc_bench_exe = executable('sdgc-bench', 'bench.c', 'bench_scaling.c', 'bench_quality.c',
   dependencies: [libsdgc_dep, m_dep],
   c_args: [
     '-DSDGC_BINDIR="@0@"'.format(prefix / get_option('bindir')),

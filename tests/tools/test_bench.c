@@ -11,7 +11,12 @@
  *   - --help (0, standard output), a usage error (2), and a report for
  *     --compare that does not parse (65) or is not there (66), named;
  *   - run() with trace_only: every frame rendered, counted in the stats,
- *     and nothing written -- the output folder is never created. */
+ *     and nothing written -- the output folder is never created;
+ *   - --quality at 16x16 against a 64-subframe reference: the 64-subframe
+ *     point is the reference itself (RMSE 0), the RMSE falls from 1 to 16
+ *     subframes, camera rays per pixel are the subframes; the reference
+ *     is kept in the cache folder, found there by a second run with the
+ *     same RMSEs, and not used for a scene set otherwise. */
 #include <dirent.h>
 #include <jansson.h>
 #include <setjmp.h>
@@ -235,6 +240,76 @@ static int teardown(void **state)
 	return 0;
 }
 
+/* The points of a --quality report, by label, or NULL. */
+static const json_t *quality_point(const json_t *report, const char *label)
+{
+	const json_t *points = json_object_get(report, "points"), *p;
+	size_t i;
+	json_array_foreach(points, i, p)
+		if (strcmp(json_string_value(json_object_get(p, "point")), label) == 0)
+			return p;
+	return NULL;
+}
+
+static double point_rmse(const json_t *report, const char *label)
+{
+	const json_t *p = quality_point(report, label);
+	assert_non_null(p);
+	return json_number_value(json_object_get(p, "rmse"));
+}
+
+static json_t *run_quality(const char *scene, const char *json_path, const char *set, char **err)
+{
+	struct run_result r = run_program(scratch, "sdgc-bench", "--quality", "-n", "1",
+					  "--quality-size", "16", "--reference-subframes", "64",
+					  "--repeat", "1", "--set", set, "--json", json_path, scene, NULL);
+	if (r.status != 0)
+		fail_msg("sdgc-bench --quality exited %d: %s", r.status, r.err);
+	*err = strdup(r.err);
+	run_result_finish(&r);
+	json_error_t error;
+	json_t *report = json_load_file(json_path, 0, &error);
+	if (!report)
+		fail_msg("%s:%d: %s", json_path, error.line, error.text);
+	return report;
+}
+
+static void quality_is_rmse_against_a_cached_reference(void **state)
+{
+	(void)state;
+	char scene[1024], json_path[300], cache[300], *err;
+	office(scene, sizeof scene);
+	snprintf(json_path, sizeof json_path, "%s/quality.json", scratch);
+	snprintf(cache, sizeof cache, "%s/cache", scratch);
+	setenv("XDG_CACHE_HOME", cache, 1);
+	json_t *report = run_quality(scene, json_path, "render.exposure=0", &err);
+	assert_non_null(strstr(err, "rendering the reference"));
+	free(err);
+	assert_int_equal(json_array_size(json_object_get(report, "points")), 8);
+	assert_true(point_rmse(report, "64 subframes") == 0.0);
+	assert_true(point_rmse(report, "1 subframes") > point_rmse(report, "16 subframes"));
+	assert_true(point_rmse(report, "16 subframes") > 0.0);
+	const json_t *p4 = quality_point(report, "4 subframes");
+	assert_true(json_number_value(json_object_get(p4, "camera_rays_per_pixel")) == 4.0);
+	snprintf(cache, sizeof cache, "%s/cache/sdgc-bench", scratch);
+	assert_int_equal(count_entries(cache), 1);
+
+	json_t *again = run_quality(scene, json_path, "render.exposure=0", &err);
+	assert_non_null(strstr(err, "the reference, from"));
+	free(err);
+	assert_true(point_rmse(again, "1 subframes") == point_rmse(report, "1 subframes"));
+	json_decref(again);
+	json_decref(report);
+
+	report = run_quality(scene, json_path, "render.exposure=0.5", &err);
+	assert_non_null(strstr(err, "rendering the reference"));
+	free(err);
+	assert_int_equal(count_entries(cache), 2);
+	assert_true(point_rmse(report, "64 subframes") == 0.0);
+	json_decref(report);
+	unsetenv("XDG_CACHE_HOME");
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -242,6 +317,7 @@ int main(void)
 		cmocka_unit_test(json_dash_puts_the_report_alone_on_stdout),
 		cmocka_unit_test(help_is_0_usage_errors_2_unparsable_report_65),
 		cmocka_unit_test(trace_only_renders_every_frame_and_writes_nothing),
+		cmocka_unit_test(quality_is_rmse_against_a_cached_reference),
 	};
 	return cmocka_run_group_tests_name("bench", tests, setup, teardown);
 }
