@@ -187,9 +187,11 @@ bool dsl_lower_objects(struct dsl_ctx *ctx, const struct node *node);
 bool dsl_lower_scatter(struct dsl_ctx *ctx, const struct node *node);
 /* visibility.c: after every section it names */
 bool dsl_lower_visibility(struct dsl_ctx *ctx, const struct node *node);
-/* The hull face table of plan->assets[index] for resting poses, once per
- * asset (rest.c); errors at `where` (path) when the asset is flat. */
-bool dsl_rest_asset(struct dsl_ctx *ctx, int index, const struct node *where, const char *path);
+/* The hull face table of plan->assets[index] for resting poses and for
+ * props stacked on it (`support`), once per asset (rest.c); errors at
+ * `where` (path) when the asset is flat. */
+bool dsl_rest_asset(struct dsl_ctx *ctx, int index, const struct node *where, const char *path,
+		    bool support);
 
 /* ---- What the asset lowerers store (asset_store.c) ---------------------- */
 

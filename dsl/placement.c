@@ -321,6 +321,17 @@ static bool object_ref(struct dsl_ctx *ctx, const struct node *node, const char 
 	return false;
 }
 
+/* Every asset a resting group, or one others stack on, can draw gets its
+ * hull's face table. */
+static bool rest_assets(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			const struct plan_scatter *g, bool support)
+{
+	bool ok = true;
+	for (int i = 0; i < g->asset_count; i++)
+		ok = dsl_rest_asset(ctx, g->assets[i], node, path, support) && ok;
+	return ok;
+}
+
 /* on_object -> { object: name, margin?: number }   (margin in metres, >= 0) */
 static bool lower_on_object(struct dsl_ctx *ctx, const struct node *node, const char *path,
 			    struct plan_scatter *g)
@@ -334,25 +345,45 @@ static bool lower_on_object(struct dsl_ctx *ctx, const struct node *node, const 
 	return ok;
 }
 
-/* surface -> { rectangle: rectangle } | on_object */
+/* on_group -> { group: name, margin?: number }: the group is resolved
+ * once every group has its name (resolve_supports). */
+static bool lower_on_group(struct dsl_ctx *ctx, const struct node *node, const char *path,
+			   struct plan_scatter *g)
+{
+	char sub[DSL_PATH_MAX];
+	const struct node *v = dsl_lookup(node, "margin");
+	g->surface = PLAN_ON_GROUP;
+	g->on_group = -1;
+	return !v || dsl_float(ctx, v, dsl_path(sub, "%s.margin", path), RANGE_AT_LEAST(0), &g->margin);
+}
+
+/* surface -> { rectangle: rectangle } | on_object | on_group */
 static bool lower_surface(struct dsl_ctx *ctx, const struct node *node, const char *where,
 			  struct plan_scatter *g)
 {
-	static const char *const keys[] = {"rectangle?", "object?", "margin?", NULL};
+	static const char *const keys[] = {"rectangle?", "object?", "group?", "margin?", NULL};
+	static const char *const kinds[] = {"rectangle", "object", "group"};
 	char path[DSL_PATH_MAX];
 	dsl_path(path, "%s.onto", where);
 	if (!dsl_want_map(ctx, node, path) || !dsl_check_keys(ctx, node, path, keys))
 		return false;
-	const struct node *rectangle = dsl_lookup(node, "rectangle"), *object = dsl_lookup(node, "object");
-	if (rectangle && object) {
-		diag_error(ctx->diag, dsl_at(ctx, object->key), "%s has both 'rectangle' and 'object': give one",
-			   path);
-		return false;
+	const struct node *given[3], *first = NULL;
+	for (int k = 0; k < 3; k++) {
+		given[k] = dsl_lookup(node, kinds[k]);
+		if (given[k] && first) {
+			diag_error(ctx->diag, dsl_at(ctx, given[k]->key), "%s has both '%s' and '%s': give one",
+				   path, first->key->text, kinds[k]);
+			return false;
+		}
+		first = first ? first : given[k];
 	}
-	if (object)
+	const struct node *rectangle = given[0];
+	if (given[1])
 		return lower_on_object(ctx, node, path, g);
+	if (given[2])
+		return lower_on_group(ctx, node, path, g);
 	if (!rectangle) {
-		diag_error(ctx->diag, dsl_at(ctx, node), "expected 'rectangle' or 'object' in %s", path);
+		diag_error(ctx->diag, dsl_at(ctx, node), "expected 'rectangle', 'object' or 'group' in %s", path);
 		return false;
 	}
 	dsl_path(path, "%s.onto.rectangle", where);
@@ -409,15 +440,7 @@ static bool check_layout_choices(struct dsl_ctx *ctx, const struct node *node, c
 	return false;
 }
 
-/* Every asset a resting group can draw gets its hull's face table. */
-static bool rest_assets(struct dsl_ctx *ctx, const struct node *node, const char *path,
-			const struct plan_scatter *g)
-{
-	bool ok = true;
-	for (int i = 0; i < g->asset_count; i++)
-		ok = dsl_rest_asset(ctx, g->assets[i], node, path) && ok;
-	return ok;
-}
+
 
 /* rotation -> random | resting | dist3 (Euler degrees) */
 static bool lower_rotation(struct dsl_ctx *ctx, const struct node *node, const char *path,
@@ -430,7 +453,7 @@ static bool lower_rotation(struct dsl_ctx *ctx, const struct node *node, const c
 	if (is_word(node, "resting")) {
 		g->resting = true;
 		g->rest_stream = rng_stream_of(path);
-		return rest_assets(ctx, node, path, g);
+		return rest_assets(ctx, node, path, g, false);
 	}
 	if (node->kind == NODE_SCALAR)
 		return dsl_type_error(ctx, node, "'random', 'resting' or a list of 3 angles", path);
@@ -530,6 +553,85 @@ static bool lower_group(struct dsl_ctx *ctx, const struct node *node, int index,
 	return lower_layout(ctx, node, where, g) && ok;
 }
 
+/* The index of the scatter group of this name, or -1. */
+static int group_named(const struct plan *plan, const char *name)
+{
+	for (int i = 0; i < plan->scatter_count; i++)
+		if (plan->scatters[i].name && strcmp(plan->scatters[i].name, name) == 0)
+			return i;
+	return -1;
+}
+
+/* The group group `from` stacks on, by the name its scene text gives;
+ * -1 when it stacks on none or on an unknown name. */
+static int stacked_on(const struct plan *plan, const struct node *list, int from)
+{
+	int i = 0;
+	node_each(item, list)
+		if (i++ == from && plan->scatters[from].surface == PLAN_ON_GROUP) {
+			const struct node *v = dsl_lookup(dsl_lookup(item, "onto"), "group");
+			return v && v->kind == NODE_SCALAR ? group_named(plan, v->text) : -1;
+		}
+	return -1;
+}
+
+/* Why group `g` (index `self`) cannot stack on group `under`, listed
+ * after it: a cycle back to it, or only the order. */
+static void report_order(struct dsl_ctx *ctx, const struct node *list, const struct node *at, int self,
+			 int under)
+{
+	const struct plan *plan = ctx->plan;
+	for (int j = under, steps = 0; j >= 0 && steps <= plan->scatter_count; steps++) {
+		int next = stacked_on(plan, list, j);
+		if (next == self) {
+			diag_error(ctx->diag, dsl_at(ctx, at), "scatter.%s.onto.group: '%s' stacks on '%s' "
+				   "in turn, a cycle: a stack needs a group at its foot", plan->scatters[self].name,
+				   plan->scatters[j].name, plan->scatters[self].name);
+			return;
+		}
+		j = next;
+	}
+	diag_error(ctx->diag, dsl_at(ctx, at), "scatter.%s.onto.group: '%s' is listed after '%s'; list "
+		   "the group stacked on first, as groups are placed in their order",
+		   plan->scatters[self].name, plan->scatters[under].name, plan->scatters[self].name);
+}
+
+/* Each stacking group's support: a group listed before it, whose assets
+ * then get the hull faces their tops are found by. */
+static bool resolve_supports(struct dsl_ctx *ctx, const struct node *list)
+{
+	struct plan *plan = ctx->plan;
+	char path[DSL_PATH_MAX];
+	bool ok = true;
+	int i = 0;
+	node_each(item, list) {
+		struct plan_scatter *g = &plan->scatters[i++];
+		if (g->surface != PLAN_ON_GROUP || !g->name)
+			continue;
+		const struct node *v = dsl_lookup(dsl_lookup(item, "onto"), "group");
+		int under;
+		dsl_path(path, "scatter.%s.onto.group", g->name);
+		if (!dsl_ref(ctx, v, path, &ctx->instances, "scatter group", &under)) {
+			ok = false;
+		} else if ((under = group_named(plan, v->text)) < 0) {
+			diag_error(ctx->diag, dsl_at(ctx, v), "'%s' is a static object: %s names a scatter "
+				   "group (onto: {object: %s} stands on an object)", v->text, path, v->text);
+			ok = false;
+		} else if (under == i - 1) {
+			diag_error(ctx->diag, dsl_at(ctx, v), "%s: '%s' cannot stack on itself; name another "
+				   "group, listed before it", path, v->text);
+			ok = false;
+		} else if (under > i - 1) {
+			report_order(ctx, list, v, i - 1, under);
+			ok = false;
+		} else {
+			g->on_group = under;
+			ok = rest_assets(ctx, v, path, &plan->scatters[under], true) && ok;
+		}
+	}
+	return ok;
+}
+
 /* scatter -> [group, ...] */
 bool dsl_lower_scatter(struct dsl_ctx *ctx, const struct node *node)
 {
@@ -544,5 +646,5 @@ bool dsl_lower_scatter(struct dsl_ctx *ctx, const struct node *node)
 		int index = plan->scatter_count++;
 		ok = lower_group(ctx, item, index, &plan->scatters[index]) && ok;
 	}
-	return ok;
+	return resolve_supports(ctx, node) && ok;
 }

@@ -584,6 +584,22 @@ static int rolls_to(const struct hull *h, const int *tips, int f)
 	return nearest;
 }
 
+/* The face's corners, for props stacked on it, in the asset's frame. */
+static bool face_corners(struct arena *arena, const struct cloud *c, const struct face *hf,
+			 struct plan_rest_face *pf)
+{
+	vec3 *corners = arena_alloc(arena, (size_t)hf->vertex_count * sizeof(*corners));
+	if (!corners)
+		return false;
+	for (int k = 0; k < hf->vertex_count; k++) {
+		const double *p = &c->xyz[3 * hf->vertices[k]];
+		corners[k] = v3((float)p[0], (float)p[1], (float)p[2]);
+	}
+	pf->vertex_count = hf->vertex_count;
+	pf->vertices = corners;
+	return true;
+}
+
 /* The plan's table from the hull: each face's stability, where it rolls,
  * its share of the drop, and how to lay the asset on it. */
 static struct plan_rest *rest_table(struct arena *arena, const struct plan_asset *asset, const struct cloud *c,
@@ -616,6 +632,10 @@ static struct plan_rest *rest_table(struct arena *arena, const struct plan_asset
 		pf->rolls_to = rolls_to(h, tips, f);
 		pf->stable = pf->rolls_to == f;
 		pf->probability = pf->stable ? (float)share[f] : 0.0f;
+		if (!face_corners(arena, c, hf, pf)) {
+			free(share);
+			return NULL;
+		}
 		if (pf->stable) {
 			running += share[f];
 			stable[rest->stable_count] = f;
@@ -653,7 +673,8 @@ static double diameter(const struct plan_asset *a)
 	return v3_len(d);
 }
 
-bool dsl_rest_asset(struct dsl_ctx *ctx, int index, const struct node *where, const char *path)
+bool dsl_rest_asset(struct dsl_ctx *ctx, int index, const struct node *where, const char *path,
+		    bool support)
 {
 	struct plan_asset *asset = &ctx->plan->assets[index];
 	if (asset->rest)
@@ -671,7 +692,10 @@ bool dsl_rest_asset(struct dsl_ctx *ctx, int index, const struct node *where, co
 	flat = flat || (tips && !classify(&c, &h, com, 1e-6 * size, tips));
 	if (ok && !flat)
 		ok = tips && (asset->rest = rest_table(&ctx->plan->arena, asset, &c, &h, tips, com, solid));
-	if (flat)
+	if (flat && support)
+		diag_error(ctx->diag, dsl_at(ctx, where), "%s: asset '%s' is flat (its points lie in one plane), "
+			   "so it has no top face to stack on; give it thickness", path, asset->name);
+	else if (flat)
 		diag_error(ctx->diag, dsl_at(ctx, where), "%s: asset '%s' is flat (its points lie in one plane), "
 			   "so it has no face to rest on; give it thickness, or turn it with rotation_y",
 			   path, asset->name);

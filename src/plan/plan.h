@@ -178,10 +178,14 @@ struct plan_rest_face {
 	float probability; /* of coming to rest on it: 0 for an unstable face */
 	bool stable;
 	int rolls_to;      /* itself when stable */
+	/* The face's corners in the asset's frame, counter-clockwise about
+	 * `normal`: where a prop stacked on this one may stand. */
+	int vertex_count;
+	const vec3 *vertices;
 };
 
-/* The hull's face table of an asset placed with `rotation: resting`,
- * computed once by the compiler. `stable` lists the stable faces and
+/* The hull's face table of an asset placed with `rotation: resting`, or
+ * that other props are stacked on, computed once by the compiler. `stable` lists the stable faces and
  * `cumulative` their running probabilities, ending in 1. */
 struct plan_rest {
 	vec3 centre_of_mass;
@@ -198,7 +202,7 @@ struct plan_asset {
 	int part_count;
 	struct plan_part *parts;
 	vec3 bounds_min, bounds_max;
-	const struct plan_rest *rest; /* NULL unless a group rests it */
+	const struct plan_rest *rest; /* NULL unless a group rests or stacks on it */
 	bool has_class;   /* the asset's own class, for objects that give none */
 	uint16_t class_id;
 };
@@ -256,10 +260,13 @@ struct plan_scatter {
 
 	/* Where else a group may place (the rectangle above is the default):
 	 * on the top face of static object `on_object` (its asset's bounds,
-	 * moved with the object each frame, inset by `margin`), or with centres
-	 * anywhere in the box [box_min, box_max], not resting on anything. */
-	enum plan_surface { PLAN_ON_RECTANGLE, PLAN_ON_OBJECT, PLAN_IN_BOX } surface;
-	int on_object;
+	 * moved with the object each frame, inset by `margin`), stacked on
+	 * the upward hull face of one of the items group `on_group` (listed
+	 * earlier, so placed first) placed this frame, inset by `margin`, or
+	 * with centres anywhere in the box [box_min, box_max], not resting on
+	 * anything. */
+	enum plan_surface { PLAN_ON_RECTANGLE, PLAN_ON_OBJECT, PLAN_ON_GROUP, PLAN_IN_BOX } surface;
+	int on_object, on_group;
 	float margin;
 	vec3 box_min, box_max;
 	/* Orientation: about Y by rotation_y (the default), uniformly random in

@@ -8,7 +8,9 @@
  * Scatter placement is rejection sampling: a placement draws an asset, a
  * point on the rectangle and a rotation; if its footprint overlaps one
  * already placed it is redrawn (a new try, with its own random numbers), and
- * after `max_tries` failures it is dropped and counted. */
+ * after `max_tries` failures it is dropped and counted. A group stacked
+ * on another stands on the top faces of that group's items, which are
+ * placed first, as groups are placed in their listed order. */
 #include "sample.h"
 
 #include <math.h>
@@ -459,15 +461,34 @@ static bool is_obstacle(const struct plan *plan, const struct plan_scatter *g,
 	return false;
 }
 
-static bool overlaps_placed(const struct plan *plan, const struct plan_scatter *g,
-			    const struct frame *frame, const struct footprint *candidate)
+/* Do the heights of two world boxes overlap? Touching, within rounding
+ * of the heights a stacked prop is set at, is not overlapping. */
+static bool heights_overlap(const struct plan_asset *a, const xform *ta, const struct plan_asset *b,
+			    const xform *tb)
 {
+	vec3 alo, ahi, blo, bhi;
+	world_box(a, ta, &alo, &ahi);
+	world_box(b, tb, &blo, &bhi);
+	float slack = 1e-5f * (1.0f + fmaxf(fabsf(alo.y), fabsf(blo.y)));
+	return alo.y < bhi.y - slack && blo.y < ahi.y - slack;
+}
+
+/* Does the candidate overlap an obstacle placed before it? On the floor
+ * plane, as every group on a surface shares its level; a stacked one
+ * also by height, as it stands above the items beside its support, and
+ * not with the item it stands on (`support`), whose top it touches. */
+static bool overlaps_placed(const struct plan *plan, const struct plan_scatter *g, const struct frame *frame,
+			    int asset, const xform *to_world, int support)
+{
+	struct footprint candidate = footprint_of(&plan->assets[asset], to_world);
 	for (int i = 0; i < frame->instance_count; i++) {
 		const struct frame_instance *other = &frame->instances[i];
-		if (!is_obstacle(plan, g, other))
+		if (i == support || !is_obstacle(plan, g, other))
 			continue;
 		struct footprint f = footprint_of(&plan->assets[other->asset], &other->to_world);
-		if (footprints_overlap(candidate, &f))
+		if (footprints_overlap(&candidate, &f) &&
+		    (g->surface != PLAN_ON_GROUP ||
+		     heights_overlap(&plan->assets[asset], to_world, &plan->assets[other->asset], &other->to_world)))
 			return true;
 	}
 	return false;
@@ -545,34 +566,117 @@ static const struct frame_instance *find_object(const struct plan *plan, const s
 	return NULL;
 }
 
-/* A point on the surface the group rests on; false if there is none this
- * frame (the object it stands on is absent). */
-static bool draw_surface_point(const struct plan_scatter *g, const struct plan *plan,
-			       const struct frame *frame, uint64_t try_key, vec3 *p)
+/* What a try's draw of a place came to. */
+enum draw_result {
+	DRAWN,        /* a placement to test for overlap */
+	TRY_AGAIN,    /* no place this try: the next try draws again */
+	NOTHING_UNDER /* nothing to stand on this frame */
+};
+
+/* The hull face of support `under` that faces straight up, turned with
+ * it, and its height; NULL when none does (it lies so that its top is
+ * slanted). Within 1e-4 of level is level: the face table's floats. */
+static const struct plan_rest_face *top_face(const struct plan *plan, const struct frame_instance *under,
+					     float *height)
 {
+	const struct plan_rest *rest = plan->assets[under->asset].rest;
+	const struct plan_rest_face *best = NULL;
+	float best_up = 1.0f - 1e-4f;
+	for (int f = 0; f < rest->face_count; f++) {
+		float up = v3_norm(xform_vector(&under->to_world, rest->faces[f].normal)).y;
+		if (up > best_up)
+			best = &rest->faces[f], best_up = up;
+	}
+	*height = -INFINITY;
+	for (int k = 0; best && k < best->vertex_count; k++)
+		*height = fmaxf(*height, xform_point(&under->to_world, best->vertices[k]).y);
+	return best;
+}
+
+/* A point uniform on convex face `face` of `under`, seen from above, at
+ * `height`: a triangle of its fan by area (counter 8), a point in it
+ * (counters 1, 2); TRY_AGAIN when it is within `margin` of an edge. */
+static enum draw_result point_on_face(const struct frame_instance *under, const struct plan_rest_face *face,
+				      float height, float margin, uint64_t try_key, vec3 *p)
+{
+	enum { MOST = 256 }; /* a face has at most the hull's points, mesh faces far fewer */
+	float x[MOST], z[MOST], area[MOST], total = 0;
+	int n = face->vertex_count < MOST ? face->vertex_count : MOST;
+	for (int k = 0; k < n; k++) {
+		vec3 w = xform_point(&under->to_world, face->vertices[k]);
+		x[k] = w.x, z[k] = w.z;
+	}
+	for (int k = 1; k + 1 < n; k++) /* facing up: counter-clockwise seen from above */
+		total += area[k] = 0.5f * fabsf((x[k] - x[0]) * (z[k + 1] - z[0]) - (z[k] - z[0]) * (x[k + 1] - x[0]));
+	float pick = rng_float(try_key, 8) * total;
+	int t = 1;
+	while (t + 2 < n && pick >= area[t])
+		pick -= area[t++];
+	float r = sqrtf(rng_float(try_key, 1)), v = rng_float(try_key, 2);
+	float a = 1.0f - r, b = r * (1.0f - v), c = r * v;
+	*p = v3(a * x[0] + b * x[t] + c * x[t + 1], height, a * z[0] + b * z[t] + c * z[t + 1]);
+	for (int k = 0; margin > 0 && k < n; k++) {
+		int j = (k + 1) % n;
+		float ex = x[j] - x[k], ez = z[j] - z[k], len = sqrtf(ex * ex + ez * ez);
+		if (len > 0 && fabsf(ex * (p->z - z[k]) - ez * (p->x - x[k])) / len < margin)
+			return TRY_AGAIN;
+	}
+	return DRAWN;
+}
+
+/* A point on the top of one of the items group g stacks on, chosen with
+ * equal odds (counter 7); *support is that item's index in the frame. */
+static enum draw_result draw_on_group(const struct plan_scatter *g, const struct plan *plan,
+				      const struct frame *frame, uint64_t try_key, vec3 *p, int *support)
+{
+	const char *name = plan->scatters[g->on_group].name;
+	int first = 0, count = 0;
+	for (int i = 0; i < frame->instance_count; i++)
+		if (frame->instances[i].name == name && count++ == 0)
+			first = i;
+	if (count == 0)
+		return NOTHING_UNDER;
+	int k = (int)(rng_float(try_key, 7) * (float)count);
+	*support = first + (k < count ? k : count - 1);
+	const struct frame_instance *under = &frame->instances[*support];
+	float height;
+	const struct plan_rest_face *face = top_face(plan, under, &height);
+	return face ? point_on_face(under, face, height, g->margin, try_key, p) : TRY_AGAIN;
+}
+
+/* A point on the surface the group rests on; NOTHING_UNDER if there is
+ * none this frame (the object or every item it stands on is absent). */
+static enum draw_result draw_surface_point(const struct plan_scatter *g, const struct plan *plan,
+					   const struct frame *frame, uint64_t try_key, vec3 *p, int *support)
+{
+	if (g->surface == PLAN_ON_GROUP)
+		return draw_on_group(g, plan, frame, try_key, p, support);
 	float u = rng_float(try_key, 1), v = rng_float(try_key, 2);
 	if (g->surface == PLAN_ON_RECTANGLE) {
 		*p = v3(g->x0 + (g->x1 - g->x0) * u, g->y, g->z0 + (g->z1 - g->z0) * v);
-		return true;
+		return DRAWN;
 	}
 	const struct frame_instance *under = find_object(plan, frame, g->on_object);
 	if (!under)
-		return false;
+		return NOTHING_UNDER;
 	/* The top face of its asset's bounds, inset by the margin, moved with it. */
 	const struct plan_asset *a = &plan->assets[under->asset];
 	float x0 = a->bounds_min.x + g->margin, x1 = a->bounds_max.x - g->margin;
 	float z0 = a->bounds_min.z + g->margin, z1 = a->bounds_max.z - g->margin;
 	vec3 local = v3(x0 + (x1 - x0) * u, a->bounds_max.y, z0 + (z1 - z0) * v);
 	*p = xform_point(&under->to_world, local);
-	return true;
+	return DRAWN;
 }
 
 /* One try at placing: asset, point, orientation, all from the try's key
  * (a resting face from the group's rest stream, with the try's sub-stream).
  * On a surface the asset's footprint centre goes to the point and its
- * lowest point to the surface; in a box its centre goes to the point. */
-static bool draw_placement(const struct plan_scatter *g, const struct plan *plan, const struct frame *frame,
-			   uint64_t seed, int64_t index, uint64_t try_key, uint64_t try_sub, int *asset, xform *t)
+ * lowest point to the surface; in a box its centre goes to the point.
+ * Stacked and resting, its centre of mass goes over the point, so it is
+ * over the top it stands on as well as over the face it lies on. */
+static enum draw_result draw_placement(const struct plan_scatter *g, const struct plan *plan,
+				       const struct frame *frame, uint64_t seed, int64_t index, uint64_t try_key,
+				       uint64_t try_sub, int *asset, xform *t, int *support)
 {
 	int choice = (int)(rng_float(try_key, 0) * (float)g->asset_count);
 	if (g->asset_cumulative)
@@ -582,13 +686,15 @@ static bool draw_placement(const struct plan_scatter *g, const struct plan *plan
 	float lowest;
 	*t = draw_orientation(g, a, seed, index, try_key, try_sub, &lowest);
 	vec3 p, lo, hi;
-	if (g->surface == PLAN_IN_BOX) {
+	enum draw_result drawn = DRAWN;
+	if (g->surface == PLAN_IN_BOX)
 		p = v3(g->box_min.x + (g->box_max.x - g->box_min.x) * rng_float(try_key, 1),
 		       g->box_min.y + (g->box_max.y - g->box_min.y) * rng_float(try_key, 6),
 		       g->box_min.z + (g->box_max.z - g->box_min.z) * rng_float(try_key, 2));
-	} else if (!draw_surface_point(g, plan, frame, try_key, &p)) {
-		return false;
-	}
+	else
+		drawn = draw_surface_point(g, plan, frame, try_key, &p, support);
+	if (drawn != DRAWN)
+		return drawn;
 	world_box(a, t, &lo, &hi);
 	vec3 anchor = v3(0.5f * (lo.x + hi.x), g->surface == PLAN_IN_BOX ? 0.5f * (lo.y + hi.y) : lo.y,
 			 0.5f * (lo.z + hi.z));
@@ -603,8 +709,12 @@ static bool draw_placement(const struct plan_scatter *g, const struct plan *plan
 	 * bounds, goes to the surface: the face it lies on touches it. */
 	if (g->resting)
 		anchor.y = lowest;
+	if (g->resting && g->surface == PLAN_ON_GROUP) {
+		vec3 com = xform_vector(t, a->rest->centre_of_mass);
+		anchor.x = com.x, anchor.z = com.z;
+	}
 	t->m[0][3] = p.x - anchor.x, t->m[1][3] = p.y - anchor.y, t->m[2][3] = p.z - anchor.z;
-	return true;
+	return DRAWN;
 }
 
 static void sample_scatter(const struct plan *plan, const struct plan_scatter *g, uint64_t seed,
@@ -616,20 +726,23 @@ static void sample_scatter(const struct plan *plan, const struct plan_scatter *g
 	int count = (int)sample_dist(&g->count, seed, index, 0).x;
 	for (int i = 0; i < count; i++) {
 		uint64_t placement_key = rng_subkey(group_key, (uint64_t)i + 1);
-		int tries = g->no_overlap || g->avoid_count ? (g->max_tries > 0 ? g->max_tries : 1) : 1;
+		/* A stacked item's try may find no place (a slanted top, the
+		 * margin), so it tries again as one that overlaps does. */
+		bool retries = g->no_overlap || g->avoid_count || g->surface == PLAN_ON_GROUP;
+		int tries = retries ? (g->max_tries > 0 ? g->max_tries : 1) : 1;
 		bool placed = false;
 		for (int t = 0; t < tries && !placed; t++) {
 			uint64_t try_sub = ((uint64_t)(i + 1) << 32) | (uint64_t)t;
-			int asset;
+			int asset, support = -1;
 			xform to_world;
-			if (!draw_placement(g, plan, frame, seed, index, rng_subkey(placement_key, (uint64_t)t),
-					    try_sub, &asset, &to_world))
-				break; /* nothing to stand on this frame */
-			if (g->no_overlap || g->avoid_count) {
-				struct footprint f = footprint_of(&plan->assets[asset], &to_world);
-				if (overlaps_placed(plan, g, frame, &f))
-					continue;
-			}
+			enum draw_result drawn = draw_placement(g, plan, frame, seed, index,
+								rng_subkey(placement_key, (uint64_t)t), try_sub,
+								&asset, &to_world, &support);
+			if (drawn == NOTHING_UNDER)
+				break;
+			if (drawn == TRY_AGAIN ||
+			    ((g->no_overlap || g->avoid_count) && overlaps_placed(plan, g, frame, asset, &to_world, support)))
+				continue;
 			int material = material_of(&g->material_choice, g->material, seed, index, (uint64_t)i);
 			struct frame_instance *fi = add_instance(frame, asset, material,
 								 class_of(plan, g->class_set, g->class_id, asset), g->name);

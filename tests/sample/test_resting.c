@@ -13,7 +13,10 @@
  *     the surface, its centre of mass is over the polygon it stands on,
  *     and no two props' shadows on the floor overlap;
  *   - how often each face is lain on matches its drop probability within
- *     five standard deviations. */
+ *     five standard deviations;
+ *   - props stacked two high on resting props touch the top of a prop of
+ *     the group under them, their centre of mass over it, and meet no
+ *     other prop. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -360,6 +363,99 @@ static void resting_props_touch_stand_and_keep_apart(void **state)
 	plan_destroy(on_desk);
 }
 
+/* ---- Stacks ------------------------------------------------------------ */
+
+/* A placed prop's world points, heights and shadow, for stacks. */
+struct prop {
+	const struct frame_instance *fi;
+	vec3 *points;
+	int count;
+	double low, high;
+	struct polygon shadow, top; /* the top: the shadow of its highest points */
+};
+
+static void prop_of(const struct plan *plan, const struct frame_instance *fi, struct prop *p)
+{
+	p->fi = fi;
+	p->count = asset_points(&plan->assets[fi->asset], &p->points);
+	p->low = INFINITY, p->high = -INFINITY;
+	for (int i = 0; i < p->count; i++) {
+		p->points[i] = xform_point(&fi->to_world, p->points[i]);
+		p->low = fmin(p->low, p->points[i].y), p->high = fmax(p->high, p->points[i].y);
+	}
+	shadow(p->points, p->count, INFINITY, 0, &p->shadow);
+	vec3 *top = malloc((size_t)p->count * sizeof(*top));
+	int n = 0;
+	for (int i = 0; i < p->count; i++)
+		if (p->points[i].y >= p->high - 2e-5)
+			top[n++] = p->points[i];
+	shadow(top, n, INFINITY, 0, &p->top);
+	free(top);
+}
+
+/* A stacked prop stands on an item of the group under it: its lowest
+ * point at that item's top, its centre of mass over that top (and, by
+ * check_resting, over its own face: so over where the two meet). */
+static bool stands_on(const struct plan *plan, const struct prop *p, const struct prop *under)
+{
+	vec3 com = xform_point(&p->fi->to_world, plan->assets[p->fi->asset].rest->centre_of_mass);
+	return fabs(p->low - under->high) < 2e-5 && inside(&under->top, com.x, com.z, 1e-7);
+}
+
+enum { STACK_FRAMES = 200, STACK_MOST = 32 };
+
+static void stacked_props_stand_on_the_props_under_them_and_keep_apart(void **state)
+{
+	(void)state;
+	struct plan *plan = compile(BASE
+		"scatter:\n"
+		"  - {name: books, assets: [book, crate, brick], material: grey, count: 5,\n"
+		"     onto: {rectangle: {x: [-0.5, 0.5], z: [-0.5, 0.5], height: 0.25}}, rotation: resting,\n"
+		"     rotation_y: {uniform: [0, 360]}, no_overlap: true}\n"
+		"  - {name: on_books, assets: [book, brick, ell, mug, stapler], material: grey, count: 6,\n"
+		"     onto: {group: books, margin: 0.005}, rotation: resting, rotation_y: {uniform: [0, 360]},\n"
+		"     scale: {uniform: [0.4, 1]}, no_overlap: true}\n"
+		"  - {name: on_top, assets: [brick], material: grey, count: 2, onto: {group: on_books},\n"
+		"     rotation: resting, scale: 0.3, no_overlap: true}\n");
+	const char *groups[] = {"books", "on_books", "on_top"};
+	int placed[3] = {0};
+	struct frame frame;
+	struct prop *props = malloc(STACK_MOST * sizeof(*props));
+	assert_true(frame_init(&frame, plan));
+	for (int i = 0; i < STACK_FRAMES; i++) {
+		sample_frame(plan, 11, i, &frame);
+		assert_true(frame.instance_count <= STACK_MOST);
+		for (int k = 0; k < frame.instance_count; k++) {
+			const struct frame_instance *fi = &frame.instances[k];
+			int level = strcmp(fi->name, groups[0]) == 0 ? 0 : strcmp(fi->name, groups[1]) == 0 ? 1 : 2;
+			struct polygon *unused = malloc(sizeof(*unused));
+			prop_of(plan, fi, &props[k]);
+			check_resting(plan, fi, level == 0 ? 0.25 : props[k].low, unused);
+			free(unused);
+			placed[level]++;
+			bool supported = level == 0;
+			for (int j = 0; j < k && !supported; j++)
+				supported = strcmp(frame.instances[j].name, groups[level - 1]) == 0 &&
+					    stands_on(plan, &props[k], &props[j]);
+			if (!supported)
+				fail_msg("frame %d: a prop of %s stands on nothing of %s", i, fi->name, groups[level - 1]);
+			for (int j = 0; j < k; j++)
+				if (props[j].high > props[k].low + 2e-5 && props[k].high > props[j].low + 2e-5 &&
+				    overlap(&props[j].shadow, &props[k].shadow))
+					fail_msg("frame %d: a prop of %s meets one of %s", i, fi->name, frame.instances[j].name);
+		}
+		for (int k = 0; k < frame.instance_count; k++)
+			free(props[k].points);
+	}
+	/* most of each level placed, the top ones too */
+	assert_true(placed[0] > STACK_FRAMES * 4);
+	assert_true(placed[1] > STACK_FRAMES * 3);
+	assert_true(placed[2] > STACK_FRAMES / 2);
+	frame_finish(&frame);
+	free(props);
+	plan_destroy(plan);
+}
+
 enum { ODDS_FRAMES = 1500, ODDS_COUNT = 8 };
 
 static void faces_are_lain_on_as_often_as_a_drop_lands_on_them(void **state)
@@ -403,6 +499,7 @@ int main(void)
 		cmocka_unit_test(ell_has_unstable_faces_that_roll_to_stable_ones),
 		cmocka_unit_test(resting_props_touch_stand_and_keep_apart),
 		cmocka_unit_test(faces_are_lain_on_as_often_as_a_drop_lands_on_them),
+		cmocka_unit_test(stacked_props_stand_on_the_props_under_them_and_keep_apart),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
