@@ -196,9 +196,27 @@ static bool lower_aperture(struct dsl_ctx *ctx, const struct node *node, struct 
 			RANGE_ABOVE(0), &cam->aperture_value);
 }
 
+/* focus_distance -> dist (metres, > 0) | { object: name } (a static
+ * object: the distance along the optical axis to its centre, each frame;
+ * src/sample/sample.c) */
+static bool lower_focus(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
+			const char *at)
+{
+	static const char *const keys[] = {"object", NULL};
+	char path[DSL_PATH_MAX];
+	dsl_path(path, "%s.focus_distance", at);
+	if (node->kind != NODE_MAP || !dsl_lookup(node, "object")) {
+		cam->focus_set = true;
+		return dsl_dist(ctx, node, path, 1, RANGE_ABOVE(0), &cam->focus_distance);
+	}
+	if (!dsl_check_keys(ctx, node, path, keys))
+		return false;
+	dsl_path(path, "%s.focus_distance.object", at);
+	return dsl_ref_object(ctx, dsl_lookup(node, "object"), path, &cam->focus_object);
+}
+
 /* The lens: focal_length: dist (mm, > 0), sensor_height?: number (mm,
- * default 24), distortion?, principal_point?, aperture?, focus_distance?
- * (metres, > 0). */
+ * default 24), distortion?, principal_point?, aperture?, focus_distance?. */
 static bool lower_lens(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
 		       const char *at)
 {
@@ -218,11 +236,8 @@ static bool lower_lens(struct dsl_ctx *ctx, const struct node *node, struct plan
 		ok = lower_principal_point(ctx, v, cam, at) && ok;
 	if ((v = dsl_lookup(node, "aperture")))
 		ok = lower_aperture(ctx, v, cam, at) && ok;
-	if ((v = dsl_lookup(node, "focus_distance"))) {
-		cam->focus_set = true;
-		ok = dsl_dist(ctx, v, dsl_path(path, "%s.focus_distance", at), 1, RANGE_ABOVE(0),
-			      &cam->focus_distance) && ok;
-	}
+	if ((v = dsl_lookup(node, "focus_distance")))
+		ok = lower_focus(ctx, v, cam, at) && ok;
 	return ok;
 }
 
@@ -256,7 +271,7 @@ static bool lower_one_camera(struct dsl_ctx *ctx, const struct node *node, struc
 
 /* camera -> { fov_y?: number | focal_length?: dist, sensor_height?: number,
  *             distortion?: distortion, principal_point?: principal_point,
- *             aperture?: aperture, focus_distance?: dist,
+ *             aperture?: aperture, focus_distance?: focus_distance,
  *             position: dist3 | orbit: orbit, look_at: dist3, up?: vec3, roll?: dist }
  *           (fov_y in degrees, between 0 and 180 exclusive; roll in degrees) */
 bool dsl_lower_camera(struct dsl_ctx *ctx, const struct node *node)

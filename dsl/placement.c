@@ -308,8 +308,7 @@ static bool lower_rectangle(struct dsl_ctx *ctx, const struct node *node, const 
 	return ok;
 }
 
-/* A static object by name (objects are lowered before groups). */
-static bool object_ref(struct dsl_ctx *ctx, const struct node *node, const char *path, int *index)
+bool dsl_ref_object(struct dsl_ctx *ctx, const struct node *node, const char *path, int *index)
 {
 	if (!dsl_ref(ctx, node, path, &ctx->instances, "object", index))
 		return false;
@@ -338,7 +337,7 @@ static bool lower_on_object(struct dsl_ctx *ctx, const struct node *node, const 
 {
 	char sub[DSL_PATH_MAX];
 	const struct node *v;
-	bool ok = object_ref(ctx, dsl_lookup(node, "object"), dsl_path(sub, "%s.object", path), &g->on_object);
+	bool ok = dsl_ref_object(ctx, dsl_lookup(node, "object"), dsl_path(sub, "%s.object", path), &g->on_object);
 	g->surface = PLAN_ON_OBJECT;
 	if ((v = dsl_lookup(node, "margin")))
 		ok = dsl_float(ctx, v, dsl_path(sub, "%s.margin", path), RANGE_AT_LEAST(0), &g->margin) && ok;
@@ -472,7 +471,7 @@ static bool lower_avoid(struct dsl_ctx *ctx, const struct node *node, const char
 		return false;
 	bool ok = true;
 	node_each(item, node)
-		ok = object_ref(ctx, item, path, &avoid[g->avoid_count++]) && ok;
+		ok = dsl_ref_object(ctx, item, path, &avoid[g->avoid_count++]) && ok;
 	g->avoid = avoid;
 	return ok;
 }

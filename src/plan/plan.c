@@ -18,6 +18,7 @@ struct plan *plan_create(void)
 		.look_at = {.kind = PLAN_DIST_CONST, .dim = 3},
 		.up = {0, 1, 0},
 		.follows = -1,
+		.focus_object = -1,
 	};
 	plan->output.folder = "out";
 	/* Normals are written only when asked for: existing scenes keep

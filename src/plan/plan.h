@@ -364,10 +364,13 @@ struct plan_camera {
 	/* A thin lens: the aperture as an f-number (of the focal length the
 	 * field of view and sensor_mm give) or as a radius in metres, and the
 	 * distance in focus, metres along the optical axis (unless
-	 * `focus_set`, the look_at point's). Each a dim-1 distribution. */
+	 * `focus_set`, the look_at point's). Each a dim-1 distribution.
+	 * With focus_object >= 0 (plan->objects' index; -1: none) the focus
+	 * is that object's centre instead, each frame (src/sample/sample.c). */
 	enum { PLAN_PINHOLE, PLAN_APERTURE_F_NUMBER, PLAN_APERTURE_RADIUS } aperture;
 	struct plan_dist aperture_value, focus_distance;
 	bool focus_set;
+	int focus_object;
 	struct plan_dist distortion[5];
 	struct plan_dist principal_x, principal_y;
 };

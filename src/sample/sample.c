@@ -778,6 +778,28 @@ static void sample_sensor(const struct plan *plan, uint64_t seed, int64_t index,
 	fs->white_balance = sample_dist(&ps->white_balance, seed, index, 0);
 }
 
+/* ---- Focus on an object ------------------------------------------------- */
+
+/* A lens focused on an object: the plane in focus passes through the
+ * centre of the object's bounds as placed this frame, a point the frame
+ * alone gives, before any ray (docs/design.md, decision 17). An absent
+ * object, or one whose centre is behind the camera, leaves the default
+ * focus, the look_at point's distance. */
+static void focus_on_object(const struct plan *plan, const struct plan_camera *pc, struct frame *frame)
+{
+	if (pc->focus_object < 0)
+		return;
+	const struct frame_instance *fi = find_object(plan, frame, pc->focus_object);
+	if (!fi)
+		return;
+	const struct plan_asset *asset = &plan->assets[fi->asset];
+	vec3 centre = xform_point(&fi->to_world, v3_scale(v3_add(asset->bounds_min, asset->bounds_max), 0.5f));
+	struct frame_camera *cam = &frame->camera;
+	float depth = -v3_dot(v3_sub(centre, cam->position), cam->back);
+	if (depth > 0.0f)
+		cam->focus_distance = depth;
+}
+
 /* The seed every value of draw `draw` is keyed by: the run's own for
  * the first draw, so a scene's frames keep their values; for a later one
  * the run's seed hashed with the draw's number, a seed no other draw or
@@ -805,6 +827,7 @@ void sample_frame_draw(const struct plan *plan, uint64_t seed, int64_t index, in
 	sample_objects(plan, values, index, frame);
 	for (int g = 0; g < plan->scatter_count; g++)
 		sample_scatter(plan, &plan->scatters[g], values, index, frame);
+	focus_on_object(plan, &plan->cameras[0], frame);
 }
 
 void sample_frame(const struct plan *plan, uint64_t seed, int64_t index, struct frame *frame)
@@ -817,4 +840,5 @@ void sample_view(const struct plan *plan, int view, struct frame *frame)
 	frame->view = view;
 	sample_camera(plan, &plan->cameras[view], draw_seed(frame->seed, frame->draw), frame->index,
 		      &frame->camera);
+	focus_on_object(plan, &plan->cameras[view], frame);
 }

@@ -52,6 +52,10 @@ if python3_e2e.found()
   # a rendered checkerboard (OpenCV from PyPI; skipped without it).
   test('lens_distortion', python3_e2e, args: files('lens_distortion.py'), env: test_env,
     depends: sdgc_exe, timeout: 120)
+  # A lens focused on a named object: the manifest's focus distance is
+  # that object's centre's depth each frame, the default where it is absent.
+  test('lens_focus', python3_e2e, args: files('lens_focus.py'), env: test_env,
+    depends: sdgc_exe, timeout: 120)
   # Visibility rules: every frame written meets them on its full masks,
   # unmet ones are skipped, the draws are the same for -j, --first and
   # shards, and an impossible rule ends after its tries.
