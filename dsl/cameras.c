@@ -93,15 +93,22 @@ static bool check_follower(struct dsl_ctx *ctx, const struct node *node, const c
 }
 
 /* Exactly one of `position` and `orbit`; at most one of `fov_y` and
- * `focal_length`; `look_at` is required without an orbit. A follower
+ * `focal_length`, and of `distortion` and `fisheye`; `look_at` is
+ * required without an orbit. A follower
  * has none of these but its lens. */
 static bool check_camera_choices(struct dsl_ctx *ctx, const struct node *node, const char *at)
 {
 	const struct node *position = dsl_lookup(node, "position"), *orbit = dsl_lookup(node, "orbit");
 	const struct node *fov = dsl_lookup(node, "fov_y"), *focal = dsl_lookup(node, "focal_length");
+	const struct node *fisheye = dsl_lookup(node, "fisheye");
 	if (fov && focal) {
 		diag_error(ctx->diag, dsl_at(ctx, focal->key),
 			   "%s has both 'fov_y' and 'focal_length': give one", at);
+		return false;
+	}
+	if (fisheye && dsl_lookup(node, "distortion")) {
+		diag_error(ctx->diag, dsl_at(ctx, fisheye->key), "%s has both 'distortion' and 'fisheye': "
+			   "give one lens model", at);
 		return false;
 	}
 	if (dsl_lookup(node, "follow") || dsl_lookup(node, "offset"))
@@ -129,27 +136,49 @@ static struct plan_dist zero_dist(const char *at, const char *what)
 				  .stream = rng_stream_of(dsl_path(path, "%s.%s", at, what))};
 }
 
-/* distortion -> { k1?: dist, k2?: dist, p1?: dist, p2?: dist, k3?: dist }
- *               (OpenCV's coefficients, each 0 unless given) */
-static bool lower_distortion(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
-			     const char *at)
+/* The coefficients of lens model `model` into cam->distortion, in the
+ * order of `names` (five, NULL past the model's last), each 0 unless
+ * given; `keys` are the model's keys, all optional. */
+static bool lower_coefficients(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
+			       const char *at, const char *model, const char *const *names,
+			       const char *const *keys)
 {
-	static const char *const names[5] = {"k1", "k2", "p1", "p2", "k3"};
-	static const char *const keys[] = {"k1?", "k2?", "p1?", "p2?", "k3?", NULL};
 	char path[DSL_PATH_MAX], where[DSL_PATH_MAX];
-	dsl_path(where, "%s.distortion", at);
+	dsl_path(where, "%s.%s", at, model);
 	if (!dsl_want_map(ctx, node, where))
 		return false;
 	bool ok = dsl_check_keys(ctx, node, where, keys);
 	cam->distorted = true;
 	for (int i = 0; i < 5; i++) {
-		const struct node *v = dsl_lookup(node, names[i]);
-		cam->distortion[i] = zero_dist(where, names[i]);
+		const struct node *v = names[i] ? dsl_lookup(node, names[i]) : NULL;
+		cam->distortion[i] = zero_dist(where, names[i] ? names[i] : "unused");
 		if (v)
 			ok = dsl_dist(ctx, v, dsl_path(path, "%s.%s", where, names[i]), 1, RANGE_ANY,
 				      &cam->distortion[i]) && ok;
 	}
 	return ok;
+}
+
+/* distortion -> { k1?: dist, k2?: dist, p1?: dist, p2?: dist, k3?: dist }
+ *               (OpenCV's coefficients, each 0 unless given) */
+static bool lower_distortion(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
+			     const char *at)
+{
+	static const char *const names[] = {"k1", "k2", "p1", "p2", "k3"};
+	static const char *const keys[] = {"k1?", "k2?", "p1?", "p2?", "k3?", NULL};
+	return lower_coefficients(ctx, node, cam, at, "distortion", names, keys);
+}
+
+/* fisheye -> { k1?: dist, k2?: dist, k3?: dist, k4?: dist }
+ *            (cv2.fisheye's coefficients, each 0 unless given; never
+ *            with distortion) */
+static bool lower_fisheye(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
+			  const char *at)
+{
+	static const char *const names[] = {"k1", "k2", "k3", "k4", NULL};
+	static const char *const keys[] = {"k1?", "k2?", "k3?", "k4?", NULL};
+	cam->fisheye = true;
+	return lower_coefficients(ctx, node, cam, at, "fisheye", names, keys);
 }
 
 /* principal_point -> { dx?: dist, dy?: dist } (pixels from the image
@@ -216,7 +245,8 @@ static bool lower_focus(struct dsl_ctx *ctx, const struct node *node, struct pla
 }
 
 /* The lens: focal_length: dist (mm, > 0), sensor_height?: number (mm,
- * default 24), distortion?, principal_point?, aperture?, focus_distance?. */
+ * default 24), distortion? | fisheye?, principal_point?, aperture?,
+ * focus_distance?. */
 static bool lower_lens(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
 		       const char *at)
 {
@@ -232,6 +262,8 @@ static bool lower_lens(struct dsl_ctx *ctx, const struct node *node, struct plan
 	}
 	if ((v = dsl_lookup(node, "distortion")))
 		ok = lower_distortion(ctx, v, cam, at) && ok;
+	if ((v = dsl_lookup(node, "fisheye")))
+		ok = lower_fisheye(ctx, v, cam, at) && ok;
 	if ((v = dsl_lookup(node, "principal_point")))
 		ok = lower_principal_point(ctx, v, cam, at) && ok;
 	if ((v = dsl_lookup(node, "aperture")))
@@ -270,14 +302,14 @@ static bool lower_one_camera(struct dsl_ctx *ctx, const struct node *node, struc
 }
 
 /* camera -> { fov_y?: number | focal_length?: dist, sensor_height?: number,
- *             distortion?: distortion, principal_point?: principal_point,
+ *             distortion?: distortion | fisheye?: fisheye, principal_point?: principal_point,
  *             aperture?: aperture, focus_distance?: focus_distance,
  *             position: dist3 | orbit: orbit, look_at: dist3, up?: vec3, roll?: dist }
  *           (fov_y in degrees, between 0 and 180 exclusive; roll in degrees) */
 bool dsl_lower_camera(struct dsl_ctx *ctx, const struct node *node)
 {
 	static const char *const keys[] = {"fov_y?", "focal_length?", "sensor_height?", "distortion?",
-					   "principal_point?", "aperture?", "focus_distance?",
+					   "fisheye?", "principal_point?", "aperture?", "focus_distance?",
 					   "position?", "orbit?", "look_at?", "up?", "roll?", NULL};
 	if (!dsl_want_map(ctx, node, "camera"))
 		return false;
@@ -326,7 +358,7 @@ static bool lower_follow(struct dsl_ctx *ctx, const struct node *node, const str
 bool dsl_lower_cameras(struct dsl_ctx *ctx, const struct node *node)
 {
 	static const char *const keys[] = {"name", "fov_y?", "focal_length?", "sensor_height?",
-					   "distortion?", "principal_point?", "aperture?",
+					   "distortion?", "fisheye?", "principal_point?", "aperture?",
 					   "focus_distance?", "position?", "orbit?", "look_at?", "up?",
 					   "roll?", "follow?", "offset?", NULL};
 	struct plan *plan = ctx->plan;

@@ -359,8 +359,10 @@ struct plan_camera {
 	/* The lens's distortion in OpenCV's model, k1, k2, p1, p2, k3 (all
 	 * zero unless `distorted`), and the principal point's offset from the
 	 * image centre in pixels, x right and y down (zero unless
-	 * `principal_offset`). Each a dim-1 distribution. */
-	bool distorted, principal_offset;
+	 * `principal_offset`). Each a dim-1 distribution. With `fisheye`
+	 * (and `distorted`), OpenCV's fisheye model instead: k1, k2, k3, k4
+	 * and a constant 0. */
+	bool distorted, principal_offset, fisheye;
 	/* A thin lens: the aperture as an f-number (of the focal length the
 	 * field of view and sensor_mm give) or as a radius in metres, and the
 	 * distance in focus, metres along the optical axis (unless

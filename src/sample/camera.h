@@ -16,6 +16,12 @@
  * manifest gives the coefficients in OpenCV's order and its K, whose
  * principal point is cx - 0.5, cy - 0.5 in OpenCV's pixel-centre
  * convention, so cv2.undistort with them gives the pinhole image.
+ * A fisheye camera takes OpenCV's fisheye model instead (cv2.fisheye,
+ * equidistant): the ray at angle theta from the axis, towards (X, Y),
+ * is seen at
+ *     theta_d = theta (1 + k1 theta^2 + k2 theta^4 + k3 theta^6 + k4 theta^8),
+ *     (x', y') = theta_d (X, Y) / sqrt(X^2 + Y^2),
+ * with the same K, so cv2.fisheye.undistortImage gives the pinhole image.
  * A camera with an aperture is a thin lens (camera_lens_ray): its colour
  * rays leave the aperture, its ground truth stays the pinhole's. */
 #ifndef SDGC_CAMERA_H
@@ -36,6 +42,10 @@ void camera_distort(const float k[5], float x, float y, float *xd, float *yd);
  * last estimate. */
 bool camera_undistort(const float k[5], float xd, float yd, float *x, float *y);
 
+/* The fisheye ray seen at normalised point (xd, yd): theta from theta_d
+ * by Newton's method, as camera_undistort does. */
+vec3 camera_fisheye_ray(const struct frame_camera *cam, float xd, float yd);
+
 /* The unit direction, in the world, of the ray through normalised
  * undistorted point (x, y). */
 static inline vec3 camera_ray_through(const struct frame_camera *cam, float x, float y)
@@ -49,6 +59,8 @@ static inline vec3 camera_ray_through(const struct frame_camera *cam, float x, f
 static inline vec3 camera_ray(const struct frame_camera *cam, float px, float py)
 {
 	float x = (px - cam->cx) / cam->fx, y = (py - cam->cy) / cam->fy;
+	if (cam->fisheye)
+		return camera_fisheye_ray(cam, x, y);
 	if (cam->distorted)
 		camera_undistort(cam->distortion, x, y, &x, &y);
 	return camera_ray_through(cam, x, y);

@@ -29,10 +29,12 @@ struct frame_camera {
 	 * (i + 0.5, j + 0.5). */
 	float fx, fy, cx, cy;
 	int width, height;
-	/* OpenCV's lens distortion (k1, k2, p1, p2, k3; camera.h); `distorted`
-	 * when any is not zero, else the camera is an ideal pinhole. */
+	/* OpenCV's lens distortion (k1, k2, p1, p2, k3; camera.h), or with
+	 * `fisheye` its fisheye model's k1, k2, k3, k4 and a 0; `distorted`
+	 * when the lens bends rays (a fisheye always does), else the camera
+	 * is an ideal pinhole. */
 	float distortion[5];
-	bool distorted;
+	bool distorted, fisheye;
 	/* A thin lens (camera.h): the aperture's radius in metres (0: a
 	 * pinhole, everything sharp) and the distance, along the optical
 	 * axis, of the plane in focus. */

@@ -182,7 +182,8 @@ static void sample_camera(const struct plan *plan, const struct plan_camera *pc,
 		cam->cy += sample_dist(&pc->principal_y, seed, index, 0).x;
 	}
 	sample_aperture(pc, seed, index, cam);
-	cam->distorted = false;
+	cam->fisheye = pc->fisheye;
+	cam->distorted = pc->fisheye;
 	for (int i = 0; i < 5; i++) {
 		cam->distortion[i] = pc->distorted ? sample_dist(&pc->distortion[i], seed, index, 0).x : 0.0f;
 		cam->distorted = cam->distorted || cam->distortion[i] != 0.0f;

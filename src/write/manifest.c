@@ -78,8 +78,10 @@ static json_t *reals(const double *x, int n)
 
 /* The intrinsics and distortion as OpenCV takes them: K with the
  * principal point in OpenCV's convention, where pixel (i, j)'s centre is
- * at (i, j) rather than (i + 0.5, j + 0.5), and (k1, k2, p1, p2, k3), so
- * cv2.undistort(image, K, distortion) gives the pinhole image. */
+ * at (i, j) rather than (i + 0.5, j + 0.5), the model, and (k1, k2, p1,
+ * p2, k3), so cv2.undistort(image, K, distortion) gives the pinhole
+ * image; or for the fisheye model (k1, k2, k3, k4), for
+ * cv2.fisheye.undistortImage. */
 static void put_opencv(json_t *cam, const struct frame_camera *c, bool *ok)
 {
 	json_t *k = json_array();
@@ -91,10 +93,11 @@ static void put_opencv(json_t *cam, const struct frame_camera *c, bool *ok)
 	for (int i = 0; i < 3; i++)
 		append(k, reals(rows[i], 3), ok);
 	put(cam, "K", k, ok);
+	put(cam, "distortion_model", json_string(c->fisheye ? "fisheye" : "pinhole"), ok);
 	double d[5];
 	for (int i = 0; i < 5; i++)
 		d[i] = c->distortion[i];
-	put(cam, "distortion", reals(d, 5), ok);
+	put(cam, "distortion", reals(d, c->fisheye ? 4 : 5), ok);
 }
 
 static json_t *row4(double a, double b, double c, double d)

@@ -52,6 +52,10 @@ if python3_e2e.found()
   # a rendered checkerboard (OpenCV from PyPI; skipped without it).
   test('lens_distortion', python3_e2e, args: files('lens_distortion.py'), env: test_env,
     depends: sdgc_exe, timeout: 120)
+  # OpenCV's fisheye model against cv2.fisheye's own undistortion and
+  # projection of the same checkerboard (skipped without OpenCV).
+  test('lens_fisheye', python3_e2e, args: files('lens_fisheye.py'), env: test_env,
+    depends: sdgc_exe, timeout: 120)
   # A lens focused on a named object: the manifest's focus distance is
   # that object's centre's depth each frame, the default where it is absent.
   test('lens_focus', python3_e2e, args: files('lens_focus.py'), env: test_env,
