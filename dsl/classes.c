@@ -7,7 +7,10 @@
  * same ids: the file is parsed like the scene, and its errors name its own
  * lines. annotate names the classes that are labelled; every other class
  * is written as background, which is applied once the whole scene is
- * lowered. */
+ * lowered. A class marked `distractor` is the other way of leaving
+ * things out: its pixels keep its id in the masks, so a model can still
+ * be taught what they are, and only the lists of objects to find (COCO's
+ * categories and annotations) go without it. */
 #include "lower.h"
 
 #include <string.h>
@@ -26,11 +29,21 @@ static bool require_class(struct dsl_ctx *ctx, const struct node *node, const ch
 	return false;
 }
 
-/* class -> id | { id: id, color?: [r, g, b] }   (id 0..65535; color sRGB, each 0..1) */
+/* distractor?: bool, in a class's mapping or classes.json entry */
+static bool lower_distractor(struct dsl_ctx *ctx, const struct node *value, const char *path,
+			     struct plan_class *c)
+{
+	char sub[DSL_PATH_MAX];
+	const struct node *v = dsl_lookup(value, "distractor");
+	return !v || dsl_bool(ctx, v, dsl_path(sub, "%s.distractor", path), &c->distractor);
+}
+
+/* class -> id | { id: id, color?: [r, g, b], distractor?: bool }
+ * (id 0..65535; color sRGB, each 0..1) */
 static bool lower_class_value(struct dsl_ctx *ctx, const struct node *value, const char *path,
 			      struct plan_class *c, int *id)
 {
-	static const char *const keys[] = {"id", "color?", NULL};
+	static const char *const keys[] = {"id", "color?", "distractor?", NULL};
 	const struct range ids = RANGE_CLOSED(0, 65535);
 	char sub[DSL_PATH_MAX];
 	if (value->kind != NODE_MAP)
@@ -41,17 +54,18 @@ static bool lower_class_value(struct dsl_ctx *ctx, const struct node *value, con
 		c->has_color = true;
 		ok = dsl_vec3(ctx, v, dsl_path(sub, "%s.color", path), RANGE_CLOSED(0, 1), &c->color) && ok;
 	}
+	ok = lower_distractor(ctx, value, path, c) && ok;
 	v = dsl_lookup(value, "id");
 	return v && dsl_int(ctx, v, dsl_path(sub, "%s.id", path), ids, id) && ok;
 }
 
-/* A classes.json entry -> { name: name, id: id, color?: [r, g, b] }
+/* A classes.json entry -> { name: name, id: id, color?: [r, g, b], distractor?: bool }
  * (color 8-bit sRGB, each 0..255, as write_classes_json gives it; kept as
  * the 0..1 colour that writes back the same integers). */
 static bool lower_json_class(struct dsl_ctx *ctx, const struct node *entry, const char *path,
 			     struct plan_class *c, int *id)
 {
-	static const char *const entry_keys[] = {"name", "id", "color?", NULL};
+	static const char *const entry_keys[] = {"name", "id", "color?", "distractor?", NULL};
 	char sub[DSL_PATH_MAX];
 	if (!dsl_want_map(ctx, entry, path))
 		return false;
@@ -62,6 +76,7 @@ static bool lower_json_class(struct dsl_ctx *ctx, const struct node *entry, cons
 		ok = dsl_vec3(ctx, v, dsl_path(sub, "%s.color", path), RANGE_CLOSED(0, 255), &c->color) && ok;
 		c->color = v3_scale(c->color, 1.0f / 255.0f);
 	}
+	ok = lower_distractor(ctx, entry, path, c) && ok;
 	v = dsl_lookup(entry, "id");
 	return v && dsl_int(ctx, v, dsl_path(sub, "%s.id", path), RANGE_CLOSED(0, 65535), id) && ok;
 }

@@ -7,6 +7,9 @@
  * table's own ids, and one annotation per visible object instance: its
  * segmentation as COCO run-length encoding of the instance mask, its area
  * (the mask's pixel count), its bbox [x, y, width, height] and iscrowd 0.
+ * A class classes.json marks "distractor" (clutter the scene keeps in its
+ * masks but does not ask a detector to find) is neither a category nor
+ * annotated, unless --distractors asks for it.
  *
  * COCO's RLE runs over the mask in column-major order (down each column,
  * left to right), starting with a run of zeros, and its compressed form
@@ -31,6 +34,7 @@ static const char usage[] =
 	"  --train F, --val F, --test F   the split's fractions (default 0.8 0.1 0.1),\n"
 	"                      as for sdgc-split\n"
 	"  -b, --background    annotate background objects too (category 'background')\n"
+	"  -d, --distractors   annotate distractor classes too (as classes.json marks them)\n"
 	"      --version       print the version and exit\n"
 	"  -h, --help          print this help and exit\n";
 
@@ -38,7 +42,7 @@ struct options {
 	const char *dataset, *output;
 	enum tool_split split; /* TOOL_SPLITS: every frame */
 	struct tool_splitter splitter;
-	bool background;
+	bool background, distractors;
 };
 
 /* ---- Run-length encoding ------------------------------------------------- */
@@ -92,12 +96,20 @@ static char *rle_string(const uint32_t *counts, size_t n)
 
 /* ---- The JSON ---------------------------------------------------------------- */
 
-static json_t *categories(const struct tool_classes *classes, bool background)
+/* Is class `id` a category of the file these options ask for? */
+static bool category_wanted(const struct options *o, const struct tool_classes *classes, int id)
+{
+	if (id == classes->unlabeled || (!o->background && id == classes->background))
+		return false;
+	return o->distractors || !tool_class_is_distractor(classes, id);
+}
+
+static json_t *categories(const struct tool_classes *classes, const struct options *o)
 {
 	json_t *list = json_array();
 	for (size_t i = 0; i < classes->count; i++) {
 		int id = classes->items[i].id;
-		if (id == classes->unlabeled || (!background && id == classes->background))
+		if (!category_wanted(o, classes, id))
 			continue;
 		json_array_append_new(list, json_pack("{s:i,s:s,s:s}", "id", id, "name",
 						      classes->items[i].name, "supercategory", "sdgc"));
@@ -129,9 +141,7 @@ static json_t *annotation(const uint16_t *mask, int width, int height, const str
 static bool wanted(const struct options *o, const struct tool_classes *classes,
 		   const struct tool_instance *in)
 {
-	if (in->pixels <= 0 || !in->has_bbox || in->class_id == classes->unlabeled)
-		return false;
-	return o->background || in->class_id != classes->background;
+	return in->pixels > 0 && in->has_bbox && category_wanted(o, classes, in->class_id);
 }
 
 /* One frame: its image entry and the annotations of its instances. */
@@ -189,7 +199,7 @@ static json_t *build(const struct tool_dataset *ds, const struct options *o)
 	}
 	return json_pack("{s:{s:s,s:s},s:[],s:o,s:o,s:o}", "info", "description",
 			 "sdgc synthetic dataset", "version", SDGC_VERSION, "licenses", "images", images,
-			 "annotations", annotations, "categories", categories(&ds->classes, o->background));
+			 "annotations", annotations, "categories", categories(&ds->classes, o));
 }
 
 /* ---- Main ---------------------------------------------------------------------- */
@@ -201,6 +211,7 @@ static int parse_options(int argc, char **argv, struct options *o)
 		{"split", required_argument, NULL, 's'},
 		TOOL_SPLIT_OPTIONS,
 		{"background", no_argument, NULL, 'b'},
+		{"distractors", no_argument, NULL, 'd'},
 		CLI_VERSION_OPTION,
 		{"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0}};
@@ -208,7 +219,7 @@ static int parse_options(int argc, char **argv, struct options *o)
 	tool_splitter_init(&o->splitter);
 	int c;
 	opterr = 0;
-	while ((c = getopt_long(argc, argv, ":o:s:bh", longs, NULL)) != -1) {
+	while ((c = getopt_long(argc, argv, ":o:s:bdh", longs, NULL)) != -1) {
 		switch (c) {
 		case 'o': o->output = optarg; break;
 		case 's':
@@ -220,6 +231,7 @@ static int parse_options(int argc, char **argv, struct options *o)
 			if (!tool_splitter_option(&o->splitter, c - TOOL_OPT_TRAIN, optarg)) return TOOL_USAGE;
 			break;
 		case 'b': o->background = true; break;
+		case 'd': o->distractors = true; break;
 		case 'h': return tool_help(usage);
 		case CLI_OPT_VERSION: return tool_version();
 		default: return tool_bad_option(c, argv);

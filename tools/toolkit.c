@@ -173,7 +173,8 @@ bool tool_classes_load(struct tool_classes *classes, const char *path)
 			break;
 		}
 		struct tool_class *c = &classes->items[classes->count++];
-		*c = (struct tool_class){strdup(name), (int)json_integer_value(id), false, {0, 0, 0}};
+		*c = (struct tool_class){strdup(name), (int)json_integer_value(id), false, {0, 0, 0},
+					 json_is_true(json_object_get(entry, "distractor"))};
 		if (!read_color(json_object_get(entry, "color"), c)) {
 			ok = tool_error(TOOL_DATAERR, path, "class '%s' has a \"color\" that is not [r, g, b] in 0..255",
 					name);
@@ -207,6 +208,14 @@ const char *tool_class_name(const struct tool_classes *classes, int id)
 bool tool_class_is_object(const struct tool_classes *classes, int id)
 {
 	return id != classes->background && id != classes->unlabeled;
+}
+
+bool tool_class_is_distractor(const struct tool_classes *classes, int id)
+{
+	for (size_t i = 0; i < classes->count; i++)
+		if (classes->items[i].id == id)
+			return classes->items[i].distractor;
+	return false;
 }
 
 /* ---- frames.jsonl -------------------------------------------------------- */

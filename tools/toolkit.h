@@ -66,6 +66,7 @@ struct tool_class {
 	int id;
 	bool has_color;   /* the scene's preview colour, "color": [r, g, b] */
 	uint8_t color[3];
+	bool distractor;  /* "distractor": true: in the masks, not an object to find */
 };
 
 struct tool_classes {
@@ -82,6 +83,8 @@ const char *tool_class_name(const struct tool_classes *classes, int id);
 /* Object classes: everything but background and unlabeled, which are not
  * things a detector is asked to find. */
 bool tool_class_is_object(const struct tool_classes *classes, int id);
+/* Is class `id` marked "distractor" in classes.json? */
+bool tool_class_is_distractor(const struct tool_classes *classes, int id);
 
 /* ---- The dataset (a folder with classes.json and frames.jsonl) ------------ */
 

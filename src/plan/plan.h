@@ -72,6 +72,9 @@ struct plan_class {
 	uint16_t id;
 	bool annotated;   /* listed by `annotate` (or no filter): others are
 	                     folded into background when the scene is compiled */
+	bool distractor;  /* in the masks under its own id, but not an object
+	                     to find: classes.json says so, and the tools that
+	                     list objects (sdgc-coco) leave it out */
 	bool has_color;   /* a preview colour for masks, sRGB 0..1 */
 	vec3 color;
 };

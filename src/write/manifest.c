@@ -161,7 +161,8 @@ static json_t *color_json(vec3 c)
  * A class that declares a preview colour carries it, "color": [r, g, b]
  * in 8-bit sRGB, for the viewers and tools that colour masks; the others
  * have none, and each tool keeps its own default for them, so a scene
- * without colours gives the classes.json it always gave. */
+ * without colours gives the classes.json it always gave. A distractor
+ * class says so, "distractor": true, and the others say nothing. */
 char *write_classes_json(const struct plan *plan)
 {
 	json_t *root = json_object(), *classes = json_array();
@@ -176,6 +177,8 @@ char *write_classes_json(const struct plan *plan)
 		put(entry, "id", json_integer(plan->classes[c].id), &ok);
 		if (plan->classes[c].has_color)
 			put(entry, "color", color_json(plan->classes[c].color), &ok);
+		if (plan->classes[c].distractor)
+			put(entry, "distractor", json_true(), &ok);
 		append(classes, entry, &ok);
 	}
 	if (!ok) {

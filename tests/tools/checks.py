@@ -9,6 +9,10 @@ with, where those are installed.
                       with pycocotools' own, category ids are the class
                       table's. test_tools.c checks the RLE with a decoder of
                       its own; this is the second opinion.
+  checks.py coco-distractors  the same with the office's props marked
+                      distractor: classes.json marks them, the masks keep
+                      their id, and the file lists them (categories and
+                      annotations) only with --distractors.
   checks.py chromium  sdgc-report's page in headless Chromium (Debian's
                       chromium): no console messages, and the screenshot
                       shows the charts (the histogram blue and the class
@@ -90,10 +94,10 @@ def read_ids(path):
     return np.frombuffer(b"".join(rows), dtype=dtype).reshape(height, width).astype(np.int64)
 
 
-def render(root):
+def render(root, changes=()):
     source = os.environ.get("SDGC_SOURCE_ROOT", ".")
     scene = open(os.path.join(source, "examples/office/scene.yaml")).read()
-    for old, new in (("resolution: [512, 512]", "resolution: [32, 32]"), ("subframes: 25", "subframes: 1")):
+    for old, new in (("resolution: [512, 512]", "resolution: [32, 32]"), ("subframes: 25", "subframes: 1")) + changes:
         assert old in scene, "the office example changed: update this test"
         scene = scene.replace(old, new)
     path = os.path.join(root, "office.yaml")
@@ -104,21 +108,28 @@ def render(root):
     return dataset
 
 
-def pycocotools_sees_the_instance_masks(root):
+def import_pycocotools():
     try:
         import numpy as np
         from pycocotools import mask as mask_utils
         from pycocotools.coco import COCO
     except ImportError as error:
         skip(f"pycocotools is not installed ({error}); `pip install pycocotools` to run this check")
+    return np, mask_utils, COCO
+
+
+def check_coco(root, dataset, options, left_out):
+    """sdgc-coco's file with these options, as pycocotools loads it: its
+    categories are the table's classes less `left_out` ids, and it has
+    one annotation, equal to its instance mask, for each visible instance
+    of those classes, and no other."""
+    np, mask_utils, COCO = import_pycocotools()
     tools = os.environ["SDGC_TOOLS"]
-    dataset = render(root)
     out = os.path.join(root, "coco.json")
-    subprocess.run([os.path.join(tools, "sdgc-coco"), "-o", out, dataset], check=True)
+    subprocess.run([os.path.join(tools, "sdgc-coco"), "-o", out] + options + [dataset], check=True)
     coco = COCO(out)
     table = json.load(open(os.path.join(dataset, "classes.json")))
-    not_categories = {table["background"], table["unlabeled"]}
-    expected = {c["id"]: c["name"] for c in table["classes"] if c["id"] not in not_categories}
+    expected = {c["id"]: c["name"] for c in table["classes"] if c["id"] not in left_out}
     got = {c["id"]: c["name"] for c in coco.loadCats(coco.getCatIds())}
     assert got == expected, (got, expected)
 
@@ -127,7 +138,7 @@ def pycocotools_sees_the_instance_masks(root):
         frame = json.loads(line)
         frames[frame["index"]] = frame
     objects = sum(1 for f in frames.values() for i in f["instances"]
-                  if i["pixels"] > 0 and i["class_id"] not in not_categories)
+                  if i["pixels"] > 0 and i["class_id"] not in left_out)
     checked = 0
     for image_id in coco.getImgIds():
         frame = frames[image_id]
@@ -143,7 +154,39 @@ def pycocotools_sees_the_instance_masks(root):
             assert list(mask_utils.toBbox(rle)) == ann["bbox"], (mask_utils.toBbox(rle), ann["bbox"])
             checked += 1
     assert checked == objects > 0, (checked, objects)
-    print(f"pycocotools: {checked} annotations in {len(coco.getImgIds())} images match the instance masks")
+    print(f"pycocotools: {checked} annotations in {len(coco.getImgIds())} images match the instance masks "
+          f"({' '.join(options) or 'no options'})")
+    return checked
+
+
+def pycocotools_sees_the_instance_masks(root):
+    import_pycocotools()
+    dataset = render(root)
+    table = json.load(open(os.path.join(dataset, "classes.json")))
+    check_coco(root, dataset, [], {table["background"], table["unlabeled"]})
+
+
+def distractors_are_left_out_unless_asked_for(root):
+    """The office's props marked distractor: classes.json says so, the
+    masks keep their id, and sdgc-coco lists them only with
+    --distractors."""
+    import_pycocotools()
+    dataset = render(root, (("props: 2", "props: {id: 2, distractor: true}"),))
+    table = json.load(open(os.path.join(dataset, "classes.json")))
+    marked = {c["id"] for c in table["classes"] if c.get("distractor")}
+    assert marked == {2} and all(c.get("distractor") in (None, True) for c in table["classes"]), table
+    props = 0
+    for line in open(os.path.join(dataset, "frames.jsonl")):
+        frame = json.loads(line)
+        semantic = read_ids(os.path.join(dataset, frame["files"]["semantic"]))
+        shown = sum(i["pixels"] for i in frame["instances"] if i["class_id"] == 2)
+        assert (semantic == 2).sum() == shown
+        props += shown
+    assert props > 0, "no prop in view: the masks show nothing to leave out"
+    not_objects = {table["background"], table["unlabeled"]}
+    tables_only = check_coco(root, dataset, [], not_objects | {2})
+    everything = check_coco(root, dataset, ["--distractors"], not_objects)
+    assert everything > tables_only, (everything, tables_only)
 
 
 def colour_pixels(path, colour):
@@ -182,6 +225,7 @@ def chromium_shows_the_report_without_errors(root):
 
 def main():
     checks = {"coco": pycocotools_sees_the_instance_masks,
+              "coco-distractors": distractors_are_left_out_unless_asked_for,
               "chromium": chromium_shows_the_report_without_errors}
     if len(sys.argv) != 2 or sys.argv[1] not in checks:
         print(f"usage: checks.py {'|'.join(checks)}", file=sys.stderr)

@@ -50,7 +50,7 @@ if python3.found()
   # sdgc-preview draws escaped rays as no depth from an EXR and a PNG alike.
   test('tools_preview_depth', find_program('test_preview_depth.sh'), env: tools_env,
     depends: tool_exes, timeout: 120)
-  foreach check : ['coco', 'chromium']
+  foreach check : ['coco', 'coco-distractors', 'chromium']
     test('tools_' + check, python3,
       args: [files('checks.py'), check],
       env: tools_env, depends: tool_exes, timeout: 120)
