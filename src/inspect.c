@@ -200,8 +200,9 @@ struct memory_estimate inspect_estimate_memory(const struct plan *plan, int slot
 		.instances = instance_bytes(plan, slots),
 		.frames = pixels * 35.0 * slots,
 		.threads = (double)render_threads_bytes(threads),
+		.sky = (double)render_dome_maps_bytes(plan),
 	};
-	m.total = m.program + m.meshes + m.instances + m.frames + m.threads;
+	m.total = m.program + m.meshes + m.instances + m.frames + m.threads + m.sky;
 	return m;
 }
 
@@ -223,9 +224,9 @@ void inspect_print_summary(FILE *out, const struct plan *plan, int slots, int th
 		cli_plural(r->max_bounces, "bounce", "bounces"));
 	struct memory_estimate m = inspect_estimate_memory(plan, slots, threads);
 	fprintf(out, "estimated memory: %.1f MiB (program %.1f MiB, meshes %.1f MiB, instances %.1f "
-		"MiB, %d frame slots %.1f MiB, render threads %.1f MiB)\n", m.total / 1048576.0,
-		m.program / 1048576.0, m.meshes / 1048576.0, m.instances / 1048576.0, slots,
-		m.frames / 1048576.0, m.threads / 1048576.0);
+		"MiB, %d frame slots %.1f MiB, render threads %.1f MiB, sky tables %.1f MiB)\n",
+		m.total / 1048576.0, m.program / 1048576.0, m.meshes / 1048576.0, m.instances / 1048576.0,
+		slots, m.frames / 1048576.0, m.threads / 1048576.0, m.sky / 1048576.0);
 	fprintf(out, "outputs: %s/ ->", plan->output.folder);
 	for (int k = 0; k < PLAN_OUT_COUNT; k++)
 		if (plan->output.enabled[k])

@@ -22,7 +22,7 @@ void inspect_print_summary(FILE *out, const struct plan *plan, int slots, int th
  * threads' paths in flight. --max-memory is checked against it after the
  * scene is compiled and before anything else is built. */
 struct memory_estimate {
-	double program, meshes, instances, frames, threads, total;
+	double program, meshes, instances, frames, threads, sky, total;
 };
 struct memory_estimate inspect_estimate_memory(const struct plan *plan, int slots, int threads);
 

@@ -298,11 +298,11 @@ static bool fits_in_memory(const struct run_options *opt, const struct plan *pla
 	if (limit <= 0 || need.total <= limit)
 		return true;
 	fprintf(stderr, "sdgc: %s: the run needs about %.0f MiB (program %.0f MiB, meshes %.0f MiB, "
-		"instances %.0f MiB, %d frame slots %.0f MiB, render threads %.0f MiB; see --check), "
-		"more than the %.0f MiB of --max-memory: lower render.resolution or the number of "
-		"objects, or raise --max-memory\n", opt->scene_path, need.total / 1048576.0,
+		"instances %.0f MiB, %d frame slots %.0f MiB, render threads %.0f MiB, sky tables %.0f MiB; "
+		"see --check), more than the %.0f MiB of --max-memory: lower render.resolution or the "
+		"number of objects, or raise --max-memory\n", opt->scene_path, need.total / 1048576.0,
 		need.program / 1048576.0, need.meshes / 1048576.0, need.instances / 1048576.0, slots,
-		need.frames / 1048576.0, need.threads / 1048576.0, limit / 1048576.0);
+		need.frames / 1048576.0, need.threads / 1048576.0, need.sky / 1048576.0, limit / 1048576.0);
 	return false;
 }
 

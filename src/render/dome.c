@@ -9,7 +9,9 @@
  * the sphere), by a marginal CDF over rows and a conditional one within
  * the row, and then a point uniformly inside it. The solid-angle pdf is
  *     p(texel) * width * height / (2 pi^2 sin theta).
- * The tables are built once per run, when the render scene is created. */
+ * The tables are built once per run, when the render scene is created,
+ * for every image of the dome's set, and --check counts them
+ * (render_dome_maps_bytes). */
 #include "render_internal.h"
 
 #include <math.h>
@@ -22,14 +24,39 @@ static float luminance(const float *rgb)
 	return 0.2126f * rgb[0] + 0.7152f * rgb[1] + 0.0722f * rgb[2];
 }
 
+/* The three tables' lengths in floats: the marginal CDF over the rows
+ * (h + 1), each row's conditional CDF (w + 1 each) and each row's weight. */
+static size_t marginal_floats(int h)
+{
+	return (size_t)h + 1;
+}
+
+static size_t conditional_floats(int w, int h)
+{
+	return (size_t)h * ((size_t)w + 1);
+}
+
+size_t render_dome_map_bytes(int width, int height)
+{
+	return (marginal_floats(height) + conditional_floats(width, height) + (size_t)height) * sizeof(float);
+}
+
+size_t render_dome_maps_bytes(const struct plan *plan)
+{
+	size_t bytes = 0;
+	for (int d = 0; plan->has_dome && d < plan->dome.image.count; d++)
+		bytes += render_dome_map_bytes(plan->dome.image.items[d]->width, plan->dome.image.items[d]->height);
+	return bytes;
+}
+
 bool render_dome_map_init(struct render_dome_map *map, const struct plan_texture *image)
 {
 	*map = (struct render_dome_map){0};
 	if (!image)
 		return true;
 	int w = image->width, h = image->height;
-	map->marginal = malloc((size_t)(h + 1) * sizeof(float));
-	map->conditional = malloc((size_t)h * (size_t)(w + 1) * sizeof(float));
+	map->marginal = malloc(marginal_floats(h) * sizeof(float));
+	map->conditional = malloc(conditional_floats(w, h) * sizeof(float));
 	map->row_weight = malloc((size_t)h * sizeof(float));
 	if (!map->marginal || !map->conditional || !map->row_weight) {
 		render_dome_map_finish(map);

@@ -39,6 +39,14 @@ void render_scene_destroy(struct render_scene *scene);
  * 0 or less: one per core), for the estimate of --check. */
 size_t render_threads_bytes(int threads);
 
+/* The bytes of the importance-sampling tables of a width x height dome
+ * image (dome.c), for the estimate of --check. */
+size_t render_dome_map_bytes(int width, int height);
+
+/* The tables of every image the plan's dome may draw: one per entry of
+ * its set, as the render scene builds them all before the first frame. */
+size_t render_dome_maps_bytes(const struct plan *plan);
+
 /* Where the last frame's render time went (render_timing.h). */
 const struct render_timing *render_last_timing(const struct render_scene *scene);
 

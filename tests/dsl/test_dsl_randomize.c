@@ -6,7 +6,8 @@
  * the plan against what the same scene written inline gives, or the exact
  * error, naming the file, line and column where the mistake is; what is
  * drawn from a set is counted over many sampled frames against its
- * weights. */
+ * weights; the memory --check estimates for a sky's sampling tables is
+ * checked against their exact size. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -25,6 +26,7 @@
 #include "capture.h"
 #include "dsl.h"
 #include "image_io.h"
+#include "inspect.h"
 #include "rng.h"
 #include "sample.h"
 #include "test_files.h"
@@ -281,6 +283,38 @@ static void texture_set_errors_say_what_is_wrong(void **state)
 			   "scene.yaml:3:55: error: materials.m.texture.choice is empty");
 }
 
+/* --check's estimate holds the dome's sampling tables, one for each image
+ * of its set: (h + 1) + h (w + 1) + h floats for a w x h image, so the
+ * estimate grows with the sky by exactly its table's size, and a sky of
+ * one colour adds nothing. */
+static double sky_bytes(const char *dome)
+{
+	char text[512];
+	snprintf(text, sizeof text, "classes: {background: 0, unlabeled: 255}\n" CAMERA "lights: [{dome: %s}]\n",
+		 dome);
+	struct plan *plan = must_compile_in_dir(text);
+	struct memory_estimate m = inspect_estimate_memory(plan, 4, 2);
+	assert_float_equal(m.total, m.program + m.meshes + m.instances + m.frames + m.threads + m.sky, 0.5);
+	plan_destroy(plan);
+	return m.sky;
+}
+
+static void memory_estimate_counts_every_sky_table(void **state)
+{
+	(void)state;
+	put_folder("tables");
+	put_image("tables/small.png", IMAGE_PNG, 4, 2, 100);
+	put_image("tables/large.png", IMAGE_PNG, 8, 8, 100);
+	const double small = 4 * (3 + 2 * 5 + 2), large = 4 * (9 + 8 * 9 + 8);
+	assert_float_equal(sky_bytes("{radiance: 1}"), 0, 0);
+	assert_float_equal(sky_bytes("{radiance: 1, image: tables/small.png}"), small, 0);
+	assert_float_equal(sky_bytes("{radiance: 1, image: tables/large.png}"), large, 0);
+	assert_float_equal(sky_bytes("{radiance: 1, image: tables}"), small + large, 0);
+	/* a choice builds a table for each of its entries, as the renderer does */
+	assert_float_equal(sky_bytes("{radiance: 1, image: {choice: [tables/large.png, tables/large.png]}}"),
+			   2 * large, 0);
+}
+
 /* A dome's image may be a folder, sorted, with equal weights, each image
  * loaded once with the materials' (a texture naming one of them shares
  * it); with a choice, each frame draws its sky from the dome's own stream
@@ -407,6 +441,7 @@ int main(void)
 		cmocka_unit_test(texture_choice_draws_each_instance_by_its_weights),
 		cmocka_unit_test(texture_set_errors_say_what_is_wrong),
 		cmocka_unit_test(dome_image_set_is_drawn_per_frame_by_its_weights),
+		cmocka_unit_test(memory_estimate_counts_every_sky_table),
 		cmocka_unit_test(material_library_draws_a_member_per_instance),
 		cmocka_unit_test(material_library_errors_name_the_file),
 	};
