@@ -183,7 +183,7 @@ static bool lower_rgb_file(struct dsl_ctx *ctx, const struct node *node, struct 
 
 /* depth -> exr | png | tiff | npy | { format: ... }
  *          (exr, tiff, npy: float32 metres; png: 16-bit millimetres, 0 where rays escaped)
- * normal -> exr | png | { format: exr | png }
+ * normal's format -> exr | png
  *          (exr: float camera-space vectors; png: 8-bit (n + 1) / 2, 0 where rays escaped)
  * `formats` are the words, `files` the formats they stand for. */
 static bool lower_file_format(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out,
@@ -205,6 +205,32 @@ static bool lower_file_format(struct dsl_ctx *ctx, const struct node *node, stru
 	if (f >= 0)
 		out->format[kind] = files[f];
 	return f >= 0 && ok;
+}
+
+/* normal -> exr | png | { format?: exr | png, surface?: geometric | shading }
+ *           (surface: which normal the image holds; default geometric) */
+static bool lower_normal_file(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out)
+{
+	static const char *const formats[] = {"exr", "png", NULL};
+	static const enum plan_file_format files[] = {PLAN_FILE_EXR, PLAN_FILE_PNG};
+	static const char *const surfaces[] = {"geometric", "shading", NULL};
+	static const char *const keys[] = {"format?", "surface?", NULL};
+	const char *listed = "normals are written as exr (float) or png (8-bit, (n + 1) / 2)";
+	if (node->kind == NODE_SCALAR)
+		return lower_file_format(ctx, node, out, PLAN_OUT_NORMAL, "output.normal", formats, files, listed);
+	if (!dsl_want_map(ctx, node, "output.normal"))
+		return false;
+	bool ok = dsl_check_keys(ctx, node, "output.normal", keys);
+	const struct node *v;
+	if ((v = dsl_lookup(node, "format")))
+		ok = lower_file_format(ctx, v, out, PLAN_OUT_NORMAL, "output.normal", formats, files, listed) && ok;
+	if ((v = dsl_lookup(node, "surface"))) {
+		int surface = lower_choice(ctx, v, "output.normal surface", surfaces,
+					   "the normal image holds the geometric normal or the shading one");
+		out->shading_normals = surface == 1;
+		ok = surface >= 0 && ok;
+	}
+	return ok;
 }
 
 /* Is `real`, a resolved path, the folder `top` or below it? */
@@ -271,8 +297,6 @@ bool dsl_lower_output(struct dsl_ctx *ctx, const struct node *node)
 	static const char *const depth_formats[] = {"exr", "png", "tiff", "npy", NULL};
 	static const enum plan_file_format depth_files[] = {PLAN_FILE_EXR, PLAN_FILE_PNG, PLAN_FILE_TIFF,
 							    PLAN_FILE_NPY};
-	static const char *const normal_formats[] = {"exr", "png", NULL};
-	static const enum plan_file_format normal_files[] = {PLAN_FILE_EXR, PLAN_FILE_PNG};
 	struct plan_output *out = &ctx->plan->output;
 	const struct node *v;
 	if (!dsl_want_map(ctx, node, "output"))
@@ -289,8 +313,6 @@ bool dsl_lower_output(struct dsl_ctx *ctx, const struct node *node)
 				       "depth is written as exr, tiff or npy (float metres) or png "
 				       "(16-bit millimetres)") && ok;
 	if ((v = dsl_lookup(node, "normal")))
-		ok = lower_file_format(ctx, v, out, PLAN_OUT_NORMAL, "output.normal", normal_formats,
-				       normal_files, "normals are written as exr (float) or png (8-bit, "
-				       "(n + 1) / 2)") && ok;
+		ok = lower_normal_file(ctx, v, out) && ok;
 	return ok;
 }

@@ -425,6 +425,10 @@ struct plan_output {
 	 * "output.rgb.quality"; default 95 */
 	struct plan_dist jpeg_quality;
 	bool exr_half;       /* rgb EXR as half floats; default float */
+	/* The normal output holds the shading normal (interpolated from a
+	 * mesh's vertex normals, bent by a normal map), not the geometric
+	 * one, the default (docs/design.md, decision 19). */
+	bool shading_normals;
 };
 
 /* ---- Visibility ---------------------------------------------------------- */

@@ -4,7 +4,7 @@
  * Per pixel: the closest hit's instance id and class id, its depth along
  * the optical axis, and its geometric normal in camera space (OpenGL
  * convention: +X right, +Y up, +Z towards the camera, turned to face the
- * camera). A ray that escapes is `unlabeled`, instance 0, depth +inf and
+ * camera), or, when the scene asks, the normal it is shaded with. A ray that escapes is `unlabeled`, instance 0, depth +inf and
  * normal (0, 0, 0).
  *
  * Per instance, once the masks are done:
@@ -16,6 +16,7 @@
  *     pixels inside its projected 3D box can be covered, so only those are
  *     traced (all of them when a corner is behind the camera). */
 #include "render_internal.h"
+#include "paths.h"
 
 #include <math.h>
 
@@ -39,6 +40,10 @@ static void store(const struct render_ctx *ctx, size_t i, vec3 dir, const struct
 	/* Depth is the distance along the optical axis, not along the ray. */
 	slot->depth[i] = hit->t * -v3_dot(dir, cam->back);
 	vec3 n = v3_dot(hit->normal, dir) < 0.0f ? hit->normal : v3_scale(hit->normal, -1.0f);
+	if (ctx->plan->output.shading_normals && !ctx->looks[hit->instance].plain) {
+		struct render_bsdf unused;
+		surface_shade(ctx, hit, v3_add(cam->position, v3_scale(dir, hit->t)), n, &unused, &n);
+	}
 	normal[0] = v3_dot(n, cam->right);
 	normal[1] = v3_dot(n, cam->true_up);
 	normal[2] = v3_dot(n, cam->back);

@@ -18,7 +18,8 @@
  * A metallic-roughness map of (g, b) with its material's factors left at
  * 1 is the material of roughness g and metallic b: the same picture
  * within rounding, and unlike the one of another roughness. The labels
- * do not see the maps: the normal image is the geometric one. */
+ * do not see the maps: the normal image is the geometric one, unless the
+ * scene asks for the shading normals, which are then the tilted ones. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -196,6 +197,47 @@ static void maps_leave_the_ground_truth_normals_geometric(void **state)
 	plan_destroy(mapped_plan);
 }
 
+/* The floor's truth normals with `output` (an output section) and
+ * material keys `keys`, into normals[3 n]. */
+static void floor_truth_normals(const char *output, const char *keys, float *normals, size_t n)
+{
+	char text[2048];
+	double across = sin(40 * DEG);
+	int len = snprintf(text, sizeof text, floor_scene, keys, across, cos(40 * DEG), 0.0);
+	snprintf(text + len, sizeof text - (size_t)len, "%s", output);
+	struct plan *plan;
+	struct slot slot;
+	harness_render("maps.yaml", text, &plan, &slot);
+	assert_int_equal((size_t)slot.width * (size_t)slot.height, n);
+	memcpy(normals, slot.normal, 3 * n * sizeof *normals);
+	slot_finish(&slot);
+	plan_destroy(plan);
+}
+
+static void shading_normals_are_the_mapped_ones_only_when_asked(void **state)
+{
+	(void)state;
+	enum { N = 16 * 16 };
+	static float plain[3 * N], asked[3 * N], geometric[3 * N], plain_asked[3 * N];
+	write_tilt("towards_u.exr", IMAGE_EXR, 0, 20);
+	char keys[512];
+	snprintf(keys, sizeof keys, ", normal_map: %s/towards_u.exr", harness_folder);
+	floor_truth_normals("", "", plain, N);
+	floor_truth_normals("output: {normal: {surface: geometric}}\n", keys, geometric, N);
+	floor_truth_normals("output: {normal: {surface: shading}}\n", keys, asked, N);
+	floor_truth_normals("output: {normal: {surface: shading}}\n", "", plain_asked, N);
+	assert_memory_equal(plain, geometric, sizeof plain);
+	assert_memory_equal(plain, plain_asked, sizeof plain);
+	/* Tilted 20 degrees towards +u, world +X: the camera looks down with
+	 * +X to its right, so in camera space (sin 20, 0, cos 20). */
+	for (int i = 0; i < N; i++) {
+		const float *n = asked + 3 * i;
+		if (fabs(n[0] - sin(20 * DEG)) > 1e-5 || fabs(n[1]) > 1e-5 || fabs(n[2] - cos(20 * DEG)) > 1e-5)
+			fail_msg("pixel %d: shading normal (%.6f, %.6f, %.6f), want (%.6f, 0, %.6f)", i, n[0], n[1],
+				 n[2], sin(20 * DEG), cos(20 * DEG));
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -203,6 +245,7 @@ int main(void)
 		cmocka_unit_test(normal_map_texels_are_numbers_not_srgb),
 		cmocka_unit_test(metallic_roughness_map_multiplies_roughness_and_metallic),
 		cmocka_unit_test(maps_leave_the_ground_truth_normals_geometric),
+		cmocka_unit_test(shading_normals_are_the_mapped_ones_only_when_asked),
 	};
 	return cmocka_run_group_tests(tests, harness_make_folder, harness_remove_folder);
 }
