@@ -6,9 +6,9 @@
 # drawn per frame here, so a model learns to ignore them:
 #
 #   - a 35 to 50 mm lens on a full-frame sensor at f/1.8 to f/8, seen low
-#     over the table top and focused on the
-#     point it looks at: the props there are sharp, the wall behind and
-#     the props in front blur (a thin lens, sdgc-scene(5));
+#     over the table top and focused on the desk lamp wherever the
+#     camera stands: the lamp is sharp, the wall behind and the props
+#     nearer or farther blur (a thin lens, sdgc-scene(5));
 #   - OpenCV's distortion model, a little barrel and a principal point a
 #     few pixels off the centre, which the manifest gives as OpenCV's K and
 #     coefficients (cv2.undistort with them gives the pinhole image);
@@ -47,6 +47,7 @@ assets:
   mug:       {cylinder: {radius: 0.04, height: 0.10}}
   ball:      {sphere: {radius: 0.05}}
   keyboard:  {box: [0.44, 0.02, 0.14]}
+  lamp:      {cylinder: {radius: 0.07, height: 0.35}}
 
 objects:
   - {name: floor,      asset: slab,      position: [0, -0.01, 0],   material: floor}
@@ -54,6 +55,7 @@ objects:
   - {name: table_top,  asset: table_top, position: [0, 0.73, -0.4], material: table, class: table}
   - {name: leg_front_left,  asset: table_leg, position: [-0.75, 0.355, -0.05], material: table, class: table}
   - {name: leg_front_right, asset: table_leg, position: [0.75, 0.355, -0.05],  material: table, class: table}
+  - {name: desk_lamp,  asset: lamp,      position: [0.1, 0.925, -0.6], material: prop, class: props}
 
 scatter:
   - name: props
@@ -62,6 +64,7 @@ scatter:
     onto: {object: table_top, margin: 0.04}
     rotation_y: {uniform: [0, 360]}
     no_overlap: true
+    avoid: [desk_lamp]
     material: prop
     class: props
 
@@ -77,7 +80,8 @@ camera:
     azimuth: {uniform: [-40, 40]}
     elevation: {uniform: [12, 30]}
     distance: {uniform: [1.0, 1.6]}
-  # The plane in focus is the look-at point's, by default.
+  # The plane in focus passes through the lamp's centre, each frame.
+  focus_distance: {object: desk_lamp}
   aperture: {f_number: {log_uniform: [1.8, 8]}}
   distortion: {k1: {uniform: [-0.12, 0]}, k2: {uniform: [0, 0.05]}, p1: {normal: {mean: 0, std: 0.001}}, p2: {normal: {mean: 0, std: 0.001}}}
   principal_point: {dx: {normal: {mean: 0, std: 3}}, dy: {normal: {mean: 0, std: 3}}}
