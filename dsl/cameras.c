@@ -72,7 +72,8 @@ static bool lower_orbit(struct dsl_ctx *ctx, const struct node *node, struct pla
  * own, and `offset` only with `follow`. */
 static bool check_follower(struct dsl_ctx *ctx, const struct node *node, const char *at)
 {
-	static const char *const pose[] = {"position", "orbit", "look_at", "up", "roll", NULL};
+	static const char *const pose[] = {"position", "orbit",    "look_at",          "up",
+					   "roll",     "velocity", "angular_velocity", NULL};
 	const struct node *follow = dsl_lookup(node, "follow"), *offset = dsl_lookup(node, "offset");
 	if (!follow) {
 		if (!offset)
@@ -225,6 +226,22 @@ static bool lower_aperture(struct dsl_ctx *ctx, const struct node *node, struct 
 			RANGE_ABOVE(0), &cam->aperture_value);
 }
 
+/* shutter?: dist (seconds the shutter is open, >= 0; default 0, an
+ * instant): the subframes are spread over it, and whatever has a velocity
+ * blurs (docs/design.md, decision 23). */
+static bool lower_shutter(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
+			  const char *at)
+{
+	char path[DSL_PATH_MAX];
+	const struct node *v = dsl_lookup(node, "shutter");
+	cam->shutter = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1,
+					  .stream = rng_stream_of(dsl_path(path, "%s.shutter", at))};
+	if (!v)
+		return true;
+	ctx->plan->motion = true;
+	return dsl_dist(ctx, v, path, 1, RANGE_AT_LEAST(0), &cam->shutter);
+}
+
 /* focus_distance -> dist (metres, > 0) | { object: name } (a static
  * object: the distance along the optical axis to its centre, each frame;
  * src/sample/sample.c) */
@@ -246,7 +263,7 @@ static bool lower_focus(struct dsl_ctx *ctx, const struct node *node, struct pla
 
 /* The lens: focal_length: dist (mm, > 0), sensor_height?: number (mm,
  * default 24), distortion? | fisheye?, principal_point?, aperture?,
- * focus_distance?. */
+ * focus_distance?, shutter?. */
 static bool lower_lens(struct dsl_ctx *ctx, const struct node *node, struct plan_camera *cam,
 		       const char *at)
 {
@@ -270,7 +287,7 @@ static bool lower_lens(struct dsl_ctx *ctx, const struct node *node, struct plan
 		ok = lower_aperture(ctx, v, cam, at) && ok;
 	if ((v = dsl_lookup(node, "focus_distance")))
 		ok = lower_focus(ctx, v, cam, at) && ok;
-	return ok;
+	return lower_shutter(ctx, node, cam, at) && ok;
 }
 
 /* One camera's keys, into `cam` (which holds the defaults); `keys` is
@@ -294,6 +311,7 @@ static bool lower_one_camera(struct dsl_ctx *ctx, const struct node *node, struc
 	cam->look_at_set = v != NULL;
 	if ((v = dsl_lookup(node, "up")))
 		ok = lower_up(ctx, v, &cam->up, at) && ok;
+	ok = dsl_lower_motion(ctx, node, at, &cam->motion) && ok;
 	cam->roll = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1,
 				       .stream = rng_stream_of(dsl_path(path, "%s.roll", at))};
 	if ((v = dsl_lookup(node, "roll")))
@@ -303,14 +321,16 @@ static bool lower_one_camera(struct dsl_ctx *ctx, const struct node *node, struc
 
 /* camera -> { fov_y?: number | focal_length?: dist, sensor_height?: number,
  *             distortion?: distortion | fisheye?: fisheye, principal_point?: principal_point,
- *             aperture?: aperture, focus_distance?: focus_distance,
- *             position: dist3 | orbit: orbit, look_at: dist3, up?: vec3, roll?: dist }
+ *             aperture?: aperture, focus_distance?: focus_distance, shutter?: dist,
+ *             position: dist3 | orbit: orbit, look_at: dist3, up?: vec3, roll?: dist,
+ *             velocity?: dist3, angular_velocity?: dist3 }
  *           (fov_y in degrees, between 0 and 180 exclusive; roll in degrees) */
 bool dsl_lower_camera(struct dsl_ctx *ctx, const struct node *node)
 {
 	static const char *const keys[] = {"fov_y?", "focal_length?", "sensor_height?", "distortion?",
 					   "fisheye?", "principal_point?", "aperture?", "focus_distance?",
-					   "position?", "orbit?", "look_at?", "up?", "roll?", NULL};
+					   "shutter?", "position?", "orbit?", "look_at?", "up?", "roll?",
+					   "velocity?", "angular_velocity?", NULL};
 	if (!dsl_want_map(ctx, node, "camera"))
 		return false;
 	return lower_one_camera(ctx, node, &ctx->plan->cameras[0], "camera", keys);
@@ -359,8 +379,9 @@ bool dsl_lower_cameras(struct dsl_ctx *ctx, const struct node *node)
 {
 	static const char *const keys[] = {"name", "fov_y?", "focal_length?", "sensor_height?",
 					   "distortion?", "fisheye?", "principal_point?", "aperture?",
-					   "focus_distance?", "position?", "orbit?", "look_at?", "up?",
-					   "roll?", "follow?", "offset?", NULL};
+					   "focus_distance?", "shutter?", "position?", "orbit?", "look_at?",
+					   "up?", "roll?", "velocity?", "angular_velocity?", "follow?",
+					   "offset?", NULL};
 	struct plan *plan = ctx->plan;
 	struct names names;
 	if (!dsl_want_seq(ctx, node, "cameras"))

@@ -187,6 +187,9 @@ bool dsl_lower_objects(struct dsl_ctx *ctx, const struct node *node);
 /* A static object by name, its index in plan->objects; a scatter group's
  * name is refused (objects are lowered before groups and cameras). */
 bool dsl_ref_object(struct dsl_ctx *ctx, const struct node *node, const char *path, int *index);
+/* velocity? and angular_velocity? of the mapping at `where` (placement.c). */
+bool dsl_lower_motion(struct dsl_ctx *ctx, const struct node *node, const char *where,
+		      struct plan_motion *motion);
 bool dsl_lower_scatter(struct dsl_ctx *ctx, const struct node *node);
 /* visibility.c: after every section it names */
 bool dsl_lower_visibility(struct dsl_ctx *ctx, const struct node *node);

@@ -124,6 +124,20 @@ static bool lower_placement(struct dsl_ctx *ctx, const struct node *node, const 
 	return true;
 }
 
+/* velocity?: dist3 (metres a second), angular_velocity?: dist3 (degrees a
+ * second about the world's axes), each the constant 0 when absent: how
+ * an object, a scatter group's items or a camera move while the shutter
+ * is open. */
+bool dsl_lower_motion(struct dsl_ctx *ctx, const struct node *node, const char *where,
+		      struct plan_motion *motion)
+{
+	bool ok = lower_placement(ctx, node, where, "velocity", &motion->velocity);
+	ok = lower_placement(ctx, node, where, "angular_velocity", &motion->angular_velocity) && ok;
+	if (dsl_lookup(node, "velocity") || dsl_lookup(node, "angular_velocity"))
+		ctx->plan->motion = true;
+	return ok;
+}
+
 /* An entry of an asset list: an asset, or a set of `count` from `first`. */
 struct entry {
 	int first, count;
@@ -240,13 +254,15 @@ static bool lower_object_asset(struct dsl_ctx *ctx, const struct node *node, con
 }
 
 /* object -> { name: name, asset: name, material?: name, position?: dist3,
- *             rotation?: dist3, class?: name, probability?: number }
+ *             rotation?: dist3, velocity?: dist3, angular_velocity?: dist3,
+ *             class?: name, probability?: number }
  *            (rotation in degrees, X then Y then Z; position in metres) */
 static bool lower_object(struct dsl_ctx *ctx, const struct node *node, int index,
 			 struct plan_object *o)
 {
-	static const char *const keys[] = {"name",     "asset", "material?",   "position?",
-					   "rotation?", "class?", "probability?", NULL};
+	static const char *const keys[] = {"name",      "asset",  "material?",    "position?",
+					   "rotation?", "velocity?", "angular_velocity?",
+					   "class?",    "probability?", NULL};
 	char where[DSL_PATH_MAX], path[DSL_PATH_MAX];
 	const struct node *v;
 	if (!dsl_want_map(ctx, node, dsl_path(where, "objects[%d]", index)))
@@ -260,6 +276,7 @@ static bool lower_object(struct dsl_ctx *ctx, const struct node *node, int index
 	o->class_set = dsl_lookup(node, "class") != NULL;
 	ok = lower_placement(ctx, node, where, "position", &o->position) && ok;
 	ok = lower_placement(ctx, node, where, "rotation", &o->rotation) && ok;
+	ok = dsl_lower_motion(ctx, node, where, &o->motion) && ok;
 	o->presence_stream = rng_stream_of(dsl_path(path, "%s.probability", where));
 	return ok;
 }
@@ -525,17 +542,19 @@ static bool lower_layout(struct dsl_ctx *ctx, const struct node *node, const cha
 	if ((v = dsl_lookup(node, "max_tries")))
 		ok = dsl_int(ctx, v, dsl_path(path, "%s.max_tries", where), RANGE_CLOSED(1, 100000),
 			     &g->max_tries) && ok;
-	return ok;
+	return dsl_lower_motion(ctx, node, where, &g->motion) && ok;
 }
 
 /* group -> { name: name, assets: [name, ...], count: count, onto: surface,
  *            rotation_y?: dist, no_overlap?: bool, max_tries?: integer,
+ *            velocity?: dist3, angular_velocity?: dist3,
  *            material?: name, class?: name, probability?: number } */
 static bool lower_group(struct dsl_ctx *ctx, const struct node *node, int index,
 			struct plan_scatter *g)
 {
 	static const char *const keys[] = {"name", "assets", "count", "onto?", "in?", "rotation_y?",
 					   "rotation?", "scale?", "no_overlap?", "avoid?", "max_tries?",
+					   "velocity?", "angular_velocity?",
 					   "material?", "class?", "probability?", NULL};
 	char where[DSL_PATH_MAX];
 	const struct node *v;

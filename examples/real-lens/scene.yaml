@@ -12,12 +12,16 @@
 #   - OpenCV's distortion model, a little barrel and a principal point a
 #     few pixels off the centre, which the manifest gives as OpenCV's K and
 #     coefficients (cv2.undistort with them gives the pinhole image);
+#   - a shutter open for 1/250 to 1/50 s while the hand-held camera drifts
+#     and shakes a little and a ball rolls across the table, both blurred
+#     by how far they move meanwhile (the labels are the instant at the
+#     shutter's centre);
 #   - photon and read noise at ISO 100 to 3200, vignetting, white balance;
 #   - JPEG at quality 70 to 95.
 #
 # The labels are the pinhole camera's at each pixel centre, through the
-# same distortion: masks, boxes and depth are sharp and exact however
-# blurred or noisy the colour is.
+# same distortion, at the shutter's centre: masks, boxes and depth are
+# sharp and exact however blurred or noisy the colour is.
 #
 #     sdgc examples/real-lens/scene.yaml -n 100
 #
@@ -56,6 +60,14 @@ objects:
   - {name: leg_front_left,  asset: table_leg, position: [-0.75, 0.355, -0.05], material: table, class: table}
   - {name: leg_front_right, asset: table_leg, position: [0.75, 0.355, -0.05],  material: table, class: table}
   - {name: desk_lamp,  asset: lamp,      position: [0.1, 0.925, -0.6], material: prop, class: props}
+  # Rolling across the table top at up to 1 m/s (of one plain colour, so
+  # its spin would not show: only its velocity is given).
+  - name: rolling_ball
+    asset: ball
+    position: {uniform: [[-0.5, 0.80, -0.45], [0.5, 0.80, -0.2]]}
+    velocity: {uniform: [[-1, 0, -0.3], [1, 0, 0.3]]}
+    material: prop
+    class: props
 
 scatter:
   - name: props
@@ -64,7 +76,7 @@ scatter:
     onto: {object: table_top, margin: 0.04}
     rotation_y: {uniform: [0, 360]}
     no_overlap: true
-    avoid: [desk_lamp]
+    avoid: [desk_lamp, rolling_ball]
     material: prop
     class: props
 
@@ -85,6 +97,9 @@ camera:
   aperture: {f_number: {log_uniform: [1.8, 8]}}
   distortion: {k1: {uniform: [-0.12, 0]}, k2: {uniform: [0, 0.05]}, p1: {normal: {mean: 0, std: 0.001}}, p2: {normal: {mean: 0, std: 0.001}}}
   principal_point: {dx: {normal: {mean: 0, std: 3}}, dy: {normal: {mean: 0, std: 3}}}
+  shutter: {log_uniform: [0.004, 0.02]}
+  velocity: {uniform: [[-0.1, -0.05, -0.1], [0.1, 0.05, 0.1]]}
+  angular_velocity: {uniform: [[-4, -4, -2], [4, 4, 2]]}
 
 sensor:
   iso: {log_uniform: [100, 3200]}

@@ -212,6 +212,16 @@ struct plan_asset {
 
 /* ---- Objects and scatter groups ---------------------------------------- */
 
+/* How a thing moves while the shutter is open: a velocity in metres per
+ * second and an angular velocity in degrees per second about the world's
+ * axes through its own origin, each a dim-3 distribution drawn per frame
+ * (per instance for a scatter group), the constant 0 when absent. The
+ * drawn pose is the one at the shutter's centre (docs/design.md,
+ * decision 23). */
+struct plan_motion {
+	struct plan_dist velocity, angular_velocity;
+};
+
 /* The material index of an object or group that names none: it keeps its
  * asset's own look, the base colour (and texture) its mesh file gives
  * (plan_part.has_color), or a neutral grey. A frame instance then carries
@@ -228,6 +238,7 @@ struct plan_object {
 	uint16_t class_id;
 	struct plan_dist position; /* dim 3 */
 	struct plan_dist rotation; /* dim 3, degrees */
+	struct plan_motion motion;
 	float probability;
 	uint64_t presence_stream;
 	/* asset: {choice: [...]}: one of these per frame (stream
@@ -283,6 +294,7 @@ struct plan_scatter {
 	bool resting;
 	uint64_t rest_stream;
 	struct plan_dist scale;      /* dim 1, uniform scale factor */
+	struct plan_motion motion;   /* drawn for each placed item */
 	/* Static objects this group's placements must not overlap. */
 	int avoid_count;
 	const int *avoid;
@@ -378,6 +390,11 @@ struct plan_camera {
 	int focus_object;
 	struct plan_dist distortion[5];
 	struct plan_dist principal_x, principal_y;
+	/* How long the shutter is open, in seconds (dim 1, >= 0; 0: an
+	 * instant, no motion blur), and how the camera moves meanwhile (a
+	 * view that follows another moves with it, turning about it). */
+	struct plan_dist shutter;
+	struct plan_motion motion;
 };
 
 struct plan_render {
@@ -531,6 +548,9 @@ struct plan {
 	struct plan_dome_light dome;
 
 	struct plan_visibility visibility;
+	/* Some camera has a shutter or something a velocity: the manifest
+	 * then gives the shutter and every velocity (sdgc-dataset(5)). */
+	bool motion;
 };
 
 /* An empty plan with its arena ready; the defaults of every setting. */

@@ -47,6 +47,7 @@ struct embree_scene {
 	RTCScene *solo;
 	RTCGeometry *solo_instances;
 	bool *enabled;
+	bool *moving;            /* per instance: two poses over the shutter  */
 	xform *to_world;         /* per instance, for hit points in its frame */
 	float (*normal_matrix)[3][3]; /* inverse transpose per instance      */
 	const struct plan *plan;
@@ -343,11 +344,12 @@ static bool create_instance_pool(struct embree_scene *scene, char *err, size_t e
 {
 	int n = scene->instance_capacity;
 	scene->enabled = calloc((size_t)(n > 0 ? n : 1), sizeof(bool));
+	scene->moving = calloc((size_t)(n > 0 ? n : 1), sizeof(bool));
 	scene->normal_matrix = calloc((size_t)(n > 0 ? n : 1), sizeof(*scene->normal_matrix));
 	scene->to_world = calloc((size_t)(n > 0 ? n : 1), sizeof(*scene->to_world));
 	scene->solo = calloc((size_t)(n > 0 ? n : 1), sizeof(RTCScene));
 	scene->solo_instances = calloc((size_t)(n > 0 ? n : 1), sizeof(RTCGeometry));
-	if (!scene->enabled || !scene->normal_matrix || !scene->to_world || !scene->solo ||
+	if (!scene->enabled || !scene->moving || !scene->normal_matrix || !scene->to_world || !scene->solo ||
 	    !scene->solo_instances) {
 		snprintf(err, err_size, "out of memory for %d instances", n);
 		return false;
@@ -451,6 +453,7 @@ void embree_scene_destroy(struct embree_scene *scene)
 	free(scene->enabled);
 	free(scene->normal_matrix);
 	free(scene->to_world);
+	free(scene->moving);
 	free(scene->solo);
 	free(scene->solo_instances);
 	free(scene);
@@ -489,11 +492,115 @@ static bool degenerate(const xform *t)
 	return !(fabsf(det) > 1e-24f);
 }
 
-/* Point an instance at its asset with this frame's transform. */
-static void place_instance(RTCGeometry inst, RTCScene asset, const xform *to_world, bool enable)
+/* ---- Motion over the shutter ----------------------------------------------
+ *
+ * A moving instance is given Embree two poses, at the shutter's opening
+ * and closing, each as a quaternion decomposition (translation, rotation,
+ * and an upper-triangular scale and shear): Embree interpolates the
+ * translation linearly and the rotation by slerp, so a ray at time s sees
+ * the instance turned by angular velocity x (s - 0.5) x shutter about its
+ * origin and moved by velocity x the same, exactly, for turns under half
+ * a revolution over the shutter (sdgc-scene(5) says so). */
+
+static vec3 column(const xform *t, int j)
+{
+	return v3(t->m[0][j], t->m[1][j], t->m[2][j]);
+}
+
+/* The linear part of t as Q U: Q a rotation (its columns q), U upper
+ * triangular (Gram-Schmidt on the columns; a mirroring t puts its sign
+ * in U's last entry). */
+static void rotation_and_shear(const xform *t, vec3 q[3], float u[3][3])
+{
+	vec3 c0 = column(t, 0), c1 = column(t, 1), c2 = column(t, 2);
+	u[0][0] = v3_len(c0);
+	q[0] = v3_scale(c0, 1.0f / u[0][0]);
+	u[0][1] = v3_dot(q[0], c1);
+	vec3 r1 = v3_sub(c1, v3_scale(q[0], u[0][1]));
+	u[1][1] = v3_len(r1);
+	q[1] = v3_scale(r1, 1.0f / u[1][1]);
+	u[0][2] = v3_dot(q[0], c2), u[1][2] = v3_dot(q[1], c2);
+	vec3 r2 = v3_sub(v3_sub(c2, v3_scale(q[0], u[0][2])), v3_scale(q[1], u[1][2]));
+	u[2][2] = v3_len(r2);
+	q[2] = v3_scale(r2, 1.0f / u[2][2]);
+	if (v3_dot(v3_cross(q[0], q[1]), q[2]) < 0.0f)
+		q[2] = v3_scale(q[2], -1.0f), u[2][2] = -u[2][2];
+}
+
+/* The unit quaternion (r, i, j, k) of the rotation with columns q
+ * (Shepperd's method: from the largest of the four diagonal sums). */
+static void quaternion_of(const vec3 q[3], float out[4])
+{
+	float m00 = q[0].x, m11 = q[1].y, m22 = q[2].z, trace = m00 + m11 + m22;
+	if (trace > 0.0f) {
+		float s = 2.0f * sqrtf(1.0f + trace);
+		out[0] = 0.25f * s, out[1] = (q[1].z - q[2].y) / s, out[2] = (q[2].x - q[0].z) / s,
+		out[3] = (q[0].y - q[1].x) / s;
+	} else if (m00 > m11 && m00 > m22) {
+		float s = 2.0f * sqrtf(1.0f + m00 - m11 - m22);
+		out[0] = (q[1].z - q[2].y) / s, out[1] = 0.25f * s, out[2] = (q[1].x + q[0].y) / s,
+		out[3] = (q[2].x + q[0].z) / s;
+	} else if (m11 > m22) {
+		float s = 2.0f * sqrtf(1.0f + m11 - m00 - m22);
+		out[0] = (q[2].x - q[0].z) / s, out[1] = (q[1].x + q[0].y) / s, out[2] = 0.25f * s,
+		out[3] = (q[2].y + q[1].z) / s;
+	} else {
+		float s = 2.0f * sqrtf(1.0f + m22 - m00 - m11);
+		out[0] = (q[0].y - q[1].x) / s, out[1] = (q[2].x + q[0].z) / s, out[2] = (q[2].y + q[1].z) / s,
+		out[3] = 0.25f * s;
+	}
+}
+
+/* a b for quaternions (r, i, j, k). */
+static void quaternion_product(const float a[4], const float b[4], float out[4])
+{
+	out[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
+	out[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
+	out[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
+	out[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+}
+
+/* Instance fi's pose `tau` seconds after the shutter's centre. */
+static struct RTCQuaternionDecomposition pose_at(const struct frame_instance *fi, float tau)
+{
+	vec3 q[3];
+	float u[3][3], rest[4], spin[4] = {1, 0, 0, 0}, turned[4];
+	rotation_and_shear(&fi->to_world, q, u);
+	quaternion_of(q, rest);
+	float rate = v3_len(fi->angular_velocity); /* degrees a second */
+	if (rate > 0.0f) { /* half the angle turned, for the quaternion */
+		float half_turns = 0.5f * rate * tau / 360.0f, s, c;
+		render_sincos_turns(fabsf(half_turns), &s, &c);
+		vec3 axis = v3_scale(fi->angular_velocity, (half_turns < 0.0f ? -s : s) / rate);
+		spin[0] = c, spin[1] = axis.x, spin[2] = axis.y, spin[3] = axis.z;
+	}
+	quaternion_product(spin, rest, turned);
+	struct RTCQuaternionDecomposition qd;
+	rtcInitQuaternionDecomposition(&qd);
+	rtcQuaternionDecompositionSetScale(&qd, u[0][0], u[1][1], u[2][2]);
+	rtcQuaternionDecompositionSetSkew(&qd, u[0][1], u[0][2], u[1][2]);
+	rtcQuaternionDecompositionSetQuaternion(&qd, turned[0], turned[1], turned[2], turned[3]);
+	vec3 p = v3_add(column(&fi->to_world, 3), v3_scale(fi->velocity, tau));
+	rtcQuaternionDecompositionSetTranslation(&qd, p.x, p.y, p.z);
+	return qd;
+}
+
+/* Point an instance at its asset with this frame's transform, or with its
+ * poses at the shutter's opening and closing where it moves. */
+static void place_instance(RTCGeometry inst, RTCScene asset, const struct frame_instance *fi,
+			   float shutter, bool was_moving, bool moving, bool enable)
 {
 	rtcSetGeometryInstancedScene(inst, asset);
-	rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, &to_world->m[0][0]);
+	if (moving != was_moving)
+		rtcSetGeometryTimeStepCount(inst, moving ? 2 : 1);
+	if (moving) {
+		struct RTCQuaternionDecomposition open = pose_at(fi, -0.5f * shutter);
+		struct RTCQuaternionDecomposition close = pose_at(fi, 0.5f * shutter);
+		rtcSetGeometryTransformQuaternion(inst, 0, &open);
+		rtcSetGeometryTransformQuaternion(inst, 1, &close);
+	} else {
+		rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, &fi->to_world.m[0][0]);
+	}
 	if (enable)
 		rtcEnableGeometry(inst);
 	rtcCommitGeometry(inst);
@@ -507,13 +614,23 @@ bool embree_scene_update(struct embree_scene *scene, const struct frame *frame, 
 		bool in_frame = i < frame->instance_count && !degenerate(&frame->instances[i].to_world);
 		if (in_frame) {
 			const struct frame_instance *fi = &frame->instances[i];
-			for (int tree = 0; tree < EMBREE_TREES; tree++)
-				place_instance(scene->trees[tree].instances[i], scene->trees[tree].assets[fi->asset],
-					       &fi->to_world, !scene->enabled[i]);
+			float shutter = frame->camera.shutter;
+			bool moving = shutter > 0.0f && frame_instance_moves(fi);
+			/* The labels' tree holds the shutter's centre, exactly
+			 * the drawn pose; the light's the motion. */
+			place_instance(scene->trees[EMBREE_EXACT].instances[i],
+				       scene->trees[EMBREE_EXACT].assets[fi->asset], fi, shutter, false, false,
+				       !scene->enabled[i]);
+			place_instance(scene->trees[EMBREE_FAST].instances[i],
+				       scene->trees[EMBREE_FAST].assets[fi->asset], fi, shutter, scene->moving[i],
+				       moving, !scene->enabled[i]);
+			scene->moving[i] = moving;
 			inverse_transpose(&fi->to_world, scene->normal_matrix[i]);
 			scene->to_world[i] = fi->to_world;
+			/* The visible fraction's rays are the labels', at the
+			 * shutter's centre: the twin stands still there. */
 			place_instance(scene->solo_instances[i], scene->trees[EMBREE_EXACT].assets[fi->asset],
-				       &fi->to_world, false);
+				       fi, shutter, false, false, false);
 			rtcCommitScene(scene->solo[i]);
 		} else if (scene->enabled[i]) {
 			for (int tree = 0; tree < EMBREE_TREES; tree++) {
@@ -533,8 +650,9 @@ bool embree_scene_update(struct embree_scene *scene, const struct frame *frame, 
 /* Our hit record from Embree's: the normal, which Embree gives in the
  * asset's own space, goes to world space by the instance's inverse
  * transpose. */
-static struct embree_hit to_hit(const struct embree_scene *scene, unsigned geom_id, unsigned inst_id,
-				unsigned prim_id, float t, float u, float v, vec3 ng)
+static struct embree_hit to_hit(const struct embree_scene *scene, enum embree_tree tree,
+				unsigned geom_id, unsigned inst_id, unsigned prim_id, float t, float u,
+				float v, vec3 ng, float time)
 {
 	struct embree_hit hit = {.hit = geom_id != RTC_INVALID_GEOMETRY_ID};
 	if (!hit.hit)
@@ -545,32 +663,61 @@ static struct embree_hit to_hit(const struct embree_scene *scene, unsigned geom_
 	hit.prim = (int)prim_id;
 	hit.u = u, hit.v = v;
 	hit.local_normal = ng;
-	hit.normal = embree_normal_to_world(scene, hit.instance, ng);
+	hit.time = tree == EMBREE_FAST ? time : 0.5f; /* the exact tree stands still */
+	hit.normal = embree_normal_to_world_at(scene, hit.instance, hit.time, ng);
 	return hit;
 }
 
-vec3 embree_normal_to_world(const struct embree_scene *scene, int instance, vec3 n)
+static vec3 apply_normal_matrix(float (*m)[3], vec3 n)
 {
-	const float(*m)[3] = (const float(*)[3])scene->normal_matrix[instance];
 	return v3_norm(v3(m[0][0] * n.x + m[0][1] * n.y + m[0][2] * n.z,
 			  m[1][0] * n.x + m[1][1] * n.y + m[1][2] * n.z,
 			  m[2][0] * n.x + m[2][1] * n.y + m[2][2] * n.z));
 }
 
+vec3 embree_normal_to_world(const struct embree_scene *scene, int instance, vec3 n)
+{
+	return apply_normal_matrix(scene->normal_matrix[instance], n);
+}
+
+/* A moving instance's transform at shutter time `time` and its inverse
+ * transpose: Embree's own interpolation of its two poses, the one its
+ * rays were traced against. False where the instance stands where it was
+ * drawn (it does not move, or the time is the shutter's centre). */
+static bool moving_to_world(const struct embree_scene *scene, int instance, float time, xform *t,
+			    float n[3][3])
+{
+	if (!scene->moving[instance] || time == 0.5f)
+		return false;
+	rtcGetGeometryTransform(scene->trees[EMBREE_FAST].instances[instance], time,
+				RTC_FORMAT_FLOAT3X4_ROW_MAJOR, &t->m[0][0]);
+	inverse_transpose(t, n);
+	return true;
+}
+
+vec3 embree_normal_to_world_at(const struct embree_scene *scene, int instance, float time, vec3 n)
+{
+	xform t;
+	float m[3][3];
+	if (!moving_to_world(scene, instance, time, &t, m))
+		return embree_normal_to_world(scene, instance, n);
+	return apply_normal_matrix(m, n);
+}
+
 struct embree_hit embree_intersect(const struct embree_scene *scene, enum embree_tree tree,
-				   vec3 origin, vec3 dir, float t_max)
+				   vec3 origin, vec3 dir, float t_max, float time)
 {
 	struct query_context q;
 	init_query(&q, scene, -1, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
 	struct RTCRayHit rh = {
 		.ray = {.org_x = origin.x, .org_y = origin.y, .org_z = origin.z, .tnear = 0.0f,
-			.dir_x = dir.x, .dir_y = dir.y, .dir_z = dir.z, .tfar = t_max,
+			.dir_x = dir.x, .dir_y = dir.y, .dir_z = dir.z, .time = time, .tfar = t_max,
 			.mask = 0xffffffffu},
 		.hit = {.geomID = RTC_INVALID_GEOMETRY_ID, .instID = {RTC_INVALID_GEOMETRY_ID}},
 	};
 	rtcIntersect1(scene->trees[tree].top, &q.embree, &rh);
-	return to_hit(scene, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.ray.tfar, rh.hit.u,
-		      rh.hit.v, v3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
+	return to_hit(scene, tree, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.ray.tfar, rh.hit.u,
+		      rh.hit.v, v3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z), time);
 }
 
 /* Embree's 16-wide ray layout from ours: the lanes are copied whole
@@ -590,15 +737,17 @@ static void fill_ray16(const struct embree_packet *packet, struct RTCRay16 *ray,
 	memcpy(ray->tfar, packet->t_max, sizeof ray->tfar);
 	for (int i = 0; i < 16; i++) {
 		valid[i] = -1;
-		ray->tnear[i] = 0.0f, ray->time[i] = 0.0f;
+		ray->tnear[i] = 0.0f, ray->time[i] = 0.5f; /* the shutter's centre */
 		ray->mask[i] = 0xffffffffu, ray->id[i] = (unsigned)i, ray->flags[i] = 0;
 	}
+	if (packet->timed)
+		memcpy(ray->time, packet->time, sizeof ray->time);
 	for (uint32_t off = ~packet->active & 0xffffu; off; off &= off - 1) {
 		int i = __builtin_ctz(off);
 		valid[i] = 0;
 		ray->org_x[i] = ray->org_y[i] = ray->org_z[i] = 0.0f;
 		ray->dir_x[i] = ray->dir_y[i] = 0.0f, ray->dir_z[i] = 1.0f;
-		ray->tfar[i] = 0.0f;
+		ray->tfar[i] = 0.0f, ray->time[i] = 0.5f;
 	}
 }
 
@@ -618,9 +767,9 @@ void embree_intersect_packet(const struct embree_scene *scene, enum embree_tree 
 	rtcIntersect16(valid, scene->trees[tree].top, &q.embree, &rh);
 	for (int i = 0; i < 16; i++)
 		if (packet->active >> i & 1u)
-			hits[i] = to_hit(scene, rh.hit.geomID[i], rh.hit.instID[0][i], rh.hit.primID[i],
+			hits[i] = to_hit(scene, tree, rh.hit.geomID[i], rh.hit.instID[0][i], rh.hit.primID[i],
 					 rh.ray.tfar[i], rh.hit.u[i], rh.hit.v[i],
-					 v3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]));
+					 v3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]), rh.ray.time[i]);
 }
 
 uint32_t embree_occluded_packet(const struct embree_scene *scene, enum embree_tree tree,
@@ -640,12 +789,12 @@ uint32_t embree_occluded_packet(const struct embree_scene *scene, enum embree_tr
 }
 
 bool embree_occluded(const struct embree_scene *scene, enum embree_tree tree, vec3 origin, vec3 dir,
-		     float t_max)
+		     float t_max, float time)
 {
 	struct query_context q;
 	init_query(&q, scene, -1, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
 	struct RTCRay ray = {.org_x = origin.x, .org_y = origin.y, .org_z = origin.z, .tnear = 0.0f,
-			     .dir_x = dir.x, .dir_y = dir.y, .dir_z = dir.z, .tfar = t_max,
+			     .dir_x = dir.x, .dir_y = dir.y, .dir_z = dir.z, .time = time, .tfar = t_max,
 			     .mask = 0xffffffffu};
 	rtcOccluded1(scene->trees[tree].top, &q.embree, &ray);
 	/* Embree marks an occluded ray by setting tfar to -inf. */
@@ -676,14 +825,27 @@ int embree_occluded16_solo(const struct embree_scene *scene, int instance, vec3 
 	return blocked;
 }
 
-/* The inverse of a transform is the transpose of its inverse transpose,
- * which embree_scene_update keeps per instance already. */
-vec3 embree_to_local(const struct embree_scene *scene, int instance, vec3 p)
+/* World point p in the frame of transform t, whose inverse transpose is
+ * n: the inverse of a transform is the transpose of its inverse
+ * transpose, which embree_scene_update keeps per instance already. */
+static vec3 to_local(const xform *t, float (*n)[3], vec3 p)
 {
-	const xform *t = &scene->to_world[instance];
-	const float(*n)[3] = (const float(*)[3])scene->normal_matrix[instance];
 	vec3 d = v3(p.x - t->m[0][3], p.y - t->m[1][3], p.z - t->m[2][3]);
 	return v3(n[0][0] * d.x + n[1][0] * d.y + n[2][0] * d.z,
 		  n[0][1] * d.x + n[1][1] * d.y + n[2][1] * d.z,
 		  n[0][2] * d.x + n[1][2] * d.y + n[2][2] * d.z);
+}
+
+vec3 embree_to_local(const struct embree_scene *scene, int instance, vec3 p)
+{
+	return to_local(&scene->to_world[instance], scene->normal_matrix[instance], p);
+}
+
+vec3 embree_to_local_at(const struct embree_scene *scene, int instance, float time, vec3 p)
+{
+	xform t;
+	float n[3][3];
+	if (!moving_to_world(scene, instance, time, &t, n))
+		return embree_to_local(scene, instance, p);
+	return to_local(&t, n, p);
 }

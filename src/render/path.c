@@ -98,6 +98,9 @@ void path_sobol_seeds(const struct render_ctx *ctx, uint64_t pixel_key,
 	if (ctx->lens)
 		render_sobol_seeds(rng_mix64(pixel_key ^ (0x9e3779b97f4a7c15ull * (SOBOL_LENS_GROUP + 1))),
 				   &seeds[SOBOL_LENS_GROUP]);
+	if (ctx->motion)
+		render_sobol_seeds(rng_mix64(pixel_key ^ (0x9e3779b97f4a7c15ull * (SOBOL_TIME_GROUP + 1))),
+				   &seeds[SOBOL_TIME_GROUP]);
 }
 
 void path_make_counters(const struct render_ctx *ctx, uint32_t first, struct counters *out)
@@ -110,13 +113,14 @@ void path_make_counters(const struct render_ctx *ctx, uint32_t first, struct cou
 }
 
 /* Number i of a block as an entry of the block: its own, or, for the
- * pseudo-entries RNG_EMITTERS and RNG_LENS (paths.h), the first lamp's
- * pair or the jitter's, under a key of their own, *own_key (0: the
- * path's). */
+ * pseudo-entries RNG_EMITTERS, RNG_LENS and RNG_TIME (paths.h), the
+ * first lamp's pair or the jitter's, under a key of their own, *own_key
+ * (0: the path's). */
 static int block_entry(int i, uint64_t *own_key)
 {
-	*own_key = i >= RNG_LENS ? RNG_LENS : i >= RNG_EMITTERS ? RNG_EMITTERS : 0;
-	return i >= RNG_LENS ? i - RNG_LENS : i >= RNG_EMITTERS ? 4 + (i - RNG_EMITTERS) : i;
+	*own_key = i >= RNG_TIME ? RNG_TIME : i >= RNG_LENS ? RNG_LENS : i >= RNG_EMITTERS ? RNG_EMITTERS : 0;
+	return i >= RNG_TIME ? i - RNG_TIME : i >= RNG_LENS ? i - RNG_LENS
+		: i >= RNG_EMITTERS ? 4 + (i - RNG_EMITTERS) : i;
 }
 
 static uint64_t key_of(const struct path *path, uint64_t own_key)
@@ -131,8 +135,8 @@ static uint32_t sobol_group_of(const struct render_ctx *ctx, const struct counte
 	uint64_t own_key;
 	int entry = block_entry(i, &own_key);
 	uint32_t group = sobol_group(cs->first + (uint32_t)entry, dim);
-	if (own_key == RNG_LENS)
-		return SOBOL_LENS_GROUP;
+	if (own_key == RNG_LENS || own_key == RNG_TIME)
+		return own_key == RNG_LENS ? SOBOL_LENS_GROUP : SOBOL_TIME_GROUP;
 	return own_key == RNG_EMITTERS ? 2u + (uint32_t)ctx->emitter_light : group;
 }
 
@@ -206,10 +210,59 @@ void path_random2(const struct render_ctx *ctx, const struct path *const paths[1
 }
 
 
+/* ---- Motion --------------------------------------------------------------
+ *
+ * A path lives at one time in the shutter, drawn with its pixel jitter:
+ * dimension 0 of a Sobol group of its own (SOBOL_TIME_GROUP), so a
+ * pixel's subframes are stratified over the shutter, independently of
+ * where in the pixel and on the lens they fall. The geometry is Embree's
+ * at the ray's time (embree.c); the camera is moved here. */
+
+float path_shutter_time(const struct render_ctx *ctx, const struct path *path,
+			const struct counters *jitter)
+{
+	return ctx->motion ? path_random(ctx, path, jitter, RNG_TIME) : 0.5f;
+}
+
+/* x turned by the angle whose sine and cosine are s and c about unit
+ * axis k (Rodrigues' formula). */
+static vec3 turn(vec3 x, vec3 k, float s, float c)
+{
+	vec3 along = v3_scale(k, v3_dot(k, x) * (1.0f - c));
+	return v3_add(v3_add(v3_scale(x, c), v3_scale(v3_cross(k, x), s)), along);
+}
+
+/* The camera at shutter time `time` (0..1): moved by its velocity for
+ * (time - 0.5) x shutter seconds, and turned meanwhile about its pivot by
+ * its angular velocity, the sine and cosine from render_sincos_turns, so
+ * the bits are the same on every machine (docs/design.md, decision 10). */
+static void camera_at(const struct frame_camera *cam, float time, struct frame_camera *out)
+{
+	*out = *cam;
+	float tau = (time - 0.5f) * cam->shutter;
+	vec3 moved = v3_scale(cam->velocity, tau);
+	out->position = v3_add(cam->position, moved);
+	float rate = v3_len(cam->angular_velocity); /* degrees a second */
+	if (rate == 0.0f)
+		return;
+	float turns = rate * tau / 360.0f, s, c;
+	vec3 axis = v3_scale(cam->angular_velocity, (turns < 0.0f ? -1.0f : 1.0f) / rate);
+	render_sincos_turns(fabsf(turns), &s, &c);
+	out->right = turn(cam->right, axis, s, c);
+	out->true_up = turn(cam->true_up, axis, s, c);
+	out->back = turn(cam->back, axis, s, c);
+	out->position = v3_add(v3_add(cam->pivot, moved), turn(v3_sub(cam->position, cam->pivot), axis, s, c));
+}
+
 void path_camera_ray(const struct render_ctx *ctx, struct path *path, float px, float py, float u1,
 		     float u2)
 {
 	const struct frame_camera *cam = &ctx->frame->camera;
+	struct frame_camera moved;
+	if (ctx->motion) {
+		camera_at(cam, path->time, &moved);
+		cam = &moved;
+	}
 	if (!ctx->lens) {
 		path->origin = cam->position;
 		path->dir = camera_ray(cam, px, py);

@@ -28,12 +28,15 @@ enum { TILE = 16 };
  * under a key of their own: independent of every other number, and
  * frames with nothing glowing keep every number they had. A lens's two
  * numbers for a camera ray (RNG_LENS) are the jitter's counters under a
- * key of their own in the same way, so a pinhole camera's numbers stay. */
+ * key of their own in the same way, so a pinhole camera's numbers stay,
+ * and so is a path's time in the shutter (RNG_TIME), so a scene without
+ * motion keeps its numbers too. */
 enum {
 	RNG_MAX_LIGHTS = PLAN_MAX_SPHERE_LIGHTS + PLAN_MAX_RECT_LIGHTS + PLAN_MAX_DISTANT_LIGHTS + 1,
 	RNG_PER_BOUNCE = 4 + 2 * RNG_MAX_LIGHTS,
 	RNG_EMITTERS = RNG_PER_BOUNCE,
 	RNG_LENS = RNG_PER_BOUNCE + 2,
+	RNG_TIME = RNG_LENS + 2,
 	ROULETTE_AFTER = 3,
 	/* Sobol points for the pixel jitter and the first vertex's numbers
 	 * (its light samples and the first bounce), independent ones after:
@@ -51,8 +54,9 @@ enum {
  * Russian roulette -- and each light's sample at the first vertex the
  * groups after. */
 enum {
-	SOBOL_GROUPS = 2 + RNG_MAX_LIGHTS + 2, /* then glowing surfaces, then the lens */
-	SOBOL_LENS_GROUP = SOBOL_GROUPS - 1,
+	SOBOL_GROUPS = 2 + RNG_MAX_LIGHTS + 3, /* then glowing surfaces, the lens, the shutter */
+	SOBOL_LENS_GROUP = SOBOL_GROUPS - 2,
+	SOBOL_TIME_GROUP = SOBOL_GROUPS - 1,
 };
 
 /* Where light l's two numbers at a vertex are, as the index of the first
@@ -71,6 +75,8 @@ struct path {
 	vec3 origin, dir;      /* the segment last traced                 */
 	float pdf_b;           /* the pdf the BSDF chose `dir` with       */
 	uint32_t subframe;     /* which of its pixel's samples it is      */
+	float time;            /* in the shutter: 0 open, 1 closed, 0.5 the
+	                          centre (every path of a still frame)    */
 };
 
 /* A path vertex: the surface a path has reached, ready to shade. */
@@ -161,8 +167,14 @@ float path_random(const struct render_ctx *ctx, const struct path *path, const s
  * lanes past n repeat path 0's. */
 void path_random2(const struct render_ctx *ctx, const struct path *const paths[16], int n,
 		  const struct counters *cs, int i, float u0[16], float u1[16]);
+/* The path's time in the shutter, from the jitter's block `jitter`:
+ * stratified over a pixel's subframes where the frame moves, else the
+ * centre, 0.5, drawing nothing. */
+float path_shutter_time(const struct render_ctx *ctx, const struct path *path,
+			const struct counters *jitter);
 /* The path's camera ray through image point (px, py), from the lens
- * point numbers (u1, u2) pick where the camera has an aperture. */
+ * point numbers (u1, u2) pick where the camera has an aperture, from
+ * where the camera is at the path's time. */
 void path_camera_ray(const struct render_ctx *ctx, struct path *path, float px, float py, float u1,
 		     float u2);
 /* Light reaching the path's end goes to the camera, times its throughput. */

@@ -47,7 +47,8 @@ void render_rays_intersect(const struct render_ctx *ctx, enum embree_tree tree,
 	for (int i = 0; i < 16; i++)
 		if (packet->active >> i & 1u)
 			hits[i] = embree_intersect(ctx->embree, tree, embree_packet_origin(packet, i),
-						   embree_packet_dir(packet, i), packet->t_max[i]);
+						   embree_packet_dir(packet, i), packet->t_max[i],
+						   embree_packet_time(packet, i));
 }
 
 uint32_t render_rays_occluded(const struct render_ctx *ctx, enum embree_tree tree,
@@ -59,7 +60,8 @@ uint32_t render_rays_occluded(const struct render_ctx *ctx, enum embree_tree tre
 	for (int i = 0; i < 16; i++)
 		if ((packet->active >> i & 1u) &&
 		    embree_occluded(ctx->embree, tree, embree_packet_origin(packet, i),
-				    embree_packet_dir(packet, i), packet->t_max[i]))
+				    embree_packet_dir(packet, i), packet->t_max[i],
+				    embree_packet_time(packet, i)))
 			blocked |= 1u << i;
 	return blocked;
 }

@@ -43,24 +43,32 @@
 
 #include "rng.h"
 
-/* The closest hit of one ray, traced alone. */
+/* A packet of one ray, at the path's time in the shutter. */
+static void one_ray(struct embree_packet *ray, bool coherent, const struct path *path, vec3 origin,
+		    vec3 dir, float t_max)
+{
+	embree_packet_start(ray, 1u, coherent);
+	embree_packet_set(ray, 0, origin, dir, t_max);
+	embree_packet_set_time(ray, 0, path->time);
+}
+
+/* The closest hit of one ray of the path, traced alone. */
 static struct embree_hit trace_one(const struct render_ctx *ctx, enum render_ray_kind kind,
-				   vec3 origin, vec3 dir)
+				   const struct path *path)
 {
 	struct embree_packet ray;
-	embree_packet_start(&ray, 1u, kind == RENDER_RAYS_CAMERA);
-	embree_packet_set(&ray, 0, origin, dir, INFINITY);
+	one_ray(&ray, kind == RENDER_RAYS_CAMERA, path, path->origin, path->dir, INFINITY);
 	struct embree_hit hits[16];
 	render_trace(ctx, kind, &ray, hits);
 	return hits[0];
 }
 
-/* Whether anything blocks the shadow ray from origin along dir. */
-static bool blocked(const struct render_ctx *ctx, vec3 origin, vec3 dir, float t_max)
+/* Whether anything blocks the path's shadow ray from origin along dir. */
+static bool blocked(const struct render_ctx *ctx, const struct path *path, vec3 origin, vec3 dir,
+		    float t_max)
 {
 	struct embree_packet ray;
-	embree_packet_start(&ray, 1u, false);
-	embree_packet_set(&ray, 0, origin, dir, t_max);
+	one_ray(&ray, false, path, origin, dir, t_max);
 	return render_occlude(ctx, RENDER_RAYS_SHADOW, &ray) & 1u;
 }
 
@@ -82,7 +90,7 @@ static vec3 sample_lights(const struct render_ctx *ctx, const struct path *path,
 		float t_max;
 		if (path_light_contribution(v, &sample, path_light_whole(ctx, l, last), &contribution,
 					    &origin, &dir, &t_max) &&
-		    !blocked(ctx, origin, dir, t_max))
+		    !blocked(ctx, path, origin, dir, t_max))
 			direct = v3_add(direct, contribution);
 	}
 	return direct;
@@ -104,12 +112,13 @@ static vec3 trace_path(const struct render_ctx *ctx, uint64_t pixel_key,
 	struct counters jitter;
 	path_make_counters(ctx, 0, &jitter);
 	float jx = path_random(ctx, &path, &jitter, 0), jy = path_random(ctx, &path, &jitter, 1);
+	path.time = path_shutter_time(ctx, &path, &jitter); /* when in the shutter */
 	float lens_u = 0.0f, lens_v = 0.0f;
 	if (ctx->lens) /* where on the aperture the ray leaves, for a thin lens */
 		lens_u = path_random(ctx, &path, &jitter, RNG_LENS),
 		lens_v = path_random(ctx, &path, &jitter, RNG_LENS + 1);
 	path_camera_ray(ctx, &path, (float)x + jx, (float)y + jy, lens_u, lens_v);
-	struct embree_hit hit = trace_one(ctx, RENDER_RAYS_CAMERA, path.origin, path.dir);
+	struct embree_hit hit = trace_one(ctx, RENDER_RAYS_CAMERA, &path);
 	struct vertex v;
 	if (!path_arrive(ctx, &path, &hit, &v))
 		return path.radiance;
@@ -125,7 +134,7 @@ static vec3 trace_path(const struct render_ctx *ctx, uint64_t pixel_key,
 		float u1 = path_random(ctx, &path, &cs, 1), u2 = path_random(ctx, &path, &cs, 2);
 		if (!path_choose_bounce(ctx, &path, &v, depth, &cs, u1, u2))
 			return path.radiance;
-		hit = trace_one(ctx, RENDER_RAYS_BOUNCE, path.origin, path.dir);
+		hit = trace_one(ctx, RENDER_RAYS_BOUNCE, &path);
 		if (last) {
 			path_arrive_last(ctx, &path, &hit);
 			return path.radiance;

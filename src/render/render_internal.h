@@ -131,6 +131,7 @@ struct render_ctx {
 	bool reference;    /* colour by reference.c, else by waves (wave.c)   */
 	bool emitters;     /* some instance of the frame glows               */
 	bool lens;         /* the camera has an aperture: a thin lens         */
+	bool motion;       /* the shutter is open while something moves       */
 	/* The glowing surfaces' light number, or -1: none glow, or they are
 	 * left to the bounces (render_scene_sample_emitters). */
 	int emitter_light;

@@ -81,7 +81,7 @@ static struct surface_coords surface_coords(const struct render_ctx *ctx, const 
 {
 	if (part->shape == PLAN_SHAPE_MESH)
 		return mesh_coords(part->mesh, hit);
-	vec3 q = v3_sub(embree_to_local(ctx->embree, hit->instance, p), part->offset);
+	vec3 q = v3_sub(embree_to_local_at(ctx->embree, hit->instance, hit->time, p), part->offset);
 	return primitive_coords(part, q, hit->local_normal);
 }
 
@@ -146,7 +146,7 @@ static vec3 smooth_normal(const struct render_ctx *ctx, const struct embree_hit 
 	}
 	if (v3_dot(sum, sum) <= 0.0f)
 		return ng;
-	vec3 ns = embree_normal_to_world(ctx->embree, hit->instance, sum);
+	vec3 ns = embree_normal_to_world_at(ctx->embree, hit->instance, hit->time, sum);
 	return v3_dot(ns, ng) < 0.0f ? v3_scale(ns, -1.0f) : ns;
 }
 

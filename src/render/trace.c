@@ -299,6 +299,7 @@ bool render_slot(struct render_scene *scene, const struct plan *plan, struct slo
 		.reference = scene->reference,
 		.emitters = emitters,
 		.lens = frame->camera.aperture_radius > 0.0f,
+		.motion = frame_moves(frame),
 		.emitter_light = sample_emitters ? lamps : -1,
 		.emitter_table = &scene->emitters,
 		.record = scene->measure_trace_only,

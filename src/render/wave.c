@@ -123,6 +123,11 @@ static void sort_by_octant(const struct wave_rays *rays, uint16_t order[], int s
 		order[next[rays->octant[i]]++] = (uint16_t)i;
 }
 
+static struct path *path_of(struct render_wave *w, uint16_t path)
+{
+	return &w->paths[path / 16][path % 16];
+}
+
 /* Hand the wave's rays to Embree in packets of one octant each, at most
  * 16 rays: `on_packet` gets each packet and which rays (indices into
  * rays) its lanes are. */
@@ -141,14 +146,11 @@ static void trace_sorted(const struct render_ctx *ctx, struct render_wave *w, on
 			for (int j = 0; j < n; j++) {
 				int r = w->order[i + j];
 				embree_packet_set(&packet, j, w->rays.origin[r], w->rays.dir[r], w->rays.t_max[r]);
+				if (ctx->motion)
+					embree_packet_set_time(&packet, j, path_of(w, w->rays.path[r])->time);
 			}
 			on_packet(ctx, w, &packet, &w->order[i], n);
 		}
-}
-
-static struct path *path_of(struct render_wave *w, uint16_t path)
-{
-	return &w->paths[path / 16][path % 16];
 }
 
 static struct vertex *vertex_of(struct render_wave *w, uint16_t path)
@@ -394,8 +396,11 @@ static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int
 	for (int y = block->y0, k = 0; y < block->y1; y++)
 		for (int x = block->x0; x < block->x1; x++, k++) {
 			struct path *path = &paths[k];
+			path->time = path_shutter_time(ctx, path, jitter);
 			path_camera_ray(ctx, path, (float)x + jx[k], (float)y + jy[k], lens_u[k], lens_v[k]);
 			embree_packet_set(&rays, (int)k, path->origin, path->dir, INFINITY);
+			if (ctx->motion)
+				embree_packet_set_time(&rays, (int)k, path->time);
 		}
 	struct embree_hit hits[16];
 	render_trace(ctx, RENDER_RAYS_CAMERA, &rays, hits);

@@ -39,6 +39,13 @@ struct frame_camera {
 	 * pinhole, everything sharp) and the distance, along the optical
 	 * axis, of the plane in focus. */
 	float aperture_radius, focus_distance;
+	/* The shutter (seconds open; 0: an instant) and the camera's motion
+	 * meanwhile: a velocity (m/s) and an angular velocity (degrees/s
+	 * about the world's axes) turning it about `pivot`, its own centre,
+	 * or for a view that follows another that camera's. The pose above
+	 * is the one at the shutter's centre (camera.h, camera_at). */
+	float shutter;
+	vec3 velocity, angular_velocity, pivot;
 };
 
 /* The sensor of one frame, as drawn from plan->sensor (src/render/sensor.c
@@ -97,6 +104,10 @@ struct frame_instance {
 	const struct plan_texture *normal_map;         /* the material's, or NULL */
 	const struct plan_texture *metallic_roughness; /* the material's, or NULL */
 	bool keeps_clear;   /* placed by a no_overlap scatter group: others avoid it */
+	/* Its motion while the shutter is open: m/s, and degrees/s about the
+	 * world's axes through its origin; to_world is its pose at the
+	 * shutter's centre (camera.h, xform_at). */
+	vec3 velocity, angular_velocity;
 };
 
 struct frame {
@@ -143,6 +154,33 @@ struct frame {
 static inline bool frame_skipped(const struct plan *plan, const struct frame *frame)
 {
 	return frame->visibility == FRAME_NOT_VISIBLE && plan->visibility.skip_unmet;
+}
+
+static inline bool frame_vec_moves(vec3 v)
+{
+	return v.x != 0.0f || v.y != 0.0f || v.z != 0.0f;
+}
+
+/* Whether instance fi moves while the shutter is open. */
+static inline bool frame_instance_moves(const struct frame_instance *fi)
+{
+	return frame_vec_moves(fi->velocity) || frame_vec_moves(fi->angular_velocity);
+}
+
+/* Whether anything this view sees moves while its shutter is open: only
+ * then is the frame rendered over the shutter, its paths spread in time
+ * (docs/design.md, decision 23). */
+static inline bool frame_moves(const struct frame *frame)
+{
+	const struct frame_camera *cam = &frame->camera;
+	if (!(cam->shutter > 0.0f))
+		return false;
+	if (frame_vec_moves(cam->velocity) || frame_vec_moves(cam->angular_velocity))
+		return true;
+	for (int i = 0; i < frame->instance_count; i++)
+		if (frame_instance_moves(&frame->instances[i]))
+			return true;
+	return false;
 }
 
 bool frame_init(struct frame *frame, const struct plan *plan);

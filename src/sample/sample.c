@@ -118,8 +118,10 @@ static void place_camera(const struct plan *plan, const struct plan_camera *pc, 
 				v3_scale(cam->back, pc->offset.z));
 		cam->position = v3_add(cam->position, d);
 		cam->look_at = v3_add(cam->look_at, d);
-		return;
+		return; /* the rig turns about its leader: pivot stays there */
 	}
+	cam->velocity = sample_dist(&pc->motion.velocity, seed, index, 0);
+	cam->angular_velocity = sample_dist(&pc->motion.angular_velocity, seed, index, 0);
 	if (pc->orbit) {
 		vec3 target = sample_dist(&pc->target, seed, index, 0);
 		cam->position = orbit_position(pc, target, seed, index);
@@ -137,6 +139,7 @@ static void place_camera(const struct plan *plan, const struct plan_camera *pc, 
 	cam->true_up = v3_cross(cam->back, cam->right);
 	if (pc->roll.kind != PLAN_DIST_CONST || pc->roll.lo.x != 0)
 		roll_camera(cam, sample_dist(&pc->roll, seed, index, 0).x);
+	cam->pivot = cam->position;
 }
 
 /* The thin lens's aperture radius and focus distance (0 and the look_at
@@ -184,6 +187,7 @@ static void sample_camera(const struct plan *plan, const struct plan_camera *pc,
 	sample_aperture(pc, seed, index, cam);
 	cam->fisheye = pc->fisheye;
 	cam->distorted = pc->fisheye;
+	cam->shutter = sample_dist(&pc->shutter, seed, index, 0).x;
 	for (int i = 0; i < 5; i++) {
 		cam->distortion[i] = pc->distorted ? sample_dist(&pc->distortion[i], seed, index, 0).x : 0.0f;
 		cam->distorted = cam->distorted || cam->distortion[i] != 0.0f;
@@ -369,6 +373,8 @@ static void sample_objects(const struct plan *plan, uint64_t seed, int64_t index
 		vec3 position = sample_dist(&po->position, seed, index, 0);
 		vec3 rotation = sample_dist(&po->rotation, seed, index, 0);
 		fi->to_world = xform_from_euler(rotation, position);
+		fi->velocity = sample_dist(&po->motion.velocity, seed, index, 0);
+		fi->angular_velocity = sample_dist(&po->motion.angular_velocity, seed, index, 0);
 		/* Each object draws its own colour, even when it shares a material. */
 		fi->albedo = albedo_of(plan, material, asset, seed, index, rng_stream_of(po->name));
 		sample_material(plan, material, seed, index, rng_stream_of(po->name), fi);
@@ -751,6 +757,8 @@ static void sample_scatter(const struct plan *plan, const struct plan_scatter *g
 				return;
 			fi->to_world = to_world;
 			fi->keeps_clear = g->no_overlap;
+			fi->velocity = sample_dist(&g->motion.velocity, seed, index, (uint64_t)i);
+			fi->angular_velocity = sample_dist(&g->motion.angular_velocity, seed, index, (uint64_t)i);
 			fi->albedo = albedo_of(plan, material, asset, seed, index, rng_subkey(g->stream, (uint64_t)i));
 			sample_material(plan, material, seed, index, rng_subkey(g->stream, (uint64_t)i), fi);
 			placed = true;

@@ -221,7 +221,7 @@ static json_t *files_json(const struct plan *plan, const struct slot *slot,
 /* Intrinsics, pose, and the 4x4 camera-to-world matrix whose columns are
  * the camera's right, up and back axes and its position (camera looks down
  * its -Z, OpenGL style). */
-static json_t *camera_json(const struct frame_camera *c)
+static json_t *camera_json(const struct plan *plan, const struct frame_camera *c)
 {
 	json_t *cam = json_object(), *m = json_array();
 	bool ok = cam && m;
@@ -247,6 +247,11 @@ static json_t *camera_json(const struct frame_camera *c)
 	append(m, row4(c->right.z, c->true_up.z, c->back.z, c->position.z), &ok);
 	append(m, row4(0, 0, 0, 1), &ok);
 	put(cam, "cam_to_world", m, &ok);
+	if (plan->motion) { /* the pose above is the shutter's centre's */
+		put(cam, "shutter", real(c->shutter), &ok);
+		put(cam, "velocity", vec(c->velocity), &ok);
+		put(cam, "angular_velocity", vec(c->angular_velocity), &ok);
+	}
 	if (!ok) {
 		json_decref(cam);
 		return NULL;
@@ -412,6 +417,7 @@ static json_t *corners_json(const vec3 corners[8])
 }
 
 /* {"id":1,"name":..,"class":..,"class_id":..,"asset":..,"to_world":[[..] x 4],
+ *  "velocity":[..],"angular_velocity":[..] (in a scene with motion),
  *  "material":{..},"pixels":..,"bbox":[..] or null,
  *  "unoccluded_pixels":..,"visible_fraction":..,"box3d":[[u,v,depth] x 8]}
  * The world corners are left out: with the intrinsics and cam_to_world
@@ -432,6 +438,10 @@ static json_t *instance_json(const struct plan *plan, const struct slot *slot, i
 	put(o, "class_id", json_integer(inst->class_id), &ok);
 	put(o, "asset", string_or_null(asset), &ok);
 	put(o, "to_world", to_world_json(&inst->to_world), &ok);
+	if (plan->motion) {
+		put(o, "velocity", vec(inst->velocity), &ok);
+		put(o, "angular_velocity", vec(inst->angular_velocity), &ok);
+	}
 	put(o, "material", material_json(plan, inst), &ok);
 	put(o, "pixels", json_integer(s->pixels), &ok);
 	if (s->pixels > 0)
@@ -479,7 +489,7 @@ char *write_frame_line(const struct plan *plan, const struct slot *slot,
 		put(root, "view", json_string(plan->cameras[f->view].name), &ok);
 	put(root, "key", json_string(key), &ok);
 	put(root, "files", files_json(plan, slot, enabled), &ok);
-	put(root, "camera", camera_json(&f->camera), &ok);
+	put(root, "camera", camera_json(plan, &f->camera), &ok);
 	if (f->sensor.enabled)
 		put(root, "sensor", sensor_json(&f->sensor), &ok);
 	if (enabled[PLAN_OUT_RGB] && plan->output.format[PLAN_OUT_RGB] == PLAN_FILE_JPEG)

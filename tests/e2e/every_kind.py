@@ -1,6 +1,7 @@
 """every_kind.py: one scene with every kind of light (sphere, rect,
 distant, dome with an environment image), camera (a lens, an orbit, a
-follower) and asset (box, cylinder, sphere, mesh file), for the end-to-end
+follower) and asset (box, cylinder, sphere, mesh file), and motion over a
+shutter (a moving camera and rig, a moving and a turning object), for the end-to-end
 tests that must see each kind's fields in a real run's output
 (plan_matches_manifest.py, dataset_reference.py)."""
 import os
@@ -19,9 +20,11 @@ assets:
   mug: {mesh: MESH, class: thing}
 objects:
   - {name: floor, asset: slab, position: [0, -0.05, 0], material: grey}
-  - {name: crate, asset: crate, position: [0, 0.2, 0], rotation: {uniform: [[0, 0, 0], [0, 360, 0]]}}
+  - {name: crate, asset: crate, position: [0, 0.2, 0], rotation: {uniform: [[0, 0, 0], [0, 360, 0]]},
+     angular_velocity: [0, 90, 0]}
   - {name: post, asset: post, position: [0.6, 0.5, 0]}
-  - {name: ball, asset: ball, position: {uniform: [[-0.5, 0.1, -0.5], [0.5, 0.1, 0.5]]}}
+  - {name: ball, asset: ball, position: {uniform: [[-0.5, 0.1, -0.5], [0.5, 0.1, 0.5]]},
+     velocity: {uniform: [[-1, 0, 0], [1, 0, 0]]}}
   - {name: mug, asset: mug, position: [-0.4, 0, 0.3]}
 lights:
   - sphere: {position: [1, 3, 1], radius: 0.1, power: {uniform: [50, 150]}, temperature: 4000}
@@ -29,7 +32,8 @@ lights:
   - distant: {direction: {uniform: [[-1, 0.3, 0.5], [1, 0.6, 1]]}, irradiance: 4}
   - dome: {radiance: {uniform: [0.05, 0.2]}, image: SKY, rotation_y: {uniform: [0, 360]}}
 cameras:
-  - {name: lens, focal_length: {uniform: [24, 50]}, position: {uniform: [[-1, 1, 2], [1, 2, 3]]}, look_at: [0, 0.2, 0]}
+  - {name: lens, focal_length: {uniform: [24, 50]}, position: {uniform: [[-1, 1, 2], [1, 2, 3]]}, look_at: [0, 0.2, 0],
+     shutter: 0.02, velocity: [0.2, 0, 0], angular_velocity: [0, 5, 0]}
   - {name: orbit, orbit: {target: [0, 0.2, 0], azimuth: {uniform: [0, 360]}, elevation: 40, distance: 3}}
   - {name: follower, follow: lens, offset: [0.1, 0, 0], fov_y: 55}
 """

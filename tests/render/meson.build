@@ -1,12 +1,13 @@
 # The renderer: exact ground truth, light with known answers, glowing
-# surfaces sampled as lights, a thin lens's blur, normal and
+# surfaces sampled as lights, a thin lens's blur, motion blur over the
+# shutter, normal and
 # metallic-roughness maps by the cosine law, holes a texture's alpha
 # cuts for labels and light alike, the sensor's noise, vignetting and
 # white balance, the truth against an independent rasterization, the
 # Sobol samples, the waves against the reference integrator, and no NaN
 # from degenerate geometry.
-foreach name : ['truth', 'light', 'raster', 'sobol', 'emitters', 'camera', 'maps', 'cut_out',
-    'sensor']
+foreach name : ['truth', 'light', 'raster', 'sobol', 'emitters', 'camera', 'motion', 'maps',
+    'cut_out', 'sensor']
   exe = executable('test_render_' + name, 'test_' + name + '.c',
     include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep])
   test('render_' + name, exe, env: test_env, timeout: 120)

@@ -15,15 +15,17 @@
 #include "dsl.h"
 #include "plan.h"
 #include "render.h"
+#include "render_knobs.h"
 #include "sample.h"
 #include "slot.h"
 #include "test_files.h"
 
 /* Compile `text` (errors on stderr, named `name`), render its frame 0
- * on 2 threads into *slot; the caller finishes the slot and destroys
- * the plan. */
-static inline void harness_render(const char *name, const char *text, struct plan **plan,
-				  struct slot *slot)
+ * on 2 threads into *slot, its colour by the reference integrator where
+ * `reference` says (else by the waves); the caller finishes the slot and
+ * destroys the plan. */
+static inline void harness_render_by(const char *name, const char *text, bool reference,
+				     struct plan **plan, struct slot *slot)
 {
 	struct diag diag;
 	diag_init_stderr(&diag);
@@ -32,10 +34,18 @@ static inline void harness_render(const char *name, const char *text, struct pla
 	char err[256] = "";
 	struct render_scene *scene = render_scene_create(*plan, 2, err, sizeof err);
 	assert_non_null(scene);
+	render_scene_use_reference(scene, reference);
 	assert_true(slot_init(slot, *plan));
 	sample_frame(*plan, 0, 0, &slot->frame);
 	assert_true(render_slot(scene, *plan, slot, err, sizeof err));
 	render_scene_destroy(scene);
+}
+
+/* harness_render_by with the waves, as a run renders. */
+static inline void harness_render(const char *name, const char *text, struct plan **plan,
+				  struct slot *slot)
+{
+	harness_render_by(name, text, false, plan, slot);
 }
 
 /* The test's own folder, made fresh by the group set-up and removed by
