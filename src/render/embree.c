@@ -48,6 +48,7 @@ struct embree_scene {
 	RTCGeometry *solo_instances;
 	bool *enabled;
 	bool *moving;            /* per instance: two poses over the shutter  */
+	bool any_moving;         /* some instance of the frame moves          */
 	xform *to_world;         /* per instance, for hit points in its frame */
 	float (*normal_matrix)[3][3]; /* inverse transpose per instance      */
 	const struct plan *plan;
@@ -610,6 +611,7 @@ bool embree_scene_update(struct embree_scene *scene, const struct frame *frame, 
 			 size_t err_size)
 {
 	scene->frame = frame;
+	scene->any_moving = false;
 	for (int i = 0; i < scene->instance_capacity; i++) {
 		bool in_frame = i < frame->instance_count && !degenerate(&frame->instances[i].to_world);
 		if (in_frame) {
@@ -625,6 +627,7 @@ bool embree_scene_update(struct embree_scene *scene, const struct frame *frame, 
 				       scene->trees[EMBREE_FAST].assets[fi->asset], fi, shutter, scene->moving[i],
 				       moving, !scene->enabled[i]);
 			scene->moving[i] = moving;
+			scene->any_moving = scene->any_moving || moving;
 			inverse_transpose(&fi->to_world, scene->normal_matrix[i]);
 			scene->to_world[i] = fi->to_world;
 			/* The visible fraction's rays are the labels', at the
@@ -663,8 +666,14 @@ static struct embree_hit to_hit(const struct embree_scene *scene, enum embree_tr
 	hit.prim = (int)prim_id;
 	hit.u = u, hit.v = v;
 	hit.local_normal = ng;
-	hit.time = tree == EMBREE_FAST ? time : 0.5f; /* the exact tree stands still */
-	hit.normal = embree_normal_to_world_at(scene, hit.instance, hit.time, ng);
+	hit.time = 0.5f;
+	hit.normal = embree_normal_to_world(scene, hit.instance, ng);
+	/* Only the fast tree moves, and a frame that has nothing moving
+	 * pays one test a hit for it. */
+	if (scene->any_moving && tree == EMBREE_FAST) {
+		hit.time = time;
+		hit.normal = embree_normal_to_world_at(scene, hit.instance, time, ng);
+	}
 	return hit;
 }
 

@@ -146,9 +146,9 @@ static void trace_sorted(const struct render_ctx *ctx, struct render_wave *w, on
 			for (int j = 0; j < n; j++) {
 				int r = w->order[i + j];
 				embree_packet_set(&packet, j, w->rays.origin[r], w->rays.dir[r], w->rays.t_max[r]);
-				if (ctx->motion)
-					embree_packet_set_time(&packet, j, path_of(w, w->rays.path[r])->time);
 			}
+			for (int j = 0; ctx->motion && j < n; j++)
+				embree_packet_set_time(&packet, j, path_of(w, w->rays.path[w->order[i + j]])->time);
 			on_packet(ctx, w, &packet, &w->order[i], n);
 		}
 }
@@ -396,12 +396,12 @@ static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int
 	for (int y = block->y0, k = 0; y < block->y1; y++)
 		for (int x = block->x0; x < block->x1; x++, k++) {
 			struct path *path = &paths[k];
-			path->time = path_shutter_time(ctx, path, jitter);
+			path->time = ctx->motion ? path_shutter_time(ctx, path, jitter) : 0.5f;
 			path_camera_ray(ctx, path, (float)x + jx[k], (float)y + jy[k], lens_u[k], lens_v[k]);
 			embree_packet_set(&rays, (int)k, path->origin, path->dir, INFINITY);
-			if (ctx->motion)
-				embree_packet_set_time(&rays, (int)k, path->time);
 		}
+	for (int k = 0; ctx->motion && k < count; k++)
+		embree_packet_set_time(&rays, k, paths[k].time);
 	struct embree_hit hits[16];
 	render_trace(ctx, RENDER_RAYS_CAMERA, &rays, hits);
 	w->live[p] = 0;
