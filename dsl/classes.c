@@ -38,18 +38,21 @@ static bool lower_distractor(struct dsl_ctx *ctx, const struct node *value, cons
 	return !v || dsl_bool(ctx, v, dsl_path(sub, "%s.distractor", path), &c->distractor);
 }
 
-/* class -> id | { id: id, color?: [r, g, b], distractor?: bool }
- * (id 0..65535; color sRGB, each 0..1) */
+/* class -> id | { id: id, color?: [r, g, b], distractor?: bool, see_through?: bool }
+ * (id 0..65535; color sRGB, each 0..1; see_through: the labels look
+ * through the class's transmitting surfaces) */
 static bool lower_class_value(struct dsl_ctx *ctx, const struct node *value, const char *path,
 			      struct plan_class *c, int *id)
 {
-	static const char *const keys[] = {"id", "color?", "distractor?", NULL};
+	static const char *const keys[] = {"id", "color?", "distractor?", "see_through?", NULL};
 	const struct range ids = RANGE_CLOSED(0, 65535);
 	char sub[DSL_PATH_MAX];
 	if (value->kind != NODE_MAP)
 		return dsl_int(ctx, value, path, ids, id);
 	bool ok = dsl_check_keys(ctx, value, path, keys);
 	const struct node *v;
+	if ((v = dsl_lookup(value, "see_through")))
+		ok = dsl_bool(ctx, v, dsl_path(sub, "%s.see_through", path), &c->see_through) && ok;
 	if ((v = dsl_lookup(value, "color"))) {
 		c->has_color = true;
 		ok = dsl_vec3(ctx, v, dsl_path(sub, "%s.color", path), RANGE_CLOSED(0, 1), &c->color) && ok;
@@ -59,18 +62,21 @@ static bool lower_class_value(struct dsl_ctx *ctx, const struct node *value, con
 	return v && dsl_int(ctx, v, dsl_path(sub, "%s.id", path), ids, id) && ok;
 }
 
-/* A classes.json entry -> { name: name, id: id, color?: [r, g, b], distractor?: bool }
+/* A classes.json entry -> { name: name, id: id, color?: [r, g, b], distractor?: bool,
+ *                           see_through?: bool }
  * (color 8-bit sRGB, each 0..255, as write_classes_json gives it; kept as
  * the 0..1 colour that writes back the same integers). */
 static bool lower_json_class(struct dsl_ctx *ctx, const struct node *entry, const char *path,
 			     struct plan_class *c, int *id)
 {
-	static const char *const entry_keys[] = {"name", "id", "color?", "distractor?", NULL};
+	static const char *const entry_keys[] = {"name", "id", "color?", "distractor?", "see_through?", NULL};
 	char sub[DSL_PATH_MAX];
 	if (!dsl_want_map(ctx, entry, path))
 		return false;
 	bool ok = dsl_check_keys(ctx, entry, path, entry_keys);
 	const struct node *v;
+	if ((v = dsl_lookup(entry, "see_through")))
+		ok = dsl_bool(ctx, v, dsl_path(sub, "%s.see_through", path), &c->see_through) && ok;
 	if ((v = dsl_lookup(entry, "color"))) {
 		c->has_color = true;
 		ok = dsl_vec3(ctx, v, dsl_path(sub, "%s.color", path), RANGE_CLOSED(0, 255), &c->color) && ok;

@@ -19,13 +19,15 @@
 /* material -> { diffuse: dist3, roughness?: dist, metallic?: dist,
  *               emission?: dist3, texture?: texture set,
  *               normal_map?: texture set, metallic_roughness?: texture set,
- *               alpha_cutoff?: number }
+ *               alpha_cutoff?: number, transmission?: number, ior?: number,
+ *               thin_walled?: bool }
  *   (diffuse: linear RGB base colour, each in [0, 1]; roughness and
  *    metallic in [0, 1], naming either adds the GGX lobe; emission:
  *    radiance, each at least 0; texture: an image whose colour multiplies
  *    diffuse, relative to the scene file, or a folder or choice of them,
  *    drawn per instance: dsl_load_texture_set; the two maps hold numbers,
- *    not colours: dsl_load_map_set; alpha_cutoff: in (0, 1], lower_cut_out) */
+ *    not colours: dsl_load_map_set; alpha_cutoff: in (0, 1], lower_cut_out;
+ *    transmission, ior, thin_walled: lower_dielectric) */
 /* alpha_cutoff: where the texture's alpha is below it, the surface is
  * not there. So every image the texture may draw must have an alpha
  * channel, and the material must not glow: a glowing surface is sampled
@@ -55,11 +57,48 @@ static bool lower_cut_out(struct dsl_ctx *ctx, const struct node *material, cons
 	return true;
 }
 
+/* transmission: the share of a dielectric boundary, 0 to 1; ior: its
+ * index of refraction, 1 to 4 (air to germanium), default 1.5, glass;
+ * thin_walled: a sheet, seen straight through. ior and thin_walled
+ * describe that boundary, so they need transmission; a thin wall is
+ * smooth, so it takes no roughness. Unless roughness is named, the
+ * boundary is smooth: roughness 0. */
+static bool lower_dielectric(struct dsl_ctx *ctx, const struct node *node, const char *where,
+			     struct plan_material *m)
+{
+	char path[DSL_PATH_MAX];
+	const struct node *t = dsl_lookup(node, "transmission"), *v;
+	bool ok = true;
+	m->ior = 1.5f;
+	if (t)
+		ok = dsl_float(ctx, t, dsl_path(path, "%s.transmission", where), RANGE_CLOSED(0, 1),
+			       &m->transmission);
+	if ((v = dsl_lookup(node, "ior")))
+		ok = dsl_float(ctx, v, dsl_path(path, "%s.ior", where), RANGE_CLOSED(1, 4), &m->ior) && ok;
+	if ((v = dsl_lookup(node, "thin_walled")))
+		ok = dsl_bool(ctx, v, dsl_path(path, "%s.thin_walled", where), &m->thin_walled) && ok;
+	static const char *const boundary[] = {"ior", "thin_walled"};
+	for (int i = 0; i < 2 && !t; i++)
+		if ((v = dsl_lookup(node, boundary[i]))) {
+			diag_error(ctx->diag, dsl_at(ctx, v), "%s.%s describes the glass of a material that "
+				   "transmits: it needs transmission", where, boundary[i]);
+			ok = false;
+		}
+	if (m->thin_walled && (v = dsl_lookup(node, "roughness"))) {
+		diag_error(ctx->diag, dsl_at(ctx, v), "%s.roughness: a thin-walled surface is smooth "
+			   "(a window, a screen); leave out roughness or thin_walled", where);
+		ok = false;
+	}
+	if (t && !dsl_lookup(node, "roughness") && !dsl_lookup(node, "metallic_roughness"))
+		m->roughness = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1};
+	return ok;
+}
+
 static bool lower_material(struct dsl_ctx *ctx, const struct node *node, struct plan_material *m)
 {
 	static const char *const keys[] = {"diffuse", "roughness?", "metallic?", "emission?",
 					   "texture?", "normal_map?", "metallic_roughness?",
-					   "alpha_cutoff?", NULL};
+					   "alpha_cutoff?", "transmission?", "ior?", "thin_walled?", NULL};
 	char where[DSL_PATH_MAX], path[DSL_PATH_MAX];
 	const struct node *v;
 	if (!dsl_want_map(ctx, node, dsl_path(where, "materials.%s", m->name)))
@@ -97,7 +136,7 @@ static bool lower_material(struct dsl_ctx *ctx, const struct node *node, struct 
 				      &m->metallic_roughness) && ok;
 	if ((v = dsl_lookup(node, "alpha_cutoff")))
 		ok = ok && lower_cut_out(ctx, node, v, where, m);
-	return ok;
+	return lower_dielectric(ctx, node, where, m) && ok;
 }
 
 /* ---- Material libraries ------------------------------------------------ */

@@ -77,6 +77,9 @@ struct plan_class {
 	                     list objects (sdgc-coco) leave it out */
 	bool has_color;   /* a preview colour for masks, sRGB 0..1 */
 	vec3 color;
+	/* The labels look through this class's transmitting surfaces to the
+	 * first opaque one behind (true), or show the glass itself. */
+	bool see_through;
 };
 
 /* ---- Materials ---------------------------------------------------------- */
@@ -126,6 +129,12 @@ struct plan_material {
 	/* glTF's mask: where the texture's alpha is below this, there is no
 	 * surface, for any ray; 0: the texture's alpha is not used. */
 	float alpha_cutoff;
+	/* A dielectric boundary (glass) over the rest, with this share of the
+	 * light, 0 (opaque) to 1; its index of refraction, and whether it is
+	 * thin-walled (a window's sheet: straight through). The boundary is
+	 * smooth where roughness is 0, its default here. */
+	float transmission, ior;
+	bool thin_walled;
 };
 
 /* ---- Assets ------------------------------------------------------------- */

@@ -1,6 +1,6 @@
-/* bsdf.c: Lambertian + GGX, evaluated and sampled in the local frame of
- * the normal (z along n). See bsdf.h for the model and why its energy is
- * bounded. */
+/* bsdf.c: Lambertian + GGX, and the dielectric boundary of materials
+ * that transmit, evaluated and sampled in the local frame of the normal
+ * (z along n). See bsdf.h for the model and why its energy is bounded. */
 #include "bsdf.h"
 
 #include <math.h>
@@ -22,11 +22,35 @@ void render_basis(vec3 n, vec3 *t, vec3 *b)
 	*b = v3(c, sign + n.y * n.y * a, -n.y);
 }
 
-struct render_bsdf render_bsdf_make(vec3 base, float roughness, float metallic, bool glossy)
+struct render_bsdf render_bsdf_make(vec3 base, float roughness, float metallic, bool coat)
 {
 	float alpha = roughness * roughness;
 	return (struct render_bsdf){.base = base, .alpha = alpha > 1e-3f ? alpha : 1e-3f,
-				    .metallic = metallic, .glossy = glossy};
+				    .metallic = metallic, .glossy = coat, .coat = coat};
+}
+
+void render_bsdf_transmit(struct render_bsdf *b, float transmission, float eta, float roughness,
+			  bool thin)
+{
+	b->transmission = transmission;
+	b->eta = eta;
+	b->smooth = thin || roughness <= 0.0f;
+	b->thin = thin;
+	b->glossy = true; /* more than Lambertian: never a sixteen-lane bounce */
+}
+
+float render_fresnel_dielectric(float cos_i, float eta, float *cos_t)
+{
+	float sin2_t = (1.0f - cos_i * cos_i) / (eta * eta);
+	if (sin2_t >= 1.0f) {
+		*cos_t = 0.0f;
+		return 1.0f; /* total internal reflection */
+	}
+	float ct = sqrtf(1.0f - sin2_t);
+	float rs = (cos_i - eta * ct) / (cos_i + eta * ct);
+	float rp = (eta * cos_i - ct) / (eta * cos_i + ct);
+	*cos_t = ct;
+	return 0.5f * (rs * rs + rp * rp);
 }
 
 /* ---- The two lobes' weights --------------------------------------------- */
@@ -40,7 +64,7 @@ static float schlick(float f0, float cos_o)
 /* The glossy lobe's share s of the light, at the viewing angle. */
 static float glossy_share(const struct render_bsdf *b, float cos_o)
 {
-	if (!b->glossy)
+	if (!b->coat)
 		return 0.0f;
 	float fd = schlick(0.04f, cos_o), m = b->metallic;
 	return m + (1.0f - m) * fd;
@@ -119,6 +143,73 @@ static vec3 to_world(const struct frame3 *f, vec3 w)
 	return v3_add(v3_add(v3_scale(f->t, w.x), v3_scale(f->b, w.y)), v3_scale(f->n, w.z));
 }
 
+/* ---- The dielectric boundary -------------------------------------------- */
+
+/* w mirrored about the unit normal m. */
+static vec3 reflect_about(vec3 w, vec3 m)
+{
+	return v3_sub(v3_scale(m, 2.0f * v3_dot(w, m)), w);
+}
+
+/* A rough boundary's reflection towards wi (local, wi.z > 0): f cos, and
+ * in *pdf the density its sampling draws wi with -- the visible normal's
+ * times the microfacet's Fresnel share, with the reflection's Jacobian
+ * 1/(4 wo.h), as for the coat. */
+static float rough_reflection(const struct render_bsdf *b, vec3 wo, vec3 wi, float *pdf)
+{
+	vec3 h = v3_norm(v3_add(wo, wi));
+	float cos_t, fr = render_fresnel_dielectric(fmaxf(0.0f, v3_dot(wo, h)), b->eta, &cos_t);
+	float d = ggx_d(b->alpha, h.z);
+	float lo = ggx_lambda(b->alpha, wo), li = ggx_lambda(b->alpha, wi);
+	*pdf = fr * d / ((1.0f + lo) * 4.0f * wo.z);
+	return fr * d / ((1.0f + lo + li) * 4.0f * wo.z);
+}
+
+/* What sample_boundary drew: nothing, a direction whose weight it gives
+ * whole (transmitted or delta, pdf -1), or a rough reflection, which
+ * the whole mixture weighs (render_bsdf_sample). */
+enum boundary_draw { BOUNDARY_NONE, BOUNDARY_WHOLE, BOUNDARY_REFLECTED };
+
+/* The boundary's direction for local wo (wo.z > 0), u choosing between
+ * reflection and transmission by the Fresnel share, (u1, u2) the rough
+ * boundary's microfacet. */
+static enum boundary_draw sample_boundary(const struct render_bsdf *b, vec3 wo, float u, float u1,
+					  float u2, vec3 *wi, vec3 *weight, float *pdf)
+{
+	float cos_t;
+	*pdf = -1.0f;
+	if (b->thin) {
+		/* Both faces and the light between them: R + T^2 R / (1 - R^2). */
+		float r = render_fresnel_dielectric(wo.z, b->eta, &cos_t);
+		bool through = !(u < 2.0f * r / (1.0f + r));
+		*wi = through ? v3_scale(wo, -1.0f) : v3(-wo.x, -wo.y, wo.z);
+		*weight = through ? b->base : v3(1, 1, 1);
+		return BOUNDARY_WHOLE;
+	}
+	vec3 m = b->smooth ? v3(0, 0, 1) : ggx_sample_visible(b->alpha, wo, u1, u2);
+	float cos_o = v3_dot(wo, m);
+	if (u < render_fresnel_dielectric(cos_o, b->eta, &cos_t)) {
+		*wi = reflect_about(wo, m);
+		*weight = v3(1, 1, 1);
+		if (wi->z <= 0.0f)
+			return BOUNDARY_NONE;
+		return b->smooth ? BOUNDARY_WHOLE : BOUNDARY_REFLECTED;
+	}
+	/* Snell's law about m; radiance crowds by 1/eta^2 into the far side. */
+	*wi = v3_sub(v3_scale(m, cos_o / b->eta - cos_t), v3_scale(wo, 1.0f / b->eta));
+	if (wi->z >= 0.0f)
+		return BOUNDARY_NONE;
+	float shadowing = 1.0f;
+	if (!b->smooth) { /* G2 / G1(wo), which visible normals leave */
+		float lo = ggx_lambda(b->alpha, wo);
+		shadowing = (1.0f + lo) / (1.0f + lo + ggx_lambda(b->alpha, *wi));
+	}
+	*weight = v3_scale(b->base, shadowing / (b->eta * b->eta));
+	return BOUNDARY_WHOLE;
+}
+
+/* ---- Both parts ---------------------------------------------------------- */
+
 /* f cos and the mixture pdf, all local. */
 static vec3 eval_local(const struct render_bsdf *b, vec3 wo, vec3 wi, float *pdf)
 {
@@ -138,6 +229,16 @@ static vec3 eval_local(const struct render_bsdf *b, vec3 wo, vec3 wi, float *pdf
 		/* Visible-normal pdf with the reflection's Jacobian 1/(4 wo.h):
 		 * G1(wo) D(h) / (4 cos_o). */
 		*pdf += s * d / ((1.0f + lo) * 4.0f * wo.z);
+	}
+	if (b->transmission > 0.0f) {
+		/* The boundary's share: a rough one reflects towards wi too; a
+		 * smooth one's directions are deltas, which no wi hits. Its
+		 * transmission is never evaluated: the lights are sampled only
+		 * above the surface. */
+		float t = b->transmission, pdf_r = 0.0f;
+		float fr = b->smooth ? 0.0f : t * rough_reflection(b, wo, wi, &pdf_r);
+		f = v3_add(v3_scale(f, 1.0f - t), v3(fr, fr, fr));
+		*pdf = (1.0f - t) * *pdf + t * pdf_r;
 	}
 	return f;
 }
@@ -181,6 +282,19 @@ lambert_lane(float nx, float ny, float nz, float wox, float woy, float woz, floa
 	return !(cos_o <= 1e-6f) & !(z <= 0.0f);
 }
 
+/* The opaque part's direction: the coat's visible normal's mirror with
+ * probability s, else a cosine one. */
+static vec3 opaque_direction(const struct render_bsdf *b, vec3 lo, float u0, float u1, float u2)
+{
+	if (u0 < glossy_share(b, lo.z)) {
+		vec3 h = ggx_sample_visible(b->alpha, lo, u1, u2);
+		return reflect_about(lo, h);
+	}
+	float r = sqrtf(u1), sin_phi, cos_phi;
+	render_sincos_turns(u2, &sin_phi, &cos_phi);
+	return v3(r * cos_phi, r * sin_phi, sqrtf(fmaxf(0.0f, 1.0f - u1)));
+}
+
 bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, float u1, float u2,
 			vec3 *wi, vec3 *weight, float *pdf)
 {
@@ -193,14 +307,15 @@ bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, 
 	vec3 lo = to_local(&frame, wo), li;
 	if (lo.z <= 1e-6f)
 		return false;
-	float s = glossy_share(b, lo.z);
-	if (u0 < s) {
-		vec3 h = ggx_sample_visible(b->alpha, lo, u1, u2);
-		li = v3_sub(v3_scale(h, 2.0f * v3_dot(lo, h)), lo);
+	float t = b->transmission;
+	if (t > 0.0f && u0 < t) {
+		enum boundary_draw d = sample_boundary(b, lo, u0 / t, u1, u2, &li, weight, pdf);
+		if (d != BOUNDARY_REFLECTED) {
+			*wi = to_world(&frame, li);
+			return d == BOUNDARY_WHOLE;
+		}
 	} else {
-		float r = sqrtf(u1), sin_phi, cos_phi;
-		render_sincos_turns(u2, &sin_phi, &cos_phi);
-		li = v3(r * cos_phi, r * sin_phi, sqrtf(fmaxf(0.0f, 1.0f - u1)));
+		li = opaque_direction(b, lo, t > 0.0f ? (u0 - t) / (1.0f - t) : u0, u1, u2);
 	}
 	if (li.z <= 0.0f)
 		return false;

@@ -1,5 +1,6 @@
 /* bsdf.h: how a surface reflects light -- Lambertian diffuse plus an
- * optional GGX microfacet glossy lobe (roughness, metallic).
+ * optional GGX microfacet glossy lobe (roughness, metallic) -- and how
+ * glass over it transmits it (transmission, ior, thin_walled; below).
  *
  * The one idea: the surface is a convex mix of two lobes that each
  * reflect at most all the light that arrives, so the whole reflects at
@@ -28,7 +29,29 @@
  * normal (Heitz, "Sampling the GGX Distribution of Visible Normals", JCGT
  * 7(4), 2018), or the diffuse lobe with 1 - s and a cosine direction; the
  * pdf returned is that of the mixture, as multiple importance sampling
- * needs. Directions are unit world vectors; n faces wo. */
+ * needs. Directions are unit world vectors; n faces wo.
+ *
+ * A material that transmits is, with weight `transmission`, a dielectric
+ * boundary (glass, water, a screen's cover) mixed over that opaque
+ * surface. Its Fresnel reflectance is the exact one of unpolarised light
+ * at an index ratio eta (the far side's index over the near side's), and
+ * the rest goes through, tinted by the base colour:
+ *   - smooth (roughness 0): a mirror direction and a refracted one (Snell),
+ *     chosen by their Fresnel shares, both delta directions;
+ *   - rough: GGX microfacets (Walter et al., "Microfacet Models for
+ *     Refraction through Rough Surfaces", EGSR 2007), each reflecting
+ *     or refracting by its own Fresnel share, drawn from the visible
+ *     normals as the coat is;
+ *   - thin-walled: a sheet too thin to displace what is seen through it,
+ *     whose two boundaries and the light between them reflect
+ *     2R / (1 + R) as a mirror and transmit the rest straight on.
+ * Refraction scales radiance by 1 / eta^2, as light crowds into the
+ * denser side, so a slab's two boundaries cancel. A transmitted or delta
+ * direction comes with pdf -1: no light sample can draw it (they draw
+ * only above the surface, and a delta direction has no density), so what
+ * it finds counts whole, as a camera ray's does, and shadow rays stop at
+ * glass (docs/design.md, decision 24). Beyond the critical angle all the
+ * light reflects (total internal reflection). */
 #ifndef SDGC_RENDER_BSDF_H
 #define SDGC_RENDER_BSDF_H
 
@@ -38,21 +61,39 @@
 #include "vecmath.h"
 
 struct render_bsdf {
-	vec3 base;      /* diffuse albedo, or the metal's colour  */
-	float alpha;    /* GGX roughness: roughness^2, >= 1e-3     */
-	float metallic; /* 0 dielectric .. 1 metal                */
-	bool glossy;    /* false: Lambertian only                 */
+	vec3 base;          /* diffuse albedo, the metal's colour, the glass's tint */
+	float alpha;        /* GGX roughness: roughness^2, >= 1e-3                  */
+	float metallic;     /* 0 dielectric .. 1 metal                              */
+	float transmission; /* 0 opaque .. 1 all the dielectric boundary            */
+	float eta;          /* the boundary's far index over its near one           */
+	bool glossy;        /* false: Lambertian only (no coat, no transmission)    */
+	bool coat;          /* the opaque part has the GGX lobe                     */
+	bool smooth;        /* the boundary is flat: delta directions               */
+	bool thin;          /* thin-walled: straight through, both faces at once    */
 };
 
-/* A BSDF from a material's drawn values. */
-struct render_bsdf render_bsdf_make(vec3 base, float roughness, float metallic, bool glossy);
+/* A BSDF from a material's drawn values (opaque; coat: the GGX lobe). */
+struct render_bsdf render_bsdf_make(vec3 base, float roughness, float metallic, bool coat);
+
+/* Make b transmit: a share `transmission` (0 .. 1] of a dielectric
+ * boundary of index ratio eta, smooth where roughness is 0, thin-walled
+ * if `thin` (see above). */
+void render_bsdf_transmit(struct render_bsdf *b, float transmission, float eta, float roughness,
+			  bool thin);
+
+/* The exact Fresnel reflectance of unpolarised light meeting a boundary
+ * at cos_i (> 0) from its near side, eta the far index over the near
+ * one; *cos_t the refracted direction's cosine. 1 beyond the critical
+ * angle, with *cos_t 0. */
+float render_fresnel_dielectric(float cos_i, float eta, float *cos_t);
 
 /* f(wo, wi) * cos(n, wi), and in *pdf the solid-angle pdf with which
  * render_bsdf_sample would have chosen wi. Zero below the surface. */
 vec3 render_bsdf_eval(const struct render_bsdf *b, vec3 n, vec3 wo, vec3 wi, float *pdf);
 
-/* Draw wi from three uniform numbers. *weight = f cos / pdf. False when
- * the sample carries no light (it fell below the surface). */
+/* Draw wi from three uniform numbers. *weight = f cos / pdf; *pdf -1
+ * for a direction no light sample can draw (transmitted, or delta).
+ * False when the sample carries no light (it fell below the surface). */
 bool render_bsdf_sample(const struct render_bsdf *b, vec3 n, vec3 wo, float u0, float u1, float u2,
 			vec3 *wi, vec3 *weight, float *pdf);
 

@@ -16,7 +16,14 @@
  * geometry gets a filter function that turns down the hits in a hole
  * (surface_cut_away), for every query alike -- colour, shadows, labels
  * and the visible-fraction pass. A plan without cut-outs sets none and
- * pays nothing. */
+ * pays nothing.
+ *
+ * The same filter lets the labels look through glass: where a class is
+ * `see_through`, the exact tree's closest-hit queries -- the ground
+ * truth's and the coverage grid's, the only ones made of it -- turn down
+ * the hits on that class's transmitting instances, so the pixel-centre
+ * ray goes straight on to the first surface behind. Colour and shadows
+ * still meet the glass (docs/design.md, decision 24). */
 #include "embree.h"
 #include "paths.h"
 
@@ -53,6 +60,8 @@ struct embree_scene {
 	float (*normal_matrix)[3][3]; /* inverse transpose per instance      */
 	const struct plan *plan;
 	bool cut_outs;             /* some material cuts holes: filter every hit */
+	bool see_through;          /* some class's glass is looked through    */
+	bool *looked_through;      /* per instance: its hits are not labels'  */
 	const struct frame *frame; /* the last embree_scene_update's         */
 	char error[256];         /* last message from the error callback     */
 };
@@ -63,6 +72,7 @@ struct query_context {
 	struct RTCIntersectContext embree; /* first, so the two addresses agree */
 	const struct embree_scene *scene;
 	int solo; /* the instance a one-instance scene holds, else -1       */
+	bool labels; /* a closest-hit query of the exact tree: the labels'  */
 };
 
 static void init_query(struct query_context *q, const struct embree_scene *scene, int solo,
@@ -72,6 +82,7 @@ static void init_query(struct query_context *q, const struct embree_scene *scene
 	q->embree.flags = flags;
 	q->scene = scene;
 	q->solo = solo;
+	q->labels = false;
 }
 
 /* Embree reports errors through this callback (registered when the device
@@ -254,10 +265,11 @@ static struct filter_hit filter_hit(const struct RTCHitN *hit, unsigned n, unsig
 				   id[5 * n + i], id[6 * n + i], id[7 * n + i]};
 }
 
-/* Embree's filter for every hit of every query of a plan with cut-outs:
- * a hit in a hole of its instance's texture is turned down, and the ray
+/* Embree's filter for every hit of every query of a plan with cut-outs
+ * or glass the labels look through: a hit in a hole of its instance's
+ * texture, or a label's hit on such glass, is turned down, and the ray
  * goes on to whatever lies behind. */
-static void cut_out_filter(const struct RTCFilterFunctionNArguments *args)
+static void hit_filter(const struct RTCFilterFunctionNArguments *args)
 {
 	const struct query_context *q = (const struct query_context *)args->context;
 	const struct embree_scene *scene = q->scene;
@@ -266,6 +278,12 @@ static void cut_out_filter(const struct RTCFilterFunctionNArguments *args)
 			continue;
 		struct filter_hit h = filter_hit(args->hit, args->N, i);
 		int instance = q->solo >= 0 ? q->solo : (int)h.inst;
+		if (q->labels && scene->looked_through[instance]) {
+			args->valid[i] = 0;
+			continue;
+		}
+		if (!scene->cut_outs)
+			continue;
 		const struct frame_instance *fi = &scene->frame->instances[instance];
 		const struct plan_part *part = &scene->plan->assets[fi->asset].parts[h.geom];
 		RTCGeometry geom = rtcGetGeometry(scene->trees[EMBREE_EXACT].assets[fi->asset], h.geom);
@@ -286,6 +304,29 @@ static bool plan_has_cut_outs(const struct plan *plan)
 	return false;
 }
 
+/* Whether instance fi is glass whose class the labels look through. */
+static bool looked_through(const struct plan *plan, const struct frame_instance *fi)
+{
+	if (fi->material == PLAN_OWN_LOOK || !(plan->materials[fi->material].transmission > 0.0f))
+		return false;
+	for (int c = 0; c < plan->class_count; c++)
+		if (plan->classes[c].id == fi->class_id)
+			return plan->classes[c].see_through;
+	return false;
+}
+
+/* Whether the plan has a class that is looked through and glass it
+ * could be. */
+static bool plan_has_see_through(const struct plan *plan)
+{
+	bool glass = false, through = false;
+	for (int m = 0; m < plan->material_count; m++)
+		glass = glass || plan->materials[m].transmission > 0.0f;
+	for (int c = 0; c < plan->class_count; c++)
+		through = through || plan->classes[c].see_through;
+	return glass && through;
+}
+
 /* Asset a -> its committed bottom-level scene in each tree, the part's
  * index its geometry id in both. */
 static void build_asset(struct embree_scene *scene, const struct plan_asset *asset, int a)
@@ -300,9 +341,9 @@ static void build_asset(struct embree_scene *scene, const struct plan_asset *ass
 	}
 	for (int p = 0; p < asset->part_count; p++) {
 		RTCGeometry geom = part_geometry(scene, &asset->parts[p]);
-		if (scene->cut_outs) {
-			rtcSetGeometryIntersectFilterFunction(geom, cut_out_filter);
-			rtcSetGeometryOccludedFilterFunction(geom, cut_out_filter);
+		if (scene->cut_outs || scene->see_through) {
+			rtcSetGeometryIntersectFilterFunction(geom, hit_filter);
+			rtcSetGeometryOccludedFilterFunction(geom, hit_filter);
 			rtcCommitGeometry(geom);
 		}
 		for (int tree = 0; tree < EMBREE_TREES; tree++)
@@ -346,12 +387,13 @@ static bool create_instance_pool(struct embree_scene *scene, char *err, size_t e
 	int n = scene->instance_capacity;
 	scene->enabled = calloc((size_t)(n > 0 ? n : 1), sizeof(bool));
 	scene->moving = calloc((size_t)(n > 0 ? n : 1), sizeof(bool));
+	scene->looked_through = calloc((size_t)(n > 0 ? n : 1), sizeof(bool));
 	scene->normal_matrix = calloc((size_t)(n > 0 ? n : 1), sizeof(*scene->normal_matrix));
 	scene->to_world = calloc((size_t)(n > 0 ? n : 1), sizeof(*scene->to_world));
 	scene->solo = calloc((size_t)(n > 0 ? n : 1), sizeof(RTCScene));
 	scene->solo_instances = calloc((size_t)(n > 0 ? n : 1), sizeof(RTCGeometry));
-	if (!scene->enabled || !scene->moving || !scene->normal_matrix || !scene->to_world || !scene->solo ||
-	    !scene->solo_instances) {
+	if (!scene->enabled || !scene->moving || !scene->looked_through || !scene->normal_matrix ||
+	    !scene->to_world || !scene->solo || !scene->solo_instances) {
 		snprintf(err, err_size, "out of memory for %d instances", n);
 		return false;
 	}
@@ -395,6 +437,7 @@ struct embree_scene *embree_scene_create(const struct plan *plan, int instance_c
 	scene->instance_capacity = instance_capacity;
 	scene->plan = plan;
 	scene->cut_outs = plan_has_cut_outs(plan);
+	scene->see_through = plan_has_see_through(plan);
 	if (plan->asset_count == 0) {
 		snprintf(err, err_size, "the scene has no assets");
 		goto fail;
@@ -452,6 +495,7 @@ void embree_scene_destroy(struct embree_scene *scene)
 	if (scene->device)
 		rtcReleaseDevice(scene->device);
 	free(scene->enabled);
+	free(scene->looked_through);
 	free(scene->normal_matrix);
 	free(scene->to_world);
 	free(scene->moving);
@@ -629,6 +673,7 @@ bool embree_scene_update(struct embree_scene *scene, const struct frame *frame, 
 			scene->moving[i] = moving;
 			scene->any_moving = scene->any_moving || moving;
 			inverse_transpose(&fi->to_world, scene->normal_matrix[i]);
+			scene->looked_through[i] = scene->see_through && looked_through(scene->plan, fi);
 			scene->to_world[i] = fi->to_world;
 			/* The visible fraction's rays are the labels', at the
 			 * shutter's centre: the twin stands still there. */
@@ -718,6 +763,7 @@ struct embree_hit embree_intersect(const struct embree_scene *scene, enum embree
 {
 	struct query_context q;
 	init_query(&q, scene, -1, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
+	q.labels = tree == EMBREE_EXACT;
 	struct RTCRayHit rh = {
 		.ray = {.org_x = origin.x, .org_y = origin.y, .org_z = origin.z, .tnear = 0.0f,
 			.dir_x = dir.x, .dir_y = dir.y, .dir_z = dir.z, .time = time, .tfar = t_max,
@@ -766,6 +812,7 @@ void embree_intersect_packet(const struct embree_scene *scene, enum embree_tree 
 	struct query_context q;
 	init_query(&q, scene, -1,
 		   packet->coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
+	q.labels = tree == EMBREE_EXACT;
 	struct RTCRayHit16 rh;
 	_Alignas(64) int valid[16]; /* Embree reads the mask with aligned vector loads */
 	fill_ray16(packet, &rh.ray, valid);

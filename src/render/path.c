@@ -295,21 +295,28 @@ static vec3 emission_seen(const struct render_ctx *ctx, const struct path *path,
 }
 
 /* Where a path's last segment ended, `hit`, as a surface to shade; the
- * emission there counts at once. */
+ * emission there counts at once. A solid that transmits is glass in air:
+ * its geometric normals point out of it (Embree's, for triangles wound
+ * counter-clockwise seen from outside as sdgc's boxes and cylinders and
+ * mesh files are, and for spheres), so a path that meets one from
+ * inside sees the index ratio turned over, 1 / ior (bsdf.h). */
 static void reach_vertex(const struct render_ctx *ctx, struct path *path,
 			 const struct embree_hit *hit, struct vertex *v)
 {
 	v->p = v3_add(path->origin, v3_scale(path->dir, hit->t));
-	v->n = v3_dot(hit->normal, path->dir) < 0.0f ? hit->normal : v3_scale(hit->normal, -1.0f);
+	bool outside = v3_dot(hit->normal, path->dir) < 0.0f;
+	v->n = outside ? hit->normal : v3_scale(hit->normal, -1.0f);
 	v->wo = v3_scale(path->dir, -1.0f);
 	path_gather(path, emission_seen(ctx, path, hit));
 	const struct render_look *look = &ctx->looks[hit->instance];
 	if (look->plain) {
 		v->bsdf = look->bsdf;
 		v->ns = v->n;
-		return;
+	} else {
+		surface_shade(ctx, hit, v->p, v->n, &v->bsdf, &v->ns);
 	}
-	surface_shade(ctx, hit, v->p, v->n, &v->bsdf, &v->ns);
+	if (v->bsdf.transmission > 0.0f && !v->bsdf.thin && !outside)
+		v->bsdf.eta = 1.0f / v->bsdf.eta;
 }
 
 /* A path's segment has just been traced, ending at `hit`: the lights it
@@ -372,13 +379,26 @@ bool path_light_contribution(const struct vertex *v, const struct render_light_s
 	return true;
 }
 
+/* Whether a direction drawn at v, `side` its cosine to the geometric
+ * normal, leaves on a side it may: above the geometric surface, or, where
+ * the surface transmits, on the side of the shading normal it was drawn
+ * about, so that a smooth normal sends no light through the wrong face. */
+static bool leaves_well(const struct vertex *v, vec3 dir, float side)
+{
+	if (!(v->bsdf.transmission > 0.0f))
+		return !(side <= 0.0f);
+	return side != 0.0f && (side > 0.0f) == (v3_dot(dir, v->ns) > 0.0f);
+}
+
 /* A path whose BSDF has drawn its next direction (path->dir, with
  * path->pdf_b) and weight f cos / pdf: it goes on, unless the direction
- * is below the geometric surface or Russian roulette ends it. */
+ * leaves on a side it may not (leaves_well) or Russian roulette ends it.
+ * Its next ray starts off the surface on the side it goes. */
 bool path_go_on(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
 		int bounce, const struct counters *cs, vec3 weight)
 {
-	if (v3_dot(path->dir, v->n) <= 0.0f)
+	float side = v3_dot(path->dir, v->n);
+	if (!leaves_well(v, path->dir, side))
 		return false;
 	path->throughput = v3_mul(path->throughput, weight);
 	/* Russian roulette: end some paths, weigh up the others. */
@@ -388,7 +408,7 @@ bool path_go_on(const struct render_ctx *ctx, struct path *path, const struct ve
 			return false;
 		path->throughput = v3_scale(path->throughput, 1.0f / q);
 	}
-	path->origin = v3_add(v->p, v3_scale(v->n, RENDER_RAY_EPSILON));
+	path->origin = v3_add(v->p, v3_scale(v->n, side < 0.0f ? -RENDER_RAY_EPSILON : RENDER_RAY_EPSILON));
 	return true;
 }
 

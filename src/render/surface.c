@@ -199,6 +199,17 @@ static const struct plan_material *material_of(const struct plan *plan,
 	return fi->material == PLAN_OWN_LOOK ? NULL : &plan->materials[fi->material];
 }
 
+/* The BSDF of material m (NULL: an asset's own look, matte) with these
+ * drawn values: opaque, or with its dielectric boundary. */
+static struct render_bsdf material_bsdf(const struct plan_material *m, vec3 base, float roughness,
+					float metallic)
+{
+	struct render_bsdf b = render_bsdf_make(base, roughness, metallic, m && m->glossy);
+	if (m && m->transmission > 0.0f)
+		render_bsdf_transmit(&b, m->transmission, m->ior, roughness, m->thin_walled);
+	return b;
+}
+
 /* The BSDF at the hit and the normal light is shaded with there. The
  * base colour is the material's texture, else the one the mesh file
  * names, times the material's colour (or the file's, for an asset's own
@@ -235,7 +246,7 @@ void surface_shade(const struct render_ctx *ctx, const struct embree_hit *hit, v
 		if (fi->normal_map)
 			*ns = mapped_normal(fi, &c, *ns, texture_at(fi->normal_map, c.u, c.v));
 	}
-	*bsdf = render_bsdf_make(base, roughness, metallic, m && m->glossy);
+	*bsdf = material_bsdf(m, base, roughness, metallic);
 }
 
 /* Instance i's look this frame: its material's BSDF, and whether that is
@@ -251,6 +262,5 @@ struct render_look surface_instance_look(const struct plan *plan, const struct f
 		const struct plan_part *part = &asset->parts[p];
 		plain = plain && !part->texture && !(part->shape == PLAN_SHAPE_MESH && part->mesh->normals);
 	}
-	return (struct render_look){render_bsdf_make(fi->albedo, fi->roughness, fi->metallic, m && m->glossy),
-				    plain};
+	return (struct render_look){material_bsdf(m, fi->albedo, fi->roughness, fi->metallic), plain};
 }

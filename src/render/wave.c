@@ -51,8 +51,8 @@ struct wave_rays {
 };
 
 /* A render thread's wave, allocated once per run (render_scene_create):
- * sizeof is 341 304 bytes (333 KiB) on x86-64 -- the 1 024 paths and
- * vertices, 72 bytes each, and the pixels' Sobol seeds are most of it --
+ * sizeof is 349 456 bytes (341 KiB) on x86-64 -- the 1 024 paths, 72
+ * bytes each, and vertices, 80, and the pixels' Sobol seeds are most of it --
  * so it stays in a core's L2 cache (1 to 2 MiB on current server cores);
  * --check counts it per thread (render_threads_bytes). */
 struct render_wave {
@@ -258,9 +258,9 @@ static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 /* The bounce directions of the live paths ids[0..n), n <= 16, drawn
  * sixteen at a time (render_lambert_sample16) when every one of their
  * vertices is Lambertian, as most are: true, with the lanes drawn in
- * *drawn. False: some vertex is glossy, and each path draws its own
- * (path_choose_bounce). lanes->u1 and u2 hold the paths' numbers; lanes past
- * n repeat path 0. */
+ * *drawn. False: some vertex is glossy or transmits, and each path draws
+ * its own (path_choose_bounce). lanes->u1 and u2 hold the paths'
+ * numbers; lanes past n repeat path 0. */
 static bool lambert_bounces(struct render_wave *w, const uint16_t *ids, int n,
 			    struct render_lambert16 *lanes, uint32_t *drawn)
 {

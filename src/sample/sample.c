@@ -297,7 +297,7 @@ static void sample_material(const struct plan *plan, int material, uint64_t seed
 	fi->texture = pick_texture(&m->texture, seed, index, sub);
 	fi->normal_map = pick_texture(&m->normal_map, seed, index, sub);
 	fi->metallic_roughness = pick_texture(&m->metallic_roughness, seed, index, sub);
-	fi->roughness = m->glossy ? sample_dist(&m->roughness, seed, index, sub).x : 1.0f;
+	fi->roughness = m->glossy || m->transmission > 0.0f ? sample_dist(&m->roughness, seed, index, sub).x : 1.0f;
 	fi->metallic = m->glossy ? sample_dist(&m->metallic, seed, index, sub).x : 0.0f;
 	fi->emission = sample_dist(&m->emission, seed, index, sub);
 }

@@ -162,7 +162,8 @@ static json_t *color_json(vec3 c)
  * in 8-bit sRGB, for the viewers and tools that colour masks; the others
  * have none, and each tool keeps its own default for them, so a scene
  * without colours gives the classes.json it always gave. A distractor
- * class says so, "distractor": true, and the others say nothing. */
+ * class says so, "distractor": true, and a class whose glass the
+ * labels look through, "see_through": true; the others say nothing. */
 char *write_classes_json(const struct plan *plan)
 {
 	json_t *root = json_object(), *classes = json_array();
@@ -179,6 +180,8 @@ char *write_classes_json(const struct plan *plan)
 			put(entry, "color", color_json(plan->classes[c].color), &ok);
 		if (plan->classes[c].distractor)
 			put(entry, "distractor", json_true(), &ok);
+		if (plan->classes[c].see_through)
+			put(entry, "see_through", json_true(), &ok);
 		append(classes, entry, &ok);
 	}
 	if (!ok) {

@@ -7,8 +7,8 @@
  * the same linear colour, float for float, on every example: sized down
  * to 40x24 (edge tiles and blocks cut short) with 5 subframes (a wave of
  * 4 and one of 1), for two frames each, with Sobol points and with
- * independent numbers, on a scene of glowing boxes on gold, and on
- * office through a thin lens. Runs
+ * independent numbers, on a scene of glowing boxes on gold, on one of
+ * glass, and on office through a thin lens. Runs
  * from the project root. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -45,13 +45,35 @@ static const char glowing_scene[] =
 	"lights: [{sphere: {position: [0, 2, 1], radius: 0.2, power: 50}}, {dome: {radiance: 0.2}}]\n"
 	"camera: {position: [0, 1.5, 3], look_at: [0, 0.25, 0], fov_y: 50}\n";
 
+/* Glass of every kind on a floor under a lamp and a dome: a smooth ball,
+ * a rough block mixed half and half over a coat, a thin-walled pane, at
+ * 6 bounces, so paths refract in and out, reflect inside and pass
+ * Russian roulette. */
+static const char glass_scene[] =
+	"render: {max_bounces: 6}\n"
+	"classes: {background: 0, unlabeled: 255}\n"
+	"materials: {clear: {diffuse: [0.9, 1, 0.95], transmission: 1, ior: 1.5},\n"
+	"            frosted: {diffuse: [1, 1, 1], transmission: 0.5, ior: 1.33, roughness: 0.3},\n"
+	"            window: {diffuse: [1, 1, 1], transmission: 1, thin_walled: true},\n"
+	"            floor: {diffuse: [0.6, 0.5, 0.4]}}\n"
+	"assets: {floor: {plane: [6, 6]}, ball: {sphere: {radius: 0.4}}, block: {box: [0.6, 0.6, 0.6]},\n"
+	"         pane: {box: [1.5, 1, 0.01]}}\n"
+	"objects: [{name: floor, asset: floor, material: floor},\n"
+	"          {name: ball, asset: ball, material: clear, position: [-0.6, 0.4, 0]},\n"
+	"          {name: block, asset: block, material: frosted, position: [0.7, 0.3, -0.2]},\n"
+	"          {name: pane, asset: pane, material: window, position: [0, 0.5, 1]}]\n"
+	"lights: [{sphere: {position: [0, 2, 1], radius: 0.2, power: 50}}, {dome: {radiance: 0.2}}]\n"
+	"camera: {position: [0, 1.2, 3], look_at: [0, 0.3, 0], fov_y: 50}\n";
+
 static struct plan *example_plan(const char *name)
 {
 	struct diag diag;
 	diag_init_stderr(&diag);
 	struct plan *plan;
 	int bounces;
-	if (sscanf(name, "glowing-%d", &bounces) == 1) {
+	if (!strcmp(name, "glass")) {
+		plan = dsl_compile_string(name, glass_scene, strlen(glass_scene), &diag);
+	} else if (sscanf(name, "glowing-%d", &bounces) == 1) {
 		char text[2048];
 		snprintf(text, sizeof text, glowing_scene, bounces);
 		plan = dsl_compile_string(name, text, strlen(text), &diag);
@@ -115,6 +137,13 @@ static void glowing_metal_scene_by_waves_is_the_reference(void **state)
 	waves_equal_reference("glowing-5", true);
 }
 
+static void glass_scene_by_waves_is_the_reference(void **state)
+{
+	(void)state;
+	waves_equal_reference("glass", true);
+	waves_equal_reference("glass", false);
+}
+
 static void independent_numbers_too(void **state)
 {
 	(void)state;
@@ -133,6 +162,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(every_example_by_waves_is_the_reference),
 		cmocka_unit_test(glowing_metal_scene_by_waves_is_the_reference),
+		cmocka_unit_test(glass_scene_by_waves_is_the_reference),
 		cmocka_unit_test(independent_numbers_too),
 		cmocka_unit_test(thin_lens_by_waves_is_the_reference),
 	};

@@ -1,0 +1,5 @@
+# transmission is a share of the surface, 0 to 1.
+classes: {background: 0, unlabeled: 255}
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}
+materials:
+  glass: {diffuse: [1, 1, 1], transmission: 1.5}
