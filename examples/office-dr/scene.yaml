@@ -13,7 +13,9 @@
 #   - props from the office-meshes folder and primitives, each in a paint
 #     drawn from a material library (../materials/paints), most lying as a
 #     dropped prop comes to rest (on a face of its convex hull, by the odds
-#     of a drop) and the monitor and lamp standing;
+#     of a drop), some stacked on others, and the monitor and lamp standing;
+#   - clutter from a folder of meshes on the floor, in the masks as a
+#     distractor class that is not one of the objects to find;
 #   - the lamp's power and colour, the camera's place, lens and roll;
 #   - and every frame must show the table and enough of the props: a frame
 #     that does not is drawn again, whole, from its own stream.
@@ -32,7 +34,10 @@
 render:   {resolution: [512, 512], subframes: 16, max_bounces: 4}
 output:   {folder: out/office-dr, write: [rgb, semantic, instance, depth]}
 
-classes:  {background: 0, table: 1, props: 2, unlabeled: 255}
+# Clutter on the floor is a distractor: in the masks by its own id, so a
+# model learns it is there, but not an object to find (sdgc-coco leaves it
+# out of the categories unless asked).
+classes:  {background: 0, table: 1, props: 2, clutter: {id: 3, distractor: true}, unlabeled: 255}
 
 materials:
   # A folder is every image in it, one drawn per instance per frame.
@@ -64,6 +69,8 @@ assets:
   stapler:     {mesh: ../office-meshes/meshes/stapler.glb}
   monitor:     {mesh: ../office-meshes/meshes/monitor.gltf}
   desk_lamp:   {mesh: ../office-meshes/meshes/lamp.dae}
+  # Every mesh file of the folder, one asset each, drawn with equal odds.
+  junk:        {mesh: ../office-meshes/meshes/}
 
 objects:
   - {name: floor,       asset: slab,        position: [0, -0.01, 0],     material: floor}
@@ -91,6 +98,17 @@ scatter:
     no_overlap: true
     material: paints
     class: props
+  # A few small things put down on top of those props (a mug on a book,
+  # a stapler on a crate): on an item's upward top, at rest there too.
+  - name: stacked
+    assets: [mug, cup, stapler, paperback]
+    count: {uniform_int: [0, 3]}
+    onto: {group: props, margin: 0.01}
+    rotation: resting
+    rotation_y: {uniform: [0, 360]}
+    no_overlap: true
+    material: paints
+    class: props
   # What stands upright whatever the odds of a drop would say.
   - name: standing
     assets: [monitor, desk_lamp, router]
@@ -100,6 +118,19 @@ scatter:
     no_overlap: true
     material: paints
     class: props
+
+  # Clutter from a folder of meshes, dropped on the floor around the table.
+  - name: clutter
+    assets: [junk]
+    count: {uniform_int: [0, 6]}
+    onto: {rectangle: {x: [-1.4, 1.4], z: [-0.1, 0.8], height: 0}}
+    rotation: resting
+    rotation_y: {uniform: [0, 360]}
+    scale: {uniform: [1, 2]}
+    no_overlap: true
+    avoid: [leg_front_left, leg_front_right, leg_back_left, leg_back_right, drawer_unit, bin]
+    material: paints
+    class: clutter
 
 lights:
   - sphere: {position: {uniform: [[-0.3, 2.6, -0.3], [0.3, 2.6, 0.3]]}, radius: 0.1, power: {log_uniform: [30, 200]}, temperature: {normal: {mean: 3800, std: 700, clamp: [2700, 6500]}}}
@@ -116,5 +147,5 @@ camera:
 visibility:
   require:
     - {object: table_top, min_fraction: 0.05}
-    - {class: props, min_pixels: 1500}
+    - {class: props, min_fraction: 0.006}
   tries: 20
