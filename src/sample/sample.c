@@ -607,8 +607,12 @@ static enum draw_result point_on_face(const struct frame_instance *under, const 
 				      float height, float margin, uint64_t try_key, vec3 *p)
 {
 	enum { MOST = 256 }; /* a face has at most the hull's points, mesh faces far fewer */
-	float x[MOST], z[MOST], area[MOST], total = 0;
+	/* Zeroed, as gcc -O2 without LTO (the sanitizer builds) cannot see
+	 * that a face of three or more corners sets every entry read. */
+	float x[MOST] = {0}, z[MOST] = {0}, area[MOST] = {0}, total = 0;
 	int n = face->vertex_count < MOST ? face->vertex_count : MOST;
+	if (n < 3)
+		return TRY_AGAIN; /* no area to stand on */
 	for (int k = 0; k < n; k++) {
 		vec3 w = xform_point(&under->to_world, face->vertices[k]);
 		x[k] = w.x, z[k] = w.z;
