@@ -285,7 +285,8 @@ static int by_count(const void *a, const void *b)
 static void tally_chart(struct tool_text *t, const char *title, struct tally *tally, const char *counted)
 {
 	size_t shown = tally->count < TALLY_BARS ? tally->count : TALLY_BARS, top = 1, rest = 0;
-	qsort(tally->items, tally->count, sizeof *tally->items, by_count);
+	if (tally->count) /* an empty tally has no array to sort */
+		qsort(tally->items, tally->count, sizeof *tally->items, by_count);
 	int h = (int)(shown + 1) * BAR_H + 10, left = 200, room = CHART_W - left - 70;
 	svg_open(t, CHART_W, h, title);
 	if (tally->count == 0)

@@ -128,11 +128,18 @@ static void box_pixels(const struct slot_instance_stats *s, const struct frame_c
 	}
 	if (cam->distorted && !distorted_box_bounds(s, cam, &lo_u, &lo_v, &hi_u, &hi_v))
 		return;
+	/* Held near the image before they become ints: a corner just in front
+	 * of the camera projects further out than an int reaches. */
+	float w = (float)cam->width, h = (float)cam->height;
+	lo_u = fminf(fmaxf(lo_u, -2.0f), w + 2.0f), hi_u = fminf(fmaxf(hi_u, -2.0f), w + 2.0f);
+	lo_v = fminf(fmaxf(lo_v, -2.0f), h + 2.0f), hi_v = fminf(fmaxf(hi_v, -2.0f), h + 2.0f);
 	/* A pixel centre is at i + 0.5; one pixel of margin for rounding. */
 	int a = (int)floorf(lo_u) - 1, b = (int)ceilf(hi_u) + 1;
 	int c = (int)floorf(lo_v) - 1, d = (int)ceilf(hi_v) + 1;
 	*x0 = a > 0 ? a : 0, *x1 = b < cam->width ? b : cam->width;
 	*y0 = c > 0 ? c : 0, *y1 = d < cam->height ? d : cam->height;
+	/* A box wholly off the image is no pixel, not a negative count. */
+	*x1 = *x1 > *x0 ? *x1 : *x0, *y1 = *y1 > *y0 ? *y1 : *y0;
 }
 
 static uint32_t unoccluded_pixels(const struct render_ctx *ctx, int instance,
