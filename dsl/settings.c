@@ -39,8 +39,44 @@ static bool lower_resolution(struct dsl_ctx *ctx, const struct node *node, struc
 	return int_within_limit(ctx, node->last, "render.resolution", limit, "resolution", &r->height) && ok;
 }
 
-/* render -> { resolution?: [width, height], subframes?: integer, max_bounces?: integer,
- *             exposure?: number }   (exposure in stops, -20..20) */
+/* subframes -> {min: integer, max: integer, error: number}: adaptive
+ * subframes (src/render/tally.c). min at least 2, the fewest from which
+ * a spread can be estimated; max at least min and within the limit;
+ * error, the standard error of a pixel's mean in linear [0, 1] units,
+ * above 0 and at most 1. */
+static bool lower_adaptive(struct dsl_ctx *ctx, const struct node *node, struct plan_render *r)
+{
+	static const char *const keys[] = {"min", "max", "error", NULL};
+	if (!dsl_check_keys(ctx, node, "render.subframes", keys))
+		return false;
+	const struct node *min = dsl_lookup(node, "min"), *max = dsl_lookup(node, "max");
+	const struct node *error = dsl_lookup(node, "error");
+	bool ok = int_within_limit(ctx, max, "render.subframes.max", plan_limits.subframes,
+				   "subframes", &r->subframes);
+	ok = dsl_int(ctx, min, "render.subframes.min", RANGE_AT_LEAST(2), &r->subframes_min) && ok;
+	ok = dsl_float(ctx, error, "render.subframes.error", RANGE_OPEN(0, 1), &r->subframes_error) && ok;
+	if (ok && r->subframes_min > r->subframes) {
+		diag_error(ctx->diag, dsl_at(ctx, min), "render.subframes.min %d is above max %d",
+			   r->subframes_min, r->subframes);
+		return false;
+	}
+	return ok;
+}
+
+/* subframes -> integer | {min, max, error} */
+static bool lower_subframes(struct dsl_ctx *ctx, const struct node *node, struct plan_render *r)
+{
+	r->subframes_error = 0.0f;
+	if (node->kind == NODE_MAP)
+		return lower_adaptive(ctx, node, r);
+	bool ok = int_within_limit(ctx, node, "render.subframes", plan_limits.subframes, "subframes",
+				   &r->subframes);
+	r->subframes_min = r->subframes;
+	return ok;
+}
+
+/* render -> { resolution?: [width, height], subframes?: integer | {min, max, error},
+ *             max_bounces?: integer, exposure?: number }   (exposure in stops, -20..20) */
 bool dsl_lower_render(struct dsl_ctx *ctx, const struct node *node)
 {
 	static const char *const keys[] = {"resolution?", "subframes?", "max_bounces?", "exposure?",
@@ -53,8 +89,7 @@ bool dsl_lower_render(struct dsl_ctx *ctx, const struct node *node)
 	if ((v = dsl_lookup(node, "resolution")))
 		ok = lower_resolution(ctx, v, r) && ok;
 	if ((v = dsl_lookup(node, "subframes")))
-		ok = int_within_limit(ctx, v, "render.subframes", plan_limits.subframes, "subframes",
-				      &r->subframes) && ok;
+		ok = lower_subframes(ctx, v, r) && ok;
 	if ((v = dsl_lookup(node, "max_bounces")))
 		ok = dsl_int(ctx, v, "render.max_bounces", RANGE_CLOSED(0, 64), &r->max_bounces) && ok;
 	if ((v = dsl_lookup(node, "exposure")))
@@ -65,7 +100,8 @@ bool dsl_lower_render(struct dsl_ctx *ctx, const struct node *node)
 /* One entry of output.write: the output it names, or -1. */
 static int output_kind(struct dsl_ctx *ctx, const struct node *node)
 {
-	static const char *const names[] = {"rgb", "semantic", "instance", "depth", "normal", NULL};
+	static const char *const names[] = {"rgb", "semantic", "instance", "depth", "normal", "subframes",
+					    NULL};
 	const char *name;
 	if (!dsl_name(ctx, node, "output.write", "output", &name))
 		return -1;
@@ -78,11 +114,12 @@ static int output_kind(struct dsl_ctx *ctx, const struct node *node)
 			   name, hint);
 	else
 		diag_error(ctx->diag, dsl_at(ctx, node),
-			   "unknown output '%s': outputs are rgb, semantic, instance, depth and normal", name);
+			   "unknown output '%s': outputs are rgb, semantic, instance, depth, normal and "
+			   "subframes", name);
 	return -1;
 }
 
-/* write -> [rgb | semantic | instance | depth | normal, ...]   (each at most once) */
+/* write -> [rgb | semantic | instance | depth | normal | subframes, ...]   (each at most once) */
 static bool lower_write(struct dsl_ctx *ctx, const struct node *node, struct plan_output *out)
 {
 	bool seen[PLAN_OUT_COUNT] = {false}, ok = true;
@@ -90,7 +127,8 @@ static bool lower_write(struct dsl_ctx *ctx, const struct node *node, struct pla
 		return false;
 	if (node->count == 0) {
 		diag_error(ctx->diag, dsl_at(ctx, node),
-			   "output.write is empty: name at least one of rgb, semantic, instance, depth, normal");
+			   "output.write is empty: name at least one of rgb, semantic, instance, depth, "
+			   "normal, subframes");
 		return false;
 	}
 	node_each(item, node) {

@@ -192,13 +192,15 @@ static void print_images(FILE *out, const struct plan *plan)
 struct memory_estimate inspect_estimate_memory(const struct plan *plan, int slots, int threads)
 {
 	/* A slot holds, a pixel: rgb (3 bytes), linear rgb (12), semantic (2),
-	 * instance (2), depth (4) and normal (12). */
+	 * instance (2), depth (4) and normal (12), and the subframe counts (2)
+	 * when they are written. */
 	double pixels = (double)plan->render.width * plan->render.height;
+	double per_pixel = plan->output.enabled[PLAN_OUT_SUBFRAMES] ? 37.0 : 35.0;
 	struct memory_estimate m = {
 		.program = resident_bytes() + run_start_bytes,
 		.meshes = mesh_bytes(plan),
 		.instances = instance_bytes(plan, slots),
-		.frames = pixels * 35.0 * slots,
+		.frames = pixels * per_pixel * slots,
 		.threads = (double)render_threads_bytes(threads),
 		.sky = (double)render_dome_maps_bytes(plan),
 	};

@@ -10,7 +10,8 @@ struct plan *plan_create(void)
 	if (!plan)
 		return NULL;
 	arena_init(&plan->arena);
-	plan->render = (struct plan_render){.width = 512, .height = 512, .subframes = 16, .max_bounces = 4};
+	plan->render = (struct plan_render){.width = 512, .height = 512, .subframes = 16, .subframes_min = 16,
+					    .max_bounces = 4};
 	plan->camera_count = 1;
 	plan->cameras[0] = (struct plan_camera){
 		.fov_y_deg = 60.0f,
@@ -21,10 +22,10 @@ struct plan *plan_create(void)
 		.focus_object = -1,
 	};
 	plan->output.folder = "out";
-	/* Normals are written only when asked for: existing scenes keep
-	 * their four folders. */
+	/* Normals and subframe counts are written only when asked for:
+	 * existing scenes keep their four folders. */
 	for (int k = 0; k < PLAN_OUT_COUNT; k++)
-		plan->output.enabled[k] = k != PLAN_OUT_NORMAL;
+		plan->output.enabled[k] = k != PLAN_OUT_NORMAL && k != PLAN_OUT_SUBFRAMES;
 	plan->output.format[PLAN_OUT_DEPTH] = PLAN_FILE_EXR;
 	plan->output.png_compression = 1;
 	plan->output.jpeg_quality = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1, .lo = {95, 0, 0}};
@@ -83,6 +84,7 @@ const char *plan_output_name(enum plan_output_kind kind)
 		[PLAN_OUT_INSTANCE] = "instance",
 		[PLAN_OUT_DEPTH] = "depth",
 		[PLAN_OUT_NORMAL] = "normal",
+		[PLAN_OUT_SUBFRAMES] = "subframes",
 	};
 	return kind < PLAN_OUT_COUNT ? names[kind] : NULL;
 }

@@ -408,7 +408,13 @@ struct plan_camera {
 
 struct plan_render {
 	int width, height;
-	int subframes;   /* jittered samples per pixel, accumulated */
+	int subframes;   /* jittered samples per pixel, accumulated; adaptive: the most */
+	/* Adaptive subframes (render.subframes: {min, max, error}): a pixel
+	 * stops once the standard error of its mean is at most
+	 * subframes_error, after at least subframes_min (src/render/tally.c).
+	 * subframes_error 0: every pixel takes `subframes`. */
+	int subframes_min;
+	float subframes_error;
 	int max_bounces; /* reflections after the first hit; 0 = direct */
 	float exposure;  /* stops: radiance is scaled by 2^exposure */
 };
@@ -419,6 +425,7 @@ enum plan_output_kind {
 	PLAN_OUT_INSTANCE, /* PNG of instance ids, 0 = nothing; 8 or 16 bit  */
 	PLAN_OUT_DEPTH,    /* float32 metres along the optical axis (EXR ...) */
 	PLAN_OUT_NORMAL,   /* float32 RGB EXR, camera-space unit normal       */
+	PLAN_OUT_SUBFRAMES, /* 16-bit PNG, the subframes each pixel took      */
 	PLAN_OUT_COUNT,
 };
 

@@ -200,6 +200,35 @@ bool path_go_on(const struct render_ctx *ctx, struct path *path, const struct ve
 bool path_choose_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
 			int bounce, const struct counters *cs, float u1, float u2);
 
+/* ---- A pixel's subframes (tally.c) --------------------------------------- */
+
+/* How often a pixel's error is looked at, in subframes: the subframes of
+ * a wave of wave.c, so that both path tracers stop a pixel alike. */
+enum { RENDER_STOP_EVERY = 4 };
+
+/* A pixel's subframes so far: their radiance summed in order, and for
+ * adaptive subframes the sums of their exposed, clipped values and of
+ * those values squared. */
+struct render_tally {
+	vec3 sum, clipped, squares;
+	int count;
+};
+
+void render_tally_start(struct render_tally *t);
+/* One more subframe of the pixel. */
+void render_tally_add(const struct render_ctx *ctx, struct render_tally *t, vec3 radiance);
+/* The standard error of the pixel's clipped mean, over its channels;
+ * infinite under 2 subframes. */
+float render_tally_error(const struct render_tally *t);
+/* Whether the pixel has all its subframes: render.subframes of them, or
+ * with adaptive subframes, at a multiple of RENDER_STOP_EVERY from `min`
+ * on, an error estimate within `error` (or `max` of them). */
+bool render_tally_done(const struct render_ctx *ctx, const struct render_tally *t);
+/* The pixel's colour: the mean of its subframes times 2^exposure. */
+vec3 render_tally_mean(const struct render_ctx *ctx, const struct render_tally *t);
+/* Its subframes, for the subframes output (65535 stands for more). */
+uint16_t render_tally_count(const struct render_tally *t);
+
 /* ---- The reference (reference.c) ---------------------------------------- */
 
 /* The linear colour of a tile's n blocks, one path at a time. */

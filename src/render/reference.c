@@ -144,18 +144,19 @@ static vec3 trace_path(const struct render_ctx *ctx, uint64_t pixel_key,
 	}
 }
 
-/* 4. Pixel (x, y): the mean of its subframes, times 2^exposure. */
-static vec3 pixel_colour(const struct render_ctx *ctx, int x, int y)
+/* 4. Pixel (x, y): the mean of its subframes, times 2^exposure; as
+ * many subframes as render_tally_done asks for. */
+static struct render_tally pixel_colour(const struct render_ctx *ctx, int x, int y)
 {
 	uint64_t pixel_key = rng_subkey(ctx->pixel_key, (size_t)y * (size_t)ctx->frame->camera.width + (size_t)x);
 	struct render_sobol_seeds seeds[SOBOL_GROUPS];
 	if (ctx->sobol)
 		path_sobol_seeds(ctx, pixel_key, seeds);
-	int subframes = ctx->plan->render.subframes;
-	vec3 sum = v3(0, 0, 0);
-	for (int s = 0; s < subframes; s++)
-		sum = v3_add(sum, trace_path(ctx, pixel_key, seeds, x, y, (uint32_t)s));
-	return v3_scale(sum, ctx->exposure_scale / (float)subframes);
+	struct render_tally tally;
+	render_tally_start(&tally);
+	for (int s = 0; !render_tally_done(ctx, &tally); s++)
+		render_tally_add(ctx, &tally, trace_path(ctx, pixel_key, seeds, x, y, (uint32_t)s));
+	return tally;
 }
 
 void render_reference_tile(const struct render_ctx *ctx, const struct block blocks[], int n)
@@ -164,8 +165,12 @@ void render_reference_tile(const struct render_ctx *ctx, const struct block bloc
 	for (int b = 0; b < n; b++)
 		for (int y = blocks[b].y0; y < blocks[b].y1; y++)
 			for (int x = blocks[b].x0; x < blocks[b].x1; x++) {
-				vec3 c = pixel_colour(ctx, x, y);
-				float *linear = ctx->slot->rgb_linear + 3 * ((size_t)y * (size_t)width + (size_t)x);
+				size_t pixel = (size_t)y * (size_t)width + (size_t)x;
+				struct render_tally tally = pixel_colour(ctx, x, y);
+				vec3 c = render_tally_mean(ctx, &tally);
+				float *linear = ctx->slot->rgb_linear + 3 * pixel;
 				linear[0] = c.x, linear[1] = c.y, linear[2] = c.z;
+				if (ctx->slot->subframes)
+					ctx->slot->subframes[pixel] = render_tally_count(&tally);
 			}
 }

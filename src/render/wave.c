@@ -28,7 +28,7 @@
  * packet changes, never the numbers drawn. */
 
 enum {
-	WAVE_SUBFRAMES = 4,
+	WAVE_SUBFRAMES = RENDER_STOP_EVERY,
 	WAVE_BLOCKS = (TILE / 4) * (TILE / 4),
 	WAVE_PACKETS = WAVE_BLOCKS * WAVE_SUBFRAMES,
 	WAVE_PATHS = 16 * WAVE_PACKETS,
@@ -51,7 +51,7 @@ struct wave_rays {
 };
 
 /* A render thread's wave, allocated once per run (render_scene_create):
- * sizeof is 349 456 bytes (341 KiB) on x86-64 -- the 1 024 paths, 72
+ * sizeof is 370 000 bytes (361 KiB) on x86-64 -- the 1 024 paths, 72
  * bytes each, and vertices, 80, and the pixels' Sobol seeds are most of it --
  * so it stays in a core's L2 cache (1 to 2 MiB on current server cores);
  * --check counts it per thread (render_threads_bytes). */
@@ -69,7 +69,8 @@ struct render_wave {
 	/* Per pixel of the tile, by block and lane: */
 	uint64_t pixel_keys[WAVE_BLOCKS][16];
 	struct render_sobol_seeds seeds[WAVE_BLOCKS][16][SOBOL_GROUPS];
-	vec3 sums[WAVE_BLOCKS][16];
+	struct render_tally tallies[WAVE_BLOCKS][16];
+	uint32_t going[WAVE_BLOCKS]; /* lanes of pixels that take more subframes */
 };
 
 struct render_wave *render_wave_create(void)
@@ -364,20 +365,23 @@ static uint32_t block_lanes(const struct block *b)
 	return first_lanes((b->x1 - b->x0) * (b->y1 - b->y0));
 }
 
-/* Start packet p of the wave: block b's paths of subframe s, their
- * jittered camera rays traced as one coherent packet, what the camera
- * sees of the lights directly (counted whole: no BSDF chose the ray),
- * and the first vertices. */
+/* Start packet p of the wave: block b's paths of subframe s, for its
+ * pixels that go on (w->going[b]), their jittered camera rays traced as
+ * one coherent packet, what the camera sees of the lights directly
+ * (counted whole: no BSDF chose the ray), and the first vertices. */
 static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int p, int b,
 			const struct block *block, int s, const struct counters *jitter)
 {
 	struct path *paths = w->paths[p];
-	uint32_t lanes = block_lanes(block);
+	uint32_t lanes = block_lanes(block) & w->going[b];
+	w->live[p] = 0;
+	if (!lanes)
+		return;
 	struct embree_packet rays;
 	embree_packet_start(&rays, lanes, true);
 	const struct path *started[16];
-	int count = __builtin_popcount(lanes);
-	for (int k = 0; k < count; k++) {
+	int count = 0;
+	FOR_LANES(k, lanes) {
 		struct path *path = &paths[k];
 		uint64_t pixel_key = w->pixel_keys[b][k];
 		/* Field by field: a compound literal would zero the whole
@@ -387,56 +391,100 @@ static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int
 		path->key = rng_subkey(pixel_key, (uint64_t)s);
 		path->throughput = v3(1, 1, 1), path->radiance = v3(0, 0, 0);
 		path->pdf_b = -1.0f; /* a camera ray: no BSDF chose it */
-		started[k] = path;
+		started[count++] = path;
 	}
 	float jx[16], jy[16], lens_u[16] = {0}, lens_v[16] = {0};
 	path_random2(ctx, started, count, jitter, 0, jx, jy);
 	if (ctx->lens)
 		path_random2(ctx, started, count, jitter, RNG_LENS, lens_u, lens_v);
-	for (int y = block->y0, k = 0; y < block->y1; y++)
+	for (int y = block->y0, k = 0, i = 0; y < block->y1; y++)
 		for (int x = block->x0; x < block->x1; x++, k++) {
+			if (!(lanes & lane_bit((uint32_t)k)))
+				continue;
 			struct path *path = &paths[k];
 			path->time = ctx->motion ? path_shutter_time(ctx, path, jitter) : 0.5f;
-			path_camera_ray(ctx, path, (float)x + jx[k], (float)y + jy[k], lens_u[k], lens_v[k]);
+			path_camera_ray(ctx, path, (float)x + jx[i], (float)y + jy[i], lens_u[i], lens_v[i]);
 			embree_packet_set(&rays, (int)k, path->origin, path->dir, INFINITY);
+			i++;
 		}
-	for (int k = 0; ctx->motion && k < count; k++)
-		embree_packet_set_time(&rays, k, paths[k].time);
+	if (ctx->motion)
+		FOR_LANES(k, lanes)
+			embree_packet_set_time(&rays, (int)k, paths[k].time);
 	struct embree_hit hits[16];
 	render_trace(ctx, RENDER_RAYS_CAMERA, &rays, hits);
-	w->live[p] = 0;
 	FOR_LANES(k, lanes)
 		if (path_arrive(ctx, &paths[k], &hits[k], &w->vertices[p][k]))
 			w->live[p] |= lane_bit(k);
 }
 
-/* The pixels' keys and Sobol seeds, and their sums set to zero. */
+/* The pixels' keys and Sobol seeds, and their tallies started. */
 static void start_tile(const struct render_ctx *ctx, struct render_wave *w,
 		       const struct block blocks[], int n)
 {
 	int width = ctx->frame->camera.width;
-	for (int b = 0; b < n; b++)
+	for (int b = 0; b < n; b++) {
+		w->going[b] = block_lanes(&blocks[b]);
 		for (int y = blocks[b].y0, k = 0; y < blocks[b].y1; y++)
 			for (int x = blocks[b].x0; x < blocks[b].x1; x++, k++) {
 				uint64_t key = rng_subkey(ctx->pixel_key, (size_t)y * (size_t)width + (size_t)x);
 				w->pixel_keys[b][k] = key;
 				if (ctx->sobol)
 					path_sobol_seeds(ctx, key, w->seeds[b][k]);
-				w->sums[b][k] = v3(0, 0, 0);
+				render_tally_start(&w->tallies[b][k]);
+			}
+	}
+}
+
+/* The wave's `group` subframes into the tallies of the pixels that took
+ * them, in order; a pixel that has enough leaves w->going. Whether any
+ * pixel goes on. */
+static bool end_wave(const struct render_ctx *ctx, struct render_wave *w, int group, int n)
+{
+	uint32_t any = 0;
+	for (int b = 0; b < n; b++) {
+		uint32_t going = w->going[b];
+		FOR_LANES(k, going) {
+			struct render_tally *t = &w->tallies[b][k];
+			for (int i = 0; i < group; i++)
+				render_tally_add(ctx, t, w->paths[i * n + b][k].radiance);
+			if (render_tally_done(ctx, t))
+				w->going[b] &= ~lane_bit(k);
+		}
+		any |= w->going[b];
+	}
+	return any != 0;
+}
+
+/* The pixels' colours, and their subframe counts if the frame keeps them. */
+static void resolve_tile(const struct render_ctx *ctx, struct render_wave *w,
+			 const struct block blocks[], int n)
+{
+	int width = ctx->frame->camera.width;
+	for (int b = 0; b < n; b++)
+		for (int y = blocks[b].y0, k = 0; y < blocks[b].y1; y++)
+			for (int x = blocks[b].x0; x < blocks[b].x1; x++, k++) {
+				size_t pixel = (size_t)y * (size_t)width + (size_t)x;
+				vec3 c = render_tally_mean(ctx, &w->tallies[b][k]);
+				float *linear = ctx->slot->rgb_linear + 3 * pixel;
+				linear[0] = c.x, linear[1] = c.y, linear[2] = c.z;
+				if (ctx->slot->subframes)
+					ctx->slot->subframes[pixel] = render_tally_count(&w->tallies[b][k]);
 			}
 }
 
 /* The linear colour of a tile's n blocks, WAVE_SUBFRAMES subframes per
- * wave. Per pixel the subframes are summed in order; the mean times
- * 2^exposure goes to slot->rgb_linear. */
+ * wave, for the pixels that still take subframes (all of them, with
+ * fixed subframes). Per pixel the subframes are summed in order; the
+ * mean times 2^exposure goes to slot->rgb_linear. */
 void render_colour_tile(const struct render_ctx *ctx, struct render_wave *w,
 			const struct block blocks[], int n)
 {
-	int subframes = ctx->plan->render.subframes, width = ctx->frame->camera.width;
+	int subframes = ctx->plan->render.subframes;
 	start_tile(ctx, w, blocks, n);
 	struct counters jitter;
 	path_make_counters(ctx, 0, &jitter);
-	for (int s0 = 0; s0 < subframes; s0 += WAVE_SUBFRAMES) {
+	bool going = true;
+	for (int s0 = 0; going && s0 < subframes; s0 += WAVE_SUBFRAMES) {
 		int group = subframes - s0 < WAVE_SUBFRAMES ? subframes - s0 : WAVE_SUBFRAMES;
 		w->packets = group * n;
 		double mark = ctx->time_stages ? clock_seconds() : 0.0;
@@ -445,16 +493,7 @@ void render_colour_tile(const struct render_ctx *ctx, struct render_wave *w,
 				start_paths(ctx, w, i * n + b, b, &blocks[b], s0 + i, &jitter);
 		stage_done(ctx, RENDER_PATHS_START, &mark);
 		trace_wave(ctx, w, &mark);
-		for (int i = 0; i < group; i++)
-			for (int b = 0; b < n; b++)
-				FOR_LANES(k, block_lanes(&blocks[b]))
-					w->sums[b][k] = v3_add(w->sums[b][k], w->paths[i * n + b][k].radiance);
+		going = end_wave(ctx, w, group, n);
 	}
-	for (int b = 0; b < n; b++)
-		for (int y = blocks[b].y0, k = 0; y < blocks[b].y1; y++)
-			for (int x = blocks[b].x0; x < blocks[b].x1; x++, k++) {
-				vec3 c = v3_scale(w->sums[b][k], ctx->exposure_scale / (float)subframes);
-				float *linear = ctx->slot->rgb_linear + 3 * ((size_t)y * (size_t)width + (size_t)x);
-				linear[0] = c.x, linear[1] = c.y, linear[2] = c.z;
-			}
+	resolve_tile(ctx, w, blocks, n);
 }

@@ -21,10 +21,12 @@ bool slot_init(struct slot *slot, const struct plan *plan)
 	slot->instance = malloc(pixels * sizeof(uint16_t));
 	slot->depth = malloc(pixels * sizeof(float));
 	slot->normal = malloc(pixels * 3 * sizeof(float));
+	bool counts = plan->output.enabled[PLAN_OUT_SUBFRAMES];
+	slot->subframes = counts ? malloc(pixels * sizeof(uint16_t)) : NULL;
 	int n = slot->frame.instance_capacity > 0 ? slot->frame.instance_capacity : 1;
 	slot->stats = calloc((size_t)n, sizeof(*slot->stats));
 	if (!slot->rgb || !slot->rgb_linear || !slot->semantic || !slot->instance || !slot->depth ||
-	    !slot->normal || !slot->stats) {
+	    !slot->normal || !slot->stats || (counts && !slot->subframes)) {
 		slot_finish(slot);
 		return false;
 	}
@@ -40,6 +42,7 @@ void slot_finish(struct slot *slot)
 	free(slot->instance);
 	free(slot->depth);
 	free(slot->normal);
+	free(slot->subframes);
 	free(slot->stats);
 	memset(slot, 0, sizeof(*slot));
 }

@@ -58,6 +58,9 @@ struct slot {
 	 * right, +Y up, +Z towards the camera; turned to face the camera;
 	 * (0, 0, 0) where the ray escaped. */
 	float *normal;
+	/* width*height subframes each pixel took (65535 for more); only
+	 * when the subframes output is written, else NULL. */
+	uint16_t *subframes;
 
 	struct slot_instance_stats *stats; /* frame.instance_capacity entries */
 

@@ -60,6 +60,8 @@ struct write_format write_format_of(const struct plan *plan, enum plan_output_ki
 		if (file == PLAN_FILE_PNG)
 			return (struct write_format){IMAGE_PNG, 3, IMAGE_U8, "png"};
 		return (struct write_format){IMAGE_EXR, 3, IMAGE_F32, "exr"};
+	case PLAN_OUT_SUBFRAMES:
+		return (struct write_format){IMAGE_PNG, 1, IMAGE_U16, "png"};
 	case PLAN_OUT_COUNT:
 		break;
 	}
@@ -134,6 +136,7 @@ const void *write_pixels(const struct plan *plan, const struct slot *slot,
 	case PLAN_OUT_INSTANCE: return slot->instance;
 	case PLAN_OUT_DEPTH: return slot->depth;
 	case PLAN_OUT_NORMAL: return slot->normal;
+	case PLAN_OUT_SUBFRAMES: return slot->subframes;
 	case PLAN_OUT_COUNT: break;
 	}
 	return NULL;

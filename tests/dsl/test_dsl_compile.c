@@ -101,9 +101,10 @@ static void office_has_its_render_output_and_class_settings(void **state)
 	assert_int_equal(plan->render.subframes, 25);
 	assert_int_equal(plan->render.max_bounces, 4);
 	assert_string_equal(plan->output.folder, "out/office");
-	/* The four outputs of the office; normals only when asked for. */
+	/* The four outputs of the office; normals and subframe counts only
+	 * when asked for. */
 	for (int k = 0; k < PLAN_OUT_COUNT; k++)
-		assert_true(plan->output.enabled[k] == (k != PLAN_OUT_NORMAL));
+		assert_true(plan->output.enabled[k] == (k != PLAN_OUT_NORMAL && k != PLAN_OUT_SUBFRAMES));
 
 	assert_int_equal(plan->class_count, 4);
 	assert_int_equal(plan->background_id, 0);
@@ -374,9 +375,10 @@ static void omitted_settings_take_their_defaults(void **state)
 	assert_int_equal(plan->render.subframes, 16);
 	assert_int_equal(plan->render.max_bounces, 4);
 	assert_string_equal(plan->output.folder, "out");
-	/* The four outputs of the office; normals only when asked for. */
+	/* The four outputs of the office; normals and subframe counts only
+	 * when asked for. */
 	for (int k = 0; k < PLAN_OUT_COUNT; k++)
-		assert_true(plan->output.enabled[k] == (k != PLAN_OUT_NORMAL));
+		assert_true(plan->output.enabled[k] == (k != PLAN_OUT_NORMAL && k != PLAN_OUT_SUBFRAMES));
 	assert_int_equal(plan->background_id, 7);
 	assert_int_equal(plan->unlabeled_id, 200);
 	const struct plan_object *crate = &plan->objects[0];

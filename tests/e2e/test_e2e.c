@@ -11,7 +11,8 @@
  *   - -j 1 and -j 2, and a 3-frame and a 100-frame run, give identical bytes;
  *   - so do -j 1 and -j 2, two shards and --first with the props resting
  *     on faces (rotation: resting), and for the examples that randomize
- *     textures, skies, materials, lenses and sensors (office-dr, real-lens);
+ *     textures, skies, materials, lenses and sensors (office-dr, real-lens),
+ *     and with adaptive subframes, whose counts are an output too;
  *   - peak memory does not grow with the number of frames;
  *   - JPEG, linear EXR, millimetre PNG depth and a 16-bit semantic mask
  *     hold the same frame as the default formats;
@@ -393,6 +394,18 @@ static void randomized_examples_change_no_byte_with_threads_shards_or_first(void
 	}
 }
 
+/* Adaptive subframes stop each pixel on its own samples only, so the
+ * colour and the subframe counts too are the same whatever the threads,
+ * shards or --first. */
+static void adaptive_subframes_change_no_byte_with_threads_shards_or_first(void **state)
+{
+	(void)state;
+	static const char *const adaptive[] = {"--set", "render.resolution=[64, 48]", "--set",
+					       "render.subframes={min: 4, max: 16, error: 0.05}", "--set",
+					       "output.write=[rgb, subframes]", NULL};
+	runs_change_no_byte(scene, "adaptive", adaptive);
+}
+
 static void memory_does_not_grow_with_frames(void **state)
 {
 	(void)state;
@@ -605,6 +618,7 @@ int main(void)
 		cmocka_unit_test(thread_count_and_run_length_change_no_byte),
 		cmocka_unit_test(resting_props_change_no_byte_with_threads_shards_or_first),
 		cmocka_unit_test(randomized_examples_change_no_byte_with_threads_shards_or_first),
+		cmocka_unit_test(adaptive_subframes_change_no_byte_with_threads_shards_or_first),
 		cmocka_unit_test(memory_does_not_grow_with_frames),
 		cmocka_unit_test(output_formats_hold_the_same_frame),
 		cmocka_unit_test(malformed_scene_names_file_line_column),

@@ -4,11 +4,11 @@
 # metallic-roughness maps by the cosine law, holes a texture's alpha
 # cuts for labels and light alike, the sensor's noise, vignetting and
 # white balance, glass by Fresnel's closed forms and its labels both ways,
-# the truth against an independent rasterization, the
-# Sobol samples, the waves against the reference integrator, and no NaN
-# from degenerate geometry.
+# the truth against an independent rasterization, the Sobol samples,
+# adaptive subframes, the waves against the reference integrator, and no
+# NaN from degenerate geometry.
 foreach name : ['truth', 'light', 'raster', 'sobol', 'emitters', 'camera', 'motion', 'maps',
-    'cut_out', 'sensor', 'glass']
+    'cut_out', 'sensor', 'glass', 'adaptive']
   exe = executable('test_render_' + name, 'test_' + name + '.c',
     include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep])
   test('render_' + name, exe, env: test_env, timeout: 120)

@@ -8,7 +8,8 @@
  * to 40x24 (edge tiles and blocks cut short) with 5 subframes (a wave of
  * 4 and one of 1), for two frames each, with Sobol points and with
  * independent numbers, on a scene of glowing boxes on gold, on one of
- * glass, and on office through a thin lens. Runs
+ * glass, on office through a thin lens, and on office with adaptive
+ * subframes, where each pixel must also stop at the same count. Runs
  * from the project root. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -79,7 +80,8 @@ static struct plan *example_plan(const char *name)
 		plan = dsl_compile_string(name, text, strlen(text), &diag);
 	} else {
 		char path[256];
-		snprintf(path, sizeof path, "examples/%s/scene.yaml", strncmp(name, "lens-", 5) ? name : name + 5);
+		const char *example = !strncmp(name, "lens-", 5) ? name + 5 : !strncmp(name, "adaptive-", 9) ? name + 9 : name;
+		snprintf(path, sizeof path, "examples/%s/scene.yaml", example);
 		plan = dsl_compile_file(path, &diag);
 	}
 	assert_non_null(plan);
@@ -88,6 +90,9 @@ static struct plan *example_plan(const char *name)
 		plan->cameras[0].aperture_value = (struct plan_dist){.kind = PLAN_DIST_CONST, .dim = 1,
 								     .lo = {0.03f, 0, 0}};
 	plan->render.width = 40, plan->render.height = 24, plan->render.subframes = 5;
+	if (!strncmp(name, "adaptive-", 9)) /* stops from 4 to 13 subframes */
+		plan->render.subframes = 13, plan->render.subframes_min = 4,
+		plan->render.subframes_error = 0.04f, plan->output.enabled[PLAN_OUT_SUBFRAMES] = true;
 	return plan;
 }
 
@@ -115,6 +120,9 @@ static void waves_equal_reference(const char *name, bool sobol)
 					 name, f, i / 3, i % 3, (double)fast.rgb_linear[i],
 					 (double)reference.rgb_linear[i]);
 		assert_memory_equal(fast.rgb, reference.rgb, n);
+		if (fast.subframes)
+			assert_memory_equal(fast.subframes, reference.subframes,
+					    (size_t)fast.width * (size_t)fast.height * sizeof(uint16_t));
 	}
 	slot_finish(&fast);
 	slot_finish(&reference);
@@ -150,6 +158,12 @@ static void independent_numbers_too(void **state)
 	waves_equal_reference("office", false);
 }
 
+static void adaptive_subframes_by_waves_are_the_reference(void **state)
+{
+	(void)state;
+	waves_equal_reference("adaptive-office", true);
+}
+
 static void thin_lens_by_waves_is_the_reference(void **state)
 {
 	(void)state;
@@ -165,6 +179,7 @@ int main(void)
 		cmocka_unit_test(glass_scene_by_waves_is_the_reference),
 		cmocka_unit_test(independent_numbers_too),
 		cmocka_unit_test(thin_lens_by_waves_is_the_reference),
+		cmocka_unit_test(adaptive_subframes_by_waves_are_the_reference),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,0 +1,3 @@
+classes: {background: 0, unlabeled: 255}
+camera: {position: [0, 1, 3], look_at: [0, 0, 0]}
+render: {subframes: {min: 8, max: 64, error: 0}}
