@@ -8,9 +8,9 @@
  * to 40x24 (edge tiles and blocks cut short) with 5 subframes (a wave of
  * 4 and one of 1), for two frames each, with Sobol points and with
  * independent numbers, on a scene of glowing boxes on gold, on one of
- * glass, on office through a thin lens, and on office with adaptive
- * subframes, where each pixel must also stop at the same count. Runs
- * from the project root. */
+ * glass, on office through a thin lens, and on office and real-lens with
+ * adaptive subframes, where each pixel must also stop at the same count.
+ * Runs from the project root. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -162,6 +162,7 @@ static void adaptive_subframes_by_waves_are_the_reference(void **state)
 {
 	(void)state;
 	waves_equal_reference("adaptive-office", true);
+	waves_equal_reference("adaptive-real-lens", true); /* lens and motion too */
 }
 
 static void thin_lens_by_waves_is_the_reference(void **state)
