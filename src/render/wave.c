@@ -41,17 +41,29 @@ static uint16_t path_id(int packet, uint32_t lane)
 	return (uint16_t)(16 * packet + (int)lane);
 }
 
-/* Rays of a wave waiting for Embree, each with its path's id. */
+/* The rays of a wave waiting for Embree, put straight into packets by
+ * the octant of their direction (its signs' bits): each octant's rays
+ * fill its packets in the order they come, sixteen to a packet, and the
+ * octants' packets are traced in octant order. Rays that go the same way
+ * traverse the BVH alike; and as the rays are made, not sorted after,
+ * no ray is stored twice or copied again into a packet. The packets are
+ * those a stable sort of the rays by octant would cut, lane for lane. A
+ * wave makes at most WAVE_PATHS rays a batch, in at most eight packets
+ * that are not full, one per octant. */
+enum { WAVE_RAY_PACKETS = WAVE_PATHS / 16 + 8 };
+
 struct wave_rays {
-	int count;
-	vec3 origin[WAVE_PATHS], dir[WAVE_PATHS];
-	float t_max[WAVE_PATHS];
-	uint16_t path[WAVE_PATHS];
-	uint8_t octant[WAVE_PATHS]; /* of dir: its signs' bits */
+	int packets;                                 /* taken from `packet`        */
+	int first[8], last[8];                       /* each octant's, -1: none    */
+	struct embree_packet packet[WAVE_RAY_PACKETS];
+	int next[WAVE_RAY_PACKETS];                  /* its octant's next, -1: end */
+	int lanes[WAVE_RAY_PACKETS];                 /* filled, in order           */
+	uint16_t path[WAVE_RAY_PACKETS][16];         /* each lane's path           */
+	vec3 contribution[WAVE_RAY_PACKETS][16];     /* a shadow ray's, unblocked  */
 };
 
 /* A render thread's wave, allocated once per run (render_scene_create):
- * sizeof is 370 000 bytes (361 KiB) on x86-64 -- the 1 024 paths, 72
+ * sizeof is 378 128 bytes (369 KiB) on x86-64 -- the 1 024 paths, 72
  * bytes each, and vertices, 80, and the pixels' Sobol seeds are most of it --
  * so it stays in a core's L2 cache (1 to 2 MiB on current server cores);
  * --check counts it per thread (render_threads_bytes). */
@@ -64,8 +76,6 @@ struct render_wave {
 	uint16_t live_paths[WAVE_PATHS];
 	vec3 direct[WAVE_PATHS];               /* this vertex's light samples     */
 	struct wave_rays rays;
-	vec3 contribution[WAVE_PATHS];         /* per shadow ray, if unblocked    */
-	uint16_t order[WAVE_PATHS];            /* rays.path sorted by octant      */
 	/* Per pixel of the tile, by block and lane: */
 	uint64_t pixel_keys[WAVE_BLOCKS][16];
 	struct render_sobol_seeds seeds[WAVE_BLOCKS][16][SOBOL_GROUPS];
@@ -98,59 +108,61 @@ static void stage_done(const struct render_ctx *ctx, enum render_path_stage stag
 	*mark = now;
 }
 
-static void add_ray(struct wave_rays *rays, uint16_t path, vec3 origin, vec3 dir, float t_max)
-{
-	int i = rays->count++;
-	rays->origin[i] = origin, rays->dir[i] = dir, rays->t_max[i] = t_max;
-	rays->path[i] = path;
-	rays->octant[i] = (uint8_t)((dir.x < 0.0f) | (dir.y < 0.0f) << 1 | (dir.z < 0.0f) << 2);
-}
-
-/* The wave's rays in order of their direction's octant, by a stable
- * counting sort (so rays of neighbouring pixels stay neighbours within
- * an octant); starts[o] is where octant o begins, starts[8] the end. */
-static void sort_by_octant(const struct wave_rays *rays, uint16_t order[], int starts[9])
-{
-	int count[8] = {0};
-	for (int i = 0; i < rays->count; i++)
-		count[rays->octant[i]]++;
-	starts[0] = 0;
-	for (int o = 0; o < 8; o++)
-		starts[o + 1] = starts[o] + count[o];
-	int next[8];
-	for (int o = 0; o < 8; o++)
-		next[o] = starts[o];
-	for (int i = 0; i < rays->count; i++)
-		order[next[rays->octant[i]]++] = (uint16_t)i;
-}
-
 static struct path *path_of(struct render_wave *w, uint16_t path)
 {
 	return &w->paths[path / 16][path % 16];
 }
 
-/* Hand the wave's rays to Embree in packets of one octant each, at most
- * 16 rays: `on_packet` gets each packet and which rays (indices into
- * rays) its lanes are. */
+static void rays_clear(struct wave_rays *rays)
+{
+	rays->packets = 0;
+	for (int o = 0; o < 8; o++)
+		rays->first[o] = rays->last[o] = -1;
+}
+
+/* A ray of path `path` (at the path's time in the shutter) into the last
+ * packet of its direction's octant, or a new one when that is full.
+ * Returns its packet and, in *lane, its lane. */
+static inline __attribute__((always_inline)) int add_ray(const struct render_ctx *ctx, struct render_wave *w, uint16_t path, vec3 origin,
+		   vec3 dir, float t_max, int *lane)
+{
+	struct wave_rays *rays = &w->rays;
+	int o = (dir.x < 0.0f) | (dir.y < 0.0f) << 1 | (dir.z < 0.0f) << 2;
+	int q = rays->last[o];
+	if (q < 0 || rays->lanes[q] == 16) {
+		int fresh = rays->packets++;
+		rays->lanes[fresh] = 0, rays->next[fresh] = -1;
+		if (q < 0)
+			rays->first[o] = fresh;
+		else
+			rays->next[q] = fresh;
+		rays->last[o] = q = fresh;
+	}
+	int j = rays->lanes[q]++;
+	embree_packet_set(&rays->packet[q], j, origin, dir, t_max);
+	if (ctx->motion)
+		embree_packet_set_time(&rays->packet[q], j, path_of(w, path)->time);
+	rays->path[q][j] = path;
+	*lane = j;
+	return q;
+}
+
+/* Hand the wave's rays to Embree, octant by octant, a packet at a time:
+ * `on_packet` gets each packet, q, whose lanes are its first
+ * rays->lanes[q]. */
 typedef void on_packet_fn(const struct render_ctx *ctx, struct render_wave *w,
-			  const struct embree_packet *packet, const uint16_t *which, int n);
+			  const struct embree_packet *packet, int q);
 
 static void trace_sorted(const struct render_ctx *ctx, struct render_wave *w, on_packet_fn *on_packet)
 {
-	int starts[9];
-	sort_by_octant(&w->rays, w->order, starts);
+	struct wave_rays *rays = &w->rays;
 	for (int o = 0; o < 8; o++)
-		for (int i = starts[o]; i < starts[o + 1]; i += 16) {
-			int n = starts[o + 1] - i < 16 ? starts[o + 1] - i : 16;
-			struct embree_packet packet;
-			embree_packet_start(&packet, first_lanes(n), false);
-			for (int j = 0; j < n; j++) {
-				int r = w->order[i + j];
-				embree_packet_set(&packet, j, w->rays.origin[r], w->rays.dir[r], w->rays.t_max[r]);
-			}
-			for (int j = 0; ctx->motion && j < n; j++)
-				embree_packet_set_time(&packet, j, path_of(w, w->rays.path[w->order[i + j]])->time);
-			on_packet(ctx, w, &packet, &w->order[i], n);
+		for (int q = rays->first[o]; q >= 0; q = rays->next[q]) {
+			struct embree_packet *packet = &rays->packet[q];
+			packet->active = first_lanes(rays->lanes[q]);
+			packet->coherent = false;
+			packet->timed = ctx->motion;
+			on_packet(ctx, w, packet, q);
 		}
 }
 
@@ -194,25 +206,24 @@ static uint32_t sample_light(const struct render_ctx *ctx, struct render_wave *w
 
 /* A packet of shadow rays: the unblocked ones bring their contribution. */
 static void on_shadow_packet(const struct render_ctx *ctx, struct render_wave *w,
-			     const struct embree_packet *packet, const uint16_t *which, int n)
+			     const struct embree_packet *packet, int q)
 {
-	uint32_t blocked = render_occlude(ctx, RENDER_RAYS_SHADOW, packet);
-	for (int j = 0; j < n; j++)
-		if (!(blocked & lane_bit((uint32_t)j))) {
-			vec3 *direct = &w->direct[w->rays.path[which[j]]];
-			*direct = v3_add(*direct, w->contribution[which[j]]);
-		}
+	uint32_t unblocked = packet->active & ~render_occlude(ctx, RENDER_RAYS_SHADOW, packet);
+	FOR_LANES(j, unblocked) {
+		vec3 *direct = &w->direct[w->rays.path[q][j]];
+		*direct = v3_add(*direct, w->rays.contribution[q][j]);
+	}
 }
 
 /* A packet of bounce rays: each path arrives at its next hit, and those
  * that reached a surface are live again. */
 static void on_bounce_packet(const struct render_ctx *ctx, struct render_wave *w,
-			     const struct embree_packet *packet, const uint16_t *which, int n)
+			     const struct embree_packet *packet, int q)
 {
 	struct embree_hit hits[16];
 	render_trace(ctx, RENDER_RAYS_BOUNCE, packet, hits);
-	for (int j = 0; j < n; j++) {
-		uint16_t id = w->rays.path[which[j]];
+	for (int j = 0; j < w->rays.lanes[q]; j++) {
+		uint16_t id = w->rays.path[q][j];
 		if (path_arrive(ctx, path_of(w, id), &hits[j], vertex_of(w, id)))
 			w->live[id / 16] |= lane_bit(id % 16u);
 	}
@@ -231,7 +242,7 @@ static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 	for (int l = 0; l < ctx->light_count; l++) {
 		if (!last && l == ctx->constant_dome)
 			continue; /* found by the bounce alone: see lights_along */
-		w->rays.count = 0;
+		rays_clear(&w->rays);
 		bool whole = path_light_whole(ctx, l, last);
 		for (int i = 0; i < w->live_count; i += 16) {
 			const uint16_t *ids = &w->live_paths[i];
@@ -239,12 +250,14 @@ static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 			int n = w->live_count - i < 16 ? w->live_count - i : 16;
 			uint32_t sampled = sample_light(ctx, w, l, ids, n, cs, samples);
 			FOR_LANES(j, sampled) {
-				vec3 origin, dir;
+				vec3 contribution, origin, dir;
 				float t_max;
-				int r = w->rays.count;
+				int lane;
 				if (path_light_contribution(vertex_of(w, ids[j]), &samples[j], whole,
-						       &w->contribution[r], &origin, &dir, &t_max))
-					add_ray(&w->rays, ids[j], origin, dir, t_max);
+							    &contribution, &origin, &dir, &t_max)) {
+					int q = add_ray(ctx, w, ids[j], origin, dir, t_max, &lane);
+					w->rays.contribution[q][lane] = contribution;
+				}
 			}
 		}
 		stage_done(ctx, RENDER_PATHS_LIGHTS, mark);
@@ -295,12 +308,12 @@ static bool lambert_bounce(const struct render_ctx *ctx, struct path *path, cons
 /* A packet of the bounce rays that leave the last vertex: only what
  * glows where they end counts (path_arrive_last). */
 static void on_last_packet(const struct render_ctx *ctx, struct render_wave *w,
-			   const struct embree_packet *packet, const uint16_t *which, int n)
+			   const struct embree_packet *packet, int q)
 {
 	struct embree_hit hits[16];
 	render_trace(ctx, RENDER_RAYS_BOUNCE, packet, hits);
-	for (int j = 0; j < n; j++)
-		path_arrive_last(ctx, path_of(w, w->rays.path[which[j]]), &hits[j]);
+	for (int j = 0; j < w->rays.lanes[q]; j++)
+		path_arrive_last(ctx, path_of(w, w->rays.path[q][j]), &hits[j]);
 }
 
 /* The live paths' next segments, traced sorted; each path arrives at its
@@ -311,7 +324,7 @@ static void on_last_packet(const struct render_ctx *ctx, struct render_wave *w,
 static void bounce(const struct render_ctx *ctx, struct render_wave *w, int depth,
 		   const struct counters *cs, bool last, double *mark)
 {
-	w->rays.count = 0;
+	rays_clear(&w->rays);
 	for (int i = 0; i < w->live_count; i += 16) {
 		const uint16_t *ids = &w->live_paths[i];
 		int n = w->live_count - i < 16 ? w->live_count - i : 16;
@@ -326,8 +339,9 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 				path_gather(path, w->direct[ids[j]]);
 			bool goes_on = diffuse ? lambert_bounce(ctx, path, v, depth, cs, &lanes, j, drawn)
 					       : path_choose_bounce(ctx, path, v, depth, cs, lanes.u1[j], lanes.u2[j]);
+			int lane;
 			if (goes_on)
-				add_ray(&w->rays, ids[j], path->origin, path->dir, INFINITY);
+				add_ray(ctx, w, ids[j], path->origin, path->dir, INFINITY, &lane);
 		}
 	}
 	for (int p = 0; p < w->packets; p++)
