@@ -679,15 +679,50 @@ static enum draw_result draw_surface_point(const struct plan_scatter *g, const s
 	return DRAWN;
 }
 
+/* The gap an item placed on a surface keeps above it when it or what it
+ * stands on lets light through (docs/design.md, decision 24): 0.3 mm,
+ * three times the offset rays leave a surface by (RENDER_RAY_EPSILON, 0.1
+ * mm), so a ray leaving either face starts in the gap, short of the
+ * other. Touching, the two faces would lie in one plane, and a ray inside
+ * the glass would meet both at one distance, a tie that Embree breaks by
+ * the order its traversal meets them, which differs between a wave's
+ * packet and the reference's lone ray. Opaque on opaque touches: no ray
+ * reaches the faces where they meet. */
+#define TRANSMISSIVE_GAP 3e-4f
+
+/* Whether an instance of `material` lets light through: glass of any kind. */
+static bool transmits(const struct plan *plan, int material)
+{
+	return material != PLAN_OWN_LOOK && plan->materials[material].transmission > 0.0f;
+}
+
+/* The gap under an item of `material` placed by group g on its surface
+ * (`support` the item it stands on, for a stacked group): TRANSMISSIVE_GAP
+ * where it or the object or item under it transmits, else 0; a rectangle
+ * is no instance, so only the item's own material counts there. */
+static float gap_under(const struct plan_scatter *g, const struct plan *plan, const struct frame *frame,
+		       int material, int support)
+{
+	if (g->surface == PLAN_IN_BOX)
+		return 0.0f;
+	const struct frame_instance *under = g->surface == PLAN_ON_GROUP ? &frame->instances[support]
+					     : g->surface == PLAN_ON_OBJECT ? find_object(plan, frame, g->on_object)
+									    : NULL;
+	bool glass = transmits(plan, material) || (under && transmits(plan, under->material));
+	return glass ? TRANSMISSIVE_GAP : 0.0f;
+}
+
 /* One try at placing: asset, point, orientation, all from the try's key
  * (a resting face from the group's rest stream, with the try's sub-stream).
  * On a surface the asset's footprint centre goes to the point and its
  * lowest point to the surface; in a box its centre goes to the point.
  * Stacked and resting, its centre of mass goes over the point, so it is
- * over the top it stands on as well as over the face it lies on. */
+ * over the top it stands on as well as over the face it lies on. An item
+ * of `material` that lets light through, or one on such a support, keeps
+ * a gap above the surface (gap_under). */
 static enum draw_result draw_placement(const struct plan_scatter *g, const struct plan *plan,
 				       const struct frame *frame, uint64_t seed, int64_t index, uint64_t try_key,
-				       uint64_t try_sub, int *asset, xform *t, int *support)
+				       uint64_t try_sub, int material, int *asset, xform *t, int *support)
 {
 	int choice = (int)(rng_float(try_key, 0) * (float)g->asset_count);
 	if (g->asset_cumulative)
@@ -725,6 +760,9 @@ static enum draw_result draw_placement(const struct plan_scatter *g, const struc
 		anchor.x = com.x, anchor.z = com.z;
 	}
 	t->m[0][3] = p.x - anchor.x, t->m[1][3] = p.y - anchor.y, t->m[2][3] = p.z - anchor.z;
+	float gap = gap_under(g, plan, frame, material, *support);
+	if (gap > 0.0f) /* only then: an opaque item's translation keeps its bits */
+		t->m[1][3] += gap;
 	return DRAWN;
 }
 
@@ -742,19 +780,20 @@ static void sample_scatter(const struct plan *plan, const struct plan_scatter *g
 		bool retries = g->no_overlap || g->avoid_count || g->surface == PLAN_ON_GROUP;
 		int tries = retries ? (g->max_tries > 0 ? g->max_tries : 1) : 1;
 		bool placed = false;
+		/* Drawn by the item's number alone, so before its tries. */
+		int material = material_of(&g->material_choice, g->material, seed, index, (uint64_t)i);
 		for (int t = 0; t < tries && !placed; t++) {
 			uint64_t try_sub = ((uint64_t)(i + 1) << 32) | (uint64_t)t;
 			int asset, support = -1;
 			xform to_world;
 			enum draw_result drawn = draw_placement(g, plan, frame, seed, index,
 								rng_subkey(placement_key, (uint64_t)t), try_sub,
-								&asset, &to_world, &support);
+								material, &asset, &to_world, &support);
 			if (drawn == NOTHING_UNDER)
 				break;
 			if (drawn == TRY_AGAIN ||
 			    ((g->no_overlap || g->avoid_count) && overlaps_placed(plan, g, frame, asset, &to_world, support)))
 				continue;
-			int material = material_of(&g->material_choice, g->material, seed, index, (uint64_t)i);
 			struct frame_instance *fi = add_instance(frame, asset, material,
 								 class_of(plan, g->class_set, g->class_id, asset), g->name);
 			if (!fi)

@@ -8,9 +8,10 @@
  * to 40x24 (edge tiles and blocks cut short) with 5 subframes (a wave of
  * 4 and one of 1), for two frames each, with Sobol points and with
  * independent numbers, on a scene of glowing boxes on gold, on one of
- * glass, on office through a thin lens, and on office and real-lens with
- * adaptive subframes, where each pixel must also stop at the same count.
- * Runs from the project root. */
+ * glass, on glass tumblers a scatter group stands on a table, on office
+ * through a thin lens, and on office and real-lens with adaptive
+ * subframes, where each pixel must also stop at the same count. Runs
+ * from the project root. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -66,6 +67,22 @@ static const char glass_scene[] =
 	"lights: [{sphere: {position: [0, 2, 1], radius: 0.2, power: 50}}, {dome: {radiance: 0.2}}]\n"
 	"camera: {position: [0, 1.2, 3], look_at: [0, 0.3, 0], fov_y: 50}\n";
 
+/* Glass tumblers standing on a table, placed there by `onto`, seen from
+ * just above the table top under a lamp: paths refracted down through a
+ * tumbler meet its bottom and the table top where the two would be one
+ * plane, were the gap not kept under glass. */
+static const char tumblers_scene[] =
+	"render: {max_bounces: 6}\n"
+	"classes: {background: 0, unlabeled: 255}\n"
+	"materials: {glass: {diffuse: [1, 1, 1], transmission: 1, ior: 1.5},\n"
+	"            table: {diffuse: [0.55, 0.4, 0.25], roughness: 0.6}}\n"
+	"assets: {top: {box: [0.6, 0.04, 0.4]}, tumbler: {cylinder: {radius: 0.04, height: 0.12}}}\n"
+	"objects: [{name: table, asset: top, material: table, position: [0, 0.73, 0]}]\n"
+	"scatter: [{name: tumblers, assets: [tumbler], material: glass, count: 4, no_overlap: true,\n"
+	"           onto: {object: table, margin: 0.05}}]\n"
+	"lights: [{sphere: {position: [0.2, 1.6, 0.3], radius: 0.1, power: 60}}, {dome: {radiance: 0.2}}]\n"
+	"camera: {position: [0, 0.9, 0.45], look_at: [0, 0.78, 0], fov_y: 45}\n";
+
 static struct plan *example_plan(const char *name)
 {
 	struct diag diag;
@@ -74,6 +91,8 @@ static struct plan *example_plan(const char *name)
 	int bounces;
 	if (!strcmp(name, "glass")) {
 		plan = dsl_compile_string(name, glass_scene, strlen(glass_scene), &diag);
+	} else if (!strcmp(name, "tumblers")) {
+		plan = dsl_compile_string(name, tumblers_scene, strlen(tumblers_scene), &diag);
 	} else if (sscanf(name, "glowing-%d", &bounces) == 1) {
 		char text[2048];
 		snprintf(text, sizeof text, glowing_scene, bounces);
@@ -152,6 +171,13 @@ static void glass_scene_by_waves_is_the_reference(void **state)
 	waves_equal_reference("glass", false);
 }
 
+static void glass_standing_on_a_table_by_waves_is_the_reference(void **state)
+{
+	(void)state;
+	waves_equal_reference("tumblers", true);
+	waves_equal_reference("tumblers", false);
+}
+
 static void independent_numbers_too(void **state)
 {
 	(void)state;
@@ -178,6 +204,7 @@ int main(void)
 		cmocka_unit_test(every_example_by_waves_is_the_reference),
 		cmocka_unit_test(glowing_metal_scene_by_waves_is_the_reference),
 		cmocka_unit_test(glass_scene_by_waves_is_the_reference),
+		cmocka_unit_test(glass_standing_on_a_table_by_waves_is_the_reference),
 		cmocka_unit_test(independent_numbers_too),
 		cmocka_unit_test(thin_lens_by_waves_is_the_reference),
 		cmocka_unit_test(adaptive_subframes_by_waves_are_the_reference),

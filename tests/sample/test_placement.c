@@ -8,7 +8,10 @@
  *   - in: {box: ...} puts centres inside the box;
  *   - rotation: random is uniform over orientations (E[R_yy] = 0,
  *     E[R_yy^2] = 1/3) and scale draws a uniform scale;
- *   - avoid keeps props off a named object's footprint. */
+ *   - avoid keeps props off a named object's footprint;
+ *   - an item that lets light through, or one on glass, stands 0.3 mm
+ *     above its surface, on an object, a rectangle or another group's
+ *     items, and an opaque one on an opaque surface touches it. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -137,12 +140,66 @@ static void avoid_keeps_props_off_the_footprint(void **state)
 	plan_destroy(plan);
 }
 
+/* Glass cubes and grey ones on a grey desk and on the floor, grey cubes
+ * on a glass shelf and stacked on glass panes: the bottom of each is the
+ * top it stands on, raised by the gap wherever glass is on either side. */
+static void glass_keeps_a_gap_above_its_surface_and_opaque_touches(void **state)
+{
+	(void)state;
+	const double gap = 3e-4, desk = 0.725, shelf = 1.525, pane = 0.02;
+	struct plan *plan = compile(
+		"classes: {background: 0, unlabeled: 255}\n"
+		"camera: {position: [0, 1, 3], look_at: [0, 0, 0]}\n"
+		"materials: {grey: {diffuse: [0.5, 0.5, 0.5]}, glass: {diffuse: [1, 1, 1], transmission: 1}}\n"
+		"assets: {desk: {box: [1.2, 0.05, 0.6]}, cube: {box: [0.1, 0.1, 0.1]}, pane: {box: [0.3, 0.02, 0.3]}}\n"
+		"objects:\n  - {name: desk, asset: desk, material: grey, position: [0, 0.7, 0]}\n"
+		"  - {name: shelf, asset: desk, material: glass, position: [0, 1.5, 0]}\n"
+		"scatter:\n"
+		"  - {name: on_desk, assets: [cube], material: {choice: [grey, glass]}, count: 4,\n"
+		"     onto: {object: desk, margin: 0.05}, rotation: resting, rotation_y: {uniform: [0, 90]}}\n"
+		"  - {name: on_shelf, assets: [cube], material: grey, count: 2, onto: {object: shelf}}\n"
+		"  - {name: on_floor, assets: [cube], material: {choice: [grey, glass]}, count: 4,\n"
+		"     onto: {rectangle: {x: [2, 3], z: [2, 3], height: 0}}}\n"
+		"  - {name: panes, assets: [pane], material: glass, count: 2,\n"
+		"     onto: {rectangle: {x: [-3, -2], z: [-3, -2], height: 0}}}\n"
+		"  - {name: on_panes, assets: [cube], material: grey, count: 2, onto: {group: panes, margin: 0.02}}\n");
+	int glass = -1;
+	for (int m = 0; m < plan->material_count; m++)
+		if (!strcmp(plan->materials[m].name, "glass"))
+			glass = m;
+	struct frame frame;
+	assert_true(frame_init(&frame, plan));
+	int seen[2] = {0, 0}; /* opaque and glass items on an opaque surface */
+	for (int i = 0; i < 200; i++) {
+		sample_frame(plan, 4, i, &frame);
+		for (int k = 2; k < frame.instance_count; k++) {
+			const struct frame_instance *fi = &frame.instances[k];
+			bool see_through = fi->material == glass;
+			double want = !strcmp(fi->name, "on_desk")    ? desk + (see_through ? gap : 0)
+				    : !strcmp(fi->name, "on_shelf")   ? shelf + gap
+				    : !strcmp(fi->name, "on_panes")   ? pane + 2 * gap
+								      : (see_through ? gap : 0);
+			vec3 lo, hi;
+			box_of(plan, fi, &lo, &hi);
+			if (fabs(lo.y - want) > 2e-6)
+				fail_msg("frame %d: a %s cube of %s stands at %.7f, not %.7f", i,
+					 see_through ? "glass" : "grey", fi->name, (double)lo.y, want);
+			if (strcmp(fi->name, "on_shelf") && strcmp(fi->name, "on_panes"))
+				seen[see_through]++;
+		}
+	}
+	assert_true(seen[0] > 400 && seen[1] > 400);
+	frame_finish(&frame);
+	plan_destroy(plan);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(on_object_rests_props_on_its_top_face),
 		cmocka_unit_test(in_box_keeps_centres_inside_with_uniform_turn_and_scale),
 		cmocka_unit_test(avoid_keeps_props_off_the_footprint),
+		cmocka_unit_test(glass_keeps_a_gap_above_its_surface_and_opaque_touches),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
