@@ -17,7 +17,10 @@
 #     by how far they move meanwhile (the labels are the instant at the
 #     shutter's centre);
 #   - photon and read noise at ISO 100 to 3200, vignetting, white balance;
-#   - JPEG at quality 70 to 95.
+#   - JPEG at quality 70 to 95;
+#   - a glass tumbler on the table, which refracts and reflects what is
+#     around it and is labelled as itself (a class with see_through: true
+#     would label what lies behind it instead).
 #
 # The labels are the pinhole camera's at each pixel centre, through the
 # same distortion, at the shutter's centre: masks, boxes and depth are
@@ -34,13 +37,14 @@ output:
   write: [rgb, semantic, instance, depth]
   rgb: {format: jpeg, quality: {uniform_int: [70, 95]}}
 
-classes:  {background: 0, table: 1, props: 2, unlabeled: 255}
+classes:  {background: 0, table: 1, props: 2, glassware: 3, unlabeled: 255}
 
 materials:
   wall:  {diffuse: [0.8, 0.8, 0.75]}
   floor: {diffuse: [0.45, 0.3, 0.2]}
   table: {diffuse: [0.55, 0.4, 0.25], roughness: 0.6}
   prop:  {diffuse: {uniform: [[0.05, 0.05, 0.05], [0.95, 0.95, 0.95]]}, roughness: {uniform: [0.2, 1]}}
+  glass: {diffuse: [0.97, 1, 0.98], transmission: 1, ior: 1.5}
 
 assets:
   slab:      {box: [6.0, 0.02, 6.0]}
@@ -52,6 +56,7 @@ assets:
   ball:      {sphere: {radius: 0.05}}
   keyboard:  {box: [0.44, 0.02, 0.14]}
   lamp:      {cylinder: {radius: 0.07, height: 0.35}}
+  tumbler:   {cylinder: {radius: 0.04, height: 0.12}}
 
 objects:
   - {name: floor,      asset: slab,      position: [0, -0.01, 0],   material: floor}
@@ -79,6 +84,17 @@ scatter:
     avoid: [desk_lamp, rolling_ball]
     material: prop
     class: props
+  # Solid glass, placed onto the table as the props are: it stands 0.3 mm
+  # above the top, the gap sdgc keeps under glass so that no face of it
+  # lies in the table's plane (sdgc-scene(5), transmission).
+  - name: glassware
+    assets: [tumbler]
+    count: 1
+    onto: {object: table_top, margin: 0.08}
+    no_overlap: true
+    avoid: [desk_lamp, rolling_ball]
+    material: glass
+    class: glassware
 
 lights:
   - sphere: {position: {uniform: [[-0.3, 2.6, -0.3], [0.3, 2.6, 0.3]]}, radius: 0.1, power: {uniform: [60, 200]}, temperature: {uniform: [2700, 6500]}}
