@@ -21,6 +21,8 @@
 #   - a glass tumbler on the table, which refracts and reflects what is
 #     around it and is labelled as itself (a class with see_through: true
 #     would label what lies behind it instead).
+#   - a plaster wall whose relief is a tangent-space normal map and an
+#     oak table top, the images of examples/office-dr.
 #
 # The labels are the pinhole camera's at each pixel centre, through the
 # same distortion, at the shutter's centre: masks, boxes and depth are
@@ -40,9 +42,9 @@ output:
 classes:  {background: 0, table: 1, props: 2, glassware: 3, unlabeled: 255}
 
 materials:
-  wall:  {diffuse: [0.8, 0.8, 0.75]}
+  wall:  {diffuse: [0.8, 0.8, 0.75], normal_map: ../office-dr/maps/plaster_normal.png}
   floor: {diffuse: [0.45, 0.3, 0.2]}
-  table: {diffuse: [0.55, 0.4, 0.25], roughness: 0.6}
+  table: {diffuse: [1, 1, 1], texture: ../office-dr/textures/wood/oak.png, roughness: 0.6}
   prop:  {diffuse: {uniform: [[0.05, 0.05, 0.05], [0.95, 0.95, 0.95]]}, roughness: {uniform: [0.2, 1]}}
   glass: {diffuse: [0.97, 1, 0.98], transmission: 1, ior: 1.5}
 
