@@ -6,7 +6,8 @@
 # The images are made here, by the project, from formulas alone, so the
 # repository carries no third-party pictures and a reader can see how each
 # one is made: wood grain from bent sine waves, floor planks and tiles,
-# wall paper stripes, a plaster normal map, and three equirectangular skies
+# wall paper stripes, a plaster normal map, a leaf cut out by its alpha
+# (for examples/real-lens), and three equirectangular skies
 # (clear noon, evening, overcast) as Radiance HDR files, since a sky needs
 # values above 1 (the sun). They are small on purpose (64 to 128 pixels a
 # side, smooth patterns that PNG compresses well): the point is the variety
@@ -22,7 +23,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 def write_png(path, width, height, pixel):
-    """An 8-bit RGB PNG whose pixel (x, y) is pixel(x, y), each channel 0..1."""
+    """An 8-bit PNG whose pixel (x, y) is pixel(x, y), each channel 0..1:
+    RGB, or RGBA where pixel gives four."""
+    channels = len(pixel(0, 0))
     rows = bytearray()
     for y in range(height):
         rows.append(0)  # filter type None
@@ -34,7 +37,7 @@ def write_png(path, width, height, pixel):
         body = kind + data
         return struct.pack(">I", len(data)) + body + struct.pack(">I", zlib.crc32(body))
 
-    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    header = struct.pack(">IIBBBBB", width, height, 8, 6 if channels == 4 else 2, 0, 0, 0)
     png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header)
     png += chunk(b"IDAT", zlib.compress(bytes(rows), 9)) + chunk(b"IEND", b"")
     with open(path, "wb") as f:
@@ -134,6 +137,17 @@ def plaster(x, y):
     return [(c / length + 1) / 2 for c in n]
 
 
+def leaf(x, y):
+    """A leaf for a cut-out (real-lens's plant): green, veined, its outline
+    in the alpha channel, the stem at the bottom row and the tip at the top."""
+    u, v = (x + 0.5) / 32 - 1, 1 - (y + 0.5) / 32  # -1..1, v up the leaf
+    half_width = 0.6 * math.sin(math.pi * (v + 1) / 2) ** 0.7 if -1 < v < 1 else 0
+    inside = abs(u) < half_width or (abs(u) < 0.05 and v < -0.7)
+    vein = math.exp(-(u / 0.04) ** 2) + 0.5 * max(0.0, math.sin(14 * (v - 0.8 * abs(u)))) ** 16
+    shade = 0.75 + 0.25 * v - 0.3 * min(1.0, vein)
+    return [0.12 * shade, 0.45 * shade, 0.1 * shade, 1.0 if inside else 0.0]
+
+
 # ---- Skies: equirectangular, left edge along -Z, top row straight up ------------
 
 def sky(zenith, horizon, ground, sun_dir, sun_radiance, sun_size):
@@ -173,6 +187,7 @@ def main():
     for name, pixel in walls.items():
         write_png(os.path.join(folder("textures", "wall"), name + ".png"), 64, 64, pixel)
     write_png(os.path.join(folder("maps"), "plaster_normal.png"), 64, 64, plaster)
+    write_png(os.path.join(folder("textures"), "leaf.png"), 64, 64, leaf)
     for name, args in SKIES.items():
         write_hdr(os.path.join(folder("skies"), name + ".hdr"), 64, 32, sky(*args))
 

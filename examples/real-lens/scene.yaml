@@ -21,8 +21,10 @@
 #   - a glass tumbler on the table, which refracts and reflects what is
 #     around it and is labelled as itself (a class with see_through: true
 #     would label what lies behind it instead).
-#   - a plaster wall whose relief is a tangent-space normal map and an
-#     oak table top, the images of examples/office-dr.
+#   - a plaster wall whose relief is a tangent-space normal map, an oak
+#     table top, and a plant whose leaves are cards cut out by their
+#     texture's alpha, for the light and the labels alike (the images are
+#     examples/office-dr's).
 #
 # The labels are the pinhole camera's at each pixel centre, through the
 # same distortion, at the shutter's centre: masks, boxes and depth are
@@ -47,6 +49,8 @@ materials:
   table: {diffuse: [1, 1, 1], texture: ../office-dr/textures/wood/oak.png, roughness: 0.6}
   prop:  {diffuse: {uniform: [[0.05, 0.05, 0.05], [0.95, 0.95, 0.95]]}, roughness: {uniform: [0.2, 1]}}
   glass: {diffuse: [0.97, 1, 0.98], transmission: 1, ior: 1.5}
+  pot:   {diffuse: [0.6, 0.3, 0.2], roughness: 0.8}
+  leaf:  {diffuse: [1, 1, 1], texture: ../office-dr/textures/leaf.png, alpha_cutoff: 0.5}
 
 assets:
   slab:      {box: [6.0, 0.02, 6.0]}
@@ -59,6 +63,8 @@ assets:
   keyboard:  {box: [0.44, 0.02, 0.14]}
   lamp:      {cylinder: {radius: 0.07, height: 0.35}}
   tumbler:   {cylinder: {radius: 0.04, height: 0.12}}
+  pot:       {cylinder: {radius: 0.05, height: 0.10}}
+  leaf_card: {plane: [0.16, 0.22]}
 
 objects:
   - {name: floor,      asset: slab,      position: [0, -0.01, 0],   material: floor}
@@ -67,6 +73,10 @@ objects:
   - {name: leg_front_left,  asset: table_leg, position: [-0.75, 0.355, -0.05], material: table, class: table}
   - {name: leg_front_right, asset: table_leg, position: [0.75, 0.355, -0.05],  material: table, class: table}
   - {name: desk_lamp,  asset: lamp,      position: [0.1, 0.925, -0.6], material: prop, class: props}
+  # A plant at the back of the table: two leaf cards crossed over a pot.
+  - {name: plant_pot,    asset: pot,       position: [-0.55, 0.80, -0.65], material: pot,  class: props}
+  - {name: plant_leaf_a, asset: leaf_card, position: [-0.55, 0.96, -0.65], rotation: [90, 30, 0],  material: leaf, class: props}
+  - {name: plant_leaf_b, asset: leaf_card, position: [-0.55, 0.96, -0.65], rotation: [90, 120, 0], material: leaf, class: props}
   # Rolling across the table top at up to 1 m/s (of one plain colour, so
   # its spin would not show: only its velocity is given).
   - name: rolling_ball
@@ -83,7 +93,7 @@ scatter:
     onto: {object: table_top, margin: 0.04}
     rotation_y: {uniform: [0, 360]}
     no_overlap: true
-    avoid: [desk_lamp, rolling_ball]
+    avoid: [desk_lamp, rolling_ball, plant_pot]
     material: prop
     class: props
   # Solid glass, placed onto the table as the props are: it stands 0.3 mm
@@ -94,7 +104,7 @@ scatter:
     count: 1
     onto: {object: table_top, margin: 0.08}
     no_overlap: true
-    avoid: [desk_lamp, rolling_ball]
+    avoid: [desk_lamp, rolling_ball, plant_pot]
     material: glass
     class: glassware
 
