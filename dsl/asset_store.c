@@ -64,8 +64,8 @@ static bool note_texture(struct plan *plan, const struct plan_texture *t)
 }
 
 /* Load the image `file` (a path already resolved) once, into the plan's
- * arena, for a material's texture, a dome's environment or the texture a
- * mesh file names. A file that cannot be read, or holds more texels than
+ * arena, for a material's texture or maps, a dome's environment or the
+ * images a mesh file names. A file that cannot be read, or holds more texels than
  * --limit texture_pixels, is an error at `at`: "cannot read <what>: ...".
  * So every image a run needs is read, and checked, by the compiler, and
  * `sdgc --check` finds the bad one. */
@@ -112,6 +112,12 @@ const struct plan_texture *dsl_load_image(struct dsl_ctx *ctx, const struct node
 					  const char *file, const char *what)
 {
 	return load_image(ctx, at, file, what, IMAGE_TEXELS_COLOR);
+}
+
+const struct plan_texture *dsl_load_map_image(struct dsl_ctx *ctx, const struct node *at,
+					      const char *file, const char *what)
+{
+	return load_image(ctx, at, file, what, IMAGE_TEXELS_DATA);
 }
 
 /* An image named in the scene by `node`, relative to the scene file. */

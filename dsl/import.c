@@ -18,9 +18,11 @@
  *   "SDGM" u32 status            status 0: a mesh, 1: an error message
  *   error: u32 length, bytes
  *   mesh:  u32 vertices, u32 triangles, u32 flags (1 normals, 2 uvs,
- *          4 colour, 8 texture), f32 colour[3], u32 texture length,
+ *          4 colour), f32 colour[3], f32 roughness, f32 metallic,
+ *          u32 path lengths[3] (base colour texture, normal map,
+ *          metallic-roughness map; 0 for none),
  *          f32 positions[3V], [f32 normals[3V]], [f32 uvs[2V]],
- *          u32 indices[3T], texture bytes
+ *          u32 indices[3T], the three paths' bytes
  * The parent checks every count and index before it trusts them: the
  * child is running a parser on an untrusted file. */
 #include "import.h"
@@ -49,7 +51,13 @@
 #include "clock.h"
 #include "input_file.h"
 
-enum { FLAG_NORMALS = 1, FLAG_UVS = 2, FLAG_COLOR = 4, FLAG_TEXTURE = 8 };
+enum { FLAG_NORMALS = 1, FLAG_UVS = 2, FLAG_COLOR = 4 };
+
+/* The images a file's material names, in the reply's order. */
+enum { IMAGE_BASE_COLOR, IMAGE_NORMAL_MAP, IMAGE_METALLIC_ROUGHNESS, IMAGE_KINDS };
+
+/* The longest image path the parent accepts from the child. */
+enum { IMAGE_PATH_MAX = 4096 };
 
 struct reply_header {
 	char magic[4];
@@ -59,7 +67,8 @@ struct reply_header {
 struct mesh_header {
 	uint32_t vertices, triangles, flags;
 	float color[3];
-	uint32_t texture_length;
+	float roughness, metallic; /* glTF's factors, 1 where the file has none */
+	uint32_t path_length[IMAGE_KINDS];
 };
 
 /* ---- The child ---------------------------------------------------------- */
@@ -87,9 +96,50 @@ static void child_error(int fd, const char *message)
 	write_all(fd, message, n);
 }
 
-/* The first material's base colour (glTF) or diffuse colour, and texture. */
-static void child_look(const struct aiScene *scene, struct mesh_header *h, struct aiString *texture)
+/* The path of the first image of `kind` the material names, or "" for
+ * none; "*N" names an image embedded in the file, which is not kept. */
+static void child_image(const struct aiMaterial *mat, enum aiTextureType kind, struct aiString *path)
 {
+	if (aiGetMaterialTexture(mat, kind, 0, path, NULL, NULL, NULL, NULL, NULL, NULL) != aiReturn_SUCCESS ||
+	    path->data[0] == '*')
+		path->length = 0, path->data[0] = '\0';
+}
+
+/* The material's images: the base colour texture (glTF's, else the
+ * diffuse one), the tangent-space normal map, and glTF's packed
+ * metallic-roughness map. assimp reports that one image as the
+ * metalness, the diffuse-roughness and an unknown texture at once
+ * (docs/design.md, decision 19); it is taken where the first two name
+ * the same file, so two separate one-channel maps of another format are
+ * not misread as its green and blue. */
+static void child_images(const struct aiMaterial *mat, struct aiString paths[IMAGE_KINDS])
+{
+	child_image(mat, aiTextureType_BASE_COLOR, &paths[IMAGE_BASE_COLOR]);
+	if (paths[IMAGE_BASE_COLOR].length == 0)
+		child_image(mat, aiTextureType_DIFFUSE, &paths[IMAGE_BASE_COLOR]);
+	child_image(mat, aiTextureType_NORMALS, &paths[IMAGE_NORMAL_MAP]);
+	struct aiString roughness = {0};
+	child_image(mat, aiTextureType_METALNESS, &paths[IMAGE_METALLIC_ROUGHNESS]);
+	child_image(mat, aiTextureType_DIFFUSE_ROUGHNESS, &roughness);
+	if (strcmp(roughness.data, paths[IMAGE_METALLIC_ROUGHNESS].data) != 0)
+		paths[IMAGE_METALLIC_ROUGHNESS].length = 0;
+}
+
+/* glTF's roughness and metallic factors, where the file gives them. */
+static void child_factors(const struct aiMaterial *mat, struct mesh_header *h)
+{
+	float f;
+	if (aiGetMaterialFloatArray(mat, AI_MATKEY_ROUGHNESS_FACTOR, &f, NULL) == aiReturn_SUCCESS)
+		h->roughness = f;
+	if (aiGetMaterialFloatArray(mat, AI_MATKEY_METALLIC_FACTOR, &f, NULL) == aiReturn_SUCCESS)
+		h->metallic = f;
+}
+
+/* The first material's base colour (glTF) or diffuse colour, factors and
+ * images. */
+static void child_look(const struct aiScene *scene, struct mesh_header *h, struct aiString paths[IMAGE_KINDS])
+{
+	h->roughness = h->metallic = 1.0f; /* glTF's defaults */
 	if (scene->mNumMeshes == 0 || scene->mNumMaterials == 0)
 		return;
 	const struct aiMesh *mesh = scene->mMeshes[0];
@@ -115,15 +165,10 @@ static void child_look(const struct aiScene *scene, struct mesh_header *h, struc
 		h->flags |= FLAG_COLOR;
 		h->color[0] = c.r, h->color[1] = c.g, h->color[2] = c.b;
 	}
-	const enum aiTextureType kinds[] = {aiTextureType_BASE_COLOR, aiTextureType_DIFFUSE};
-	for (int k = 0; k < 2 && !(h->flags & FLAG_TEXTURE); k++) {
-		if (aiGetMaterialTexture(mat, kinds[k], 0, texture, NULL, NULL, NULL, NULL, NULL, NULL) ==
-			    aiReturn_SUCCESS &&
-		    texture->length > 0 && texture->data[0] != '*') { /* '*N' is embedded: not kept */
-			h->flags |= FLAG_TEXTURE;
-			h->texture_length = texture->length;
-		}
-	}
+	child_factors(mat, h);
+	child_images(mat, paths);
+	for (int k = 0; k < IMAGE_KINDS; k++)
+		h->path_length[k] = paths[k].length;
 }
 
 /* Count what the merged mesh holds; every mesh must have normals and uvs
@@ -215,17 +260,17 @@ static void child_import(int fd, const char *path, unsigned seconds)
 		return;
 	}
 	struct mesh_header h = {0};
-	struct aiString texture = {0};
+	struct aiString paths[IMAGE_KINDS] = {0};
 	child_count(scene, &h);
-	child_look(scene, &h, &texture);
+	child_look(scene, &h, paths);
 	struct reply_header r = {{'S', 'D', 'G', 'M'}, 0};
 	bool ok = write_all(fd, &r, sizeof r) && write_all(fd, &h, sizeof h) &&
 		  child_write_vertices(fd, scene, 0, 3) &&
 		  (!(h.flags & FLAG_NORMALS) || child_write_vertices(fd, scene, 1, 3)) &&
 		  (!(h.flags & FLAG_UVS) || child_write_vertices(fd, scene, 2, 2)) &&
 		  child_write_indices(fd, scene);
-	if (ok && (h.flags & FLAG_TEXTURE))
-		write_all(fd, texture.data, texture.length);
+	for (int k = 0; ok && k < IMAGE_KINDS; k++)
+		ok = write_all(fd, paths[k].data, paths[k].length);
 	aiReleaseImport(scene);
 }
 
@@ -288,6 +333,24 @@ static const char *resolve_texture(struct arena *arena, const char *mesh_path, c
 	return out;
 }
 
+/* One image path of the reply, `length` bytes, resolved against the mesh
+ * file's folder. */
+static bool read_image_path(struct reader *r, struct arena *arena, const char *mesh_path, uint32_t length,
+			    const char **out)
+{
+	char name[IMAGE_PATH_MAX + 1];
+	if (!read_all(r, name, length))
+		return false;
+	name[length] = '\0';
+	return (*out = resolve_texture(arena, mesh_path, name)) != NULL;
+}
+
+/* A factor the child read, held to [0, 1]; not a number is glTF's 1. */
+static float unit_factor(float f)
+{
+	return isnan(f) ? 1.0f : fminf(fmaxf(f, 0.0f), 1.0f);
+}
+
 static bool read_mesh(struct reader *r, const char *path, const struct dsl_import_options *o,
 		      struct arena *arena, struct plan_mesh *mesh, struct dsl_mesh_look *look,
 		      char *err, size_t err_size)
@@ -300,13 +363,18 @@ static bool read_mesh(struct reader *r, const char *path, const struct dsl_impor
 			 h.triangles);
 		return false;
 	}
-	if (h.vertices > PLAN_MESH_MAX_VERTICES || h.triangles > 2u * PLAN_MESH_MAX_VERTICES ||
-	    h.texture_length > 4096) {
+	if (h.vertices > PLAN_MESH_MAX_VERTICES || h.triangles > 2u * PLAN_MESH_MAX_VERTICES) {
 		snprintf(err, err_size, "%s has %u vertices and %u triangles: expected at most %llu vertices "
 			 "(raise it with --limit mesh_vertices=N)", path, h.vertices, h.triangles,
 			 (unsigned long long)PLAN_MESH_MAX_VERTICES);
 		return false;
 	}
+	for (int k = 0; k < IMAGE_KINDS; k++)
+		if (h.path_length[k] > IMAGE_PATH_MAX) {
+			snprintf(err, err_size, "%s names an image whose path is %u bytes long: expected at most %d",
+				 path, h.path_length[k], IMAGE_PATH_MAX);
+			return false;
+		}
 	*mesh = (struct plan_mesh){.vertex_count = (int)h.vertices, .triangle_count = (int)h.triangles};
 	if (!(mesh->positions = read_array(r, arena, h.vertices, 3 * sizeof(float))) ||
 	    ((h.flags & FLAG_NORMALS) && !(mesh->normals = read_array(r, arena, h.vertices, 3 * sizeof(float)))) ||
@@ -333,14 +401,12 @@ static bool read_mesh(struct reader *r, const char *path, const struct dsl_impor
 	if (mesh->normals)
 		convert(mesh->normals, mesh->vertex_count, 1.0f, o->z_up);
 	*look = (struct dsl_mesh_look){.has_color = h.flags & FLAG_COLOR,
-					.color = v3(h.color[0], h.color[1], h.color[2])};
-	if (h.flags & FLAG_TEXTURE) {
-		char name[4097];
-		if (!read_all(r, name, h.texture_length))
+					.color = v3(h.color[0], h.color[1], h.color[2]),
+					.roughness = unit_factor(h.roughness), .metallic = unit_factor(h.metallic)};
+	const char **images[IMAGE_KINDS] = {&look->texture, &look->normal_map, &look->metallic_roughness};
+	for (int k = 0; k < IMAGE_KINDS; k++)
+		if (h.path_length[k] > 0 && !read_image_path(r, arena, path, h.path_length[k], images[k]))
 			return false;
-		name[h.texture_length] = '\0';
-		look->texture = resolve_texture(arena, path, name);
-	}
 	return true;
 }
 

@@ -3,14 +3,14 @@
  * dsl_import_mesh() reads one mesh file (OBJ with MTL, PLY, STL, glTF 2.0
  * and GLB, FBX, DAE: the formats tested, of those assimp reads) into
  * triangles in metres, Y up,
- * together with the file's own base colour and texture. It never runs
+ * together with the file's own base colour, texture and maps. It never runs
  * assimp in this process (docs/design.md, decision 7): a forked child imports
  * the file under a time limit (alarm) and a memory limit (setrlimit) and
  * hands the result back through a pipe in the small format described in
  * import.c; a child that crashes, spins or runs out of memory becomes an
  * ordinary error message.
  *
- * Ownership: the arrays of *mesh and the texture path are allocated in
+ * Ownership: the arrays of *mesh and the image paths are allocated in
  * `arena`, which the caller owns (the plan's). */
 #ifndef SDGC_DSL_IMPORT_H
 #define SDGC_DSL_IMPORT_H
@@ -37,12 +37,16 @@ struct dsl_import_options {
  * plan_limits.mesh_vertices (plan_limits.h), 64 Mi by default. */
 #define PLAN_MESH_MAX_VERTICES ((uint64_t)plan_limits.mesh_vertices)
 
-/* The look a file gives its mesh: the first material's base colour and
- * diffuse texture (resolved against the file's folder), when it has them. */
+/* The look a file gives its mesh: the first material's base colour,
+ * glTF's roughness and metallic factors (1 where it has none), and its
+ * images (paths resolved against the file's folder, NULL for none): the
+ * base colour texture, the tangent-space normal map and the packed
+ * metallic-roughness map (roughness in green, metallic in blue). */
 struct dsl_mesh_look {
 	bool has_color;
 	vec3 color;
-	const char *texture;
+	float roughness, metallic;
+	const char *texture, *normal_map, *metallic_roughness;
 };
 
 /* Is `path` named as one of the formats sdgc reads: .obj, .ply, .stl,

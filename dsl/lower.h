@@ -211,6 +211,9 @@ const struct plan_texture *dsl_load_texture(struct dsl_ctx *ctx, const struct no
  * "cannot read <what>" at `at`. */
 const struct plan_texture *dsl_load_image(struct dsl_ctx *ctx, const struct node *at,
 					  const char *file, const char *what);
+/* dsl_load_image for a map of numbers (IMAGE_TEXELS_DATA). */
+const struct plan_texture *dsl_load_map_image(struct dsl_ctx *ctx, const struct node *at,
+					      const char *file, const char *what);
 /* texture -> file | folder | {choice: [file, ...], weights?: [w, ...]}:
  * one image, every image of a folder (sorted by name, equal weights) or a
  * weighted choice, each loaded once; `path` is also the set's stream. */

@@ -9,8 +9,8 @@
  *
  * Each file is imported once per run (per scale and up axis), however many
  * assets or sets name it: the cache below maps the resolved path to the
- * plan_mesh already made, and the texture a file names is loaded with
- * the materials' textures, once (geometry.c). The import itself runs in
+ * plan_mesh already made, and the images a file names (its texture and
+ * maps) are loaded with the materials' images, once (asset_store.c). The import itself runs in
  * a child process (dsl/import.c), so a malformed file is an error at its
  * line, never a crash of the compiler. */
 #include "lower.h"
@@ -31,7 +31,8 @@ struct dsl_mesh_cache {
 	const char *key; /* path, scale and up axis */
 	struct plan_mesh *mesh;
 	struct dsl_mesh_look look;
-	const struct plan_texture *texture; /* look.texture's texels, or NULL */
+	/* The texels of look's images, or NULL */
+	const struct plan_texture *texture, *normal_map, *metallic_roughness;
 };
 
 /* A path as written in the scene, resolved against the scene's folder. */
@@ -111,6 +112,43 @@ static bool lower_up_axis(struct dsl_ctx *ctx, const struct node *node, const ch
 	return dsl_type_error(ctx, node, "y or z", path);
 }
 
+/* One image the mesh file names (`image`, NULL for none: *out stays
+ * NULL), read as numbers for a map; `kind` says which in errors. */
+static bool load_file_image(struct dsl_ctx *ctx, const struct node *at, const char *file,
+			    const char *image, const char *kind, bool numbers,
+			    const struct plan_texture **out)
+{
+	*out = NULL;
+	if (!image)
+		return true;
+	char what[4200];
+	snprintf(what, sizeof what, "the %s that mesh file '%s' names", kind, file);
+	*out = numbers ? dsl_load_map_image(ctx, at, image, what) : dsl_load_image(ctx, at, image, what);
+	return *out != NULL;
+}
+
+/* The file's own images are read now, like a material's: a missing or
+ * broken one is the scene's error, at the mesh's line. Maps are looked
+ * up by the mesh's texture coordinates, and bend the normal along
+ * them: a file that names a map must give them. */
+static bool load_file_images(struct dsl_ctx *ctx, const struct node *at, const char *file,
+			     const struct plan_mesh *mesh, struct dsl_mesh_cache *c)
+{
+	const struct dsl_mesh_look *l = &c->look;
+	if (!load_file_image(ctx, at, file, l->texture, "texture", false, &c->texture) ||
+	    !load_file_image(ctx, at, file, l->normal_map, "normal map", true, &c->normal_map) ||
+	    !load_file_image(ctx, at, file, l->metallic_roughness, "metallic-roughness map", true,
+			     &c->metallic_roughness))
+		return false;
+	const char *map = l->normal_map ? l->normal_map : l->metallic_roughness;
+	if (map && !mesh->uvs) {
+		diag_error(ctx->diag, dsl_at(ctx, at), "mesh file '%s' names the map '%s' but gives no "
+			   "texture coordinates, which a map is looked up by", file, map);
+		return false;
+	}
+	return true;
+}
+
 /* The mesh of `file`, imported now or found in the cache. */
 static bool load_mesh(struct dsl_ctx *ctx, const struct node *at, const char *file,
 		      const struct dsl_import_options *o, struct dsl_mesh_cache **out)
@@ -143,15 +181,8 @@ static bool load_mesh(struct dsl_ctx *ctx, const struct node *at, const char *fi
 		diag_error(ctx->diag, dsl_at(ctx, at), "%s", err);
 		return false;
 	}
-	/* The file's own texture is read now, like a material's: a missing or
-	 * broken one is the scene's error, at the mesh's line. */
-	c->texture = NULL;
-	if (c->look.texture) {
-		char what[4200];
-		snprintf(what, sizeof what, "the texture that mesh file '%s' names", file);
-		if (!(c->texture = dsl_load_image(ctx, at, c->look.texture, what)))
-			return false;
-	}
+	if (!load_file_images(ctx, at, file, mesh, c))
+		return false;
 	c->mesh = mesh;
 	c->next = ctx->mesh_cache;
 	ctx->mesh_cache = c;
@@ -169,7 +200,9 @@ static bool mesh_asset(struct dsl_ctx *ctx, const struct node *at, const char *f
 		return false;
 	*part = (struct plan_part){.shape = PLAN_SHAPE_MESH, .size = v3(1, 1, 1), .mesh = c->mesh,
 				   .has_color = c->look.has_color, .color = c->look.color,
-				   .texture = c->texture};
+				   .texture = c->texture, .normal_map = c->normal_map,
+				   .metallic_roughness = c->metallic_roughness,
+				   .roughness = c->look.roughness, .metallic = c->look.metallic};
 	asset->parts = part;
 	asset->part_count = 1;
 	dsl_asset_bounds(asset);

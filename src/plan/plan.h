@@ -166,10 +166,16 @@ struct plan_part {
 	                                 part that uses the same file */
 	/* A mesh file's own look, kept unless the scene's material overrides
 	 * it: a base colour and/or the texture the file names (loaded by dsl/
-	 * with the materials' textures, or NULL). */
+	 * with the materials' textures, or NULL), and its normal and
+	 * metallic-roughness maps (read as numbers, or NULL), each used where
+	 * the instance's material has none of its own. `roughness` and
+	 * `metallic` are the file's factors, which its metallic-roughness map
+	 * multiplies when the asset keeps its own look. */
 	bool has_color;
 	vec3 color;
 	const struct plan_texture *texture;
+	const struct plan_texture *normal_map, *metallic_roughness;
+	float roughness, metallic;
 };
 
 /* An asset is a rigid shape made of parts; it becomes one bottom-level

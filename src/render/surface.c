@@ -155,10 +155,19 @@ static vec3 smooth_normal(const struct render_ctx *ctx, const struct embree_hit 
  * (along v) and the normal n it perturbs. T is dp/du made orthogonal to
  * n; B is n x T, turned to dp/dv's side, so a texture mirrored in v
  * stays right. Seen from behind (n turned towards the ray), relief
- * turns inside out, as the back of an embossed sheet does. */
+ * turns inside out, as the back of an embossed sheet does. A flat texel
+ * (x and y within FLAT_TEXEL of 0, far below the 1/65535 of a 16-bit
+ * file's finest step; z above 0) leaves n as it is, bit for bit: the
+ * bilinear weights' rounding and a second normalization would move its
+ * last bits. */
+#define FLAT_TEXEL 1e-6f
+
 static vec3 mapped_normal(const struct frame_instance *fi, const struct surface_coords *c, vec3 n,
 			  vec3 texel)
 {
+	if (fabsf(2.0f * texel.x - 1.0f) < FLAT_TEXEL && fabsf(2.0f * texel.y - 1.0f) < FLAT_TEXEL &&
+	    texel.z > 0.5f)
+		return n;
 	vec3 t = xform_vector(&fi->to_world, c->dpdu);
 	t = v3_sub(t, v3_scale(n, v3_dot(n, t)));
 	if (v3_dot(t, t) < 1e-20f)
@@ -199,59 +208,79 @@ static const struct plan_material *material_of(const struct plan *plan,
 	return fi->material == PLAN_OWN_LOOK ? NULL : &plan->materials[fi->material];
 }
 
-/* The BSDF of material m (NULL: an asset's own look, matte) with these
- * drawn values: opaque, or with its dielectric boundary. */
+/* The BSDF of material m (NULL: an asset's own look) with these drawn
+ * values: opaque, or with its dielectric boundary. An own look is matte
+ * unless `glossy` (its file's metallic-roughness map) says otherwise. */
 static struct render_bsdf material_bsdf(const struct plan_material *m, vec3 base, float roughness,
-					float metallic)
+					float metallic, bool glossy)
 {
-	struct render_bsdf b = render_bsdf_make(base, roughness, metallic, m && m->glossy);
+	struct render_bsdf b = render_bsdf_make(base, roughness, metallic, m ? m->glossy : glossy);
 	if (m && m->transmission > 0.0f)
 		render_bsdf_transmit(&b, m->transmission, m->ior, roughness, m->thin_walled);
 	return b;
 }
 
+/* What a hit's surface is made of before its images are looked up: the
+ * images (the material's own, else the ones the mesh file names) and the
+ * values they multiply. An asset's own look is glossy where its file
+ * gives a metallic-roughness map, as glTF has it (its values are the
+ * file's factors: sample_own_look), and matte otherwise. */
+struct surface_inputs {
+	const struct plan_texture *texture, *normal_map, *metallic_roughness;
+	vec3 base;
+	float roughness, metallic;
+	bool glossy; /* for an own look only: a material says for itself */
+};
+
+static struct surface_inputs surface_inputs(const struct frame_instance *fi, const struct plan_material *m,
+					    const struct plan_part *part)
+{
+	struct surface_inputs in = {
+		.texture = fi->texture ? fi->texture : part->texture,
+		.normal_map = fi->normal_map ? fi->normal_map : part->normal_map,
+		.metallic_roughness = fi->metallic_roughness ? fi->metallic_roughness : part->metallic_roughness,
+		.base = fi->albedo, .roughness = fi->roughness, .metallic = fi->metallic,
+		.glossy = !m && part->metallic_roughness};
+	if (!m && part->texture && !part->has_color)
+		in.base = v3(1, 1, 1);
+	return in;
+}
+
 /* The BSDF at the hit and the normal light is shaded with there. The
- * base colour is the material's texture, else the one the mesh file
- * names, times the material's colour (or the file's, for an asset's own
- * look: as MTL has it, Kd times map_Kd); a metallic-roughness map
- * multiplies roughness (green) and metallic (blue). The shading normal
- * is the smooth one, bent by the normal map: rays still leave from the
- * geometric normal's side, and path.c drops any light or bounce
- * direction below the geometric surface, so neither leaks light through
- * it. The ground truth keeps the geometric normal: it is the exact one. */
+ * base colour is the texture (surface_inputs) times the material's colour
+ * (or the file's, for an asset's own look: as MTL has it, Kd times
+ * map_Kd); a metallic-roughness map multiplies roughness (green) and
+ * metallic (blue). The shading normal is the smooth one, bent by the
+ * normal map: rays still leave from the geometric normal's side, and
+ * path.c drops any light or bounce direction below the geometric
+ * surface, so neither leaks light through it. The ground truth keeps the
+ * geometric normal: it is the exact one. */
 void surface_shade(const struct render_ctx *ctx, const struct embree_hit *hit, vec3 p, vec3 ng,
 		   struct render_bsdf *bsdf, vec3 *ns)
 {
 	const struct frame_instance *fi = &ctx->frame->instances[hit->instance];
 	const struct plan_material *m = material_of(ctx->plan, fi);
 	const struct plan_part *part = &ctx->plan->assets[fi->asset].parts[hit->part];
-	vec3 base = fi->albedo;
-	float roughness = fi->roughness, metallic = fi->metallic;
-	const struct plan_texture *t = fi->texture;
-	if (!t) {
-		t = part->texture;
-		if (t && !m && !part->has_color)
-			base = v3(1, 1, 1);
-	}
+	struct surface_inputs in = surface_inputs(fi, m, part);
 	*ns = smooth_normal(ctx, hit, part, ng);
-	if (t || fi->normal_map || fi->metallic_roughness) {
+	if (in.texture || in.normal_map || in.metallic_roughness) {
 		struct surface_coords c = surface_coords(ctx, hit, part, p);
-		if (t)
-			base = v3_mul(base, texture_at(t, c.u, c.v));
-		if (fi->metallic_roughness) {
-			vec3 mr = texture_at(fi->metallic_roughness, c.u, c.v);
-			roughness *= fminf(fmaxf(mr.y, 0.0f), 1.0f);
-			metallic *= fminf(fmaxf(mr.z, 0.0f), 1.0f);
+		if (in.texture)
+			in.base = v3_mul(in.base, texture_at(in.texture, c.u, c.v));
+		if (in.metallic_roughness) {
+			vec3 mr = texture_at(in.metallic_roughness, c.u, c.v);
+			in.roughness *= fminf(fmaxf(mr.y, 0.0f), 1.0f);
+			in.metallic *= fminf(fmaxf(mr.z, 0.0f), 1.0f);
 		}
-		if (fi->normal_map)
-			*ns = mapped_normal(fi, &c, *ns, texture_at(fi->normal_map, c.u, c.v));
+		if (in.normal_map)
+			*ns = mapped_normal(fi, &c, *ns, texture_at(in.normal_map, c.u, c.v));
 	}
-	*bsdf = material_bsdf(m, base, roughness, metallic);
+	*bsdf = material_bsdf(m, in.base, in.roughness, in.metallic, in.glossy);
 }
 
 /* Instance i's look this frame: its material's BSDF, and whether that is
- * all there is to know -- no part textured (by the material or the mesh
- * file), no maps and no part with vertex normals -- so that reach_vertex
+ * all there is to know -- no part textured or mapped (by the material or
+ * the mesh file) and no part with vertex normals -- so that reach_vertex
  * can skip the lookups of surface_shade. */
 struct render_look surface_instance_look(const struct plan *plan, const struct frame_instance *fi)
 {
@@ -260,7 +289,8 @@ struct render_look surface_instance_look(const struct plan *plan, const struct f
 	bool plain = !fi->texture && !fi->normal_map && !fi->metallic_roughness;
 	for (int p = 0; p < asset->part_count; p++) {
 		const struct plan_part *part = &asset->parts[p];
-		plain = plain && !part->texture && !(part->shape == PLAN_SHAPE_MESH && part->mesh->normals);
+		plain = plain && !part->texture && !part->normal_map && !part->metallic_roughness &&
+			!(part->shape == PLAN_SHAPE_MESH && part->mesh->normals);
 	}
-	return (struct render_look){material_bsdf(m, fi->albedo, fi->roughness, fi->metallic), plain};
+	return (struct render_look){material_bsdf(m, fi->albedo, fi->roughness, fi->metallic, false), plain};
 }

@@ -281,16 +281,29 @@ static void sample_lights(const struct plan *plan, uint64_t seed, int64_t index,
 	}
 }
 
+/* An asset's own look: matte (roughness 1, metallic 0), unless its mesh
+ * file gives a metallic-roughness map; then the file's roughness and
+ * metallic factors, which that map multiplies (surface.c). */
+static void sample_own_look(const struct plan *plan, struct frame_instance *fi)
+{
+	fi->roughness = 1.0f, fi->metallic = 0.0f, fi->emission = v3(0, 0, 0);
+	fi->texture = fi->normal_map = fi->metallic_roughness = NULL;
+	const struct plan_asset *a = &plan->assets[fi->asset];
+	for (int p = 0; p < a->part_count; p++)
+		if (a->parts[p].metallic_roughness) {
+			fi->roughness = a->parts[p].roughness, fi->metallic = a->parts[p].metallic;
+			return;
+		}
+}
+
 /* An instance's draws from its material besides the colour (albedo_of):
  * roughness, metallic, emission, texture and maps, each from the material's
- * distribution with the instance's sub-stream `sub`. An asset's own look
- * is matte. */
+ * distribution with the instance's sub-stream `sub`. */
 static void sample_material(const struct plan *plan, int material, uint64_t seed, int64_t index,
 			    uint64_t sub, struct frame_instance *fi)
 {
 	if (material == PLAN_OWN_LOOK) {
-		fi->roughness = 1.0f, fi->metallic = 0.0f, fi->emission = v3(0, 0, 0);
-		fi->texture = fi->normal_map = fi->metallic_roughness = NULL;
+		sample_own_look(plan, fi);
 		return;
 	}
 	const struct plan_material *m = &plan->materials[material];

@@ -1,14 +1,15 @@
 # The renderer: exact ground truth, light with known answers, glowing
 # surfaces sampled as lights, a thin lens's blur, motion blur over the
 # shutter, normal and
-# metallic-roughness maps by the cosine law, holes a texture's alpha
+# metallic-roughness maps by the cosine law (and a glTF's own maps by the
+# bytes of the same maps named in the scene), holes a texture's alpha
 # cuts for labels and light alike, the sensor's noise, vignetting and
 # white balance, glass by Fresnel's closed forms and its labels both ways,
 # the truth against an independent rasterization, the Sobol samples,
 # adaptive subframes, the waves against the reference integrator, and no
 # NaN from degenerate geometry.
 foreach name : ['truth', 'light', 'raster', 'sobol', 'emitters', 'camera', 'motion', 'maps',
-    'cut_out', 'sensor', 'glass', 'adaptive']
+    'mesh_maps', 'cut_out', 'sensor', 'glass', 'adaptive']
   exe = executable('test_render_' + name, 'test_' + name + '.c',
     include_directories: test_inc, dependencies: [libsdgc_dep, cmocka_dep])
   test('render_' + name, exe, env: test_env, timeout: 120)
