@@ -226,8 +226,9 @@ float render_tally_error(const struct render_tally *t);
 bool render_tally_done(const struct render_ctx *ctx, const struct render_tally *t);
 /* The pixel's colour: the mean of its subframes times 2^exposure. */
 vec3 render_tally_mean(const struct render_ctx *ctx, const struct render_tally *t);
-/* Its subframes, for the subframes output (65535 stands for more). */
-uint16_t render_tally_count(const struct render_tally *t);
+/* Pixel `pixel` (y * width + x) of the slot from its tally: its colour,
+ * and its subframes where the frame keeps them (65535 stands for more). */
+void render_tally_write(const struct render_ctx *ctx, const struct render_tally *t, size_t pixel);
 
 /* ---- The reference (reference.c) ---------------------------------------- */
 

@@ -144,8 +144,8 @@ static vec3 trace_path(const struct render_ctx *ctx, uint64_t pixel_key,
 	}
 }
 
-/* 4. Pixel (x, y): the mean of its subframes, times 2^exposure; as
- * many subframes as render_tally_done asks for. */
+/* 4. Pixel (x, y): its subframes, as many as render_tally_done asks
+ * for, tallied (their mean times 2^exposure is its colour). */
 static struct render_tally pixel_colour(const struct render_ctx *ctx, int x, int y)
 {
 	uint64_t pixel_key = rng_subkey(ctx->pixel_key, (size_t)y * (size_t)ctx->frame->camera.width + (size_t)x);
@@ -165,12 +165,7 @@ void render_reference_tile(const struct render_ctx *ctx, const struct block bloc
 	for (int b = 0; b < n; b++)
 		for (int y = blocks[b].y0; y < blocks[b].y1; y++)
 			for (int x = blocks[b].x0; x < blocks[b].x1; x++) {
-				size_t pixel = (size_t)y * (size_t)width + (size_t)x;
 				struct render_tally tally = pixel_colour(ctx, x, y);
-				vec3 c = render_tally_mean(ctx, &tally);
-				float *linear = ctx->slot->rgb_linear + 3 * pixel;
-				linear[0] = c.x, linear[1] = c.y, linear[2] = c.z;
-				if (ctx->slot->subframes)
-					ctx->slot->subframes[pixel] = render_tally_count(&tally);
+				render_tally_write(ctx, &tally, (size_t)y * (size_t)width + (size_t)x);
 			}
 }

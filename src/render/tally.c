@@ -1,4 +1,5 @@
-/* tally.c: a pixel's subframes as they come, and when it has enough.
+/* tally.c: a pixel's subframes as they come, when it has enough, and the
+ * colour they give it.
  *
  * With fixed subframes a pixel takes render.subframes of them. With
  * adaptive ones (render.subframes: {min, max, error}, sdgc-scene(5)) it
@@ -73,7 +74,11 @@ vec3 render_tally_mean(const struct render_ctx *ctx, const struct render_tally *
 	return v3_scale(t->sum, ctx->exposure_scale / (float)t->count);
 }
 
-uint16_t render_tally_count(const struct render_tally *t)
+void render_tally_write(const struct render_ctx *ctx, const struct render_tally *t, size_t pixel)
 {
-	return t->count < UINT16_MAX ? (uint16_t)t->count : UINT16_MAX;
+	vec3 c = render_tally_mean(ctx, t);
+	float *linear = ctx->slot->rgb_linear + 3 * pixel;
+	linear[0] = c.x, linear[1] = c.y, linear[2] = c.z;
+	if (ctx->slot->subframes)
+		ctx->slot->subframes[pixel] = t->count < UINT16_MAX ? (uint16_t)t->count : UINT16_MAX;
 }

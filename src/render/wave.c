@@ -476,14 +476,8 @@ static void resolve_tile(const struct render_ctx *ctx, struct render_wave *w,
 	int width = ctx->frame->camera.width;
 	for (int b = 0; b < n; b++)
 		for (int y = blocks[b].y0, k = 0; y < blocks[b].y1; y++)
-			for (int x = blocks[b].x0; x < blocks[b].x1; x++, k++) {
-				size_t pixel = (size_t)y * (size_t)width + (size_t)x;
-				vec3 c = render_tally_mean(ctx, &w->tallies[b][k]);
-				float *linear = ctx->slot->rgb_linear + 3 * pixel;
-				linear[0] = c.x, linear[1] = c.y, linear[2] = c.z;
-				if (ctx->slot->subframes)
-					ctx->slot->subframes[pixel] = render_tally_count(&w->tallies[b][k]);
-			}
+			for (int x = blocks[b].x0; x < blocks[b].x1; x++, k++)
+				render_tally_write(ctx, &w->tallies[b][k], (size_t)y * (size_t)width + (size_t)x);
 }
 
 /* The linear colour of a tile's n blocks, WAVE_SUBFRAMES subframes per
