@@ -25,7 +25,12 @@ check() { # check NAME WANT_STATUS GOT_STATUS WANT_LINE GOT_LINE
 	fi
 }
 
-# Scenes, through sdgc, with paths as the .expect files give them.
+# Scenes, through sdgc, with paths as the .expect files give them. Mesh
+# files are imported under a time limit (20 s by default); no case here is
+# about that limit (tests/dsl/test_meshes.c is), and on a machine loaded
+# by the sanitizer builds' parallel tests an importer can take longer than
+# 20 s, so the cases get a limit that only a hang reaches.
+export SDGC_IMPORT_SECONDS=300
 cd "$root"
 for scene in tests/dsl/bad/*.yaml; do
 	args=()
