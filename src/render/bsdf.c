@@ -245,15 +245,8 @@ static vec3 eval_local(const struct render_bsdf *b, vec3 wo, vec3 wi, float *pdf
 
 vec3 render_bsdf_eval(const struct render_bsdf *b, vec3 n, vec3 wo, vec3 wi, float *pdf)
 {
-	if (!b->glossy) {
-		/* Lambertian: only the cosines matter, so no basis is built. */
-		float cos_i = v3_dot(wi, n);
-		*pdf = 0.0f;
-		if (v3_dot(wo, n) <= 1e-6f || cos_i <= 0.0f)
-			return v3(0, 0, 0);
-		*pdf = cos_i * INV_PI;
-		return v3_scale(b->base, cos_i * INV_PI);
-	}
+	if (!b->glossy)
+		return render_lambert_eval(b->base, n, wo, wi, pdf);
 	struct frame3 f = frame_of(n);
 	return eval_local(b, to_local(&f, wo), to_local(&f, wi), pdf);
 }

@@ -91,6 +91,23 @@ float render_fresnel_dielectric(float cos_i, float eta, float *cos_t);
  * render_bsdf_sample would have chosen wi. Zero below the surface. */
 vec3 render_bsdf_eval(const struct render_bsdf *b, vec3 n, vec3 wo, vec3 wi, float *pdf);
 
+/* render_bsdf_eval of a Lambertian BSDF (not glossy) of albedo `base`,
+ * with no branch (a test picks a value), so that sixteen lanes of it
+ * vectorise; render_bsdf_eval calls it for such a BSDF, so the lanes
+ * give its bits. */
+static inline __attribute__((always_inline)) vec3 render_lambert_eval(vec3 base, vec3 n, vec3 wo,
+								      vec3 wi, float *pdf)
+{
+	/* Only the cosines matter, so no basis is built. */
+	float cos_i = v3_dot(wi, n), density = cos_i * (float)(1.0 / M_PI);
+	int reflects = !(v3_dot(wo, n) <= 1e-6f) & !(cos_i <= 0.0f);
+	/* Zero by a product, not a choice of vectors, so that the compiler
+	 * keeps one lane test, not one per colour. An albedo is finite and
+	 * not negative, so the product is the zero a choice would give. */
+	*pdf = reflects ? density : 0.0f;
+	return v3_scale(base, *pdf);
+}
+
 /* Draw wi from three uniform numbers. *weight = f cos / pdf; *pdf -1
  * for a direction no light sample can draw (transmitted, or delta).
  * False when the sample carries no light (it fell below the surface). */

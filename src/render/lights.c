@@ -150,33 +150,38 @@ static bool sphere_hit(const struct frame_sphere_light *l, vec3 p, vec3 dir, flo
  * those not in `lanes`, or with no sample, are left out of the returned
  * mask. Inlined into two builds below (lanes.h), the baseline one and one
  * for AVX2 (eight lanes an instruction instead of four). */
-LANES_LOOP uint32_t sphere_lanes(const struct frame_sphere_light *l, uint32_t lanes, const vec3 p[16],
-				 const float u1[16], const float u2[16],
-				 struct render_light_sample out[16])
+LANES_LOOP uint32_t sphere_lanes(const struct frame_sphere_light *l, uint32_t lanes,
+				 const float *const p[3], const float u1[16], const float u2[16],
+				 struct render_light_samples16 *out)
 {
-	float dx[16], dy[16], dz[16], dist[16], pdf[16];
+	/* The lamp and the coordinates copied apart from what is written, so
+	 * the compiler knows no store changes them and loads them as vectors. */
+	const struct frame_sphere_light lamp = *l;
+	const float *restrict x = p[0], *restrict y = p[1], *restrict z = p[2];
 	int ok[16];
-	for (int k = 0; k < 16; k++)
-		ok[k] = sphere_lane(l, p[k], u1[k], u2[k], &dx[k], &dy[k], &dz[k], &dist[k], &pdf[k]);
+	for (int k = 0; k < 16; k++) {
+		ok[k] = sphere_lane(&lamp, v3(x[k], y[k], z[k]), u1[k], u2[k], &out->dx[k], &out->dy[k],
+				    &out->dz[k], &out->dist[k], &out->pdf[k]);
+		out->rx[k] = lamp.radiance.x, out->ry[k] = lamp.radiance.y, out->rz[k] = lamp.radiance.z;
+		out->qx[k] = out->qy[k] = out->qz[k] = 0.0f;
+		out->on_surface[k] = 0;
+	}
 	uint32_t sampled = 0;
 	for (int k = 0; k < 16; k++)
-		if ((lanes >> k & 1u) && ok[k]) {
-			out[k] = (struct render_light_sample){
-				.dir = v3(dx[k], dy[k], dz[k]), .dist = dist[k], .radiance = l->radiance, .pdf = pdf[k]};
-			sampled |= 1u << k;
-		}
-	return sampled;
+		sampled |= (uint32_t)(ok[k] != 0) << k;
+	return sampled & lanes;
 }
 
 LANES_WIDE("avx2") static uint32_t
-sphere_lanes_avx2(const struct frame_sphere_light *l, uint32_t lanes, const vec3 p[16],
-		  const float u1[16], const float u2[16], struct render_light_sample out[16])
+sphere_lanes_avx2(const struct frame_sphere_light *l, uint32_t lanes, const float *const p[3],
+		  const float u1[16], const float u2[16], struct render_light_samples16 *out)
 {
 	return sphere_lanes(l, lanes, p, u1, u2, out);
 }
 
-static uint32_t sphere_sample16(const struct frame_sphere_light *l, uint32_t lanes, const vec3 p[16],
-				const float u1[16], const float u2[16], struct render_light_sample out[16])
+static uint32_t sphere_sample16(const struct frame_sphere_light *l, uint32_t lanes,
+				const float *const p[3], const float u1[16], const float u2[16],
+				struct render_light_samples16 *out)
 {
 	return LANES_PICK("avx2", sphere_lanes_avx2, sphere_lanes)(l, lanes, p, u1, u2, out);
 }
@@ -301,6 +306,7 @@ bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, vec3 n
 {
 	const struct frame *f = ctx->frame;
 	out->on_surface = false; /* lamps are not geometry */
+	out->point = v3(0, 0, 0);
 	if (light == ctx->emitter_light)
 		return render_emitters_sample(ctx->emitter_table, f, p, u1, u2, out);
 	if (light < f->sphere_light_count)
@@ -314,17 +320,33 @@ bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, vec3 n
 	return dome_sample(ctx, n, u1, u2, out);
 }
 
+/* Sample s into lane k of out. */
+static void put_lane(struct render_light_samples16 *out, int k, const struct render_light_sample *s)
+{
+	out->dx[k] = s->dir.x, out->dy[k] = s->dir.y, out->dz[k] = s->dir.z, out->dist[k] = s->dist;
+	out->rx[k] = s->radiance.x, out->ry[k] = s->radiance.y, out->rz[k] = s->radiance.z;
+	out->pdf[k] = s->pdf;
+	out->qx[k] = s->point.x, out->qy[k] = s->point.y, out->qz[k] = s->point.z;
+	out->on_surface[k] = s->on_surface;
+}
+
 uint32_t render_light_sample16(const struct render_ctx *ctx, int light, uint32_t lanes,
-			       const vec3 p[16], const vec3 n[16], const float u1[16],
-			       const float u2[16], struct render_light_sample out[16])
+			       const float *const p[3], const float *const n[3], const float u1[16],
+			       const float u2[16], struct render_light_samples16 *out)
 {
 	const struct frame *f = ctx->frame;
 	if (light < f->sphere_light_count)
 		return sphere_sample16(&f->sphere_lights[light], lanes, p, u1, u2, out);
 	uint32_t sampled = 0;
-	for (int k = 0; k < 16; k++)
-		if ((lanes >> k & 1u) && render_light_sample(ctx, light, p[k], n[k], u1[k], u2[k], &out[k]))
+	for (int k = 0; k < 16; k++) {
+		struct render_light_sample one;
+		if ((lanes >> k & 1u) &&
+		    render_light_sample(ctx, light, v3(p[0][k], p[1][k], p[2][k]),
+					v3(n[0][k], n[1][k], n[2][k]), u1[k], u2[k], &one)) {
+			put_lane(out, k, &one);
 			sampled |= 1u << k;
+		}
+	}
 	return sampled;
 }
 

@@ -349,34 +349,92 @@ void path_arrive_last(const struct render_ctx *ctx, struct path *path, const str
 		path_gather(path, emission_seen(ctx, path, hit));
 }
 
-/* What light sample s brings to vertex v if nothing is in the way, and
- * the shadow ray that decides it. False: it brings nothing. */
-bool path_light_contribution(const struct vertex *v, const struct render_light_sample *s,
-			     bool whole, vec3 *contribution, vec3 *origin, vec3 *dir, float *t_max)
+/* What light sample s brings to a vertex at p, geometric normal n, whose
+ * BSDF gives f (times the cosine) and pdf_b for the sample's direction,
+ * if nothing is in the way, and the shadow ray that decides it. False:
+ * it brings nothing. Every value is computed and none branched on (a
+ * test picks a value), so that sixteen lanes vectorise (path_light_lanes);
+ * the tests are ints, as wide as the floats' lanes. */
+static inline __attribute__((always_inline)) int
+light_lane(vec3 p, vec3 n, vec3 f, float pdf_b, const struct render_light_sample *s, bool whole,
+	   vec3 *contribution, vec3 *origin, vec3 *dir, float *t_max)
 {
-	if (v3_dot(s->dir, v->n) <= 0.0f)
-		return false; /* below the geometric surface */
-	float pdf_b;
-	vec3 f = render_bsdf_eval(&v->bsdf, v->ns, v->wo, s->dir, &pdf_b);
-	if (f.x + f.y + f.z <= 0.0f)
-		return false;
+	int above = !(v3_dot(s->dir, n) <= 0.0f); /* the geometric surface */
+	int brings = !(f.x + f.y + f.z <= 0.0f);
 	/* The MIS weight over the pdf: a^2 / (a^2 + b^2) / a in one division. */
 	float weight = whole ? 1.0f / s->pdf : s->pdf / (s->pdf * s->pdf + pdf_b * pdf_b);
 	*contribution = v3_scale(v3_mul(f, s->radiance), weight);
-	*origin = v3_add(v->p, v3_scale(v->n, RENDER_RAY_EPSILON));
-	if (s->on_surface) {
-		/* A point on a glowing surface, which the ray must reach but not
-		 * hit: aimed at from the ray's own origin, so that the offset
-		 * cannot make it graze the surface short of the point. */
-		vec3 to_point = v3_sub(s->point, *origin);
-		float length = v3_len(to_point);
-		*dir = v3_scale(to_point, 1.0f / length);
-		*t_max = length * 0.9999f;
-		return length > 0.0f;
+	*origin = v3_add(p, v3_scale(n, RENDER_RAY_EPSILON));
+	/* A point on a glowing surface, which the ray must reach but not
+	 * hit: aimed at from the ray's own origin, so that the offset cannot
+	 * make it graze the surface short of the point. */
+	vec3 to_point = v3_sub(s->point, *origin);
+	float length = v3_len(to_point);
+	*dir = s->on_surface ? v3_scale(to_point, 1.0f / length) : s->dir;
+	float lamp_t = isfinite(s->dist) ? s->dist * 0.9999f : INFINITY;
+	*t_max = s->on_surface ? length * 0.9999f : lamp_t;
+	int reaches = !s->on_surface | (length > 0.0f);
+	return above & brings & reaches;
+}
+
+bool path_light_contribution(const struct vertex *v, const struct render_light_sample *s,
+			     bool whole, vec3 *contribution, vec3 *origin, vec3 *dir, float *t_max)
+{
+	float pdf_b;
+	vec3 f = render_bsdf_eval(&v->bsdf, v->ns, v->wo, s->dir, &pdf_b);
+	return light_lane(v->p, v->n, f, pdf_b, s, whole, contribution, origin, dir, t_max);
+}
+
+/* path_light_contribution at sixteen Lambertian vertices, vs's i .. i+15,
+ * each from its lane of s: the loop the compiler vectorises. */
+LANES_LOOP uint32_t light_loop(const struct vertex_arrays *restrict vs, int i,
+				const struct render_light_samples16 *restrict s, bool whole,
+				struct shadow_lanes *restrict out)
+{
+	int lit[16];
+	for (int k = 0; k < 16; k++) {
+		int at = i + k;
+		struct render_light_sample one = render_light_sample_lane(s, k);
+		vec3 ns = v3(vs->sx[at], vs->sy[at], vs->sz[at]);
+		vec3 wo = v3(vs->wox[at], vs->woy[at], vs->woz[at]);
+		float pdf_b;
+		vec3 f = render_lambert_eval(v3(vs->bx[at], vs->by[at], vs->bz[at]), ns, wo, one.dir, &pdf_b);
+		vec3 contribution, origin, dir;
+		int ok = light_lane(v3(vs->px[at], vs->py[at], vs->pz[at]),
+				     v3(vs->nx[at], vs->ny[at], vs->nz[at]), f, pdf_b, &one, whole,
+				     &contribution, &origin, &dir, &out->t_max[k]);
+		out->cx[k] = contribution.x, out->cy[k] = contribution.y, out->cz[k] = contribution.z;
+		out->ox[k] = origin.x, out->oy[k] = origin.y, out->oz[k] = origin.z;
+		out->dx[k] = dir.x, out->dy[k] = dir.y, out->dz[k] = dir.z;
+		lit[k] = ok;
 	}
-	*dir = s->dir;
-	*t_max = isfinite(s->dist) ? s->dist * 0.9999f : INFINITY;
-	return true;
+	uint32_t mask = 0;
+	for (int k = 0; k < 16; k++)
+		mask |= (uint32_t)(lit[k] != 0) << k;
+	return mask;
+}
+
+/* light_loop once for each value of `whole`, each copy with it constant
+ * (a choice by an invariant flag does not vectorise); compiled a second
+ * time for AVX2 (lanes.h). */
+LANES_LOOP uint32_t light_lanes(const struct vertex_arrays *vs, int i,
+				const struct render_light_samples16 *s, bool whole,
+				struct shadow_lanes *out)
+{
+	return whole ? light_loop(vs, i, s, true, out) : light_loop(vs, i, s, false, out);
+}
+
+LANES_WIDE("avx2") static uint32_t light_lanes_avx2(const struct vertex_arrays *vs, int i,
+						    const struct render_light_samples16 *s,
+						    bool whole, struct shadow_lanes *out)
+{
+	return light_lanes(vs, i, s, whole, out);
+}
+
+uint32_t path_light_lanes(const struct vertex_arrays *vs, int i, uint32_t lanes,
+			  const struct render_light_samples16 *s, bool whole, struct shadow_lanes *out)
+{
+	return LANES_PICK("avx2", light_lanes_avx2, light_lanes)(vs, i, s, whole, out) & lanes;
 }
 
 /* Whether a direction drawn at v, `side` its cosine to the geometric

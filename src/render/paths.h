@@ -85,6 +85,46 @@ struct vertex {
 	struct render_bsdf bsdf;
 };
 
+/* How often a pixel's error is looked at, in subframes: the subframes of
+ * a wave of wave.c, so that both path tracers stop a pixel alike. */
+enum { RENDER_STOP_EVERY = 4 };
+
+/* A tile's paths go on in waves (wave.c): the paths of its sixteen
+ * blocks for WAVE_SUBFRAMES subframes, up to WAVE_PATHS of them. */
+enum {
+	WAVE_SUBFRAMES = RENDER_STOP_EVERY,
+	WAVE_BLOCKS = (TILE / 4) * (TILE / 4),
+	WAVE_PACKETS = WAVE_BLOCKS * WAVE_SUBFRAMES,
+	WAVE_PATHS = 16 * WAVE_PACKETS,
+};
+
+/* The vertices a wave's paths have reached at one depth, one per path,
+ * numbered in the order they were reached and stored as arrays over
+ * that number (structure of arrays): vertices i .. i+15 are the sixteen
+ * lanes of one call of a lane loop, so each coordinate of theirs is one
+ * vector load, where sixteen struct vertex would be sixteen loads put
+ * together lane by lane. Vertex i is path path[i]'s. */
+struct vertex_arrays {
+	int count;
+	uint16_t path[WAVE_PATHS];
+	float px[WAVE_PATHS], py[WAVE_PATHS], pz[WAVE_PATHS];    /* the point         */
+	float nx[WAVE_PATHS], ny[WAVE_PATHS], nz[WAVE_PATHS];    /* geometric normal  */
+	float sx[WAVE_PATHS], sy[WAVE_PATHS], sz[WAVE_PATHS];    /* shading normal    */
+	float wox[WAVE_PATHS], woy[WAVE_PATHS], woz[WAVE_PATHS]; /* towards the eye   */
+	float bx[WAVE_PATHS], by[WAVE_PATHS], bz[WAVE_PATHS];    /* bsdf.base         */
+	struct render_bsdf bsdf[WAVE_PATHS];
+	vec3 direct[WAVE_PATHS];                                 /* its light samples' */
+};
+
+/* Sixteen shadow rays and what each brings if unblocked, as arrays over
+ * the lanes (path_light_lanes). */
+struct shadow_lanes {
+	float cx[16], cy[16], cz[16];  /* the contribution */
+	float ox[16], oy[16], oz[16];  /* the ray          */
+	float dx[16], dy[16], dz[16];
+	float t_max[16];
+};
+
 /* The counters of one block of a path's numbers (a path vertex's, or
  * the jitter's; RNG_* above), each hashed once for a whole wave of paths
  * rather than once per number (rng_float_mixed): random numbers are
@@ -191,6 +231,12 @@ void path_arrive_last(const struct render_ctx *ctx, struct path *path, const str
  * sample counts whole. */
 bool path_light_contribution(const struct vertex *v, const struct render_light_sample *s, bool whole,
 			     vec3 *contribution, vec3 *origin, vec3 *dir, float *t_max);
+/* path_light_contribution at vertices i .. i+15 of vs, all Lambertian
+ * (not glossy), each from its lane of s, for the lanes in `lanes` (the
+ * others' values are any): the lanes it brings something to, each with
+ * the bits path_light_contribution gives it. */
+uint32_t path_light_lanes(const struct vertex_arrays *vs, int i, uint32_t lanes,
+			  const struct render_light_samples16 *s, bool whole, struct shadow_lanes *out);
 /* After the BSDF drew path->dir with weight f cos / pdf: below the
  * surface or ended by Russian roulette gives false. */
 bool path_go_on(const struct render_ctx *ctx, struct path *path, const struct vertex *v, int bounce,
@@ -201,10 +247,6 @@ bool path_choose_bounce(const struct render_ctx *ctx, struct path *path, const s
 			int bounce, const struct counters *cs, float u1, float u2);
 
 /* ---- A pixel's subframes (tally.c) --------------------------------------- */
-
-/* How often a pixel's error is looked at, in subframes: the subframes of
- * a wave of wave.c, so that both path tracers stop a pixel alike. */
-enum { RENDER_STOP_EVERY = 4 };
 
 /* A pixel's subframes so far: their radiance summed in order, and for
  * adaptive subframes the sums of their exposed, clipped values and of

@@ -195,15 +195,40 @@ struct render_light_sample {
 bool render_light_sample(const struct render_ctx *ctx, int light, vec3 p, vec3 n, float u1,
 			 float u2, struct render_light_sample *out);
 
+/* Sixteen light samples as arrays over the lanes, lane k's fields of
+ * render_light_sample at index k, for loops over the lanes to read as
+ * vectors. A lamp's `point` is 0. */
+struct render_light_samples16 {
+	float dx[16], dy[16], dz[16], dist[16];
+	float rx[16], ry[16], rz[16], pdf[16];
+	float qx[16], qy[16], qz[16];
+	int32_t on_surface[16]; /* 1: the point is on geometry; int, as wide as a float */
+};
+
+/* Lane k of `s` as one sample. */
+static inline __attribute__((always_inline)) struct render_light_sample
+render_light_sample_lane(const struct render_light_samples16 *s, int k)
+{
+	return (struct render_light_sample){
+		.dir = v3(s->dx[k], s->dy[k], s->dz[k]),
+		.dist = s->dist[k],
+		.radiance = v3(s->rx[k], s->ry[k], s->rz[k]),
+		.pdf = s->pdf[k],
+		.on_surface = s->on_surface[k],
+		.point = v3(s->qx[k], s->qy[k], s->qz[k]),
+	};
+}
+
 /* render_light_sample for the lanes of a 16-ray packet: lane k samples
- * from p[k] with normal n[k] and numbers u1[k], u2[k]. Returns the lanes
- * with a sample. Each lane has the bits the single form gives it
+ * from the point (p[0][k], p[1][k], p[2][k]) with normal n (alike) and
+ * numbers u1[k], u2[k]. Returns the lanes with a sample; the others'
+ * values are any. Each lane has the bits the single form gives it
  * (test_render_light compares them lane by lane); wave.c calls this
  * form, reference.c the single one, and both compute the lane formula
  * sphere_lane. */
 uint32_t render_light_sample16(const struct render_ctx *ctx, int light, uint32_t lanes,
-			       const vec3 p[16], const vec3 n[16], const float u1[16],
-			       const float u2[16], struct render_light_sample out[16]);
+			       const float *const p[3], const float *const n[3], const float u1[16],
+			       const float u2[16], struct render_light_samples16 *out);
 
 /* What a ray from p along unit dir sees of `light` before distance t_max
  * (INFINITY when the ray escapes the geometry): the radiance, and the pdf

@@ -27,13 +27,6 @@
  * as if it were traced alone, in the same order; only which rays share a
  * packet changes, never the numbers drawn. */
 
-enum {
-	WAVE_SUBFRAMES = RENDER_STOP_EVERY,
-	WAVE_BLOCKS = (TILE / 4) * (TILE / 4),
-	WAVE_PACKETS = WAVE_BLOCKS * WAVE_SUBFRAMES,
-	WAVE_PATHS = 16 * WAVE_PACKETS,
-};
-
 /* A path of a wave is named by packet * 16 + lane (path_id), which also
  * indexes the wave's per-path arrays. */
 static uint16_t path_id(int packet, uint32_t lane)
@@ -58,23 +51,19 @@ struct wave_rays {
 	struct embree_packet packet[WAVE_RAY_PACKETS];
 	int next[WAVE_RAY_PACKETS];                  /* its octant's next, -1: end */
 	int lanes[WAVE_RAY_PACKETS];                 /* filled, in order           */
-	uint16_t path[WAVE_RAY_PACKETS][16];         /* each lane's path           */
+	uint16_t owner[WAVE_RAY_PACKETS][16];        /* each lane's: see add_ray   */
 	vec3 contribution[WAVE_RAY_PACKETS][16];     /* a shadow ray's, unblocked  */
 };
 
 /* A render thread's wave, allocated once per run (render_scene_create):
- * sizeof is 378 128 bytes (369 KiB) on x86-64 -- the 1 024 paths, 72
- * bytes each, and vertices, 80, and the pixels' Sobol seeds are most of it --
+ * sizeof is 368 576 bytes (360 KiB) on x86-64 -- the 1 024 paths, 72
+ * bytes each, and vertices, 94, and the pixels' Sobol seeds are most of it --
  * so it stays in a core's L2 cache (1 to 2 MiB on current server cores);
  * --check counts it per thread (render_threads_bytes). */
 struct render_wave {
 	int packets;                           /* in use: blocks x subframes      */
 	struct path paths[WAVE_PACKETS][16];
-	struct vertex vertices[WAVE_PACKETS][16];
-	uint32_t live[WAVE_PACKETS];           /* lanes whose path goes on        */
-	int live_count;                        /* and the same paths as a list    */
-	uint16_t live_paths[WAVE_PATHS];
-	vec3 direct[WAVE_PATHS];               /* this vertex's light samples     */
+	struct vertex_arrays vertices;         /* of the paths that go on         */
 	struct wave_rays rays;
 	/* Per pixel of the tile, by block and lane: */
 	uint64_t pixel_keys[WAVE_BLOCKS][16];
@@ -120,11 +109,12 @@ static void rays_clear(struct wave_rays *rays)
 		rays->first[o] = rays->last[o] = -1;
 }
 
-/* A ray of path `path` (at the path's time in the shutter) into the last
- * packet of its direction's octant, or a new one when that is full.
- * Returns its packet and, in *lane, its lane. */
-static inline __attribute__((always_inline)) int add_ray(const struct render_ctx *ctx, struct render_wave *w, uint16_t path, vec3 origin,
-		   vec3 dir, float t_max, int *lane)
+/* A ray for `owner` -- a vertex of the wave for a shadow ray, a path for
+ * a bounce ray -- at `time` in the shutter, into the last packet of its
+ * direction's octant, or a new one when that is full. Returns its packet
+ * and, in *lane, its lane. */
+static inline __attribute__((always_inline)) int add_ray(const struct render_ctx *ctx, struct render_wave *w, uint16_t owner, float time,
+		   vec3 origin, vec3 dir, float t_max, int *lane)
 {
 	struct wave_rays *rays = &w->rays;
 	int o = (dir.x < 0.0f) | (dir.y < 0.0f) << 1 | (dir.z < 0.0f) << 2;
@@ -141,8 +131,8 @@ static inline __attribute__((always_inline)) int add_ray(const struct render_ctx
 	int j = rays->lanes[q]++;
 	embree_packet_set(&rays->packet[q], j, origin, dir, t_max);
 	if (ctx->motion)
-		embree_packet_set_time(&rays->packet[q], j, path_of(w, path)->time);
-	rays->path[q][j] = path;
+		embree_packet_set_time(&rays->packet[q], j, time);
+	rays->owner[q][j] = owner;
 	*lane = j;
 	return q;
 }
@@ -166,125 +156,182 @@ static void trace_sorted(const struct render_ctx *ctx, struct render_wave *w, on
 		}
 }
 
-static struct vertex *vertex_of(struct render_wave *w, uint16_t path)
+/* ---- The vertices, as arrays ------------------------------------------- */
+
+/* Path `path` has reached v: v becomes the wave's next vertex. */
+static void add_vertex(struct vertex_arrays *vs, uint16_t path, const struct vertex *v)
 {
-	return &w->vertices[path / 16][path % 16];
+	int i = vs->count++;
+	vs->path[i] = path;
+	vs->px[i] = v->p.x, vs->py[i] = v->p.y, vs->pz[i] = v->p.z;
+	vs->nx[i] = v->n.x, vs->ny[i] = v->n.y, vs->nz[i] = v->n.z;
+	vs->sx[i] = v->ns.x, vs->sy[i] = v->ns.y, vs->sz[i] = v->ns.z;
+	vs->wox[i] = v->wo.x, vs->woy[i] = v->wo.y, vs->woz[i] = v->wo.z;
+	vs->bx[i] = v->bsdf.base.x, vs->by[i] = v->bsdf.base.y, vs->bz[i] = v->bsdf.base.z;
+	vs->bsdf[i] = v->bsdf;
 }
 
-/* path_random2 for the wave's live paths ids[0..n), n <= 16. */
-static void live_random2(const struct render_ctx *ctx, struct render_wave *w, const uint16_t *ids,
-			 int n, const struct counters *cs, int i, float u0[16], float u1[16])
+/* Vertex i whole, for the one-path steps of path.c. */
+static inline __attribute__((always_inline)) struct vertex vertex_at(const struct vertex_arrays *vs, int i)
+{
+	return (struct vertex){
+		.p = v3(vs->px[i], vs->py[i], vs->pz[i]),
+		.n = v3(vs->nx[i], vs->ny[i], vs->nz[i]),
+		.ns = v3(vs->sx[i], vs->sy[i], vs->sz[i]),
+		.wo = v3(vs->wox[i], vs->woy[i], vs->woz[i]),
+		.bsdf = vs->bsdf[i],
+	};
+}
+
+/* The path at vertex i. */
+static struct path *path_at(struct render_wave *w, int i)
+{
+	return path_of(w, w->vertices.path[i]);
+}
+
+/* path_random2 for the paths of vertices i .. i+n-1, n <= 16. */
+static void vertices_random2(const struct render_ctx *ctx, struct render_wave *w, int i, int n,
+			     const struct counters *cs, int number, float u0[16], float u1[16])
 {
 	const struct path *paths[16];
 	for (int j = 0; j < n; j++)
-		paths[j] = path_of(w, ids[j]);
-	path_random2(ctx, paths, n, cs, i, u0, u1);
+		paths[j] = path_at(w, i + j);
+	path_random2(ctx, paths, n, cs, number, u0, u1);
 }
 
-/* One sample of light l at the vertices of the live paths ids[0..n),
- * n <= 16, drawn for all of them in one call (render_light_sample16):
- * taken from the wave's list of live paths, the lanes are full but for
- * the last call of a depth. Lanes past n sample from the origin with
- * zeros and are left out. Returns the lanes with a sample. */
-static uint32_t sample_light(const struct render_ctx *ctx, struct render_wave *w, int l,
-			     const uint16_t *ids, int n, const struct counters *cs,
-			     struct render_light_sample samples[16])
+/* ---- A depth of the wave -------------------------------------------------- */
+
+/* One sample of light l at vertices i .. i+n-1, n <= 16, drawn for all
+ * of them in one call (render_light_sample16): the lanes are full but
+ * for the last call of a depth. Lanes past n are left out. Returns the
+ * lanes with a sample. */
+static uint32_t sample_light(const struct render_ctx *ctx, struct render_wave *w, int l, int i,
+			     int n, const struct counters *cs, struct render_light_samples16 *samples)
 {
-	vec3 p[16], ns[16];
+	const struct vertex_arrays *vs = &w->vertices;
 	float u0[16], u1[16];
-	live_random2(ctx, w, ids, n, cs, path_light_numbers(ctx, l), u0, u1);
-	for (int j = 0; j < 16; j++) {
-		if (j < n) {
-			const struct vertex *v = vertex_of(w, ids[j]);
-			p[j] = v->p, ns[j] = v->ns;
-		} else {
-			p[j] = ns[j] = v3(0, 0, 0), u0[j] = u1[j] = 0.0f;
-		}
-	}
+	vertices_random2(ctx, w, i, n, cs, path_light_numbers(ctx, l), u0, u1);
+	const float *const p[3] = {&vs->px[i], &vs->py[i], &vs->pz[i]};
+	const float *const ns[3] = {&vs->sx[i], &vs->sy[i], &vs->sz[i]};
 	return render_light_sample16(ctx, l, first_lanes(n), p, ns, u0, u1, samples);
 }
 
-/* A packet of shadow rays: the unblocked ones bring their contribution. */
+/* Whether vertices i .. i+n-1 are all Lambertian (not glossy): the lane
+ * loops' case. */
+static bool all_lambertian(const struct vertex_arrays *vs, int i, int n)
+{
+	bool glossy = false;
+	for (int j = 0; j < n; j++)
+		glossy |= vs->bsdf[i + j].glossy;
+	return !glossy;
+}
+
+/* What light samples s bring to vertices i .. i+n-1 and their shadow
+ * rays, for the lanes `sampled`: sixteen at once where the vertices are
+ * all Lambertian (path_light_lanes), else lane by lane. */
+static uint32_t light_contributions(const struct vertex_arrays *vs, int i, int n, uint32_t sampled,
+				    const struct render_light_samples16 *s, bool whole,
+				    struct shadow_lanes *out)
+{
+	if (all_lambertian(vs, i, n))
+		return path_light_lanes(vs, i, sampled, s, whole, out);
+	uint32_t lit = 0;
+	FOR_LANES(j, sampled) {
+		struct vertex v = vertex_at(vs, i + (int)j);
+		struct render_light_sample one = render_light_sample_lane(s, (int)j);
+		vec3 contribution, origin, dir;
+		if (path_light_contribution(&v, &one, whole, &contribution, &origin, &dir, &out->t_max[j])) {
+			out->cx[j] = contribution.x, out->cy[j] = contribution.y, out->cz[j] = contribution.z;
+			out->ox[j] = origin.x, out->oy[j] = origin.y, out->oz[j] = origin.z;
+			out->dx[j] = dir.x, out->dy[j] = dir.y, out->dz[j] = dir.z;
+			lit |= lane_bit(j);
+		}
+	}
+	return lit;
+}
+
+/* A packet of shadow rays: the unblocked ones bring their contribution
+ * to their vertex. */
 static void on_shadow_packet(const struct render_ctx *ctx, struct render_wave *w,
 			     const struct embree_packet *packet, int q)
 {
 	uint32_t unblocked = packet->active & ~render_occlude(ctx, RENDER_RAYS_SHADOW, packet);
 	FOR_LANES(j, unblocked) {
-		vec3 *direct = &w->direct[w->rays.path[q][j]];
+		vec3 *direct = &w->vertices.direct[w->rays.owner[q][j]];
 		*direct = v3_add(*direct, w->rays.contribution[q][j]);
 	}
 }
 
 /* A packet of bounce rays: each path arrives at its next hit, and those
- * that reached a surface are live again. */
+ * that reached a surface are the next depth's vertices. */
 static void on_bounce_packet(const struct render_ctx *ctx, struct render_wave *w,
 			     const struct embree_packet *packet, int q)
 {
 	struct embree_hit hits[16];
 	render_trace(ctx, RENDER_RAYS_BOUNCE, packet, hits);
 	for (int j = 0; j < w->rays.lanes[q]; j++) {
-		uint16_t id = w->rays.path[q][j];
-		if (path_arrive(ctx, path_of(w, id), &hits[j], vertex_of(w, id)))
-			w->live[id / 16] |= lane_bit(id % 16u);
+		uint16_t id = w->rays.owner[q][j];
+		struct vertex v;
+		if (path_arrive(ctx, path_of(w, id), &hits[j], &v))
+			add_vertex(&w->vertices, id, &v);
 	}
 }
 
-/* Next-event estimation at every live vertex of the wave: one sample of
- * each light, the wave's shadow rays towards it traced sorted, summed
- * in w->direct. At the last vertex it goes to the paths' radiance here;
- * before that, bounce() adds it as it passes each path anyway, before the
- * bounce changes the throughput. (*mark: see stage_done.) */
+/* Next-event estimation at every vertex of the wave: one sample of each
+ * light, the wave's shadow rays towards it traced sorted, summed in the
+ * vertices' `direct`. At the last vertex it goes to the paths' radiance
+ * here; before that, bounce() adds it as it passes each path anyway,
+ * before the bounce changes the throughput. (*mark: see stage_done.) */
 static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 			 const struct counters *cs, bool last, double *mark)
 {
-	for (int i = 0; i < w->live_count; i++)
-		w->direct[w->live_paths[i]] = v3(0, 0, 0);
+	struct vertex_arrays *vs = &w->vertices;
+	for (int i = 0; i < vs->count; i++)
+		vs->direct[i] = v3(0, 0, 0);
 	for (int l = 0; l < ctx->light_count; l++) {
 		if (!last && l == ctx->constant_dome)
 			continue; /* found by the bounce alone: see lights_along */
 		rays_clear(&w->rays);
 		bool whole = path_light_whole(ctx, l, last);
-		for (int i = 0; i < w->live_count; i += 16) {
-			const uint16_t *ids = &w->live_paths[i];
-			struct render_light_sample samples[16];
-			int n = w->live_count - i < 16 ? w->live_count - i : 16;
-			uint32_t sampled = sample_light(ctx, w, l, ids, n, cs, samples);
-			FOR_LANES(j, sampled) {
-				vec3 contribution, origin, dir;
-				float t_max;
-				int lane;
-				if (path_light_contribution(vertex_of(w, ids[j]), &samples[j], whole,
-							    &contribution, &origin, &dir, &t_max)) {
-					int q = add_ray(ctx, w, ids[j], origin, dir, t_max, &lane);
-					w->rays.contribution[q][lane] = contribution;
-				}
+		for (int i = 0; i < vs->count; i += 16) {
+			struct render_light_samples16 samples;
+			struct shadow_lanes rays;
+			int n = vs->count - i < 16 ? vs->count - i : 16;
+			uint32_t sampled = sample_light(ctx, w, l, i, n, cs, &samples);
+			uint32_t lit = light_contributions(vs, i, n, sampled, &samples, whole, &rays);
+			FOR_LANES(j, lit) {
+				int lane, at = i + (int)j;
+				int q = add_ray(ctx, w, (uint16_t)at, path_at(w, at)->time,
+						v3(rays.ox[j], rays.oy[j], rays.oz[j]),
+						v3(rays.dx[j], rays.dy[j], rays.dz[j]), rays.t_max[j], &lane);
+				w->rays.contribution[q][lane] = v3(rays.cx[j], rays.cy[j], rays.cz[j]);
 			}
 		}
 		stage_done(ctx, RENDER_PATHS_LIGHTS, mark);
 		trace_sorted(ctx, w, on_shadow_packet);
 		stage_done(ctx, RENDER_PATHS_SHADOW, mark);
 	}
-	for (int i = 0; last && i < w->live_count; i++)
-		path_gather(path_of(w, w->live_paths[i]), w->direct[w->live_paths[i]]);
+	for (int i = 0; last && i < vs->count; i++)
+		path_gather(path_at(w, i), vs->direct[i]);
 	stage_done(ctx, RENDER_PATHS_LIGHTS, mark);
 }
 
-/* The bounce directions of the live paths ids[0..n), n <= 16, drawn
- * sixteen at a time (render_lambert_sample16) when every one of their
- * vertices is Lambertian, as most are: true, with the lanes drawn in
- * *drawn. False: some vertex is glossy or transmits, and each path draws
- * its own (path_choose_bounce). lanes->u1 and u2 hold the paths'
- * numbers; lanes past n repeat path 0. */
-static bool lambert_bounces(struct render_wave *w, const uint16_t *ids, int n,
+/* The bounce directions at vertices i .. i+n-1, n <= 16, drawn sixteen
+ * at a time (render_lambert_sample16) when every one of them is
+ * Lambertian, as most are: true, with the lanes drawn in *drawn. False:
+ * some vertex is glossy or transmits, and each path draws its own
+ * (path_choose_bounce). lanes->u1 and u2 hold the paths' numbers; lanes
+ * past n repeat vertex i. */
+static bool lambert_bounces(const struct vertex_arrays *vs, int i, int n,
 			    struct render_lambert16 *lanes, uint32_t *drawn)
 {
 	for (int j = 0; j < n; j++)
-		if (vertex_of(w, ids[j])->bsdf.glossy)
+		if (vs->bsdf[i + j].glossy)
 			return false;
 	for (int j = 0; j < 16; j++) {
-		const struct vertex *v = vertex_of(w, ids[j < n ? j : 0]);
-		lanes->nx[j] = v->ns.x, lanes->ny[j] = v->ns.y, lanes->nz[j] = v->ns.z;
-		lanes->wox[j] = v->wo.x, lanes->woy[j] = v->wo.y, lanes->woz[j] = v->wo.z;
+		int at = i + (j < n ? j : 0);
+		lanes->nx[j] = vs->sx[at], lanes->ny[j] = vs->sy[at], lanes->nz[j] = vs->sz[at];
+		lanes->wox[j] = vs->wox[at], lanes->woy[j] = vs->woy[at], lanes->woz[j] = vs->woz[at];
 		if (j >= n)
 			lanes->u1[j] = lanes->u1[0], lanes->u2[j] = lanes->u2[0];
 	}
@@ -313,39 +360,40 @@ static void on_last_packet(const struct render_ctx *ctx, struct render_wave *w,
 	struct embree_hit hits[16];
 	render_trace(ctx, RENDER_RAYS_BOUNCE, packet, hits);
 	for (int j = 0; j < w->rays.lanes[q]; j++)
-		path_arrive_last(ctx, path_of(w, w->rays.path[q][j]), &hits[j]);
+		path_arrive_last(ctx, path_of(w, w->rays.owner[q][j]), &hits[j]);
 }
 
-/* The live paths' next segments, traced sorted; each path arrives at its
- * hit as its packet comes back (on_bounce_packet). Each path's light
- * samples (w->direct) are added on the way, but at the last vertex,
- * where direct_light has added them and the segment is traced only for
- * the emission it ends on (on_last_packet). */
+/* The paths' next segments, traced sorted; each path arrives at its hit
+ * as its packet comes back (on_bounce_packet), which makes the next
+ * depth's vertices. Each path's light samples (the vertices' `direct`)
+ * are added on the way, but at the last vertex, where direct_light has
+ * added them and the segment is traced only for the emission it ends on
+ * (on_last_packet). */
 static void bounce(const struct render_ctx *ctx, struct render_wave *w, int depth,
 		   const struct counters *cs, bool last, double *mark)
 {
+	struct vertex_arrays *vs = &w->vertices;
 	rays_clear(&w->rays);
-	for (int i = 0; i < w->live_count; i += 16) {
-		const uint16_t *ids = &w->live_paths[i];
-		int n = w->live_count - i < 16 ? w->live_count - i : 16;
+	for (int i = 0; i < vs->count; i += 16) {
+		int n = vs->count - i < 16 ? vs->count - i : 16;
 		struct render_lambert16 lanes;
-		live_random2(ctx, w, ids, n, cs, 1, lanes.u1, lanes.u2);
+		vertices_random2(ctx, w, i, n, cs, 1, lanes.u1, lanes.u2);
 		uint32_t drawn;
-		bool diffuse = lambert_bounces(w, ids, n, &lanes, &drawn);
+		bool diffuse = lambert_bounces(vs, i, n, &lanes, &drawn);
 		for (int j = 0; j < n; j++) {
-			struct path *path = path_of(w, ids[j]);
-			const struct vertex *v = vertex_of(w, ids[j]);
+			uint16_t id = vs->path[i + j];
+			struct path *path = path_of(w, id);
+			struct vertex v = vertex_at(vs, i + j);
 			if (!last)
-				path_gather(path, w->direct[ids[j]]);
-			bool goes_on = diffuse ? lambert_bounce(ctx, path, v, depth, cs, &lanes, j, drawn)
-					       : path_choose_bounce(ctx, path, v, depth, cs, lanes.u1[j], lanes.u2[j]);
+				path_gather(path, vs->direct[i + j]);
+			bool goes_on = diffuse ? lambert_bounce(ctx, path, &v, depth, cs, &lanes, j, drawn)
+					       : path_choose_bounce(ctx, path, &v, depth, cs, lanes.u1[j], lanes.u2[j]);
 			int lane;
 			if (goes_on)
-				add_ray(ctx, w, ids[j], path->origin, path->dir, INFINITY, &lane);
+				add_ray(ctx, w, id, path->time, path->origin, path->dir, INFINITY, &lane);
 		}
 	}
-	for (int p = 0; p < w->packets; p++)
-		w->live[p] = 0;
+	vs->count = 0; /* the arrivals make the next depth's */
 	stage_done(ctx, RENDER_PATHS_SCATTER, mark);
 	trace_sorted(ctx, w, last ? on_last_packet : on_bounce_packet);
 	stage_done(ctx, RENDER_PATHS_BOUNCE, mark);
@@ -354,13 +402,7 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 /* Follow the wave's paths whose camera rays hit something to the end. */
 static void trace_wave(const struct render_ctx *ctx, struct render_wave *w, double *mark)
 {
-	for (int depth = 0;; depth++) {
-		w->live_count = 0;
-		for (int p = 0; p < w->packets; p++)
-			FOR_LANES(k, w->live[p])
-				w->live_paths[w->live_count++] = path_id(p, k);
-		if (!w->live_count)
-			return;
+	for (int depth = 0; w->vertices.count; depth++) {
 		struct counters cs;
 		path_make_counters(ctx, 2u + (uint32_t)depth * RNG_PER_BOUNCE, &cs);
 		bool last = depth >= ctx->plan->render.max_bounces;
@@ -388,7 +430,6 @@ static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int
 {
 	struct path *paths = w->paths[p];
 	uint32_t lanes = block_lanes(block) & w->going[b];
-	w->live[p] = 0;
 	if (!lanes)
 		return;
 	struct embree_packet rays;
@@ -426,9 +467,11 @@ static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int
 			embree_packet_set_time(&rays, (int)k, paths[k].time);
 	struct embree_hit hits[16];
 	render_trace(ctx, RENDER_RAYS_CAMERA, &rays, hits);
-	FOR_LANES(k, lanes)
-		if (path_arrive(ctx, &paths[k], &hits[k], &w->vertices[p][k]))
-			w->live[p] |= lane_bit(k);
+	FOR_LANES(k, lanes) {
+		struct vertex v;
+		if (path_arrive(ctx, &paths[k], &hits[k], &v))
+			add_vertex(&w->vertices, path_id(p, k), &v);
+	}
 }
 
 /* The pixels' keys and Sobol seeds, and their tallies started. */
@@ -496,6 +539,7 @@ void render_colour_tile(const struct render_ctx *ctx, struct render_wave *w,
 		int group = subframes - s0 < WAVE_SUBFRAMES ? subframes - s0 : WAVE_SUBFRAMES;
 		w->packets = group * n;
 		double mark = ctx->time_stages ? clock_seconds() : 0.0;
+		w->vertices.count = 0;
 		for (int i = 0; i < group; i++)
 			for (int b = 0; b < n; b++)
 				start_paths(ctx, w, i * n + b, b, &blocks[b], s0 + i, &jitter);

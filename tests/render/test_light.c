@@ -695,14 +695,18 @@ static void sphere_samples_in_packets_equal_single_ones(void **state)
 		}
 		u1[14] = 1.0f - 0x1p-24f, u2[14] = 0.25f; /* the rim, a quarter turn */
 		uint32_t lanes = (uint32_t)rng_u32(packet, 7) | 0x8001u;
-		struct render_light_sample many[16];
-		uint32_t got = render_light_sample16(&ctx, 0, lanes, p, n, u1, u2, many);
+		float px[16], py[16], pz[16], nx[16], ny[16], nz[16];
+		for (int k = 0; k < 16; k++)
+			px[k] = p[k].x, py[k] = p[k].y, pz[k] = p[k].z, nx[k] = n[k].x, ny[k] = n[k].y, nz[k] = n[k].z;
+		const float *const ps[3] = {px, py, pz}, *const ns[3] = {nx, ny, nz};
+		struct render_light_samples16 lanes16;
+		uint32_t got = render_light_sample16(&ctx, 0, lanes, ps, ns, u1, u2, &lanes16);
 		for (uint32_t k = 0; k < 16; k++) {
 			if (!(lanes >> k & 1u)) {
 				assert_false(got >> k & 1u);
 				continue;
 			}
-			struct render_light_sample one;
+			struct render_light_sample one, many = render_light_sample_lane(&lanes16, (int)k);
 			bool single = render_light_sample(&ctx, 0, p[k], n[k], u1[k], u2[k], &one);
 			assert_int_equal(single, got >> k & 1u);
 			if (!single) {
@@ -710,10 +714,10 @@ static void sphere_samples_in_packets_equal_single_ones(void **state)
 				continue;
 			}
 			sampled++;
-			assert_memory_equal(&one.dir, &many[k].dir, sizeof one.dir);
-			assert_memory_equal(&one.dist, &many[k].dist, sizeof one.dist);
-			assert_memory_equal(&one.pdf, &many[k].pdf, sizeof one.pdf);
-			assert_memory_equal(&one.radiance, &many[k].radiance, sizeof one.radiance);
+			assert_memory_equal(&one.dir, &many.dir, sizeof one.dir);
+			assert_memory_equal(&one.dist, &many.dist, sizeof one.dist);
+			assert_memory_equal(&one.pdf, &many.pdf, sizeof one.pdf);
+			assert_memory_equal(&one.radiance, &many.radiance, sizeof one.radiance);
 		}
 	}
 	print_message("%d samples equal, %d refused by both (inside the lamp)\n", sampled, refused);
