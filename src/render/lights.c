@@ -55,36 +55,11 @@ static vec3 sample_cone(vec3 w, float one_minus_cos, float u1, float u2)
 
 /* ---- Sphere ------------------------------------------------------------- */
 
-/* 1 - cos of the cone a sphere subtends from p, or -1 when p is inside. */
-static float sphere_cone(const struct frame_sphere_light *l, vec3 p, vec3 *w, float *dist)
-{
-	vec3 to_centre = v3_sub(l->position, p);
-	float dist2 = v3_dot(to_centre, to_centre), r2 = l->radius * l->radius;
-	if (dist2 <= r2)
-		return -1.0f;
-	*dist = sqrtf(dist2);
-	*w = v3_scale(to_centre, 1.0f / *dist);
-	float sin2_max = r2 / dist2;
-	return sin2_max / (1.0f + sqrtf(1.0f - sin2_max)); /* exact for small cones */
-}
-
-/* Nearest t > 0 where p + t dir meets the sphere, or INFINITY. */
-static float sphere_t(const struct frame_sphere_light *l, vec3 p, vec3 dir)
-{
-	vec3 oc = v3_sub(p, l->position);
-	float b = v3_dot(oc, dir);
-	/* c - b^2 computed from the perpendicular part, stable at distance. */
-	vec3 perp = v3_sub(oc, v3_scale(dir, b));
-	float h = l->radius * l->radius - v3_dot(perp, perp);
-	if (h < 0.0f)
-		return INFINITY;
-	float t = -b - sqrtf(h);
-	return t > 0.0f ? t : INFINITY;
-}
-
-/* One sample of sphere lamp l seen from p, the formula of one lane:
- * sphere_cone's cone (axis w, 1 - cos), sample_cone's direction with
- * render_basis's basis written out, and sphere_t along it -- with no
+/* One sample of sphere lamp l seen from p, the formula of one lane: the
+ * cone the sphere subtends (axis w towards its centre; its 1 - cos,
+ * sin^2 / (1 + cos), exact for small cones such as a far lamp's), a
+ * direction uniform in it (sample_cone's, with render_basis's basis
+ * written out), and the distance along it to the sphere -- with no
  * branch (a test picks a value, never a path), so that sixteen of them
  * vectorise in sphere_lanes. False when p is inside the lamp. */
 static inline __attribute__((always_inline)) bool
@@ -106,7 +81,8 @@ sphere_lane(const struct frame_sphere_light *l, vec3 p, float u1, float u2, floa
 	*dx = (1.0f + sign * wx * wx * b0) * x + b1 * y + wx * cos_t;
 	*dy = sign * b1 * x + (sign + wy * wy * b0) * y + wy * cos_t;
 	*dz = -sign * wx * x - wy * y + wz * cos_t;
-	/* sphere_t along the sampled direction, from oc = -c. */
+	/* The distance to the sphere along the sampled direction, from
+	 * oc = -c, c - b^2 from the perpendicular part (stable at distance). */
 	float b = -(cx * *dx + cy * *dy + cz * *dz);
 	float qx = -cx - *dx * b, qy = -cy - *dy * b, qz = -cz - *dz * b;
 	float h = r2 - (qx * qx + qy * qy + qz * qz);
@@ -126,19 +102,66 @@ static bool sphere_sample(const struct frame_sphere_light *l, vec3 p, float u1, 
 	return true;
 }
 
+/* Whether a ray from p along unit dir meets sphere lamp l before t_max,
+ * and the pdf sphere_lane would have drawn dir with (uniform in the cone,
+ * as there): the formula of one lane, with no branch, so that sixteen of
+ * them vectorise (render_sphere_hit16). The nearest t > 0 on the sphere
+ * takes c - b^2 from the perpendicular part, stable at distance. */
+static inline __attribute__((always_inline)) int
+sphere_hit_lane(const struct frame_sphere_light *l, vec3 p, vec3 dir, float t_max, float *pdf)
+{
+	vec3 oc = v3_sub(p, l->position);
+	float b = v3_dot(oc, dir), r2 = l->radius * l->radius;
+	vec3 perp = v3_sub(oc, v3_scale(dir, b));
+	float h = r2 - v3_dot(perp, perp);
+	float t = -b - sqrtf(h); /* NaN where h < 0: no test below passes it */
+	int meets = !(h < 0.0f) & (t > 0.0f) & (t < t_max);
+	vec3 to_centre = v3_sub(l->position, p);
+	float dist2 = v3_dot(to_centre, to_centre);
+	float sin2_max = r2 / dist2, omc = sin2_max / (1.0f + sqrtf(1.0f - sin2_max));
+	*pdf = 1.0f / (2.0f * PI * omc);
+	return meets & !(dist2 <= r2) & !(omc <= 0.0f);
+}
+
 static bool sphere_hit(const struct frame_sphere_light *l, vec3 p, vec3 dir, float t_max,
 		       vec3 *radiance, float *pdf)
 {
-	/* Most rays miss the lamp: the intersection first, the cone after. */
-	if (!(sphere_t(l, p, dir) < t_max))
-		return false;
-	vec3 w;
-	float dist, omc = sphere_cone(l, p, &w, &dist);
-	if (omc <= 0.0f)
+	if (!sphere_hit_lane(l, p, dir, t_max, pdf))
 		return false;
 	*radiance = l->radiance;
-	*pdf = 1.0f / (2.0f * PI * omc);
 	return true;
+}
+
+/* sphere_hit_lane for sixteen rays (origins o and directions d, each an
+ * array per coordinate), compiled twice (lanes.h). */
+LANES_LOOP uint32_t sphere_hits(const struct frame_sphere_light *l, const float *const o[3],
+				const float *const d[3], const float t_max[16], float pdf[16])
+{
+	const struct frame_sphere_light lamp = *l; /* apart from what is written */
+	const float *restrict ox = o[0], *restrict oy = o[1], *restrict oz = o[2];
+	const float *restrict dx = d[0], *restrict dy = d[1], *restrict dz = d[2];
+	int meets[16];
+	for (int k = 0; k < 16; k++)
+		meets[k] = sphere_hit_lane(&lamp, v3(ox[k], oy[k], oz[k]), v3(dx[k], dy[k], dz[k]),
+					   t_max[k], &pdf[k]);
+	uint32_t mask = 0;
+	for (int k = 0; k < 16; k++)
+		mask |= (uint32_t)(meets[k] != 0) << k;
+	return mask;
+}
+
+LANES_WIDE("avx2") static uint32_t sphere_hits_avx2(const struct frame_sphere_light *l,
+						    const float *const o[3], const float *const d[3],
+						    const float t_max[16], float pdf[16])
+{
+	return sphere_hits(l, o, d, t_max, pdf);
+}
+
+uint32_t render_sphere_hit16(const struct render_ctx *ctx, int light, const float *const o[3],
+			     const float *const d[3], const float t_max[16], float pdf[16])
+{
+	const struct frame_sphere_light *l = &ctx->frame->sphere_lights[light];
+	return LANES_PICK("avx2", sphere_hits_avx2, sphere_hits)(l, o, d, t_max, pdf);
 }
 
 /* sphere_lane for a packet's 16 lanes at once, so the compiler turns the

@@ -29,27 +29,79 @@ static float mis(float a, float b)
 	return a * a / (a * a + b * b);
 }
 
-/* The lamps a ray from p runs into before t_max, each weighed against
- * its own light sample by MIS (pdf_b < 0: a camera ray, counted whole).
- * A glowing surface it ends on is counted where it ends (emission_seen). */
-static inline __attribute__((always_inline)) vec3 lights_along(const struct render_ctx *ctx, vec3 p, vec3 dir, float t_max, float pdf_b)
+/* The weight of what a ray whose BSDF chose it with pdf_b (< 0: a
+ * camera ray, counted whole) finds of a light whose own sample would
+ * have drawn it with pdf_l. A constant dome is left to the BSDF's own
+ * samples (bsdf_only), which are the better strategy for it (for a
+ * diffuse surface, exactly proportional to what it contributes): weight
+ * 1 here and 0 for its light sample, except at the last vertex, where
+ * no bounce is traced and the light sample counts whole. */
+static inline __attribute__((always_inline)) float seen_weight(bool bsdf_only, float pdf_b,
+							       float pdf_l)
 {
-	vec3 sum = v3(0, 0, 0);
-	for (int l = 0; l < ctx->light_count; l++) {
+	return pdf_b < 0.0f || bsdf_only ? 1.0f : mis(pdf_b, pdf_l);
+}
+
+/* The lamps from number `first` on that a ray from p runs into before
+ * t_max, each weighed by seen_weight, added in order to `sum` (what the
+ * lamps before `first` gave). A glowing surface it ends on is counted
+ * where it ends (emission_seen). */
+static inline __attribute__((always_inline)) vec3 lights_along(const struct render_ctx *ctx, int first,
+							       vec3 sum, vec3 p, vec3 dir, float t_max,
+							       float pdf_b)
+{
+	for (int l = first; l < ctx->light_count; l++) {
 		vec3 radiance;
 		float pdf_l;
 		if (!render_light_hit(ctx, l, p, dir, t_max, &radiance, &pdf_l))
 			continue;
-		/* A constant dome is left to the BSDF's own samples, which are
-		 * the better strategy for it (for a diffuse surface, exactly
-		 * proportional to what it contributes): weight 1 here and 0 for
-		 * its light sample, except at the last vertex, where no bounce is
-		 * traced and the light sample counts whole. */
-		bool bsdf_only = l == ctx->constant_dome;
-		float w = pdf_b < 0.0f || bsdf_only ? 1.0f : mis(pdf_b, pdf_l);
+		float w = seen_weight(l == ctx->constant_dome, pdf_b, pdf_l);
 		sum = v3_add(sum, v3_scale(radiance, w));
 	}
 	return sum;
+}
+
+/* lights_along's sum over one sphere lamp for sixteen lanes, those in
+ * `meets` finding it with pdfs pdf_l: the loop the compiler vectorises. */
+LANES_LOOP void sphere_seen_loop(uint32_t meets, vec3 radiance, const float pdf_b[16],
+				 const float pdf_l[16], float *restrict sx, float *restrict sy,
+				 float *restrict sz)
+{
+	int lane_meets[16];
+	for (int k = 0; k < 16; k++)
+		lane_meets[k] = (int)(meets >> k & 1u);
+	for (int k = 0; k < 16; k++) {
+		float w = seen_weight(false, pdf_b[k], pdf_l[k]);
+		vec3 sum = v3(sx[k], sy[k], sz[k]), more = v3_add(sum, v3_scale(radiance, w));
+		sx[k] = lane_meets[k] ? more.x : sum.x;
+		sy[k] = lane_meets[k] ? more.y : sum.y;
+		sz[k] = lane_meets[k] ? more.z : sum.z;
+	}
+}
+
+LANES_WIDE("avx2") static void sphere_seen_avx2(uint32_t meets, vec3 radiance, const float pdf_b[16],
+						const float pdf_l[16], float *sx, float *sy, float *sz)
+{
+	sphere_seen_loop(meets, radiance, pdf_b, pdf_l, sx, sy, sz);
+}
+
+int path_spheres_seen16(const struct render_ctx *ctx, const struct embree_packet *rays,
+			const float t_max[16], const float pdf_b[16], float seen[3][16])
+{
+	const struct frame *f = ctx->frame;
+	const float *const o[3] = {rays->org_x, rays->org_y, rays->org_z};
+	const float *const d[3] = {rays->dir_x, rays->dir_y, rays->dir_z};
+	for (int k = 0; k < 16; k++)
+		seen[0][k] = seen[1][k] = seen[2][k] = 0.0f;
+	int spheres = f->sphere_light_count < ctx->light_count ? f->sphere_light_count : ctx->light_count;
+	for (int l = 0; l < spheres; l++) {
+		float pdf_l[16];
+		uint32_t meets = render_sphere_hit16(ctx, l, o, d, t_max, pdf_l);
+		if (meets)
+			LANES_PICK("avx2", sphere_seen_avx2, sphere_seen_loop)(
+				meets, f->sphere_lights[l].radiance, pdf_b, pdf_l, seen[0], seen[1], seen[2]);
+	}
+	return spheres;
 }
 
 static float max3(vec3 v)
@@ -329,7 +381,14 @@ static void reach_vertex(const struct render_ctx *ctx, struct path *path,
 bool path_arrive(const struct render_ctx *ctx, struct path *path, const struct embree_hit *hit,
 		 struct vertex *v)
 {
-	vec3 seen = lights_along(ctx, path->origin, path->dir, hit->hit ? hit->t : INFINITY, path->pdf_b);
+	return path_arrive_seeing(ctx, path, hit, v, 0, v3(0, 0, 0));
+}
+
+bool path_arrive_seeing(const struct render_ctx *ctx, struct path *path, const struct embree_hit *hit,
+			struct vertex *v, int first, vec3 seen)
+{
+	seen = lights_along(ctx, first, seen, path->origin, path->dir, hit->hit ? hit->t : INFINITY,
+			    path->pdf_b);
 	path_gather(path, seen);
 	if (!hit->hit)
 		return false;

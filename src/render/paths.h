@@ -223,6 +223,17 @@ void path_gather(struct path *path, vec3 light);
  * into count, and a surface it met becomes vertex v. False: it escaped. */
 bool path_arrive(const struct render_ctx *ctx, struct path *path, const struct embree_hit *hit,
 		 struct vertex *v);
+/* path_arrive where the lamps before number `first` have been looked for
+ * already, `seen` what they gave, summed in their order. */
+bool path_arrive_seeing(const struct render_ctx *ctx, struct path *path, const struct embree_hit *hit,
+			struct vertex *v, int first, vec3 seen);
+/* What the sixteen rays of a packet, traced to t_max[k] (INFINITY where
+ * they escaped) by paths whose BSDFs chose them with pdf_b[k], see of the
+ * frame's sphere lamps, summed per lane as path_arrive sums them, into
+ * seen[0..2][k]; lanes past the packet's are any. Returns how many
+ * lamps that is, the `first` for path_arrive_seeing. */
+int path_spheres_seen16(const struct render_ctx *ctx, const struct embree_packet *rays,
+			const float t_max[16], const float pdf_b[16], float seen[3][16]);
 /* The segment after the last vertex has been traced to `hit`: only the
  * emission it ends on counts. */
 void path_arrive_last(const struct render_ctx *ctx, struct path *path, const struct embree_hit *hit);

@@ -230,6 +230,14 @@ uint32_t render_light_sample16(const struct render_ctx *ctx, int light, uint32_t
 			       const float *const p[3], const float *const n[3], const float u1[16],
 			       const float u2[16], struct render_light_samples16 *out);
 
+/* render_light_hit for sphere lamp `light` (< the frame's
+ * sphere_light_count) and sixteen rays, origins o and directions d each
+ * an array per coordinate: the lanes that meet it, each with its pdf in
+ * pdf[k] (the lamp's radiance is the same for all). Each lane has the
+ * bits of the single form. */
+uint32_t render_sphere_hit16(const struct render_ctx *ctx, int light, const float *const o[3],
+			     const float *const d[3], const float t_max[16], float pdf[16]);
+
 /* What a ray from p along unit dir sees of `light` before distance t_max
  * (INFINITY when the ray escapes the geometry): the radiance, and the pdf
  * render_light_sample would have drawn dir with. False: it misses. */

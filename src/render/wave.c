@@ -250,6 +250,29 @@ static uint32_t light_contributions(const struct vertex_arrays *vs, int i, int n
 	return lit;
 }
 
+/* The paths of a packet's `lanes`, path ids[k] in lane k, arrive at their
+ * hits: what the sphere lamps give them first, sixteen lanes at once
+ * (path_spheres_seen16), then the rest of path_arrive lane by lane;
+ * those that reached a surface are the next depth's vertices. */
+static void arrive_lanes(const struct render_ctx *ctx, struct render_wave *w,
+			 const struct embree_packet *packet, uint32_t lanes, const uint16_t ids[16],
+			 const struct embree_hit hits[16])
+{
+	float t_max[16], pdf_b[16], seen[3][16];
+	for (int k = 0; k < 16; k++) {
+		bool in = lanes & lane_bit((uint32_t)k);
+		t_max[k] = in && hits[k].hit ? hits[k].t : in ? INFINITY : 0.0f; /* out: meets nothing */
+		pdf_b[k] = in ? path_of(w, ids[k])->pdf_b : 1.0f;
+	}
+	int first = path_spheres_seen16(ctx, packet, t_max, pdf_b, seen);
+	FOR_LANES(k, lanes) {
+		struct vertex v;
+		if (path_arrive_seeing(ctx, path_of(w, ids[k]), &hits[k], &v, first,
+				       v3(seen[0][k], seen[1][k], seen[2][k])))
+			add_vertex(&w->vertices, ids[k], &v);
+	}
+}
+
 /* A packet of shadow rays: the unblocked ones bring their contribution
  * to their vertex. */
 static void on_shadow_packet(const struct render_ctx *ctx, struct render_wave *w,
@@ -269,12 +292,7 @@ static void on_bounce_packet(const struct render_ctx *ctx, struct render_wave *w
 {
 	struct embree_hit hits[16];
 	render_trace(ctx, RENDER_RAYS_BOUNCE, packet, hits);
-	for (int j = 0; j < w->rays.lanes[q]; j++) {
-		uint16_t id = w->rays.owner[q][j];
-		struct vertex v;
-		if (path_arrive(ctx, path_of(w, id), &hits[j], &v))
-			add_vertex(&w->vertices, id, &v);
-	}
+	arrive_lanes(ctx, w, packet, packet->active, w->rays.owner[q], hits);
 }
 
 /* Next-event estimation at every vertex of the wave: one sample of each
@@ -467,11 +485,10 @@ static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int
 			embree_packet_set_time(&rays, (int)k, paths[k].time);
 	struct embree_hit hits[16];
 	render_trace(ctx, RENDER_RAYS_CAMERA, &rays, hits);
-	FOR_LANES(k, lanes) {
-		struct vertex v;
-		if (path_arrive(ctx, &paths[k], &hits[k], &v))
-			add_vertex(&w->vertices, path_id(p, k), &v);
-	}
+	uint16_t ids[16];
+	for (uint32_t k = 0; k < 16; k++)
+		ids[k] = path_id(p, k);
+	arrive_lanes(ctx, w, &rays, lanes, ids, hits);
 }
 
 /* The pixels' keys and Sobol seeds, and their tallies started. */

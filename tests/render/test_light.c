@@ -40,6 +40,7 @@
 #include "image_io.h"
 #include "bsdf.h"
 #include "color.h"
+#include "paths.h"
 #include "render.h"
 #include "render_internal.h"
 #include "rng.h"
@@ -724,6 +725,115 @@ static void sphere_samples_in_packets_equal_single_ones(void **state)
 	assert_true(sampled > 10000 && refused > 100);
 }
 
+/* Sixteen rays' hits on a sphere lamp (render_sphere_hit16, vectorised)
+ * give the bits of render_light_hit's, lane by lane: rays from around,
+ * near and inside the lamp, aimed near it or anywhere, some stopped short
+ * of it by t_max. */
+static void sphere_hits_in_packets_equal_single_ones(void **state)
+{
+	(void)state;
+	struct frame frame = {.sphere_light_count = 1};
+	frame.sphere_lights[0] = (struct frame_sphere_light){
+		.position = v3(0.3f, 2.5f, -0.7f), .radius = 0.15f, .radiance = v3(7, 6, 5)};
+	struct render_ctx ctx = {.frame = &frame, .light_count = 1, .constant_dome = -1, .emitter_light = -1};
+	int met = 0, missed = 0;
+	for (uint32_t packet = 0; packet < 4096; packet++) {
+		float o[3][16], d[3][16], t_max[16], pdf[16];
+		for (int k = 0; k < 16; k++) {
+			uint64_t key = rng_key(98, packet, (uint64_t)k);
+			float r = 4.0f * rng_float(key, 0) * rng_float(key, 0);
+			vec3 off = v3_norm(v3(rng_float(key, 1) - 0.5f, rng_float(key, 2) - 0.5f, rng_float(key, 3) - 0.5f));
+			vec3 from = v3_add(frame.sphere_lights[0].position, v3_scale(off, r));
+			vec3 aim = v3_add(frame.sphere_lights[0].position,
+					  v3_scale(v3(rng_float(key, 4) - 0.5f, rng_float(key, 5) - 0.5f, rng_float(key, 6) - 0.5f),
+						   k < 12 ? 0.5f : 8.0f));
+			vec3 dir = v3_norm(v3_sub(aim, from));
+			o[0][k] = from.x, o[1][k] = from.y, o[2][k] = from.z;
+			d[0][k] = dir.x, d[1][k] = dir.y, d[2][k] = dir.z;
+			t_max[k] = k % 3 ? INFINITY : r * rng_float(key, 7);
+		}
+		const float *const os[3] = {o[0], o[1], o[2]}, *const ds[3] = {d[0], d[1], d[2]};
+		uint32_t got = render_sphere_hit16(&ctx, 0, os, ds, t_max, pdf);
+		for (int k = 0; k < 16; k++) {
+			vec3 radiance;
+			float one_pdf;
+			bool single = render_light_hit(&ctx, 0, v3(o[0][k], o[1][k], o[2][k]),
+						       v3(d[0][k], d[1][k], d[2][k]), t_max[k], &radiance, &one_pdf);
+			assert_int_equal(single, got >> k & 1u);
+			if (single)
+				assert_memory_equal(&one_pdf, &pdf[k], sizeof one_pdf), met++;
+			else
+				missed++;
+		}
+	}
+	print_message("%d hits equal, %d missed by both\n", met, missed);
+	assert_true(met > 10000 && missed > 10000);
+}
+
+/* Light samples weighed at sixteen Lambertian vertices at once
+ * (path_light_lanes, vectorised) give the bits path_light_contribution
+ * gives each vertex alone: the contribution, whole or by MIS, and the
+ * shadow ray, for lamp samples and for points on glowing surfaces, from
+ * vertices facing the light, away from it and grazing. */
+static void light_contributions_in_lanes_equal_single_ones(void **state)
+{
+	(void)state;
+	static struct vertex_arrays vs;
+	int lit = 0, dark = 0;
+	for (uint32_t packet = 0; packet < 2048; packet++) {
+		struct render_light_samples16 s;
+		struct vertex v[16];
+		struct render_light_sample one[16];
+		for (int k = 0; k < 16; k++) {
+			uint64_t key = rng_key(97, packet, (uint64_t)k);
+			vec3 n = v3_norm(v3(rng_float(key, 0) - 0.5f, rng_float(key, 1) - 0.5f, rng_float(key, 2) - 0.5f));
+			vec3 ns = v3_norm(v3_add(n, v3_scale(v3(rng_float(key, 3), rng_float(key, 4), 0.2f), 0.3f)));
+			vec3 wo = v3_norm(v3(rng_float(key, 5) - 0.5f, rng_float(key, 6) - 0.5f, rng_float(key, 7) - 0.5f));
+			v[k] = (struct vertex){.p = v3(rng_float(key, 8), rng_float(key, 9), 1.0f), .n = n, .ns = ns, .wo = wo,
+					       .bsdf = render_bsdf_make(v3(0.7f, 0.5f * rng_float(key, 10), 0.2f), 1.0f, 0.0f, false)};
+			bool on_surface = k % 4 == 1;
+			vec3 dir = v3_norm(v3(rng_float(key, 11) - 0.5f, rng_float(key, 12) - 0.5f, rng_float(key, 13) - 0.5f));
+			one[k] = (struct render_light_sample){
+				.dir = dir, .dist = k % 5 ? 3.0f * rng_float(key, 14) : INFINITY,
+				.radiance = v3(5, 4, 3 * rng_float(key, 15)), .pdf = 0.1f + 4.0f * rng_float(key, 16),
+				.on_surface = on_surface,
+				.point = on_surface ? v3_add(v[k].p, v3_scale(dir, 2.0f)) : v3(0, 0, 0)};
+			s.dx[k] = dir.x, s.dy[k] = dir.y, s.dz[k] = dir.z, s.dist[k] = one[k].dist;
+			s.rx[k] = one[k].radiance.x, s.ry[k] = one[k].radiance.y, s.rz[k] = one[k].radiance.z;
+			s.pdf[k] = one[k].pdf, s.on_surface[k] = on_surface;
+			s.qx[k] = one[k].point.x, s.qy[k] = one[k].point.y, s.qz[k] = one[k].point.z;
+			int at = 16 * (int)(packet % 4) + k;
+			vs.px[at] = v[k].p.x, vs.py[at] = v[k].p.y, vs.pz[at] = v[k].p.z;
+			vs.nx[at] = n.x, vs.ny[at] = n.y, vs.nz[at] = n.z;
+			vs.sx[at] = ns.x, vs.sy[at] = ns.y, vs.sz[at] = ns.z;
+			vs.wox[at] = wo.x, vs.woy[at] = wo.y, vs.woz[at] = wo.z;
+			vs.bx[at] = v[k].bsdf.base.x, vs.by[at] = v[k].bsdf.base.y, vs.bz[at] = v[k].bsdf.base.z;
+		}
+		bool whole = packet % 2;
+		struct shadow_lanes out;
+		uint32_t got = path_light_lanes(&vs, 16 * (int)(packet % 4), 0xffffu, &s, whole, &out);
+		for (int k = 0; k < 16; k++) {
+			vec3 c, o, d;
+			float t;
+			bool single = path_light_contribution(&v[k], &one[k], whole, &c, &o, &d, &t);
+			assert_int_equal(single, got >> k & 1u);
+			if (!single) {
+				dark++;
+				continue;
+			}
+			lit++;
+			vec3 lc = v3(out.cx[k], out.cy[k], out.cz[k]), lo = v3(out.ox[k], out.oy[k], out.oz[k]);
+			vec3 ld = v3(out.dx[k], out.dy[k], out.dz[k]);
+			assert_memory_equal(&c, &lc, sizeof c);
+			assert_memory_equal(&o, &lo, sizeof o);
+			assert_memory_equal(&d, &ld, sizeof d);
+			assert_memory_equal(&t, &out.t_max[k], sizeof t);
+		}
+	}
+	print_message("%d contributions equal, %d samples dark in both\n", lit, dark);
+	assert_true(lit > 5000 && dark > 5000);
+}
+
 /* ---- Lambertian bounces, sixteen at a time ------------------------------- */
 
 /* The sixteen-lane Lambertian sample (bsdf.c render_lambert_sample16,
@@ -898,6 +1008,8 @@ int main(void)
 		cmocka_unit_test(sincos_turns_matches_libm),
 		cmocka_unit_test(sphere_samples_in_packets_equal_single_ones),
 		cmocka_unit_test(lambert_samples_in_lanes_equal_single_ones),
+		cmocka_unit_test(sphere_hits_in_packets_equal_single_ones),
+		cmocka_unit_test(light_contributions_in_lanes_equal_single_ones),
 		cmocka_unit_test(temperature_matches_the_planckian_locus),
 		cmocka_unit_test(visible_fraction_normals_and_box_corners_match_by_hand),
 	};
