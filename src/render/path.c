@@ -496,37 +496,107 @@ uint32_t path_light_lanes(const struct vertex_arrays *vs, int i, uint32_t lanes,
 	return LANES_PICK("avx2", light_lanes_avx2, light_lanes)(vs, i, s, whole, out) & lanes;
 }
 
-/* Whether a direction drawn at v, `side` its cosine to the geometric
- * normal, leaves on a side it may: above the geometric surface, or, where
- * the surface transmits, on the side of the shading normal it was drawn
- * about, so that a smooth normal sends no light through the wrong face. */
-static bool leaves_well(const struct vertex *v, vec3 dir, float side)
+/* A path leaving a vertex at p, geometric normal n and shading normal
+ * ns, in direction dir drawn with weight f cos / pdf: whether it leaves
+ * on a side it may -- above the geometric surface, or, where the surface
+ * transmits, on the side of the shading normal it was drawn about, so
+ * that a smooth normal sends no light through the wrong face -- its
+ * throughput times the weight, and its next ray's origin, off the
+ * surface on the side it goes. The formula of one lane, every value
+ * computed and none branched on, so that sixteen of them vectorise
+ * (path_lambert_leave16). */
+static inline __attribute__((always_inline)) int
+leave_lane(vec3 p, vec3 n, vec3 ns, int transmits, vec3 dir, vec3 weight, vec3 *throughput,
+	   vec3 *origin)
 {
-	if (!(v->bsdf.transmission > 0.0f))
-		return !(side <= 0.0f);
-	return side != 0.0f && (side > 0.0f) == (v3_dot(dir, v->ns) > 0.0f);
+	float side = v3_dot(dir, n);
+	int opaque_leaves = !(side <= 0.0f);
+	int glass_leaves = (side != 0.0f) & ((side > 0.0f) == (v3_dot(dir, ns) > 0.0f));
+	*throughput = v3_mul(*throughput, weight);
+	*origin = v3_add(p, v3_scale(n, side < 0.0f ? -RENDER_RAY_EPSILON : RENDER_RAY_EPSILON));
+	return transmits ? glass_leaves : opaque_leaves;
+}
+
+/* Russian roulette after the bounce-th bounce: end some paths, weigh up
+ * the others. False: the path ends. */
+static bool roulette(const struct render_ctx *ctx, struct path *path, int bounce,
+		     const struct counters *cs)
+{
+	if (bounce < ROULETTE_AFTER)
+		return true;
+	float q = fminf(0.95f, max3(path->throughput));
+	if (!(path_random(ctx, path, cs, 3) < q))
+		return false;
+	path->throughput = v3_scale(path->throughput, 1.0f / q);
+	return true;
 }
 
 /* A path whose BSDF has drawn its next direction (path->dir, with
  * path->pdf_b) and weight f cos / pdf: it goes on, unless the direction
- * leaves on a side it may not (leaves_well) or Russian roulette ends it.
- * Its next ray starts off the surface on the side it goes. */
+ * leaves on a side it may not (leave_lane) or Russian roulette ends it. */
 bool path_go_on(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
 		int bounce, const struct counters *cs, vec3 weight)
 {
-	float side = v3_dot(path->dir, v->n);
-	if (!leaves_well(v, path->dir, side))
+	if (!leave_lane(v->p, v->n, v->ns, v->bsdf.transmission > 0.0f, path->dir, weight,
+			&path->throughput, &path->origin))
 		return false;
-	path->throughput = v3_mul(path->throughput, weight);
-	/* Russian roulette: end some paths, weigh up the others. */
-	if (bounce >= ROULETTE_AFTER) {
-		float q = fminf(0.95f, max3(path->throughput));
-		if (!(path_random(ctx, path, cs, 3) < q))
-			return false;
-		path->throughput = v3_scale(path->throughput, 1.0f / q);
+	return roulette(ctx, path, bounce, cs);
+}
+
+bool path_roulette(const struct render_ctx *ctx, struct path *path, int bounce,
+		   const struct counters *cs)
+{
+	return roulette(ctx, path, bounce, cs);
+}
+
+/* What path_gather and then leave_lane do at sixteen Lambertian (so
+ * opaque) vertices, vs's i .. i+15, whose bounces lambert16 drew: the
+ * loop the compiler vectorises. */
+LANES_LOOP uint32_t lambert_leave_loop(const struct vertex_arrays *restrict vs, int i,
+				       const struct render_lambert16 *restrict drawn, bool gather,
+				       struct path_lanes *restrict lanes)
+{
+	int leaves[16];
+	for (int k = 0; k < 16; k++) {
+		int at = i + k;
+		vec3 throughput = v3(lanes->tx[k], lanes->ty[k], lanes->tz[k]), origin;
+		vec3 radiance = v3(lanes->rx[k], lanes->ry[k], lanes->rz[k]);
+		vec3 more = v3_add(radiance, v3_mul(throughput, vs->direct[at]));
+		radiance = gather ? more : radiance;
+		vec3 n = v3(vs->nx[at], vs->ny[at], vs->nz[at]);
+		leaves[k] = leave_lane(v3(vs->px[at], vs->py[at], vs->pz[at]), n,
+				       v3(vs->sx[at], vs->sy[at], vs->sz[at]), 0,
+				       v3(drawn->wix[k], drawn->wiy[k], drawn->wiz[k]),
+				       v3(vs->bx[at], vs->by[at], vs->bz[at]), &throughput, &origin);
+		lanes->rx[k] = radiance.x, lanes->ry[k] = radiance.y, lanes->rz[k] = radiance.z;
+		lanes->tx[k] = throughput.x, lanes->ty[k] = throughput.y, lanes->tz[k] = throughput.z;
+		lanes->ox[k] = origin.x, lanes->oy[k] = origin.y, lanes->oz[k] = origin.z;
 	}
-	path->origin = v3_add(v->p, v3_scale(v->n, side < 0.0f ? -RENDER_RAY_EPSILON : RENDER_RAY_EPSILON));
-	return true;
+	uint32_t mask = 0;
+	for (int k = 0; k < 16; k++)
+		mask |= (uint32_t)(leaves[k] != 0) << k;
+	return mask;
+}
+
+/* lambert_leave_loop with `gather` constant in each copy (lanes.h). */
+LANES_LOOP uint32_t lambert_leave(const struct vertex_arrays *vs, int i,
+				  const struct render_lambert16 *drawn, bool gather, struct path_lanes *lanes)
+{
+	return gather ? lambert_leave_loop(vs, i, drawn, true, lanes)
+		      : lambert_leave_loop(vs, i, drawn, false, lanes);
+}
+
+LANES_WIDE("avx2") static uint32_t lambert_leave_avx2(const struct vertex_arrays *vs, int i,
+						      const struct render_lambert16 *drawn,
+						      bool gather, struct path_lanes *lanes)
+{
+	return lambert_leave(vs, i, drawn, gather, lanes);
+}
+
+uint32_t path_lambert_leave16(const struct vertex_arrays *vs, int i,
+			      const struct render_lambert16 *drawn, bool gather, struct path_lanes *lanes)
+{
+	return LANES_PICK("avx2", lambert_leave_avx2, lambert_leave)(vs, i, drawn, gather, lanes);
 }
 
 /* Draw a path's next direction from its BSDF, with (u1, u2) its numbers

@@ -125,6 +125,14 @@ struct shadow_lanes {
 	float t_max[16];
 };
 
+/* Sixteen paths' throughputs, radiances and next origins, as arrays
+ * over the lanes (path_lambert_leave16). */
+struct path_lanes {
+	float tx[16], ty[16], tz[16];
+	float rx[16], ry[16], rz[16];
+	float ox[16], oy[16], oz[16];
+};
+
 /* The counters of one block of a path's numbers (a path vertex's, or
  * the jitter's; RNG_* above), each hashed once for a whole wave of paths
  * rather than once per number (rng_float_mixed): random numbers are
@@ -252,6 +260,19 @@ uint32_t path_light_lanes(const struct vertex_arrays *vs, int i, uint32_t lanes,
  * surface or ended by Russian roulette gives false. */
 bool path_go_on(const struct render_ctx *ctx, struct path *path, const struct vertex *v, int bounce,
 		const struct counters *cs, vec3 weight);
+/* path_go_on's Russian roulette alone, for a path that has left its
+ * vertex (path_lambert_leave16). False: the path ends. */
+bool path_roulette(const struct render_ctx *ctx, struct path *path, int bounce,
+		   const struct counters *cs);
+/* For sixteen Lambertian vertices, vs's i .. i+15, whose paths' lanes
+ * hold their throughput and radiance, and whose bounce directions are
+ * drawn (render_lambert_sample16): the vertex's light samples gathered
+ * (path_gather) where `gather`, then what path_go_on does before Russian
+ * roulette -- the new throughput and next origin in the lanes, and as
+ * the result the lanes that leave on a side they may. Each lane has the
+ * bits of the one-path steps. */
+uint32_t path_lambert_leave16(const struct vertex_arrays *vs, int i,
+			      const struct render_lambert16 *drawn, bool gather, struct path_lanes *lanes);
 /* Draw the next direction from v's BSDF with numbers (u1, u2), then
  * path_go_on. */
 bool path_choose_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,

@@ -10,6 +10,7 @@
 #include <math.h>
 #include <omp.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "rng.h"
 
@@ -62,7 +63,7 @@ struct wave_rays {
  * --check counts it per thread (render_threads_bytes). */
 struct render_wave {
 	int packets;                           /* in use: blocks x subframes      */
-	struct path paths[WAVE_PACKETS][16];
+	struct path paths[WAVE_PATHS];         /* by path_id                      */
 	struct vertex_arrays vertices;         /* of the paths that go on         */
 	struct wave_rays rays;
 	/* Per pixel of the tile, by block and lane: */
@@ -72,9 +73,15 @@ struct render_wave {
 	uint32_t going[WAVE_BLOCKS]; /* lanes of pixels that take more subframes */
 };
 
+/* Zeroed, so that the lanes a lane loop computes past a depth's last
+ * vertex, and leaves out, read numbers that were once written. */
 struct render_wave *render_wave_create(void)
 {
-	return aligned_alloc(64, (sizeof(struct render_wave) + 63) / 64 * 64);
+	size_t size = (sizeof(struct render_wave) + 63) / 64 * 64;
+	struct render_wave *w = aligned_alloc(64, size);
+	if (w)
+		memset(w, 0, size);
+	return w;
 }
 
 size_t render_threads_bytes(int threads)
@@ -99,7 +106,7 @@ static void stage_done(const struct render_ctx *ctx, enum render_path_stage stag
 
 static struct path *path_of(struct render_wave *w, uint16_t path)
 {
-	return &w->paths[path / 16][path % 16];
+	return &w->paths[path];
 }
 
 static void rays_clear(struct wave_rays *rays)
@@ -357,17 +364,56 @@ static bool lambert_bounces(const struct vertex_arrays *vs, int i, int n,
 	return true;
 }
 
-/* path_choose_bounce for lane j of lambert_bounces: the direction drawn
- * there, a Lambertian lobe's weight (its albedo), and Russian roulette. */
-static bool lambert_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,
-			   int bounce, const struct counters *cs, const struct render_lambert16 *lanes,
-			   int j, uint32_t drawn)
+/* The bounces at vertices i .. i+n-1, all Lambertian, whose directions
+ * lambert_bounces drew in the lanes `drawn`: each path's light samples
+ * gathered (but at the last vertex) and its leaving the surface sixteen
+ * lanes at once (path_lambert_leave16), then Russian roulette and the
+ * next rays lane by lane. */
+static void lambert_bounce_lanes(const struct render_ctx *ctx, struct render_wave *w, int i, int n,
+				 int depth, const struct counters *cs, bool last,
+				 const struct render_lambert16 *lanes, uint32_t drawn)
 {
-	if (!(drawn & lane_bit((uint32_t)j)))
-		return false;
-	path->dir = v3(lanes->wix[j], lanes->wiy[j], lanes->wiz[j]);
-	path->pdf_b = lanes->pdf[j];
-	return path_go_on(ctx, path, v, bounce, cs, v->bsdf.base);
+	const struct vertex_arrays *vs = &w->vertices;
+	struct path_lanes state;
+	for (int j = 0; j < 16; j++) {
+		const struct path *path = path_of(w, vs->path[i + (j < n ? j : 0)]);
+		state.tx[j] = path->throughput.x, state.ty[j] = path->throughput.y, state.tz[j] = path->throughput.z;
+		state.rx[j] = path->radiance.x, state.ry[j] = path->radiance.y, state.rz[j] = path->radiance.z;
+	}
+	uint32_t leaving = path_lambert_leave16(vs, i, lanes, !last, &state) & drawn;
+	for (int j = 0; j < n; j++) {
+		struct path *path = path_of(w, vs->path[i + j]);
+		path->radiance = v3(state.rx[j], state.ry[j], state.rz[j]);
+		if (!(leaving & lane_bit((uint32_t)j)))
+			continue;
+		path->dir = v3(lanes->wix[j], lanes->wiy[j], lanes->wiz[j]);
+		path->pdf_b = lanes->pdf[j];
+		path->throughput = v3(state.tx[j], state.ty[j], state.tz[j]);
+		path->origin = v3(state.ox[j], state.oy[j], state.oz[j]);
+		int lane;
+		if (path_roulette(ctx, path, depth, cs))
+			add_ray(ctx, w, vs->path[i + j], path->time, path->origin, path->dir, INFINITY, &lane);
+	}
+}
+
+/* The bounces at vertices i .. i+n-1 lane by lane: each path's light
+ * samples gathered (but at the last vertex), its BSDF's direction drawn
+ * with numbers u1, u2 (path_choose_bounce), and the next ray. */
+static void bounce_lanes(const struct render_ctx *ctx, struct render_wave *w, int i, int n,
+			 int depth, const struct counters *cs, bool last, const float u1[16],
+			 const float u2[16])
+{
+	const struct vertex_arrays *vs = &w->vertices;
+	for (int j = 0; j < n; j++) {
+		uint16_t id = vs->path[i + j];
+		struct path *path = path_of(w, id);
+		struct vertex v = vertex_at(vs, i + j);
+		if (!last)
+			path_gather(path, vs->direct[i + j]);
+		int lane;
+		if (path_choose_bounce(ctx, path, &v, depth, cs, u1[j], u2[j]))
+			add_ray(ctx, w, id, path->time, path->origin, path->dir, INFINITY, &lane);
+	}
 }
 
 /* A packet of the bounce rays that leave the last vertex: only what
@@ -397,19 +443,10 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 		struct render_lambert16 lanes;
 		vertices_random2(ctx, w, i, n, cs, 1, lanes.u1, lanes.u2);
 		uint32_t drawn;
-		bool diffuse = lambert_bounces(vs, i, n, &lanes, &drawn);
-		for (int j = 0; j < n; j++) {
-			uint16_t id = vs->path[i + j];
-			struct path *path = path_of(w, id);
-			struct vertex v = vertex_at(vs, i + j);
-			if (!last)
-				path_gather(path, vs->direct[i + j]);
-			bool goes_on = diffuse ? lambert_bounce(ctx, path, &v, depth, cs, &lanes, j, drawn)
-					       : path_choose_bounce(ctx, path, &v, depth, cs, lanes.u1[j], lanes.u2[j]);
-			int lane;
-			if (goes_on)
-				add_ray(ctx, w, id, path->time, path->origin, path->dir, INFINITY, &lane);
-		}
+		if (lambert_bounces(vs, i, n, &lanes, &drawn))
+			lambert_bounce_lanes(ctx, w, i, n, depth, cs, last, &lanes, drawn);
+		else
+			bounce_lanes(ctx, w, i, n, depth, cs, last, lanes.u1, lanes.u2);
 	}
 	vs->count = 0; /* the arrivals make the next depth's */
 	stage_done(ctx, RENDER_PATHS_SCATTER, mark);
@@ -446,7 +483,7 @@ static uint32_t block_lanes(const struct block *b)
 static void start_paths(const struct render_ctx *ctx, struct render_wave *w, int p, int b,
 			const struct block *block, int s, const struct counters *jitter)
 {
-	struct path *paths = w->paths[p];
+	struct path *paths = &w->paths[path_id(p, 0)];
 	uint32_t lanes = block_lanes(block) & w->going[b];
 	if (!lanes)
 		return;
@@ -520,7 +557,7 @@ static bool end_wave(const struct render_ctx *ctx, struct render_wave *w, int gr
 		FOR_LANES(k, going) {
 			struct render_tally *t = &w->tallies[b][k];
 			for (int i = 0; i < group; i++)
-				render_tally_add(ctx, t, w->paths[i * n + b][k].radiance);
+				render_tally_add(ctx, t, path_of(w, path_id(i * n + b, k))->radiance);
 			if (render_tally_done(ctx, t))
 				w->going[b] &= ~lane_bit(k);
 		}

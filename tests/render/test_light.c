@@ -834,6 +834,65 @@ static void light_contributions_in_lanes_equal_single_ones(void **state)
 	assert_true(lit > 5000 && dark > 5000);
 }
 
+/* Sixteen Lambertian vertices' bounces leaving the surface at once
+ * (path_lambert_leave16, vectorised) give the bits of path_gather and
+ * path_go_on for each path alone, before Russian roulette: the radiance
+ * gathered, the throughput and the next ray's origin, for directions
+ * above and below the surface and grazing it. */
+static void lambert_leaving_in_lanes_equals_single_paths(void **state)
+{
+	(void)state;
+	static struct vertex_arrays vs;
+	struct render_ctx ctx = {.light_count = 0, .constant_dome = -1, .emitter_light = -1};
+	int left = 0, refused = 0;
+	for (uint32_t packet = 0; packet < 2048; packet++) {
+		struct render_lambert16 drawn;
+		struct path_lanes lanes;
+		struct path paths[16];
+		struct vertex v[16];
+		int i = 16 * (int)(packet % 4);
+		bool gather = packet % 2;
+		for (int k = 0; k < 16; k++) {
+			uint64_t key = rng_key(96, packet, (uint64_t)k);
+			vec3 n = v3_norm(v3(rng_float(key, 0) - 0.5f, rng_float(key, 1) - 0.5f, rng_float(key, 2) - 0.5f));
+			vec3 dir = v3_norm(v3(rng_float(key, 3) - 0.5f, rng_float(key, 4) - 0.5f, rng_float(key, 5) - 0.5f));
+			if (k == 15)
+				dir = v3_norm(v3(n.y, -n.x, 0)); /* grazing */
+			v[k] = (struct vertex){.p = v3(rng_float(key, 6), 2.0f, rng_float(key, 7)), .n = n, .ns = n,
+					       .wo = n, .bsdf = render_bsdf_make(v3(0.8f, rng_float(key, 8), 0.1f), 1.0f, 0.0f, false)};
+			paths[k] = (struct path){.throughput = v3(rng_float(key, 9), 0.5f, 0.25f),
+						 .radiance = v3(rng_float(key, 10), 0.0f, 1.0f), .dir = dir};
+			int at = i + k;
+			vs.px[at] = v[k].p.x, vs.py[at] = v[k].p.y, vs.pz[at] = v[k].p.z;
+			vs.nx[at] = vs.sx[at] = n.x, vs.ny[at] = vs.sy[at] = n.y, vs.nz[at] = vs.sz[at] = n.z;
+			vs.bx[at] = v[k].bsdf.base.x, vs.by[at] = v[k].bsdf.base.y, vs.bz[at] = v[k].bsdf.base.z;
+			vs.direct[at] = v3(rng_float(key, 11), 2.0f, 0.5f);
+			drawn.wix[k] = dir.x, drawn.wiy[k] = dir.y, drawn.wiz[k] = dir.z;
+			lanes.tx[k] = paths[k].throughput.x, lanes.ty[k] = paths[k].throughput.y, lanes.tz[k] = paths[k].throughput.z;
+			lanes.rx[k] = paths[k].radiance.x, lanes.ry[k] = paths[k].radiance.y, lanes.rz[k] = paths[k].radiance.z;
+		}
+		uint32_t got = path_lambert_leave16(&vs, i, &drawn, gather, &lanes);
+		for (int k = 0; k < 16; k++) {
+			if (gather)
+				path_gather(&paths[k], vs.direct[i + k]);
+			vec3 r = v3(lanes.rx[k], lanes.ry[k], lanes.rz[k]);
+			assert_memory_equal(&paths[k].radiance, &r, sizeof r);
+			bool single = path_go_on(&ctx, &paths[k], &v[k], 0, NULL, v[k].bsdf.base);
+			assert_int_equal(single, got >> k & 1u);
+			if (!single) {
+				refused++;
+				continue;
+			}
+			left++;
+			vec3 t = v3(lanes.tx[k], lanes.ty[k], lanes.tz[k]), o = v3(lanes.ox[k], lanes.oy[k], lanes.oz[k]);
+			assert_memory_equal(&paths[k].throughput, &t, sizeof t);
+			assert_memory_equal(&paths[k].origin, &o, sizeof o);
+		}
+	}
+	print_message("%d paths left alike, %d refused by both (below the surface)\n", left, refused);
+	assert_true(left > 10000 && refused > 10000);
+}
+
 /* ---- Lambertian bounces, sixteen at a time ------------------------------- */
 
 /* The sixteen-lane Lambertian sample (bsdf.c render_lambert_sample16,
@@ -1010,6 +1069,7 @@ int main(void)
 		cmocka_unit_test(lambert_samples_in_lanes_equal_single_ones),
 		cmocka_unit_test(sphere_hits_in_packets_equal_single_ones),
 		cmocka_unit_test(light_contributions_in_lanes_equal_single_ones),
+		cmocka_unit_test(lambert_leaving_in_lanes_equals_single_paths),
 		cmocka_unit_test(temperature_matches_the_planckian_locus),
 		cmocka_unit_test(visible_fraction_normals_and_box_corners_match_by_hand),
 	};
