@@ -7,7 +7,11 @@
  * and add light to what the camera gets (path_gather). The reference
  * integrator (reference.c) calls them one path at a time; the waves
  * (wave.c) call the very same functions for a thousand paths at a time,
- * so the two compute each path alike, operand for operand.
+ * and for the steps most vertices take alike, their sixteen-lane forms
+ * (path_light_lanes, path_spheres_seen16, path_lambert_leave16): loops
+ * over lanes whose body is the formula the one-path step itself calls
+ * (light_lane, leave_lane), so the two compute each path alike, operand
+ * for operand.
  *
  * The path's random numbers (path_random, path_random2) are keyed by
  * (seed, frame, pixel, subframe) and a counter that names each use
@@ -115,12 +119,15 @@ static float max3(vec3 v)
  * the width of an Embree packet: the block's camera rays are one packet,
  * coherent, since they leave one point in neighbouring directions. From
  * the first vertex on, paths go by waves of such packets (see "Waves"),
- * and sixteen live paths of the wave at a time get, each in one call
+ * and sixteen of the wave's vertices at a time get, each in one call
  * computed in vector loops over the lanes: their random numbers (Sobol
- * points or hashes), a sphere lamp's samples (render_light_sample16) and
- * their Lambertian bounces (render_lambert_sample16). Each loop is
- * compiled again for the wider vector instructions and chosen at run
- * time; every lane gives the bits of the one-path code. */
+ * points or hashes), a sphere lamp's samples (render_light_sample16), the
+ * weight of a light sample at a Lambertian vertex (path_light_lanes) and
+ * their Lambertian bounces (render_lambert_sample16, path_lambert_leave16);
+ * each packet of arriving rays gets the sphere lamps it runs into
+ * (path_spheres_seen16). Each loop is compiled again for the wider vector
+ * instructions and chosen at run time; every lane gives the bits of the
+ * one-path code. */
 
 /* The group of Sobol dimensions (sobol.c) of random number `counter`
  * (< SOBOL_COUNTERS) and its dimension there: see SOBOL_GROUPS. */
@@ -444,23 +451,22 @@ bool path_light_contribution(const struct vertex *v, const struct render_light_s
 	return light_lane(v->p, v->n, f, pdf_b, s, whole, contribution, origin, dir, t_max);
 }
 
-/* path_light_contribution at sixteen Lambertian vertices, vs's i .. i+15,
- * each from its lane of s: the loop the compiler vectorises. */
-LANES_LOOP uint32_t light_loop(const struct vertex_arrays *restrict vs, int i,
+/* path_light_contribution at block b's sixteen Lambertian vertices, each
+ * from its lane of s: the loop the compiler vectorises. */
+LANES_LOOP uint32_t light_loop(const struct vertex_block *restrict b,
 				const struct render_light_samples16 *restrict s, bool whole,
 				struct shadow_lanes *restrict out)
 {
 	int lit[16];
 	for (int k = 0; k < 16; k++) {
-		int at = i + k;
 		struct render_light_sample one = render_light_sample_lane(s, k);
-		vec3 ns = v3(vs->sx[at], vs->sy[at], vs->sz[at]);
-		vec3 wo = v3(vs->wox[at], vs->woy[at], vs->woz[at]);
+		vec3 ns = v3(b->sx[k], b->sy[k], b->sz[k]);
+		vec3 wo = v3(b->wox[k], b->woy[k], b->woz[k]);
 		float pdf_b;
-		vec3 f = render_lambert_eval(v3(vs->bx[at], vs->by[at], vs->bz[at]), ns, wo, one.dir, &pdf_b);
+		vec3 f = render_lambert_eval(v3(b->bx[k], b->by[k], b->bz[k]), ns, wo, one.dir, &pdf_b);
 		vec3 contribution, origin, dir;
-		int ok = light_lane(v3(vs->px[at], vs->py[at], vs->pz[at]),
-				     v3(vs->nx[at], vs->ny[at], vs->nz[at]), f, pdf_b, &one, whole,
+		int ok = light_lane(v3(b->px[k], b->py[k], b->pz[k]),
+				     v3(b->nx[k], b->ny[k], b->nz[k]), f, pdf_b, &one, whole,
 				     &contribution, &origin, &dir, &out->t_max[k]);
 		out->cx[k] = contribution.x, out->cy[k] = contribution.y, out->cz[k] = contribution.z;
 		out->ox[k] = origin.x, out->oy[k] = origin.y, out->oz[k] = origin.z;
@@ -476,24 +482,24 @@ LANES_LOOP uint32_t light_loop(const struct vertex_arrays *restrict vs, int i,
 /* light_loop once for each value of `whole`, each copy with it constant
  * (a choice by an invariant flag does not vectorise); compiled a second
  * time for AVX2 (lanes.h). */
-LANES_LOOP uint32_t light_lanes(const struct vertex_arrays *vs, int i,
+LANES_LOOP uint32_t light_lanes(const struct vertex_block *b,
 				const struct render_light_samples16 *s, bool whole,
 				struct shadow_lanes *out)
 {
-	return whole ? light_loop(vs, i, s, true, out) : light_loop(vs, i, s, false, out);
+	return whole ? light_loop(b, s, true, out) : light_loop(b, s, false, out);
 }
 
-LANES_WIDE("avx2") static uint32_t light_lanes_avx2(const struct vertex_arrays *vs, int i,
+LANES_WIDE("avx2") static uint32_t light_lanes_avx2(const struct vertex_block *b,
 						    const struct render_light_samples16 *s,
 						    bool whole, struct shadow_lanes *out)
 {
-	return light_lanes(vs, i, s, whole, out);
+	return light_lanes(b, s, whole, out);
 }
 
-uint32_t path_light_lanes(const struct vertex_arrays *vs, int i, uint32_t lanes,
+uint32_t path_light_lanes(const struct vertex_block *b, uint32_t lanes,
 			  const struct render_light_samples16 *s, bool whole, struct shadow_lanes *out)
 {
-	return LANES_PICK("avx2", light_lanes_avx2, light_lanes)(vs, i, s, whole, out) & lanes;
+	return LANES_PICK("avx2", light_lanes_avx2, light_lanes)(b, s, whole, out) & lanes;
 }
 
 /* A path leaving a vertex at p, geometric normal n and shading normal
@@ -549,25 +555,24 @@ bool path_roulette(const struct render_ctx *ctx, struct path *path, int bounce,
 	return roulette(ctx, path, bounce, cs);
 }
 
-/* What path_gather and then leave_lane do at sixteen Lambertian (so
- * opaque) vertices, vs's i .. i+15, whose bounces lambert16 drew: the
- * loop the compiler vectorises. */
-LANES_LOOP uint32_t lambert_leave_loop(const struct vertex_arrays *restrict vs, int i,
+/* What path_gather and then leave_lane do at block b's sixteen
+ * Lambertian (so opaque) vertices, whose bounces lambert16 drew: the loop
+ * the compiler vectorises. */
+LANES_LOOP uint32_t lambert_leave_loop(const struct vertex_block *restrict b,
 				       const struct render_lambert16 *restrict drawn, bool gather,
 				       struct path_lanes *restrict lanes)
 {
 	int leaves[16];
 	for (int k = 0; k < 16; k++) {
-		int at = i + k;
 		vec3 throughput = v3(lanes->tx[k], lanes->ty[k], lanes->tz[k]), origin;
 		vec3 radiance = v3(lanes->rx[k], lanes->ry[k], lanes->rz[k]);
-		vec3 more = v3_add(radiance, v3_mul(throughput, vs->direct[at]));
+		vec3 more = v3_add(radiance, v3_mul(throughput, b->direct[k]));
 		radiance = gather ? more : radiance;
-		vec3 n = v3(vs->nx[at], vs->ny[at], vs->nz[at]);
-		leaves[k] = leave_lane(v3(vs->px[at], vs->py[at], vs->pz[at]), n,
-				       v3(vs->sx[at], vs->sy[at], vs->sz[at]), 0,
+		vec3 n = v3(b->nx[k], b->ny[k], b->nz[k]);
+		leaves[k] = leave_lane(v3(b->px[k], b->py[k], b->pz[k]), n,
+				       v3(b->sx[k], b->sy[k], b->sz[k]), 0,
 				       v3(drawn->wix[k], drawn->wiy[k], drawn->wiz[k]),
-				       v3(vs->bx[at], vs->by[at], vs->bz[at]), &throughput, &origin);
+				       v3(b->bx[k], b->by[k], b->bz[k]), &throughput, &origin);
 		lanes->rx[k] = radiance.x, lanes->ry[k] = radiance.y, lanes->rz[k] = radiance.z;
 		lanes->tx[k] = throughput.x, lanes->ty[k] = throughput.y, lanes->tz[k] = throughput.z;
 		lanes->ox[k] = origin.x, lanes->oy[k] = origin.y, lanes->oz[k] = origin.z;
@@ -579,24 +584,23 @@ LANES_LOOP uint32_t lambert_leave_loop(const struct vertex_arrays *restrict vs, 
 }
 
 /* lambert_leave_loop with `gather` constant in each copy (lanes.h). */
-LANES_LOOP uint32_t lambert_leave(const struct vertex_arrays *vs, int i,
-				  const struct render_lambert16 *drawn, bool gather, struct path_lanes *lanes)
+LANES_LOOP uint32_t lambert_leave(const struct vertex_block *b, const struct render_lambert16 *drawn,
+				  bool gather, struct path_lanes *lanes)
 {
-	return gather ? lambert_leave_loop(vs, i, drawn, true, lanes)
-		      : lambert_leave_loop(vs, i, drawn, false, lanes);
+	return gather ? lambert_leave_loop(b, drawn, true, lanes) : lambert_leave_loop(b, drawn, false, lanes);
 }
 
-LANES_WIDE("avx2") static uint32_t lambert_leave_avx2(const struct vertex_arrays *vs, int i,
+LANES_WIDE("avx2") static uint32_t lambert_leave_avx2(const struct vertex_block *b,
 						      const struct render_lambert16 *drawn,
 						      bool gather, struct path_lanes *lanes)
 {
-	return lambert_leave(vs, i, drawn, gather, lanes);
+	return lambert_leave(b, drawn, gather, lanes);
 }
 
-uint32_t path_lambert_leave16(const struct vertex_arrays *vs, int i,
-			      const struct render_lambert16 *drawn, bool gather, struct path_lanes *lanes)
+uint32_t path_lambert_leave16(const struct vertex_block *b, const struct render_lambert16 *drawn,
+			      bool gather, struct path_lanes *lanes)
 {
-	return LANES_PICK("avx2", lambert_leave_avx2, lambert_leave)(vs, i, drawn, gather, lanes);
+	return LANES_PICK("avx2", lambert_leave_avx2, lambert_leave)(b, drawn, gather, lanes);
 }
 
 /* Draw a path's next direction from its BSDF, with (u1, u2) its numbers

@@ -98,22 +98,32 @@ enum {
 	WAVE_PATHS = 16 * WAVE_PACKETS,
 };
 
+/* Sixteen vertices a wave's paths have reached, the lanes of one call
+ * of a lane loop, each field an array over the lanes (a structure of
+ * arrays), so that a loop loads each coordinate of theirs as one vector
+ * where sixteen struct vertex would be sixteen loads put together lane by
+ * lane. A block's arrays lie together, 1.7 KiB, and so do the lines its
+ * sixteen vertices are written to; one array per field over the whole
+ * wave would put them 4 KiB apart, in one set of the L1 cache, which
+ * fifteen of them overfill (callgrind's cache simulation counted four
+ * times the write misses of the whole structs). Lane k is path path[k]'s. */
+struct vertex_block {
+	uint16_t path[16];
+	float px[16], py[16], pz[16];    /* the point         */
+	float nx[16], ny[16], nz[16];    /* geometric normal  */
+	float sx[16], sy[16], sz[16];    /* shading normal    */
+	float wox[16], woy[16], woz[16]; /* towards the eye   */
+	float bx[16], by[16], bz[16];    /* bsdf.base         */
+	vec3 direct[16];                 /* its light samples' */
+	struct render_bsdf bsdf[16];
+};
+
 /* The vertices a wave's paths have reached at one depth, one per path,
- * numbered in the order they were reached and stored as arrays over
- * that number (structure of arrays): vertices i .. i+15 are the sixteen
- * lanes of one call of a lane loop, so each coordinate of theirs is one
- * vector load, where sixteen struct vertex would be sixteen loads put
- * together lane by lane. Vertex i is path path[i]'s. */
+ * numbered in the order they were reached: vertex i is lane i % 16 of
+ * block i / 16. */
 struct vertex_arrays {
 	int count;
-	uint16_t path[WAVE_PATHS];
-	float px[WAVE_PATHS], py[WAVE_PATHS], pz[WAVE_PATHS];    /* the point         */
-	float nx[WAVE_PATHS], ny[WAVE_PATHS], nz[WAVE_PATHS];    /* geometric normal  */
-	float sx[WAVE_PATHS], sy[WAVE_PATHS], sz[WAVE_PATHS];    /* shading normal    */
-	float wox[WAVE_PATHS], woy[WAVE_PATHS], woz[WAVE_PATHS]; /* towards the eye   */
-	float bx[WAVE_PATHS], by[WAVE_PATHS], bz[WAVE_PATHS];    /* bsdf.base         */
-	struct render_bsdf bsdf[WAVE_PATHS];
-	vec3 direct[WAVE_PATHS];                                 /* its light samples' */
+	struct vertex_block blocks[WAVE_PATHS / 16];
 };
 
 /* Sixteen shadow rays and what each brings if unblocked, as arrays over
@@ -250,11 +260,11 @@ void path_arrive_last(const struct render_ctx *ctx, struct path *path, const str
  * sample counts whole. */
 bool path_light_contribution(const struct vertex *v, const struct render_light_sample *s, bool whole,
 			     vec3 *contribution, vec3 *origin, vec3 *dir, float *t_max);
-/* path_light_contribution at vertices i .. i+15 of vs, all Lambertian
+/* path_light_contribution at the vertices of block b, all Lambertian
  * (not glossy), each from its lane of s, for the lanes in `lanes` (the
  * others' values are any): the lanes it brings something to, each with
  * the bits path_light_contribution gives it. */
-uint32_t path_light_lanes(const struct vertex_arrays *vs, int i, uint32_t lanes,
+uint32_t path_light_lanes(const struct vertex_block *b, uint32_t lanes,
 			  const struct render_light_samples16 *s, bool whole, struct shadow_lanes *out);
 /* After the BSDF drew path->dir with weight f cos / pdf: below the
  * surface or ended by Russian roulette gives false. */
@@ -264,15 +274,15 @@ bool path_go_on(const struct render_ctx *ctx, struct path *path, const struct ve
  * vertex (path_lambert_leave16). False: the path ends. */
 bool path_roulette(const struct render_ctx *ctx, struct path *path, int bounce,
 		   const struct counters *cs);
-/* For sixteen Lambertian vertices, vs's i .. i+15, whose paths' lanes
+/* For the sixteen Lambertian vertices of block b, whose paths' lanes
  * hold their throughput and radiance, and whose bounce directions are
  * drawn (render_lambert_sample16): the vertex's light samples gathered
  * (path_gather) where `gather`, then what path_go_on does before Russian
  * roulette -- the new throughput and next origin in the lanes, and as
  * the result the lanes that leave on a side they may. Each lane has the
  * bits of the one-path steps. */
-uint32_t path_lambert_leave16(const struct vertex_arrays *vs, int i,
-			      const struct render_lambert16 *drawn, bool gather, struct path_lanes *lanes);
+uint32_t path_lambert_leave16(const struct vertex_block *b, const struct render_lambert16 *drawn,
+			      bool gather, struct path_lanes *lanes);
 /* Draw the next direction from v's BSDF with numbers (u1, u2), then
  * path_go_on. */
 bool path_choose_bounce(const struct render_ctx *ctx, struct path *path, const struct vertex *v,

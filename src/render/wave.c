@@ -2,9 +2,12 @@
  *
  * The paths of a tile go on together, one vertex at a time, so that the
  * rays they trace can be handed to Embree sorted by direction, in full
- * packets. What happens to each path is path.c's: the functions here only
- * gather the wave's paths into packets and lanes and call the one-path
- * steps for each, in the order reference.c calls them for one path. */
+ * packets, and the vertices they reach can be shaded sixteen at a time
+ * in loops over lanes. What happens to each path is path.c's: the
+ * functions here gather the wave's paths into packets and lanes and call
+ * the steps of path.c for them -- sixteen lanes at once where path.c has
+ * the step as a lane loop, one path at a time elsewhere -- in the order
+ * reference.c calls them for one path. */
 #include "paths.h"
 
 #include <math.h>
@@ -14,19 +17,21 @@
 
 #include "rng.h"
 
-/* Paths go on in waves: the paths of a tile's sixteen blocks for
- * WAVE_SUBFRAMES subframes, up to 1024 of them, advance one vertex at a
- * time together. At each depth every live path shades its vertex; then
- * the wave's shadow rays towards each light, and then its bounce rays,
- * are sorted by the octant of their direction and handed to Embree 16 at
- * a time. Rays that go the same way traverse the BVH alike, and the
- * packets stay full while paths die, so Embree traces the same rays in a
- * fifth less time than in the blocks' own packets (sdgc-bench's
- * shadow-ray and bounce-ray lines measure it again; WAVE_SUBFRAMES 1, a
- * wave a quarter the size, buys about half as much: docs/design.md,
- * decision 9). A path's own arithmetic is the same
- * as if it were traced alone, in the same order; only which rays share a
- * packet changes, never the numbers drawn. */
+/* Paths go on in waves (WAVE_* in paths.h): the paths of a tile's
+ * sixteen blocks for WAVE_SUBFRAMES subframes, up to 1024 of them,
+ * advance one vertex at a time together. At each depth every path that
+ * reached a surface shades its vertex; then the wave's shadow rays
+ * towards each light, and then its bounce rays, are sorted by the octant
+ * of their direction and handed to Embree 16 at a time. Rays that go the
+ * same way traverse the BVH alike, and the packets stay full while paths
+ * die, so Embree traces the same rays in a fifth less time than in the
+ * blocks' own packets (sdgc-bench's shadow-ray and bounce-ray lines
+ * measure it again; WAVE_SUBFRAMES 1, a wave a quarter the size, buys
+ * about half as much: docs/design.md, decision 9). The vertices are kept
+ * as arrays over them (struct vertex_arrays), in the order they were
+ * reached. A path's own arithmetic is the same as if it were traced
+ * alone, in the same order; only which rays share a packet, and which
+ * vertices share a lane loop, change, never the numbers drawn. */
 
 /* A path of a wave is named by packet * 16 + lane (path_id), which also
  * indexes the wave's per-path arrays. */
@@ -57,8 +62,8 @@ struct wave_rays {
 };
 
 /* A render thread's wave, allocated once per run (render_scene_create):
- * sizeof is 368 576 bytes (360 KiB) on x86-64 -- the 1 024 paths, 72
- * bytes each, and vertices, 94, and the pixels' Sobol seeds are most of it --
+ * sizeof is 390 160 bytes (381 KiB) on x86-64 -- the 1 024 paths, 80
+ * bytes each, and vertices, 106, and the pixels' Sobol seeds are most of it --
  * so it stays in a core's L2 cache (1 to 2 MiB on current server cores);
  * --check counts it per thread (render_threads_bytes). */
 struct render_wave {
@@ -165,86 +170,88 @@ static void trace_sorted(const struct render_ctx *ctx, struct render_wave *w, on
 
 /* ---- The vertices, as arrays ------------------------------------------- */
 
+/* Vertex i's block; its lane is i % 16. */
+static struct vertex_block *block_of(struct vertex_arrays *vs, int i)
+{
+	return &vs->blocks[i / 16];
+}
+
 /* Path `path` has reached v: v becomes the wave's next vertex. */
 static void add_vertex(struct vertex_arrays *vs, uint16_t path, const struct vertex *v)
 {
-	int i = vs->count++;
-	vs->path[i] = path;
-	vs->px[i] = v->p.x, vs->py[i] = v->p.y, vs->pz[i] = v->p.z;
-	vs->nx[i] = v->n.x, vs->ny[i] = v->n.y, vs->nz[i] = v->n.z;
-	vs->sx[i] = v->ns.x, vs->sy[i] = v->ns.y, vs->sz[i] = v->ns.z;
-	vs->wox[i] = v->wo.x, vs->woy[i] = v->wo.y, vs->woz[i] = v->wo.z;
-	vs->bx[i] = v->bsdf.base.x, vs->by[i] = v->bsdf.base.y, vs->bz[i] = v->bsdf.base.z;
-	vs->bsdf[i] = v->bsdf;
+	int i = vs->count++, k = i % 16;
+	struct vertex_block *b = block_of(vs, i);
+	b->path[k] = path;
+	b->px[k] = v->p.x, b->py[k] = v->p.y, b->pz[k] = v->p.z;
+	b->nx[k] = v->n.x, b->ny[k] = v->n.y, b->nz[k] = v->n.z;
+	b->sx[k] = v->ns.x, b->sy[k] = v->ns.y, b->sz[k] = v->ns.z;
+	b->wox[k] = v->wo.x, b->woy[k] = v->wo.y, b->woz[k] = v->wo.z;
+	b->bx[k] = v->bsdf.base.x, b->by[k] = v->bsdf.base.y, b->bz[k] = v->bsdf.base.z;
+	b->bsdf[k] = v->bsdf;
 }
 
-/* Vertex i whole, for the one-path steps of path.c. */
-static inline __attribute__((always_inline)) struct vertex vertex_at(const struct vertex_arrays *vs, int i)
+/* Lane k of block b whole, for the one-path steps of path.c. */
+static inline __attribute__((always_inline)) struct vertex vertex_at(const struct vertex_block *b, int k)
 {
 	return (struct vertex){
-		.p = v3(vs->px[i], vs->py[i], vs->pz[i]),
-		.n = v3(vs->nx[i], vs->ny[i], vs->nz[i]),
-		.ns = v3(vs->sx[i], vs->sy[i], vs->sz[i]),
-		.wo = v3(vs->wox[i], vs->woy[i], vs->woz[i]),
-		.bsdf = vs->bsdf[i],
+		.p = v3(b->px[k], b->py[k], b->pz[k]),
+		.n = v3(b->nx[k], b->ny[k], b->nz[k]),
+		.ns = v3(b->sx[k], b->sy[k], b->sz[k]),
+		.wo = v3(b->wox[k], b->woy[k], b->woz[k]),
+		.bsdf = b->bsdf[k],
 	};
 }
 
-/* The path at vertex i. */
-static struct path *path_at(struct render_wave *w, int i)
-{
-	return path_of(w, w->vertices.path[i]);
-}
-
-/* path_random2 for the paths of vertices i .. i+n-1, n <= 16. */
-static void vertices_random2(const struct render_ctx *ctx, struct render_wave *w, int i, int n,
-			     const struct counters *cs, int number, float u0[16], float u1[16])
+/* path_random2 for the paths of block b's lanes 0 .. n-1, n <= 16. */
+static void block_random2(const struct render_ctx *ctx, struct render_wave *w,
+			  const struct vertex_block *b, int n, const struct counters *cs, int number,
+			  float u0[16], float u1[16])
 {
 	const struct path *paths[16];
 	for (int j = 0; j < n; j++)
-		paths[j] = path_at(w, i + j);
+		paths[j] = path_of(w, b->path[j]);
 	path_random2(ctx, paths, n, cs, number, u0, u1);
 }
 
 /* ---- A depth of the wave -------------------------------------------------- */
 
-/* One sample of light l at vertices i .. i+n-1, n <= 16, drawn for all
- * of them in one call (render_light_sample16): the lanes are full but
- * for the last call of a depth. Lanes past n are left out. Returns the
- * lanes with a sample. */
-static uint32_t sample_light(const struct render_ctx *ctx, struct render_wave *w, int l, int i,
-			     int n, const struct counters *cs, struct render_light_samples16 *samples)
+/* One sample of light l at block b's vertices 0 .. n-1, n <= 16, drawn
+ * for all of them in one call (render_light_sample16): the lanes are full
+ * but for the last block of a depth. Lanes past n are left out. Returns
+ * the lanes with a sample. */
+static uint32_t sample_light(const struct render_ctx *ctx, struct render_wave *w, int l,
+			     const struct vertex_block *b, int n, const struct counters *cs,
+			     struct render_light_samples16 *samples)
 {
-	const struct vertex_arrays *vs = &w->vertices;
 	float u0[16], u1[16];
-	vertices_random2(ctx, w, i, n, cs, path_light_numbers(ctx, l), u0, u1);
-	const float *const p[3] = {&vs->px[i], &vs->py[i], &vs->pz[i]};
-	const float *const ns[3] = {&vs->sx[i], &vs->sy[i], &vs->sz[i]};
+	block_random2(ctx, w, b, n, cs, path_light_numbers(ctx, l), u0, u1);
+	const float *const p[3] = {b->px, b->py, b->pz};
+	const float *const ns[3] = {b->sx, b->sy, b->sz};
 	return render_light_sample16(ctx, l, first_lanes(n), p, ns, u0, u1, samples);
 }
 
-/* Whether vertices i .. i+n-1 are all Lambertian (not glossy): the lane
- * loops' case. */
-static bool all_lambertian(const struct vertex_arrays *vs, int i, int n)
+/* Whether block b's vertices 0 .. n-1 are all Lambertian (not glossy):
+ * the lane loops' case. */
+static bool all_lambertian(const struct vertex_block *b, int n)
 {
 	bool glossy = false;
 	for (int j = 0; j < n; j++)
-		glossy |= vs->bsdf[i + j].glossy;
+		glossy |= b->bsdf[j].glossy;
 	return !glossy;
 }
 
-/* What light samples s bring to vertices i .. i+n-1 and their shadow
- * rays, for the lanes `sampled`: sixteen at once where the vertices are
- * all Lambertian (path_light_lanes), else lane by lane. */
-static uint32_t light_contributions(const struct vertex_arrays *vs, int i, int n, uint32_t sampled,
+/* What light samples s bring to block b's vertices 0 .. n-1 and their
+ * shadow rays, for the lanes `sampled`: sixteen at once where the
+ * vertices are all Lambertian (path_light_lanes), else lane by lane. */
+static uint32_t light_contributions(const struct vertex_block *b, int n, uint32_t sampled,
 				    const struct render_light_samples16 *s, bool whole,
 				    struct shadow_lanes *out)
 {
-	if (all_lambertian(vs, i, n))
-		return path_light_lanes(vs, i, sampled, s, whole, out);
+	if (all_lambertian(b, n))
+		return path_light_lanes(b, sampled, s, whole, out);
 	uint32_t lit = 0;
 	FOR_LANES(j, sampled) {
-		struct vertex v = vertex_at(vs, i + (int)j);
+		struct vertex v = vertex_at(b, (int)j);
 		struct render_light_sample one = render_light_sample_lane(s, (int)j);
 		vec3 contribution, origin, dir;
 		if (path_light_contribution(&v, &one, whole, &contribution, &origin, &dir, &out->t_max[j])) {
@@ -287,7 +294,8 @@ static void on_shadow_packet(const struct render_ctx *ctx, struct render_wave *w
 {
 	uint32_t unblocked = packet->active & ~render_occlude(ctx, RENDER_RAYS_SHADOW, packet);
 	FOR_LANES(j, unblocked) {
-		vec3 *direct = &w->vertices.direct[w->rays.owner[q][j]];
+		int at = w->rays.owner[q][j];
+		vec3 *direct = &block_of(&w->vertices, at)->direct[at % 16];
 		*direct = v3_add(*direct, w->rays.contribution[q][j]);
 	}
 }
@@ -312,21 +320,22 @@ static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 {
 	struct vertex_arrays *vs = &w->vertices;
 	for (int i = 0; i < vs->count; i++)
-		vs->direct[i] = v3(0, 0, 0);
+		block_of(vs, i)->direct[i % 16] = v3(0, 0, 0);
 	for (int l = 0; l < ctx->light_count; l++) {
 		if (!last && l == ctx->constant_dome)
 			continue; /* found by the bounce alone: see lights_along */
 		rays_clear(&w->rays);
 		bool whole = path_light_whole(ctx, l, last);
 		for (int i = 0; i < vs->count; i += 16) {
+			const struct vertex_block *b = block_of(vs, i);
 			struct render_light_samples16 samples;
 			struct shadow_lanes rays;
 			int n = vs->count - i < 16 ? vs->count - i : 16;
-			uint32_t sampled = sample_light(ctx, w, l, i, n, cs, &samples);
-			uint32_t lit = light_contributions(vs, i, n, sampled, &samples, whole, &rays);
+			uint32_t sampled = sample_light(ctx, w, l, b, n, cs, &samples);
+			uint32_t lit = light_contributions(b, n, sampled, &samples, whole, &rays);
 			FOR_LANES(j, lit) {
-				int lane, at = i + (int)j;
-				int q = add_ray(ctx, w, (uint16_t)at, path_at(w, at)->time,
+				int lane;
+				int q = add_ray(ctx, w, (uint16_t)(i + (int)j), path_of(w, b->path[j])->time,
 						v3(rays.ox[j], rays.oy[j], rays.oz[j]),
 						v3(rays.dx[j], rays.dy[j], rays.dz[j]), rays.t_max[j], &lane);
 				w->rays.contribution[q][lane] = v3(rays.cx[j], rays.cy[j], rays.cz[j]);
@@ -336,53 +345,52 @@ static void direct_light(const struct render_ctx *ctx, struct render_wave *w,
 		trace_sorted(ctx, w, on_shadow_packet);
 		stage_done(ctx, RENDER_PATHS_SHADOW, mark);
 	}
-	for (int i = 0; last && i < vs->count; i++)
-		path_gather(path_at(w, i), vs->direct[i]);
+	for (int i = 0; last && i < vs->count; i++) {
+		const struct vertex_block *b = block_of(vs, i);
+		path_gather(path_of(w, b->path[i % 16]), b->direct[i % 16]);
+	}
 	stage_done(ctx, RENDER_PATHS_LIGHTS, mark);
 }
 
-/* The bounce directions at vertices i .. i+n-1, n <= 16, drawn sixteen
- * at a time (render_lambert_sample16) when every one of them is
+/* The bounce directions at block b's vertices 0 .. n-1, n <= 16, drawn
+ * sixteen at a time (render_lambert_sample16) when every one of them is
  * Lambertian, as most are: true, with the lanes drawn in *drawn. False:
  * some vertex is glossy or transmits, and each path draws its own
  * (path_choose_bounce). lanes->u1 and u2 hold the paths' numbers; lanes
- * past n repeat vertex i. */
-static bool lambert_bounces(const struct vertex_arrays *vs, int i, int n,
-			    struct render_lambert16 *lanes, uint32_t *drawn)
+ * past n repeat lane 0. */
+static bool lambert_bounces(const struct vertex_block *b, int n, struct render_lambert16 *lanes,
+			    uint32_t *drawn)
 {
-	for (int j = 0; j < n; j++)
-		if (vs->bsdf[i + j].glossy)
-			return false;
+	if (!all_lambertian(b, n))
+		return false;
 	for (int j = 0; j < 16; j++) {
-		int at = i + (j < n ? j : 0);
-		lanes->nx[j] = vs->sx[at], lanes->ny[j] = vs->sy[at], lanes->nz[j] = vs->sz[at];
-		lanes->wox[j] = vs->wox[at], lanes->woy[j] = vs->woy[at], lanes->woz[j] = vs->woz[at];
-		if (j >= n)
-			lanes->u1[j] = lanes->u1[0], lanes->u2[j] = lanes->u2[0];
+		int k = j < n ? j : 0;
+		lanes->nx[j] = b->sx[k], lanes->ny[j] = b->sy[k], lanes->nz[j] = b->sz[k];
+		lanes->wox[j] = b->wox[k], lanes->woy[j] = b->woy[k], lanes->woz[j] = b->woz[k];
+		lanes->u1[j] = lanes->u1[k], lanes->u2[j] = lanes->u2[k];
 	}
 	*drawn = render_lambert_sample16(lanes) & first_lanes(n);
 	return true;
 }
 
-/* The bounces at vertices i .. i+n-1, all Lambertian, whose directions
- * lambert_bounces drew in the lanes `drawn`: each path's light samples
- * gathered (but at the last vertex) and its leaving the surface sixteen
- * lanes at once (path_lambert_leave16), then Russian roulette and the
- * next rays lane by lane. */
-static void lambert_bounce_lanes(const struct render_ctx *ctx, struct render_wave *w, int i, int n,
-				 int depth, const struct counters *cs, bool last,
-				 const struct render_lambert16 *lanes, uint32_t drawn)
+/* The bounces at block b's vertices 0 .. n-1, all Lambertian, whose
+ * directions lambert_bounces drew in the lanes `drawn`: each path's light
+ * samples gathered (but at the last vertex) and its leaving the surface
+ * sixteen lanes at once (path_lambert_leave16), then Russian roulette and
+ * the next rays lane by lane. */
+static void lambert_bounce_lanes(const struct render_ctx *ctx, struct render_wave *w,
+				 const struct vertex_block *b, int n, int depth, const struct counters *cs,
+				 bool last, const struct render_lambert16 *lanes, uint32_t drawn)
 {
-	const struct vertex_arrays *vs = &w->vertices;
 	struct path_lanes state;
 	for (int j = 0; j < 16; j++) {
-		const struct path *path = path_of(w, vs->path[i + (j < n ? j : 0)]);
+		const struct path *path = path_of(w, b->path[j < n ? j : 0]);
 		state.tx[j] = path->throughput.x, state.ty[j] = path->throughput.y, state.tz[j] = path->throughput.z;
 		state.rx[j] = path->radiance.x, state.ry[j] = path->radiance.y, state.rz[j] = path->radiance.z;
 	}
-	uint32_t leaving = path_lambert_leave16(vs, i, lanes, !last, &state) & drawn;
+	uint32_t leaving = path_lambert_leave16(b, lanes, !last, &state) & drawn;
 	for (int j = 0; j < n; j++) {
-		struct path *path = path_of(w, vs->path[i + j]);
+		struct path *path = path_of(w, b->path[j]);
 		path->radiance = v3(state.rx[j], state.ry[j], state.rz[j]);
 		if (!(leaving & lane_bit((uint32_t)j)))
 			continue;
@@ -392,27 +400,25 @@ static void lambert_bounce_lanes(const struct render_ctx *ctx, struct render_wav
 		path->origin = v3(state.ox[j], state.oy[j], state.oz[j]);
 		int lane;
 		if (path_roulette(ctx, path, depth, cs))
-			add_ray(ctx, w, vs->path[i + j], path->time, path->origin, path->dir, INFINITY, &lane);
+			add_ray(ctx, w, b->path[j], path->time, path->origin, path->dir, INFINITY, &lane);
 	}
 }
 
-/* The bounces at vertices i .. i+n-1 lane by lane: each path's light
- * samples gathered (but at the last vertex), its BSDF's direction drawn
- * with numbers u1, u2 (path_choose_bounce), and the next ray. */
-static void bounce_lanes(const struct render_ctx *ctx, struct render_wave *w, int i, int n,
-			 int depth, const struct counters *cs, bool last, const float u1[16],
-			 const float u2[16])
+/* The bounces at block b's vertices 0 .. n-1 lane by lane: each path's
+ * light samples gathered (but at the last vertex), its BSDF's direction
+ * drawn with numbers u1, u2 (path_choose_bounce), and the next ray. */
+static void bounce_lanes(const struct render_ctx *ctx, struct render_wave *w,
+			 const struct vertex_block *b, int n, int depth, const struct counters *cs,
+			 bool last, const float u1[16], const float u2[16])
 {
-	const struct vertex_arrays *vs = &w->vertices;
 	for (int j = 0; j < n; j++) {
-		uint16_t id = vs->path[i + j];
-		struct path *path = path_of(w, id);
-		struct vertex v = vertex_at(vs, i + j);
+		struct path *path = path_of(w, b->path[j]);
+		struct vertex v = vertex_at(b, j);
 		if (!last)
-			path_gather(path, vs->direct[i + j]);
+			path_gather(path, b->direct[j]);
 		int lane;
 		if (path_choose_bounce(ctx, path, &v, depth, cs, u1[j], u2[j]))
-			add_ray(ctx, w, id, path->time, path->origin, path->dir, INFINITY, &lane);
+			add_ray(ctx, w, b->path[j], path->time, path->origin, path->dir, INFINITY, &lane);
 	}
 }
 
@@ -439,14 +445,15 @@ static void bounce(const struct render_ctx *ctx, struct render_wave *w, int dept
 	struct vertex_arrays *vs = &w->vertices;
 	rays_clear(&w->rays);
 	for (int i = 0; i < vs->count; i += 16) {
+		const struct vertex_block *b = block_of(vs, i);
 		int n = vs->count - i < 16 ? vs->count - i : 16;
 		struct render_lambert16 lanes;
-		vertices_random2(ctx, w, i, n, cs, 1, lanes.u1, lanes.u2);
+		block_random2(ctx, w, b, n, cs, 1, lanes.u1, lanes.u2);
 		uint32_t drawn;
-		if (lambert_bounces(vs, i, n, &lanes, &drawn))
-			lambert_bounce_lanes(ctx, w, i, n, depth, cs, last, &lanes, drawn);
+		if (lambert_bounces(b, n, &lanes, &drawn))
+			lambert_bounce_lanes(ctx, w, b, n, depth, cs, last, &lanes, drawn);
 		else
-			bounce_lanes(ctx, w, i, n, depth, cs, last, lanes.u1, lanes.u2);
+			bounce_lanes(ctx, w, b, n, depth, cs, last, lanes.u1, lanes.u2);
 	}
 	vs->count = 0; /* the arrivals make the next depth's */
 	stage_done(ctx, RENDER_PATHS_SCATTER, mark);

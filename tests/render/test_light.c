@@ -778,7 +778,7 @@ static void sphere_hits_in_packets_equal_single_ones(void **state)
 static void light_contributions_in_lanes_equal_single_ones(void **state)
 {
 	(void)state;
-	static struct vertex_arrays vs;
+	static struct vertex_block b;
 	int lit = 0, dark = 0;
 	for (uint32_t packet = 0; packet < 2048; packet++) {
 		struct render_light_samples16 s;
@@ -802,16 +802,15 @@ static void light_contributions_in_lanes_equal_single_ones(void **state)
 			s.rx[k] = one[k].radiance.x, s.ry[k] = one[k].radiance.y, s.rz[k] = one[k].radiance.z;
 			s.pdf[k] = one[k].pdf, s.on_surface[k] = on_surface;
 			s.qx[k] = one[k].point.x, s.qy[k] = one[k].point.y, s.qz[k] = one[k].point.z;
-			int at = 16 * (int)(packet % 4) + k;
-			vs.px[at] = v[k].p.x, vs.py[at] = v[k].p.y, vs.pz[at] = v[k].p.z;
-			vs.nx[at] = n.x, vs.ny[at] = n.y, vs.nz[at] = n.z;
-			vs.sx[at] = ns.x, vs.sy[at] = ns.y, vs.sz[at] = ns.z;
-			vs.wox[at] = wo.x, vs.woy[at] = wo.y, vs.woz[at] = wo.z;
-			vs.bx[at] = v[k].bsdf.base.x, vs.by[at] = v[k].bsdf.base.y, vs.bz[at] = v[k].bsdf.base.z;
+			b.px[k] = v[k].p.x, b.py[k] = v[k].p.y, b.pz[k] = v[k].p.z;
+			b.nx[k] = n.x, b.ny[k] = n.y, b.nz[k] = n.z;
+			b.sx[k] = ns.x, b.sy[k] = ns.y, b.sz[k] = ns.z;
+			b.wox[k] = wo.x, b.woy[k] = wo.y, b.woz[k] = wo.z;
+			b.bx[k] = v[k].bsdf.base.x, b.by[k] = v[k].bsdf.base.y, b.bz[k] = v[k].bsdf.base.z;
 		}
 		bool whole = packet % 2;
 		struct shadow_lanes out;
-		uint32_t got = path_light_lanes(&vs, 16 * (int)(packet % 4), 0xffffu, &s, whole, &out);
+		uint32_t got = path_light_lanes(&b, 0xffffu, &s, whole, &out);
 		for (int k = 0; k < 16; k++) {
 			vec3 c, o, d;
 			float t;
@@ -842,7 +841,7 @@ static void light_contributions_in_lanes_equal_single_ones(void **state)
 static void lambert_leaving_in_lanes_equals_single_paths(void **state)
 {
 	(void)state;
-	static struct vertex_arrays vs;
+	static struct vertex_block b;
 	struct render_ctx ctx = {.light_count = 0, .constant_dome = -1, .emitter_light = -1};
 	int left = 0, refused = 0;
 	for (uint32_t packet = 0; packet < 2048; packet++) {
@@ -850,7 +849,6 @@ static void lambert_leaving_in_lanes_equals_single_paths(void **state)
 		struct path_lanes lanes;
 		struct path paths[16];
 		struct vertex v[16];
-		int i = 16 * (int)(packet % 4);
 		bool gather = packet % 2;
 		for (int k = 0; k < 16; k++) {
 			uint64_t key = rng_key(96, packet, (uint64_t)k);
@@ -862,19 +860,18 @@ static void lambert_leaving_in_lanes_equals_single_paths(void **state)
 					       .wo = n, .bsdf = render_bsdf_make(v3(0.8f, rng_float(key, 8), 0.1f), 1.0f, 0.0f, false)};
 			paths[k] = (struct path){.throughput = v3(rng_float(key, 9), 0.5f, 0.25f),
 						 .radiance = v3(rng_float(key, 10), 0.0f, 1.0f), .dir = dir};
-			int at = i + k;
-			vs.px[at] = v[k].p.x, vs.py[at] = v[k].p.y, vs.pz[at] = v[k].p.z;
-			vs.nx[at] = vs.sx[at] = n.x, vs.ny[at] = vs.sy[at] = n.y, vs.nz[at] = vs.sz[at] = n.z;
-			vs.bx[at] = v[k].bsdf.base.x, vs.by[at] = v[k].bsdf.base.y, vs.bz[at] = v[k].bsdf.base.z;
-			vs.direct[at] = v3(rng_float(key, 11), 2.0f, 0.5f);
+			b.px[k] = v[k].p.x, b.py[k] = v[k].p.y, b.pz[k] = v[k].p.z;
+			b.nx[k] = b.sx[k] = n.x, b.ny[k] = b.sy[k] = n.y, b.nz[k] = b.sz[k] = n.z;
+			b.bx[k] = v[k].bsdf.base.x, b.by[k] = v[k].bsdf.base.y, b.bz[k] = v[k].bsdf.base.z;
+			b.direct[k] = v3(rng_float(key, 11), 2.0f, 0.5f);
 			drawn.wix[k] = dir.x, drawn.wiy[k] = dir.y, drawn.wiz[k] = dir.z;
 			lanes.tx[k] = paths[k].throughput.x, lanes.ty[k] = paths[k].throughput.y, lanes.tz[k] = paths[k].throughput.z;
 			lanes.rx[k] = paths[k].radiance.x, lanes.ry[k] = paths[k].radiance.y, lanes.rz[k] = paths[k].radiance.z;
 		}
-		uint32_t got = path_lambert_leave16(&vs, i, &drawn, gather, &lanes);
+		uint32_t got = path_lambert_leave16(&b, &drawn, gather, &lanes);
 		for (int k = 0; k < 16; k++) {
 			if (gather)
-				path_gather(&paths[k], vs.direct[i + k]);
+				path_gather(&paths[k], b.direct[k]);
 			vec3 r = v3(lanes.rx[k], lanes.ry[k], lanes.rz[k]);
 			assert_memory_equal(&paths[k].radiance, &r, sizeof r);
 			bool single = path_go_on(&ctx, &paths[k], &v[k], 0, NULL, v[k].bsdf.base);
