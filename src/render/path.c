@@ -525,8 +525,8 @@ leave_lane(vec3 p, vec3 n, vec3 ns, int transmits, vec3 dir, vec3 weight, vec3 *
 
 /* Russian roulette after the bounce-th bounce: end some paths, weigh up
  * the others. False: the path ends. */
-static bool roulette(const struct render_ctx *ctx, struct path *path, int bounce,
-		     const struct counters *cs)
+bool path_roulette(const struct render_ctx *ctx, struct path *path, int bounce,
+		   const struct counters *cs)
 {
 	if (bounce < ROULETTE_AFTER)
 		return true;
@@ -546,13 +546,7 @@ bool path_go_on(const struct render_ctx *ctx, struct path *path, const struct ve
 	if (!leave_lane(v->p, v->n, v->ns, v->bsdf.transmission > 0.0f, path->dir, weight,
 			&path->throughput, &path->origin))
 		return false;
-	return roulette(ctx, path, bounce, cs);
-}
-
-bool path_roulette(const struct render_ctx *ctx, struct path *path, int bounce,
-		   const struct counters *cs)
-{
-	return roulette(ctx, path, bounce, cs);
+	return path_roulette(ctx, path, bounce, cs);
 }
 
 /* What path_gather and then leave_lane do at block b's sixteen

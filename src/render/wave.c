@@ -28,13 +28,13 @@
  * blocks' own packets (sdgc-bench's shadow-ray and bounce-ray lines
  * measure it again; WAVE_SUBFRAMES 1, a wave a quarter the size, buys
  * about half as much: docs/design.md, decision 9). The vertices are kept
- * as arrays over them (struct vertex_arrays), in the order they were
- * reached. A path's own arithmetic is the same as if it were traced
+ * in the order they were reached, in blocks of sixteen whose fields are
+ * arrays over the lanes (struct vertex_block). A path's own arithmetic is the same as if it were traced
  * alone, in the same order; only which rays share a packet, and which
  * vertices share a lane loop, change, never the numbers drawn. */
 
 /* A path of a wave is named by packet * 16 + lane (path_id), which also
- * indexes the wave's per-path arrays. */
+ * indexes the wave's paths. */
 static uint16_t path_id(int packet, uint32_t lane)
 {
 	return (uint16_t)(16 * packet + (int)lane);
