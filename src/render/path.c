@@ -468,9 +468,7 @@ LANES_LOOP uint32_t light_loop(const struct vertex_block *restrict b,
 		int ok = light_lane(v3(b->px[k], b->py[k], b->pz[k]),
 				     v3(b->nx[k], b->ny[k], b->nz[k]), f, pdf_b, &one, whole,
 				     &contribution, &origin, &dir, &out->t_max[k]);
-		out->cx[k] = contribution.x, out->cy[k] = contribution.y, out->cz[k] = contribution.z;
-		out->ox[k] = origin.x, out->oy[k] = origin.y, out->oz[k] = origin.z;
-		out->dx[k] = dir.x, out->dy[k] = dir.y, out->dz[k] = dir.z;
+		shadow_lane_set(out, k, contribution, origin, dir);
 		lit[k] = ok;
 	}
 	uint32_t mask = 0;

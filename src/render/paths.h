@@ -135,6 +135,16 @@ struct shadow_lanes {
 	float t_max[16];
 };
 
+/* Lane k of out: what a light sample brings, and its shadow ray's origin
+ * and direction (t_max is written where it is computed). */
+static inline void shadow_lane_set(struct shadow_lanes *out, int k, vec3 contribution, vec3 origin,
+				   vec3 dir)
+{
+	out->cx[k] = contribution.x, out->cy[k] = contribution.y, out->cz[k] = contribution.z;
+	out->ox[k] = origin.x, out->oy[k] = origin.y, out->oz[k] = origin.z;
+	out->dx[k] = dir.x, out->dy[k] = dir.y, out->dz[k] = dir.z;
+}
+
 /* Sixteen paths' throughputs, radiances and next origins, as arrays
  * over the lanes (path_lambert_leave16). */
 struct path_lanes {

@@ -29,9 +29,10 @@
  * measure it again; WAVE_SUBFRAMES 1, a wave a quarter the size, buys
  * about half as much: docs/design.md, decision 9). The vertices are kept
  * in the order they were reached, in blocks of sixteen whose fields are
- * arrays over the lanes (struct vertex_block). A path's own arithmetic is the same as if it were traced
- * alone, in the same order; only which rays share a packet, and which
- * vertices share a lane loop, change, never the numbers drawn. */
+ * arrays over the lanes (struct vertex_block). A path's own arithmetic
+ * is the same as if it were traced alone, in the same order; only which
+ * rays share a packet, and which vertices share a lane loop, change,
+ * never the numbers drawn. */
 
 /* A path of a wave is named by packet * 16 + lane (path_id), which also
  * indexes the wave's paths. */
@@ -62,12 +63,11 @@ struct wave_rays {
 };
 
 /* A render thread's wave, allocated once per run (render_scene_create):
- * sizeof is 390 160 bytes (381 KiB) on x86-64 -- the 1 024 paths, 80
+ * sizeof is 390 152 bytes (381 KiB) on x86-64 -- the 1 024 paths, 80
  * bytes each, and vertices, 106, and the pixels' Sobol seeds are most of it --
  * so it stays in a core's L2 cache (1 to 2 MiB on current server cores);
  * --check counts it per thread (render_threads_bytes). */
 struct render_wave {
-	int packets;                           /* in use: blocks x subframes      */
 	struct path paths[WAVE_PATHS];         /* by path_id                      */
 	struct vertex_arrays vertices;         /* of the paths that go on         */
 	struct wave_rays rays;
@@ -255,9 +255,7 @@ static uint32_t light_contributions(const struct vertex_block *b, int n, uint32_
 		struct render_light_sample one = render_light_sample_lane(s, (int)j);
 		vec3 contribution, origin, dir;
 		if (path_light_contribution(&v, &one, whole, &contribution, &origin, &dir, &out->t_max[j])) {
-			out->cx[j] = contribution.x, out->cy[j] = contribution.y, out->cz[j] = contribution.z;
-			out->ox[j] = origin.x, out->oy[j] = origin.y, out->oz[j] = origin.z;
-			out->dx[j] = dir.x, out->dy[j] = dir.y, out->dz[j] = dir.z;
+			shadow_lane_set(out, (int)j, contribution, origin, dir);
 			lit |= lane_bit(j);
 		}
 	}
@@ -275,7 +273,7 @@ static void arrive_lanes(const struct render_ctx *ctx, struct render_wave *w,
 	float t_max[16], pdf_b[16], seen[3][16];
 	for (int k = 0; k < 16; k++) {
 		bool in = lanes & lane_bit((uint32_t)k);
-		t_max[k] = in && hits[k].hit ? hits[k].t : in ? INFINITY : 0.0f; /* out: meets nothing */
+		t_max[k] = !in ? 0.0f /* meets nothing */ : hits[k].hit ? hits[k].t : INFINITY;
 		pdf_b[k] = in ? path_of(w, ids[k])->pdf_b : 1.0f;
 	}
 	int first = path_spheres_seen16(ctx, packet, t_max, pdf_b, seen);
@@ -598,7 +596,6 @@ void render_colour_tile(const struct render_ctx *ctx, struct render_wave *w,
 	bool going = true;
 	for (int s0 = 0; going && s0 < subframes; s0 += WAVE_SUBFRAMES) {
 		int group = subframes - s0 < WAVE_SUBFRAMES ? subframes - s0 : WAVE_SUBFRAMES;
-		w->packets = group * n;
 		double mark = ctx->time_stages ? clock_seconds() : 0.0;
 		w->vertices.count = 0;
 		for (int i = 0; i < group; i++)
